@@ -1,0 +1,20 @@
+"""acr_des: a discrete-event simulator of fault-tolerant robot swarms in confined tunnels.
+
+Quick start::
+
+    from acr_des import load_scenario, run_replicate
+    res = run_replicate(load_scenario("paper"), seed=7)
+    res.summary["pellets_at_30min"]
+"""
+
+from importlib.metadata import PackageNotFoundError, version
+
+try:
+    __version__ = version("acr_des")
+except PackageNotFoundError:  # running from a source tree without installing
+    __version__ = "0+unknown"
+
+from acr_des.experiment import Result, run_replicate  # noqa: E402
+from acr_des.params import Fault, ParamError, Params, load_scenario, scenario_names  # noqa: E402
+
+__all__ = ["Fault", "ParamError", "Params", "Result", "__version__", "load_scenario", "run_replicate", "scenario_names"]

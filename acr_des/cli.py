@@ -1,0 +1,169 @@
+"""The ``acr-des`` command: run one replicate, list scenarios and parameters, run sweeps.
+
+Bad input of any kind ends in one line on stderr naming the field and what is allowed, and
+exit code 2; no traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import tomllib
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from acr_des import __version__
+from acr_des.params import ParamError, Params, describe_fields, load_scenario, scenario_description, scenario_names
+
+# subcommand name -> (configure parser, handler); other modules register theirs here
+SUBCOMMANDS: dict[str, tuple[Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]] = {}
+
+
+class CliError(Exception):
+    """A user error to print as one line with exit code 2."""
+
+
+def parse_value(text: str) -> Any:
+    """A --set value as TOML would read it (numbers, booleans, lists, tables), else a string."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def parse_sets(items: Sequence[str]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise CliError(f"--set {item!r}: expected key=value, e.g. --set reversal_probability=0.5")
+        out[key.strip()] = parse_value(value.strip())
+    return out
+
+
+def build_params(scenario: str, policy: str | None, sets: Sequence[str]) -> Params:
+    p = load_scenario(scenario)
+    overrides = parse_sets(sets)
+    if policy is not None:
+        overrides["policy"] = policy
+    return p.with_overrides(overrides) if overrides else p
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, float):
+        return "nan" if math.isnan(v) else f"{v:.4g}"
+    return str(v)
+
+
+def human_summary(res: Any) -> str:
+    s, p = res.summary, res.params
+    lines = [
+        f"acr-des {__version__}  policy={p.policy}  robots={p.n_robots}  seed={res.seed}  "
+        f"duration={p.duration_s:g} s",
+        f"pellets           at 10 min {s['pellets_at_10min']}   at 30 min {s['pellets_at_30min']}   "
+        f"total {s['total_pellets']}",
+    ]
+    if s["n_faults"]:
+        end = "left the tunnel" if s["fault_exited"] else f"x = {_fmt(s['fault_x_cm'])} cm, theta = {_fmt(s['fault_theta_deg'])} deg"
+        lines.append(
+            f"faulty robot      start x = {_fmt(s['fault_x0_cm'])} cm, theta = {_fmt(s['fault_theta0_deg'])} deg;  end {end}"
+        )
+    else:
+        lines.append("faulty robot      none")
+    lines += [
+        f"contacts          robot {s['contacts_robot']}   faulty robot {s['contacts_fault']}   wall {s['contacts_wall']}",
+        f"ACR activations   {s['acr_activations']}",
+        f"trips             {s['trips']}   blocked {100 * s['blocked_fraction']:.1f}% of robot-time   "
+        f"mean final P_e {s['mean_p_e_final']:.2f}",
+        f"wall time         {s['wall_s']:.3f} s   ({s['n_events']} events)",
+    ]
+    return "\n".join(lines)
+
+
+def write_run(res: Any, out: Path) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    for name, df in res.tables().items():
+        df.to_parquet(out / f"{name}.parquet", index=False)
+    (out / "summary.json").write_text(json.dumps(res.summary, indent=2) + "\n")
+    (out / "provenance.json").write_text(json.dumps(res.provenance, indent=2) + "\n")
+
+
+def cmd_run(a: argparse.Namespace) -> int:
+    from acr_des.experiment import run_replicate
+
+    p = build_params(a.scenario, a.policy, a.set)
+    res = run_replicate(p, seed=a.seed)
+    if a.out:
+        write_run(res, Path(a.out))
+    if a.json:
+        print(json.dumps(res.summary))
+    else:
+        print(human_summary(res))
+        if a.out:
+            print(f"tables, summary and provenance written to {a.out}")
+    return 0
+
+
+def cmd_scenarios(a: argparse.Namespace) -> int:
+    for name in scenario_names():
+        print(f"{name:18s} {scenario_description(name)}")
+    return 0
+
+
+def cmd_params(a: argparse.Namespace) -> int:
+    for name, default, unit, rng, doc in describe_fields():
+        print(f"{name:38s} {str(default):>10s} {unit:7s} {rng:14s} {doc}")
+    return 0
+
+
+def make_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="acr-des", description="Fault-tolerant robot swarms in confined tunnels (ACR).")
+    ap.add_argument("--version", action="version", version=f"acr-des {__version__}")
+    sub = ap.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run one replicate and print its summary")
+    run.add_argument("--scenario", default="paper", help="built-in name (see `acr-des scenarios`) or a TOML path")
+    run.add_argument("--policy", default=None, help="baseline | acr | acr_share (default: the scenario's)")
+    run.add_argument("--seed", type=int, default=0, help="replicate seed (integer >= 0)")
+    run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter (repeatable)")
+    run.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    run.add_argument("--out", default=None, help="write tables (parquet), summary and provenance.json here")
+    run.set_defaults(func=cmd_run)
+    sub.add_parser("scenarios", help="list the built-in scenarios").set_defaults(func=cmd_scenarios)
+    sub.add_parser("params", help="list every parameter with unit, range and meaning").set_defaults(func=cmd_params)
+    for name, (configure, handler) in SUBCOMMANDS.items():
+        sp = sub.add_parser(name)
+        configure(sp)
+        sp.set_defaults(func=handler)
+    return ap
+
+
+def _register_optional() -> None:
+    """Subcommands living in other modules (the sweep layer) add themselves if present."""
+    try:
+        from acr_des import sweep_cli  # noqa: F401
+    except ImportError:
+        pass
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    _register_optional()
+    ap = make_parser()
+    a = ap.parse_args(argv)
+    try:
+        return int(a.func(a))
+    except (ParamError, CliError) as e:
+        print(f"acr-des: error: {e}", file=sys.stderr)
+        return 2
+    except ValueError as e:  # e.g. a bad seed; still the user's input
+        print(f"acr-des: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("acr-des: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,112 @@
+"""The contact map M and the likelihood R_c (paper Algorithms 1 and 2). No SimPy here.
+
+M has two rows, robot-robot (c_r) and robot-wall (c_w), and one column per bin along x.
+The map is sparse and decays lazily: each touched bin stores its values and the decay tick
+at which they were written, and a read subtracts beta once per tick since. With the floor at
+0 this equals applying ``M = max(M - beta, 0)`` every dC seconds (the floor composes), and
+without it untouched bins read ``-beta * tick``, exactly as the paper's ``M = M - beta``.
+Memory and time per contact are O(window), not O(tunnel length): a 2 km tunnel costs no more.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from acr_des.params import ContactMapParams
+
+
+def logistic(d: float) -> float:
+    """exp(S_r) / (exp(S_r) + exp(S_w)) written as a logistic of d = S_r - S_w: never overflows."""
+    if d >= 0.0:
+        return 1.0 / (1.0 + math.exp(-d))
+    e = math.exp(d)
+    return e / (1.0 + e)
+
+
+class ContactMap:
+    """One robot's map. Positions in cm, times in s."""
+
+    __slots__ = ("_p", "n_bins", "window_bins", "_cells")
+
+    def __init__(self, params: ContactMapParams, tunnel_length_cm: float, robot_length_cm: float) -> None:
+        self._p = params
+        self.n_bins = max(1, math.ceil(tunnel_length_cm / params.bin_cm))
+        # R_c sums over the bins the robot's projected length covers around l
+        self.window_bins = max(1, round(robot_length_cm / params.bin_cm))
+        self._cells: dict[int, list[float]] = {}  # bin -> [c_r, c_w, tick written]
+
+    def tick(self, t: float) -> int:
+        return int(t // self._p.decay_interval_s)
+
+    def bin_of(self, x_cm: float) -> int:
+        return min(max(int(x_cm // self._p.bin_cm), 0), self.n_bins - 1)
+
+    def _read(self, b: int, tick: int) -> tuple[float, float]:
+        cell = self._cells.get(b)
+        if cell is None:
+            cr = cw = 0.0
+            k = 0
+        else:
+            cr, cw, k = cell[0], cell[1], int(cell[2])
+        loss = self._p.decay * (tick - k)
+        if self._p.floor_at_zero:
+            return max(cr - loss, 0.0), max(cw - loss, 0.0)
+        return cr - loss, cw - loss
+
+    def add(self, t: float, x_cm: float, sensed_robot: bool) -> None:
+        """Algorithm 2's update for one contact sensed at estimated position ``x_cm``."""
+        p = self._p
+        b, k = self.bin_of(x_cm), self.tick(t)
+        cr, cw = self._read(b, k)
+        w = p.w_robot if sensed_robot else 1.0 - p.w_wall
+        self._cells[b] = [cr + w * p.weight, cw + (1.0 - w) * p.weight, float(k)]
+
+    def sums(self, t: float, x_cm: float) -> tuple[float, float]:
+        """(S_r, S_w) over the window of bins centred on ``x_cm``."""
+        k = self.tick(t)
+        centre = self.bin_of(x_cm)
+        lo = max(centre - self.window_bins // 2, 0)
+        hi = min(lo + self.window_bins, self.n_bins)
+        sr = sw = 0.0
+        for b in range(lo, hi):
+            cr, cw = self._read(b, k)
+            sr += cr
+            sw += cw
+        return sr, sw
+
+    def r_c(self, t: float, x_cm: float) -> float:
+        """Likelihood that a robot-robot contact at ``x_cm`` comes from a faulty robot."""
+        sr, sw = self.sums(t, x_cm)
+        return logistic(sr - sw)
+
+    def dense(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """(c_r, c_w) for every bin at time ``t``, for figures and tests."""
+        k = self.tick(t)
+        rows = np.array([self._read(b, k) for b in range(self.n_bins)], dtype=float)
+        return rows[:, 0], rows[:, 1]
+
+    def set_bin(self, t: float, b: int, c_r: float, c_w: float) -> None:
+        """Overwrite one bin (tests and map sharing)."""
+        self._cells[b] = [float(c_r), float(c_w), float(self.tick(t))]
+
+    def touched_bins(self) -> list[int]:
+        return sorted(self._cells)
+
+
+def share_maps(a: ContactMap, b: ContactMap, t: float, weight: float) -> None:
+    """acr_share: each map becomes (1 - weight) * own + weight * other's, bin by bin at time t.
+
+    Both are read before either is written, so the rule is symmetric. Only bins either map
+    has touched can differ from the decayed background, so it costs O(touched bins).
+    """
+    k = a.tick(t)
+    new_a, new_b = {}, {}
+    for n in set(a._cells) | set(b._cells):
+        ar, aw = a._read(n, k)
+        br, bw = b._read(n, k)
+        new_a[n] = [(1 - weight) * ar + weight * br, (1 - weight) * aw + weight * bw, float(k)]
+        new_b[n] = [(1 - weight) * br + weight * ar, (1 - weight) * bw + weight * aw, float(k)]
+    a._cells.update(new_a)
+    b._cells.update(new_b)

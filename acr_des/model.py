@@ -1,0 +1,168 @@
+"""Wires one replicate: SimPy environment, tunnel, robots, faulty robots, policy, records.
+
+The model owns the environment and the random streams; robots borrow them. It is also the
+one place where a robot's contact acts on a faulty body, so the physics of nudges and pushes
+is the same code whichever policy asked for it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Generator
+from typing import Any
+
+import numpy as np
+import simpy
+
+from acr_des.fault import FaultyRobot
+from acr_des.params import Fault, ParamError, Params
+from acr_des.policies import make_policy
+from acr_des.records import Records
+from acr_des.rng import Streams
+from acr_des.robot import Robot, State
+from acr_des.tunnel import Tunnel
+
+
+class Model:
+    """One replicate, ready to :meth:`run`. Deterministic given (params, seed)."""
+
+    def __init__(self, params: Params, seed: int | np.random.SeedSequence) -> None:
+        p = params
+        self.params = p
+        self.env = simpy.Environment()
+        self.rng = Streams(seed)
+        self.policy = make_policy(p.policy)
+        self.body_cells = max(1, round(p.robot_length_cm / p.cell_cm))
+        self.tunnel = Tunnel(max(self.body_cells * 2, round(p.tunnel_length_cm / p.cell_cm)))
+        self.face_cell = self.tunnel.n_cells - round(p.face_zone_cm / p.cell_cm)
+        self.records = Records()
+        self.diggers = 0
+        self.pellets_dug = 0
+        self.acr_activations = 0
+        self.faults: list[FaultyRobot] = []
+        self.fault_by_code: dict[int, FaultyRobot] = {}
+        self.robots = [Robot(i, self) for i in range(p.n_robots)]
+        for f in p.faults:
+            if f.present_at_start:
+                self._place_initial(f)
+            else:
+                r = self.robots[f.robot]  # type: ignore[index]
+                # the earliest strike wins if a robot is named twice
+                if f.at_s < r.fail_at:  # type: ignore[operator]
+                    r.fail_at, r.fail_theta = float(f.at_s), f.theta_deg  # type: ignore[arg-type]
+        for r in self.robots:
+            self.env.process(r.run())
+        if p.trajectory_dt_s:
+            self.env.process(self._sample_trajectory(p.trajectory_dt_s))
+        if p.map_snapshots_s and self.policy.uses_map:
+            self.env.process(self._snapshot_maps(sorted(p.map_snapshots_s)))
+
+    # --- faults --------------------------------------------------------------------------
+
+    def _new_fault(self, x_cm: float, theta: float, lane: int) -> FaultyRobot:
+        p = self.params
+        return FaultyRobot(
+            len(self.faults), x_cm, theta, lane, self.tunnel, p.fault_physics, p.cell_cm, p.robot_length_cm, p.robot_width_cm
+        )
+
+    def _add_fault(self, f: FaultyRobot) -> None:
+        self.faults.append(f)
+        self.fault_by_code[f.code] = f
+        self.records.fault_moved(self.env.now, f)
+
+    def _place_initial(self, spec: Fault) -> None:
+        f = self._new_fault(float(spec.x_cm), float(spec.theta_deg or 0.0), spec.lane)  # type: ignore[arg-type]
+        if f.hi > self.tunnel.n_cells:
+            raise ParamError(f"faults.x_cm = {spec.x_cm:g}: the body would reach past the face (allowed: its footprint inside the tunnel)")
+        if not f.place():
+            raise ParamError(f"faults.x_cm = {spec.x_cm:g}: overlaps another faulty robot (allowed: disjoint footprints)")
+        self._add_fault(f)
+
+    def strike(self, robot: Robot) -> bool:
+        """Turn an active robot into a faulty body where it stands; False if it cannot yet."""
+        p = self.params
+        x = (robot.lo + robot.len / 2) * p.cell_cm
+        f = self._new_fault(x, robot.fail_theta or 0.0, robot.lane)
+        hi = robot.lo + robot.len
+        self.tunnel.clear(robot.lane, robot.lo, hi, robot.id)
+        if f.hi > self.tunnel.n_cells or not f.place():  # a mid-turn footprint must be clear
+            self.tunnel.fill(robot.lane, robot.lo, hi, robot.id)
+            return False
+        robot.failed = True
+        robot.state = State.FAULTY
+        self._add_fault(f)
+        return True
+
+    def _lane_draw(self) -> int:
+        return 0 if self.rng.faults.uniform() < 0.5 else 1
+
+    def passive_nudge(self, robot: Robot, code: int) -> None:
+        """A default-maneuver contact may nudge the body a cell along the robot's travel.
+
+        The nudge probability depends on what the robot is doing, not on the policy: a robot
+        going to dig presses forward while it decides whether to give up, a robot carrying
+        pellets home backs off sooner (docs/model.md explains why this asymmetry is needed).
+        """
+        fp = self.params.fault_physics
+        prob = fp.nudge_going_to_dig if robot.state == State.GOING_TO_DIG else fp.nudge_going_home
+        faults = self.rng.faults
+        if faults.uniform() < prob:
+            f = self.fault_by_code[code]
+            if f.nudge(robot.heading, fp.nudge_rotation_sd_deg * faults.normal(), self._lane_draw()):
+                self.records.fault_moved(self.env.now, f)
+
+    def active_push(self, robot: Robot, code: int) -> None:
+        f = self.fault_by_code[code]
+        if self.rng.faults.uniform() < self.params.fault_physics.push_success and f.push(self._lane_draw()):
+            self.records.fault_moved(self.env.now, f)
+
+    # --- records -------------------------------------------------------------------------
+
+    def record_deposit(self, robot: Robot, pellets: int) -> None:
+        self.records.deposits.append((self.env.now, robot.id, pellets))
+
+    def record_contact(
+        self, robot: Robot, true_type: str, sensed_robot: bool, x: float, est_x: float, r_c: float, response: str
+    ) -> None:
+        self.records.contacts.append(
+            (self.env.now, robot.id, robot.state.label, true_type, "robot" if sensed_robot else "wall", x, est_x, r_c, response)
+        )
+
+    def _sample_trajectory(self, dt: float) -> Generator[Any, Any, None]:
+        rows = self.records.trajectory
+        while True:
+            now = self.env.now
+            for r in self.robots:
+                rows.append((now, r.id, r.x_cm(), r.state.label))
+            yield self.env.timeout(dt)
+
+    def _snapshot_maps(self, times: list[float]) -> Generator[Any, Any, None]:
+        p = self.params
+        for t in times:
+            if t > p.duration_s:
+                return
+            yield self.env.timeout(t - self.env.now)
+            for r in self.robots:
+                assert r.map is not None
+                c_r, c_w = r.map.dense(t)
+                centres = (np.arange(r.map.n_bins) + 0.5) * p.contact_map.bin_cm
+                for b, x in enumerate(centres):
+                    self.records.maps.append((t, r.id, b, float(x), float(c_r[b]), float(c_w[b]), r.map.r_c(t, x)))
+
+    # --- running and checking ------------------------------------------------------------
+
+    def run(self, until: float | None = None) -> None:
+        self.env.run(until=self.params.duration_s if until is None else until)
+
+    def check_invariants(self) -> None:
+        """Raise AssertionError if any invariant of the model is broken (tests call this)."""
+        bodies = [(r.id, r.cells()) for r in self.robots] + [(f.code, f.cells()) for f in self.faults]
+        self.tunnel.check(bodies)
+        assert 0 <= self.diggers <= self.params.face_capacity, f"{self.diggers} diggers"
+        deposited = sum(r.pellets for r in self.robots)
+        assert deposited <= self.pellets_dug, f"deposited {deposited} > dug {self.pellets_dug}"
+        for r in self.robots:
+            assert 0.0 <= r.p_e <= 1.0, f"robot {r.id}: P_e = {r.p_e}"
+            assert r.in_tunnel or r.lo == -r.len or r.failed, f"robot {r.id} off the lattice at lo = {r.lo}"
+        for f in self.faults:
+            assert 0.0 <= f.theta_deg <= 90.0 and math.isfinite(f.x_cm)

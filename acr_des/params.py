@@ -1,0 +1,355 @@
+"""Frozen, validated parameters and the TOML scenarios that hold them.
+
+Every field carries its unit, its allowed range and a one-line meaning in its metadata;
+validation reads the same metadata, so the documentation and the checks cannot drift apart.
+Variants are made with :meth:`Params.with_overrides` (a new object), never by mutation.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import tomllib
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+POLICY_NAMES = ("baseline", "acr", "acr_share")
+SCENARIO_DIR = Path(__file__).resolve().parent.parent / "data" / "scenarios"
+
+
+class ParamError(ValueError):
+    """A parameter or scenario is invalid; the message is one line naming the field."""
+
+
+def _p(default: Any, unit: str, lo: float | None, hi: float | None, doc: str, *, open_lo: bool = False) -> Any:
+    """A dataclass field with its unit, allowed range [lo, hi] (or (lo, hi] if open_lo) and meaning."""
+    return field(default=default, metadata={"unit": unit, "lo": lo, "hi": hi, "open_lo": open_lo, "doc": doc})
+
+
+def _range_text(meta: Mapping[str, Any]) -> str:
+    lo, hi = meta["lo"], meta["hi"]
+    left = "(" if meta["open_lo"] else "["
+    lo_s = "-inf" if lo is None else f"{lo:g}"
+    hi_s = "inf)" if hi is None else f"{hi:g}]"
+    return f"{left}{lo_s}, {hi_s}"
+
+
+def _unit(meta: Mapping[str, Any]) -> str:
+    return f" {meta['unit']}" if meta["unit"] else ""
+
+
+def _check_fields(obj: Any, prefix: str = "") -> None:
+    """Check every numeric field of a dataclass against the range in its metadata."""
+    for f in fields(obj):
+        meta = f.metadata
+        if "lo" not in meta:
+            continue
+        name, value = prefix + f.name, getattr(obj, f.name)
+        if value is None and f.default is None:
+            continue
+        want_int = isinstance(f.default, int) and not isinstance(f.default, bool)
+        if isinstance(f.default, bool):
+            if not isinstance(value, bool):
+                raise ParamError(f"{name} = {value!r} must be true or false ({meta['doc']})")
+            continue
+        ok_type = isinstance(value, int) if want_int else isinstance(value, (int, float))
+        if isinstance(value, bool) or not ok_type:
+            kind = "an integer" if want_int else "a number"
+            raise ParamError(f"{name} = {value!r} must be {kind} in {_range_text(meta)}{_unit(meta)} ({meta['doc']})")
+        lo, hi = meta["lo"], meta["hi"]
+        bad = not math.isfinite(value)
+        bad |= lo is not None and (value <= lo if meta["open_lo"] else value < lo)
+        bad |= hi is not None and value > hi
+        if bad:
+            raise ParamError(
+                f"{name} = {value!r} is out of range: allowed {_range_text(meta)}{_unit(meta)} ({meta['doc']})"
+            )
+
+
+@dataclass(frozen=True)
+class Fault:
+    """One faulty (stopped, powered-off) robot.
+
+    Either present from t = 0 at ``x_cm`` (its centre) with angle ``theta_deg``, or striking
+    active robot ``robot`` at the first moment at or after ``at_s`` when that robot is wholly
+    inside the tunnel: it stops where it is, in its lane, parallel (``theta_deg=None``) or at
+    ``theta_deg`` (a failure mid-turn). Angles are in [0, 90] degrees, 0 = parallel to the axis.
+    """
+
+    x_cm: float | None = None
+    theta_deg: float | None = None
+    robot: int | None = None
+    at_s: float | None = None
+    lane: int = 0
+
+    def __post_init__(self) -> None:
+        if (self.x_cm is None) == (self.robot is None):
+            raise ParamError("faults: give either x_cm (present from t = 0) or robot and at_s (a mid-run failure)")
+        if self.robot is not None:
+            if isinstance(self.robot, bool) or not isinstance(self.robot, int) or self.robot < 0:
+                raise ParamError(f"faults.robot = {self.robot!r} must be an active robot's index (an integer >= 0)")
+            if self.at_s is None or not isinstance(self.at_s, (int, float)) or not 0 <= self.at_s < math.inf:
+                raise ParamError(f"faults.at_s = {self.at_s!r} must be a time >= 0 s for a mid-run failure")
+        elif not isinstance(self.x_cm, (int, float)) or not math.isfinite(self.x_cm):
+            raise ParamError(f"faults.x_cm = {self.x_cm!r} must be a number in (0, tunnel_length_cm) cm")
+        if self.theta_deg is not None and (
+            not isinstance(self.theta_deg, (int, float)) or not 0.0 <= self.theta_deg <= 90.0
+        ):
+            raise ParamError(f"faults.theta_deg = {self.theta_deg!r} is out of range: allowed [0, 90] deg or none")
+        if self.lane not in (0, 1):
+            raise ParamError(f"faults.lane = {self.lane!r} must be 0 or 1 (the lane a near-parallel body blocks)")
+
+    @property
+    def present_at_start(self) -> bool:
+        return self.x_cm is not None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {k: v for k, v in dataclasses.asdict(self).items() if v is not None}
+
+
+@dataclass(frozen=True)
+class ContactMapParams:
+    """The per-robot contact map M and its decay (paper Algorithms 1 and 2)."""
+
+    weight: float = _p(1.0, "", 0.0, None, "W, weight of one contact in the map", open_lo=True)
+    w_robot: float = _p(0.9, "", 0.0, 1.0, "w_r, likelihood that a sensed robot-robot contact is one")
+    w_wall: float = _p(0.8, "", 0.0, 1.0, "w_w, likelihood that a sensed robot-wall contact is one")
+    decay: float = _p(0.05, "", 0.0, None, "beta, amount every map entry loses each decay interval")
+    decay_interval_s: float = _p(10.0, "s", 0.0, None, "dC, time between two decays of the map", open_lo=True)
+    bin_cm: float = _p(4.0, "cm", 0.0, None, "width of one map bin along the tunnel", open_lo=True)
+    floor_at_zero: bool = _p(True, "", None, None, "floor map entries at 0 when decaying (a frequency is >= 0)")
+
+
+@dataclass(frozen=True)
+class SensingParams:
+    """Noise of the contact sensors and of odometry."""
+
+    misread_probability: float = _p(0.1, "", 0.0, 1.0, "probability that a contact's type is misread")
+    position_noise_cm: float = _p(8.0, "cm", 0.0, None, "standard deviation of the estimated contact position")
+
+
+@dataclass(frozen=True)
+class FaultPhysicsParams:
+    """How a faulty robot obstructs, and how contacts move it (see docs/model.md)."""
+
+    two_lane_deg: float = _p(30.0, "deg", 0.0, 90.0, "angle at and above which a faulty body blocks both lanes")
+    squeeze_perpendicular: float = _p(
+        0.3, "", 0.0, 1.0, "probability per maneuver of squeezing past a perpendicular faulty robot"
+    )
+    squeeze_at_threshold: float = _p(
+        0.8, "", 0.0, 1.0, "probability per maneuver of squeezing past a body at exactly two_lane_deg"
+    )
+    nudge_going_to_dig: float = _p(
+        0.3, "", 0.0, 1.0, "probability that a contact by a robot going to dig (pressing forward) nudges the body"
+    )
+    nudge_going_home: float = _p(
+        0.1, "", 0.0, 1.0, "probability that a passive contact by a robot going home (backing off) nudges the body"
+    )
+    nudge_rotation_sd_deg: float = _p(3.0, "deg", 0.0, 90.0, "standard deviation of the rotation of a nudge")
+    push_s: float = _p(2.0, "s", 0.0, None, "duration of one active push attempt", open_lo=True)
+    push_success: float = _p(0.5, "", 0.0, 1.0, "probability that one push attempt moves the body a cell home")
+    push_rotation_deg: float = _p(15.0, "deg", 0.0, 90.0, "rotation toward parallel of one successful push")
+
+
+@dataclass(frozen=True)
+class Params:
+    """Everything one replicate needs. Build with :func:`load_scenario` or ``Params()``.
+
+    Nested groups (``contact_map``, ``sensing``, ``fault_physics``) are addressed with dotted
+    names in overrides: ``p.with_overrides({"contact_map.decay": 0.1})``.
+    """
+
+    policy: str = field(default="acr", metadata={"doc": "controller: " + " | ".join(POLICY_NAMES)})
+    n_robots: int = _p(3, "", 1, 100_000, "active robots at the start (faults present at t = 0 come on top)")
+    duration_s: float = _p(1800.0, "s", 0.0, None, "simulated time of one replicate", open_lo=True)
+    tunnel_length_cm: float = _p(300.0, "cm", 0.0, None, "tunnel length, home at x = 0, face at x = L", open_lo=True)
+    cell_cm: float = _p(4.0, "cm", 0.0, None, "lattice cell size dx", open_lo=True)
+    robot_length_cm: float = _p(32.0, "cm", 0.0, None, "robot body length", open_lo=True)
+    robot_width_cm: float = _p(20.0, "cm", 0.0, None, "robot body width (sets a turned body's footprint)", open_lo=True)
+    speed_cm_s: float = _p(10.0, "cm/s", 0.0, None, "cruising speed v; one hop takes dx / v", open_lo=True)
+    hop_jitter: float = _p(0.2, "", 0.0, 0.99, "relative half-width of the uniform jitter of a hop time")
+    wall_contact_rate: float = _p(0.01, "1/cell", 0.0, 1.0, "wall contacts per cell travelled outside the face zone")
+    wall_contact_rate_face: float = _p(0.05, "1/cell", 0.0, 1.0, "wall contacts per cell travelled in the face zone")
+    face_zone_cm: float = _p(40.0, "cm", 0.0, None, "length of the face zone at the end of the tunnel")
+    face_capacity: int = _p(2, "", 1, 2, "robots that can dig at once (one per lane)")
+    maneuver_min_s: float = _p(2.0, "s", 0.0, None, "shortest default maneuver after a contact")
+    maneuver_max_s: float = _p(5.0, "s", 0.0, None, "longest default maneuver after a contact")
+    turn_s: float = _p(3.0, "s", 0.0, None, "time to turn around (reversal, or at the face)")
+    dig_mean_s: float = _p(20.0, "s", 0.0, None, "mean of the exponential digging time", open_lo=True)
+    dig_success_probability: float = _p(0.7, "", 0.0, 1.0, "probability that one dig grabs pellets")
+    pellets_per_success: int = _p(1, "pellets", 0, 1000, "pellet clumps carried home after a successful dig")
+    give_up_s: float = _p(120.0, "s", 0.0, None, "T_g: give up a trip if the face is not reached in this time")
+    rest_s: float = _p(60.0, "s", 0.0, None, "T_r: time spent resting at home in conservative mode")
+    entrance_initial: float = _p(1.0, "", 0.0, 1.0, "P_e(1), entrance probability of the first trip")
+    entrance_step: float = _p(0.1, "", 0.0, 1.0, "dr, change of P_e after a successful or failed trip")
+    reversal_probability: float = _p(
+        0.36, "", 0.0, 1.0, "P_r, probability of giving up on a sensed robot-robot contact while going to dig"
+    )
+    share_weight: float = _p(0.5, "", 0.0, 1.0, "acr_share: weight of the other robot's map in the blend")
+    faults: tuple[Fault, ...] = field(default=(), metadata={"doc": "faulty robots (see Fault)"})
+    trajectory_dt_s: float | None = _p(None, "s", 0.0, None, "sample robot positions this often (none: off)", open_lo=True)
+    map_snapshots_s: tuple[float, ...] = field(default=(), metadata={"doc": "times at which to copy every map"})
+    contact_map: ContactMapParams = field(default_factory=ContactMapParams)
+    sensing: SensingParams = field(default_factory=SensingParams)
+    fault_physics: FaultPhysicsParams = field(default_factory=FaultPhysicsParams)
+
+    def __post_init__(self) -> None:
+        if self.policy not in POLICY_NAMES:
+            raise ParamError(f"policy = {self.policy!r} is unknown: allowed {', '.join(POLICY_NAMES)}")
+        faults = tuple(self.faults)
+        object.__setattr__(self, "faults", faults)
+        object.__setattr__(self, "map_snapshots_s", tuple(float(t) for t in self.map_snapshots_s))
+        _check_fields(self)
+        for group in ("contact_map", "sensing", "fault_physics"):
+            _check_fields(getattr(self, group), prefix=group + ".")
+        if self.cell_cm > self.robot_length_cm:
+            raise ParamError(f"cell_cm = {self.cell_cm:g} must not exceed robot_length_cm = {self.robot_length_cm:g}")
+        if self.tunnel_length_cm < 2 * self.robot_length_cm:
+            raise ParamError(
+                f"tunnel_length_cm = {self.tunnel_length_cm:g} is shorter than two robots "
+                f"(allowed >= {2 * self.robot_length_cm:g} cm)"
+            )
+        if self.maneuver_min_s > self.maneuver_max_s:
+            raise ParamError(f"maneuver_min_s = {self.maneuver_min_s:g} exceeds maneuver_max_s = {self.maneuver_max_s:g}")
+        if self.face_zone_cm > self.tunnel_length_cm:
+            raise ParamError(f"face_zone_cm = {self.face_zone_cm:g} exceeds tunnel_length_cm = {self.tunnel_length_cm:g}")
+        if self.fault_physics.two_lane_deg <= 0.0:
+            raise ParamError("fault_physics.two_lane_deg must be > 0 deg (0 would make a parallel body block both lanes)")
+        for f in faults:
+            if not isinstance(f, Fault):
+                raise ParamError(f"faults: {f!r} is not a Fault")
+            if f.present_at_start and not 0.0 < f.x_cm < self.tunnel_length_cm:  # type: ignore[operator]
+                raise ParamError(f"faults.x_cm = {f.x_cm!r} is outside the tunnel: allowed (0, {self.tunnel_length_cm:g}) cm")
+            if f.robot is not None and f.robot >= self.n_robots:
+                raise ParamError(f"faults.robot = {f.robot} is not an active robot: allowed 0 to {self.n_robots - 1}")
+        if any(t < 0 for t in self.map_snapshots_s):
+            raise ParamError("map_snapshots_s: times must be >= 0 s")
+
+    # --- conversions -------------------------------------------------------------------
+
+    def to_dict(self) -> dict[str, Any]:
+        """Nested plain dict (faults as a list of dicts), the form of a scenario TOML file."""
+        d = dataclasses.asdict(self)
+        d["faults"] = [f.to_dict() for f in self.faults]
+        d["map_snapshots_s"] = list(self.map_snapshots_s)
+        return d
+
+    def flat(self) -> dict[str, Any]:
+        """Dotted names to values; faults as a compact string. Used for result columns."""
+        out: dict[str, Any] = {}
+        for k, v in self.to_dict().items():
+            if isinstance(v, dict):
+                out.update({f"{k}.{kk}": vv for kk, vv in v.items()})
+            elif k == "faults":
+                out[k] = ";".join(",".join(f"{a}={b}" for a, b in f.items()) for f in v)
+            elif k == "map_snapshots_s":
+                out[k] = ",".join(f"{t:g}" for t in v)
+            else:
+                out[k] = v
+        return out
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Params:
+        """Build from a nested dict as written by :meth:`to_dict` or read from TOML."""
+        d = dict(d)
+        _reject_unknown(d, {f.name for f in fields(cls)}, "")
+        groups = {"contact_map": ContactMapParams, "sensing": SensingParams, "fault_physics": FaultPhysicsParams}
+        for name, kind in groups.items():
+            if name in d:
+                sub = d[name]
+                if isinstance(sub, kind):
+                    continue
+                if not isinstance(sub, Mapping):
+                    raise ParamError(f"{name} must be a table of parameters, got {sub!r}")
+                _reject_unknown(sub, {f.name for f in fields(kind)}, name + ".")
+                d[name] = kind(**sub)
+        if "faults" in d:
+            d["faults"] = tuple(_to_fault(f) for f in (d["faults"] or ()))
+        try:
+            return cls(**d)
+        except TypeError as e:  # wrong shape of a value, e.g. a table where a number belongs
+            raise ParamError(str(e)) from None
+
+    def with_overrides(self, overrides: Mapping[str, Any]) -> Params:
+        """A new Params with ``overrides`` (dotted names for nested groups) applied."""
+        d = self.to_dict()
+        for key, value in overrides.items():
+            head, _, tail = key.partition(".")
+            if tail:
+                if head not in d or not isinstance(d[head], dict):
+                    _reject_unknown({key: 0}, set(self.flat()), "")
+                _reject_unknown({tail: 0}, set(d[head]), head + ".")
+                d[head][tail] = value
+            else:
+                _reject_unknown({head: 0}, set(d), "")
+                if isinstance(d[head], dict) and isinstance(value, Mapping):
+                    d[head].update(value)
+                else:
+                    d[head] = value
+        return Params.from_dict(d)
+
+
+def _to_fault(f: Any) -> Fault:
+    if isinstance(f, Fault):
+        return f
+    if isinstance(f, Mapping):
+        _reject_unknown(f, {x.name for x in fields(Fault)}, "faults.")
+        return Fault(**f)
+    raise ParamError(f"faults: {f!r} is neither a Fault nor a table")
+
+
+def _reject_unknown(d: Mapping[str, Any], known: Iterable[str], prefix: str) -> None:
+    known = set(known)
+    for key in d:
+        if key not in known:
+            close = difflib.get_close_matches(key, known, n=1)
+            hint = f"; did you mean {prefix}{close[0]}?" if close else ""
+            raise ParamError(f"unknown parameter {prefix}{key!r}{hint}")
+
+
+def scenario_names() -> list[str]:
+    """Names of the built-in scenarios (TOML files under data/scenarios/)."""
+    return sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
+
+
+def load_scenario(name_or_path: str | Path) -> Params:
+    """A built-in scenario by name, or a TOML file of the same form by path."""
+    path = Path(name_or_path)
+    if not path.suffix and not path.exists():
+        path = SCENARIO_DIR / f"{name_or_path}.toml"
+        if not path.exists():
+            raise ParamError(f"scenario {str(name_or_path)!r} is unknown: built-in {', '.join(scenario_names())}, or a .toml path")
+    try:
+        data = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise ParamError(f"scenario file {str(path)!r} does not exist") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ParamError(f"scenario {path.name}: malformed TOML: {e}") from None
+    data.pop("description", None)
+    return Params.from_dict(data)
+
+
+def scenario_description(name: str) -> str:
+    data = tomllib.loads((SCENARIO_DIR / f"{name}.toml").read_text())
+    return str(data.get("description", ""))
+
+
+def describe_fields() -> list[tuple[str, Any, str, str, str]]:
+    """(dotted name, default, unit, allowed range, meaning) for every parameter."""
+    rows = []
+
+    def walk(cls: type, prefix: str) -> None:
+        for f in fields(cls):
+            if f.name in ("contact_map", "sensing", "fault_physics"):
+                walk(type(getattr(Params(), f.name)), f.name + ".")
+                continue
+            m = f.metadata
+            default = f.default if f.default is not dataclasses.MISSING else f.default_factory()  # type: ignore[misc]
+            rng = _range_text(m) if "lo" in m and m["lo"] is not None or m.get("hi") is not None else ""
+            rows.append((prefix + f.name, default, m.get("unit", ""), rng, m.get("doc", "")))
+
+    walk(Params, "")
+    return rows

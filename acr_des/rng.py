@@ -1,0 +1,81 @@
+"""One SeedSequence per replicate, spawned into a named, buffered stream per stochastic element.
+
+Named streams mean Baseline and ACR under the same seed draw the same environment noise for
+the same element (motion jitter, wall contacts, sensing, digging, fault mechanics) for as
+long as their histories agree. Draws are buffered because a NumPy call per scalar costs
+about a microsecond, more than the simulator's whole per-hop logic.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+STREAM_NAMES = ("motion", "contacts", "sensing", "decisions", "digging", "faults")
+_BUFFER = 512
+
+
+def as_seed_sequence(seed: int | np.random.SeedSequence) -> np.random.SeedSequence:
+    if isinstance(seed, np.random.SeedSequence):
+        return seed
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed = {seed!r} must be an integer >= 0 or a numpy SeedSequence")
+    return np.random.SeedSequence(int(seed))
+
+
+def child(ss: np.random.SeedSequence, i: int) -> np.random.SeedSequence:
+    """The i-th child of ``ss``, as ``ss.spawn`` would make it, without mutating ``ss``."""
+    return np.random.SeedSequence(ss.entropy, spawn_key=(*ss.spawn_key, i), pool_size=ss.pool_size)
+
+
+class Stream:
+    """A buffered source of uniforms and standard normals from one Generator."""
+
+    __slots__ = ("_gen", "_u", "_iu", "_z", "_iz")
+
+    def __init__(self, ss: np.random.SeedSequence) -> None:
+        self._gen = np.random.Generator(np.random.PCG64(ss))
+        self._u: list[float] = []
+        self._iu = 0
+        self._z: list[float] = []
+        self._iz = 0
+
+    def uniform(self) -> float:
+        """U(0, 1)."""
+        i = self._iu
+        if i == len(self._u):
+            self._u = self._gen.random(_BUFFER).tolist()
+            i = 0
+        self._iu = i + 1
+        return self._u[i]
+
+    def normal(self) -> float:
+        """N(0, 1)."""
+        i = self._iz
+        if i == len(self._z):
+            self._z = self._gen.standard_normal(_BUFFER).tolist()
+            i = 0
+        self._iz = i + 1
+        return self._z[i]
+
+    def exponential(self, mean: float) -> float:
+        # 1 - u lies in (0, 1], so the log is finite
+        return -mean * math.log(1.0 - self.uniform())
+
+
+class Streams:
+    """The named streams of one replicate: ``Streams(seed).motion.uniform()``."""
+
+    def __init__(self, seed: int | np.random.SeedSequence) -> None:
+        ss = as_seed_sequence(seed)
+        self.seed_sequence = ss
+        for i, name in enumerate(STREAM_NAMES):
+            setattr(self, name, Stream(child(ss, i)))
+
+    motion: Stream
+    contacts: Stream
+    sensing: Stream
+    decisions: Stream
+    digging: Stream
+    faults: Stream

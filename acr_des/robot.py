@@ -1,0 +1,292 @@
+"""The robot controller: the paper's two-layer FSM as one SimPy generator process.
+
+Top layer, each trip: enter with probability P_e (Active mode) or rest for T_r
+(Conservative mode); P_e moves by +/- dr after each trip, clamped to [0, 1]. Bottom layer:
+GoingToDig -> Digging -> GoingHome, with contact handling from every state but Resting.
+
+A robot's body is the run of cells lo..lo+len-1 in one lane; cells below 0 are home. It
+advances one cell per hop (one SimPy timeout). A hop into a held lane-cell is a contact
+with whoever holds it; wall contacts arrive as a hazard accumulated per cell travelled.
+There are no interrupts: a mid-run failure is a time compared once per hop.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Generator
+from enum import IntEnum
+from typing import TYPE_CHECKING, Any
+
+from acr_des.contact_map import ContactMap, share_maps
+from acr_des.tunnel import FREE, is_fault_code
+
+if TYPE_CHECKING:
+    from acr_des.model import Model
+
+ProcessGen = Generator[Any, Any, Any]
+
+
+class State(IntEnum):
+    AT_HOME = 0
+    RESTING = 1
+    GOING_TO_DIG = 2
+    DIGGING = 3
+    GOING_HOME = 4
+    FAULTY = 5
+
+    @property
+    def label(self) -> str:
+        return self.name.lower()
+
+
+# what a hop ran into
+WALL, ROBOT, FAULT = "wall", "robot", "fault"
+# how a robot answered a contact
+PASSIVE, REVERSAL, ACTIVE = "passive", "reversal", "acr"
+# how a leg of a trip ended
+AT_FACE, REACHED_HOME, GAVE_UP, BROKE_DOWN = range(4)
+
+
+class Robot:
+    """One active robot. Its process is :meth:`run`; the model owns the environment and RNG."""
+
+    def __init__(self, index: int, model: Model) -> None:
+        p = model.params
+        self.id = index
+        self.model = model
+        self.env = model.env
+        self.p = p
+        self.len = model.body_cells
+        self.lane = 0
+        self.lo = -self.len  # wholly at home
+        self.heading = 1
+        self.state = State.AT_HOME
+        self.p_e = p.entrance_initial
+        self.map = ContactMap(p.contact_map, p.tunnel_length_cm, p.robot_length_cm) if model.policy.uses_map else None
+        self.hazard = model.rng.contacts.exponential(1.0)
+        self.fail_at = math.inf
+        self.fail_theta: float | None = None
+        self.failed = False
+        # counters for the robots table
+        self.trips = self.successes = self.pellets = 0
+        self.hops = self.waits = self.n_contacts = 0
+        self.blocked_s = 0.0
+
+    # --- geometry ----------------------------------------------------------------------
+
+    @property
+    def in_tunnel(self) -> bool:
+        return self.lo + self.len > 0 and not self.failed
+
+    def cells(self) -> set[tuple[int, int]]:
+        if not self.in_tunnel:
+            return set()
+        n = self.model.tunnel.n_cells
+        return {(self.lane, c) for c in range(max(self.lo, 0), min(self.lo + self.len, n))}
+
+    def x_cm(self) -> float:
+        """Centre of the body; 0 while at home."""
+        return max((self.lo + self.len / 2) * self.p.cell_cm, 0.0)
+
+    def front_cm(self) -> float:
+        return (self.lo + self.len if self.heading > 0 else self.lo) * self.p.cell_cm
+
+    def next_cell(self) -> int:
+        return self.lo + self.len if self.heading > 0 else self.lo - 1
+
+    # --- process -------------------------------------------------------------------------
+
+    def run(self) -> ProcessGen:
+        p, env, decide = self.p, self.env, self.model.rng.decisions
+        while True:
+            if decide.uniform() < self.p_e:
+                success = yield from self.trip()
+                if success is None:  # broke down: this robot is now a faulty body
+                    return
+                step = p.entrance_step if success else -p.entrance_step
+                self.p_e = min(max(self.p_e + step, 0.0), 1.0)
+            else:
+                self.state = State.RESTING
+                self.waits += 1
+                yield env.timeout(p.rest_s)
+
+    def trip(self) -> Generator[Any, Any, bool | None]:
+        """One Active-mode trip. True if it brought pellets home, None if it broke down."""
+        p, env, m = self.p, self.env, self.model
+        self.trips += 1
+        t0 = env.now
+        self.state, self.heading, self.lo = State.GOING_TO_DIG, 1, -self.len
+        self.lane = 0 if m.rng.decisions.uniform() < 0.5 else 1
+        leg = yield from self.travel(t0)
+        if leg == BROKE_DOWN:
+            return None
+        carrying = 0
+        while leg == AT_FACE and m.diggers >= p.face_capacity:  # room to dig: wait, within T_g
+            if env.now - t0 > p.give_up_s:
+                leg = GAVE_UP
+                break
+            yield from self.wait(self.maneuver_s())
+        if leg == AT_FACE:
+            self.state = State.DIGGING
+            m.diggers += 1
+            yield from self.wait(m.rng.digging.exponential(p.dig_mean_s))
+            m.diggers -= 1
+            if m.rng.digging.uniform() < p.dig_success_probability:
+                carrying = p.pellets_per_success
+                m.pellets_dug += carrying
+        yield from self.wait(p.turn_s)
+        self.state, self.heading = State.GOING_HOME, -1
+        leg = yield from self.travel(t0)
+        if leg == BROKE_DOWN:
+            return None
+        self.state = State.AT_HOME
+        if carrying:
+            self.pellets += carrying
+            self.successes += 1
+            m.record_deposit(self, carrying)
+        return carrying > 0
+
+    def wait(self, dt: float) -> ProcessGen:
+        self.waits += 1
+        yield self.env.timeout(dt)
+
+    def maneuver_s(self) -> float:
+        p = self.p
+        return p.maneuver_min_s + (p.maneuver_max_s - p.maneuver_min_s) * self.model.rng.contacts.uniform()
+
+    def travel(self, t0: float) -> Generator[Any, Any, int]:
+        """Hop toward the face (heading +1) or home (-1) until the leg ends. The hot path."""
+        m, p, env = self.model, self.p, self.env
+        n, length = m.tunnel.n_cells, self.len
+        occ = m.tunnel.occ
+        hop_s, jitter = p.cell_cm / p.speed_cm_s, p.hop_jitter
+        motion = m.rng.motion.uniform
+        face_cell = m.face_cell
+        rate, rate_face = p.wall_contact_rate, p.wall_contact_rate_face
+        give_up_s = p.give_up_s
+        while True:
+            lo, h = self.lo, self.heading
+            if h > 0:
+                nxt = lo + length
+                if nxt >= n:
+                    return AT_FACE
+                if env.now - t0 > give_up_s:
+                    return GAVE_UP
+            else:
+                if lo + length <= 0:
+                    return REACHED_HOME
+                nxt = lo - 1
+            if env.now >= self.fail_at and lo >= 0 and self.model.strike(self):
+                return BROKE_DOWN
+            row = occ[self.lane]
+            code = row[nxt] if nxt >= 0 else FREE
+            if code == FREE:
+                if nxt >= 0:  # a negative index would wrap to the face end of the list
+                    row[nxt] = self.id
+                tail = lo if h > 0 else lo + length - 1
+                if tail >= 0:
+                    row[tail] = FREE
+                self.lo = lo + h
+                self.hops += 1
+                yield env.timeout(hop_s * (1.0 + jitter * (2.0 * motion() - 1.0)))
+                self.hazard -= rate_face if nxt >= face_cell else rate
+                if self.hazard <= 0.0:
+                    self.hazard = m.rng.contacts.exponential(1.0)
+                    if (yield from self.contact(WALL, FREE)) == REVERSAL:
+                        return GAVE_UP
+            elif h > 0 and nxt >= face_cell and is_fault_code(code) and m.diggers < p.face_capacity:
+                return AT_FACE  # a faulty body in the face zone: dig from beside it
+            elif (yield from self.contact(FAULT if is_fault_code(code) else ROBOT, code)) == REVERSAL:
+                return GAVE_UP
+
+    # --- contacts ------------------------------------------------------------------------
+
+    def contact(self, true_type: str, code: int) -> Generator[Any, Any, str]:
+        """Sense, update the map, choose a response (Algorithm 2) and carry it out."""
+        m, p, env = self.model, self.p, self.env
+        start = env.now
+        sensing = m.rng.sensing
+        sensed_robot = true_type != WALL
+        if sensing.uniform() < p.sensing.misread_probability:
+            sensed_robot = not sensed_robot
+        x_true = self.front_cm()
+        est_x = x_true + p.sensing.position_noise_cm * sensing.normal()
+        r_c = math.nan
+        if self.map is not None:
+            self.map.add(start, est_x, sensed_robot)
+            r_c = self.map.r_c(start, est_x)
+        u = m.rng.decisions.uniform()
+        if self.state == State.GOING_TO_DIG and sensed_robot and u < p.reversal_probability:
+            response = REVERSAL
+        elif self.state == State.GOING_HOME and sensed_robot and m.policy.pushes(r_c, u):
+            response = ACTIVE
+        else:
+            response = PASSIVE
+        if true_type == FAULT and response != ACTIVE:
+            m.passive_nudge(self, code)
+        elif true_type == ROBOT and m.policy.shares_maps:
+            other = m.robots[code]
+            if self.map is not None and other.map is not None:
+                share_maps(self.map, other.map, start, p.share_weight)
+        self.n_contacts += 1
+        m.record_contact(self, true_type, sensed_robot, x_true, est_x, r_c, response)
+        if response == PASSIVE:
+            yield from self.wait(self.maneuver_s())
+            if true_type != WALL:
+                self.get_around()
+        elif response == ACTIVE:
+            m.acr_activations += 1
+            yield from self.push_until_clear()
+        self.blocked_s += env.now - start
+        return response
+
+    def get_around(self) -> None:
+        """After a default maneuver: change lane, or squeeze past a two-lane faulty body."""
+        m = self.model
+        code = m.tunnel.occupant(self.lane, self.next_cell())
+        if code == FREE:
+            return
+        if is_fault_code(code):
+            fault = m.fault_by_code[code]
+            if fault.blocks_both_lanes:
+                if m.rng.faults.uniform() < fault.squeeze_probability():
+                    self.squeeze_past(fault.lo, fault.hi)
+                return
+        self.change_lane()
+
+    def change_lane(self) -> bool:
+        t, other = self.model.tunnel, 1 - self.lane
+        hi = self.lo + self.len
+        if not t.span_free(other, self.lo, hi):
+            return False
+        t.clear(self.lane, self.lo, hi, self.id)
+        t.fill(other, self.lo, hi, self.id)
+        self.lane = other
+        return True
+
+    def squeeze_past(self, f_lo: int, f_hi: int) -> bool:
+        t = self.model.tunnel
+        new_lo = f_hi if self.heading > 0 else f_lo - self.len
+        if not t.span_free(self.lane, new_lo, new_lo + self.len):
+            return False
+        t.clear(self.lane, self.lo, self.lo + self.len, self.id)
+        t.fill(self.lane, new_lo, new_lo + self.len, self.id)
+        self.lo = new_lo
+        return True
+
+    def push_until_clear(self) -> ProcessGen:
+        """Active Contact Response: push toward home until the way is clear or T_g passes."""
+        m, p, env = self.model, self.p, self.env
+        start = env.now
+        while True:
+            yield from self.wait(p.fault_physics.push_s)
+            code = m.tunnel.occupant(self.lane, self.next_cell())
+            if is_fault_code(code):
+                m.active_push(self, code)
+                code = m.tunnel.occupant(self.lane, self.next_cell())
+            if code == FREE:
+                return
+            if env.now - start >= p.give_up_s:  # no progress: fall back to the default maneuver
+                yield from self.wait(self.maneuver_s())
+                self.get_around()
+                return

@@ -1,0 +1,79 @@
+"""The 1D two-lane lattice: which body holds each lane-cell. No SimPy here.
+
+Cell ``c`` spans [c * dx, (c + 1) * dx) along the tunnel; home is x < 0 and the face is at
+x = n_cells * dx. Cells below 0 are the home area, which has room for everyone, so they are
+not stored and always read as free. A lane-cell holds at most one body: every method that
+places a body checks first, and :meth:`Tunnel.check` verifies the whole grid.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+FREE = -1  # occupant code of an empty lane-cell; robots are 0..N-1, faults are FAULT_BASE - j
+FAULT_BASE = -2
+LANES = 2
+
+
+def fault_code(j: int) -> int:
+    return FAULT_BASE - j
+
+
+def is_fault_code(code: int) -> bool:
+    return code <= FAULT_BASE
+
+
+class Tunnel:
+    """Lane-cell occupancy. ``occ[lane][cell]`` is FREE or the code of the body there.
+
+    The lists are public on purpose: the robot process reads them on its hot path, where a
+    method call per hop would cost more than the rest of the hop's logic.
+    """
+
+    def __init__(self, n_cells: int) -> None:
+        if n_cells < 1:
+            raise ValueError("a tunnel needs at least one cell")
+        self.n_cells = n_cells
+        self.occ: list[list[int]] = [[FREE] * n_cells for _ in range(LANES)]
+
+    def occupant(self, lane: int, cell: int) -> int:
+        """Who holds (lane, cell); FREE in the home area and beyond the face never holds anyone."""
+        if 0 <= cell < self.n_cells:
+            return self.occ[lane][cell]
+        return FREE
+
+    def span_free(self, lane: int, lo: int, hi: int, allow: int = FREE) -> bool:
+        """True if cells lo..hi-1 of ``lane`` are free (or held by ``allow``) and none is past the face."""
+        if hi > self.n_cells:
+            return False
+        row = self.occ[lane]
+        return all(row[c] in (FREE, allow) for c in range(max(lo, 0), hi))
+
+    def fill(self, lane: int, lo: int, hi: int, code: int) -> None:
+        """Mark cells lo..hi-1 of ``lane`` (clipped to the tunnel) as held by ``code``."""
+        row = self.occ[lane]
+        for c in range(max(lo, 0), min(hi, self.n_cells)):
+            row[c] = code
+
+    def clear(self, lane: int, lo: int, hi: int, code: int) -> None:
+        """Free the cells lo..hi-1 of ``lane`` that ``code`` holds."""
+        row = self.occ[lane]
+        for c in range(max(lo, 0), min(hi, self.n_cells)):
+            if row[c] == code:
+                row[c] = FREE
+
+    def cells_of(self, code: int) -> set[tuple[int, int]]:
+        return {(lane, c) for lane in range(LANES) for c, o in enumerate(self.occ[lane]) if o == code}
+
+    def check(self, bodies: Iterable[tuple[int, set[tuple[int, int]]]]) -> None:
+        """Assert that the grid holds exactly the given bodies' cells, each cell at most once."""
+        expected: dict[tuple[int, int], int] = {}
+        for code, cells in bodies:
+            for cell in cells:
+                if cell in expected:
+                    raise AssertionError(f"lane-cell {cell} claimed by {expected[cell]} and {code}")
+                expected[cell] = code
+        for lane in range(LANES):
+            for c, o in enumerate(self.occ[lane]):
+                if expected.get((lane, c), FREE) != o:
+                    raise AssertionError(f"lane-cell {(lane, c)} holds {o}, expected {expected.get((lane, c), FREE)}")
