@@ -143,15 +143,15 @@ class FaultPhysicsParams:
         0.8, "", 0.0, 1.0, "probability per maneuver of squeezing past a body at exactly two_lane_deg"
     )
     nudge_going_to_dig: float = _p(
-        0.3, "", 0.0, 1.0, "probability that a contact by a robot going to dig (pressing forward) nudges the body"
+        0.2, "", 0.0, 1.0, "probability that a contact by a robot going to dig (pressing forward) nudges the body"
     )
     nudge_going_home: float = _p(
         0.1, "", 0.0, 1.0, "probability that a passive contact by a robot going home (backing off) nudges the body"
     )
     nudge_rotation_sd_deg: float = _p(3.0, "deg", 0.0, 90.0, "standard deviation of the rotation of a nudge")
     push_s: float = _p(2.0, "s", 0.0, None, "duration of one active push attempt", open_lo=True)
-    push_success: float = _p(0.5, "", 0.0, 1.0, "probability that one push attempt moves the body a cell home")
-    push_rotation_deg: float = _p(15.0, "deg", 0.0, 90.0, "rotation toward parallel of one successful push")
+    push_success: float = _p(0.2, "", 0.0, 1.0, "probability that one push attempt moves the body a cell home")
+    push_rotation_deg: float = _p(5.0, "deg", 0.0, 90.0, "rotation toward parallel of one successful push")
 
 
 @dataclass(frozen=True)
