@@ -5,7 +5,7 @@ beside each band we check the difference is larger than the replicates' own nois
 pass is not a fluke of these 30 seeds.
 """
 
-import importlib.util
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -13,9 +13,9 @@ import pytest
 
 from acr_des import load_scenario
 
-spec = importlib.util.spec_from_file_location("calibrate", Path(__file__).parents[1] / "studies" / "calibrate.py")
-calibrate = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(calibrate)
+# importable by name, so the process pool's workers can unpickle its functions
+sys.path.insert(0, str(Path(__file__).parents[1] / "studies"))
+import calibrate  # noqa: E402
 
 
 @pytest.fixture(scope="module")
