@@ -1,0 +1,215 @@
+"""Parameters: scenarios, overrides, round trips and validation (one-line errors naming the field)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import pytest
+
+from acr_des import Fault, ParamError, Params, load_scenario, scenario_names
+from acr_des.params import describe_fields
+
+
+def test_paper_scenario_is_the_papers_experiment() -> None:
+    p = load_scenario("paper")
+    assert (p.n_robots, p.tunnel_length_cm, p.duration_s) == (3, 300.0, 1800.0)
+    assert len(p.faults) == 1
+    f = p.faults[0]
+    assert f.present_at_start and f.x_cm == 150.0 and f.theta_deg == 90.0
+
+
+def test_builtin_scenarios() -> None:
+    names = scenario_names()
+    assert {"paper", "no_fault", "midrun_failure"} <= set(names)
+    assert load_scenario("no_fault").faults == ()
+    mid = load_scenario("midrun_failure").faults
+    assert len(mid) == 1 and not mid[0].present_at_start and mid[0].robot == 0 and mid[0].at_s == 600.0
+
+
+def test_params_are_frozen_and_overrides_make_new_objects() -> None:
+    p = load_scenario("paper")
+    q = p.with_overrides({"policy": "baseline", "contact_map.decay": 0.1, "n_robots": 5})
+    assert (p.policy, p.contact_map.decay, p.n_robots) != (q.policy, q.contact_map.decay, q.n_robots)
+    assert (q.policy, q.contact_map.decay, q.n_robots) == ("baseline", 0.1, 5)
+    assert q.faults == p.faults  # untouched fields carry over
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        p.n_robots = 4  # type: ignore[misc]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        p.contact_map.decay = 1.0  # type: ignore[misc]
+
+
+def test_override_forms() -> None:
+    p = Params()
+    nested = p.with_overrides({"sensing": {"misread_probability": 0.2}})
+    dotted = p.with_overrides({"sensing.misread_probability": 0.2})
+    assert nested == dotted and nested.sensing.position_noise_cm == p.sensing.position_noise_cm
+    faults = [Fault(x_cm=100.0, theta_deg=45.0), Fault(robot=0, at_s=600.0)]
+    q = p.with_overrides({"faults": faults})
+    assert q.faults == tuple(faults)
+    assert p.with_overrides({"faults": [{"x_cm": 100.0, "theta_deg": 45.0}]}).faults == (faults[0],)
+    assert q.with_overrides({"faults": []}).faults == ()
+
+
+@pytest.mark.parametrize("name", ["paper", "no_fault", "midrun_failure"])
+def test_dict_round_trip(name: str) -> None:
+    p = load_scenario(name)
+    assert Params.from_dict(p.to_dict()) == p
+    flat = p.flat()
+    assert flat["contact_map.decay"] == p.contact_map.decay
+    assert flat["fault_physics.push_success"] == p.fault_physics.push_success
+    assert all(not isinstance(v, dict) for v in flat.values())
+
+
+def test_toml_file_scenario_equals_builtin(tmp_path: Path) -> None:
+    text = (Path(__file__).resolve().parent.parent / "data" / "scenarios" / "paper.toml").read_text()
+    path = tmp_path / "mine.toml"
+    path.write_text(text + "\n[sensing]\nmisread_probability = 0.25\n")
+    p = load_scenario(path)
+    assert p == load_scenario("paper").with_overrides({"sensing.misread_probability": 0.25})
+    assert load_scenario(str(path)) == p
+
+
+def test_every_parameter_is_documented() -> None:
+    rows = describe_fields()
+    names = [r[0] for r in rows]
+    assert set(names) == set(Params().flat())
+    for name, _default, unit, rng, doc in rows:
+        assert doc, f"{name} has no meaning"
+        value = Params().flat()[name]
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            assert rng, f"{name} has no allowed range"
+            assert unit or name in _UNITLESS, f"{name} has no unit"
+
+
+# counts and probabilities: no unit is the right unit
+_UNITLESS = {
+    "n_robots",
+    "face_capacity",
+    "hop_jitter",
+    "dig_success_probability",
+    "entrance_initial",
+    "entrance_step",
+    "reversal_probability",
+    "share_weight",
+    "contact_map.weight",
+    "contact_map.w_robot",
+    "contact_map.w_wall",
+    "contact_map.decay",
+    "sensing.misread_probability",
+    "fault_physics.squeeze_perpendicular",
+    "fault_physics.squeeze_at_threshold",
+    "fault_physics.nudge_going_to_dig",
+    "fault_physics.nudge_going_home",
+    "fault_physics.push_success",
+}
+
+
+# (override, the field the message must name, a word of what is allowed)
+BAD = [
+    ({"reversal_probability": 1.5}, "reversal_probability", "[0, 1]"),
+    ({"reversal_probability": -0.1}, "reversal_probability", "[0, 1]"),
+    ({"sensing.misread_probability": 2.0}, "sensing.misread_probability", "[0, 1]"),
+    ({"fault_physics.push_success": -1.0}, "fault_physics.push_success", "[0, 1]"),
+    ({"contact_map.w_robot": 1.01}, "contact_map.w_robot", "[0, 1]"),
+    ({"robot_length_cm": -3.0}, "robot_length_cm", "(0, inf)"),
+    ({"tunnel_length_cm": -300.0}, "tunnel_length_cm", "(0, inf)"),
+    ({"sensing.position_noise_cm": -1.0}, "sensing.position_noise_cm", "[0, inf)"),
+    ({"cell_cm": 0.0}, "cell_cm", "(0, inf)"),
+    ({"cell_cm": 40.0}, "cell_cm", "robot_length_cm"),
+    ({"tunnel_length_cm": 20.0}, "tunnel_length_cm", "allowed"),
+    ({"duration_s": 0.0}, "duration_s", "(0, inf)"),
+    ({"duration_s": math.inf}, "duration_s", "(0, inf)"),
+    ({"n_robots": 0}, "n_robots", "[1,"),
+    ({"n_robots": 2.5}, "n_robots", "integer"),
+    ({"speed_cm_s": "fast"}, "speed_cm_s", "number"),
+    ({"contact_map.floor_at_zero": 1}, "contact_map.floor_at_zero", "true or false"),
+    ({"maneuver_min_s": 9.0}, "maneuver_min_s", "maneuver_max_s"),
+    ({"policy": "greedy"}, "policy", "baseline"),
+    ({"faults": [Fault(x_cm=400.0, theta_deg=90.0)]}, "faults.x_cm", "(0, 300)"),
+    ({"faults": [{"x_cm": -5.0}]}, "faults.x_cm", "(0, 300)"),
+    ({"faults": [{"x_cm": 299.0, "theta_deg": 0.0}]}, "faults.x_cm", "face"),
+    ({"faults": [{"x_cm": 150.0, "theta_deg": 100.0}]}, "faults.theta_deg", "[0, 90]"),
+    ({"faults": [{"x_cm": 150.0, "lane": 2}]}, "faults.lane", "0 or 1"),
+    ({"faults": [{"robot": 5, "at_s": 1.0}]}, "faults.robot", "0 to 2"),
+    ({"faults": [{"robot": 0}]}, "faults.at_s", ">= 0"),
+    ({"faults": [{"x_cm": 150.0, "bogus": 1}]}, "bogus", "unknown"),
+    ({"nope": 1}, "nope", "unknown"),
+    ({"contact_map.nope": 1}, "nope", "unknown"),
+    ({"nope.x": 1}, "nope", "unknown"),
+    ({"contact_map": 3}, "contact_map", "table"),
+]
+
+
+@pytest.mark.parametrize(("override", "field", "allowed"), BAD, ids=[str(b[0]) for b in BAD])
+def test_bad_values_give_one_line_naming_the_field(override: dict, field: str, allowed: str) -> None:
+    p = load_scenario("paper")
+    with pytest.raises(ParamError) as e:
+        # faults are checked against the tunnel when the model is built, others at construction
+        from acr_des.model import Model
+
+        Model(p.with_overrides(override), 0)
+    msg = str(e.value)
+    assert "\n" not in msg
+    assert field in msg and allowed in msg, msg
+
+
+def test_close_misspelling_gets_a_hint() -> None:
+    with pytest.raises(ParamError, match="did you mean reversal_probability"):
+        Params().with_overrides({"reversal_probabilty": 0.5})
+
+
+def test_unknown_and_malformed_scenarios(tmp_path: Path) -> None:
+    with pytest.raises(ParamError, match="'nope' is unknown.*paper"):
+        load_scenario("nope")
+    bad = tmp_path / "bad.toml"
+    bad.write_text('policy = "acr"\nn_robots = [\n')
+    with pytest.raises(ParamError, match="malformed TOML"):
+        load_scenario(bad)
+    with pytest.raises(ParamError, match="does not exist"):
+        load_scenario(tmp_path / "missing.toml")
+    wrong = tmp_path / "wrong.toml"
+    wrong.write_text('policy = "acr"\n[sensing]\nmisread_probability = 2.0\n')
+    with pytest.raises(ParamError, match=r"sensing\.misread_probability = 2\.0 is out of range"):
+        load_scenario(wrong)
+
+
+def test_fault_needs_one_of_its_two_forms() -> None:
+    with pytest.raises(ParamError, match="either x_cm"):
+        Fault()
+    with pytest.raises(ParamError, match="either x_cm"):
+        Fault(x_cm=150.0, robot=0, at_s=1.0)
+    assert Fault(robot=1, at_s=0.0).present_at_start is False
+    assert Fault(x_cm=1.0).to_dict() == {"x_cm": 1.0, "lane": 0}
+
+
+# --- core bugs found while writing these tests (see the report) ---------------------------
+
+
+@pytest.mark.xfail(strict=True, reason="core bug: faults = <a number> escapes as TypeError, not ParamError")
+def test_faults_not_a_list_is_a_param_error() -> None:
+    with pytest.raises(ParamError, match="faults"):
+        Params().with_overrides({"faults": 3})
+
+
+@pytest.mark.xfail(strict=True, reason="core bug: map_snapshots_s = <a number> gives \"'int' object is not iterable\"")
+def test_map_snapshots_not_a_list_names_the_field() -> None:
+    with pytest.raises(ParamError, match="map_snapshots_s"):
+        Params().with_overrides({"map_snapshots_s": 5})
+
+
+@pytest.mark.xfail(strict=True, reason="core bug: Fault accepts booleans as numbers (x_cm=true is read as 1 cm)")
+@pytest.mark.parametrize(
+    "kwargs",
+    [{"x_cm": True}, {"x_cm": 150.0, "theta_deg": True}, {"robot": 0, "at_s": True}, {"x_cm": 150.0, "lane": True}],
+)
+def test_fault_rejects_booleans(kwargs: dict) -> None:
+    with pytest.raises(ParamError):
+        Fault(**kwargs)
+
+
+@pytest.mark.xfail(strict=True, reason="core bug: a scenario path that is a directory raises IsADirectoryError")
+def test_scenario_directory_is_a_param_error(tmp_path: Path) -> None:
+    with pytest.raises(ParamError):
+        load_scenario(tmp_path)
