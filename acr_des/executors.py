@@ -1,0 +1,136 @@
+"""Executors behind one seam: map a picklable function over tasks, yielding results as they finish.
+
+Three implementations share :class:`Executor`: :class:`SequentialExecutor` (tests, debugging,
+pdb-friendly), :class:`ProcessExecutor` (a local process pool, all cores by default) and
+:class:`DaskExecutor` (an existing cluster by address, or a ``LocalCluster`` started here).
+Dask is imported only when a Dask executor is made, so everything else works without it.
+
+Every executor keeps at most ``max_in_flight`` tasks submitted at once and pulls the next
+task from the iterator only when one finishes: the parent never holds the whole task list
+or every result, so its memory stays flat in the number of tasks.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from typing import Any, Protocol
+
+
+class Executor(Protocol):
+    """Runs ``fn(task)`` for every task; results come back in completion order."""
+
+    workers: int
+
+    def imap_unordered(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]: ...
+
+    def close(self) -> None: ...
+
+
+class SequentialExecutor:
+    """Runs every task in this process, in order."""
+
+    workers = 1
+
+    def imap_unordered(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
+        for task in tasks:
+            yield fn(task)
+
+    def close(self) -> None:
+        pass
+
+
+def _bounded(submit: Callable[[Any], Any], tasks: Iterable[Any], limit: int, wait_any: Callable) -> Iterator[Any]:
+    """Keep at most ``limit`` futures pending; yield each future's result as it completes."""
+    it = iter(tasks)
+    pending: set[Any] = set()
+    exhausted = False
+    while True:
+        while not exhausted and len(pending) < limit:
+            try:
+                pending.add(submit(next(it)))
+            except StopIteration:
+                exhausted = True
+        if not pending:
+            return
+        done, pending = wait_any(pending)
+        for fut in done:
+            yield fut.result()
+
+
+class ProcessExecutor:
+    """A local process pool (``workers`` processes, default all cores)."""
+
+    def __init__(self, workers: int | None = None, in_flight_per_worker: int = 4) -> None:
+        self.workers = workers or os.cpu_count() or 1
+        self._limit = self.workers * in_flight_per_worker
+        self._pool = ProcessPoolExecutor(max_workers=self.workers)
+
+    def imap_unordered(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
+        def wait_any(pending: set[Future]) -> tuple[set[Future], set[Future]]:
+            done, rest = wait(pending, return_when=FIRST_COMPLETED)
+            return set(done), set(rest)
+
+        return _bounded(lambda t: self._pool.submit(fn, t), tasks, self._limit, wait_any)
+
+    def close(self) -> None:
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+class DaskExecutor:
+    """Dask distributed: ``address`` of a running scheduler, or ``"local"`` for a LocalCluster here.
+
+    The local cluster has one single-threaded worker process per core (the simulator is pure
+    Python, so threads would only contend for the GIL).
+    """
+
+    def __init__(self, address: str = "local", workers: int | None = None, in_flight_per_worker: int = 4) -> None:
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:  # the optional extra is missing
+            raise ImportError('the Dask scheduler needs the dask extra: pip install -e ".[dask]"') from None
+        self._cluster = None
+        if address == "local":
+            n = workers or os.cpu_count() or 1
+            self._cluster = LocalCluster(
+                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=40
+            )
+            self._client = Client(self._cluster)
+        else:
+            self._client = Client(address)
+        self.workers = max(1, sum(w.get("nthreads", 1) for w in self._client.scheduler_info()["workers"].values()))
+        self._limit = self.workers * in_flight_per_worker
+
+    def imap_unordered(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
+        from distributed import wait as dwait
+
+        def wait_any(pending: set[Any]) -> tuple[set[Any], set[Any]]:
+            done, rest = dwait(list(pending), return_when="FIRST_COMPLETED")
+            return set(done), set(rest)
+
+        # pure=False: two equal tasks are still two tasks (they never are here, but be explicit)
+        return _bounded(lambda t: self._client.submit(fn, t, pure=False), tasks, self._limit, wait_any)
+
+    def close(self) -> None:
+        self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+
+
+def check_scheduler(scheduler: str) -> None:
+    """Raise ValueError unless ``scheduler`` names an executor (cheap: starts nothing)."""
+    if not isinstance(scheduler, str) or not (scheduler in ("sequential", "processes", "local") or "://" in scheduler):
+        raise ValueError(
+            f"scheduler = {scheduler!r} is unknown: allowed sequential, processes, local or a Dask address tcp://host:port"
+        )
+
+
+def make_executor(scheduler: str, workers: int | None = None) -> Executor:
+    """``"sequential"``, ``"processes"`` (default pool), ``"local"`` (Dask LocalCluster) or a Dask address."""
+    check_scheduler(scheduler)
+    if scheduler == "sequential":
+        return SequentialExecutor()
+    if scheduler == "processes":
+        return ProcessExecutor(workers)
+    return DaskExecutor(scheduler, workers)
