@@ -65,13 +65,26 @@ class ContactMap:
 
     def sums(self, t: float, x_cm: float) -> tuple[float, float]:
         """(S_r, S_w) over the window of bins centred on ``x_cm``."""
+        p = self._p
         k = self.tick(t)
         centre = self.bin_of(x_cm)
         lo = max(centre - self.window_bins // 2, 0)
         hi = min(lo + self.window_bins, self.n_bins)
         sr = sw = 0.0
-        for b in range(lo, hi):
-            cr, cw = self._read(b, k)
+        get, decay, floor = self._cells.get, p.decay, p.floor_at_zero
+        for b in range(lo, hi):  # _read inlined: this runs on every contact
+            cell = get(b)
+            if cell is None:
+                cr = cw = 0.0
+                loss = decay * k
+            else:
+                cr, cw = cell[0], cell[1]
+                loss = decay * (k - cell[2])
+            cr -= loss
+            cw -= loss
+            if floor:
+                cr = cr if cr > 0.0 else 0.0
+                cw = cw if cw > 0.0 else 0.0
             sr += cr
             sw += cw
         return sr, sw

@@ -59,6 +59,10 @@ class Stream:
         self._iz = i + 1
         return self._z[i]
 
+    def batch(self, n: int) -> np.ndarray:
+        """n fresh U(0, 1) draws as an array (for callers that buffer a derived quantity)."""
+        return self._gen.random(n)
+
     def exponential(self, mean: float) -> float:
         # 1 - u lies in (0, 1], so the log is finite
         return -mean * math.log(1.0 - self.uniform())

@@ -36,8 +36,10 @@ class State(IntEnum):
 
     @property
     def label(self) -> str:
-        return self.name.lower()
+        return _LABELS[self]
 
+
+_LABELS = {s: s.name.lower() for s in State}
 
 # what a hop ran into
 WALL, ROBOT, FAULT = "wall", "robot", "fault"
@@ -45,6 +47,7 @@ WALL, ROBOT, FAULT = "wall", "robot", "fault"
 PASSIVE, REVERSAL, ACTIVE = "passive", "reversal", "acr"
 # how a leg of a trip ended
 AT_FACE, REACHED_HOME, GAVE_UP, BROKE_DOWN = range(4)
+WALL_CONTACT = FREE - 10**9  # travel's marker for "a wall contact ended the free run"; no body has this code
 
 
 class Robot:
@@ -70,6 +73,8 @@ class Robot:
         # counters for the robots table
         self.trips = self.successes = self.pellets = 0
         self.hops = self.waits = self.n_contacts = 0
+        self._hop_times: list[float] = []
+        self._ih = 0
         self.blocked_s = 0.0
 
     # --- geometry ----------------------------------------------------------------------
@@ -155,49 +160,71 @@ class Robot:
         return p.maneuver_min_s + (p.maneuver_max_s - p.maneuver_min_s) * self.model.rng.contacts.uniform()
 
     def travel(self, t0: float) -> Generator[Any, Any, int]:
-        """Hop toward the face (heading +1) or home (-1) until the leg ends. The hot path."""
-        m, p, env = self.model, self.p, self.env
-        n, length = m.tunnel.n_cells, self.len
+        """Hop toward the face (heading +1) or home (-1) until the leg ends. The hot path.
+
+        The inner loop hops while nothing happens, with its state in locals and hop times
+        drawn in batches: per hop it does one occupancy read, two writes and one timeout.
+        """
+        m, env = self.model, self.env
+        n, length, h = m.tunnel.n_cells, self.len, self.heading
         occ = m.tunnel.occ
-        hop_s, jitter = p.cell_cm / p.speed_cm_s, p.hop_jitter
-        motion = m.rng.motion.uniform
         face_cell = m.face_cell
-        rate, rate_face = p.wall_contact_rate, p.wall_contact_rate_face
-        give_up_s = p.give_up_s
-        while True:
-            lo, h = self.lo, self.heading
-            if h > 0:
-                nxt = lo + length
-                if nxt >= n:
-                    return AT_FACE
-                if env.now - t0 > give_up_s:
-                    return GAVE_UP
-            else:
-                if lo + length <= 0:
-                    return REACHED_HOME
-                nxt = lo - 1
-            if env.now >= self.fail_at and lo >= 0 and self.model.strike(self):
-                return BROKE_DOWN
-            row = occ[self.lane]
-            code = row[nxt] if nxt >= 0 else FREE
-            if code == FREE:
-                if nxt >= 0:  # a negative index would wrap to the face end of the list
-                    row[nxt] = self.id
-                tail = lo if h > 0 else lo + length - 1
-                if tail >= 0:
-                    row[tail] = FREE
-                self.lo = lo + h
-                self.hops += 1
-                yield env.timeout(hop_s * (1.0 + jitter * (2.0 * motion() - 1.0)))
-                self.hazard -= rate_face if nxt >= face_cell else rate
-                if self.hazard <= 0.0:
-                    self.hazard = m.rng.contacts.exponential(1.0)
+        rate, rate_face = self.p.wall_contact_rate, self.p.wall_contact_rate_face
+        deadline = t0 + self.p.give_up_s if h > 0 else math.inf
+        fail_at = self.fail_at
+        timeout = env.timeout
+        hazard, hops, ih = self.hazard, self._hop_times, self._ih
+        try:
+            while True:
+                lo, row = self.lo, occ[self.lane]
+                while True:  # free run
+                    if h > 0:
+                        nxt = lo + length
+                        if nxt >= n:
+                            return AT_FACE
+                    else:
+                        if lo + length <= 0:
+                            return REACHED_HOME
+                        nxt = lo - 1
+                    now = env.now
+                    if now > deadline:
+                        return GAVE_UP
+                    if now >= fail_at and lo >= 0 and m.strike(self):
+                        return BROKE_DOWN
+                    code = row[nxt] if nxt >= 0 else FREE
+                    if code != FREE:
+                        break
+                    if nxt >= 0:  # a negative index would wrap to the face end of the list
+                        row[nxt] = self.id
+                    tail = lo if h > 0 else lo + length - 1
+                    if tail >= 0:
+                        row[tail] = FREE
+                    lo += h
+                    self.lo = lo
+                    self.hops += 1
+                    if ih == len(hops):
+                        hops, ih = self._draw_hop_times(), 0
+                    yield timeout(hops[ih])
+                    ih += 1
+                    hazard -= rate_face if nxt >= face_cell else rate
+                    if hazard <= 0.0:
+                        code = WALL_CONTACT
+                        break
+                if code == WALL_CONTACT:
+                    hazard = m.rng.contacts.exponential(1.0)
                     if (yield from self.contact(WALL, FREE)) == REVERSAL:
                         return GAVE_UP
-            elif h > 0 and nxt >= face_cell and is_fault_code(code) and m.diggers < p.face_capacity:
-                return AT_FACE  # a faulty body in the face zone: dig from beside it
-            elif (yield from self.contact(FAULT if is_fault_code(code) else ROBOT, code)) == REVERSAL:
-                return GAVE_UP
+                elif h > 0 and nxt >= face_cell and is_fault_code(code) and m.diggers < self.p.face_capacity:
+                    return AT_FACE  # a faulty body in the face zone: dig from beside it
+                elif (yield from self.contact(FAULT if is_fault_code(code) else ROBOT, code)) == REVERSAL:
+                    return GAVE_UP
+        finally:  # runs when a leg ends; a leg cut off by the end of the run needs nothing saved
+            self.hazard, self._hop_times, self._ih = hazard, hops, ih
+
+    def _draw_hop_times(self) -> list[float]:
+        p = self.p
+        u = self.model.rng.motion.batch(256)
+        return ((p.cell_cm / p.speed_cm_s) * (1.0 + p.hop_jitter * (2.0 * u - 1.0))).tolist()
 
     # --- contacts ------------------------------------------------------------------------
 
