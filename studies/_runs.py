@@ -1,0 +1,334 @@
+"""A small shared runner for the fault-tolerance studies (fault_position, recovery, sensing, crowding).
+
+Seeds: replicate ``rep`` of configuration ``config`` (a row of the study's design, policy aside)
+runs under ``SeedSequence(root_seed, spawn_key=(config, rep))``, and every policy of that
+configuration runs under the *same* seed: Baseline, ACR and acr_share see the same environment
+noise (common random numbers, see acr_des/rng.py), so policy differences can be paired.
+
+Summary runs go through ``acr_des.sweep.run`` when that module exists (called once per policy
+with the same design, so its ``(row, rep)`` seeds agree across policies); otherwise through a
+local ``ProcessPoolExecutor`` over ``run_replicate``. Recovery runs need a zone-gated failure the
+core does not offer yet, so they always use the local pool (see :func:`run_failure_replicate`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+from tqdm import tqdm
+
+from acr_des import Params, __version__, run_replicate
+from acr_des.params import ParamError
+
+RESULTS = Path(__file__).resolve().parent.parent / "data" / "results"
+SUMMARY_KEYS = (
+    "pellets_at_10min",
+    "pellets_at_30min",
+    "total_pellets",
+    "fault_x0_cm",
+    "fault_theta0_deg",
+    "fault_x_cm",
+    "fault_theta_deg",
+    "fault_exited",
+    "n_faults",
+    "contacts_fault",
+    "acr_activations",
+    "blocked_fraction",
+    "mean_p_e_final",
+)
+
+
+def fail(message: str) -> None:
+    """One-line error on stderr and exit status 2 (bad input)."""
+    print(f"error: {message}", file=sys.stderr)
+    raise SystemExit(2)
+
+
+def common_args(parser: argparse.ArgumentParser, *, reps: int) -> argparse.ArgumentParser:
+    parser.add_argument("--reps", type=int, default=reps, help=f"replicates per configuration (default {reps})")
+    parser.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
+    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="worker processes (1: in process)")
+    parser.add_argument("--duration", type=float, default=None, help="simulated seconds per run (default: scenario)")
+    parser.add_argument("--out", type=Path, default=None, help="output directory (default data/results/<study>)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return parser
+
+
+def check_common(args: argparse.Namespace) -> None:
+    if args.reps < 1:
+        fail(f"--reps = {args.reps} must be >= 1")
+    if args.workers < 1:
+        fail(f"--workers = {args.workers} must be >= 1")
+    if args.seed < 0:
+        fail(f"--seed = {args.seed} must be >= 0")
+    if args.duration is not None and not args.duration > 0:
+        fail(f"--duration = {args.duration} must be > 0 s")
+
+
+def parse_floats(text: str, name: str) -> list[float]:
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        fail(f"{name} = {text!r} must be a comma-separated list of numbers")
+    if not values or not all(math.isfinite(v) for v in values):
+        fail(f"{name} = {text!r} must hold at least one finite number")
+    return values
+
+
+def parse_ints(text: str, name: str) -> list[int]:
+    values = parse_floats(text, name)
+    if any(v != int(v) for v in values):
+        fail(f"{name} = {text!r} must be a comma-separated list of integers")
+    return [int(v) for v in values]
+
+
+def make_params(base: Params, overrides: Mapping[str, Any]) -> Params:
+    """``base.with_overrides`` with a bad value turned into the one-line exit-2 error."""
+    try:
+        return base.with_overrides(dict(overrides))
+    except ParamError as e:
+        fail(str(e))
+    raise AssertionError  # unreachable
+
+
+def seed_for(root: int, config: int, rep: int) -> np.random.SeedSequence:
+    return np.random.SeedSequence(root, spawn_key=(config, rep))
+
+
+# --- runs -----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Task:
+    """One replicate to run: full params, its seed, and the labels to carry into its row."""
+
+    params: Params
+    config: int
+    rep: int
+    root_seed: int
+    meta: dict[str, Any] = field(default_factory=dict)
+    failure: dict[str, Any] | None = None  # {"at_s", "zone_cm": (lo, hi), "k"}: a zone-gated failure
+
+
+def _summary_row(task: Task) -> dict[str, Any]:
+    res = run_replicate(task.params, seed_for(task.root_seed, task.config, task.rep))
+    row = {**task.meta, "policy": task.params.policy, "config": task.config, "rep": task.rep}
+    row.update({k: res.summary[k] for k in SUMMARY_KEYS})
+    return row
+
+
+def _map(fn: Callable[[Task], Any], tasks: Sequence[Task], workers: int, progress: bool, desc: str) -> list[Any]:
+    bar = tqdm(total=len(tasks), desc=desc, disable=not progress, unit="run", smoothing=0.1)
+    out: list[Any] = []
+    try:
+        if workers <= 1:
+            for t in tasks:
+                out.append(fn(t))
+                bar.update()
+        else:
+            chunk = max(1, min(32, len(tasks) // (workers * 8)))
+            with ProcessPoolExecutor(max_workers=workers) as ex:
+                for r in ex.map(fn, tasks, chunksize=chunk):
+                    out.append(r)
+                    bar.update()
+    finally:
+        bar.close()
+    return out
+
+
+def build_tasks(
+    base: Params,
+    configs: Sequence[tuple[dict[str, Any], dict[str, Any]]],
+    policies: Iterable[str],
+    reps: int,
+    root_seed: int,
+) -> list[Task]:
+    """configs: (labels, overrides) per configuration; every policy x replicate of each."""
+    tasks = []
+    for i, (meta, overrides) in enumerate(configs):
+        for pol in policies:
+            p = make_params(base, {**overrides, "policy": pol})
+            tasks.extend(Task(p, i, r, root_seed, dict(meta)) for r in range(reps))
+    return tasks
+
+
+def run_summaries(tasks: Sequence[Task], *, workers: int, progress: bool = True, desc: str = "runs") -> pd.DataFrame:
+    """One row per task: its labels, policy, config, rep and the summary keys in SUMMARY_KEYS.
+
+    Uses the local pool. ``acr_des.sweep`` had not landed when this was written; when it has,
+    this is the one function to point at it (one ``sweep.run`` call per policy with the same
+    design keeps the seeds paired).
+    """
+    return pd.DataFrame(_map(_summary_row, tasks, workers, progress, desc))
+
+
+# --- zone-gated mid-run failures --------------------------------------------------------------
+
+
+def run_failure_replicate(task: Task) -> dict[str, Any]:
+    """One replicate in which up to ``k`` active robots fail at or after ``at_s``, each at the first
+    hop it makes with its centre inside ``zone_cm = (lo, hi)``.
+
+    The core's ``Fault(robot=i, at_s=t)`` strikes a *named* robot wherever it is (and never if
+    it rests at home for good). To vary the *place* of a failure, this subclasses the core's
+    Model and lets ``strike`` refuse until the robot is in the zone; every active robot is a
+    candidate and the first ``k`` to pass through the zone fail. It uses the private
+    ``acr_des.experiment._result`` to build the standard Result; see the report of issue 5.
+    """
+    import time
+
+    from acr_des.experiment import _result
+    from acr_des.model import Model
+
+    f = task.failure or {}
+    at_s, (z_lo, z_hi), k = float(f["at_s"]), f["zone_cm"], int(f["k"])
+
+    class ZoneFailureModel(Model):
+        def __init__(self, params: Params, seed: np.random.SeedSequence) -> None:
+            super().__init__(params, seed)
+            self.struck = 0
+            for r in self.robots:
+                r.fail_at = at_s
+
+        def strike(self, robot: Any) -> bool:
+            if self.struck >= k or not z_lo <= robot.x_cm() < z_hi:
+                return False
+            ok = super().strike(robot)
+            self.struck += ok
+            return ok
+
+    wall0 = time.perf_counter()
+    model = ZoneFailureModel(task.params, seed_for(task.root_seed, task.config, task.rep))
+    model.run()
+    res = _result(model, None, time.perf_counter() - wall0)
+    start_faults = sum(1 for x in task.params.faults if x.present_at_start)
+    track = res.fault_track
+    firsts = track[track.fault >= start_faults].groupby("fault").first()
+    fail_times = firsts.time_s.to_list()
+    row = {**task.meta, "policy": task.params.policy, "config": task.config, "rep": task.rep}
+    row.update(
+        {kk: res.summary[kk] for kk in ("pellets_at_10min", "pellets_at_30min", "total_pellets", "acr_activations")}
+    )
+    last = track.groupby("fault").last()
+    row.update(
+        n_failed=len(fail_times),
+        failure_s=min(fail_times) if fail_times else math.nan,
+        last_failure_s=max(fail_times) if fail_times else math.nan,
+        failure_x_cm=float(firsts.x_cm.iloc[0]) if fail_times else math.nan,
+        failed_exited=int((last.loc[firsts.index].lanes == 0).sum()) if fail_times else 0,
+        end_s=task.params.duration_s,
+        deposit_times=res.deposits.time_s.to_list(),
+        deposit_pellets=res.deposits.pellets.to_list(),
+    )
+    return row
+
+
+def run_failures(tasks: Sequence[Task], *, workers: int, progress: bool = True) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(runs, deposits): one row per run (labels, failure times, place, end) and the long deposit table."""
+    rows = _map(run_failure_replicate, tasks, workers, progress, "failure runs")
+    runs = pd.DataFrame(rows)
+    runs.insert(0, "run", np.arange(len(runs)))
+    deposits = pd.DataFrame(
+        {
+            "run": np.repeat(runs.run.to_numpy(), runs.deposit_times.map(len).to_numpy()),
+            "time_s": np.concatenate([np.asarray(t, float) for t in runs.deposit_times] or [np.empty(0)]),
+            "pellets": np.concatenate([np.asarray(t, float) for t in runs.deposit_pellets] or [np.empty(0)]),
+        }
+    )
+    return runs.drop(columns=["deposit_times", "deposit_pellets"]), deposits
+
+
+# --- statistics shared by the studies (DataFrames only) ---------------------------------------
+
+
+def paired_gain(
+    df: pd.DataFrame, by: Sequence[str], *, policy: str, reference: str = "baseline", value: str = "pellets_at_30min"
+) -> pd.DataFrame:
+    """Paired comparison of ``policy`` against ``reference`` per group (same config and rep = same seed).
+
+    Returns one row per group: the ``by`` columns plus ``policy``, ``mean_ref``, ``mean_policy``,
+    ``ratio`` (mean_policy / mean_ref; NaN if mean_ref = 0), ``diff`` (mean paired difference),
+    ``diff_lo``, ``diff_hi`` (its 95% t interval), ``n`` (pairs), ``p_value`` (paired t-test;
+    NaN if every difference is equal), and ``verdict``: "helps" / "hurts" if the 95% interval
+    excludes 0 on that side, else "no detectable difference".
+    """
+    keys = list(by)
+    a = df[df.policy == reference].set_index([*keys, "rep"])[value]
+    b = df[df.policy == policy].set_index([*keys, "rep"])[value]
+    both = pd.concat({"ref": a, "pol": b}, axis=1).dropna().reset_index()
+    rows = []
+    for gkey, g in both.groupby(keys, sort=True):
+        d = (g.pol - g.ref).to_numpy(float)
+        n = len(d)
+        mean, sd = d.mean(), d.std(ddof=1) if n > 1 else math.nan
+        half = stats.t.ppf(0.975, n - 1) * sd / math.sqrt(n) if n > 1 else math.nan
+        p = stats.ttest_1samp(d, 0.0).pvalue if n > 1 and sd > 0 else math.nan
+        lo, hi = mean - half, mean + half
+        verdict = "helps" if lo > 0 else "hurts" if hi < 0 else "no detectable difference"
+        mref = float(g.ref.mean())
+        row = dict(zip(keys, gkey if isinstance(gkey, tuple) else (gkey,), strict=True))
+        row.update(
+            policy=policy,
+            mean_ref=mref,
+            mean_policy=float(g.pol.mean()),
+            ratio=float(g.pol.mean()) / mref if mref > 0 else math.nan,
+            diff=float(mean),
+            diff_lo=float(lo),
+            diff_hi=float(hi),
+            n=n,
+            p_value=float(p),
+            verdict=verdict,
+        )
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+# --- output ----------------------------------------------------------------------------------
+
+
+def out_dir(args: argparse.Namespace, study: str) -> Path:
+    out = args.out or RESULTS / study
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def write_provenance(out: Path, study: str, args: argparse.Namespace, base: Params, extra: Mapping[str, Any]) -> None:
+    """provenance.json: package version, root seed, the seed rule, base parameters and the design."""
+    doc = {
+        "study": study,
+        "package": "acr_des",
+        "version": __version__,
+        "root_seed": args.seed,
+        "seed_rule": "numpy SeedSequence(root_seed, spawn_key=(config, rep)); all policies of a config share it",
+        "reps": args.reps,
+        "base_params": base.to_dict(),
+        "command": " ".join(["python", *[Path(sys.argv[0]).name, *sys.argv[1:]]]),
+        **extra,
+    }
+    (out / "provenance.json").write_text(json.dumps(doc, indent=2, default=str) + "\n")
+
+
+def markdown_table(df: pd.DataFrame, floatfmt: str = ".3g") -> str:
+    """A GitHub Markdown table without the optional tabulate dependency."""
+    cols = list(df.columns)
+
+    def fmt(v: Any) -> str:
+        if isinstance(v, (float, np.floating)):
+            return "nan" if np.isnan(v) else format(float(v), floatfmt)
+        return str(v)
+
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    lines += ["| " + " | ".join(fmt(v) for v in row) + " |" for row in df.itertuples(index=False)]
+    return "\n".join(lines)

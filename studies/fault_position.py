@@ -1,0 +1,201 @@
+"""Where the faulty robot is: initial position x angle, every policy, with a no-fault reference.
+
+    python studies/fault_position.py                  # default grid, about 1-2 min on 2 cores
+    python studies/fault_position.py --reps 4 --x 60,240 --theta 0,90 --duration 600
+
+Writes under data/results/fault_position/: runs.parquet (one row per replicate), cells.csv
+(means per policy x position x angle), gain.csv (paired ACR - Baseline and acr_share - Baseline
+per cell), summary.md (which configurations ACR helps, where it cannot, the no-fault cost),
+heatmaps (pellets, ratio to Baseline, final displacement, final angle) and provenance.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pandas as pd  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _runs  # noqa: E402
+
+from acr_des import Fault, ParamError, load_scenario  # noqa: E402
+from acr_des.plots_faults import heatmaps  # noqa: E402
+
+STUDY = "fault_position"
+POLICIES = ("baseline", "acr", "acr_share")
+
+
+def parse(argv: list[str] | None) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--x", default="20,60,100,150,200,240,280", help="faulty robot centres (cm, comma-separated)")
+    ap.add_argument("--theta", default="0,15,30,45,60,75,90", help="initial angles (deg, 0 = parallel)")
+    ap.add_argument("--policies", default=",".join(POLICIES), help="policies to compare (baseline is always run)")
+    ap.add_argument("--scenario", default="paper", help="base scenario (its faults are replaced)")
+    args = _runs.common_args(ap, reps=20).parse_args(argv)
+    _runs.check_common(args)
+    return args
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse(argv)
+    xs = _runs.parse_floats(args.x, "--x")
+    thetas = _runs.parse_floats(args.theta, "--theta")
+    policies = list(dict.fromkeys(["baseline", *[p.strip() for p in args.policies.split(",") if p.strip()]]))
+    try:
+        base = load_scenario(args.scenario)
+    except ParamError as e:
+        _runs.fail(str(e))
+    if args.duration is not None:
+        base = _runs.make_params(base, {"duration_s": args.duration})
+    configs = [({"x_cm": -1.0, "theta_deg": -1.0, "fault": "none"}, {"faults": []})]
+    for x in xs:
+        for th in thetas:
+            configs.append(({"x_cm": x, "theta_deg": th, "fault": "faulty"}, {"faults": [Fault(x_cm=x, theta_deg=th)]}))
+    _check_placements(base, configs)
+    tasks = _runs.build_tasks(base, configs, policies, args.reps, args.seed)
+    runs = _runs.run_summaries(tasks, workers=args.workers, progress=not args.no_progress, desc=STUDY)
+    runs["displacement_cm"] = runs.fault_x_cm - runs.fault_x0_cm
+
+    out = _runs.out_dir(args, STUDY)
+    runs.to_parquet(out / "runs.parquet", index=False)
+    faulty = runs[runs.fault == "faulty"]
+    cells = (
+        faulty.groupby(["policy", "x_cm", "theta_deg"], sort=False)
+        .agg(
+            pellets=("pellets_at_30min", "mean"),
+            pellets_sd=("pellets_at_30min", "std"),
+            displacement_cm=("displacement_cm", "mean"),
+            final_theta_deg=("fault_theta_deg", "mean"),
+            exited_share=("fault_exited", "mean"),
+            n=("rep", "size"),
+        )
+        .reset_index()
+    )
+    cells.to_csv(out / "cells.csv", index=False)
+    others = [p for p in policies if p != "baseline"]
+    gain = pd.concat(
+        [_runs.paired_gain(faulty, ["x_cm", "theta_deg"], policy=p) for p in others] or [pd.DataFrame()],
+        ignore_index=True,
+    )
+    gain.to_csv(out / "gain.csv", index=False)
+    nofault = runs[runs.fault == "none"]
+    nf_gain = pd.concat([_runs.paired_gain(nofault, ["fault"], policy=p) for p in others] or [pd.DataFrame()])
+    nf_gain.to_csv(out / "no_fault.csv", index=False)
+
+    figs = _figures(cells, gain, base.duration_s)
+    for name, fig in figs.items():
+        fig.savefig(out / f"{name}.png", dpi=120)
+        plt.close(fig)
+    (out / "summary.md").write_text(
+        _summary(cells, gain, nf_gain, nofault, args, base.tunnel_length_cm, 2 * base.robot_length_cm)
+    )
+    _runs.write_provenance(
+        out, STUDY, args, base, {"x_cm": xs, "theta_deg": thetas, "policies": policies, "n_runs": len(runs)}
+    )
+    print(f"{STUDY}: {len(runs)} runs -> {out}")
+    print(_headline(gain, nf_gain))
+    return 0
+
+
+def _check_placements(base, configs) -> None:  # type: ignore[no-untyped-def]
+    """Fail early, with the core's message, on a faulty robot that cannot be placed."""
+    from acr_des.model import Model
+
+    for _, ov in configs:
+        try:
+            Model(_runs.make_params(base, ov), 0)
+        except ParamError as e:
+            _runs.fail(str(e))
+
+
+def _figures(cells: pd.DataFrame, gain: pd.DataFrame, duration_s: float) -> dict[str, object]:
+    minutes = f"{duration_s / 60:g} min"
+    kw = {"x": "x_cm", "y": "theta_deg", "facet": "policy", "xlabel": "faulty robot centre x (cm; face at right)",
+          "ylabel": "initial angle (deg, 0 = parallel)"}  # fmt: skip
+    figs: dict[str, object] = {
+        "pellets_heatmap": heatmaps(cells, value="pellets", cbar_label=f"mean pellets at {minutes}",
+                                    suptitle=f"Pellets deposited by {minutes}, by faulty robot placement", **kw),
+        "displacement_heatmap": heatmaps(cells, value="displacement_cm", ratio=False, fmt="{:.0f}",
+                                         cbar_label="mean final - initial x (cm; < 0 toward home)",
+                                         suptitle="Where contacts moved the faulty robot", **kw),
+        "final_angle_heatmap": heatmaps(cells, value="final_theta_deg", fmt="{:.0f}",
+                                        cbar_label="mean final angle (deg, 0 = parallel)",
+                                        suptitle="Faulty robot's final angle", **kw),
+    }  # fmt: skip
+    if len(gain):
+        figs["ratio_heatmap"] = heatmaps(
+            gain, value="ratio", ratio=True, fmt="{:.2f}", cbar_label=f"mean pellets ratio to Baseline at {minutes}",
+            titles={"acr": "ACR / Baseline", "acr_share": "ACR + map sharing / Baseline"},
+            suptitle="Gain over Baseline (blue > 1: better than Baseline)", **kw,
+        )  # fmt: skip
+    return figs
+
+
+def _headline(gain: pd.DataFrame, nf_gain: pd.DataFrame) -> str:
+    lines = []
+    for pol, g in gain.groupby("policy", sort=False):
+        counts = g.verdict.value_counts().to_dict()
+        lines.append(f"  {pol} vs baseline over {len(g)} placements: {counts}; ratio median {g.ratio.median():.2f}")
+    for r in nf_gain.itertuples(index=False):
+        lines.append(
+            f"  no fault: {r.policy} - baseline = {r.diff:+.2f} pellets "
+            f"[{r.diff_lo:+.2f}, {r.diff_hi:+.2f}] ({r.verdict})"
+        )
+    return "\n".join(lines)
+
+
+def _summary(cells, gain, nf_gain, nofault, args, length_cm, face_cm) -> str:  # type: ignore[no-untyped-def]
+    lines = [
+        "# Fault position study",
+        "",
+        f"{args.reps} replicates per placement and policy; every policy of a placement runs under the same seeds,",
+        "so the comparison to Baseline is paired. Verdict: the 95% t interval of the mean paired difference in",
+        "pellets at the end of the run lies above 0 (helps), below 0 (hurts), or covers 0 (no detectable difference).",
+        "No correction for the many placements: read single cells with care (about 1 in 20 may flip by chance).",
+        "",
+    ]
+    for pol, g in gain.groupby("policy", sort=False):
+        counts = g.verdict.value_counts()
+        lines += [f"## {pol} against Baseline", ""]
+        lines.append(", ".join(f"{v}: {n}" for v, n in counts.items()) + f" of {len(g)} placements.")
+        for verdict in ("helps", "hurts"):
+            sel = g[g.verdict == verdict]
+            if len(sel):
+                where = "; ".join(
+                    f"x = {x:g} cm at theta = {', '.join(f'{t:g}' for t in part.theta_deg)} deg"
+                    for x, part in sel.groupby("x_cm")
+                )
+                lines.append(f"It {verdict} at {where}.")
+        best = g.loc[g.ratio.idxmax()] if g.ratio.notna().any() else None
+        if best is not None:
+            lines.append(f"Largest ratio {best.ratio:.2f} at x = {best.x_cm:g} cm, theta = {best.theta_deg:g} deg.")
+        face = g[g.x_cm >= length_cm - face_cm]
+        rest = g[g.x_cm < length_cm - face_cm]
+        if len(face) and len(rest):
+            lines.append(
+                f"Faulty robot within {face_cm:g} cm of the face (a dead end: it can only be pushed toward home): "
+                f"mean ratio {face.ratio.mean():.2f} ("
+                + ", ".join(f"{v}: {n}" for v, n in face.verdict.value_counts().items())
+                + f"), against {rest.ratio.mean():.2f} elsewhere."
+            )
+        lines += ["", _runs.markdown_table(g.drop(columns=["policy"])), ""]
+    lines += ["## No faulty robot", ""]
+    means = nofault.groupby("policy").pellets_at_30min.agg(["mean", "std", "size"]).reset_index()
+    lines += [_runs.markdown_table(means), ""]
+    for r in nf_gain.itertuples(index=False):
+        lines.append(
+            f"- {r.policy} - Baseline: {r.diff:+.2f} pellets, 95% CI [{r.diff_lo:+.2f}, {r.diff_hi:+.2f}], "
+            f"ratio {r.ratio:.3f}: {r.verdict}."
+        )
+    lines += ["", "## Cell means", "", _runs.markdown_table(cells), ""]
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
