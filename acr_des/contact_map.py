@@ -63,13 +63,15 @@ class ContactMap:
         w = p.w_robot if sensed_robot else 1.0 - p.w_wall
         self._cells[b] = [cr + w * p.weight, cw + (1.0 - w) * p.weight, float(k)]
 
+    def _window(self, x_cm: float) -> tuple[int, int]:
+        lo = max(self.bin_of(x_cm) - self.window_bins // 2, 0)
+        return lo, min(lo + self.window_bins, self.n_bins)
+
     def sums(self, t: float, x_cm: float) -> tuple[float, float]:
         """(S_r, S_w) over the window of bins centred on ``x_cm``."""
         p = self._p
         k = self.tick(t)
-        centre = self.bin_of(x_cm)
-        lo = max(centre - self.window_bins // 2, 0)
-        hi = min(lo + self.window_bins, self.n_bins)
+        lo, hi = self._window(x_cm)
         sr = sw = 0.0
         get, decay, floor = self._cells.get, p.decay, p.floor_at_zero
         for b in range(lo, hi):  # _read inlined: this runs on every contact
@@ -92,7 +94,13 @@ class ContactMap:
     def r_c(self, t: float, x_cm: float) -> float:
         """Likelihood that a robot-robot contact at ``x_cm`` comes from a faulty robot."""
         sr, sw = self.sums(t, x_cm)
-        return logistic(sr - sw)
+        d = sr - sw
+        if d != d:  # both sums overflowed to inf: fall back to the bin-wise difference
+            k, lo, hi = self.tick(t), *self._window(x_cm)
+            d = math.fsum(cr - cw for cr, cw in (self._read(b, k) for b in range(lo, hi)))
+            if d != d:
+                return 0.5  # an infinite entry in both rows of one bin: no evidence either way
+        return logistic(d)
 
     def dense(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """(c_r, c_w) for every bin at time ``t``, for figures and tests."""

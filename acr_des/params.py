@@ -37,6 +37,10 @@ def _range_text(meta: Mapping[str, Any]) -> str:
     return f"{left}{lo_s}, {hi_s}"
 
 
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
 def _unit(meta: Mapping[str, Any]) -> str:
     return f" {meta['unit']}" if meta["unit"] else ""
 
@@ -91,15 +95,13 @@ class Fault:
         if self.robot is not None:
             if isinstance(self.robot, bool) or not isinstance(self.robot, int) or self.robot < 0:
                 raise ParamError(f"faults.robot = {self.robot!r} must be an active robot's index (an integer >= 0)")
-            if self.at_s is None or not isinstance(self.at_s, (int, float)) or not 0 <= self.at_s < math.inf:
+            if not _is_number(self.at_s) or not 0 <= self.at_s < math.inf:  # type: ignore[operator]
                 raise ParamError(f"faults.at_s = {self.at_s!r} must be a time >= 0 s for a mid-run failure")
-        elif not isinstance(self.x_cm, (int, float)) or not math.isfinite(self.x_cm):
+        elif not _is_number(self.x_cm) or not math.isfinite(self.x_cm):  # type: ignore[arg-type]
             raise ParamError(f"faults.x_cm = {self.x_cm!r} must be a number in (0, tunnel_length_cm) cm")
-        if self.theta_deg is not None and (
-            not isinstance(self.theta_deg, (int, float)) or not 0.0 <= self.theta_deg <= 90.0
-        ):
+        if self.theta_deg is not None and (not _is_number(self.theta_deg) or not 0.0 <= self.theta_deg <= 90.0):
             raise ParamError(f"faults.theta_deg = {self.theta_deg!r} is out of range: allowed [0, 90] deg or none")
-        if self.lane not in (0, 1):
+        if isinstance(self.lane, bool) or self.lane not in (0, 1):
             raise ParamError(f"faults.lane = {self.lane!r} must be 0 or 1 (the lane a near-parallel body blocks)")
 
     @property
@@ -199,9 +201,14 @@ class Params:
     def __post_init__(self) -> None:
         if self.policy not in POLICY_NAMES:
             raise ParamError(f"policy = {self.policy!r} is unknown: allowed {', '.join(POLICY_NAMES)}")
+        if not isinstance(self.faults, (list, tuple)):
+            raise ParamError(f"faults = {self.faults!r} must be a list of faulty robots (Fault or tables)")
         faults = tuple(self.faults)
         object.__setattr__(self, "faults", faults)
-        object.__setattr__(self, "map_snapshots_s", tuple(float(t) for t in self.map_snapshots_s))
+        snaps = self.map_snapshots_s
+        if not isinstance(snaps, (list, tuple)) or not all(_is_number(t) for t in snaps):
+            raise ParamError(f"map_snapshots_s = {snaps!r} must be a list of times in s, e.g. [300, 900]")
+        object.__setattr__(self, "map_snapshots_s", tuple(float(t) for t in snaps))
         _check_fields(self)
         for group in ("contact_map", "sensing", "fault_physics"):
             _check_fields(getattr(self, group), prefix=group + ".")
@@ -267,7 +274,9 @@ class Params:
                 _reject_unknown(sub, {f.name for f in fields(kind)}, name + ".")
                 d[name] = kind(**sub)
         if "faults" in d:
-            d["faults"] = tuple(_to_fault(f) for f in (d["faults"] or ()))
+            if not isinstance(d["faults"], (list, tuple)):
+                raise ParamError(f"faults = {d['faults']!r} must be a list of faulty robots (Fault or tables)")
+            d["faults"] = tuple(_to_fault(f) for f in d["faults"])
         try:
             return cls(**d)
         except TypeError as e:  # wrong shape of a value, e.g. a table where a number belongs
@@ -326,6 +335,8 @@ def load_scenario(name_or_path: str | Path) -> Params:
         data = tomllib.loads(path.read_text())
     except FileNotFoundError:
         raise ParamError(f"scenario file {str(path)!r} does not exist") from None
+    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as e:
+        raise ParamError(f"scenario {str(path)!r} cannot be read as a TOML file ({type(e).__name__})") from None
     except tomllib.TOMLDecodeError as e:
         raise ParamError(f"scenario {path.name}: malformed TOML: {e}") from None
     data.pop("description", None)
