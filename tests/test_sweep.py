@@ -83,9 +83,7 @@ def test_hash_does_not_depend_on_how_a_number_is_written(base):
 
 
 def test_dataframe_design_with_numpy_values(base):
-    design = pd.DataFrame(
-        {"n_robots": np.array([3, 5], dtype=np.int64), "reversal_probability": np.array([0.2, 0.6])}
-    )
+    design = pd.DataFrame({"n_robots": np.array([3, 5], dtype=np.int64), "reversal_probability": np.array([0.2, 0.6])})
     df = sweep.run(base, design, 2, scheduler="sequential", progress=False)
     assert df.n_robots.tolist() == [3, 3, 5, 5]
     assert df.reversal_probability.tolist() == [0.2, 0.2, 0.6, 0.6]
@@ -143,7 +141,8 @@ def test_a_replicate_that_raises_is_recorded_and_the_sweep_goes_on(base, referen
 
 def test_streams_parts_and_load_returns_everything(base, reference, tmp_path):
     out = tmp_path / "o"
-    df = sweep.run(base, GRID, 3, root_seed=11, scheduler="sequential", out=out, part_rows=5, batch_size=1, progress=False)
+    kw = {"scheduler": "sequential", "part_rows": 5, "batch_size": 1, "progress": False}
+    df = sweep.run(base, GRID, 3, root_seed=11, out=out, **kw)
     parts = sorted((out / "summary").glob("part-*.parquet"))
     assert len(parts) == 3  # 5 + 5 + 2 rows
     assert not list(out.rglob("*.tmp"))
