@@ -187,19 +187,16 @@ def test_fault_needs_one_of_its_two_forms() -> None:
 # --- core bugs found while writing these tests (see the report) ---------------------------
 
 
-@pytest.mark.xfail(strict=True, reason="core bug: faults = <a number> escapes as TypeError, not ParamError")
 def test_faults_not_a_list_is_a_param_error() -> None:
     with pytest.raises(ParamError, match="faults"):
         Params().with_overrides({"faults": 3})
 
 
-@pytest.mark.xfail(strict=True, reason="core bug: map_snapshots_s = <a number> gives \"'int' object is not iterable\"")
 def test_map_snapshots_not_a_list_names_the_field() -> None:
     with pytest.raises(ParamError, match="map_snapshots_s"):
         Params().with_overrides({"map_snapshots_s": 5})
 
 
-@pytest.mark.xfail(strict=True, reason="core bug: Fault accepts booleans as numbers (x_cm=true is read as 1 cm)")
 @pytest.mark.parametrize(
     "kwargs",
     [{"x_cm": True}, {"x_cm": 150.0, "theta_deg": True}, {"robot": 0, "at_s": True}, {"x_cm": 150.0, "lane": True}],
@@ -209,7 +206,6 @@ def test_fault_rejects_booleans(kwargs: dict) -> None:
         Fault(**kwargs)
 
 
-@pytest.mark.xfail(strict=True, reason="core bug: a scenario path that is a directory raises IsADirectoryError")
 def test_scenario_directory_is_a_param_error(tmp_path: Path) -> None:
     with pytest.raises(ParamError):
         load_scenario(tmp_path)

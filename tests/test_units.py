@@ -106,7 +106,6 @@ def test_logistic_is_the_stable_softmax() -> None:
     assert logistic(math.inf) == 1.0 and logistic(-math.inf) == 0.0
 
 
-@pytest.mark.xfail(strict=True, reason="core bug: R_c is NaN when both rows' window sums overflow to inf")
 def test_r_c_finite_when_both_rows_are_huge() -> None:
     m = cmap(decay=0.0)
     m.set_bin(0.0, 10, 1e308, 1e308)
