@@ -1,0 +1,252 @@
+"""Figures of the paper's experiment. Each function takes DataFrames and returns a matplotlib Figure.
+
+Nothing here runs the simulator: the frames come from ``Result`` tables with a ``method``
+(and where needed ``trial``) column added by the caller. The caller saves or shows the
+figure; use the Agg backend for files (``matplotlib.use("Agg")``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+import seaborn as sns
+from matplotlib.figure import Figure
+
+METHOD_LABELS = {"baseline": "Baseline", "acr": "ACR", "acr_share": "ACR + map sharing"}
+METHOD_COLORS = {"baseline": "#d95f02", "acr": "#1b9e77", "acr_share": "#7570b3"}
+STATE_COLORS = {"going_to_dig": "#1f78b4", "digging": "#6a3d9a", "going_home": "#33a02c", "resting": "#b2b2b2"}
+
+
+def _need(df: pd.DataFrame, cols: Sequence[str], what: str) -> None:
+    missing = [c for c in cols if c not in df.columns]
+    if missing:
+        raise ValueError(f"{what}: missing column(s) {', '.join(missing)}")
+
+
+def _methods(df: pd.DataFrame) -> list[str]:
+    known = [m for m in METHOD_LABELS if m in set(df.method)]
+    return known + sorted(set(df.method) - set(known))
+
+
+def _label(method: str) -> str:
+    return METHOD_LABELS.get(method, str(method))
+
+
+def _palette(methods: Sequence[str]) -> dict[str, str]:
+    extra = iter(sns.color_palette("tab10", len(methods)).as_hex())
+    return {_label(m): METHOD_COLORS.get(m, next(extra)) for m in methods}
+
+
+def cumulative_pellets(cum: pd.DataFrame, *, title: str | None = None) -> Figure:
+    """Mean cumulative pellets over time per method with a shaded +-1 standard deviation (paper Fig. 3.1).
+
+    ``cum`` has columns ``method``, ``trial``, ``time_s``, ``pellets`` (cumulative count), as
+    returned by :func:`acr_des.stats.cumulative_pellets`.
+    """
+    _need(cum, ["method", "trial", "time_s", "pellets"], "cumulative_pellets")
+    methods = _methods(cum)
+    d = cum.assign(time_min=cum.time_s / 60.0, Method=cum.method.map(_label))
+    n = d.groupby("method").trial.nunique()
+    fig, ax = plt.subplots(figsize=(7, 4.2), layout="constrained")
+    sns.lineplot(
+        data=d,
+        x="time_min",
+        y="pellets",
+        hue="Method",
+        hue_order=[_label(m) for m in methods],
+        style="Method",
+        palette=_palette(methods),
+        errorbar="sd",
+        ax=ax,
+    )
+    handles, labels = ax.get_legend_handles_labels()
+    labels = [f"{lab} (mean ± sd, n = {n[m]})" for lab, m in zip(labels, methods, strict=True)]
+    ax.legend(handles, labels, loc="upper left", frameon=False)
+    ax.set_xlabel("time (min)")
+    ax.set_ylabel("cumulative pellets deposited (clumps)")
+    ax.set_xlim(0, d.time_min.max())
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.set_title(title or "Excavation performance with a faulty robot")
+    return fig
+
+
+def fault_final(final: pd.DataFrame, *, tunnel_length_cm: float | None = None, title: str | None = None) -> Figure:
+    """Final position and angle of the faulty robot in every trial, one panel per method (paper Fig. 3.2).
+
+    ``final`` has one row per trial with columns ``method``, ``trial``, ``x0_cm``, ``theta0_deg``
+    (where it started), ``x_cm``, ``theta_deg`` (where it ended) and optionally ``exited``
+    (pushed out of the tunnel: drawn at x = 0 with an open marker). An arrow joins start and end.
+    """
+    _need(final, ["method", "trial", "x0_cm", "theta0_deg", "x_cm", "theta_deg"], "fault_final")
+    methods = _methods(final)
+    length = tunnel_length_cm or float(max(final.x0_cm.max(), final.x_cm.max()) * 1.1)
+    size = (4.2 * len(methods) + 0.6, 4.3)
+    fig, axes = plt.subplots(1, len(methods), figsize=size, sharey=True, layout="constrained")
+    axes = np.atleast_1d(axes)
+    colors = _palette(methods)
+    for ax, m in zip(axes, methods, strict=True):
+        d = final[final.method == m].sort_values("trial")
+        ax.axhspan(60, 90, color="0.85", zorder=0, label="near perpendicular (60-90 deg)")
+        alpha = 0.6 if len(d) <= 10 else 0.2
+        exited = d["exited"].astype(bool) if "exited" in d else pd.Series(False, index=d.index)
+        x_end = np.where(exited, 0.0, d.x_cm)
+        for (_, r), xe in zip(d.iterrows(), x_end, strict=True):
+            ax.annotate(
+                "",
+                xy=(xe, r.theta_deg),
+                xytext=(r.x0_cm, r.theta0_deg),
+                arrowprops={"arrowstyle": "->", "color": colors[_label(m)], "alpha": alpha, "lw": 1},
+            )
+        ax.scatter(d.x0_cm, d.theta0_deg, marker="*", s=160, color="k", zorder=3, label="start")
+        ax.scatter(
+            x_end[~exited.to_numpy()],
+            d.theta_deg[~exited],
+            s=45,
+            color=colors[_label(m)],
+            edgecolor="k",
+            zorder=4,
+            label="end of trial",
+        )
+        if exited.any():
+            ax.scatter(
+                x_end[exited.to_numpy()],
+                d.theta_deg[exited],
+                s=60,
+                facecolor="none",
+                edgecolor=colors[_label(m)],
+                zorder=4,
+                label="pushed out of the tunnel",
+            )
+        if len(d) <= 10:
+            # stacked labels: ends often coincide (pushed out, or parallel against the wall)
+            for i, (xe, r) in enumerate(zip(x_end, d.itertuples(), strict=True)):
+                at = (xe, r.theta_deg)
+                ax.annotate(f"trial {r.trial}", at, xytext=(6, 6 + 10 * i), textcoords="offset points", fontsize=8)
+        ax.set_xlim(-0.04 * length, length * 1.02)
+        ax.set_ylim(-5, 95)
+        ax.set_yticks([0, 15, 30, 45, 60, 75, 90])
+        ax.set_xlabel(f"faulty robot position x (cm; 0 = home, {length:g} = face)")
+        ax.set_title(f"{_label(m)} ({len(d)} trials)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("faulty robot angle (deg; 0 = parallel)")
+    handles: dict[str, Any] = {}
+    for ax in axes:
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+            handles.setdefault(lab, h)
+    fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncol=4, fontsize=8, frameon=False)
+    fig.suptitle(title or "Final configuration of the faulty robot")
+    return fig
+
+
+def space_time(trajectory: pd.DataFrame, fault_track: pd.DataFrame, *, duration_s: float | None = None) -> Figure:
+    """Position of every robot against time in one trial of each method, with the faulty robot (paper Fig. 4.1).
+
+    ``trajectory`` has columns ``method``, ``time_s``, ``robot``, ``x_cm`` (and optionally
+    ``state``: resting samples are left out, the robot being at home). ``fault_track`` has
+    columns ``method``, ``time_s``, ``x_cm`` (and optionally ``fault``; changes only: it is
+    drawn as a step function held to the end).
+    """
+    _need(trajectory, ["method", "time_s", "robot", "x_cm"], "space_time trajectory")
+    _need(fault_track, ["method", "time_s", "x_cm"], "space_time fault_track")
+    methods = _methods(trajectory)
+    t_end = duration_s or float(trajectory.time_s.max())
+    fig, axes = plt.subplots(len(methods), 1, figsize=(8, 2.8 * len(methods) + 0.5), sharex=True, layout="constrained")
+    axes = np.atleast_1d(axes)
+    robot_colors = sns.color_palette("deep", int(trajectory.robot.max()) + 1)
+    for ax, m in zip(axes, methods, strict=True):
+        d = trajectory[trajectory.method == m]
+        for rid, g in d.groupby("robot"):
+            g = g.sort_values("time_s")
+            x = g.x_cm.to_numpy(float).copy()
+            if "state" in g:
+                x[(g.state == "resting").to_numpy()] = np.nan
+            ax.plot(g.time_s / 60.0, x, lw=0.7, color=robot_colors[int(rid)], label=f"robot {rid}")
+        f = fault_track[fault_track.method == m]
+        for k, g in f.groupby("fault") if "fault" in f else [(0, f)]:
+            g = g.sort_values("time_s")
+            ts = np.append(g.time_s.to_numpy(float), t_end) / 60.0
+            xs = np.append(g.x_cm.to_numpy(float), g.x_cm.iloc[-1])
+            ax.step(ts, xs, where="post", color="k", lw=2.5, label="faulty robot" if k == 0 else None)
+        ax.set_ylabel("position x (cm; 0 = home)")
+        ax.set_title(_label(m))
+        ax.set_xlim(0, t_end / 60.0)
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("time (min)")
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=6, fontsize=8, frameon=False)
+    fig.suptitle("Space-time trajectories (resting at home not drawn)")
+    return fig
+
+
+def contact_map(maps: pd.DataFrame, fault_x: pd.DataFrame | None = None, *, title: str | None = None) -> Figure:
+    """One robot's contact map along the tunnel at several times: the two rows and R_c.
+
+    ``maps`` has columns ``time_s``, ``x_cm``, ``c_r``, ``c_w``, ``r_c`` for one robot (as in
+    ``Result.maps`` filtered to one robot). ``fault_x`` optionally has columns ``time_s``,
+    ``x_cm``: the faulty robot's centre at each snapshot time, marked by a dashed line.
+    """
+    _need(maps, ["time_s", "x_cm", "c_r", "c_w", "r_c"], "contact_map")
+    times = sorted(maps.time_s.unique())
+    colors = dict(zip(times, sns.color_palette("viridis", len(times)), strict=True))
+    fig, axes = plt.subplots(3, 1, figsize=(7.5, 7.2), sharex=True, layout="constrained")
+    rows = [
+        ("c_r", "robot-robot row M(c_r, x)\n(weighted contacts)"),
+        ("c_w", "robot-wall row M(c_w, x)\n(weighted contacts)"),
+        ("r_c", "R_c (probability of an\nactive push there)"),
+    ]
+    for ax, (col, ylabel) in zip(axes, rows, strict=True):
+        for t in times:
+            g = maps[maps.time_s == t].sort_values("x_cm")
+            ax.plot(g.x_cm, g[col], color=colors[t], lw=1.6, label=f"t = {t / 60:g} min")
+            if fault_x is not None:
+                for xf in fault_x.loc[np.isclose(fault_x.time_s, t), "x_cm"]:
+                    ax.axvline(xf, color=colors[t], ls="--", lw=1)
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+    axes[2].axhline(0.5, color="0.5", lw=0.8, ls=":")
+    axes[2].set_ylim(0, 1)
+    axes[2].set_xlabel("position along the tunnel x (cm; 0 = home)")
+    axes[0].set_xlim(0, float(maps.x_cm.max() + maps.x_cm.min()))
+    handles, labels = axes[0].get_legend_handles_labels()
+    if fault_x is not None:
+        handles.append(plt.Line2D([], [], color="0.3", ls="--", lw=1))
+        labels.append("faulty robot's centre")
+    axes[0].legend(handles, labels, loc="upper right", fontsize=8)
+    fig.suptitle(title or "Contact map of one robot")
+    return fig
+
+
+def p_value_hist(draws: pd.DataFrame, *, bins: int = 20, alpha: float = 0.05) -> Figure:
+    """Histograms of within-method ANOVA p-values over random 3-trial draws, against the uniform density.
+
+    ``draws`` has columns ``method`` and ``p`` (as from :func:`acr_des.stats.anova_p_draws`
+    with a method column added) and optionally ``kind`` (e.g. simulated trials vs a shuffled
+    control), drawn as overlaid step histograms.
+    """
+    _need(draws, ["method", "p"], "p_value_hist")
+    methods = _methods(draws)
+    d = draws if "kind" in draws else draws.assign(kind="draws")
+    kinds = list(dict.fromkeys(d.kind))
+    fig, axes = plt.subplots(1, len(methods), figsize=(4.6 * len(methods), 3.9), sharey=True, layout="constrained")
+    axes = np.atleast_1d(axes)
+    colors = _palette(methods)
+    edges = np.linspace(0, 1, bins + 1)
+    for ax, m in zip(axes, methods, strict=True):
+        for i, kind in enumerate(kinds):
+            p = d.loc[(d.method == m) & (d.kind == kind), "p"].dropna()
+            share = 100 * (p < alpha).mean()
+            style = {"color": colors[_label(m)], "alpha": 0.55} if i == 0 else {"color": "0.25", "histtype": "step"}
+            ax.hist(p, bins=edges, density=True, lw=1.5, label=f"{kind}: {share:.1f}% < {alpha:g}", **style)
+        ax.axhline(1.0, color="k", ls="--", lw=1, label="uniform (no trial effect)")
+        ax.axvline(alpha, color="firebrick", lw=1, label=f"alpha = {alpha:g}")
+        ax.set_xlim(0, 1)
+        ax.set_xlabel("p-value of the one-way ANOVA across 3 trials")
+        ax.set_title(f"{_label(m)} ({len(p)} random 3-trial draws)")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper right", fontsize=7.5)
+    axes[0].set_ylabel("density")
+    return fig
