@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from collections import Counter
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -13,7 +14,7 @@ import pandas as pd
 from acr_des import __version__
 from acr_des.model import Model
 from acr_des.params import Params
-from acr_des.records import frame
+from acr_des.records import Records, frame
 from acr_des.rng import as_seed_sequence
 
 SUMMARY_DOC: dict[str, str] = {
@@ -39,20 +40,44 @@ SUMMARY_DOC: dict[str, str] = {
 }
 
 
-@dataclass
 class Result:
-    """What one replicate produced: a summary dict and tidy tables (columns in records.COLUMNS)."""
+    """What one replicate produced: a summary dict and tidy tables (columns in records.COLUMNS).
 
-    params: Params
-    seed: Any
-    summary: dict[str, Any]
-    deposits: pd.DataFrame
-    contacts: pd.DataFrame
-    fault_track: pd.DataFrame
-    robots: pd.DataFrame
-    trajectory: pd.DataFrame | None = None
-    maps: pd.DataFrame | None = None
-    provenance: dict[str, Any] = field(default_factory=dict)
+    The tables are built on first access: a sweep that keeps only summaries never pays for
+    pandas (building the frames costs about as much as simulating a paper replicate).
+    """
+
+    def __init__(self, params: Params, seed: Any, summary: dict[str, Any], records: Records, robot_rows: list[tuple]):
+        self.params = params
+        self.seed = seed
+        self.summary = summary
+        self._records = records
+        self._robot_rows = robot_rows
+        self.provenance = provenance(params, seed)
+
+    @cached_property
+    def deposits(self) -> pd.DataFrame:
+        return frame("deposits", self._records.deposits)
+
+    @cached_property
+    def contacts(self) -> pd.DataFrame:
+        return frame("contacts", self._records.contacts)
+
+    @cached_property
+    def fault_track(self) -> pd.DataFrame:
+        return frame("fault_track", self._records.fault_track)
+
+    @cached_property
+    def robots(self) -> pd.DataFrame:
+        return frame("robots", self._robot_rows)
+
+    @cached_property
+    def trajectory(self) -> pd.DataFrame | None:
+        return frame("trajectory", self._records.trajectory) if self.params.trajectory_dt_s else None
+
+    @cached_property
+    def maps(self) -> pd.DataFrame | None:
+        return frame("maps", self._records.maps) if self._records.maps else None
 
     def tables(self) -> dict[str, pd.DataFrame]:
         out = {"deposits": self.deposits, "contacts": self.contacts, "fault_track": self.fault_track, "robots": self.robots}
@@ -63,7 +88,10 @@ class Result:
         return out
 
     def pellets_by(self, t_s: float) -> int:
-        return int(self.deposits.loc[self.deposits.time_s <= t_s, "pellets"].sum())
+        return sum(n for t, _, n in self._records.deposits if t <= t_s)
+
+    def __repr__(self) -> str:
+        return f"Result(policy={self.params.policy!r}, seed={self.seed!r}, pellets={self.summary['total_pellets']})"
 
 
 def seed_label(seed: int | np.random.SeedSequence) -> Any:
@@ -83,54 +111,38 @@ def run_replicate(params: Params, seed: int | np.random.SeedSequence = 0) -> Res
 
 
 def _result(model: Model, seed: Any, wall_s: float) -> Result:
+    """The summary in plain Python over the raw records (no pandas on this path)."""
     p, rec = model.params, model.records
-    deposits = frame("deposits", rec.deposits)
-    contacts = frame("contacts", rec.contacts)
-    track = frame("fault_track", rec.fault_track)
-    robots = frame(
-        "robots",
-        [
-            (r.id, r.trips, r.successes, r.pellets, r.p_e, r.n_contacts, r.blocked_s, r.hops, r.failed)
-            for r in model.robots
-        ],
-    )
+    robot_rows = [
+        (r.id, r.trips, r.successes, r.pellets, r.p_e, r.n_contacts, r.blocked_s, r.hops, r.failed) for r in model.robots
+    ]
     first = model.faults[0] if model.faults else None
-    f0 = track[track.fault == 0].iloc[0] if first is not None else None
-    true_type = contacts.true_type
+    f0 = next((row for row in rec.fault_track if row[1] == 0), None)
+    by_type = Counter(c[3] for c in rec.contacts)
     hops = sum(r.hops for r in model.robots)
+    nan = math.nan
     summary: dict[str, Any] = {
-        "total_pellets": int(deposits.pellets.sum()),
-        "pellets_at_10min": int(deposits.loc[deposits.time_s <= 600.0, "pellets"].sum()),
-        "pellets_at_30min": int(deposits.loc[deposits.time_s <= 1800.0, "pellets"].sum()),
-        "fault_x0_cm": float(f0.x_cm) if f0 is not None else math.nan,
-        "fault_theta0_deg": float(f0.theta_deg) if f0 is not None else math.nan,
-        "fault_x_cm": float(first.x_cm) if first is not None else math.nan,
-        "fault_theta_deg": float(first.theta_deg) if first is not None else math.nan,
+        "total_pellets": sum(d[2] for d in rec.deposits),
+        "pellets_at_10min": sum(d[2] for d in rec.deposits if d[0] <= 600.0),
+        "pellets_at_30min": sum(d[2] for d in rec.deposits if d[0] <= 1800.0),
+        "fault_x0_cm": float(f0[2]) if f0 is not None else nan,
+        "fault_theta0_deg": float(f0[3]) if f0 is not None else nan,
+        "fault_x_cm": float(first.x_cm) if first is not None else nan,
+        "fault_theta_deg": float(first.theta_deg) if first is not None else nan,
         "fault_exited": bool(first.exited) if first is not None else False,
         "n_faults": len(model.faults),
-        "contacts_robot": int((true_type == "robot").sum()),
-        "contacts_fault": int((true_type == "fault").sum()),
-        "contacts_wall": int((true_type == "wall").sum()),
+        "contacts_robot": by_type["robot"],
+        "contacts_fault": by_type["fault"],
+        "contacts_wall": by_type["wall"],
         "acr_activations": int(model.acr_activations),
-        "trips": int(robots.trips.sum()),
-        "blocked_fraction": float(robots.blocked_s.sum() / (p.duration_s * p.n_robots)),
-        "mean_p_e_final": float(robots.p_e_final.mean()),
-        "n_events": int(hops + sum(r.waits for r in model.robots)),
-        "cell_moves": int(hops),
+        "trips": sum(r.trips for r in model.robots),
+        "blocked_fraction": sum(r.blocked_s for r in model.robots) / (p.duration_s * p.n_robots),
+        "mean_p_e_final": sum(r.p_e for r in model.robots) / len(model.robots),
+        "n_events": hops + sum(r.waits for r in model.robots),
+        "cell_moves": hops,
         "wall_s": float(wall_s),
     }
-    return Result(
-        params=p,
-        seed=seed_label(seed),
-        summary=summary,
-        deposits=deposits,
-        contacts=contacts,
-        fault_track=track,
-        robots=robots,
-        trajectory=frame("trajectory", rec.trajectory) if p.trajectory_dt_s else None,
-        maps=frame("maps", rec.maps) if rec.maps else None,
-        provenance=provenance(p, seed),
-    )
+    return Result(p, seed_label(seed), summary, rec, robot_rows)
 
 
 def provenance(params: Params, seed: Any) -> dict[str, Any]:

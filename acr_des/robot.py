@@ -130,7 +130,8 @@ class Robot:
             if env.now - t0 > p.give_up_s:
                 leg = GAVE_UP
                 break
-            yield from self.wait(self.maneuver_s())
+            self.waits += 1
+            yield self.env.timeout(self.maneuver_s())
         if leg == AT_FACE:
             self.state = State.DIGGING
             m.diggers += 1
@@ -258,7 +259,8 @@ class Robot:
         self.n_contacts += 1
         m.record_contact(self, true_type, sensed_robot, x_true, est_x, r_c, response)
         if response == PASSIVE:
-            yield from self.wait(self.maneuver_s())
+            self.waits += 1
+            yield self.env.timeout(self.maneuver_s())
             if true_type != WALL:
                 self.get_around()
         elif response == ACTIVE:
@@ -314,6 +316,7 @@ class Robot:
             if code == FREE:
                 return
             if env.now - start >= p.give_up_s:  # no progress: fall back to the default maneuver
-                yield from self.wait(self.maneuver_s())
+                self.waits += 1
+                yield self.env.timeout(self.maneuver_s())
                 self.get_around()
                 return
