@@ -184,12 +184,9 @@ def run_failure_replicate(task: Task) -> dict[str, Any]:
     The core's ``Fault(robot=i, at_s=t)`` strikes a *named* robot wherever it is (and never if
     it rests at home for good). To vary the *place* of a failure, this subclasses the core's
     Model and lets ``strike`` refuse until the robot is in the zone; every active robot is a
-    candidate and the first ``k`` to pass through the zone fail. It uses the private
-    ``acr_des.experiment._result`` to build the standard Result; see the report of issue 5.
+    candidate and the first ``k`` to pass through the zone fail. The row is built from the
+    model's raw records (``records.COLUMNS``), so it needs no private summary code.
     """
-    import time
-
-    from acr_des.experiment import _result
     from acr_des.model import Model
 
     f = task.failure or {}
@@ -209,28 +206,33 @@ def run_failure_replicate(task: Task) -> dict[str, Any]:
             self.struck += ok
             return ok
 
-    wall0 = time.perf_counter()
     model = ZoneFailureModel(task.params, seed_for(task.root_seed, task.config, task.rep))
     model.run()
-    res = _result(model, None, time.perf_counter() - wall0)
-    start_faults = sum(1 for x in task.params.faults if x.present_at_start)
-    track = res.fault_track
-    firsts = track[track.fault >= start_faults].groupby("fault").first()
-    fail_times = firsts.time_s.to_list()
+    # raw records (documented tuples of records.COLUMNS), not the private summary builder
+    deposits = model.records.deposits  # (time_s, robot, pellets)
+    track = model.records.fault_track  # (time_s, fault, x_cm, theta_deg, lanes)
+    n_start = sum(1 for x in task.params.faults if x.present_at_start)
+    first: dict[int, tuple] = {}
+    last: dict[int, tuple] = {}
+    for rec in track:
+        if rec[1] >= n_start:
+            first.setdefault(rec[1], rec)
+            last[rec[1]] = rec
+    fail_times = [r[0] for r in first.values()]
     row = {**task.meta, "policy": task.params.policy, "config": task.config, "rep": task.rep}
     row.update(
-        {kk: res.summary[kk] for kk in ("pellets_at_10min", "pellets_at_30min", "total_pellets", "acr_activations")}
-    )
-    last = track.groupby("fault").last()
-    row.update(
+        pellets_at_10min=sum(d[2] for d in deposits if d[0] <= 600.0),
+        pellets_at_30min=sum(d[2] for d in deposits if d[0] <= 1800.0),
+        total_pellets=sum(d[2] for d in deposits),
+        acr_activations=int(model.acr_activations),
         n_failed=len(fail_times),
         failure_s=min(fail_times) if fail_times else math.nan,
         last_failure_s=max(fail_times) if fail_times else math.nan,
-        failure_x_cm=float(firsts.x_cm.iloc[0]) if fail_times else math.nan,
-        failed_exited=int((last.loc[firsts.index].lanes == 0).sum()) if fail_times else 0,
+        failure_x_cm=float(min(first.values())[2]) if fail_times else math.nan,
+        failed_exited=sum(1 for r in last.values() if r[4] == 0),
         end_s=task.params.duration_s,
-        deposit_times=res.deposits.time_s.to_list(),
-        deposit_pellets=res.deposits.pellets.to_list(),
+        deposit_times=[d[0] for d in deposits],
+        deposit_pellets=[d[2] for d in deposits],
     )
     return row
 

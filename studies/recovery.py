@@ -1,0 +1,215 @@
+"""How fast the swarm recovers when active robots fail mid-run, by policy, place, time and count.
+
+    python studies/recovery.py                        # default design, under a minute on 2 cores
+    python studies/recovery.py --reps 4 --times 300 --k 1 --duration 900
+
+Failures: from time ``at_s`` on, the first ``k`` active robots to hop with their centre inside
+the zone fail there (stop in their lane, parallel). Zones: near home, mid-tunnel, near the face.
+Recovery time is defined in acr_des/recovery.py (moving-window excavation rate back to
+``--fraction`` of its pre-failure level, censored at the end of the run).
+
+Writes under data/results/recovery/: runs.parquet (one row per replicate with its recovery
+time), deposits.parquet, km.csv (Kaplan-Meier curves), logrank.csv, medians.csv, summary.md,
+km_curves.png, rate_traces.png and provenance.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pandas as pd  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _runs  # noqa: E402
+
+from acr_des import ParamError, load_scenario  # noqa: E402
+from acr_des.plots_faults import km_curves, rate_traces  # noqa: E402
+from acr_des.recovery import kaplan_meier, logrank, moving_rate, recovery_times  # noqa: E402
+
+STUDY = "recovery"
+POLICIES = ("baseline", "acr", "acr_share")
+
+
+def parse(argv: list[str] | None) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--scenario", default="midrun_failure", help="base scenario (its faults are replaced)")
+    ap.add_argument("--robots", type=int, default=None, help="active robots (default: the scenario's)")
+    ap.add_argument("--times", default="300,600,900", help="earliest failure times (s, comma-separated)")
+    ap.add_argument("--zones", default="0,100,200,300", help="zone edges along the tunnel (cm): home, mid, face")
+    ap.add_argument("--k", default="1,2,3", help="numbers of robots that fail")
+    ap.add_argument("--policies", default=",".join(POLICIES), help="policies to compare")
+    ap.add_argument("--window", type=float, default=300.0, help="smoothing window of the rate (s)")
+    ap.add_argument("--pre-window", type=float, default=300.0, help="window of the pre-failure level (s)")
+    ap.add_argument("--fraction", type=float, default=0.8, help="share of the pre-failure level that is recovered")
+    args = _runs.common_args(ap, reps=30).parse_args(argv)
+    _runs.check_common(args)
+    if not 0 < args.fraction <= 1:
+        _runs.fail(f"--fraction = {args.fraction} must be in (0, 1]")
+    if args.window <= 0 or args.pre_window <= 0:
+        _runs.fail("--window and --pre-window must be > 0 s")
+    return args
+
+
+ZONE_NAMES = ("home", "mid", "face")
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse(argv)
+    times = _runs.parse_floats(args.times, "--times")
+    edges = _runs.parse_floats(args.zones, "--zones")
+    ks = _runs.parse_ints(args.k, "--k")
+    policies = [p.strip() for p in args.policies.split(",") if p.strip()]
+    if len(edges) < 2 or edges != sorted(edges):
+        _runs.fail(f"--zones = {args.zones!r} must be at least two increasing edges")
+    try:
+        base = load_scenario(args.scenario)
+    except ParamError as e:
+        _runs.fail(str(e))
+    overrides: dict = {"faults": [], "policy": policies[0] if policies else "x"}
+    if args.robots is not None:
+        overrides["n_robots"] = args.robots
+    if args.duration is not None:
+        overrides["duration_s"] = args.duration
+    base = _runs.make_params(base, overrides)
+    if any(k < 1 or k > base.n_robots for k in ks):
+        _runs.fail(f"--k = {args.k!r}: each must be 1 to n_robots = {base.n_robots}")
+    if any(not 0 <= t < base.duration_s for t in times):
+        _runs.fail(f"--times = {args.times!r}: each must be in [0, duration = {base.duration_s:g}) s")
+    names = [ZONE_NAMES[i] if len(edges) == 4 else f"{edges[i]:g}-{edges[i + 1]:g}" for i in range(len(edges) - 1)]
+    zones = list(zip(names, edges[:-1], edges[1:], strict=True))
+
+    tasks = []
+    config = 0
+    for zname, lo, hi in zones:
+        for at in times:
+            for k in ks:
+                meta = {"zone": zname, "zone_lo_cm": lo, "zone_hi_cm": hi, "at_s": at, "k": k}
+                failure = {"at_s": at, "zone_cm": (lo, hi + (1e-9 if hi == edges[-1] else 0.0)), "k": k}
+                for pol in policies:
+                    p = _runs.make_params(base, {"policy": pol})
+                    tasks += [_runs.Task(p, config, r, args.seed, meta, failure) for r in range(args.reps)]
+                config += 1
+    runs, deposits = _runs.run_failures(tasks, workers=args.workers, progress=not args.no_progress)
+    rec = recovery_times(deposits, runs, window_s=args.window, pre_window_s=args.pre_window, fraction=args.fraction)
+    rec["incomplete"] = rec.n_failed < rec.k
+
+    out = _runs.out_dir(args, STUDY)
+    rec.to_parquet(out / "runs.parquet", index=False)
+    deposits.to_parquet(out / "deposits.parquet", index=False)
+    km = kaplan_meier(rec, ["k", "zone", "policy"])
+    km.to_csv(out / "km.csv", index=False)
+    lr = logrank(rec, "policy", strata=["k", "zone"])
+    lr_pairs = pd.concat(
+        [
+            logrank(rec[rec.policy.isin(["baseline", p])], "policy", strata=["k", "zone"]).assign(pair=f"baseline-{p}")
+            for p in policies
+            if p != "baseline" and "baseline" in policies
+        ]
+        or [pd.DataFrame()],
+        ignore_index=True,
+    )
+    lr_all = pd.concat([lr.assign(pair="all"), lr_pairs], ignore_index=True)
+    lr_all.to_csv(out / "logrank.csv", index=False)
+    medians = _medians(rec)
+    medians.to_csv(out / "medians.csv", index=False)
+
+    fig = km_curves(km, group="policy", row="k", col="zone")
+    fig.suptitle(
+        f"Recovery: rate over {args.window:g} s back to {args.fraction:.0%} of the {args.pre_window:g} s "
+        "before the first failure (Kaplan-Meier, 95% CI)",
+        fontsize=10,
+    )
+    fig.savefig(out / "km_curves.png", dpi=120)
+    plt.close(fig)
+    t_mid = times[len(times) // 2]
+    sel = rec[(rec.k == ks[0]) & (rec.at_s == t_mid)]
+    rates = moving_rate(deposits[deposits.run.isin(sel.run)], window_s=args.window, t_end=base.duration_s)
+    rates = rates.merge(sel[["run", "zone", "policy"]], on="run")
+    mean_rates = rates.groupby(["zone", "policy", "time_s"], sort=False).rate_min.mean().reset_index()
+    fig = rate_traces(mean_rates, facet="zone", failure_s=t_mid)
+    fig.suptitle(f"Mean {args.window:g}-s excavation rate, {ks[0]} robot(s) failing from t = {t_mid:g} s", fontsize=10)
+    fig.savefig(out / "rate_traces.png", dpi=120)
+    plt.close(fig)
+
+    (out / "summary.md").write_text(_summary(rec, medians, lr_all, args))
+    _runs.write_provenance(
+        out,
+        STUDY,
+        args,
+        base,
+        {
+            "zones_cm": zones,
+            "failure_times_s": times,
+            "k": ks,
+            "policies": policies,
+            "recovery": {"window_s": args.window, "pre_window_s": args.pre_window, "fraction": args.fraction},
+            "failure_rule": "from at_s, the first k active robots to hop with their centre in the zone fail there",
+            "n_runs": len(rec),
+        },
+    )
+    print(f"{STUDY}: {len(rec)} runs -> {out}")
+    print(_runs.markdown_table(medians))
+    print(_runs.markdown_table(lr_all[lr_all.pair != "all"][["pair", "k", "zone", "n", "statistic", "p_value"]]))
+    return 0
+
+
+def _medians(rec: pd.DataFrame) -> pd.DataFrame:
+    """Per (k, zone, policy): runs, defined runs, share recovered, KM median (s), pellets, faults pushed out."""
+    km = kaplan_meier(rec, ["k", "zone", "policy"])
+    med = km.groupby(["k", "zone", "policy"], sort=False).median_s.first()
+    g = rec.groupby(["k", "zone", "policy"], sort=False)
+    out = g.agg(
+        runs=("run", "size"),
+        defined=("defined", "sum"),
+        incomplete=("incomplete", "sum"),
+        failure_x_cm=("failure_x_cm", "mean"),
+        pellets=("pellets_at_30min", "mean"),
+        failed_pushed_out=("failed_exited", "mean"),
+    )
+    out["recovered_share"] = g.apply(lambda d: d.loc[d.defined, "recovered"].mean(), include_groups=False)
+    out["km_median_s"] = med
+    return out.reset_index()
+
+
+def _summary(rec: pd.DataFrame, medians: pd.DataFrame, lr: pd.DataFrame, args: argparse.Namespace) -> str:
+    lines = [
+        "# Recovery from mid-run failures",
+        "",
+        "**Recovery time** (acr_des/recovery.py): from the first failure at t_f, the earliest start s >= t_f of a",
+        f"{args.window:g}-s window whose deposits reach {args.fraction:.0%} of the rate over the {args.pre_window:g} s",
+        "before t_f; recovery time = s - t_f. Censored at the last window that fits in the run if never reached.",
+        "Runs with nothing deposited in the pre-failure window, or where no failure struck, are left out.",
+        "",
+        "Failures: from at_s on, the first k active robots to hop with their centre inside the zone fail there",
+        f"(zones {args.zones} cm). 'incomplete' counts runs where fewer than k robots failed before the end",
+        "(robots that stop entering the tunnel never reach the zone). Curves and tests pool the failure times.",
+        "",
+        "## Medians and recovery shares",
+        "",
+        _runs.markdown_table(medians),
+        "",
+        "## Log-rank tests (per k and zone; 'all' compares every policy at once)",
+        "",
+        _runs.markdown_table(lr),
+        "",
+    ]
+    pairs = lr[lr.pair != "all"]
+    sig = pairs[pairs.p_value < 0.05]
+    lines.append(
+        f"{len(sig)} of {len(pairs)} pairwise tests reject equal recovery distributions at 5% (no multiplicity "
+        "correction)."
+    )
+    for r in sig.itertuples(index=False):
+        m = medians[(medians.k == r.k) & (medians.zone == r.zone)].set_index("policy").km_median_s
+        lines.append(f"- {r.pair}, k = {r.k}, zone {r.zone}: p = {r.p_value:.3g}; KM medians (s) {m.to_dict()}")
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
