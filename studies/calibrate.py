@@ -102,8 +102,13 @@ def main(argv: list[str] | None = None) -> int:
         p = base.with_overrides(dict(zip(keys, values, strict=True)))
         t = targets(replicates(p, a.workers))
         rows.append({**dict(zip(keys, values, strict=True)), **t, "score": score(t)})
-        print(" ".join(f"{v:g}" for v in values), {k: round(t[k], 2) for k in ("ratio_30min", "ratio_10min")},
-              "score", round(rows[-1]["score"], 3), flush=True)
+        print(
+            " ".join(f"{v:g}" for v in values),
+            {k: round(t[k], 2) for k in ("ratio_30min", "ratio_10min")},
+            "score",
+            round(rows[-1]["score"], 3),
+            flush=True,
+        )
     df = pd.DataFrame(rows).sort_values("score")
     df.to_csv(out / "search.csv", index=False)
     print(df.head(10).to_string(index=False))
