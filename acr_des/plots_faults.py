@@ -34,14 +34,15 @@ def heatmaps(
     cbar_label: str,
     titles: dict[str, str] | None = None,
     ratio: bool = False,
+    center: float | None = None,
     fmt: str = "{:.1f}",
     suptitle: str | None = None,
 ) -> Figure:
     """One annotated heatmap of ``value`` over (``x``, ``y``) per level of ``facet``.
 
     ``df`` holds one row per (facet, x, y) cell. With ``ratio=True`` the colour scale is
-    diverging and centred on 1 (a ratio of two policies), shared by all panels; otherwise a
-    sequential scale shared by all panels.
+    diverging and centred on 1 (a ratio of two policies); with ``center`` it is diverging and
+    symmetric about that value (a signed change); otherwise sequential. All panels share it.
     """
     levels = list(dict.fromkeys(df[facet]))
     fig, axes = plt.subplots(
@@ -53,6 +54,10 @@ def heatmaps(
         span = max(abs(np.log2(finite)).max(), 0.1) if len(finite) and (finite > 0).all() else 1.0
         norm = TwoSlopeNorm(vcenter=1.0, vmin=min(2.0**-span, finite.min()), vmax=max(2.0**span, finite.max()))
         cmap = "RdBu"
+    elif center is not None and len(finite):
+        half = max(abs(finite - center).max(), 1e-9)
+        norm = TwoSlopeNorm(vcenter=center, vmin=center - half, vmax=center + half)
+        cmap = "PuOr_r"
     else:
         norm = plt.Normalize(vmin=min(0.0, finite.min()) if len(finite) else 0, vmax=finite.max() if len(finite) else 1)
         cmap = "viridis"

@@ -121,7 +121,7 @@ def _figures(cells: pd.DataFrame, gain: pd.DataFrame, duration_s: float) -> dict
     figs: dict[str, object] = {
         "pellets_heatmap": heatmaps(cells, value="pellets", cbar_label=f"mean pellets at {minutes}",
                                     suptitle=f"Pellets deposited by {minutes}, by faulty robot placement", **kw),
-        "displacement_heatmap": heatmaps(cells, value="displacement_cm", ratio=False, fmt="{:.0f}",
+        "displacement_heatmap": heatmaps(cells, value="displacement_cm", center=0.0, fmt="{:.0f}",
                                          cbar_label="mean final - initial x (cm; < 0 toward home)",
                                          suptitle="Where contacts moved the faulty robot", **kw),
         "final_angle_heatmap": heatmaps(cells, value="final_theta_deg", fmt="{:.0f}",

@@ -1,0 +1,233 @@
+"""What sensing noise costs ACR, and which contact-map parameters matter: one-at-a-time and Sobol.
+
+    python studies/sensing.py                         # default, about 1-2 min on 2 cores
+    python studies/sensing.py --reps 3 --sobol-n 16 --sobol-reps 1 --duration 600
+
+One-at-a-time (OAT): each parameter in turn over a range of levels, the others at the base
+scenario's values; ACR, and Baseline for the two sensing parameters (Baseline has no map, but
+a misread contact type changes its reversals too). Global: a Saltelli/Sobol design and
+first/total-order indices from SALib over all seven parameters at once.
+
+Writes under data/results/sensing/: oat_runs.parquet, oat.csv (mean and 95% CI per level),
+tornado.csv, sobol_design.csv (every design point and its output), sobol_indices.csv,
+summary.md, oat_curves.png, tornado.png, sobol_indices.png and provenance.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+from scipy import stats  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _runs  # noqa: E402
+
+from acr_des import ParamError, load_scenario  # noqa: E402
+from acr_des.plots_faults import oat_curves, sobol_bars, tornado  # noqa: E402
+
+STUDY = "sensing"
+# parameter -> (label, OAT levels, Sobol bounds)
+PARAMS: dict[str, tuple[str, list[float], tuple[float, float]]] = {
+    "sensing.misread_probability": ("contact-type misread probability", [0.0, 0.05, 0.1, 0.2, 0.3, 0.5], (0.0, 0.5)),
+    "sensing.position_noise_cm": ("position noise sd (cm)", [0.0, 4.0, 8.0, 16.0, 32.0, 64.0], (0.0, 40.0)),
+    "contact_map.weight": ("W, contact weight", [0.25, 0.5, 1.0, 2.0, 4.0], (0.25, 4.0)),
+    "contact_map.decay": ("beta, decay per interval", [0.0, 0.01, 0.05, 0.1, 0.2, 0.5], (0.0, 0.3)),
+    "contact_map.decay_interval_s": ("dC, decay interval (s)", [2.0, 5.0, 10.0, 20.0, 60.0], (2.0, 60.0)),
+    "contact_map.w_robot": ("w_r, robot-contact likelihood", [0.5, 0.6, 0.7, 0.8, 0.9, 1.0], (0.5, 1.0)),
+    "contact_map.w_wall": ("w_w, wall-contact likelihood", [0.5, 0.6, 0.7, 0.8, 0.9, 1.0], (0.5, 1.0)),
+}
+SENSING = ("sensing.misread_probability", "sensing.position_noise_cm")
+VALUE = "pellets_at_30min"
+
+
+def parse(argv: list[str] | None) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--scenario", default="paper", help="base scenario")
+    ap.add_argument("--sobol-n", type=int, default=256, help="Saltelli base sample size N (a power of 2)")
+    ap.add_argument("--sobol-reps", type=int, default=2, help="replicates averaged per Sobol design point")
+    ap.add_argument("--skip-sobol", action="store_true", help="one-at-a-time only")
+    args = _runs.common_args(ap, reps=20).parse_args(argv)
+    _runs.check_common(args)
+    n = args.sobol_n
+    if n < 2 or n & (n - 1):
+        _runs.fail(f"--sobol-n = {n} must be a power of 2 >= 2 (Sobol sequences need it)")
+    if args.sobol_reps < 1:
+        _runs.fail(f"--sobol-reps = {args.sobol_reps} must be >= 1")
+    return args
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse(argv)
+    try:
+        base = load_scenario(args.scenario)
+    except ParamError as e:
+        _runs.fail(str(e))
+    base = _runs.make_params(base, {"policy": "acr", **({"duration_s": args.duration} if args.duration else {})})
+    value_label = f"pellets deposited at {min(base.duration_s, 1800.0) / 60:g} min"
+    defaults = base.flat()
+    out = _runs.out_dir(args, STUDY)
+    progress = not args.no_progress
+
+    # --- one at a time
+    configs, policies_of = [], []
+    for name, (_, levels, _) in PARAMS.items():
+        for lv in sorted(set(levels) | {float(defaults[name])}):
+            configs.append(({"parameter": name, "level": lv, "default": float(defaults[name])}, {name: lv}))
+            policies_of.append(("baseline", "acr") if name in SENSING else ("acr",))
+    tasks = []
+    for i, ((meta, ov), pols) in enumerate(zip(configs, policies_of, strict=True)):
+        for pol in pols:
+            p = _runs.make_params(base, {**ov, "policy": pol})
+            tasks += [_runs.Task(p, i, r, args.seed, dict(meta)) for r in range(args.reps)]
+    oat_runs = _runs.run_summaries(tasks, workers=args.workers, progress=progress, desc="one at a time")
+    oat_runs.to_parquet(out / "oat_runs.parquet", index=False)
+    oat = _mean_ci(oat_runs, ["parameter", "level", "default", "policy"], VALUE)
+    oat.to_csv(out / "oat.csv", index=False)
+    acr = oat[oat.policy == "acr"]
+    ref = float(acr[acr.level == acr.default][["mean"]].mean().iloc[0])
+    torn = _tornado_table(acr)
+    torn.to_csv(out / "tornado.csv", index=False)
+    labels = {k: v[0] for k, v in PARAMS.items()}
+    fig = oat_curves(oat, value="mean", value_label=value_label, labels=labels)
+    fig.suptitle("ACR (and Baseline for sensing) against one parameter at a time; others at defaults", fontsize=10)
+    fig.savefig(out / "oat_curves.png", dpi=120)
+    plt.close(fig)
+    fig = tornado(torn.assign(parameter=torn.parameter.map(labels)), value_label=value_label, reference=ref)
+    fig.savefig(out / "tornado.png", dpi=120)
+    plt.close(fig)
+
+    # --- global: Sobol
+    indices = design = None
+    if not args.skip_sobol:
+        indices, design, noise_var = _sobol(base, args, progress)
+        design.to_csv(out / "sobol_design.csv", index=False)
+        indices.to_csv(out / "sobol_indices.csv", index=False)
+        share = noise_var / args.sobol_reps / design[VALUE].var(ddof=1)
+        fig = sobol_bars(
+            indices.assign(parameter=indices.parameter.map(labels)),
+            title=f"Sobol indices of ACR's {value_label} (N = {args.sobol_n}, {args.sobol_reps} reps/point; "
+            f"replicate noise ~{share:.0%} of output variance)",
+        )
+        fig.savefig(out / "sobol_indices.png", dpi=120)
+        plt.close(fig)
+    else:
+        share = float("nan")
+
+    (out / "summary.md").write_text(_summary(oat, torn, indices, ref, share, args, labels))
+    _runs.write_provenance(
+        out,
+        STUDY,
+        args,
+        base,
+        {
+            "oat_levels": {k: v[1] for k, v in PARAMS.items()},
+            "sobol_bounds": {k: v[2] for k, v in PARAMS.items()},
+            "sobol": {"N": args.sobol_n, "reps_per_point": args.sobol_reps, "calc_second_order": False},
+            "output": VALUE,
+        },
+    )
+    print(
+        f"{STUDY}: {len(oat_runs)} OAT runs"
+        + (f", {len(design) * args.sobol_reps} Sobol runs" if design is not None else "")
+    )
+    print(_runs.markdown_table(torn))
+    if indices is not None:
+        print(_runs.markdown_table(indices))
+    return 0
+
+
+def _mean_ci(df: pd.DataFrame, by: list[str], value: str) -> pd.DataFrame:
+    """Mean, sd, n and the 95% t half-width of ``value`` per group."""
+    g = df.groupby(by, sort=False)[value]
+    out = g.agg(mean="mean", sd="std", n="size").reset_index()
+    out["ci"] = stats.t.ppf(0.975, (out.n - 1).clip(lower=1)) * out.sd / np.sqrt(out.n)
+    return out
+
+
+def _tornado_table(acr: pd.DataFrame) -> pd.DataFrame:
+    """Per parameter: output at its lowest and highest level, the range over all levels (span)."""
+    rows = []
+    for name, g in acr.groupby("parameter", sort=False):
+        g = g.sort_values("level")
+        rows.append(
+            {
+                "parameter": name,
+                "low_level": g.level.iloc[0],
+                "low": g["mean"].iloc[0],
+                "high_level": g.level.iloc[-1],
+                "high": g["mean"].iloc[-1],
+                "min": g["mean"].min(),
+                "max": g["mean"].max(),
+                "span": g["mean"].max() - g["mean"].min(),
+                "ci_typical": g.ci.median(),
+            }
+        )
+    return pd.DataFrame(rows).sort_values("span", ascending=False).reset_index(drop=True)
+
+
+def _sobol(base, args: argparse.Namespace, progress: bool):  # type: ignore[no-untyped-def]
+    from SALib.analyze import sobol as sobol_analyze
+    from SALib.sample import sobol as sobol_sample
+
+    names = list(PARAMS)
+    problem = {"num_vars": len(names), "names": names, "bounds": [list(PARAMS[n][2]) for n in names]}
+    x = sobol_sample.sample(problem, args.sobol_n, calc_second_order=False, seed=args.seed)
+    offset = 10_000  # config ids of the Sobol points, apart from the OAT ones
+    tasks = []
+    for i, row in enumerate(x):
+        ov = dict(zip(names, map(float, row), strict=True))
+        p = _runs.make_params(base, ov)
+        tasks += [_runs.Task(p, offset + i, r, args.seed, {"point": i}) for r in range(args.sobol_reps)]
+    runs = _runs.run_summaries(tasks, workers=args.workers, progress=progress, desc="sobol")
+    y = runs.groupby("point")[VALUE].mean().sort_index().to_numpy(float)
+    noise_var = float(runs.groupby("point")[VALUE].var(ddof=1).mean()) if args.sobol_reps > 1 else float("nan")
+    si = sobol_analyze.analyze(problem, y, calc_second_order=False, seed=args.seed)
+    indices = pd.DataFrame(
+        {"parameter": names, "S1": si["S1"], "S1_conf": si["S1_conf"], "ST": si["ST"], "ST_conf": si["ST_conf"]}
+    )
+    design = pd.DataFrame(x, columns=names).assign(**{VALUE: y})
+    return indices.sort_values("ST", ascending=False).reset_index(drop=True), design, noise_var
+
+
+def _summary(oat, torn, indices, ref, noise_share, args, labels) -> str:  # type: ignore[no-untyped-def]
+    lines = [
+        "# Sensing and contact-map sensitivity of ACR",
+        "",
+        f"Output: {VALUE}, ACR at the paper scenario unless stated. At the defaults ACR deposits {ref:.2f} on average.",
+        "",
+        "## One at a time",
+        "",
+        f"{args.reps} replicates per level. Range of the mean over the levels tried (largest first); a range",
+        "smaller than about twice the typical 95% half-width is not distinguishable from noise.",
+        "",
+        _runs.markdown_table(torn.assign(parameter=torn.parameter.map(labels))),
+        "",
+    ]
+    for name in SENSING:
+        part = oat[oat.parameter == name].pivot_table(index="level", columns="policy", values="mean")
+        lines += [f"### {labels[name]}", "", _runs.markdown_table(part.reset_index()), ""]
+    if indices is not None:
+        lines += [
+            "## Global (Sobol, SALib)",
+            "",
+            f"Saltelli design with N = {args.sobol_n} ({args.sobol_n * (len(PARAMS) + 2)} points), "
+            f"{args.sobol_reps} replicate(s) averaged per point; bounds in provenance.json. Replicate noise is",
+            f"about {noise_share:.0%} of the output variance: noise the indices cannot attribute to any parameter,",
+            "so it inflates total-order indices (mostly) and widens their intervals.",
+            "",
+            _runs.markdown_table(indices.assign(parameter=indices.parameter.map(labels))),
+            "",
+        ]
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
