@@ -9,12 +9,12 @@ from __future__ import annotations
 import math
 
 import pytest
+from conftest import HandModel, quiet_params
 
 from acr_des import Fault, run_replicate
 from acr_des.model import Model
 from acr_des.rng import Streams
 from acr_des.robot import AT_FACE, REACHED_HOME, State
-from conftest import HandModel, quiet_params
 
 EXACT = {"rel": 1e-9, "abs": 1e-9}
 
