@@ -160,6 +160,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ValueError as e:  # e.g. a bad seed; still the user's input
         print(f"acr-des: error: {e}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # output piped into head and friends
+        sys.stderr.close()
+        return 0
     except KeyboardInterrupt:
         print("acr-des: interrupted", file=sys.stderr)
         return 130
