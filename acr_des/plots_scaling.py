@@ -1,0 +1,175 @@
+"""Figures of the scalability study. Each function takes a tidy DataFrame and returns a Figure.
+
+The frames are the study's tables (``studies/scaling.py``): ``conditions`` has one row per
+(tunnel, fault, policy, n_robots) with ``<metric>_mean`` and ``<metric>_ci`` (half-width of a
+95% interval) columns; ``gain`` has one row per (tunnel, fault, n_robots) with ``ratio``,
+``ci_low`` and ``ci_high``. Nothing here runs the simulator. Use the Agg backend for files.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+
+POLICY_LABELS = {"baseline": "Baseline", "acr": "ACR", "acr_share": "ACR + map sharing"}
+POLICY_COLORS = {"baseline": "#d95f02", "acr": "#1b9e77", "acr_share": "#7570b3"}
+FAULT_STYLES = {True: "-", False: "--"}
+FAULT_LABELS = {True: "with a faulty robot", False: "no faulty robot"}
+TUNNEL_TITLES = {"fixed": "tunnel length fixed", "grown": "tunnel grown with N"}
+
+
+def _need(df: pd.DataFrame, cols: Sequence[str], what: str) -> None:
+    missing = [c for c in cols if c not in df.columns]
+    if missing:
+        raise ValueError(f"{what}: missing column(s) {', '.join(missing)}")
+
+
+def _tunnels(df: pd.DataFrame) -> list[str]:
+    known = [t for t in TUNNEL_TITLES if t in set(df.tunnel)]
+    return known + sorted(set(df.tunnel) - set(known))
+
+
+def _policies(df: pd.DataFrame) -> list[str]:
+    known = [p for p in POLICY_LABELS if p in set(df.policy)]
+    return known + sorted(set(df.policy) - set(known))
+
+
+def _tunnel_title(df: pd.DataFrame, tunnel: str) -> str:
+    title = TUNNEL_TITLES.get(tunnel, tunnel)
+    if "tunnel_length_cm" in df.columns:
+        lengths = df.loc[df.tunnel == tunnel, "tunnel_length_cm"]
+        lo, hi = lengths.min(), lengths.max()
+        title += f" ({lo:g} cm)" if lo == hi else f" ({lo:g} to {hi:g} cm)"
+    return title
+
+
+def _legend(fig: Figure, policies: Sequence[str], faults: Sequence[bool]) -> None:
+    handles = [
+        Line2D([], [], color=POLICY_COLORS.get(p, "k"), marker="o", label=POLICY_LABELS.get(p, p)) for p in policies
+    ]
+    handles += [Line2D([], [], color="0.3", ls=FAULT_STYLES[f], label=FAULT_LABELS[f]) for f in faults]
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False)
+
+
+def _metric_panels(
+    conditions: pd.DataFrame, metrics: Sequence[tuple[str, str]], title: str, *, logy: bool = False
+) -> Figure:
+    """One row per metric, one column per tunnel; a line per (policy, fault) with 95% intervals."""
+    cols = ["tunnel", "fault", "policy", "n_robots"]
+    _need(conditions, cols + [f"{m}_{s}" for m, _ in metrics for s in ("mean", "ci")], "scaling plot")
+    tunnels, policies = _tunnels(conditions), _policies(conditions)
+    faults = sorted(set(conditions.fault), reverse=True)
+    fig, axes = plt.subplots(
+        len(metrics), len(tunnels), figsize=(5.2 * len(tunnels), 3.4 * len(metrics) + 0.8), squeeze=False, sharex=True
+    )
+    for j, tunnel in enumerate(tunnels):
+        for i, (metric, ylabel) in enumerate(metrics):
+            ax = axes[i][j]
+            for pol in policies:
+                for fault in faults:
+                    d = conditions[
+                        (conditions.tunnel == tunnel) & (conditions.policy == pol) & (conditions.fault == fault)
+                    ]
+                    d = d.sort_values("n_robots")
+                    if d.empty:
+                        continue
+                    ax.errorbar(
+                        d.n_robots,
+                        d[f"{metric}_mean"],
+                        yerr=d[f"{metric}_ci"],
+                        color=POLICY_COLORS.get(pol, "k"),
+                        ls=FAULT_STYLES[bool(fault)],
+                        marker="o",
+                        ms=4,
+                        capsize=2,
+                        lw=1.4,
+                    )
+            ax.set_xscale("log")
+            if logy:
+                ax.set_yscale("log")
+            ax.set_ylabel(ylabel)
+            ax.grid(True, which="major", alpha=0.3)
+            if i == 0:
+                ax.set_title(_tunnel_title(conditions, tunnel), fontsize=11)
+            if i == len(metrics) - 1:
+                ax.set_xlabel("active robots N (log scale)")
+    fig.suptitle(title, fontsize=12)
+    _legend(fig, policies, faults)
+    fig.tight_layout(rect=(0, 0.07, 1, 0.97))
+    return fig
+
+
+def pellets_vs_n(conditions: pd.DataFrame) -> Figure:
+    """Pellets per minute against N, total (top) and per robot (bottom), mean and 95% interval."""
+    return _metric_panels(
+        conditions,
+        [
+            ("pellets_per_min", "pellets per minute, whole swarm"),
+            ("pellets_per_min_per_robot", "pellets per minute per robot"),
+        ],
+        "Excavation rate against swarm size",
+    )
+
+
+def blocked_vs_n(conditions: pd.DataFrame) -> Figure:
+    """Share of robot-time spent handling contacts against N, mean and 95% interval."""
+    fig = _metric_panels(conditions, [("blocked_fraction", "share of robot-time blocked")], "Time lost to contacts")
+    for ax in fig.axes:
+        ax.yaxis.set_major_formatter(plt.FuncFormatter(lambda v, _: f"{100 * v:.0f}%"))
+    return fig
+
+
+def wall_time_vs_n(conditions: pd.DataFrame) -> Figure:
+    """Simulator wall time per replicate against N (log-log), with a slope-1 guide (time proportional to N)."""
+    fig = _metric_panels(conditions, [("wall_s", "wall time per replicate (s)")], "Simulator cost", logy=True)
+    for ax in fig.axes:
+        x0, x1 = ax.get_xlim()
+        y0, y1 = ax.get_ylim()
+        xs = np.geomspace(x0, x1, 20)
+        ref_y = np.sqrt(y0 * y1)
+        ax.plot(xs, ref_y * xs / np.sqrt(x0 * x1), color="0.6", lw=1, ls=":", label="proportional to N")
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(y0, y1)
+        ax.legend(loc="upper left", fontsize=8, frameon=False)
+    return fig
+
+
+def gain_vs_n(gain: pd.DataFrame) -> Figure:
+    """ACR's gain (mean pellets ACR / Baseline) against N with bootstrap 95% intervals; 1 = no gain."""
+    _need(gain, ["tunnel", "fault", "n_robots", "ratio", "ci_low", "ci_high"], "gain_vs_n")
+    tunnels = _tunnels(gain)
+    faults = sorted(set(gain.fault), reverse=True)
+    fig, axes = plt.subplots(1, len(tunnels), figsize=(5.2 * len(tunnels), 4.0), squeeze=False, sharey=True)
+    for j, tunnel in enumerate(tunnels):
+        ax = axes[0][j]
+        for fault in faults:
+            d = gain[(gain.tunnel == tunnel) & (gain.fault == fault)].sort_values("n_robots")
+            ok = d.ratio.notna()
+            lo = (d.ratio - d.ci_low).clip(lower=0)
+            hi = (d.ci_high - d.ratio).clip(lower=0)
+            ax.errorbar(
+                d.n_robots[ok],
+                d.ratio[ok],
+                yerr=[lo[ok], hi[ok]],
+                color="#1b9e77",
+                ls=FAULT_STYLES[bool(fault)],
+                marker="o",
+                ms=4,
+                capsize=2,
+                label=FAULT_LABELS[bool(fault)],
+            )
+        ax.axhline(1.0, color="0.4", lw=1)
+        ax.set_xscale("log")
+        ax.set_xlabel("active robots N (log scale)")
+        ax.set_title(_tunnel_title(gain, tunnel), fontsize=11)
+        ax.grid(True, alpha=0.3)
+        ax.legend(frameon=False, fontsize=9)
+    axes[0][0].set_ylabel("ACR / Baseline pellets (ratio of means)")
+    fig.suptitle("ACR gain against swarm size (95% bootstrap intervals; 1 = no gain)", fontsize=12)
+    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    return fig
