@@ -126,7 +126,8 @@ def fault_final(final: pd.DataFrame, *, tunnel_length_cm: float | None = None, t
             # stacked labels: ends often coincide (pushed out, or parallel against the wall)
             for i, (xe, r) in enumerate(zip(x_end, d.itertuples(), strict=True)):
                 at = (xe, r.theta_deg)
-                ax.annotate(f"trial {r.trial}", at, xytext=(6, 6 + 10 * i), textcoords="offset points", fontsize=8)
+                dy = (6 + 10 * i) * (-1 if r.theta_deg > 60 else 1)  # stack away from the top edge
+                ax.annotate(f"trial {r.trial}", at, xytext=(6, dy), textcoords="offset points", fontsize=8, va="center")
         ax.set_xlim(-0.04 * length, length * 1.02)
         ax.set_ylim(-5, 95)
         ax.set_yticks([0, 15, 30, 45, 60, 75, 90])

@@ -247,6 +247,8 @@ def uniformity(p: pd.Series | np.ndarray, alpha: float = 0.05) -> pd.DataFrame:
     One-row DataFrame with columns ``n`` (finite p-values), ``n_nan``, ``mean_p`` (0.5 if
     uniform), ``frac_below_alpha`` (alpha if uniform), ``binom_p`` (two-sided binomial test of
     that fraction against alpha), ``ks_stat`` and ``ks_p`` (Kolmogorov-Smirnov against U(0, 1)).
+    ``binom_p`` and ``ks_p`` assume independent p-values: draws of :func:`anova_p_draws` that
+    share trials are not, and their spread is then wider than these tests allow for.
     """
     p = np.asarray(p, dtype=float)
     fin = p[np.isfinite(p)]

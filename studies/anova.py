@@ -188,9 +188,10 @@ def analyse(results: list[dict[str, Any]], base: Params, args: argparse.Namespac
                     f"3-trial ANOVA p over {args.draws} random draws, share below 0.05 ({kind})",
                     m,
                     u.frac_below_alpha,
-                    p=u.binom_p,
-                    detail=f"mean p {u.mean_p:.3f} (uniform 0.5); KS vs uniform D = {u.ks_stat:.3f}, "
-                    f"p = {u.ks_p:.3g}; {u.n_nan} draws with no variance",
+                    # draws share trials, so they are not independent: no binomial or KS p here;
+                    # the all-trials ANOVA below is the test of a trial effect
+                    detail=f"mean p {u.mean_p:.3f} (uniform 0.5); KS distance to uniform D = {u.ks_stat:.3f}; "
+                    f"{u.n_nan} draws with no variance",
                     paper="0.05 if trials differ only by chance",
                 )
             )
