@@ -86,14 +86,29 @@ def heatmaps(
     return fig
 
 
-def km_curves(km: pd.DataFrame, *, group: str = "policy", row: str | None = None, col: str | None = None) -> Figure:
+def km_curves(
+    km: pd.DataFrame,
+    *,
+    group: str = "policy",
+    row: str | None = None,
+    col: str | None = None,
+    order: dict[str, Sequence] | None = None,
+) -> Figure:
     """Kaplan-Meier step curves (share of runs not yet recovered against time since the failure).
 
     ``km`` has the columns of :func:`acr_des.recovery.kaplan_meier`: ``group`` plus optional
     ``row`` / ``col`` facets, ``time_s``, ``survival``, ``ci_lower``, ``ci_upper``, ``n``, ``median_s``.
+    ``order`` maps a column name (group, row or col) to the order of its levels.
     """
-    rows = list(dict.fromkeys(km[row])) if row else [None]
-    cols = list(dict.fromkeys(km[col])) if col else [None]
+    order = order or {}
+
+    def levels(name: str) -> list:
+        present = list(dict.fromkeys(km[name]))
+        return [v for v in order.get(name, ()) if v in present] + [v for v in present if v not in order.get(name, ())]
+
+    rows = levels(row) if row else [None]
+    cols = levels(col) if col else [None]
+    groups = levels(group)
     fig, axes = plt.subplots(
         len(rows), len(cols), figsize=(3.6 * len(cols) + 0.6, 2.9 * len(rows) + 0.6), squeeze=False, sharex=True,
         sharey=True, layout="constrained",
@@ -106,7 +121,10 @@ def km_curves(km: pd.DataFrame, *, group: str = "policy", row: str | None = None
                 sel = sel[sel[row] == rv]
             if col:
                 sel = sel[sel[col] == cv]
-            for g, part in sel.groupby(group, sort=False):
+            for g in groups:
+                part = sel[sel[group] == g]
+                if part.empty:
+                    continue
                 c = POLICY_COLORS.get(str(g))
                 t = part.time_s.to_numpy(float) / 60.0
                 ax.step(t, part.survival, where="post", color=c, label=f"{_label(str(g))} (n={part.n.iloc[0]})")

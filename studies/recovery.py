@@ -119,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
     medians = _medians(rec)
     medians.to_csv(out / "medians.csv", index=False)
 
-    fig = km_curves(km, group="policy", row="k", col="zone")
+    fig = km_curves(km, group="policy", row="k", col="zone", order={"zone": names, "policy": policies})
     fig.suptitle(
         f"Recovery: rate over {args.window:g} s back to {args.fraction:.0%} of the {args.pre_window:g} s "
         "before the first failure (Kaplan-Meier, 95% CI)",

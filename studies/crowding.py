@@ -1,0 +1,158 @@
+"""Crowding: 2 to 12 active robots in the paper's tunnel, every policy, with and without the faulty robot.
+
+    python studies/crowding.py                        # default, about 1-2 min on 2 cores
+    python studies/crowding.py --robots 2,4 --reps 3 --duration 600
+
+Writes under data/results/crowding/: runs.parquet, means.csv (pellets per robot count, policy
+and fault condition), gain.csv (paired gain over Baseline), summary.md (the ACR gain against the
+number of robots, where adding a robot stops paying, whether map sharing helps),
+crowding.png and provenance.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+from scipy import stats  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _runs  # noqa: E402
+
+from acr_des import ParamError, load_scenario  # noqa: E402
+from acr_des.plots_faults import crowding  # noqa: E402
+
+STUDY = "crowding"
+POLICIES = ("baseline", "acr", "acr_share")
+VALUE = "pellets_at_30min"
+
+
+def parse(argv: list[str] | None) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--robots", default="2,3,4,5,6,7,8,9,10,11,12", help="numbers of active robots")
+    ap.add_argument("--policies", default=",".join(POLICIES), help="policies (baseline is always run)")
+    ap.add_argument("--scenario", default="paper", help="scenario with the faulty robot")
+    args = _runs.common_args(ap, reps=20).parse_args(argv)
+    _runs.check_common(args)
+    return args
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse(argv)
+    ns = _runs.parse_ints(args.robots, "--robots")
+    if any(n < 1 for n in ns):
+        _runs.fail(f"--robots = {args.robots!r}: each must be >= 1")
+    policies = list(dict.fromkeys(["baseline", *[p.strip() for p in args.policies.split(",") if p.strip()]]))
+    try:
+        base = load_scenario(args.scenario)
+    except ParamError as e:
+        _runs.fail(str(e))
+    if args.duration is not None:
+        base = _runs.make_params(base, {"duration_s": args.duration})
+    configs = []
+    for n in ns:
+        configs.append(({"n_robots": n, "fault": "faulty robot"}, {"n_robots": n}))
+        configs.append(({"n_robots": n, "fault": "no fault"}, {"n_robots": n, "faults": []}))
+    tasks = _runs.build_tasks(base, configs, policies, args.reps, args.seed)
+    # the many-robot runs are the slow ones: start them first so the pool finishes evenly
+    tasks.sort(key=lambda t: -t.params.n_robots)
+    runs = _runs.run_summaries(tasks, workers=args.workers, progress=not args.no_progress, desc=STUDY)
+    runs["pellets_per_robot"] = runs[VALUE] / runs.n_robots
+
+    out = _runs.out_dir(args, STUDY)
+    runs.to_parquet(out / "runs.parquet", index=False)
+    g = runs.groupby(["n_robots", "policy", "fault"], sort=True)[VALUE]
+    means = g.agg(mean="mean", sd="std", n="size").reset_index()
+    means["ci"] = stats.t.ppf(0.975, (means.n - 1).clip(lower=1)) * means.sd / np.sqrt(means.n)
+    means["per_robot"] = means["mean"] / means.n_robots
+    means.to_csv(out / "means.csv", index=False)
+    gain = pd.concat(
+        [_runs.paired_gain(runs, ["n_robots", "fault"], policy=p) for p in policies if p != "baseline"]
+        or [pd.DataFrame()],
+        ignore_index=True,
+    )
+    if len(gain):  # interval of the ratio from the paired-difference interval (mean_ref held fixed)
+        gain["ratio_lo"] = (gain.mean_ref + gain.diff_lo) / gain.mean_ref
+        gain["ratio_hi"] = (gain.mean_ref + gain.diff_hi) / gain.mean_ref
+    gain.to_csv(out / "gain.csv", index=False)
+    fig = crowding(means, gain)
+    fig.suptitle(f"Crowding in the {base.tunnel_length_cm:g} cm tunnel ({args.reps} replicates per point)")
+    fig.savefig(out / "crowding.png", dpi=120)
+    plt.close(fig)
+    share = None
+    if {"acr", "acr_share"} <= set(policies):
+        share = _runs.paired_gain(runs, ["n_robots", "fault"], policy="acr_share", reference="acr")
+        share.to_csv(out / "share_vs_acr.csv", index=False)
+    (out / "summary.md").write_text(_summary(means, gain, share, args))
+    _runs.write_provenance(out, STUDY, args, base, {"n_robots": ns, "policies": policies, "n_runs": len(runs)})
+    print(f"{STUDY}: {len(runs)} runs -> {out}")
+    print(_runs.markdown_table(_peaks(means)))
+    cols = ["policy", "fault", "n_robots", "ratio", "diff_lo", "diff_hi", "verdict"]
+    print(_runs.markdown_table(gain[cols]))
+    return 0
+
+
+def _peaks(means: pd.DataFrame) -> pd.DataFrame:
+    """Per policy and fault condition: the robot count with the most pellets, and the first count
+    beyond which one more robot lowers the mean by more than its 95% interval allows."""
+    rows = []
+    for (pol, fault), g in means.groupby(["policy", "fault"], sort=False):
+        g = g.sort_values("n_robots").reset_index(drop=True)
+        best = g.loc[g["mean"].idxmax()]
+        drop = None
+        for i in range(1, len(g)):
+            a, b = g.iloc[i - 1], g.iloc[i]
+            if b["mean"] + b.ci < a["mean"] - a.ci:  # intervals apart: a real loss
+                drop = int(b.n_robots)
+                break
+        rows.append(
+            {
+                "policy": pol,
+                "fault": fault,
+                "best_n": int(best.n_robots),
+                "best_mean": float(best["mean"]),
+                "first_clear_drop_at": drop if drop is not None else "none",
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def _summary(means: pd.DataFrame, gain: pd.DataFrame, share: pd.DataFrame | None, args: argparse.Namespace) -> str:
+    lines = [
+        "# Crowding",
+        "",
+        f"{args.reps} replicates per point; all policies of a (robot count, fault) point share seeds, so gains are",
+        "paired. The faulty robot is the scenario's (paper: perpendicular at mid-tunnel).",
+        "",
+        "## Where adding robots stops paying",
+        "",
+        "best_n: robot count with the highest mean; first_clear_drop_at: first count whose 95% interval lies",
+        "wholly below the previous count's (one more robot clearly lowers the output).",
+        "",
+        _runs.markdown_table(_peaks(means)),
+        "",
+        "## Gain over Baseline",
+        "",
+        _runs.markdown_table(gain.drop(columns=["p_value"])),
+        "",
+    ]
+    for (pol, fault), g in gain.groupby(["policy", "fault"], sort=False):
+        helps = g[g.verdict == "helps"].n_robots.tolist()
+        hurts = g[g.verdict == "hurts"].n_robots.tolist()
+        lines.append(f"- {pol}, {fault}: helps at n = {helps or 'none'}; hurts at n = {hurts or 'none'}.")
+    if share is not None and len(share):
+        cols = ["n_robots", "fault", "mean_ref", "mean_policy", "diff", "diff_lo", "diff_hi", "verdict"]
+        lines += ["", "## Map sharing against plain ACR (paired; ref = acr)", "", _runs.markdown_table(share[cols]), ""]
+        lines.append("acr_share vs acr: " + ", ".join(f"{v}: {n}" for v, n in share.verdict.value_counts().items()))
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
