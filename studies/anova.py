@@ -191,7 +191,7 @@ def analyse(results: list[dict[str, Any]], base: Params, args: argparse.Namespac
                     # draws share trials, so they are not independent: no binomial or KS p here;
                     # the all-trials ANOVA below is the test of a trial effect
                     detail=f"mean p {u.mean_p:.3f} (uniform 0.5); KS distance to uniform D = {u.ks_stat:.3f}; "
-                    f"{u.n_nan} draws with no variance",
+                    f"{int(u.n_nan)} draws with no variance",
                     paper="0.05 if trials differ only by chance",
                 )
             )
@@ -284,6 +284,8 @@ def print_table(table: pd.DataFrame) -> None:
                 bits.append(f"95% CI [{_cell(r.ci_low)}, {_cell(r.ci_high)}]")
             if isinstance(r.paper, str):
                 bits.append(f"(paper: {r.paper})")
+            if isinstance(r.detail, str):
+                bits.append(f"[{r.detail}]")
             print("  " + "  ".join(bits))
 
 
