@@ -44,8 +44,19 @@ def _tunnel_title(df: pd.DataFrame, tunnel: str) -> str:
     if "tunnel_length_cm" in df.columns:
         lengths = df.loc[df.tunnel == tunnel, "tunnel_length_cm"]
         lo, hi = lengths.min(), lengths.max()
-        title += f" ({lo:g} cm)" if lo == hi else f" ({lo:g} to {hi:g} cm)"
+        title += f" ({lo:.0f} cm)" if lo == hi else f" ({lo:.0f} to {hi:.0f} cm)"
     return title
+
+
+def _n_axis(ax: plt.Axes, ns: Sequence[int]) -> None:
+    """Log x axis ticked at the swarm sizes run, written as plain integers."""
+    ax.set_xscale("log")
+    ns = sorted(set(int(n) for n in ns))
+    if len(ns) > 8:  # keep every other label readable
+        ns = ns[::2] + ([ns[-1]] if ns[-1] not in ns[::2] else [])
+    ax.set_xticks(ns)
+    ax.set_xticklabels([str(n) for n in ns])
+    ax.minorticks_off()
 
 
 def _legend(fig: Figure, policies: Sequence[str], faults: Sequence[bool]) -> None:
@@ -57,7 +68,7 @@ def _legend(fig: Figure, policies: Sequence[str], faults: Sequence[bool]) -> Non
 
 
 def _metric_panels(
-    conditions: pd.DataFrame, metrics: Sequence[tuple[str, str]], title: str, *, logy: bool = False
+    conditions: pd.DataFrame, metrics: Sequence[tuple[str, str]], title: str, *, logy: bool = False, bars: bool = True
 ) -> Figure:
     """One row per metric, one column per tunnel; a line per (policy, fault) with 95% intervals."""
     cols = ["tunnel", "fault", "policy", "n_robots"]
@@ -70,8 +81,11 @@ def _metric_panels(
     for j, tunnel in enumerate(tunnels):
         for i, (metric, ylabel) in enumerate(metrics):
             ax = axes[i][j]
+            k = 0
             for pol in policies:
                 for fault in faults:
+                    dodge = 1.0 + 0.035 * (k - (len(policies) * len(faults) - 1) / 2)  # keep error bars apart
+                    k += 1
                     d = conditions[
                         (conditions.tunnel == tunnel) & (conditions.policy == pol) & (conditions.fault == fault)
                     ]
@@ -79,9 +93,9 @@ def _metric_panels(
                     if d.empty:
                         continue
                     ax.errorbar(
-                        d.n_robots,
+                        d.n_robots * dodge,
                         d[f"{metric}_mean"],
-                        yerr=d[f"{metric}_ci"],
+                        yerr=d[f"{metric}_ci"] if bars else None,
                         color=POLICY_COLORS.get(pol, "k"),
                         ls=FAULT_STYLES[bool(fault)],
                         marker="o",
@@ -89,7 +103,7 @@ def _metric_panels(
                         capsize=2,
                         lw=1.4,
                     )
-            ax.set_xscale("log")
+            _n_axis(ax, conditions.n_robots)
             if logy:
                 ax.set_yscale("log")
             ax.set_ylabel(ylabel)
@@ -125,8 +139,15 @@ def blocked_vs_n(conditions: pd.DataFrame) -> Figure:
 
 
 def wall_time_vs_n(conditions: pd.DataFrame) -> Figure:
-    """Simulator wall time per replicate against N (log-log), with a slope-1 guide (time proportional to N)."""
-    fig = _metric_panels(conditions, [("wall_s", "wall time per replicate (s)")], "Simulator cost", logy=True)
+    """Mean simulator wall time per replicate against N (log-log, no intervals: wall time on a shared
+    machine is not a sample of one quantity), with a slope-1 guide (time proportional to N)."""
+    fig = _metric_panels(
+        conditions,
+        [("wall_s", "mean wall time per replicate (s)")],
+        "Simulator cost (one core per replicate, 30 min simulated)",
+        logy=True,
+        bars=False,
+    )
     for ax in fig.axes:
         x0, x1 = ax.get_xlim()
         y0, y1 = ax.get_ylim()
@@ -147,13 +168,14 @@ def gain_vs_n(gain: pd.DataFrame) -> Figure:
     fig, axes = plt.subplots(1, len(tunnels), figsize=(5.2 * len(tunnels), 4.0), squeeze=False, sharey=True)
     for j, tunnel in enumerate(tunnels):
         ax = axes[0][j]
-        for fault in faults:
+        for k, fault in enumerate(faults):
             d = gain[(gain.tunnel == tunnel) & (gain.fault == fault)].sort_values("n_robots")
+            dodge = 1.0 + 0.035 * (k - (len(faults) - 1) / 2)
             ok = d.ratio.notna()
             lo = (d.ratio - d.ci_low).clip(lower=0)
             hi = (d.ci_high - d.ratio).clip(lower=0)
             ax.errorbar(
-                d.n_robots[ok],
+                d.n_robots[ok] * dodge,
                 d.ratio[ok],
                 yerr=[lo[ok], hi[ok]],
                 color="#1b9e77",
@@ -164,7 +186,7 @@ def gain_vs_n(gain: pd.DataFrame) -> Figure:
                 label=FAULT_LABELS[bool(fault)],
             )
         ax.axhline(1.0, color="0.4", lw=1)
-        ax.set_xscale("log")
+        _n_axis(ax, gain.n_robots)
         ax.set_xlabel("active robots N (log scale)")
         ax.set_title(_tunnel_title(gain, tunnel), fontsize=11)
         ax.grid(True, alpha=0.3)

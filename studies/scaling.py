@@ -64,6 +64,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument(
         "--grow-exponent", type=float, default=0.5, help="grown tunnel: L = 300 cm * (N/3)**e (default 0.5)"
     )
+    ap.add_argument("--duration", type=float, default=None, help="simulated seconds per run (default: the paper's)")
     ap.add_argument("--scheduler", default="processes", help="sequential | processes | local | tcp://host:port")
     ap.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
     ap.add_argument("--out", type=Path, default=RESULTS, help="output directory (default data/results/scaling)")
@@ -80,6 +81,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         fail(f"--seed = {a.seed} must be >= 0")
     if not 0.0 <= a.grow_exponent <= 1.0:
         fail(f"--grow-exponent = {a.grow_exponent} must be in [0, 1]")
+    if a.duration is not None and not a.duration > 0:
+        fail(f"--duration = {a.duration} must be > 0 s")
     if a.workers is not None and a.workers < 1:
         fail(f"--workers = {a.workers} must be >= 1")
     return a
@@ -111,7 +114,7 @@ def tidy(df: pd.DataFrame, labels: pd.DataFrame) -> pd.DataFrame:
     minutes = out.duration_s / 60.0
     out["pellets_per_min"] = out.total_pellets / minutes
     out["pellets_per_min_per_robot"] = out.pellets_per_min / out.n_robots
-    keep = ["tunnel", "fault", "policy", "n_robots", "tunnel_length_cm", "give_up_s", "row", "replicate"]
+    keep = ["tunnel", "fault", "policy", "n_robots", "tunnel_length_cm", "give_up_s", "duration_s", "row", "replicate"]
     keep += ["root_seed", "params_hash", "status", "error", "total_pellets", "pellets_at_10min", *METRICS]
     keep += ["fault_x_cm", "fault_theta_deg", "fault_exited", "acr_activations", "contacts_fault", "n_events"]
     return out[keep]
@@ -144,7 +147,10 @@ def gain(reps: pd.DataFrame, seed: int) -> pd.DataFrame:
     rows = []
     for (tunnel, fault, n), g in ok.groupby(["tunnel", "fault", "n_robots"], sort=True):
         r = astats.bootstrap_ratio(g, "total_pellets", "policy", "acr", "baseline", seed=seed)
-        rows.append({"tunnel": tunnel, "fault": fault, "n_robots": n, **r.iloc[0].to_dict()})
+        length = float(g.tunnel_length_cm.iloc[0])
+        rows.append(
+            {"tunnel": tunnel, "fault": fault, "n_robots": n, "tunnel_length_cm": length, **r.iloc[0].to_dict()}
+        )
     return pd.DataFrame(rows)
 
 
@@ -178,6 +184,8 @@ def markdown(cond: pd.DataFrame, gn: pd.DataFrame, a: argparse.Namespace) -> str
 def main(argv: list[str] | None = None) -> int:
     a = parse_args(argv)
     base = load_scenario("paper")
+    if a.duration is not None:
+        base = base.with_overrides({"duration_s": a.duration})
     rows, labels = design(a.n, a.grow_exponent)
     runs = a.out / "runs"
     if a.fresh and runs.exists():
@@ -196,8 +204,10 @@ def main(argv: list[str] | None = None) -> int:
                 resume=True,
                 progress=not a.no_progress,
             )
-        except (ParamError, sweep.SweepError) as e:
-            fail(f"{e} (use --fresh to discard earlier runs)" if isinstance(e, sweep.SweepError) else str(e))
+        except sweep.SweepError as e:
+            fail(f"{e} (use --fresh to discard earlier runs)" if "resume" in str(e) else str(e))
+        except (ParamError, ValueError, ImportError) as e:  # a bad value, scheduler, or no dask extra
+            fail(str(e))
         frames.append(df)
     reps = tidy(pd.concat(frames, ignore_index=True), labels)
     cond, gn = conditions(reps), gain(reps, a.seed)
