@@ -28,25 +28,16 @@ def _study():
     return mod
 
 
+def small_args(out: Path) -> list[str]:
+    """A small study: two swarm sizes, three replicates, 10 simulated minutes, in process."""
+    return f"--n 3 12 --reps 3 --duration 600 --scheduler sequential --no-progress --out {out}".split()
+
+
 @pytest.fixture(scope="module")
 def small_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("scaling")
     study = _study()
-    args = [
-        "--n",
-        "3",
-        "12",
-        "--reps",
-        "3",
-        "--duration",
-        "600",
-        "--scheduler",
-        "sequential",
-        "--out",
-        str(out),
-        "--no-progress",
-    ]
-    assert study.main(args) == 0
+    assert study.main(small_args(out)) == 0
     return study, out
 
 
@@ -92,25 +83,7 @@ def test_study_writes_tidy_tables_figures_and_provenance(small_run):
 def test_rerunning_the_study_resumes_without_new_work(small_run):
     study, out = small_run
     before = pd.read_csv(out / "replicates.csv")
-    assert (
-        study.main(
-            [
-                "--n",
-                "3",
-                "12",
-                "--reps",
-                "3",
-                "--duration",
-                "600",
-                "--scheduler",
-                "sequential",
-                "--out",
-                str(out),
-                "--no-progress",
-            ]
-        )
-        == 0
-    )
+    assert study.main(small_args(out)) == 0
     after = pd.read_csv(out / "replicates.csv")
     pd.testing.assert_frame_equal(before, after)  # wall_s too: nothing was rerun
 
