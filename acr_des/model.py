@@ -137,22 +137,28 @@ class Model:
             yield self.env.timeout(dt)
 
     def _snapshot_maps(self, times: list[float]) -> Generator[Any, Any, None]:
-        p = self.params
-        for t in times:
-            if t > p.duration_s:
-                return
+        # a time at or past the end is taken by run() after the last event, not here
+        for t in (t for t in times if t < self.params.duration_s):
             yield self.env.timeout(t - self.env.now)
-            for r in self.robots:
-                assert r.map is not None
-                c_r, c_w = r.map.dense(t)
-                centres = (np.arange(r.map.n_bins) + 0.5) * p.contact_map.bin_cm
-                for b, x in enumerate(centres):
-                    self.records.maps.append((t, r.id, b, float(x), float(c_r[b]), float(c_w[b]), r.map.r_c(t, x)))
+            self._snapshot(t)
+
+    def _snapshot(self, t: float) -> None:
+        bin_cm = self.params.contact_map.bin_cm
+        for r in self.robots:
+            assert r.map is not None
+            c_r, c_w = r.map.dense(t)
+            for b in range(r.map.n_bins):
+                x = (b + 0.5) * bin_cm
+                self.records.maps.append((t, r.id, b, x, float(c_r[b]), float(c_w[b]), r.map.r_c(t, x)))
 
     # --- running and checking ------------------------------------------------------------
 
     def run(self, until: float | None = None) -> None:
-        self.env.run(until=self.params.duration_s if until is None else until)
+        p = self.params
+        self.env.run(until=p.duration_s if until is None else until)
+        if until is None and self.policy.uses_map:
+            for t in sorted(t for t in p.map_snapshots_s if t == p.duration_s):
+                self._snapshot(t)
 
     def check_invariants(self) -> None:
         """Raise AssertionError if any invariant of the model is broken (tests call this)."""

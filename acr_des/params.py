@@ -232,8 +232,8 @@ class Params:
                 raise ParamError(f"faults.x_cm = {f.x_cm!r} is outside the tunnel: allowed (0, {self.tunnel_length_cm:g}) cm")
             if f.robot is not None and f.robot >= self.n_robots:
                 raise ParamError(f"faults.robot = {f.robot} is not an active robot: allowed 0 to {self.n_robots - 1}")
-        if any(t < 0 for t in self.map_snapshots_s):
-            raise ParamError("map_snapshots_s: times must be >= 0 s")
+        if any(not 0 <= t <= self.duration_s for t in self.map_snapshots_s):
+            raise ParamError(f"map_snapshots_s = {list(self.map_snapshots_s)}: times must lie in [0, duration_s = {self.duration_s:g}] s")
 
     # --- conversions -------------------------------------------------------------------
 
