@@ -68,7 +68,13 @@ def _legend(fig: Figure, policies: Sequence[str], faults: Sequence[bool]) -> Non
 
 
 def _metric_panels(
-    conditions: pd.DataFrame, metrics: Sequence[tuple[str, str]], title: str, *, logy: bool = False, bars: bool = True
+    conditions: pd.DataFrame,
+    metrics: Sequence[tuple[str, str]],
+    title: str,
+    *,
+    logy: bool = False,
+    bars: bool = True,
+    log_metrics: Sequence[str] = (),
 ) -> Figure:
     """One row per metric, one column per tunnel; a line per (policy, fault) with 95% intervals."""
     cols = ["tunnel", "fault", "policy", "n_robots"]
@@ -104,8 +110,8 @@ def _metric_panels(
                         lw=1.4,
                     )
             _n_axis(ax, conditions.n_robots)
-            if logy:
-                ax.set_yscale("log")
+            if logy or metric in log_metrics:
+                ax.set_yscale("log", nonpositive="clip")
             ax.set_ylabel(ylabel)
             ax.grid(True, which="major", alpha=0.3)
             if i == 0:
@@ -119,7 +125,8 @@ def _metric_panels(
 
 
 def pellets_vs_n(conditions: pd.DataFrame) -> Figure:
-    """Pellets per minute against N, total (top) and per robot (bottom), mean and 95% interval."""
+    """Pellets per minute against N, total (top) and per robot (bottom, log scale: it falls about as
+    1/N), mean and 95% interval. A mean of exactly 0 has no place on the log scale and is left out."""
     return _metric_panels(
         conditions,
         [
@@ -127,6 +134,7 @@ def pellets_vs_n(conditions: pd.DataFrame) -> Figure:
             ("pellets_per_min_per_robot", "pellets per minute per robot"),
         ],
         "Excavation rate against swarm size",
+        log_metrics=("pellets_per_min_per_robot",),
     )
 
 
@@ -140,10 +148,11 @@ def blocked_vs_n(conditions: pd.DataFrame) -> Figure:
 
 def wall_time_vs_n(conditions: pd.DataFrame) -> Figure:
     """Mean simulator wall time per replicate against N (log-log, no intervals: wall time on a shared
-    machine is not a sample of one quantity), with a slope-1 guide (time proportional to N)."""
+    machine is not a sample of one quantity), and below it the simulator's events per replicate (a
+    deterministic measure of work), each with a slope-1 guide (proportional to N)."""
     fig = _metric_panels(
         conditions,
-        [("wall_s", "mean wall time per replicate (s)")],
+        [("wall_s", "mean wall time per replicate (s)"), ("n_events", "SimPy timeouts per replicate")],
         "Simulator cost (one core per replicate, 30 min simulated)",
         logy=True,
         bars=False,

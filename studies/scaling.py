@@ -46,7 +46,7 @@ RESULTS = Path(__file__).resolve().parent.parent / "data" / "results" / "scaling
 DEFAULT_N = [3, 10, 30, 100, 300, 1000]
 FULL_N = [3, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 3000]
 POLICIES = ("baseline", "acr")
-METRICS = ("pellets_per_min", "pellets_per_min_per_robot", "blocked_fraction", "wall_s")
+METRICS = ("pellets_per_min", "pellets_per_min_per_robot", "blocked_fraction", "wall_s", "n_events")
 PAPER_L_CM, PAPER_N, PAPER_TG_S = 300.0, 3, 120.0
 
 
@@ -116,7 +116,7 @@ def tidy(df: pd.DataFrame, labels: pd.DataFrame) -> pd.DataFrame:
     out["pellets_per_min_per_robot"] = out.pellets_per_min / out.n_robots
     keep = ["tunnel", "fault", "policy", "n_robots", "tunnel_length_cm", "give_up_s", "duration_s", "row", "replicate"]
     keep += ["root_seed", "params_hash", "status", "error", "total_pellets", "pellets_at_10min", *METRICS]
-    keep += ["fault_x_cm", "fault_theta_deg", "fault_exited", "acr_activations", "contacts_fault", "n_events"]
+    keep += ["fault_x_cm", "fault_theta_deg", "fault_exited", "acr_activations", "contacts_fault"]
     return out[keep]
 
 
@@ -168,7 +168,7 @@ def markdown(cond: pd.DataFrame, gn: pd.DataFrame, a: argparse.Namespace) -> str
     for r in cond.itertuples():
         lines.append(
             f"| {r.tunnel} | {'yes' if r.fault else 'no'} | {r.n_robots} | {r.tunnel_length_cm:g} | {r.policy} | "
-            f"{r.pellets_per_min_mean:.2f} ± {r.pellets_per_min_ci:.2f} | {r.pellets_per_min_per_robot_mean:.3f} | "
+            f"{r.pellets_per_min_mean:.2f} ± {r.pellets_per_min_ci:.2f} | {r.pellets_per_min_per_robot_mean:.3g} | "
             f"{100 * r.blocked_fraction_mean:.1f}% | {r.wall_s_mean:.3f} |"
         )
     lines += ["", "## ACR gain (mean pellets ACR / Baseline, 95% bootstrap interval)", ""]
