@@ -51,8 +51,8 @@ VALUE = "pellets_at_30min"
 def parse(argv: list[str] | None) -> argparse.Namespace:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--scenario", default="paper", help="base scenario")
-    ap.add_argument("--sobol-n", type=int, default=256, help="Saltelli base sample size N (a power of 2)")
-    ap.add_argument("--sobol-reps", type=int, default=2, help="replicates averaged per Sobol design point")
+    ap.add_argument("--sobol-n", type=int, default=128, help="Saltelli base sample size N (a power of 2)")
+    ap.add_argument("--sobol-reps", type=int, default=4, help="replicates averaged per Sobol design point")
     ap.add_argument("--skip-sobol", action="store_true", help="one-at-a-time only")
     args = _runs.common_args(ap, reps=20).parse_args(argv)
     _runs.check_common(args)
@@ -77,16 +77,14 @@ def main(argv: list[str] | None = None) -> int:
     progress = not args.no_progress
 
     # --- one at a time
-    configs, policies_of = [], []
-    for name, (_, levels, _) in PARAMS.items():
-        for lv in sorted(set(levels) | {float(defaults[name])}):
-            configs.append(({"parameter": name, "level": lv, "default": float(defaults[name])}, {name: lv}))
-            policies_of.append(("baseline", "acr") if name in SENSING else ("acr",))
+    # common random numbers: every level of one parameter runs under that parameter's seeds
     tasks = []
-    for i, ((meta, ov), pols) in enumerate(zip(configs, policies_of, strict=True)):
-        for pol in pols:
-            p = _runs.make_params(base, {**ov, "policy": pol})
-            tasks += [_runs.Task(p, i, r, args.seed, dict(meta)) for r in range(args.reps)]
+    for i, (name, (_, levels, _)) in enumerate(PARAMS.items()):
+        for lv in sorted(set(levels) | {float(defaults[name])}):
+            meta = {"parameter": name, "level": lv, "default": float(defaults[name])}
+            for pol in ("baseline", "acr") if name in SENSING else ("acr",):
+                p = _runs.make_params(base, {name: lv, "policy": pol})
+                tasks += [_runs.Task(p, i, r, args.seed, dict(meta)) for r in range(args.reps)]
     oat_runs = _runs.run_summaries(tasks, workers=args.workers, progress=progress, desc="one at a time")
     oat_runs.to_parquet(out / "oat_runs.parquet", index=False)
     oat = _mean_ci(oat_runs, ["parameter", "level", "default", "policy"], VALUE)
@@ -107,10 +105,9 @@ def main(argv: list[str] | None = None) -> int:
     # --- global: Sobol
     indices = design = None
     if not args.skip_sobol:
-        indices, design, noise_var = _sobol(base, args, progress)
+        indices, design, share = _sobol(base, args, progress)
         design.to_csv(out / "sobol_design.csv", index=False)
         indices.to_csv(out / "sobol_indices.csv", index=False)
-        share = noise_var / args.sobol_reps / design[VALUE].var(ddof=1)
         fig = sobol_bars(
             indices.assign(parameter=indices.parameter.map(labels)),
             title=f"Sobol indices of ACR's {value_label} (N = {args.sobol_n}, {args.sobol_reps} reps/point; "
@@ -180,21 +177,32 @@ def _sobol(base, args: argparse.Namespace, progress: bool):  # type: ignore[no-u
     names = list(PARAMS)
     problem = {"num_vars": len(names), "names": names, "bounds": [list(PARAMS[n][2]) for n in names]}
     x = sobol_sample.sample(problem, args.sobol_n, calc_second_order=False, seed=args.seed)
-    offset = 10_000  # config ids of the Sobol points, apart from the OAT ones
+    # Common random numbers: every design point runs under the same sobol_reps seeds, so the
+    # estimators' differences f(A) - f(AB_i) are not swamped by independent replicate noise.
+    crn = 10_000  # config id of the Sobol seeds, apart from the OAT ones
     tasks = []
     for i, row in enumerate(x):
         ov = dict(zip(names, map(float, row), strict=True))
         p = _runs.make_params(base, ov)
-        tasks += [_runs.Task(p, offset + i, r, args.seed, {"point": i}) for r in range(args.sobol_reps)]
+        tasks += [_runs.Task(p, crn, r, args.seed, {"point": i}) for r in range(args.sobol_reps)]
     runs = _runs.run_summaries(tasks, workers=args.workers, progress=progress, desc="sobol")
     y = runs.groupby("point")[VALUE].mean().sort_index().to_numpy(float)
-    noise_var = float(runs.groupby("point")[VALUE].var(ddof=1).mean()) if args.sobol_reps > 1 else float("nan")
+    # Share of the averaged output's variance that is replicate noise, from the covariance of the
+    # replicates across points: cov(f_r, f_r') estimates var(signal) when the noise is independent
+    per_rep = runs.pivot_table(index="point", columns="rep", values=VALUE).to_numpy(float)
+    noise_share = float("nan")
+    if args.sobol_reps > 1:
+        cov = np.cov(per_rep, rowvar=False)
+        off = cov[~np.eye(len(cov), dtype=bool)]
+        var_g = max(float(off.mean()), 0.0)
+        var_e = max(float(np.diag(cov).mean()) - var_g, 0.0)
+        noise_share = (var_e / args.sobol_reps) / (var_g + var_e / args.sobol_reps)
     si = sobol_analyze.analyze(problem, y, calc_second_order=False, seed=args.seed)
     indices = pd.DataFrame(
         {"parameter": names, "S1": si["S1"], "S1_conf": si["S1_conf"], "ST": si["ST"], "ST_conf": si["ST_conf"]}
     )
     design = pd.DataFrame(x, columns=names).assign(**{VALUE: y})
-    return indices.sort_values("ST", ascending=False).reset_index(drop=True), design, noise_var
+    return indices.sort_values("ST", ascending=False).reset_index(drop=True), design, noise_share
 
 
 def _summary(oat, torn, indices, ref, noise_share, args, labels) -> str:  # type: ignore[no-untyped-def]
@@ -219,9 +227,11 @@ def _summary(oat, torn, indices, ref, noise_share, args, labels) -> str:  # type
             "## Global (Sobol, SALib)",
             "",
             f"Saltelli design with N = {args.sobol_n} ({args.sobol_n * (len(PARAMS) + 2)} points), "
-            f"{args.sobol_reps} replicate(s) averaged per point; bounds in provenance.json. Replicate noise is",
-            f"about {noise_share:.0%} of the output variance: noise the indices cannot attribute to any parameter,",
-            "so it inflates total-order indices (mostly) and widens their intervals.",
+            f"{args.sobol_reps} replicate(s) averaged per point, the same seeds at every point",
+            "(common random numbers); bounds in provenance.json. From the covariance of the replicates across",
+            f"points, about {noise_share:.0%} of",
+            "the averaged output's variance is replicate noise that no parameter explains; it inflates the",
+            "total-order indices (mostly) and widens the intervals. Read S_T well below that share as 'no effect'.",
             "",
             _runs.markdown_table(indices.assign(parameter=indices.parameter.map(labels))),
             "",
