@@ -223,14 +223,14 @@ def crowding(means: pd.DataFrame, gains: pd.DataFrame) -> Figure:
     ``means``: ``n_robots``, ``policy``, ``fault`` ("faulty robot" / "no fault"), ``mean``, ``ci``.
     ``gains``: ``n_robots``, ``policy``, ``fault``, ``ratio``, ``ratio_lo``, ``ratio_hi``.
     """
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.2), layout="constrained")
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 5.0), layout="constrained")
     for (pol, fault), g in means.groupby(["policy", "fault"], sort=False):
         ls = "-" if fault == "faulty robot" else "--"
         a1.errorbar(g.n_robots, g["mean"], yerr=g.ci, ls=ls, marker="o", ms=3, capsize=2,
                     color=POLICY_COLORS.get(pol), label=f"{_label(pol)}, {fault}")  # fmt: skip
     a1.set_xlabel("active robots")
     a1.set_ylabel("pellets deposited at 30 min (mean, 95% CI)")
-    a1.legend(fontsize=7)
+    a1.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
     a1.grid(alpha=0.3)
     for (pol, fault), g in gains.groupby(["policy", "fault"], sort=False):
         ls = "-" if fault == "faulty robot" else "--"
@@ -240,7 +240,7 @@ def crowding(means: pd.DataFrame, gains: pd.DataFrame) -> Figure:
     a2.axhline(1.0, color="k", lw=0.8)
     a2.set_xlabel("active robots")
     a2.set_ylabel("pellet ratio to Baseline at 30 min")
-    a2.legend(fontsize=7)
+    a2.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
     a2.grid(alpha=0.3)
     for ax in (a1, a2):
         ax.set_xticks(sorted(means.n_robots.unique()))
