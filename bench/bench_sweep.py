@@ -26,12 +26,28 @@ from pathlib import Path
 from acr_des import load_scenario, sweep
 
 
+def _cpu() -> float:
+    """CPU seconds of this process plus its finished (joined) children."""
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def timed(base, design, reps, **kw) -> float:
-    t0 = time.perf_counter()
+    return timed_cpu(base, design, reps, **kw)[0]
+
+
+def timed_cpu(base, design, reps, **kw) -> tuple[float, float]:
+    """(wall seconds, CPU seconds of parent and pool workers) of one sweep."""
+    c0, t0 = _cpu(), time.perf_counter()
     df = sweep.run(base, design, reps, progress=False, **kw)
-    dt = time.perf_counter() - t0
+    dt, dc = time.perf_counter() - t0, _cpu() - c0
     assert len(df) == reps * max(1, len(sweep.expand_design(design))) and (df.status == "ok").all()
-    return dt
+    return dt, dc
+
+
+def best_of(k: int, fn) -> tuple[float, float]:
+    """The fastest of k runs (the one least disturbed by other work on the machine)."""
+    return min(fn() for _ in range(k))
 
 
 def memory_child(n: int, duration_s: float) -> None:
@@ -51,13 +67,14 @@ def main() -> int:
     ap.add_argument("--replicates", type=int, default=300, help="paper replicates per throughput measurement")
     ap.add_argument("--memory-counts", type=int, nargs="+", default=[1000, 10000], help="replicates per memory run")
     ap.add_argument("--memory-duration", type=float, default=60.0, help="simulated seconds of a memory replicate")
+    ap.add_argument("--repeat", type=int, default=2, help="time each throughput run this many times, keep the best")
     ap.add_argument("--_memory", type=int, default=None, help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a._memory is not None:
         memory_child(a._memory, a.memory_duration)
         return 0
-    if a.replicates < 2 or any(n < 2 for n in a.memory_counts) or a.memory_duration <= 0:
-        print("bench_sweep: error: counts must be >= 2 and --memory-duration > 0", file=sys.stderr)
+    if a.replicates < 2 or any(n < 2 for n in a.memory_counts) or a.memory_duration <= 0 or a.repeat < 1:
+        print("bench_sweep: error: counts must be >= 2, --repeat >= 1 and --memory-duration > 0", file=sys.stderr)
         return 2
 
     cores = os.cpu_count() or 1
@@ -69,12 +86,17 @@ def main() -> int:
     print(f"  load average before: {os.getloadavg()[0]:.2f} (other work on the machine skews the speed-up)")
 
     timed(base, design, 4, scheduler="processes", workers=cores)  # warm the file cache and imports
-    t_seq = timed(base, design, reps, scheduler="sequential")
-    t1 = timed(base, design, reps, scheduler="processes", workers=1)
-    tn = timed(base, design, reps, scheduler="processes", workers=cores)
-    print(f"  sequential (in process)      {n / t_seq:8.1f} rep/s   {t_seq:6.2f} s")
-    print(f"  process pool, 1 worker       {n / t1:8.1f} rep/s   {t1:6.2f} s")
-    print(f"  process pool, {cores} workers      {n / tn:8.1f} rep/s   {tn:6.2f} s   speed-up {t1 / tn:.2f}x")
+    k = a.repeat
+    t_seq, c_seq = best_of(k, lambda: timed_cpu(base, design, reps, scheduler="sequential"))
+    t1, c1 = best_of(k, lambda: timed_cpu(base, design, reps, scheduler="processes", workers=1))
+    tn, cn = best_of(k, lambda: timed_cpu(base, design, reps, scheduler="processes", workers=cores))
+    print(f"  (best of {k} runs each; 'cpu/wall' is the parallelism the machine actually gave us)")
+    print(f"  sequential (in process)      {n / t_seq:8.1f} rep/s   {t_seq:6.2f} s   cpu/wall {c_seq / t_seq:.2f}")
+    print(f"  process pool, 1 worker       {n / t1:8.1f} rep/s   {t1:6.2f} s   cpu/wall {c1 / t1:.2f}")
+    print(
+        f"  process pool, {cores} workers      {n / tn:8.1f} rep/s   {tn:6.2f} s   cpu/wall {cn / tn:.2f}"
+        f"   speed-up {t1 / tn:.2f}x"
+    )
 
     try:
         from distributed import LocalCluster
@@ -86,8 +108,8 @@ def main() -> int:
         ) as cluster:
             addr = cluster.scheduler_address
             timed(base, design, 4, scheduler=addr)  # workers import acr_des once
-            td = timed(base, design, reps, scheduler=addr)
-        tl = timed(base, design, reps, scheduler="local", workers=cores)
+            td = min(timed(base, design, reps, scheduler=addr) for _ in range(k))
+        tl = min(timed(base, design, reps, scheduler="local", workers=cores) for _ in range(k))
         print(
             f"  dask, running LocalCluster   {n / td:8.1f} rep/s   {td:6.2f} s   overhead {100 * (td / tn - 1):+.1f}%"
         )
