@@ -171,9 +171,12 @@ class _Task:
     tables: tuple[str, ...]
 
 
-def _run_task(task: _Task) -> list[tuple[int, int, dict[str, Any] | None, str, dict[str, pd.DataFrame]]]:
+_Outcome = tuple[int, int, "dict[str, Any] | None", str, "dict[str, pd.DataFrame]"]
+
+
+def _run_task(task: _Task) -> list[_Outcome]:
     """Run a batch of replicates; an exception becomes an error record, never escapes."""
-    out = []
+    out: list[_Outcome] = []
     for row, rep, p in task.items:
         try:
             res = run_replicate(p, seed_for(task.root_seed, row, rep))
@@ -388,11 +391,14 @@ def run(
                 bar.update(len(results))
                 if len(buffer) >= part_rows or time.monotonic() - last_flush >= part_seconds:
                     flush()
-        flush()
     finally:
-        bar.close()
-        if executor is not None:
-            executor.close()
+        # on success, Ctrl-C or a broken pool alike: what finished reaches the disk, so --resume keeps it
+        try:
+            flush()
+        finally:
+            bar.close()
+            if executor is not None:
+                executor.close()
 
     if not collect:
         return _frame([])

@@ -260,3 +260,28 @@ def test_cli_sweep_runs_a_toml_design_and_rejects_bad_ones(tmp_path, capsys, ref
         assert cli.main(["sweep", str(d), "--out", str(tmp_path / "x"), "--quiet"]) == 2
         err = capsys.readouterr().err
         assert msg in err and err.count("\n") == 1 and "Traceback" not in err, err
+
+
+def test_finished_work_reaches_disk_when_the_sweep_is_interrupted(base, reference, monkeypatch, tmp_path):
+    real = sweep.run_replicate
+
+    def interrupted(p, seed):
+        if tuple(seed.spawn_key) == (2, 0):
+            raise KeyboardInterrupt  # not an Exception: it stops the sweep, as Ctrl-C would
+        return real(p, seed)
+
+    monkeypatch.setattr(sweep, "run_replicate", interrupted)
+    out = tmp_path / "o"
+    kw = {"root_seed": 11, "scheduler": "sequential", "out": out, "batch_size": 1, "progress": False}
+    with pytest.raises(KeyboardInterrupt):
+        sweep.run(base, GRID, 3, **kw)
+    assert len(sweep.load(out)) == 6  # rows 0 and 1 were kept although no part was due yet
+    monkeypatch.setattr(sweep, "run_replicate", real)
+    same(reference, sweep.run(base, GRID, 3, resume=True, **kw))
+
+
+def test_works_without_dask(base, monkeypatch):
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed now fails
+    with pytest.raises(ImportError, match=r"\[dask\]"):
+        sweep.run(base, GRID, 1, scheduler="local", progress=False)
+    assert len(sweep.run(base, GRID, 1, scheduler="sequential", progress=False)) == 4
