@@ -141,31 +141,39 @@ def km_curves(
     return fig
 
 
-def tornado(oat: pd.DataFrame, *, value_label: str, reference: float | None = None) -> Figure:
-    """Tornado chart of a one-at-a-time sweep.
+def tornado(oat: pd.DataFrame, *, value_label: str, title: str = "One-at-a-time sensitivity") -> Figure:
+    """Tornado chart of a one-at-a-time sweep: per parameter, the range of the output over its levels.
 
-    ``oat`` has one row per parameter: ``parameter`` (label), ``low``, ``high`` (the output at the
-    lowest and highest level tried), ``low_level``, ``high_level`` (those levels) and ``span``
-    (|high - low|; sorts the bars). ``reference`` draws the output at the defaults.
+    ``oat`` has one row per parameter: ``parameter`` (label), ``min``, ``max`` (the output's range
+    over all levels, sorts the bars), ``low``, ``high`` (the output at the lowest and highest level
+    tried), ``low_level``, ``high_level`` (those levels) and ``at_default`` (output at the default).
     """
-    d = oat.sort_values("span")
-    fig, ax = plt.subplots(figsize=(7.5, 0.55 * len(d) + 1.6), layout="constrained")
+    from matplotlib.lines import Line2D
+
+    d = oat.assign(span=oat["max"] - oat["min"]).sort_values("span")
+    fig, ax = plt.subplots(figsize=(8, 0.55 * len(d) + 1.8), layout="constrained")
     y = np.arange(len(d))
-    centre = reference if reference is not None else 0.0
+    ax.barh(y, d["max"] - d["min"], left=d["min"], height=0.5, color="0.8")
+    ax.plot(d.low, y, "o", color="tab:red", ms=7)
+    ax.plot(d.high, y, "o", color="tab:green", ms=7)
+    ax.plot(d.at_default, y, "|", color="k", ms=16, mew=2)
     for yi, r in zip(y, d.itertuples(index=False), strict=True):
-        ax.barh(yi, r.low - centre, left=centre, color="tab:red", alpha=0.7)
-        ax.barh(yi, r.high - centre, left=centre, color="tab:green", alpha=0.7)
-        ax.text(r.low, yi, f" {r.low_level:g} ", ha="right" if r.low < centre else "left", va="center", fontsize=8)
-        ax.text(r.high, yi, f" {r.high_level:g} ", ha="left" if r.high >= centre else "right", va="center", fontsize=8)
+        ax.annotate(f"{r.low_level:g}", (r.low, yi), xytext=(0, 7), textcoords="offset points", ha="center",
+                    fontsize=7, color="tab:red")  # fmt: skip
+        ax.annotate(f"{r.high_level:g}", (r.high, yi), xytext=(0, -12), textcoords="offset points", ha="center",
+                    fontsize=7, color="tab:green")  # fmt: skip
     ax.set_yticks(y, d.parameter)
-    if reference is not None:
-        ax.axvline(reference, color="k", lw=1, label=f"defaults ({reference:.1f})")
-    ax.barh([], [], color="tab:red", alpha=0.7, label="lowest level tried")
-    ax.barh([], [], color="tab:green", alpha=0.7, label="highest level tried")
     ax.set_xlabel(value_label)
-    ax.legend(fontsize=8, loc="lower right")
-    ax.margins(x=0.15)
-    ax.set_title("One-at-a-time sensitivity of ACR (bar ends: output at the extreme levels)")
+    handles = [
+        Line2D([], [], color="0.8", lw=8, label="range over the levels tried"),
+        Line2D([], [], color="tab:red", marker="o", ls="", label="at the lowest level (value shown)"),
+        Line2D([], [], color="tab:green", marker="o", ls="", label="at the highest level (value shown)"),
+        Line2D([], [], color="k", marker="|", ms=12, mew=2, ls="", label="at the default"),
+    ]
+    ax.legend(handles=handles, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2)
+    ax.margins(x=0.06)
+    ax.grid(axis="x", alpha=0.3)
+    ax.set_title(title, fontsize=10)
     return fig
 
 

@@ -98,7 +98,11 @@ def main(argv: list[str] | None = None) -> int:
     fig.suptitle("ACR (and Baseline for sensing) against one parameter at a time; others at defaults", fontsize=10)
     fig.savefig(out / "oat_curves.png", dpi=120)
     plt.close(fig)
-    fig = tornado(torn.assign(parameter=torn.parameter.map(labels)), value_label=value_label, reference=ref)
+    fig = tornado(
+        torn.assign(parameter=torn.parameter.map(labels)),
+        value_label=value_label,
+        title=f"ACR, one parameter at a time ({args.reps} replicates per level)",
+    )
     fig.savefig(out / "tornado.png", dpi=120)
     plt.close(fig)
 
@@ -110,8 +114,8 @@ def main(argv: list[str] | None = None) -> int:
         indices.to_csv(out / "sobol_indices.csv", index=False)
         fig = sobol_bars(
             indices.assign(parameter=indices.parameter.map(labels)),
-            title=f"Sobol indices of ACR's {value_label} (N = {args.sobol_n}, {args.sobol_reps} reps/point; "
-            f"replicate noise ~{share:.0%} of output variance)",
+            title=f"Sobol indices of ACR's {value_label}\n(N = {args.sobol_n}, {args.sobol_reps} replicates per point; "
+            f"replicate noise ~{share:.0%} of the output variance)",
         )
         fig.savefig(out / "sobol_indices.png", dpi=120)
         plt.close(fig)
@@ -161,6 +165,7 @@ def _tornado_table(acr: pd.DataFrame) -> pd.DataFrame:
                 "low": g["mean"].iloc[0],
                 "high_level": g.level.iloc[-1],
                 "high": g["mean"].iloc[-1],
+                "at_default": float(g.loc[g.level == g.default, "mean"].iloc[0]),
                 "min": g["mean"].min(),
                 "max": g["mean"].max(),
                 "span": g["mean"].max() - g["mean"].min(),
