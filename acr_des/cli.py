@@ -61,20 +61,25 @@ def _fmt(v: Any) -> str:
 def human_summary(res: Any) -> str:
     s, p = res.summary, res.params
     lines = [
-        f"acr-des {__version__}  policy={p.policy}  robots={p.n_robots}  seed={res.seed}  "
-        f"duration={p.duration_s:g} s",
+        f"acr-des {__version__}  policy={p.policy}  robots={p.n_robots}  seed={res.seed}  duration={p.duration_s:g} s",
         f"pellets           at 10 min {s['pellets_at_10min']}   at 30 min {s['pellets_at_30min']}   "
         f"total {s['total_pellets']}",
     ]
     if s["n_faults"]:
-        end = "left the tunnel" if s["fault_exited"] else f"x = {_fmt(s['fault_x_cm'])} cm, theta = {_fmt(s['fault_theta_deg'])} deg"
+        end = (
+            "left the tunnel"
+            if s["fault_exited"]
+            else f"x = {_fmt(s['fault_x_cm'])} cm, theta = {_fmt(s['fault_theta_deg'])} deg"
+        )
         lines.append(
-            f"faulty robot      start x = {_fmt(s['fault_x0_cm'])} cm, theta = {_fmt(s['fault_theta0_deg'])} deg;  end {end}"
+            f"faulty robot      start x = {_fmt(s['fault_x0_cm'])} cm, "
+            f"theta = {_fmt(s['fault_theta0_deg'])} deg;  end {end}"
         )
     else:
         lines.append("faulty robot      none")
     lines += [
-        f"contacts          robot {s['contacts_robot']}   faulty robot {s['contacts_fault']}   wall {s['contacts_wall']}",
+        f"contacts          robot {s['contacts_robot']}   faulty robot {s['contacts_fault']}   "
+        f"wall {s['contacts_wall']}",
         f"ACR activations   {s['acr_activations']}",
         f"trips             {s['trips']}   blocked {100 * s['blocked_fraction']:.1f}% of robot-time   "
         f"mean final P_e {s['mean_p_e_final']:.2f}",
@@ -127,7 +132,9 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--scenario", default="paper", help="built-in name (see `acr-des scenarios`) or a TOML path")
     run.add_argument("--policy", default=None, help="baseline | acr | acr_share (default: the scenario's)")
     run.add_argument("--seed", type=int, default=0, help="replicate seed (integer >= 0)")
-    run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter (repeatable)")
+    run.add_argument(
+        "--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter (repeatable)"
+    )
     run.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     run.add_argument("--out", default=None, help="write tables (parquet), summary and provenance.json here")
     run.set_defaults(func=cmd_run)
@@ -169,4 +176,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # run as `python -m acr_des.cli`: use the imported module, where subcommands register
+    from acr_des.cli import main as _main
+
+    sys.exit(_main())

@@ -80,7 +80,12 @@ class Result:
         return frame("maps", self._records.maps) if self._records.maps else None
 
     def tables(self) -> dict[str, pd.DataFrame]:
-        out = {"deposits": self.deposits, "contacts": self.contacts, "fault_track": self.fault_track, "robots": self.robots}
+        out = {
+            "deposits": self.deposits,
+            "contacts": self.contacts,
+            "fault_track": self.fault_track,
+            "robots": self.robots,
+        }
         if self.trajectory is not None:
             out["trajectory"] = self.trajectory
         if self.maps is not None:
@@ -114,7 +119,8 @@ def _result(model: Model, seed: Any, wall_s: float) -> Result:
     """The summary in plain Python over the raw records (no pandas on this path)."""
     p, rec = model.params, model.records
     robot_rows = [
-        (r.id, r.trips, r.successes, r.pellets, r.p_e, r.n_contacts, r.blocked_s, r.hops, r.failed) for r in model.robots
+        (r.id, r.trips, r.successes, r.pellets, r.p_e, r.n_contacts, r.blocked_s, r.hops, r.failed)
+        for r in model.robots
     ]
     first = model.faults[0] if model.faults else None
     f0 = next((row for row in rec.fault_track if row[1] == 0), None)

@@ -118,7 +118,9 @@ class FaultyRobot:
 
     def nudge(self, direction: int, rotation_deg: float, lane_if_parallel: int) -> bool:
         """Passive contact: about a cell in the contacting robot's direction, a small rotation."""
-        return self.try_set(self.x_cm + direction * self.cell_cm, self.theta_deg + rotation_deg, self._lane(lane_if_parallel))
+        return self.try_set(
+            self.x_cm + direction * self.cell_cm, self.theta_deg + rotation_deg, self._lane(lane_if_parallel)
+        )
 
     def push(self, lane_if_parallel: int) -> bool:
         """Active Contact Response: one cell toward home and ``push_rotation_deg`` toward parallel."""

@@ -62,7 +62,15 @@ class Model:
     def _new_fault(self, x_cm: float, theta: float, lane: int) -> FaultyRobot:
         p = self.params
         return FaultyRobot(
-            len(self.faults), x_cm, theta, lane, self.tunnel, p.fault_physics, p.cell_cm, p.robot_length_cm, p.robot_width_cm
+            len(self.faults),
+            x_cm,
+            theta,
+            lane,
+            self.tunnel,
+            p.fault_physics,
+            p.cell_cm,
+            p.robot_length_cm,
+            p.robot_width_cm,
         )
 
     def _add_fault(self, f: FaultyRobot) -> None:
@@ -73,9 +81,14 @@ class Model:
     def _place_initial(self, spec: Fault) -> None:
         f = self._new_fault(float(spec.x_cm), float(spec.theta_deg or 0.0), spec.lane)  # type: ignore[arg-type]
         if f.hi > self.tunnel.n_cells:
-            raise ParamError(f"faults.x_cm = {spec.x_cm:g}: the body would reach past the face (allowed: its footprint inside the tunnel)")
+            raise ParamError(
+                f"faults.x_cm = {spec.x_cm:g}: the body would reach past the face "
+                "(allowed: its footprint inside the tunnel)"
+            )
         if not f.place():
-            raise ParamError(f"faults.x_cm = {spec.x_cm:g}: overlaps another faulty robot (allowed: disjoint footprints)")
+            raise ParamError(
+                f"faults.x_cm = {spec.x_cm:g}: overlaps another faulty robot (allowed: disjoint footprints)"
+            )
         self._add_fault(f)
 
     def strike(self, robot: Robot) -> bool:
@@ -125,7 +138,17 @@ class Model:
         self, robot: Robot, true_type: str, sensed_robot: bool, x: float, est_x: float, r_c: float, response: str
     ) -> None:
         self.records.contacts.append(
-            (self.env.now, robot.id, robot.state.label, true_type, "robot" if sensed_robot else "wall", x, est_x, r_c, response)
+            (
+                self.env.now,
+                robot.id,
+                robot.state.label,
+                true_type,
+                "robot" if sensed_robot else "wall",
+                x,
+                est_x,
+                r_c,
+                response,
+            )
         )
 
     def _sample_trajectory(self, dt: float) -> Generator[Any, Any, None]:

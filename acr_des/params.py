@@ -192,7 +192,9 @@ class Params:
     )
     share_weight: float = _p(0.5, "", 0.0, 1.0, "acr_share: weight of the other robot's map in the blend")
     faults: tuple[Fault, ...] = field(default=(), metadata={"doc": "faulty robots (see Fault)"})
-    trajectory_dt_s: float | None = _p(None, "s", 0.0, None, "sample robot positions this often (none: off)", open_lo=True)
+    trajectory_dt_s: float | None = _p(
+        None, "s", 0.0, None, "sample robot positions this often (none: off)", open_lo=True
+    )
     map_snapshots_s: tuple[float, ...] = field(default=(), metadata={"doc": "times at which to copy every map"})
     contact_map: ContactMapParams = field(default_factory=ContactMapParams)
     sensing: SensingParams = field(default_factory=SensingParams)
@@ -220,20 +222,31 @@ class Params:
                 f"(allowed >= {2 * self.robot_length_cm:g} cm)"
             )
         if self.maneuver_min_s > self.maneuver_max_s:
-            raise ParamError(f"maneuver_min_s = {self.maneuver_min_s:g} exceeds maneuver_max_s = {self.maneuver_max_s:g}")
+            raise ParamError(
+                f"maneuver_min_s = {self.maneuver_min_s:g} exceeds maneuver_max_s = {self.maneuver_max_s:g}"
+            )
         if self.face_zone_cm > self.tunnel_length_cm:
-            raise ParamError(f"face_zone_cm = {self.face_zone_cm:g} exceeds tunnel_length_cm = {self.tunnel_length_cm:g}")
+            raise ParamError(
+                f"face_zone_cm = {self.face_zone_cm:g} exceeds tunnel_length_cm = {self.tunnel_length_cm:g}"
+            )
         if self.fault_physics.two_lane_deg <= 0.0:
-            raise ParamError("fault_physics.two_lane_deg must be > 0 deg (0 would make a parallel body block both lanes)")
+            raise ParamError(
+                "fault_physics.two_lane_deg must be > 0 deg (0 would make a parallel body block both lanes)"
+            )
         for f in faults:
             if not isinstance(f, Fault):
                 raise ParamError(f"faults: {f!r} is not a Fault")
             if f.present_at_start and not 0.0 < f.x_cm < self.tunnel_length_cm:  # type: ignore[operator]
-                raise ParamError(f"faults.x_cm = {f.x_cm!r} is outside the tunnel: allowed (0, {self.tunnel_length_cm:g}) cm")
+                raise ParamError(
+                    f"faults.x_cm = {f.x_cm!r} is outside the tunnel: allowed (0, {self.tunnel_length_cm:g}) cm"
+                )
             if f.robot is not None and f.robot >= self.n_robots:
                 raise ParamError(f"faults.robot = {f.robot} is not an active robot: allowed 0 to {self.n_robots - 1}")
         if any(not 0 <= t <= self.duration_s for t in self.map_snapshots_s):
-            raise ParamError(f"map_snapshots_s = {list(self.map_snapshots_s)}: times must lie in [0, duration_s = {self.duration_s:g}] s")
+            raise ParamError(
+                f"map_snapshots_s = {list(self.map_snapshots_s)}: "
+                f"times must lie in [0, duration_s = {self.duration_s:g}] s"
+            )
 
     # --- conversions -------------------------------------------------------------------
 
@@ -330,7 +343,9 @@ def load_scenario(name_or_path: str | Path) -> Params:
     if not path.suffix and not path.exists():
         path = SCENARIO_DIR / f"{name_or_path}.toml"
         if not path.exists():
-            raise ParamError(f"scenario {str(name_or_path)!r} is unknown: built-in {', '.join(scenario_names())}, or a .toml path")
+            raise ParamError(
+                f"scenario {str(name_or_path)!r} is unknown: built-in {', '.join(scenario_names())}, or a .toml path"
+            )
     try:
         data = tomllib.loads(path.read_text())
     except FileNotFoundError:
@@ -358,7 +373,7 @@ def describe_fields() -> list[tuple[str, Any, str, str, str]]:
                 walk(type(getattr(Params(), f.name)), f.name + ".")
                 continue
             m = f.metadata
-            default = f.default if f.default is not dataclasses.MISSING else f.default_factory()  # type: ignore[misc]
+            default = f.default if f.default is not dataclasses.MISSING else f.default_factory()  # type: ignore[misc,operator]
             rng = _range_text(m) if "lo" in m and m["lo"] is not None or m.get("hi") is not None else ""
             rows.append((prefix + f.name, default, m.get("unit", ""), rng, m.get("doc", "")))
 

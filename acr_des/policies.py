@@ -13,9 +13,18 @@ from typing import Protocol
 
 
 class Policy(Protocol):
-    name: str
-    uses_map: bool
-    shares_maps: bool
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def uses_map(self) -> bool:
+        """Robots keep a contact map (and compute R_c)."""
+        ...
+
+    @property
+    def shares_maps(self) -> bool:
+        """Two active robots that touch blend their maps."""
+        ...
 
     def pushes(self, r_c: float, u: float) -> bool:
         """Given R_c and a U(0, 1) draw, does a robot going home push (Active Contact Response)?"""

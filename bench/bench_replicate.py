@@ -56,8 +56,10 @@ def main(argv: list[str] | None = None) -> int:
     runs = [run_replicate(p, seed=s) for s in range(a.repeats)]
     walls = [r.summary["wall_s"] for r in runs]
     med = statistics.median(walls)
-    print(f"\n[paper replicate] median wall {1000 * med:.1f} ms over {a.repeats} seeds; "
-          f"{p.duration_s / med:,.0f} simulated s per wall s")
+    print(
+        f"\n[paper replicate] median wall {1000 * med:.1f} ms over {a.repeats} seeds; "
+        f"{p.duration_s / med:,.0f} simulated s per wall s"
+    )
 
     # 2. per cell-move against a bare SimPy loop with the same robots and moves, interleaved
     hop_s = p.cell_cm / p.speed_cm_s
@@ -72,9 +74,11 @@ def main(argv: list[str] | None = None) -> int:
         per_move.append(m)
         per_event.append(b)
     ev_per_move = statistics.median(r.summary["n_events"] / r.summary["cell_moves"] for r in runs)
-    print(f"[engine limit] model {1e6 * statistics.median(per_move):.2f} us per robot cell-move, bare SimPy "
-          f"{1e6 * statistics.median(per_event):.2f} us per timeout: ratio {statistics.median(ratios):.2f} "
-          f"(target <= 2); the model schedules {ev_per_move:.2f} events per cell-move")
+    print(
+        f"[engine limit] model {1e6 * statistics.median(per_move):.2f} us per robot cell-move, bare SimPy "
+        f"{1e6 * statistics.median(per_event):.2f} us per timeout: ratio {statistics.median(ratios):.2f} "
+        f"(target <= 2); the model schedules {ev_per_move:.2f} events per cell-move"
+    )
 
     # 3. scaling at the paper's density (one robot per 100 cm), fault at mid-tunnel
     sizes = [int(x) for x in a.sizes.split(",")]
@@ -84,8 +88,12 @@ def main(argv: list[str] | None = None) -> int:
     for n in sizes:
         length = 100.0 * n if n >= 3 else 300.0
         q = p.with_overrides(
-            {"n_robots": n, "tunnel_length_cm": length, "duration_s": a.scaling_duration,
-             "faults": [Fault(x_cm=length / 2, theta_deg=90.0)]}
+            {
+                "n_robots": n,
+                "tunnel_length_cm": length,
+                "duration_s": a.scaling_duration,
+                "faults": [Fault(x_cm=length / 2, theta_deg=90.0)],
+            }
         )
         reps = 3 if n <= 512 else 1
         res = [run_replicate(q, seed=s) for s in range(reps)]
