@@ -1,0 +1,147 @@
+"""The acr-des command: bad input exits 2 with one line on stderr, --json, --out, scenarios."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from acr_des import load_scenario, run_replicate
+from acr_des.cli import main
+
+FAST = ["--set", "duration_s=120"]
+
+BAD_RUNS = [
+    (["--set", "reversal_probability=1.5"], "reversal_probability"),
+    (["--set", "sensing.misread_probability=-0.2"], "sensing.misread_probability"),
+    (["--set", "robot_length_cm=-3"], "robot_length_cm"),
+    (["--set", "tunnel_length_cm=-300"], "tunnel_length_cm"),
+    (["--set", "cell_cm=0"], "cell_cm"),
+    (["--set", "tunnel_length_cm=20"], "tunnel_length_cm"),
+    (["--set", "faults=[{x_cm=400.0,theta_deg=90.0}]"], "faults.x_cm"),
+    (["--set", "faults=[{x_cm=299.0,theta_deg=0.0}]"], "faults.x_cm"),
+    (["--set", "faults=3"], "faults"),
+    (["--policy", "greedy"], "policy"),
+    (["--scenario", "nope"], "nope"),
+    (["--set", "nope=1"], "nope"),
+    (["--set", "contact_map.nope=1"], "nope"),
+    (["--set", "nope.deeper=1"], "nope"),
+    (["--set", "policy"], "--set"),
+    (["--seed", "-1"], "seed"),
+    (["--set", "n_robots=2.5"], "n_robots"),
+    (["--set", "map_snapshots_s=5"], "map_snapshots_s"),
+]
+
+
+@pytest.mark.parametrize(("args", "named"), BAD_RUNS, ids=[" ".join(a) for a, _ in BAD_RUNS])
+def test_bad_input_one_line_exit_2(args: list[str], named: str, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["run", *args]) == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("acr-des: error: ") and named in lines[0], err
+    assert "Traceback" not in err
+
+
+def bad_tomls(tmp: Path) -> list[tuple[Path, str]]:
+    cases = {
+        "malformed.toml": ('policy = "acr"\nn_robots = [\n', "malformed TOML"),
+        "range.toml": ('policy = "acr"\n[sensing]\nmisread_probability = 2.0\n', "sensing.misread_probability"),
+        "faults.toml": ('policy = "acr"\nfaults = "x"\n', "faults"),
+        "unknown.toml": ('policy = "acr"\nrobots = 3\n', "robots"),
+        "fault_out.toml": ("[[faults]]\nx_cm = 500.0\ntheta_deg = 90.0\n", "faults.x_cm"),
+    }
+    out = []
+    for name, (text, named) in cases.items():
+        (tmp / name).write_text(text)
+        out.append((tmp / name, named))
+    out.append((tmp / "missing.toml", "missing.toml"))
+    out.append((tmp, "scenario"))  # a directory
+    return out
+
+
+def test_bad_scenario_files(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    for path, named in bad_tomls(tmp_path):
+        assert main(["run", "--scenario", str(path)]) == 2, path
+        err = capsys.readouterr().err
+        assert len(err.strip().splitlines()) == 1 and named in err, err
+
+
+def run_cli(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "acr_des.cli", *args], capture_output=True, text=True, timeout=60)
+
+
+def test_real_process_exit_code_and_stderr() -> None:
+    """One bad input through the real entry point: exit 2, one stderr line, no traceback."""
+    r = run_cli("run", "--set", "reversal_probability=1.5")
+    assert r.returncode == 2 and r.stdout == ""
+    assert len(r.stderr.strip().splitlines()) == 1 and "reversal_probability" in r.stderr
+
+
+def test_json_matches_the_api(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["run", "--scenario", "paper", "--policy", "baseline", "--seed", "4", "--json", *FAST]) == 0
+    out = capsys.readouterr().out.strip()
+    assert len(out.splitlines()) == 1
+    got = json.loads(out)
+    want = run_replicate(load_scenario("paper").with_overrides({"policy": "baseline", "duration_s": 120.0}), 4).summary
+    for key in ("total_pellets", "pellets_at_10min", "pellets_at_30min", "fault_x0_cm", "fault_theta0_deg",
+                "fault_x_cm", "fault_theta_deg", "fault_exited", "contacts_robot", "contacts_wall",
+                "acr_activations", "n_events", "wall_s"):  # fmt: skip
+        assert key in got, key
+    assert {k: v for k, v in got.items() if k != "wall_s"} == {k: v for k, v in want.items() if k != "wall_s"}
+
+
+def test_human_summary(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["run", "--seed", "1", *FAST]) == 0
+    out = capsys.readouterr().out
+    for word in ("at 10 min", "at 30 min", "faulty robot", "start x = 150", "contacts", "ACR activations", "wall time"):
+        assert word in out, word
+
+
+def test_out_writes_parquet_and_provenance(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "run1"
+    args = ["run", "--policy", "acr", "--seed", "2", "--out", str(out), *FAST, "--set", "contact_map.decay=0.1"]
+    assert main(args) == 0
+    capsys.readouterr()
+    prov = json.loads((out / "provenance.json").read_text())
+    assert prov["seed"] == 2 and prov["version"]
+    assert prov["params"]["contact_map"]["decay"] == 0.1 and prov["params"]["duration_s"] == 120.0
+    p = load_scenario("paper").with_overrides({"policy": "acr", "duration_s": 120.0, "contact_map.decay": 0.1})
+    res = run_replicate(p, 2)
+    assert prov["params"] == p.to_dict()
+    for name in ("deposits", "contacts", "fault_track", "robots"):
+        df = pd.read_parquet(out / f"{name}.parquet")
+        pd.testing.assert_frame_equal(df, res.tables()[name].reset_index(drop=True), check_dtype=False)
+
+
+def test_scenarios_lists_the_builtins(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["scenarios"]) == 0
+    names = [line.split()[0] for line in capsys.readouterr().out.strip().splitlines()]
+    assert {"paper", "no_fault"} <= set(names)
+
+
+def test_params_lists_every_parameter(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["params"]) == 0
+    names = {line.split()[0] for line in capsys.readouterr().out.strip().splitlines()}
+    assert set(load_scenario("paper").flat()) <= names
+
+
+def test_scenario_from_toml_path(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "short.toml"
+    path.write_text('policy = "baseline"\nn_robots = 2\nduration_s = 60.0\n')
+    assert main(["run", "--scenario", str(path), "--json"]) == 0
+    got = json.loads(capsys.readouterr().out)
+    assert got["n_faults"] == 0 and got["trips"] >= 2
+
+
+@pytest.mark.xfail(
+    strict=True, reason="core bug: argparse errors (e.g. --seed abc) print the usage too: 3 lines, not 1"
+)
+def test_argparse_errors_are_one_line_too() -> None:
+    r = run_cli("run", "--seed", "abc")
+    assert r.returncode == 2
+    assert len(r.stderr.strip().splitlines()) == 1, r.stderr
