@@ -31,7 +31,7 @@ def configs(draw: st.DrawFn) -> tuple[Params, int]:
     body = draw(st.sampled_from([16.0, 24.0, 32.0]))
     length = draw(st.floats(2 * body, 200.0))
     n = draw(st.integers(1, 5))
-    duration = draw(st.floats(30.0, 300.0))
+    duration = draw(st.floats(30.0, 600.0))
     man_lo = draw(st.floats(0.5, 4.0))  # zero maneuvers can freeze time: see test_zero_maneuver_*
     faults = []
     for _ in range(draw(st.integers(0, 2))):
@@ -129,7 +129,7 @@ def check_maps(m: Model, t: float) -> None:
             assert c_r.min() >= 0.0 and c_w.min() >= 0.0, f"robot {r.id}: negative map entry"
 
 
-@SETTINGS
+@settings(SETTINGS, max_examples=50)
 @given(configs())
 def test_invariants_after_every_event(cfg: tuple[Params, int]) -> None:
     p, seed = cfg
