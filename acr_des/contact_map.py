@@ -97,7 +97,10 @@ class ContactMap:
         d = sr - sw
         if d != d:  # both sums overflowed to inf: fall back to the bin-wise difference
             k, lo, hi = self.tick(t), *self._window(x_cm)
-            d = math.fsum(cr - cw for cr, cw in (self._read(b, k) for b in range(lo, hi)))
+            d = 0.0
+            for b in range(lo, hi):
+                cr, cw = self._read(b, k)
+                d += cr - cw  # plain floats: +-inf is a fine logistic argument, fsum would raise
             if d != d:
                 return 0.5  # an infinite entry in both rows of one bin: no evidence either way
         return logistic(d)

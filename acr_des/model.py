@@ -80,6 +80,11 @@ class Model:
 
     def _place_initial(self, spec: Fault) -> None:
         f = self._new_fault(float(spec.x_cm), float(spec.theta_deg or 0.0), spec.lane)  # type: ignore[arg-type]
+        if f.lo < 0:
+            raise ParamError(
+                f"faults.x_cm = {spec.x_cm:g}: the body would reach into the home area "
+                "(allowed: its footprint inside the tunnel)"
+            )
         if f.hi > self.tunnel.n_cells:
             raise ParamError(
                 f"faults.x_cm = {spec.x_cm:g}: the body would reach past the face "

@@ -178,13 +178,13 @@ class Params:
     face_zone_cm: float = _p(40.0, "cm", 0.0, None, "length of the face zone at the end of the tunnel")
     face_capacity: int = _p(2, "", 1, 2, "robots that can dig at once (one per lane)")
     maneuver_min_s: float = _p(2.0, "s", 0.0, None, "shortest default maneuver after a contact")
-    maneuver_max_s: float = _p(5.0, "s", 0.0, None, "longest default maneuver after a contact")
+    maneuver_max_s: float = _p(5.0, "s", 0.0, None, "longest default maneuver after a contact", open_lo=True)
     turn_s: float = _p(3.0, "s", 0.0, None, "time to turn around (reversal, or at the face)")
     dig_mean_s: float = _p(20.0, "s", 0.0, None, "mean of the exponential digging time", open_lo=True)
     dig_success_probability: float = _p(0.7, "", 0.0, 1.0, "probability that one dig grabs pellets")
     pellets_per_success: int = _p(1, "pellets", 0, 1000, "pellet clumps carried home after a successful dig")
     give_up_s: float = _p(120.0, "s", 0.0, None, "T_g: give up a trip if the face is not reached in this time")
-    rest_s: float = _p(60.0, "s", 0.0, None, "T_r: time spent resting at home in conservative mode")
+    rest_s: float = _p(60.0, "s", 0.0, None, "T_r: time spent resting at home in conservative mode", open_lo=True)
     entrance_initial: float = _p(1.0, "", 0.0, 1.0, "P_e(1), entrance probability of the first trip")
     entrance_step: float = _p(0.1, "", 0.0, 1.0, "dr, change of P_e after a successful or failed trip")
     reversal_probability: float = _p(
@@ -201,6 +201,17 @@ class Params:
     fault_physics: FaultPhysicsParams = field(default_factory=FaultPhysicsParams)
 
     def __post_init__(self) -> None:
+        for name, kind in (
+            ("contact_map", ContactMapParams),
+            ("sensing", SensingParams),
+            ("fault_physics", FaultPhysicsParams),
+        ):
+            group = getattr(self, name)
+            if isinstance(group, Mapping):  # Params(sensing={...}) as well as from_dict
+                _reject_unknown(group, {f.name for f in fields(kind)}, name + ".")
+                object.__setattr__(self, name, kind(**group))
+            elif not isinstance(group, kind):
+                raise ParamError(f"{name} must be a table of parameters, got {group!r}")
         if self.policy not in POLICY_NAMES:
             raise ParamError(f"policy = {self.policy!r} is unknown: allowed {', '.join(POLICY_NAMES)}")
         if not isinstance(self.faults, (list, tuple)):
@@ -329,7 +340,7 @@ def _reject_unknown(d: Mapping[str, Any], known: Iterable[str], prefix: str) -> 
         if key not in known:
             close = difflib.get_close_matches(key, known, n=1)
             hint = f"; did you mean {prefix}{close[0]}?" if close else ""
-            raise ParamError(f"unknown parameter {prefix}{key!r}{hint}")
+            raise ParamError(f"unknown parameter '{prefix}{key}'{hint} (acr-des params lists them all)")
 
 
 def scenario_names() -> list[str]:

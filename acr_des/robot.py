@@ -207,7 +207,8 @@ class Robot:
                         hops, ih = self._draw_hop_times(), 0
                     yield timeout(hops[ih])
                     ih += 1
-                    hazard -= rate_face if nxt >= face_cell else rate
+                    if nxt >= 0:  # walls are inside the tunnel; the home area has room
+                        hazard -= rate_face if nxt >= face_cell else rate
                     if hazard <= 0.0:
                         code = WALL_CONTACT
                         break

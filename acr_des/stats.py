@@ -401,7 +401,8 @@ def power_table(
     Returns
     -------
     DataFrame with one row per (alpha, power) and columns ``effect_size``, ``alpha``,
-    ``power``, ``n_per_group`` (the exact solution) and ``n_needed`` (rounded up, at least 2).
+    ``power``, ``n_per_group`` (the exact solution; NaN when even 2 per group suffice) and
+    ``n_needed`` (rounded up, at least 2).
     """
     from statsmodels.stats.power import TTestIndPower
 
@@ -413,9 +414,14 @@ def power_table(
     for alpha in alphas:
         for power in powers:
             n = float(solver.solve_power(effect_size=d, alpha=alpha, power=power, ratio=1.0, alternative="two-sided"))
-            rows.append(
-                {"effect_size": d, "alpha": alpha, "power": power, "n_per_group": n, "n_needed": max(2, math.ceil(n))}
-            )
+            if math.isfinite(n):
+                needed = max(2, math.ceil(n))
+            else:  # the solver's bracket starts at 2: an effect this large is detected with the minimum
+                at_two = solver.power(effect_size=d, nobs1=2, alpha=alpha, ratio=1.0, alternative="two-sided")
+                if at_two < power:
+                    raise ValueError(f"power_table: no sample size found for effect_size = {d:g}")
+                needed = 2
+            rows.append({"effect_size": d, "alpha": alpha, "power": power, "n_per_group": n, "n_needed": needed})
     return pd.DataFrame(rows)
 
 

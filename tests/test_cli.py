@@ -138,9 +138,6 @@ def test_scenario_from_toml_path(tmp_path: Path, capsys: pytest.CaptureFixture[s
     assert got["n_faults"] == 0 and got["trips"] >= 2
 
 
-@pytest.mark.xfail(
-    strict=True, reason="core bug: argparse errors (e.g. --seed abc) print the usage too: 3 lines, not 1"
-)
 def test_argparse_errors_are_one_line_too() -> None:
     r = run_cli("run", "--seed", "abc")
     assert r.returncode == 2

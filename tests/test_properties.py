@@ -229,11 +229,6 @@ def test_r_c_when_both_sums_overflow() -> None:
     assert r_c_of([(1e308, 0.9e308)] * 8, True, 16.0) == 1.0
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="core bug: R_c's overflow fallback math.fsum raises OverflowError (huge finite entries) "
-    "or ValueError (inf in one row of one bin and -inf difference in another)",
-)
 @SETTINGS
 @example(values=[(1.7e308, 0.0), (1.7e308, 0.0), (0.0, 1.7e308), (0.0, 1.7e308)], floor=True, x=4.0)
 @example(values=[(math.inf, 0.0), (0.0, math.inf)], floor=True, x=0.0)
@@ -243,7 +238,6 @@ def test_r_c_in_unit_interval_for_any_map(values: list, floor: bool, x: float) -
     assert math.isfinite(r) and 0.0 <= r <= 1.0
 
 
-@pytest.mark.xfail(strict=True, reason="core bug: with a huge (allowed) contact_map.weight, R_c raises ValueError")
 def test_r_c_with_huge_weight_from_contacts() -> None:
     """Reachable in a run: contact_map.weight = 1e308 turns two contacts into an infinite entry."""
     m = ContactMap(ContactMapParams(weight=1e308, w_robot=1.0, w_wall=1.0, decay=0.0), 300.0, 32.0)
@@ -275,24 +269,24 @@ def events_until(p: Params, horizon_s: float, cap: int = 20_000) -> tuple[int, f
     return k, m.env.now
 
 
-@pytest.mark.xfail(
-    strict=True, reason="core bug: rest_s = 0 is allowed, and a robot with P_e = 0 then rests 0 s forever"
-)
-def test_zero_rest_time_advances() -> None:
-    p = Params(n_robots=1, entrance_initial=0.0, rest_s=0.0, duration_s=10.0)
+def test_zero_rest_time_is_rejected_and_the_smallest_rest_advances() -> None:
+    # rest_s = 0 would let a robot with P_e = 0 rest forever at one instant
+    with pytest.raises(ParamError, match="rest_s"):
+        Params(n_robots=1, entrance_initial=0.0, rest_s=0.0, duration_s=10.0)
+    p = Params(n_robots=1, entrance_initial=0.0, rest_s=1e-3, duration_s=10.0)
     k, now = events_until(p, 10.0)
     assert k < 20_000, f"{k} events and simulated time stuck at {now} s"
 
 
-@pytest.mark.xfail(
-    strict=True, reason="core bug: maneuver_max_s = 0 is allowed; a blocked robot then bumps forever at one instant"
-)
-def test_zero_maneuver_time_advances() -> None:
+def test_zero_maneuver_time_is_rejected_and_a_short_one_advances() -> None:
+    # maneuver_max_s = 0 would let a blocked robot bump forever at one instant
+    with pytest.raises(ParamError, match="maneuver_max_s"):
+        Params(maneuver_min_s=0.0, maneuver_max_s=0.0)
     p = Params().with_overrides(
         {
             "n_robots": 1,
             "maneuver_min_s": 0.0,
-            "maneuver_max_s": 0.0,
+            "maneuver_max_s": 0.05,
             "reversal_probability": 0.0,
             "faults": [Fault(x_cm=150.0, theta_deg=90.0)],
             "fault_physics.squeeze_perpendicular": 0.0,
