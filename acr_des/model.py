@@ -40,16 +40,16 @@ class Model:
         self.pellets_dug = 0
         self.acr_activations = 0
         self.faults: list[FaultyRobot] = []
+        self.failure_times: list[float] = []  # when active robots broke down
         self.fault_by_code: dict[int, FaultyRobot] = {}
         self.robots = [Robot(i, self) for i in range(p.n_robots)]
+        # failures still to strike, earliest first; each robot hops with the earliest time that
+        # could apply to it as its fail_at, so the hot path compares one float
+        self.pending: list[Fault] = sorted((f for f in p.faults if not f.present_at_start), key=lambda f: f.at_s)
         for f in p.faults:
             if f.present_at_start:
                 self._place_initial(f)
-            else:
-                r = self.robots[f.robot]  # type: ignore[index]
-                # the earliest strike wins if a robot is named twice
-                if f.at_s < r.fail_at:  # type: ignore[operator]
-                    r.fail_at, r.fail_theta = float(f.at_s), f.theta_deg  # type: ignore[arg-type]
+        self._update_fail_times()
         for r in self.robots:
             self.env.process(r.run())
         if p.trajectory_dt_s:
@@ -96,11 +96,27 @@ class Model:
             )
         self._add_fault(f)
 
+    def _update_fail_times(self) -> None:
+        for r in self.robots:
+            times = [f.at_s for f in self.pending if f.robot in (None, r.id)]
+            r.fail_at = float(min(times)) if times and not r.failed else math.inf  # type: ignore[type-var]
+
     def strike(self, robot: Robot) -> bool:
-        """Turn an active robot into a faulty body where it stands; False if it cannot yet."""
-        p = self.params
+        """Turn an active robot into a faulty body where it stands, if a pending failure applies."""
+        p, now = self.params, self.env.now
         x = (robot.lo + robot.len / 2) * p.cell_cm
-        f = self._new_fault(x, robot.fail_theta or 0.0, robot.lane)
+        spec = next(
+            (
+                f
+                for f in self.pending
+                if f.at_s <= now  # type: ignore[operator]
+                and (f.robot == robot.id or (f.x_range_cm is not None and f.x_range_cm[0] <= x < f.x_range_cm[1]))
+            ),
+            None,
+        )
+        if spec is None:
+            return False
+        f = self._new_fault(x, spec.theta_deg or 0.0, robot.lane)
         hi = robot.lo + robot.len
         self.tunnel.clear(robot.lane, robot.lo, hi, robot.id)
         if f.hi > self.tunnel.n_cells or not f.place():  # a mid-turn footprint must be clear
@@ -108,6 +124,9 @@ class Model:
             return False
         robot.failed = True
         robot.state = State.FAULTY
+        self.failure_times.append(now)
+        self.pending.remove(spec)
+        self._update_fail_times()
         self._add_fault(f)
         return True
 

@@ -77,9 +77,16 @@ def _check_fields(obj: Any, prefix: str = "") -> None:
 class Fault:
     """One faulty (stopped, powered-off) robot.
 
-    Either present from t = 0 at ``x_cm`` (its centre) with angle ``theta_deg``, or striking
-    active robot ``robot`` at the first moment at or after ``at_s`` when that robot is wholly
-    inside the tunnel: it stops where it is, in its lane, parallel (``theta_deg=None``) or at
+    Three kinds, one mechanism:
+
+    - ``Fault(x_cm=150.0, theta_deg=90.0)``: present from t = 0, centre at ``x_cm``.
+    - ``Fault(robot=0, at_s=600.0)``: active robot 0 fails at the first moment at or after
+      ``at_s`` when it is wholly inside the tunnel.
+    - ``Fault(at_s=600.0, x_range_cm=(100.0, 200.0))``: the first active robot to hop with its
+      centre in [lo, hi) at or after ``at_s`` fails there (a failure at a chosen place; give
+      several for several failures).
+
+    A robot that fails stops where it is, in its lane, parallel (``theta_deg=None``) or at
     ``theta_deg`` (a failure mid-turn). Angles are in [0, 90] degrees, 0 = parallel to the axis.
     """
 
@@ -88,16 +95,32 @@ class Fault:
     robot: int | None = None
     at_s: float | None = None
     lane: int = 0
+    x_range_cm: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
-        if (self.x_cm is None) == (self.robot is None):
-            raise ParamError("faults: give either x_cm (present from t = 0) or robot and at_s (a mid-run failure)")
+        kinds = (self.x_cm is not None) + (self.robot is not None) + (self.x_range_cm is not None)
+        if kinds != 1:
+            raise ParamError(
+                "faults: give exactly one of x_cm (present from t = 0), robot and at_s (a named robot fails), "
+                "or x_range_cm and at_s (the first robot in that stretch fails)"
+            )
+        if self.x_range_cm is not None:
+            rng = self.x_range_cm
+            if (
+                not isinstance(rng, (list, tuple))
+                or len(rng) != 2
+                or not all(_is_number(v) and math.isfinite(v) for v in rng)
+                or not rng[0] < rng[1]
+            ):
+                raise ParamError(f"faults.x_range_cm = {rng!r} must be [lo, hi] in cm with lo < hi")
+            object.__setattr__(self, "x_range_cm", (float(rng[0]), float(rng[1])))
+        if self.robot is not None or self.x_range_cm is not None:
+            if not _is_number(self.at_s) or not 0 <= self.at_s < math.inf:  # type: ignore[operator]
+                raise ParamError(f"faults.at_s = {self.at_s!r} must be a time >= 0 s for a mid-run failure")
         if self.robot is not None:
             if isinstance(self.robot, bool) or not isinstance(self.robot, int) or self.robot < 0:
                 raise ParamError(f"faults.robot = {self.robot!r} must be an active robot's index (an integer >= 0)")
-            if not _is_number(self.at_s) or not 0 <= self.at_s < math.inf:  # type: ignore[operator]
-                raise ParamError(f"faults.at_s = {self.at_s!r} must be a time >= 0 s for a mid-run failure")
-        elif not _is_number(self.x_cm) or not math.isfinite(self.x_cm):  # type: ignore[arg-type]
+        elif self.x_cm is not None and (not _is_number(self.x_cm) or not math.isfinite(self.x_cm)):
             raise ParamError(f"faults.x_cm = {self.x_cm!r} must be a number in (0, tunnel_length_cm) cm")
         if self.theta_deg is not None and (not _is_number(self.theta_deg) or not 0.0 <= self.theta_deg <= 90.0):
             raise ParamError(f"faults.theta_deg = {self.theta_deg!r} is out of range: allowed [0, 90] deg or none")
@@ -109,7 +132,10 @@ class Fault:
         return self.x_cm is not None
 
     def to_dict(self) -> dict[str, Any]:
-        return {k: v for k, v in dataclasses.asdict(self).items() if v is not None}
+        d = {k: v for k, v in dataclasses.asdict(self).items() if v is not None}
+        if "x_range_cm" in d:
+            d["x_range_cm"] = list(d["x_range_cm"])
+        return d
 
 
 @dataclass(frozen=True)
@@ -250,6 +276,11 @@ class Params:
             if f.present_at_start and not 0.0 < f.x_cm < self.tunnel_length_cm:  # type: ignore[operator]
                 raise ParamError(
                     f"faults.x_cm = {f.x_cm!r} is outside the tunnel: allowed (0, {self.tunnel_length_cm:g}) cm"
+                )
+            if f.x_range_cm is not None and (f.x_range_cm[1] <= 0.0 or f.x_range_cm[0] >= self.tunnel_length_cm):
+                raise ParamError(
+                    f"faults.x_range_cm = {list(f.x_range_cm)} misses the tunnel: "
+                    f"allowed within (0, {self.tunnel_length_cm:g}) cm"
                 )
             if f.robot is not None and f.robot >= self.n_robots:
                 raise ParamError(f"faults.robot = {f.robot} is not an active robot: allowed 0 to {self.n_robots - 1}")

@@ -67,8 +67,7 @@ class Robot:
         self.p_e = p.entrance_initial
         self.map = ContactMap(p.contact_map, p.tunnel_length_cm, p.robot_length_cm) if model.policy.uses_map else None
         self.hazard = model.rng.contacts.exponential(1.0)
-        self.fail_at = math.inf
-        self.fail_theta: float | None = None
+        self.fail_at = math.inf  # earliest time a pending failure could strike this robot (set by the model)
         self.failed = False
         # counters for the robots table
         self.trips = self.successes = self.pellets = 0
@@ -190,8 +189,10 @@ class Robot:
                     now = env.now
                     if now > deadline:
                         return GAVE_UP
-                    if now >= fail_at and lo >= 0 and m.strike(self):
-                        return BROKE_DOWN
+                    if now >= fail_at and lo >= 0:
+                        if m.strike(self):
+                            return BROKE_DOWN
+                        fail_at = self.fail_at  # another robot may have taken the pending failure
                     code = row[nxt] if nxt >= 0 else FREE
                     if code != FREE:
                         break

@@ -7,8 +7,9 @@ noise (common random numbers, see acr_des/rng.py), so policy differences can be 
 
 Summary runs go through ``acr_des.sweep.run`` when that module exists (called once per policy
 with the same design, so its ``(row, rep)`` seeds agree across policies); otherwise through a
-local ``ProcessPoolExecutor`` over ``run_replicate``. Recovery runs need a zone-gated failure the
-core does not offer yet, so they always use the local pool (see :func:`run_failure_replicate`).
+local ``ProcessPoolExecutor`` over ``run_replicate``. Recovery runs keep each replicate's deposit
+series, so they use the local pool (see :func:`run_failure_replicate`); their failures at a chosen
+place are the core's ``Fault(at_s=..., x_range_cm=(lo, hi))``.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ import pandas as pd
 from scipy import stats
 from tqdm import tqdm
 
-from acr_des import Params, __version__, run_replicate
+from acr_des import Fault, Params, __version__, run_replicate
 from acr_des.params import ParamError
 
 RESULTS = Path(__file__).resolve().parent.parent / "data" / "results"
@@ -179,60 +180,33 @@ def run_summaries(tasks: Sequence[Task], *, workers: int, progress: bool = True,
 
 def run_failure_replicate(task: Task) -> dict[str, Any]:
     """One replicate in which up to ``k`` active robots fail at or after ``at_s``, each at the first
-    hop it makes with its centre inside ``zone_cm = (lo, hi)``.
-
-    The core's ``Fault(robot=i, at_s=t)`` strikes a *named* robot wherever it is (and never if
-    it rests at home for good). To vary the *place* of a failure, this subclasses the core's
-    Model and lets ``strike`` refuse until the robot is in the zone; every active robot is a
-    candidate and the first ``k`` to pass through the zone fail. The row is built from the
-    model's raw records (``records.COLUMNS``), so it needs no private summary code.
+    hop it makes with its centre inside ``zone_cm = (lo, hi)``: k core ``Fault(at_s, x_range_cm)``.
     """
-    from acr_des.model import Model
-
     f = task.failure or {}
     at_s, (z_lo, z_hi), k = float(f["at_s"]), f["zone_cm"], int(f["k"])
-
-    class ZoneFailureModel(Model):
-        def __init__(self, params: Params, seed: np.random.SeedSequence) -> None:
-            super().__init__(params, seed)
-            self.struck = 0
-            for r in self.robots:
-                r.fail_at = at_s
-
-        def strike(self, robot: Any) -> bool:
-            if self.struck >= k or not z_lo <= robot.x_cm() < z_hi:
-                return False
-            ok = super().strike(robot)
-            self.struck += ok
-            return ok
-
-    model = ZoneFailureModel(task.params, seed_for(task.root_seed, task.config, task.rep))
-    model.run()
-    # raw records (documented tuples of records.COLUMNS), not the private summary builder
-    deposits = model.records.deposits  # (time_s, robot, pellets)
-    track = model.records.fault_track  # (time_s, fault, x_cm, theta_deg, lanes)
+    zone = Fault(at_s=at_s, x_range_cm=(float(z_lo), float(z_hi)))
+    params = task.params.with_overrides({"faults": [*task.params.faults, *([zone] * k)]})
+    res = run_replicate(params, seed_for(task.root_seed, task.config, task.rep))
+    s = res.summary
     n_start = sum(1 for x in task.params.faults if x.present_at_start)
-    first: dict[int, tuple] = {}
-    last: dict[int, tuple] = {}
-    for rec in track:
-        if rec[1] >= n_start:
-            first.setdefault(rec[1], rec)
-            last[rec[1]] = rec
-    fail_times = [r[0] for r in first.values()]
+    track = res.fault_track[res.fault_track.fault >= n_start]
+    first = track.groupby("fault").first()
+    last = track.groupby("fault").last()
+    deposits = res.deposits
     row = {**task.meta, "policy": task.params.policy, "config": task.config, "rep": task.rep}
     row.update(
-        pellets_at_10min=sum(d[2] for d in deposits if d[0] <= 600.0),
-        pellets_at_30min=sum(d[2] for d in deposits if d[0] <= 1800.0),
-        total_pellets=sum(d[2] for d in deposits),
-        acr_activations=int(model.acr_activations),
-        n_failed=len(fail_times),
-        failure_s=min(fail_times) if fail_times else math.nan,
-        last_failure_s=max(fail_times) if fail_times else math.nan,
-        failure_x_cm=float(min(first.values())[2]) if fail_times else math.nan,
-        failed_exited=sum(1 for r in last.values() if r[4] == 0),
+        pellets_at_10min=s["pellets_at_10min"],
+        pellets_at_30min=s["pellets_at_30min"],
+        total_pellets=s["total_pellets"],
+        acr_activations=s["acr_activations"],
+        n_failed=len(first),
+        failure_s=float(first.time_s.min()) if len(first) else math.nan,
+        last_failure_s=float(first.time_s.max()) if len(first) else math.nan,
+        failure_x_cm=float(first.sort_values("time_s").x_cm.iloc[0]) if len(first) else math.nan,
+        failed_exited=int((last.lanes == 0).sum()),
         end_s=task.params.duration_s,
-        deposit_times=[d[0] for d in deposits],
-        deposit_pellets=[d[2] for d in deposits],
+        deposit_times=deposits.time_s.tolist(),
+        deposit_pellets=deposits.pellets.tolist(),
     )
     return row
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -92,7 +93,11 @@ def test_json_matches_the_api(capsys: pytest.CaptureFixture[str]) -> None:
                 "fault_x_cm", "fault_theta_deg", "fault_exited", "contacts_robot", "contacts_wall",
                 "acr_activations", "n_events", "wall_s"):  # fmt: skip
         assert key in got, key
-    assert {k: v for k, v in got.items() if k != "wall_s"} == {k: v for k, v in want.items() if k != "wall_s"}
+
+    def comparable(d: dict) -> dict:  # NaN marks "none" in the summary; NaN != NaN
+        return {k: "nan" if isinstance(v, float) and math.isnan(v) else v for k, v in d.items() if k != "wall_s"}
+
+    assert comparable(got) == comparable(want)
 
 
 def test_human_summary(capsys: pytest.CaptureFixture[str]) -> None:

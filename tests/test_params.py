@@ -175,11 +175,18 @@ def test_unknown_and_malformed_scenarios(tmp_path: Path) -> None:
         load_scenario(wrong)
 
 
-def test_fault_needs_one_of_its_two_forms() -> None:
-    with pytest.raises(ParamError, match="either x_cm"):
+def test_fault_needs_exactly_one_of_its_forms() -> None:
+    with pytest.raises(ParamError, match="exactly one of x_cm"):
         Fault()
-    with pytest.raises(ParamError, match="either x_cm"):
+    with pytest.raises(ParamError, match="exactly one of x_cm"):
         Fault(x_cm=150.0, robot=0, at_s=1.0)
+    with pytest.raises(ParamError, match="exactly one of x_cm"):
+        Fault(robot=0, at_s=1.0, x_range_cm=(0.0, 100.0))
+    with pytest.raises(ParamError, match="x_range_cm"):
+        Fault(at_s=1.0, x_range_cm=(100.0, 50.0))
+    with pytest.raises(ParamError, match="at_s"):
+        Fault(x_range_cm=(0.0, 100.0))
+    assert Fault(at_s=5.0, x_range_cm=[0, 100]).x_range_cm == (0.0, 100.0)
     assert Fault(robot=1, at_s=0.0).present_at_start is False
     assert Fault(x_cm=1.0).to_dict() == {"x_cm": 1.0, "lane": 0}
 
