@@ -158,23 +158,6 @@ class Model:
     def record_deposit(self, robot: Robot, pellets: int) -> None:
         self.records.deposits.append((self.env.now, robot.id, pellets))
 
-    def record_contact(
-        self, robot: Robot, true_type: str, sensed_robot: bool, x: float, est_x: float, r_c: float, response: str
-    ) -> None:
-        self.records.contacts.append(
-            (
-                self.env.now,
-                robot.id,
-                robot.state.label,
-                true_type,
-                "robot" if sensed_robot else "wall",
-                x,
-                est_x,
-                r_c,
-                response,
-            )
-        )
-
     def _sample_trajectory(self, dt: float) -> Generator[Any, Any, None]:
         rows = self.records.trajectory
         while True:

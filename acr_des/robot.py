@@ -72,6 +72,10 @@ class Robot:
         # counters for the robots table
         self.trips = self.successes = self.pellets = 0
         self.hops = self.waits = self.n_contacts = 0
+        # read on every contact: copied out of the nested parameter groups once
+        self._misread = p.sensing.misread_probability
+        self._position_sd = p.sensing.position_noise_cm
+        self._cell_cm = p.cell_cm
         self._hop_times: list[float] = []
         self._ih = 0
         self.blocked_s = 0.0
@@ -237,10 +241,10 @@ class Robot:
         start = env.now
         sensing = m.rng.sensing
         sensed_robot = true_type != WALL
-        if sensing.uniform() < p.sensing.misread_probability:
+        if sensing.uniform() < self._misread:
             sensed_robot = not sensed_robot
-        x_true = self.front_cm()
-        est_x = x_true + p.sensing.position_noise_cm * sensing.normal()
+        x_true = (self.lo + self.len if self.heading > 0 else self.lo) * self._cell_cm
+        est_x = x_true + self._position_sd * sensing.normal()
         r_c = math.nan
         if self.map is not None:
             self.map.add(start, est_x, sensed_robot)
@@ -259,7 +263,19 @@ class Robot:
             if self.map is not None and other.map is not None:
                 share_maps(self.map, other.map, start, p.share_weight)
         self.n_contacts += 1
-        m.record_contact(self, true_type, sensed_robot, x_true, est_x, r_c, response)
+        m.records.contacts.append(  # columns: records.COLUMNS["contacts"]
+            (
+                start,
+                self.id,
+                _LABELS[self.state],
+                true_type,
+                "robot" if sensed_robot else "wall",
+                x_true,
+                est_x,
+                r_c,
+                response,
+            )
+        )
         if response == PASSIVE:
             self.waits += 1
             yield self.env.timeout(self.maneuver_s())

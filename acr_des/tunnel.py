@@ -46,19 +46,29 @@ class Tunnel:
         """True if cells lo..hi-1 of ``lane`` are free (or held by ``allow``) and none is past the face."""
         if hi > self.n_cells:
             return False
-        row = self.occ[lane]
-        return all(row[c] in (FREE, allow) for c in range(max(lo, 0), hi))
+        seg = self.occ[lane][max(lo, 0) : max(hi, 0)]  # slices and list.count run in C
+        free = seg.count(FREE)
+        if allow != FREE:
+            free += seg.count(allow)
+        return free == len(seg)
 
     def fill(self, lane: int, lo: int, hi: int, code: int) -> None:
         """Mark cells lo..hi-1 of ``lane`` (clipped to the tunnel) as held by ``code``."""
-        row = self.occ[lane]
-        for c in range(max(lo, 0), min(hi, self.n_cells)):
-            row[c] = code
+        a, b = max(lo, 0), min(hi, self.n_cells)
+        if b > a:
+            self.occ[lane][a:b] = [code] * (b - a)
 
     def clear(self, lane: int, lo: int, hi: int, code: int) -> None:
         """Free the cells lo..hi-1 of ``lane`` that ``code`` holds."""
         row = self.occ[lane]
-        for c in range(max(lo, 0), min(hi, self.n_cells)):
+        a, b = max(lo, 0), min(hi, self.n_cells)
+        if b <= a:
+            return
+        seg = row[a:b]
+        if seg.count(code) == b - a:  # the usual case: the whole run is this body's
+            row[a:b] = [FREE] * (b - a)
+            return
+        for c in range(a, b):
             if row[c] == code:
                 row[c] = FREE
 
