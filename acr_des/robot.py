@@ -47,6 +47,7 @@ WALL, ROBOT, FAULT = "wall", "robot", "fault"
 PASSIVE, REVERSAL, ACTIVE = "passive", "reversal", "acr"
 # how a leg of a trip ended
 AT_FACE, REACHED_HOME, GAVE_UP, BROKE_DOWN = range(4)
+HOP_BATCH = 256  # hop times drawn at once per robot
 WALL_CONTACT = FREE - 10**9  # travel's marker for "a wall contact ended the free run"; no body has this code
 
 
@@ -77,7 +78,7 @@ class Robot:
         self._position_sd = p.sensing.position_noise_cm
         self._cell_cm = p.cell_cm
         self._hop_times: list[float] = []
-        self._ih = 0
+        self._ih = HOP_BATCH  # empty: the first hop draws a batch
         self.blocked_s = 0.0
 
     # --- geometry ----------------------------------------------------------------------
@@ -208,7 +209,7 @@ class Robot:
                     lo += h
                     self.lo = lo
                     self.hops += 1
-                    if ih == len(hops):
+                    if ih == HOP_BATCH:
                         hops, ih = self._draw_hop_times(), 0
                     yield timeout(hops[ih])
                     ih += 1
@@ -230,7 +231,7 @@ class Robot:
 
     def _draw_hop_times(self) -> list[float]:
         p = self.p
-        u = self.model.rng.motion.batch(256)
+        u = self.model.rng.motion.batch(HOP_BATCH)
         return ((p.cell_cm / p.speed_cm_s) * (1.0 + p.hop_jitter * (2.0 * u - 1.0))).tolist()
 
     # --- contacts ------------------------------------------------------------------------
