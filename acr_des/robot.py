@@ -314,7 +314,8 @@ class Robot:
 
     def squeeze_past(self, f_lo: int, f_hi: int) -> bool:
         t = self.model.tunnel
-        new_lo = f_hi if self.heading > 0 else f_lo - self.len
+        # past a body that reaches into the home area, a robot going home is simply home
+        new_lo = f_hi if self.heading > 0 else max(f_lo - self.len, -self.len)
         if not t.span_free(self.lane, new_lo, new_lo + self.len):
             return False
         t.clear(self.lane, self.lo, self.lo + self.len, self.id)
