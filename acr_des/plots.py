@@ -7,7 +7,7 @@ figure; use the Agg backend for files (``matplotlib.use("Agg")``).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 import matplotlib.pyplot as plt
@@ -21,15 +21,25 @@ METHOD_COLORS = {"baseline": "#d95f02", "acr": "#1b9e77", "acr_share": "#7570b3"
 STATE_COLORS = {"going_to_dig": "#1f78b4", "digging": "#6a3d9a", "going_home": "#33a02c", "resting": "#b2b2b2"}
 
 
-def _need(df: pd.DataFrame, cols: Sequence[str], what: str) -> None:
+# --- helpers shared by the plot modules (plots_scaling, ...) ---------------------------------
+
+
+def need_columns(df: pd.DataFrame, cols: Sequence[str], what: str) -> None:
+    """Raise ``ValueError`` naming the plot (``what``) and every column of ``cols`` missing from ``df``."""
     missing = [c for c in cols if c not in df.columns]
     if missing:
         raise ValueError(f"{what}: missing column(s) {', '.join(missing)}")
 
 
+def ordered_levels(values: Iterable[Any], preferred: Iterable[Any]) -> list[Any]:
+    """The distinct ``values``: those in ``preferred`` first, in its order, then the rest sorted."""
+    present = set(values)
+    known = [v for v in dict.fromkeys(preferred) if v in present]
+    return known + sorted(present - set(known))
+
+
 def _methods(df: pd.DataFrame) -> list[str]:
-    known = [m for m in METHOD_LABELS if m in set(df.method)]
-    return known + sorted(set(df.method) - set(known))
+    return ordered_levels(df.method, METHOD_LABELS)
 
 
 def _label(method: str) -> str:
@@ -47,7 +57,7 @@ def cumulative_pellets(cum: pd.DataFrame, *, title: str | None = None) -> Figure
     ``cum`` has columns ``method``, ``trial``, ``time_s``, ``pellets`` (cumulative count), as
     returned by :func:`acr_des.stats.cumulative_pellets`.
     """
-    _need(cum, ["method", "trial", "time_s", "pellets"], "cumulative_pellets")
+    need_columns(cum, ["method", "trial", "time_s", "pellets"], "cumulative_pellets")
     methods = _methods(cum)
     d = cum.assign(time_min=cum.time_s / 60.0, Method=cum.method.map(_label))
     n = d.groupby("method").trial.nunique()
@@ -82,7 +92,7 @@ def fault_final(final: pd.DataFrame, *, tunnel_length_cm: float | None = None, t
     (where it started), ``x_cm``, ``theta_deg`` (where it ended) and optionally ``exited``
     (pushed out of the tunnel: drawn at x = 0 with an open marker). An arrow joins start and end.
     """
-    _need(final, ["method", "trial", "x0_cm", "theta0_deg", "x_cm", "theta_deg"], "fault_final")
+    need_columns(final, ["method", "trial", "x0_cm", "theta0_deg", "x_cm", "theta_deg"], "fault_final")
     methods = _methods(final)
     length = tunnel_length_cm or float(max(final.x0_cm.max(), final.x_cm.max()) * 1.1)
     size = (4.2 * len(methods) + 0.6, 4.3)
@@ -152,8 +162,8 @@ def space_time(trajectory: pd.DataFrame, fault_track: pd.DataFrame, *, duration_
     columns ``method``, ``time_s``, ``x_cm`` (and optionally ``fault``; changes only: it is
     drawn as a step function held to the end).
     """
-    _need(trajectory, ["method", "time_s", "robot", "x_cm"], "space_time trajectory")
-    _need(fault_track, ["method", "time_s", "x_cm"], "space_time fault_track")
+    need_columns(trajectory, ["method", "time_s", "robot", "x_cm"], "space_time trajectory")
+    need_columns(fault_track, ["method", "time_s", "x_cm"], "space_time fault_track")
     methods = _methods(trajectory)
     t_end = duration_s or float(trajectory.time_s.max())
     fig, axes = plt.subplots(len(methods), 1, figsize=(8, 2.8 * len(methods) + 0.5), sharex=True, layout="constrained")
@@ -190,7 +200,7 @@ def contact_map(maps: pd.DataFrame, fault_x: pd.DataFrame | None = None, *, titl
     ``Result.maps`` filtered to one robot). ``fault_x`` optionally has columns ``time_s``,
     ``x_cm``: the faulty robot's centre at each snapshot time, marked by a dashed line.
     """
-    _need(maps, ["time_s", "x_cm", "c_r", "c_w", "r_c"], "contact_map")
+    need_columns(maps, ["time_s", "x_cm", "c_r", "c_w", "r_c"], "contact_map")
     times = sorted(maps.time_s.unique())
     colors = dict(zip(times, sns.color_palette("viridis", len(times)), strict=True))
     fig, axes = plt.subplots(3, 1, figsize=(7.5, 7.2), sharex=True, layout="constrained")
@@ -228,7 +238,7 @@ def p_value_hist(draws: pd.DataFrame, *, bins: int = 20, alpha: float = 0.05) ->
     with a method column added) and optionally ``kind`` (e.g. simulated trials vs a shuffled
     control), drawn as overlaid step histograms.
     """
-    _need(draws, ["method", "p"], "p_value_hist")
+    need_columns(draws, ["method", "p"], "p_value_hist")
     methods = _methods(draws)
     d = draws if "kind" in draws else draws.assign(kind="draws")
     kinds = list(dict.fromkeys(d.kind))

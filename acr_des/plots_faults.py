@@ -11,11 +11,12 @@ from collections.abc import Sequence
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
-from matplotlib.colors import TwoSlopeNorm
+from matplotlib.colors import Normalize, TwoSlopeNorm
 from matplotlib.figure import Figure
 
+from acr_des.plots import METHOD_LABELS as POLICY_LABELS
+
 POLICY_COLORS = {"baseline": "tab:gray", "acr": "tab:blue", "acr_share": "tab:orange"}
-POLICY_LABELS = {"baseline": "Baseline", "acr": "ACR", "acr_share": "ACR + map sharing"}
 
 
 def _label(policy: str) -> str:
@@ -50,6 +51,7 @@ def heatmaps(
     )
     vals = df[value].to_numpy(float)
     finite = vals[np.isfinite(vals)]
+    norm: Normalize
     if ratio:
         span = max(abs(np.log2(finite)).max(), 0.1) if len(finite) and (finite > 0).all() else 1.0
         norm = TwoSlopeNorm(vcenter=1.0, vmin=min(2.0**-span, finite.min()), vmax=max(2.0**span, finite.max()))
@@ -59,7 +61,7 @@ def heatmaps(
         norm = TwoSlopeNorm(vcenter=center, vmin=center - half, vmax=center + half)
         cmap = "PuOr_r"
     else:
-        norm = plt.Normalize(vmin=min(0.0, finite.min()) if len(finite) else 0, vmax=finite.max() if len(finite) else 1)
+        norm = Normalize(vmin=min(0.0, finite.min()) if len(finite) else 0, vmax=finite.max() if len(finite) else 1)
         cmap = "viridis"
     im = None
     for ax, level in zip(axes[0], levels, strict=True):

@@ -16,27 +16,21 @@ import pandas as pd
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-POLICY_LABELS = {"baseline": "Baseline", "acr": "ACR", "acr_share": "ACR + map sharing"}
-POLICY_COLORS = {"baseline": "#d95f02", "acr": "#1b9e77", "acr_share": "#7570b3"}
+from acr_des.plots import METHOD_COLORS as POLICY_COLORS
+from acr_des.plots import METHOD_LABELS as POLICY_LABELS
+from acr_des.plots import need_columns, ordered_levels
+
 FAULT_STYLES = {True: "-", False: "--"}
 FAULT_LABELS = {True: "with a faulty robot", False: "no faulty robot"}
 TUNNEL_TITLES = {"fixed": "tunnel length fixed", "grown": "tunnel grown with N"}
 
 
-def _need(df: pd.DataFrame, cols: Sequence[str], what: str) -> None:
-    missing = [c for c in cols if c not in df.columns]
-    if missing:
-        raise ValueError(f"{what}: missing column(s) {', '.join(missing)}")
-
-
 def _tunnels(df: pd.DataFrame) -> list[str]:
-    known = [t for t in TUNNEL_TITLES if t in set(df.tunnel)]
-    return known + sorted(set(df.tunnel) - set(known))
+    return ordered_levels(df.tunnel, TUNNEL_TITLES)
 
 
 def _policies(df: pd.DataFrame) -> list[str]:
-    known = [p for p in POLICY_LABELS if p in set(df.policy)]
-    return known + sorted(set(df.policy) - set(known))
+    return ordered_levels(df.policy, POLICY_LABELS)
 
 
 def _tunnel_title(df: pd.DataFrame, tunnel: str) -> str:
@@ -78,7 +72,7 @@ def _metric_panels(
 ) -> Figure:
     """One row per metric, one column per tunnel; a line per (policy, fault) with 95% intervals."""
     cols = ["tunnel", "fault", "policy", "n_robots"]
-    _need(conditions, cols + [f"{m}_{s}" for m, _ in metrics for s in ("mean", "ci")], "scaling plot")
+    need_columns(conditions, cols + [f"{m}_{s}" for m, _ in metrics for s in ("mean", "ci")], "scaling plot")
     tunnels, policies = _tunnels(conditions), _policies(conditions)
     faults = sorted(set(conditions.fault), reverse=True)
     fig, axes = plt.subplots(
@@ -171,7 +165,7 @@ def wall_time_vs_n(conditions: pd.DataFrame) -> Figure:
 
 def gain_vs_n(gain: pd.DataFrame) -> Figure:
     """ACR's gain (mean pellets ACR / Baseline) against N with bootstrap 95% intervals; 1 = no gain."""
-    _need(gain, ["tunnel", "fault", "n_robots", "ratio", "ci_low", "ci_high"], "gain_vs_n")
+    need_columns(gain, ["tunnel", "fault", "n_robots", "ratio", "ci_low", "ci_high"], "gain_vs_n")
     tunnels = _tunnels(gain)
     faults = sorted(set(gain.fault), reverse=True)
     fig, axes = plt.subplots(1, len(tunnels), figsize=(5.2 * len(tunnels), 4.0), squeeze=False, sharey=True)
