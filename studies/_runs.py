@@ -1,15 +1,19 @@
-"""A small shared runner for the fault-tolerance studies (fault_position, recovery, sensing, crowding).
+"""A small shared runner for the studies: options, runs, paired statistics and output files.
+
+Used by the fault-tolerance studies (fault_position, recovery, sensing, crowding) throughout, and
+by anova and scaling for the pieces they share (the process pool, the one-line exit-2 error,
+figure saving). Importing it selects matplotlib's Agg backend: studies only write files.
 
 Seeds: replicate ``rep`` of configuration ``config`` (a row of the study's design, policy aside)
 runs under ``SeedSequence(root_seed, spawn_key=(config, rep))``, and every policy of that
 configuration runs under the *same* seed: Baseline, ACR and acr_share see the same environment
 noise (common random numbers, see acr_des/rng.py), so policy differences can be paired.
 
-Summary runs go through ``acr_des.sweep.run`` when that module exists (called once per policy
-with the same design, so its ``(row, rep)`` seeds agree across policies); otherwise through a
-local ``ProcessPoolExecutor`` over ``run_replicate``. Recovery runs keep each replicate's deposit
-series, so they use the local pool (see :func:`run_failure_replicate`); their failures at a chosen
-place are the core's ``Fault(at_s=..., x_range_cm=(lo, hi))``.
+Runs go through a local ``ProcessPoolExecutor`` (:func:`map_tasks`); ``acr_des.sweep.run`` gives
+the same seeds for ``(row, rep)`` and could serve :func:`run_summaries` (one call per policy with
+the same design keeps the seeds paired). Recovery runs keep each replicate's deposit series
+(see :func:`run_failure_replicate`); their failures at a chosen place are the core's
+``Fault(at_s=..., x_range_cm=(lo, hi))``.
 """
 
 from __future__ import annotations
@@ -25,13 +29,18 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-import pandas as pd
-from scipy import stats
-from tqdm import tqdm
+import matplotlib
 
-from acr_des import Fault, Params, __version__, run_replicate
-from acr_des.params import ParamError
+matplotlib.use("Agg")  # files only; before anything imports pyplot
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from scipy import stats  # noqa: E402
+from tqdm import tqdm  # noqa: E402
+
+from acr_des import Fault, Params, __version__, load_scenario, run_replicate  # noqa: E402
+from acr_des.params import ParamError  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent.parent / "data" / "results"
 SUMMARY_KEYS = (
@@ -55,6 +64,18 @@ def fail(message: str) -> None:
     """One-line error on stderr and exit status 2 (bad input)."""
     print(f"error: {message}", file=sys.stderr)
     raise SystemExit(2)
+
+
+def parser(doc: str) -> argparse.ArgumentParser:
+    """An argument parser described by the first line of the study's docstring."""
+    return argparse.ArgumentParser(description=doc.split("\n")[0])
+
+
+def parse(ap: argparse.ArgumentParser, argv: list[str] | None, *, reps: int) -> argparse.Namespace:
+    """Add the common options (:func:`common_args`), parse ``argv`` and check them (exit 2 on bad input)."""
+    args = common_args(ap, reps=reps).parse_args(argv)
+    check_common(args)
+    return args
 
 
 def common_args(parser: argparse.ArgumentParser, *, reps: int) -> argparse.ArgumentParser:
@@ -95,6 +116,24 @@ def parse_ints(text: str, name: str) -> list[int]:
     return [int(v) for v in values]
 
 
+def parse_policies(text: str, *, with_baseline: bool = True) -> list[str]:
+    """Comma-separated policy names, in order, without repeats; Baseline first when ``with_baseline``."""
+    names = [p.strip() for p in text.split(",") if p.strip()]
+    return list(dict.fromkeys(["baseline", *names])) if with_baseline else names
+
+
+def load_base(args: argparse.Namespace, overrides: Mapping[str, Any] | None = None) -> Params:
+    """The ``--scenario`` with ``overrides`` and ``--duration`` applied; a bad name or value exits 2."""
+    try:
+        base = load_scenario(args.scenario)
+    except ParamError as e:
+        fail(str(e))
+    overrides = dict(overrides or {})
+    if args.duration is not None:
+        overrides["duration_s"] = args.duration
+    return make_params(base, overrides) if overrides else base
+
+
 def make_params(base: Params, overrides: Mapping[str, Any]) -> Params:
     """``base.with_overrides`` with a bad value turned into the one-line exit-2 error."""
     try:
@@ -130,7 +169,9 @@ def _summary_row(task: Task) -> dict[str, Any]:
     return row
 
 
-def _map(fn: Callable[[Task], Any], tasks: Sequence[Task], workers: int, progress: bool, desc: str) -> list[Any]:
+def map_tasks(fn: Callable[[Any], Any], tasks: Sequence[Any], workers: int, progress: bool, desc: str) -> list[Any]:
+    """``[fn(t) for t in tasks]`` in order, in this process (``workers`` = 1) or a process pool, with a
+    tqdm bar. ``fn`` and the tasks must be picklable; the results do not depend on ``workers``."""
     bar = tqdm(total=len(tasks), desc=desc, disable=not progress, unit="run", smoothing=0.1)
     out: list[Any] = []
     try:
@@ -168,11 +209,10 @@ def build_tasks(
 def run_summaries(tasks: Sequence[Task], *, workers: int, progress: bool = True, desc: str = "runs") -> pd.DataFrame:
     """One row per task: its labels, policy, config, rep and the summary keys in SUMMARY_KEYS.
 
-    Uses the local pool. ``acr_des.sweep`` had not landed when this was written; when it has,
-    this is the one function to point at it (one ``sweep.run`` call per policy with the same
-    design keeps the seeds paired).
+    Uses the local pool; this is the one function to point at ``acr_des.sweep.run`` (one call
+    per policy with the same design keeps the seeds paired).
     """
-    return pd.DataFrame(_map(_summary_row, tasks, workers, progress, desc))
+    return pd.DataFrame(map_tasks(_summary_row, tasks, workers, progress, desc))
 
 
 # --- zone-gated mid-run failures --------------------------------------------------------------
@@ -213,7 +253,7 @@ def run_failure_replicate(task: Task) -> dict[str, Any]:
 
 def run_failures(tasks: Sequence[Task], *, workers: int, progress: bool = True) -> tuple[pd.DataFrame, pd.DataFrame]:
     """(runs, deposits): one row per run (labels, failure times, place, end) and the long deposit table."""
-    rows = _map(run_failure_replicate, tasks, workers, progress, "failure runs")
+    rows = map_tasks(run_failure_replicate, tasks, workers, progress, "failure runs")
     runs = pd.DataFrame(rows)
     runs.insert(0, "run", np.arange(len(runs)))
     deposits = pd.DataFrame(
@@ -271,7 +311,28 @@ def paired_gain(
     return pd.DataFrame(rows)
 
 
+def gains_over_baseline(df: pd.DataFrame, by: Sequence[str], policies: Iterable[str]) -> pd.DataFrame:
+    """:func:`paired_gain` of every policy but Baseline against Baseline, stacked (empty if none)."""
+    parts = [paired_gain(df, by, policy=p) for p in policies if p != "baseline"]
+    return pd.concat(parts or [pd.DataFrame()], ignore_index=True)
+
+
+def mean_ci(df: pd.DataFrame, by: Sequence[str], value: str, *, sort: bool = False) -> pd.DataFrame:
+    """Per group of ``by``: ``mean``, ``sd``, ``n`` of ``value`` and ``ci``, the 95% t half-width
+    (with n - 1 clipped at 1 degree of freedom; NaN sd for one replicate)."""
+    g = df.groupby(list(by), sort=sort)[value]
+    out = g.agg(mean="mean", sd="std", n="size").reset_index()
+    out["ci"] = stats.t.ppf(0.975, (out.n - 1).clip(lower=1)) * out.sd / np.sqrt(out.n)
+    return out
+
+
 # --- output ----------------------------------------------------------------------------------
+
+
+def save_figure(fig: Figure, path: Path, *, dpi: int = 120) -> None:
+    """Write ``fig`` to ``path`` and close it."""
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
 
 
 def out_dir(args: argparse.Namespace, study: str) -> Path:

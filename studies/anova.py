@@ -23,16 +23,16 @@ import math
 import os
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
-import matplotlib
 import numpy as np
 import pandas as pd
-from tqdm import tqdm
 
-from acr_des import Params, __version__, load_scenario, plots, run_replicate, stats
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _runs  # noqa: E402  (sets the Agg backend)
+
+from acr_des import Params, __version__, load_scenario, plots, run_replicate, stats  # noqa: E402
 
 METHODS = ("baseline", "acr")
 PAPER_TRIALS = 3
@@ -70,25 +70,15 @@ def run_trial(task: tuple[Params, str, int, np.random.SeedSequence, bool]) -> di
 
 
 def run_all(base: Params, trials: int, seed: int, workers: int, progress: bool) -> list[dict[str, Any]]:
-    roots = np.random.SeedSequence(seed).spawn(len(METHODS))
+    """Every trial of every method, in order (method, trial). Trial ``i`` of method ``m`` (its index
+    in METHODS) runs under ``SeedSequence(seed).spawn(2)[m].spawn(trials)[i]``, which is
+    ``SeedSequence(seed, spawn_key=(m, i))``: the shared runner's seed of config ``m``, rep ``i``."""
     tasks = [
-        (base, m, i, s, i < PAPER_TRIALS)
-        for m, root in zip(METHODS, roots, strict=True)
-        for i, s in enumerate(root.spawn(trials))
+        (base, method, i, _runs.seed_for(seed, m, i), i < PAPER_TRIALS)
+        for m, method in enumerate(METHODS)
+        for i in range(trials)
     ]
-    bar = tqdm(total=len(tasks), desc="replicates", unit="run", disable=not progress, file=sys.stderr)
-    out: list[dict[str, Any]] = []
-    if workers <= 1:
-        for t in tasks:
-            out.append(run_trial(t))
-            bar.update()
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as ex:
-            for r in ex.map(run_trial, tasks, chunksize=max(1, len(tasks) // (8 * workers))):
-                out.append(r)
-                bar.update()
-    bar.close()
-    return out
+    return _runs.map_tasks(run_trial, tasks, workers, progress, "replicates")
 
 
 # --- statistics ------------------------------------------------------------------------
@@ -290,16 +280,12 @@ def print_table(table: pd.DataFrame) -> None:
 
 
 def figures(results: list[dict[str, Any]], out: dict[str, pd.DataFrame], base: Params, folder: Path) -> list[Path]:
-    import matplotlib.pyplot as plt
-
     detail = [r for r in results if "trajectory" in r]
     paths = []
 
     def save(fig: Any, name: str) -> None:
-        p = folder / name
-        fig.savefig(p, dpi=130)
-        plt.close(fig)
-        paths.append(p)
+        paths.append(folder / name)
+        _runs.save_figure(fig, paths[-1], dpi=130)
 
     cum = out["cumulative"]
     save(
@@ -396,7 +382,6 @@ def check_args(args: argparse.Namespace, base: Params) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    matplotlib.use("Agg")
     args = parse_args(argv)
     try:
         base = load_scenario(args.scenario)

@@ -15,18 +15,11 @@ import argparse
 import sys
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-from scipy import stats  # noqa: E402
+import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import _runs  # noqa: E402
+import _runs  # noqa: E402  (sets the Agg backend)
 
-from acr_des import ParamError, load_scenario  # noqa: E402
 from acr_des.plots_faults import crowding  # noqa: E402
 
 STUDY = "crowding"
@@ -35,13 +28,11 @@ VALUE = "pellets_at_30min"
 
 
 def parse(argv: list[str] | None) -> argparse.Namespace:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = _runs.parser(__doc__)
     ap.add_argument("--robots", default="2,3,4,5,6,7,8,9,10,11,12", help="numbers of active robots")
     ap.add_argument("--policies", default=",".join(POLICIES), help="policies (baseline is always run)")
     ap.add_argument("--scenario", default="paper", help="scenario with the faulty robot")
-    args = _runs.common_args(ap, reps=20).parse_args(argv)
-    _runs.check_common(args)
-    return args
+    return _runs.parse(ap, argv, reps=20)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -49,13 +40,8 @@ def main(argv: list[str] | None = None) -> int:
     ns = _runs.parse_ints(args.robots, "--robots")
     if any(n < 1 for n in ns):
         _runs.fail(f"--robots = {args.robots!r}: each must be >= 1")
-    policies = list(dict.fromkeys(["baseline", *[p.strip() for p in args.policies.split(",") if p.strip()]]))
-    try:
-        base = load_scenario(args.scenario)
-    except ParamError as e:
-        _runs.fail(str(e))
-    if args.duration is not None:
-        base = _runs.make_params(base, {"duration_s": args.duration})
+    policies = _runs.parse_policies(args.policies)
+    base = _runs.load_base(args)
     configs = []
     for n in ns:
         configs.append(({"n_robots": n, "fault": "faulty robot"}, {"n_robots": n}))
@@ -68,24 +54,17 @@ def main(argv: list[str] | None = None) -> int:
 
     out = _runs.out_dir(args, STUDY)
     runs.to_parquet(out / "runs.parquet", index=False)
-    g = runs.groupby(["n_robots", "policy", "fault"], sort=True)[VALUE]
-    means = g.agg(mean="mean", sd="std", n="size").reset_index()
-    means["ci"] = stats.t.ppf(0.975, (means.n - 1).clip(lower=1)) * means.sd / np.sqrt(means.n)
+    means = _runs.mean_ci(runs, ["n_robots", "policy", "fault"], VALUE, sort=True)
     means["per_robot"] = means["mean"] / means.n_robots
     means.to_csv(out / "means.csv", index=False)
-    gain = pd.concat(
-        [_runs.paired_gain(runs, ["n_robots", "fault"], policy=p) for p in policies if p != "baseline"]
-        or [pd.DataFrame()],
-        ignore_index=True,
-    )
+    gain = _runs.gains_over_baseline(runs, ["n_robots", "fault"], policies)
     if len(gain):  # interval of the ratio from the paired-difference interval (mean_ref held fixed)
         gain["ratio_lo"] = (gain.mean_ref + gain.diff_lo) / gain.mean_ref
         gain["ratio_hi"] = (gain.mean_ref + gain.diff_hi) / gain.mean_ref
     gain.to_csv(out / "gain.csv", index=False)
     fig = crowding(means, gain)
     fig.suptitle(f"Crowding in the {base.tunnel_length_cm:g} cm tunnel ({args.reps} replicates per point)")
-    fig.savefig(out / "crowding.png", dpi=120)
-    plt.close(fig)
+    _runs.save_figure(fig, out / "crowding.png")
     share = None
     if {"acr", "acr_share"} <= set(policies):
         share = _runs.paired_gain(runs, ["n_robots", "fault"], policy="acr_share", reference="acr")

@@ -15,16 +15,13 @@ import argparse
 import sys
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import pandas as pd  # noqa: E402
+import pandas as pd
+from matplotlib.figure import Figure
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import _runs  # noqa: E402
+import _runs  # noqa: E402  (sets the Agg backend)
 
-from acr_des import Fault, ParamError, load_scenario  # noqa: E402
+from acr_des import Fault, ParamError  # noqa: E402
 from acr_des.plots_faults import heatmaps  # noqa: E402
 
 STUDY = "fault_position"
@@ -32,27 +29,20 @@ POLICIES = ("baseline", "acr", "acr_share")
 
 
 def parse(argv: list[str] | None) -> argparse.Namespace:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = _runs.parser(__doc__)
     ap.add_argument("--x", default="20,60,100,150,200,240,280", help="faulty robot centres (cm, comma-separated)")
     ap.add_argument("--theta", default="0,15,30,45,60,75,90", help="initial angles (deg, 0 = parallel)")
     ap.add_argument("--policies", default=",".join(POLICIES), help="policies to compare (baseline is always run)")
     ap.add_argument("--scenario", default="paper", help="base scenario (its faults are replaced)")
-    args = _runs.common_args(ap, reps=20).parse_args(argv)
-    _runs.check_common(args)
-    return args
+    return _runs.parse(ap, argv, reps=20)
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parse(argv)
     xs = _runs.parse_floats(args.x, "--x")
     thetas = _runs.parse_floats(args.theta, "--theta")
-    policies = list(dict.fromkeys(["baseline", *[p.strip() for p in args.policies.split(",") if p.strip()]]))
-    try:
-        base = load_scenario(args.scenario)
-    except ParamError as e:
-        _runs.fail(str(e))
-    if args.duration is not None:
-        base = _runs.make_params(base, {"duration_s": args.duration})
+    policies = _runs.parse_policies(args.policies)
+    base = _runs.load_base(args)
     configs = [({"x_cm": -1.0, "theta_deg": -1.0, "fault": "none"}, {"faults": []})]
     for x in xs:
         for th in thetas:
@@ -78,20 +68,14 @@ def main(argv: list[str] | None = None) -> int:
         .reset_index()
     )
     cells.to_csv(out / "cells.csv", index=False)
-    others = [p for p in policies if p != "baseline"]
-    gain = pd.concat(
-        [_runs.paired_gain(faulty, ["x_cm", "theta_deg"], policy=p) for p in others] or [pd.DataFrame()],
-        ignore_index=True,
-    )
+    gain = _runs.gains_over_baseline(faulty, ["x_cm", "theta_deg"], policies)
     gain.to_csv(out / "gain.csv", index=False)
     nofault = runs[runs.fault == "none"]
-    nf_gain = pd.concat([_runs.paired_gain(nofault, ["fault"], policy=p) for p in others] or [pd.DataFrame()])
+    nf_gain = _runs.gains_over_baseline(nofault, ["fault"], policies)
     nf_gain.to_csv(out / "no_fault.csv", index=False)
 
-    figs = _figures(cells, gain, base.duration_s)
-    for name, fig in figs.items():
-        fig.savefig(out / f"{name}.png", dpi=120)
-        plt.close(fig)
+    for name, fig in _figures(cells, gain, base.duration_s).items():
+        _runs.save_figure(fig, out / f"{name}.png")
     (out / "summary.md").write_text(
         _summary(cells, gain, nf_gain, nofault, args, base.tunnel_length_cm, 2 * base.robot_length_cm)
     )
@@ -114,11 +98,11 @@ def _check_placements(base, configs) -> None:  # type: ignore[no-untyped-def]
             _runs.fail(str(e))
 
 
-def _figures(cells: pd.DataFrame, gain: pd.DataFrame, duration_s: float) -> dict[str, object]:
+def _figures(cells: pd.DataFrame, gain: pd.DataFrame, duration_s: float) -> dict[str, Figure]:
     minutes = f"{duration_s / 60:g} min"
     kw = {"x": "x_cm", "y": "theta_deg", "facet": "policy", "xlabel": "faulty robot centre x (cm; face at right)",
           "ylabel": "initial angle (deg, 0 = parallel)"}  # fmt: skip
-    figs: dict[str, object] = {
+    figs: dict[str, Figure] = {
         "pellets_heatmap": heatmaps(cells, value="pellets", cbar_label=f"mean pellets at {minutes}",
                                     suptitle=f"Pellets deposited by {minutes}, by faulty robot placement", **kw),
         "displacement_heatmap": heatmaps(cells, value="displacement_cm", center=0.0, fmt="{:.0f}",

@@ -19,16 +19,11 @@ import argparse
 import sys
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import pandas as pd  # noqa: E402
+import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import _runs  # noqa: E402
+import _runs  # noqa: E402  (sets the Agg backend)
 
-from acr_des import ParamError, load_scenario  # noqa: E402
 from acr_des.plots_faults import km_curves, rate_traces  # noqa: E402
 from acr_des.recovery import kaplan_meier, logrank, moving_rate, recovery_times  # noqa: E402
 
@@ -37,7 +32,7 @@ POLICIES = ("baseline", "acr", "acr_share")
 
 
 def parse(argv: list[str] | None) -> argparse.Namespace:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = _runs.parser(__doc__)
     ap.add_argument("--scenario", default="midrun_failure", help="base scenario (its faults are replaced)")
     ap.add_argument("--robots", type=int, default=None, help="active robots (default: the scenario's)")
     ap.add_argument("--times", default="300,600,900", help="earliest failure times (s, comma-separated)")
@@ -47,8 +42,7 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--window", type=float, default=300.0, help="smoothing window of the rate (s)")
     ap.add_argument("--pre-window", type=float, default=300.0, help="window of the pre-failure level (s)")
     ap.add_argument("--fraction", type=float, default=0.8, help="share of the pre-failure level that is recovered")
-    args = _runs.common_args(ap, reps=30).parse_args(argv)
-    _runs.check_common(args)
+    args = _runs.parse(ap, argv, reps=30)
     if not 0 < args.fraction <= 1:
         _runs.fail(f"--fraction = {args.fraction} must be in (0, 1]")
     if args.window <= 0 or args.pre_window <= 0:
@@ -64,19 +58,13 @@ def main(argv: list[str] | None = None) -> int:
     times = _runs.parse_floats(args.times, "--times")
     edges = _runs.parse_floats(args.zones, "--zones")
     ks = _runs.parse_ints(args.k, "--k")
-    policies = [p.strip() for p in args.policies.split(",") if p.strip()]
+    policies = _runs.parse_policies(args.policies, with_baseline=False)
     if len(edges) < 2 or edges != sorted(edges):
         _runs.fail(f"--zones = {args.zones!r} must be at least two increasing edges")
-    try:
-        base = load_scenario(args.scenario)
-    except ParamError as e:
-        _runs.fail(str(e))
     overrides: dict = {"faults": [], "policy": policies[0] if policies else "x"}
     if args.robots is not None:
         overrides["n_robots"] = args.robots
-    if args.duration is not None:
-        overrides["duration_s"] = args.duration
-    base = _runs.make_params(base, overrides)
+    base = _runs.load_base(args, overrides)
     if any(k < 1 or k > base.n_robots for k in ks):
         _runs.fail(f"--k = {args.k!r}: each must be 1 to n_robots = {base.n_robots}")
     if any(not 0 <= t < base.duration_s for t in times):
@@ -125,8 +113,7 @@ def main(argv: list[str] | None = None) -> int:
         "before the first failure (Kaplan-Meier, 95% CI)",
         fontsize=10,
     )
-    fig.savefig(out / "km_curves.png", dpi=120)
-    plt.close(fig)
+    _runs.save_figure(fig, out / "km_curves.png")
     t_mid = times[len(times) // 2]
     sel = rec[(rec.k == ks[0]) & (rec.at_s == t_mid)]
     rates = moving_rate(deposits[deposits.run.isin(sel.run)], window_s=args.window, t_end=base.duration_s)
@@ -134,8 +121,7 @@ def main(argv: list[str] | None = None) -> int:
     mean_rates = rates.groupby(["zone", "policy", "time_s"], sort=False).rate_min.mean().reset_index()
     fig = rate_traces(mean_rates, facet="zone", failure_s=t_mid)
     fig.suptitle(f"Mean {args.window:g}-s excavation rate, {ks[0]} robot(s) failing from t = {t_mid:g} s", fontsize=10)
-    fig.savefig(out / "rate_traces.png", dpi=120)
-    plt.close(fig)
+    _runs.save_figure(fig, out / "rate_traces.png")
 
     (out / "summary.md").write_text(_summary(rec, medians, lr_all, args))
     _runs.write_provenance(

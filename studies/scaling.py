@@ -29,30 +29,25 @@ import shutil
 import sys
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+import pandas as pd
+from scipy import stats as sstats
 
-matplotlib.use("Agg")
-
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-from scipy import stats as sstats  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _runs  # noqa: E402  (sets the Agg backend)
+from _runs import fail  # noqa: E402
 
 from acr_des import Fault, __version__, load_scenario, sweep  # noqa: E402
 from acr_des import plots_scaling as plots  # noqa: E402
 from acr_des import stats as astats  # noqa: E402
 from acr_des.params import ParamError  # noqa: E402
 
-RESULTS = Path(__file__).resolve().parent.parent / "data" / "results" / "scaling"
+RESULTS = _runs.RESULTS / "scaling"
 DEFAULT_N = [3, 10, 30, 100, 300, 1000]
 FULL_N = [3, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 3000]
 POLICIES = ("baseline", "acr")
 METRICS = ("pellets_per_min", "pellets_per_min_per_robot", "blocked_fraction", "wall_s", "n_events")
 PAPER_L_CM, PAPER_N, PAPER_TG_S = 300.0, 3, 120.0
-
-
-def fail(message: str) -> None:
-    print(f"error: {message}", file=sys.stderr)
-    raise SystemExit(2)
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
@@ -224,7 +219,7 @@ def main(argv: list[str] | None = None) -> int:
         "wall_time_vs_n.png": plots.wall_time_vs_n(cond),
     }
     for name, fig in figures.items():
-        fig.savefig(a.out / name, dpi=130)
+        _runs.save_figure(fig, a.out / name, dpi=130)
     provenance = {
         "study": "scaling",
         "package": "acr_des",

@@ -19,18 +19,12 @@ import argparse
 import sys
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-from scipy import stats  # noqa: E402
+import numpy as np
+import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import _runs  # noqa: E402
+import _runs  # noqa: E402  (sets the Agg backend)
 
-from acr_des import ParamError, load_scenario  # noqa: E402
 from acr_des.plots_faults import oat_curves, sobol_bars, tornado  # noqa: E402
 
 STUDY = "sensing"
@@ -49,13 +43,12 @@ VALUE = "pellets_at_30min"
 
 
 def parse(argv: list[str] | None) -> argparse.Namespace:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = _runs.parser(__doc__)
     ap.add_argument("--scenario", default="paper", help="base scenario")
     ap.add_argument("--sobol-n", type=int, default=128, help="Saltelli base sample size N (a power of 2)")
     ap.add_argument("--sobol-reps", type=int, default=4, help="replicates averaged per Sobol design point")
     ap.add_argument("--skip-sobol", action="store_true", help="one-at-a-time only")
-    args = _runs.common_args(ap, reps=20).parse_args(argv)
-    _runs.check_common(args)
+    args = _runs.parse(ap, argv, reps=20)
     n = args.sobol_n
     if n < 2 or n & (n - 1):
         _runs.fail(f"--sobol-n = {n} must be a power of 2 >= 2 (Sobol sequences need it)")
@@ -66,11 +59,7 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
 
 def main(argv: list[str] | None = None) -> int:
     args = parse(argv)
-    try:
-        base = load_scenario(args.scenario)
-    except ParamError as e:
-        _runs.fail(str(e))
-    base = _runs.make_params(base, {"policy": "acr", **({"duration_s": args.duration} if args.duration else {})})
+    base = _runs.load_base(args, {"policy": "acr"})
     value_label = f"pellets deposited at {min(base.duration_s, 1800.0) / 60:g} min"
     defaults = base.flat()
     out = _runs.out_dir(args, STUDY)
@@ -87,7 +76,7 @@ def main(argv: list[str] | None = None) -> int:
                 tasks += [_runs.Task(p, i, r, args.seed, dict(meta)) for r in range(args.reps)]
     oat_runs = _runs.run_summaries(tasks, workers=args.workers, progress=progress, desc="one at a time")
     oat_runs.to_parquet(out / "oat_runs.parquet", index=False)
-    oat = _mean_ci(oat_runs, ["parameter", "level", "default", "policy"], VALUE)
+    oat = _runs.mean_ci(oat_runs, ["parameter", "level", "default", "policy"], VALUE)
     oat.to_csv(out / "oat.csv", index=False)
     acr = oat[oat.policy == "acr"]
     ref = float(acr[acr.level == acr.default][["mean"]].mean().iloc[0])
@@ -96,15 +85,13 @@ def main(argv: list[str] | None = None) -> int:
     labels = {k: v[0] for k, v in PARAMS.items()}
     fig = oat_curves(oat, value="mean", value_label=value_label, labels=labels)
     fig.suptitle("ACR (and Baseline for sensing) against one parameter at a time; others at defaults", fontsize=10)
-    fig.savefig(out / "oat_curves.png", dpi=120)
-    plt.close(fig)
+    _runs.save_figure(fig, out / "oat_curves.png")
     fig = tornado(
         torn.assign(parameter=torn.parameter.map(labels)),
         value_label=value_label,
         title=f"ACR, one parameter at a time ({args.reps} replicates per level)",
     )
-    fig.savefig(out / "tornado.png", dpi=120)
-    plt.close(fig)
+    _runs.save_figure(fig, out / "tornado.png")
 
     # --- global: Sobol
     indices = design = None
@@ -117,8 +104,7 @@ def main(argv: list[str] | None = None) -> int:
             title=f"Sobol indices of ACR's {value_label}\n(N = {args.sobol_n}, {args.sobol_reps} replicates per point; "
             f"replicate noise ~{share:.0%} of the output variance)",
         )
-        fig.savefig(out / "sobol_indices.png", dpi=120)
-        plt.close(fig)
+        _runs.save_figure(fig, out / "sobol_indices.png")
     else:
         share = float("nan")
 
@@ -143,14 +129,6 @@ def main(argv: list[str] | None = None) -> int:
     if indices is not None:
         print(_runs.markdown_table(indices))
     return 0
-
-
-def _mean_ci(df: pd.DataFrame, by: list[str], value: str) -> pd.DataFrame:
-    """Mean, sd, n and the 95% t half-width of ``value`` per group."""
-    g = df.groupby(by, sort=False)[value]
-    out = g.agg(mean="mean", sd="std", n="size").reset_index()
-    out["ci"] = stats.t.ppf(0.975, (out.n - 1).clip(lower=1)) * out.sd / np.sqrt(out.n)
-    return out
 
 
 def _tornado_table(acr: pd.DataFrame) -> pd.DataFrame:
