@@ -45,7 +45,9 @@ class Model:
         self.robots = [Robot(i, self) for i in range(p.n_robots)]
         # failures still to strike, earliest first; each robot hops with the earliest time that
         # could apply to it as its fail_at, so the hot path compares one float
-        self.pending: list[Fault] = sorted((f for f in p.faults if not f.present_at_start), key=lambda f: f.at_s)
+        self.pending: list[Fault] = sorted(
+            (f for f in p.faults if not f.present_at_start), key=lambda f: float(f.at_s or 0.0)
+        )
         for f in p.faults:
             if f.present_at_start:
                 self._place_initial(f)
@@ -98,8 +100,8 @@ class Model:
 
     def _update_fail_times(self) -> None:
         for r in self.robots:
-            times = [f.at_s for f in self.pending if f.robot in (None, r.id)]
-            r.fail_at = float(min(times)) if times and not r.failed else math.inf  # type: ignore[type-var]
+            times = [float(f.at_s or 0.0) for f in self.pending if f.robot in (None, r.id)]
+            r.fail_at = min(times) if times and not r.failed else math.inf
 
     def strike(self, robot: Robot) -> bool:
         """Turn an active robot into a faulty body where it stands, if a pending failure applies."""

@@ -180,7 +180,8 @@ def _sobol(base, args: argparse.Namespace, progress: bool):  # type: ignore[no-u
         var_g = max(float(off.mean()), 0.0)
         var_e = max(float(np.diag(cov).mean()) - var_g, 0.0)
         noise_share = (var_e / args.sobol_reps) / (var_g + var_e / args.sobol_reps)
-    si = sobol_analyze.analyze(problem, y, calc_second_order=False, seed=args.seed)
+    # SALib seeds its bootstrap only for a truthy seed: shift by one so --seed 0 is reproducible too
+    si = sobol_analyze.analyze(problem, y, calc_second_order=False, seed=args.seed + 1)
     indices = pd.DataFrame(
         {"parameter": names, "S1": si["S1"], "S1_conf": si["S1_conf"], "ST": si["ST"], "ST_conf": si["ST_conf"]}
     )
