@@ -64,7 +64,9 @@ def memory_child(n: int, duration_s: float) -> None:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--replicates", type=int, default=300, help="paper replicates per throughput measurement")
+    # 1200: long enough (about 5 s on 2 cores) that a sweep's fixed cost, mostly connecting a Dask
+    # client (about 0.3 s), does not pass for a per-replicate overhead
+    ap.add_argument("--replicates", type=int, default=1200, help="paper replicates per throughput measurement")
     ap.add_argument("--memory-counts", type=int, nargs="+", default=[1000, 10000], help="replicates per memory run")
     ap.add_argument("--memory-duration", type=float, default=60.0, help="simulated seconds of a memory replicate")
     ap.add_argument("--repeat", type=int, default=2, help="time each throughput run this many times, keep the best")
