@@ -57,8 +57,10 @@ class ContactMap:
 
     def add(self, t: float, x_cm: float, sensed_robot: bool) -> None:
         """Algorithm 2's update for one contact sensed at estimated position ``x_cm``."""
+        self._add(self.tick(t), self.bin_of(x_cm), sensed_robot)
+
+    def _add(self, k: int, b: int, sensed_robot: bool) -> None:
         p = self._p
-        b, k = self.bin_of(x_cm), self.tick(t)
         cr, cw = self._read(b, k)
         w = p.w_robot if sensed_robot else 1.0 - p.w_wall
         self._cells[b] = [cr + w * p.weight, cw + (1.0 - w) * p.weight, float(k)]
@@ -93,17 +95,37 @@ class ContactMap:
 
     def r_c(self, t: float, x_cm: float) -> float:
         """Likelihood that a robot-robot contact at ``x_cm`` comes from a faulty robot."""
-        sr, sw = self.sums(t, x_cm)
-        d = sr - sw
-        if d != d:  # both sums overflowed to inf: fall back to the bin-wise difference
-            k, lo, hi = self.tick(t), *self._window(x_cm)
-            d = 0.0
+        return self._r_c(self.tick(t), self.bin_of(x_cm))
+
+    def _r_c(self, k: int, centre: int) -> float:
+        # R_c depends on S_r - S_w only, summed bin by bin: an untouched bin adds nothing (both
+        # rows read 0 with the floor, both -beta * k without), and without the floor the decay
+        # cancels in every bin. Bin-wise differences also keep huge maps from giving inf - inf.
+        lo = max(centre - self.window_bins // 2, 0)
+        hi = min(lo + self.window_bins, self.n_bins)
+        get, decay = self._cells.get, self._p.decay
+        d = 0.0
+        if self._p.floor_at_zero:
             for b in range(lo, hi):
-                cr, cw = self._read(b, k)
-                d += cr - cw  # plain floats: +-inf is a fine logistic argument, fsum would raise
-            if d != d:
-                return 0.5  # an infinite entry in both rows of one bin: no evidence either way
+                cell = get(b)
+                if cell is not None:
+                    loss = decay * (k - cell[2])
+                    cr, cw = cell[0] - loss, cell[1] - loss
+                    d += (cr if cr > 0.0 else 0.0) - (cw if cw > 0.0 else 0.0)
+        else:
+            for b in range(lo, hi):
+                cell = get(b)
+                if cell is not None:
+                    d += cell[0] - cell[1]
+        if d != d:
+            return 0.5  # infinite entries in both rows: no evidence either way
         return logistic(d)
+
+    def update(self, t: float, x_cm: float, sensed_robot: bool) -> float:
+        """What one contact does to the map: Algorithm 2's update, then R_c at the same place."""
+        k, b = self.tick(t), self.bin_of(x_cm)
+        self._add(k, b, sensed_robot)
+        return self._r_c(k, b)
 
     def dense(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """(c_r, c_w) for every bin at time ``t``, for figures and tests."""

@@ -248,8 +248,7 @@ class Robot:
         est_x = x_true + self._position_sd * sensing.normal()
         r_c = math.nan
         if self.map is not None:
-            self.map.add(start, est_x, sensed_robot)
-            r_c = self.map.r_c(start, est_x)
+            r_c = self.map.update(start, est_x, sensed_robot)
         u = m.rng.decisions.uniform()
         if self.state == State.GOING_TO_DIG and sensed_robot and u < p.reversal_probability:
             response = REVERSAL
