@@ -35,7 +35,8 @@ SUMMARY_DOC: dict[str, str] = {
     "contacts_wall": "contacts with a wall",
     "acr_activations": "active pushes begun",
     "trips": "trips begun in Active mode, all robots",
-    "blocked_fraction": "share of robot-time spent handling contacts",
+    "blocked_fraction": "share of all robot-time (resting included) spent handling contacts",
+    "blocked_fraction_active": "share of the time robots spent on trips (in Active mode) that went to contacts",
     "mean_p_e_final": "mean entrance probability at the end",
     "n_events": "SimPy timeouts the robots scheduled (hops plus waits)",
     "cell_moves": "cells travelled by all robots",
@@ -102,6 +103,10 @@ class Result:
         return f"Result(policy={self.params.policy!r}, seed={self.seed!r}, pellets={self.summary['total_pellets']})"
 
 
+def _ratio(a: float, b: float) -> float:
+    return a / b if b > 0 else math.nan
+
+
 def seed_label(seed: int | np.random.SeedSequence) -> Any:
     if isinstance(seed, np.random.SeedSequence):
         return {"entropy": int(seed.entropy), "spawn_key": list(seed.spawn_key)}  # type: ignore[arg-type]
@@ -120,9 +125,9 @@ def run_replicate(params: Params, seed: int | np.random.SeedSequence = 0) -> Res
 
 def _result(model: Model, seed: Any, wall_s: float) -> Result:
     """The summary in plain Python over the raw records (no pandas on this path)."""
-    p, rec = model.params, model.records
+    p, rec, now = model.params, model.records, model.env.now
     robot_rows = [
-        (r.id, r.trips, r.successes, r.pellets, r.p_e, r.n_contacts, r.blocked_s, r.hops, r.failed)
+        (r.id, r.trips, r.successes, r.pellets, r.p_e, r.n_contacts, r.blocked_s, r.active_time(now), r.hops, r.failed)
         for r in model.robots
     ]
     first = model.faults[0] if model.faults else None
@@ -149,6 +154,9 @@ def _result(model: Model, seed: Any, wall_s: float) -> Result:
         "acr_activations": int(model.acr_activations),
         "trips": sum(r.trips for r in model.robots),
         "blocked_fraction": sum(r.blocked_s for r in model.robots) / (p.duration_s * p.n_robots),
+        "blocked_fraction_active": _ratio(
+            sum(r.blocked_s for r in model.robots), sum(r.active_time(now) for r in model.robots)
+        ),
         "mean_p_e_final": sum(r.p_e for r in model.robots) / len(model.robots),
         "n_events": hops + sum(r.waits for r in model.robots),
         "cell_moves": hops,

@@ -133,8 +133,14 @@ def pellets_vs_n(conditions: pd.DataFrame) -> Figure:
 
 
 def blocked_vs_n(conditions: pd.DataFrame) -> Figure:
-    """Share of robot-time spent handling contacts against N, mean and 95% interval."""
-    fig = _metric_panels(conditions, [("blocked_fraction", "share of robot-time blocked")], "Time lost to contacts")
+    """Share of the robots' trip time spent handling contacts against N, mean and 95% interval.
+
+    Trip time, not all robot-time: in a crowded swarm most robots rest at home, which would
+    dilute the share of the ones that are out.
+    """
+    fig = _metric_panels(
+        conditions, [("blocked_fraction_active", "share of trip time blocked")], "Time lost to contacts"
+    )
     for ax in fig.axes:
         ax.yaxis.set_major_formatter(plt.FuncFormatter(lambda v, _: f"{100 * v:.0f}%"))
     return fig

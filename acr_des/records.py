@@ -45,6 +45,7 @@ COLUMNS: dict[str, dict[str, str]] = {
         "p_e_final": "entrance probability at the end",
         "contacts": "contacts it sensed",
         "blocked_s": "time spent handling contacts (s)",
+        "active_s": "time spent on trips, from entering to coming home or breaking down (s)",
         "hops": "cells travelled",
         "failed": "it became a faulty robot during the run",
     },
@@ -84,7 +85,7 @@ def frame(name: str, rows: list[tuple]) -> pd.DataFrame:
     """A typed DataFrame with the documented columns of table ``name``."""
     cols = list(COLUMNS[name])
     df = pd.DataFrame.from_records(rows, columns=cols)
-    for c in ("time_s", "x_cm", "est_x_cm", "r_c", "theta_deg", "blocked_s", "p_e_final", "c_r", "c_w"):
+    for c in ("time_s", "x_cm", "est_x_cm", "r_c", "theta_deg", "blocked_s", "active_s", "p_e_final", "c_r", "c_w"):
         if c in df.columns:
             df[c] = df[c].astype(float)
     return df

@@ -80,6 +80,8 @@ class Robot:
         self._hop_times: list[float] = []
         self._ih = HOP_BATCH  # empty: the first hop draws a batch
         self.blocked_s = 0.0
+        self.active_s = 0.0  # finished trips; active_time() adds the one under way
+        self._trip_start: float | None = None
 
     # --- geometry ----------------------------------------------------------------------
 
@@ -123,11 +125,12 @@ class Robot:
         """One Active-mode trip. True if it brought pellets home, None if it broke down."""
         p, env, m = self.p, self.env, self.model
         self.trips += 1
-        t0 = env.now
+        t0 = self._trip_start = env.now
         self.state, self.heading, self.lo = State.GOING_TO_DIG, 1, -self.len
         self.lane = 0 if m.rng.decisions.uniform() < 0.5 else 1
         leg = yield from self.travel(t0)
         if leg == BROKE_DOWN:
+            self._end_trip()
             return None
         carrying = 0
         while leg == AT_FACE and m.diggers >= p.face_capacity:  # room to dig: wait, within T_g
@@ -148,13 +151,23 @@ class Robot:
         self.state, self.heading = State.GOING_HOME, -1
         leg = yield from self.travel(t0)
         if leg == BROKE_DOWN:
+            self._end_trip()
             return None
         self.state = State.AT_HOME
         if carrying:
             self.pellets += carrying
             self.successes += 1
             m.record_deposit(self, carrying)
+        self._end_trip()
         return carrying > 0
+
+    def active_time(self, now: float) -> float:
+        """Time spent on trips up to ``now`` (a breakdown ends the robot's last trip)."""
+        return self.active_s + (now - self._trip_start if self._trip_start is not None else 0.0)
+
+    def _end_trip(self) -> None:
+        self.active_s += self.env.now - self._trip_start  # type: ignore[operator]
+        self._trip_start = None
 
     def wait(self, dt: float) -> ProcessGen:
         self.waits += 1

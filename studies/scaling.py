@@ -46,7 +46,14 @@ RESULTS = _runs.RESULTS / "scaling"
 DEFAULT_N = [3, 10, 30, 100, 300, 1000]
 FULL_N = [3, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 3000]
 POLICIES = ("baseline", "acr")
-METRICS = ("pellets_per_min", "pellets_per_min_per_robot", "blocked_fraction", "wall_s", "n_events")
+METRICS = (
+    "pellets_per_min",
+    "pellets_per_min_per_robot",
+    "blocked_fraction",
+    "blocked_fraction_active",
+    "wall_s",
+    "n_events",
+)
 PAPER_L_CM, PAPER_N, PAPER_TG_S = 300.0, 3, 120.0
 
 
@@ -157,14 +164,14 @@ def markdown(cond: pd.DataFrame, gn: pd.DataFrame, a: argparse.Namespace) -> str
         f"grown tunnel L = 300 cm * (N/3)^{a.grow_exponent:g}, T_g scaled with L. "
         "Means with 95% t intervals; wall time is measured on a shared machine.",
         "",
-        "| tunnel | fault | N | L (cm) | policy | pellets/min | per robot | blocked | wall s |",
+        "| tunnel | fault | N | L (cm) | policy | pellets/min | per robot | blocked (of trip time) | wall s |",
         "|---|---|---:|---:|---|---:|---:|---:|---:|",
     ]
     for r in cond.itertuples():
         lines.append(
             f"| {r.tunnel} | {'yes' if r.fault else 'no'} | {r.n_robots} | {r.tunnel_length_cm:g} | {r.policy} | "
             f"{r.pellets_per_min_mean:.2f} ± {r.pellets_per_min_ci:.2f} | {r.pellets_per_min_per_robot_mean:.3g} | "
-            f"{100 * r.blocked_fraction_mean:.1f}% | {r.wall_s_mean:.3f} |"
+            f"{100 * r.blocked_fraction_active_mean:.1f}% | {r.wall_s_mean:.3f} |"
         )
     lines += ["", "## ACR gain (mean pellets ACR / Baseline, 95% bootstrap interval)", ""]
     lines += ["| tunnel | fault | N | gain | interval |", "|---|---|---:|---:|---|"]
