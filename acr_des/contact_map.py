@@ -66,7 +66,12 @@ class ContactMap:
         self._cells[b] = [cr + w * p.weight, cw + (1.0 - w) * p.weight, float(k)]
 
     def _window(self, x_cm: float) -> tuple[int, int]:
-        lo = max(self.bin_of(x_cm) - self.window_bins // 2, 0)
+        return self._window_at(self.bin_of(x_cm))
+
+    def _window_at(self, centre: int) -> tuple[int, int]:
+        # the robot's length around l, shifted inward at either end so it always spans
+        # window_bins bins (unless the tunnel is shorter than that)
+        lo = max(0, min(centre - self.window_bins // 2, self.n_bins - self.window_bins))
         return lo, min(lo + self.window_bins, self.n_bins)
 
     def sums(self, t: float, x_cm: float) -> tuple[float, float]:
@@ -101,8 +106,7 @@ class ContactMap:
         # R_c depends on S_r - S_w only, summed bin by bin: an untouched bin adds nothing (both
         # rows read 0 with the floor, both -beta * k without), and without the floor the decay
         # cancels in every bin. Bin-wise differences also keep huge maps from giving inf - inf.
-        lo = max(centre - self.window_bins // 2, 0)
-        hi = min(lo + self.window_bins, self.n_bins)
+        lo, hi = self._window_at(centre)
         get, decay = self._cells.get, self._p.decay
         d = 0.0
         if self._p.floor_at_zero:

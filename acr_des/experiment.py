@@ -25,10 +25,11 @@ SUMMARY_DOC: dict[str, str] = {
     "fault_theta0_deg": "its angle when it appeared (deg; NaN if none)",
     "fault_x_cm": "its centre at the end (cm; negative if it left the tunnel; NaN if none)",
     "fault_theta_deg": "its angle at the end (deg; NaN if none)",
-    "fault_exited": "it was pushed out of the tunnel",
-    "n_faults": "faulty robots at the end (present at the start plus mid-run failures)",
+    "fault_exited": "it left the tunnel (pushed, or nudged, past home)",
+    "n_faults": "faulty robots that appeared (present at the start plus mid-run failures), out of the tunnel or not",
     "faults_exited": "faulty robots pushed out of the tunnel",
-    "faults_pending": "scheduled failures that never struck (the robot never re-entered, or no one passed)",
+    "faults_pending": "scheduled failures that never struck (the robot never re-entered or had already failed, "
+    "or no robot passed the stretch)",
     "first_failure_s": "time of the first mid-run failure (s; NaN if none)",
     "contacts_robot": "contacts with an active robot",
     "contacts_fault": "contacts with a faulty robot",
@@ -39,7 +40,7 @@ SUMMARY_DOC: dict[str, str] = {
     "blocked_fraction_active": "share of the time robots spent on trips (in Active mode) that went to contacts",
     "mean_p_e_final": "mean entrance probability at the end",
     "n_events": "SimPy timeouts the robots scheduled (hops plus waits)",
-    "cell_moves": "cells travelled by all robots",
+    "cell_moves": "cells travelled by all robots (hops, and the cells a squeeze past a faulty robot covers)",
     "wall_s": "wall-clock time of the run (s)",
 }
 

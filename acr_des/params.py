@@ -165,7 +165,7 @@ class FaultPhysicsParams:
 
     two_lane_deg: float = _p(30.0, "deg", 0.0, 90.0, "angle at and above which a faulty body blocks both lanes")
     squeeze_perpendicular: float = _p(
-        0.3, "", 0.0, 1.0, "probability per maneuver of squeezing past a perpendicular faulty robot"
+        0.2, "", 0.0, 1.0, "probability per maneuver of squeezing past a perpendicular faulty robot"
     )
     squeeze_at_threshold: float = _p(
         0.8, "", 0.0, 1.0, "probability per maneuver of squeezing past a body at exactly two_lane_deg"
@@ -178,8 +178,11 @@ class FaultPhysicsParams:
     )
     nudge_rotation_sd_deg: float = _p(3.0, "deg", 0.0, 90.0, "standard deviation of the rotation of a nudge")
     push_s: float = _p(2.0, "s", 0.0, None, "duration of one active push attempt", open_lo=True)
-    push_success: float = _p(0.2, "", 0.0, 1.0, "probability that one push attempt moves the body a cell home")
+    push_success: float = _p(0.1, "", 0.0, 1.0, "probability that one push attempt moves the body a cell home")
     push_rotation_deg: float = _p(5.0, "deg", 0.0, 90.0, "rotation toward parallel of one successful push")
+    dig_beside_slowdown: float = _p(
+        2.0, "", 1.0, None, "a dig beside a faulty body in the face zone lasts this many times longer"
+    )
 
 
 @dataclass(frozen=True)
@@ -242,7 +245,7 @@ class Params:
             raise ParamError(f"policy = {self.policy!r} is unknown: allowed {', '.join(POLICY_NAMES)}")
         if not isinstance(self.faults, (list, tuple)):
             raise ParamError(f"faults = {self.faults!r} must be a list of faulty robots (Fault or tables)")
-        faults = tuple(self.faults)
+        faults = tuple(_to_fault(f) for f in self.faults)
         object.__setattr__(self, "faults", faults)
         snaps = self.map_snapshots_s
         if not isinstance(snaps, (list, tuple)) or not all(_is_number(t) for t in snaps):

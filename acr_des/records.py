@@ -22,7 +22,7 @@ COLUMNS: dict[str, dict[str, str]] = {
     "contacts": {
         "time_s": "simulated time of the contact (s)",
         "robot": "index of the robot that sensed it",
-        "state": "its state: going_to_dig, digging, going_home",
+        "state": "its state: going_to_dig or going_home (only a moving robot senses a contact)",
         "true_type": "what it really touched: robot, fault (a faulty robot) or wall",
         "sensed_type": "what its sensors said: robot or wall",
         "x_cm": "true position of the robot's front (cm)",
@@ -46,7 +46,7 @@ COLUMNS: dict[str, dict[str, str]] = {
         "contacts": "contacts it sensed",
         "blocked_s": "time spent handling contacts (s)",
         "active_s": "time spent on trips, from entering to coming home or breaking down (s)",
-        "hops": "cells travelled",
+        "hops": "cells travelled (hops, and the cells a squeeze covers)",
         "failed": "it became a faulty robot during the run",
     },
     "trajectory": {

@@ -81,6 +81,7 @@ class Robot:
         self._ih = HOP_BATCH  # empty: the first hop draws a batch
         self.blocked_s = 0.0
         self.active_s = 0.0  # finished trips; active_time() adds the one under way
+        self.beside_fault = False  # digging beside a faulty body in the face zone
         self._trip_start: float | None = None
 
     # --- geometry ----------------------------------------------------------------------
@@ -115,7 +116,8 @@ class Robot:
                 if success is None:  # broke down: this robot is now a faulty body
                     return
                 step = p.entrance_step if success else -p.entrance_step
-                self.p_e = min(max(self.p_e + step, 0.0), 1.0)
+                # rounded so that ten steps of 0.1 land on 0 exactly, not on 1e-16
+                self.p_e = round(min(max(self.p_e + step, 0.0), 1.0), 12)
             else:
                 self.state = State.RESTING
                 self.waits += 1
@@ -142,7 +144,9 @@ class Robot:
         if leg == AT_FACE:
             self.state = State.DIGGING
             m.diggers += 1
-            yield from self.wait(m.rng.digging.exponential(p.dig_mean_s))
+            slowdown = p.fault_physics.dig_beside_slowdown if self.beside_fault else 1.0
+            self.beside_fault = False
+            yield from self.wait(slowdown * m.rng.digging.exponential(p.dig_mean_s))
             m.diggers -= 1
             if m.rng.digging.uniform() < p.dig_success_probability:
                 carrying = p.pellets_per_success
@@ -235,12 +239,28 @@ class Robot:
                     hazard = m.rng.contacts.exponential(1.0)
                     if (yield from self.contact(WALL, FREE)) == REVERSAL:
                         return GAVE_UP
-                elif h > 0 and nxt >= face_cell and is_fault_code(code) and m.diggers < self.p.face_capacity:
-                    return AT_FACE  # a faulty body in the face zone: dig from beside it
-                elif (yield from self.contact(FAULT if is_fault_code(code) else ROBOT, code)) == REVERSAL:
-                    return GAVE_UP
+                else:
+                    true_type = FAULT if is_fault_code(code) else ROBOT
+                    if (yield from self.contact(true_type, code)) == REVERSAL:
+                        return GAVE_UP
+                    if h > 0 and self._beside_fault_at_face():
+                        return AT_FACE
         finally:  # runs when a leg ends; a leg cut off by the end of the run needs nothing saved
             self.hazard, self._hop_times, self._ih = hazard, hops, ih
+
+    def _beside_fault_at_face(self) -> bool:
+        """Still blocked by a faulty body inside the face zone, with room to dig: dig beside it.
+
+        A body at the face must leave some way to dig, or every policy would score zero; the
+        dig beside it is slower (``fault_physics.dig_beside_slowdown``), and every approach is
+        a contact with it first (map, reversal draw, nudge), so it still obstructs.
+        """
+        m = self.model
+        nxt = self.lo + self.len
+        if not m.face_cell <= nxt < m.tunnel.n_cells or m.diggers >= self.p.face_capacity:
+            return False
+        self.beside_fault = is_fault_code(m.tunnel.occ[self.lane][nxt])
+        return self.beside_fault
 
     def _draw_hop_times(self) -> list[float]:
         p = self.p
@@ -293,15 +313,19 @@ class Robot:
             self.waits += 1
             yield self.env.timeout(self.maneuver_s())
             if true_type != WALL:
-                self.get_around()
+                yield from self.get_around()
         elif response == ACTIVE:
             m.acr_activations += 1
             yield from self.push_until_clear()
         self.blocked_s += env.now - start
         return response
 
-    def get_around(self) -> None:
-        """After a default maneuver: change lane, or squeeze past a two-lane faulty body."""
+    def get_around(self) -> ProcessGen:
+        """After a default maneuver: change lane, or squeeze past a two-lane faulty body.
+
+        Squeezing past moves the body over the other's cells at once (all or nothing, so no
+        one can slip in), then takes the time those cells would take at cruising speed.
+        """
         m = self.model
         code = m.tunnel.occupant(self.lane, self.next_cell())
         if code == FREE:
@@ -310,7 +334,11 @@ class Robot:
             fault = m.fault_by_code[code]
             if fault.blocks_both_lanes:
                 if m.rng.faults.uniform() < fault.squeeze_probability():
-                    self.squeeze_past(fault.lo, fault.hi)
+                    cells = self.squeeze_past(fault.lo, fault.hi)
+                    if cells:
+                        self.hops += cells
+                        self.waits += 1
+                        yield self.env.timeout(cells * self.p.cell_cm / self.p.speed_cm_s)
                 return
         self.change_lane()
 
@@ -324,16 +352,18 @@ class Robot:
         self.lane = other
         return True
 
-    def squeeze_past(self, f_lo: int, f_hi: int) -> bool:
+    def squeeze_past(self, f_lo: int, f_hi: int) -> int:
+        """Jump to the far side of cells f_lo..f_hi-1; the number of cells moved (0: no room)."""
         t = self.model.tunnel
         # past a body that reaches into the home area, a robot going home is simply home
         new_lo = f_hi if self.heading > 0 else max(f_lo - self.len, -self.len)
         if not t.span_free(self.lane, new_lo, new_lo + self.len):
-            return False
+            return 0
         t.clear(self.lane, self.lo, self.lo + self.len, self.id)
         t.fill(self.lane, new_lo, new_lo + self.len, self.id)
+        moved = abs(new_lo - self.lo)
         self.lo = new_lo
-        return True
+        return moved
 
     def push_until_clear(self) -> ProcessGen:
         """Active Contact Response: push toward home until the way is clear or T_g passes."""
@@ -350,5 +380,5 @@ class Robot:
             if env.now - start >= p.give_up_s:  # no progress: fall back to the default maneuver
                 self.waits += 1
                 yield self.env.timeout(self.maneuver_s())
-                self.get_around()
+                yield from self.get_around()
                 return

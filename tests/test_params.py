@@ -93,6 +93,7 @@ _UNITLESS = {
     "entrance_step",
     "reversal_probability",
     "share_weight",
+    "fault_physics.dig_beside_slowdown",
     "contact_map.weight",
     "contact_map.w_robot",
     "contact_map.w_wall",

@@ -202,13 +202,14 @@ def test_push_moves_the_faulty_robot_one_cell(policy: str) -> None:
     man, push = p.maneuver_min_s, p.fault_physics.push_s
     x0 = 150.0
     t1 = lo_f * hop
-    t2 = t1 + man + (n - body - hi_f) * hop + dig + p.turn_s + (n - body - hi_f) * hop
+    squeeze = (hi_f - lo_f + body) * hop  # squeezing past covers the body's cells and its own at speed
+    t2 = t1 + man + squeeze + (n - body - hi_f) * hop + dig + p.turn_s + (n - body - hi_f) * hop
     pushes = math.floor(x0 / p.cell_cm) + 1  # the push that takes x below 0 takes it out
     if policy == "acr":
         # contact, push_s, one cell; again: contact k at t2 + k (push_s + hop), the robot's front at cell hi_f - k
         deposit = t2 + (pushes - 1) * (push + hop) + push + (hi_f - (pushes - 1) + body) * hop
     else:
-        deposit = t2 + man + lo_f * hop  # squeezed to lo = lo_f - body, then lo_f hops home
+        deposit = t2 + man + squeeze + lo_f * hop  # squeezed to lo = lo_f - body, then lo_f hops home
     res = run_replicate(p.with_overrides({"duration_s": deposit + 0.5 * hop}), seed)
     c, track = res.contacts, res.fault_track
     assert c.time_s.iloc[:2].tolist() == pytest.approx([t1, t2], **EXACT)
@@ -232,3 +233,27 @@ def test_push_moves_the_faulty_robot_one_cell(policy: str) -> None:
         assert c.response.tolist() == ["passive", "passive"] and c.r_c.isna().all()
         assert res.summary["acr_activations"] == 0
         assert len(track) == 1 and res.summary["fault_x_cm"] == x0 and res.summary["fault_exited"] is False
+
+
+def test_a_faulty_robot_in_the_face_zone_is_a_contact_then_a_slower_dig() -> None:
+    """Blocked by a body inside the face zone, a robot senses the contact first (map, reversal
+    draw, nudge, record), then digs beside it, dig_beside_slowdown times slower."""
+    p = quiet_params(n_robots=1, policy="acr", reversal_probability=0.0, faults=[Fault(x_cm=280.0, theta_deg=90.0)])
+    n, body, hop = lattice(p)
+    m = Model(p, 0)
+    lo_f = m.faults[0].lo
+    assert lo_f >= m.face_cell  # the body is inside the face zone
+    seed = 3
+    dig = Streams(seed).digging.exponential(p.dig_mean_s)
+    t1 = lo_f * hop
+    slow = p.fault_physics.dig_beside_slowdown
+    deposit = t1 + p.maneuver_min_s + slow * dig + p.turn_s + lo_f * hop
+    res = run_replicate(p.with_overrides({"duration_s": deposit + 0.5 * hop}), seed)
+    c = res.contacts
+    assert (c.time_s.iloc[0], c.state.iloc[0], c.true_type.iloc[0]) == (
+        pytest.approx(t1, **EXACT),
+        "going_to_dig",
+        "fault",
+    )
+    assert not math.isnan(c.r_c.iloc[0])  # the contact entered the map
+    assert res.deposits.time_s.tolist() == pytest.approx([deposit], **EXACT)
