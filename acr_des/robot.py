@@ -18,7 +18,7 @@ from enum import IntEnum
 from typing import TYPE_CHECKING, Any
 
 from acr_des.contact_map import ContactMap, share_maps
-from acr_des.tunnel import FREE, is_fault_code
+from acr_des.tunnel import FAULT_BASE, FREE, is_fault_code
 
 if TYPE_CHECKING:
     from acr_des.model import Model
@@ -188,18 +188,20 @@ class Robot:
         drawn in batches: per hop it does one occupancy read, two writes and one timeout.
         """
         m, env = self.model, self.env
-        n, length, h = m.tunnel.n_cells, self.len, self.heading
+        n, length, h, me = m.tunnel.n_cells, self.len, self.heading, self.id
         occ = m.tunnel.occ
         face_cell = m.face_cell
         rate, rate_face = self.p.wall_contact_rate, self.p.wall_contact_rate_face
         deadline = t0 + self.p.give_up_s if h > 0 else math.inf
         fail_at = self.fail_at
+        limit = min(deadline, fail_at)  # before this time no clock check can end the leg
         timeout = env.timeout
         hazard, hops, ih = self.hazard, self._hop_times, self._ih
         try:
             while True:
                 lo, row = self.lo, occ[self.lane]
-                while True:  # free run
+                code = FREE
+                while True:  # free run; the two headings are written out to keep branches off it
                     if h > 0:
                         nxt = lo + length
                         if nxt >= n:
@@ -208,22 +210,31 @@ class Robot:
                         if lo + length <= 0:
                             return REACHED_HOME
                         nxt = lo - 1
-                    now = env.now
-                    if now > deadline:
-                        return GAVE_UP
-                    if now >= fail_at and lo >= 0:
-                        if m.strike(self):
-                            return BROKE_DOWN
-                        fail_at = self.fail_at  # another robot may have taken the pending failure
-                    code = row[nxt] if nxt >= 0 else FREE
-                    if code != FREE:
-                        break
-                    if nxt >= 0:  # a negative index would wrap to the face end of the list
-                        row[nxt] = self.id
-                    tail = lo if h > 0 else lo + length - 1
-                    if tail >= 0:
-                        row[tail] = FREE
-                    lo += h
+                    if limit < math.inf and env.now >= limit:
+                        now = env.now
+                        if now > deadline:
+                            return GAVE_UP
+                        if now >= fail_at and lo >= 0:
+                            if m.strike(self):
+                                return BROKE_DOWN
+                            fail_at = self.fail_at  # another robot may have taken the pending failure
+                            limit = min(deadline, fail_at)
+                    if h > 0:
+                        code = row[nxt]
+                        if code != FREE:
+                            break
+                        row[nxt] = me
+                        if lo >= 0:
+                            row[lo] = FREE
+                        lo += 1
+                    else:
+                        if nxt >= 0:  # a negative index would wrap to the face end of the list
+                            code = row[nxt]
+                            if code != FREE:
+                                break
+                            row[nxt] = me
+                        row[lo + length - 1] = FREE
+                        lo -= 1
                     self.lo = lo
                     self.hops += 1
                     if ih == HOP_BATCH:
@@ -369,12 +380,14 @@ class Robot:
         """Active Contact Response: push toward home until the way is clear or T_g passes."""
         m, p, env = self.model, self.p, self.env
         start = env.now
-        while True:
-            yield from self.wait(p.fault_physics.push_s)
-            code = m.tunnel.occupant(self.lane, self.next_cell())
-            if is_fault_code(code):
+        push_s, tunnel = p.fault_physics.push_s, m.tunnel
+        while True:  # one attempt per push_s; this loop is a third of a paper run's events
+            self.waits += 1
+            yield env.timeout(push_s)
+            code = tunnel.occupant(self.lane, self.next_cell())
+            if code <= FAULT_BASE:  # a faulty body: push it
                 m.active_push(self, code)
-                code = m.tunnel.occupant(self.lane, self.next_cell())
+                code = tunnel.occupant(self.lane, self.next_cell())
             if code == FREE:
                 return
             if env.now - start >= p.give_up_s:  # no progress: fall back to the default maneuver
