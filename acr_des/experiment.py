@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import time
 from collections import Counter
-from functools import cached_property
+from functools import cached_property, lru_cache
 from typing import Any
 
 import numpy as np
@@ -166,8 +166,35 @@ def _result(model: Model, seed: Any, wall_s: float) -> Result:
     return Result(p, seed_label(seed), summary, rec, robot_rows)
 
 
+@lru_cache(maxsize=1)
+def source_revision() -> str | None:
+    """The git commit the package runs from (``+dirty`` with uncommitted changes), if known.
+
+    The version number alone does not tell two states of a working tree apart; this does.
+    None when the package is not in a git checkout or git is missing.
+    """
+    import subprocess
+    from pathlib import Path
+
+    here = Path(__file__).resolve().parent
+    try:
+        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=5)
+        if rev.returncode != 0:
+            return None
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no", "--", "acr_des"],
+            cwd=here.parent,
+            capture_output=True,
+            text=True,
+            timeout=5,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return rev.stdout.strip()[:12] + ("+dirty" if dirty.stdout.strip() else "")
+
+
 def provenance(params: Params, seed: Any) -> dict[str, Any]:
-    """Version, seed and full parameters: enough to rerun the result exactly."""
+    """Version, source revision, seed and full parameters: enough to rerun the result exactly."""
     import platform
 
     import simpy
@@ -175,6 +202,7 @@ def provenance(params: Params, seed: Any) -> dict[str, Any]:
     return {
         "package": "acr_des",
         "version": __version__,
+        "source": source_revision(),
         "seed": seed_label(seed) if not isinstance(seed, dict) else seed,
         "params": params.to_dict(),
         "python": platform.python_version(),

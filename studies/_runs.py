@@ -40,6 +40,7 @@ from scipy import stats  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
 from acr_des import Fault, Params, __version__, load_scenario, run_replicate  # noqa: E402
+from acr_des.experiment import source_revision  # noqa: E402
 from acr_des.params import ParamError  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent.parent / "data" / "results"
@@ -347,6 +348,7 @@ def write_provenance(out: Path, study: str, args: argparse.Namespace, base: Para
         "study": study,
         "package": "acr_des",
         "version": __version__,
+        "source": source_revision(),
         "root_seed": args.seed,
         "seed_rule": "numpy SeedSequence(root_seed, spawn_key=(config, rep)); all policies of a config share it",
         "reps": args.reps,

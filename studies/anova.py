@@ -33,6 +33,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _runs  # noqa: E402  (sets the Agg backend)
 
 from acr_des import Params, __version__, load_scenario, plots, run_replicate, stats  # noqa: E402
+from acr_des.experiment import source_revision
 
 METHODS = ("baseline", "acr")
 PAPER_TRIALS = 3
@@ -406,6 +407,7 @@ def main(argv: list[str] | None = None) -> int:
         "study": "anova",
         "package": "acr_des",
         "version": __version__,
+        "source": source_revision(),
         "command": ["studies/anova.py", *(argv if argv is not None else sys.argv[1:])],
         "root_seed": args.seed,
         "seeding": "SeedSequence(root_seed).spawn(2) -> [baseline, acr]; each .spawn(trials) -> trial i",

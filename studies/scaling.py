@@ -40,6 +40,7 @@ from _runs import fail  # noqa: E402
 from acr_des import Fault, __version__, load_scenario, sweep  # noqa: E402
 from acr_des import plots_scaling as plots  # noqa: E402
 from acr_des import stats as astats  # noqa: E402
+from acr_des.experiment import source_revision
 from acr_des.params import ParamError  # noqa: E402
 
 RESULTS = _runs.RESULTS / "scaling"
@@ -231,6 +232,7 @@ def main(argv: list[str] | None = None) -> int:
         "study": "scaling",
         "package": "acr_des",
         "version": __version__,
+        "source": source_revision(),
         "command": "python studies/scaling.py " + " ".join(sys.argv[1:] if argv is None else argv),
         "root_seed": a.seed,
         "seeds": "SeedSequence(root_seed, spawn_key=(row, replicate)), the same for both policies",
