@@ -77,6 +77,12 @@ def human_summary(res: Any) -> str:
         )
     else:
         lines.append("faulty robot      none")
+    if s["n_faults"] > 1 or s["faults_pending"] or not math.isnan(s["first_failure_s"]):
+        first = "" if math.isnan(s["first_failure_s"]) else f", first at {s['first_failure_s']:.0f} s"
+        lines.append(
+            f"failures          {s['n_faults']} faulty robot(s){first}; {s['faults_exited']} left the tunnel; "
+            f"{s['faults_pending']} scheduled failure(s) never struck"
+        )
     lines += [
         f"contacts          robot {s['contacts_robot']}   faulty robot {s['contacts_fault']}   "
         f"wall {s['contacts_wall']}",
