@@ -97,9 +97,6 @@ class Result:
             out["maps"] = self.maps
         return out
 
-    def pellets_by(self, t_s: float) -> int:
-        return sum(n for t, _, n in self._records.deposits if t <= t_s)
-
     def __repr__(self) -> str:
         return f"Result(policy={self.params.policy!r}, seed={self.seed!r}, pellets={self.summary['total_pellets']})"
 

@@ -100,9 +100,6 @@ class Robot:
         """Centre of the body; 0 while at home."""
         return max((self.lo + self.len / 2) * self.p.cell_cm, 0.0)
 
-    def front_cm(self) -> float:
-        return (self.lo + self.len if self.heading > 0 else self.lo) * self.p.cell_cm
-
     def next_cell(self) -> int:
         return self.lo + self.len if self.heading > 0 else self.lo - 1
 
