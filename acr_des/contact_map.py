@@ -75,28 +75,11 @@ class ContactMap:
         return lo, min(lo + self.window_bins, self.n_bins)
 
     def sums(self, t: float, x_cm: float) -> tuple[float, float]:
-        """(S_r, S_w) over the window of bins centred on ``x_cm``."""
-        p = self._p
+        """(S_r, S_w) over the window of bins centred on ``x_cm`` (R_c itself uses their difference)."""
         k = self.tick(t)
         lo, hi = self._window(x_cm)
-        sr = sw = 0.0
-        get, decay, floor = self._cells.get, p.decay, p.floor_at_zero
-        for b in range(lo, hi):  # _read inlined: this runs on every contact
-            cell = get(b)
-            if cell is None:
-                cr = cw = 0.0
-                loss = decay * k
-            else:
-                cr, cw = cell[0], cell[1]
-                loss = decay * (k - cell[2])
-            cr -= loss
-            cw -= loss
-            if floor:
-                cr = cr if cr > 0.0 else 0.0
-                cw = cw if cw > 0.0 else 0.0
-            sr += cr
-            sw += cw
-        return sr, sw
+        rows = [self._read(b, k) for b in range(lo, hi)]
+        return sum(r[0] for r in rows), sum(r[1] for r in rows)
 
     def r_c(self, t: float, x_cm: float) -> float:
         """Likelihood that a robot-robot contact at ``x_cm`` comes from a faulty robot."""

@@ -106,7 +106,7 @@ class Robot:
     # --- process -------------------------------------------------------------------------
 
     def run(self) -> ProcessGen:
-        p, env, decide = self.p, self.env, self.model.rng.decisions
+        p, decide = self.p, self.model.rng.decisions
         while True:
             if decide.uniform() < self.p_e:
                 success = yield from self.trip()
@@ -117,8 +117,7 @@ class Robot:
                 self.p_e = round(min(max(self.p_e + step, 0.0), 1.0), 12)
             else:
                 self.state = State.RESTING
-                self.waits += 1
-                yield env.timeout(p.rest_s)
+                yield from self.wait(p.rest_s)
 
     def trip(self) -> Generator[Any, Any, bool | None]:
         """One Active-mode trip. True if it brought pellets home, None if it broke down."""
@@ -136,8 +135,7 @@ class Robot:
             if env.now - t0 > p.give_up_s:
                 leg = GAVE_UP
                 break
-            self.waits += 1
-            yield self.env.timeout(self.maneuver_s())
+            yield from self.wait(self.maneuver_s())
         if leg == AT_FACE:
             self.state = State.DIGGING
             m.diggers += 1
@@ -252,6 +250,7 @@ class Robot:
                     if (yield from self.contact(true_type, code)) == REVERSAL:
                         return GAVE_UP
                     if h > 0 and self._beside_fault_at_face():
+                        self.beside_fault = True
                         return AT_FACE
         finally:  # runs when a leg ends; a leg cut off by the end of the run needs nothing saved
             self.hazard, self._hop_times, self._ih = hazard, hops, ih
@@ -267,8 +266,7 @@ class Robot:
         nxt = self.lo + self.len
         if not m.face_cell <= nxt < m.tunnel.n_cells or m.diggers >= self.p.face_capacity:
             return False
-        self.beside_fault = is_fault_code(m.tunnel.occ[self.lane][nxt])
-        return self.beside_fault
+        return is_fault_code(m.tunnel.occ[self.lane][nxt])
 
     def _draw_hop_times(self) -> list[float]:
         p = self.p
@@ -318,8 +316,7 @@ class Robot:
             )
         )
         if response == PASSIVE:
-            self.waits += 1
-            yield self.env.timeout(self.maneuver_s())
+            yield from self.wait(self.maneuver_s())
             if true_type != WALL:
                 yield from self.get_around()
         elif response == ACTIVE:
@@ -345,8 +342,7 @@ class Robot:
                     cells = self.squeeze_past(fault.lo, fault.hi)
                     if cells:
                         self.hops += cells
-                        self.waits += 1
-                        yield self.env.timeout(cells * self.p.cell_cm / self.p.speed_cm_s)
+                        yield from self.wait(cells * self.p.cell_cm / self.p.speed_cm_s)
                 return
         self.change_lane()
 
@@ -388,7 +384,6 @@ class Robot:
             if code == FREE:
                 return
             if env.now - start >= p.give_up_s:  # no progress: fall back to the default maneuver
-                self.waits += 1
-                yield self.env.timeout(self.maneuver_s())
+                yield from self.wait(self.maneuver_s())
                 yield from self.get_around()
                 return
