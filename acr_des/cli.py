@@ -125,8 +125,9 @@ def cmd_scenarios(a: argparse.Namespace) -> int:
 
 
 def cmd_params(a: argparse.Namespace) -> int:
-    for name, default, unit, rng, doc in describe_fields():
-        print(f"{name:38s} {str(default):>10s} {unit:7s} {rng:14s} {doc}")
+    for name, default, unit, rng, doc, source in describe_fields():
+        shown = f"{default:.4g}" if isinstance(default, float) else str(default)
+        print(f"{name:38s} {shown:>12s} {unit:7s} {rng:14s} {source:10s} {doc}")
     return 0
 
 
@@ -152,7 +153,9 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", default=None, help="write tables (parquet), summary and provenance.json here")
     run.set_defaults(func=cmd_run)
     sub.add_parser("scenarios", help="list the built-in scenarios").set_defaults(func=cmd_scenarios)
-    sub.add_parser("params", help="list every parameter with unit, range and meaning").set_defaults(func=cmd_params)
+    sub.add_parser("params", help="list every parameter with unit, range, source and meaning").set_defaults(
+        func=cmd_params
+    )
     for name, (configure, handler) in SUBCOMMANDS.items():
         sp = sub.add_parser(name)
         configure(sp)

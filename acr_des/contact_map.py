@@ -6,6 +6,17 @@ at which they were written, and a read subtracts beta once per tick since. With 
 0 this equals applying ``M = max(M - beta, 0)`` every dC seconds (the floor composes), and
 without it untouched bins read ``-beta * tick``, exactly as the paper's ``M = M - beta``.
 Memory and time per contact are O(window), not O(tunnel length): a 2 km tunnel costs no more.
+
+Decay only during trips (``decay_during = "trips"``, the paper's Algorithm 1, whose decay
+step sits inside the two trip loops): the owner calls :meth:`ContactMap.pause` when a trip
+ends and :meth:`ContactMap.resume` when one begins. The decay clock is the algorithm's
+t_prev: while running, one decay each dC after the last one; while paused, none; on resume,
+one decay at once if dC has passed since the last one (the loop's first check of
+t - t_prev > dC), then every dC from there. The count of decays so far is the tick, so
+reading stays lazy and exact. ``decay_during = "always"`` makes pause and resume no-ops.
+
+The weights w_r and w_w are the sensor's accuracy 1 - misread unless set
+(:func:`acr_des.params.map_weights`); build a robot's map with :meth:`ContactMap.for_params`.
 """
 
 from __future__ import annotations
@@ -14,7 +25,7 @@ import math
 
 import numpy as np
 
-from acr_des.params import ContactMapParams
+from acr_des.params import ContactMapParams, Params, SensingParams, map_weights
 
 
 def logistic(d: float) -> float:
@@ -28,17 +39,59 @@ def logistic(d: float) -> float:
 class ContactMap:
     """One robot's map. Positions in cm, times in s."""
 
-    __slots__ = ("_p", "n_bins", "window_bins", "_cells")
+    __slots__ = ("_p", "n_bins", "window_bins", "_cells", "w_robot", "w_wall", "_dc", "_t_prev", "_k", "_paused")
 
-    def __init__(self, params: ContactMapParams, tunnel_length_cm: float, robot_length_cm: float) -> None:
+    def __init__(
+        self,
+        params: ContactMapParams,
+        tunnel_length_cm: float,
+        robot_length_cm: float,
+        weights: tuple[float, float] | None = None,
+    ) -> None:
         self._p = params
         self.n_bins = max(1, math.ceil(tunnel_length_cm / params.bin_cm))
         # R_c sums over the bins the robot's projected length covers around l
         self.window_bins = max(1, round(robot_length_cm / params.bin_cm))
         self._cells: dict[int, list[float]] = {}  # bin -> [c_r, c_w, tick written]
+        # without weights from a Params, unset weights follow the default sensor
+        self.w_robot, self.w_wall = map_weights(params, SensingParams()) if weights is None else weights
+        self._dc = params.decay_interval_s
+        self._t_prev = 0.0  # Algorithm 1's t_prev: time of the last decay (or of the start)
+        self._k = 0  # decays before t_prev, inclusive
+        self._paused = False
+
+    @classmethod
+    def for_params(cls, p: Params) -> ContactMap:
+        """A robot's map for a replicate's parameters (weights from the sensor unless set)."""
+        return cls(p.contact_map, p.tunnel_length_cm, p.robot_length_cm, p.map_weights)
 
     def tick(self, t: float) -> int:
-        return int(t // self._p.decay_interval_s)
+        """Decays applied by time ``t`` (t at or after the last pause or resume)."""
+        if self._paused:
+            return self._k
+        return self._k + int((t - self._t_prev) // self._dc)
+
+    @property
+    def paused(self) -> bool:
+        return self._paused
+
+    def pause(self, t: float) -> None:
+        """A trip ended at ``t``: no decay until :meth:`resume` (with decay_during = "trips")."""
+        if self._paused or self._p.decay_during == "always":
+            return
+        n = int((t - self._t_prev) // self._dc)
+        self._k += n
+        self._t_prev += n * self._dc
+        self._paused = True
+
+    def resume(self, t: float) -> None:
+        """A trip begins at ``t``: one decay now if dC has passed since the last, then every dC."""
+        if not self._paused:
+            return
+        if t - self._t_prev >= self._dc:
+            self._k += 1
+            self._t_prev = t
+        self._paused = False
 
     def bin_of(self, x_cm: float) -> int:
         return min(max(int(x_cm // self._p.bin_cm), 0), self.n_bins - 1)
@@ -62,7 +115,7 @@ class ContactMap:
     def _add(self, k: int, b: int, sensed_robot: bool) -> None:
         p = self._p
         cr, cw = self._read(b, k)
-        w = p.w_robot if sensed_robot else 1.0 - p.w_wall
+        w = self.w_robot if sensed_robot else 1.0 - self.w_wall
         self._cells[b] = [cr + w * p.weight, cw + (1.0 - w) * p.weight, float(k)]
 
     def _window(self, x_cm: float) -> tuple[int, int]:
@@ -134,12 +187,12 @@ def share_maps(a: ContactMap, b: ContactMap, t: float, weight: float) -> None:
     Both are read before either is written, so the rule is symmetric. Only bins either map
     has touched can differ from the decayed background, so it costs O(touched bins).
     """
-    k = a.tick(t)
+    ka, kb = a.tick(t), b.tick(t)  # each map keeps its own decay clock
     new_a, new_b = {}, {}
     for n in set(a._cells) | set(b._cells):
-        ar, aw = a._read(n, k)
-        br, bw = b._read(n, k)
-        new_a[n] = [(1 - weight) * ar + weight * br, (1 - weight) * aw + weight * bw, float(k)]
-        new_b[n] = [(1 - weight) * br + weight * ar, (1 - weight) * bw + weight * aw, float(k)]
+        ar, aw = a._read(n, ka)
+        br, bw = b._read(n, kb)
+        new_a[n] = [(1 - weight) * ar + weight * br, (1 - weight) * aw + weight * bw, float(ka)]
+        new_b[n] = [(1 - weight) * br + weight * ar, (1 - weight) * bw + weight * aw, float(kb)]
     a._cells.update(new_a)
     b._cells.update(new_b)

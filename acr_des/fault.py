@@ -1,10 +1,46 @@
-"""The faulty robot: footprint, squeeze-past probability, passive nudges, active pushes. No SimPy.
+"""The faulty robot: a rigid rectangle on the lattice, moved and turned by one contact rule. No SimPy.
 
-A stopped body at centre ``x_cm`` with angle ``theta_deg`` (0 = parallel to the tunnel axis)
-covers ``L cos(theta) + W sin(theta)`` along x. Below ``two_lane_deg`` it lies along one
-wall and blocks one lane over that run; at or above it blocks both lanes over a shorter run.
-Every move is all-or-nothing: the new footprint must be free of other bodies (the cells
-"behind it" when pushed), or nothing changes. Pushed past x = 0 it has left the tunnel.
+Geometry. The tunnel's cross-section is y in [0, T] (``tunnel_width_cm``, two robots wide);
+lane 0 is y in [0, T/2], lane 1 is y in [T/2, T]. The body is an L x W rectangle
+(``robot_length_cm`` x ``robot_width_cm``) with centre (x, y) and signed angle phi in
+(-90, 90] between its long axis and the tunnel axis; ``theta_deg = |phi|`` (0 = parallel,
+90 = perpendicular). Across the tunnel it spans y +- h(phi), along it x +- g(phi), with
+
+    h(phi) = (L |sin phi| + W cos phi) / 2,     g(phi) = (L cos phi + W |sin phi|) / 2.
+
+Its footprint in lane k is the x-run of the rectangle clipped to that lane's band, so it
+changes continuously with angle, length, width and T: a cell of lane k is the body's when
+the run covers its centre. No threshold angle: a parallel body along a wall holds one lane,
+a perpendicular one (32 cm in a 40 cm tunnel) holds both, and in between the run in the
+other lane grows from nothing as the body turns.
+
+Squeezing past. A robot in lane k blocked by the body has, beside it, the free gap between
+the body and the wall of lane k: ``gap(0) = y - h``, ``gap(1) = T - y - h``. It squeezes past
+with probability per maneuver ``p(gap) = p0 + (1 - p0) * min(gap / w, 1)`` (w the robot width,
+p0 = ``squeeze_no_gap``): p0 when the body touches that wall (a compliant squeeze), 1 when a
+whole robot width is free (a free lane). 1 also when the body holds no cell of lane k.
+
+One contact rule (push and nudge alike). A robot in lane k moving in direction d (+1 toward
+the face, -1 toward home) presses on the body with a force along x at the middle of the
+overlap of its lane's band with the body's span across the tunnel, at lever arm
+e = y_contact - y from the body's centre line. The body is a quasi-static slider with
+friction radius c (``friction_radius_cm``; by default the mean distance of its footprint
+from its centre, uniform floor pressure): advancing the contact point by one cell dx
+translates the centre by ``dx c^2 / (c^2 + e^2)`` along d and turns it by
+``dphi = -d dx e / (c^2 + e^2)`` radians. A central contact (e = 0) only translates it; an
+off-centre contact turns it the way a lever would (the pressed end goes along d); contacts
+at e and -e turn it by opposite angles. The walls keep it inside: y is moved into
+[h, T - h] after the turn, and a turn at which the body would not fit across the tunnel
+does not happen. Every move is all-or-nothing against the lattice: the new footprint must
+be free of other bodies, or nothing changes. The face is a dead end (a footprint past it
+is refused); pushed past x = 0 (its centre in the home area) the body has left the tunnel.
+
+Physics both ways. The body is unpowered and only reacts: a contact that moves it is work
+the contacting robot does (it advances one cell with it, at the caller's time cost, push_s
+for a push); a contact that does not move it (a failed draw, blocked cells, the face)
+stops the robot, which feels the full reaction and must maneuver. The body never moves a
+robot. Whether a contact moves it at all (nudge probability by state, push success per
+attempt) is the caller's draw; this class only applies the geometry.
 """
 
 from __future__ import annotations
@@ -14,6 +50,8 @@ import math
 from acr_des.params import FaultPhysicsParams
 from acr_des.tunnel import LANES, Tunnel, fault_code
 
+_EPS = 1e-9  # cm: overlaps thinner than this are touching, not overlapping
+
 
 def reflect_angle(theta: float) -> float:
     """Fold any angle into [0, 90]: a body's obstruction depends only on |sin| and |cos|."""
@@ -21,8 +59,61 @@ def reflect_angle(theta: float) -> float:
     return 180.0 - theta if theta > 90.0 else theta
 
 
+def fold_phi(phi_deg: float) -> float:
+    """A signed axis angle folded into (-90, 90] (an axis has no head or tail)."""
+    phi = (phi_deg + 90.0) % 180.0 - 90.0
+    return 90.0 if phi == -90.0 else phi
+
+
+def half_across(length_cm: float, width_cm: float, phi_deg: float) -> float:
+    """h(phi): half the body's span across the tunnel."""
+    t = math.radians(phi_deg)
+    return 0.5 * (length_cm * abs(math.sin(t)) + width_cm * abs(math.cos(t)))
+
+
+def mean_radius(length_cm: float, width_cm: float) -> float:
+    """Mean distance of a uniform L x W rectangle's points from its centre (closed form).
+
+    With a = L/2, b = W/2, d = sqrt(a^2 + b^2):
+    (1 / (3ab)) * (a b d + a^3 ln((b + d) / a) / 2 + b^3 ln((a + d) / b) / 2) ... written as
+    the integral of r over one quadrant divided by its area.
+    """
+    a, b = length_cm / 2.0, width_cm / 2.0
+    d = math.hypot(a, b)
+    integral = (2.0 * a * b * d + a**3 * math.log((b + d) / a) + b**3 * math.log((a + d) / b)) / 6.0
+    return integral / (a * b)
+
+
+def squeeze_law(gap_cm: float, robot_width_cm: float, p_no_gap: float) -> float:
+    """p(gap) = p0 + (1 - p0) min(gap / w, 1): chance per maneuver of squeezing past."""
+    frac = min(max(gap_cm / robot_width_cm, 0.0), 1.0)
+    return p_no_gap + (1.0 - p_no_gap) * frac
+
+
+def _clip_x_range(corners: list[tuple[float, float]], y0: float, y1: float) -> tuple[float, float] | None:
+    """x-range of the convex polygon ``corners`` clipped to the band y0 <= y <= y1 (None: no overlap)."""
+    xs: list[float] = []
+    n = len(corners)
+    for i in range(n):
+        (xa, ya), (xb, yb) = corners[i], corners[(i + 1) % n]
+        if y0 <= ya <= y1:
+            xs.append(xa)
+        for yc in (y0, y1):  # where the edge crosses a band boundary
+            if (ya - yc) * (yb - yc) < 0.0:
+                xs.append(xa + (xb - xa) * (yc - ya) / (yb - ya))
+    if not xs:
+        return None
+    return min(xs), max(xs)
+
+
 class FaultyRobot:
-    """One faulty robot on the lattice. ``lanes``, ``lo`` and ``hi`` are its cells."""
+    """One faulty robot on the lattice.
+
+    Pose: ``x_cm`` (centre along the tunnel), ``y_cm`` (centre across it, 0 = wall of lane 0),
+    ``phi_deg`` (signed axis angle) and ``theta_deg = |phi_deg|``; ``exited`` once it has left.
+    Cells: ``spans[lane] = (lo, hi)`` (cells lo..hi-1 of that lane; lo == hi: none);
+    ``lanes`` the lanes it holds, ``lo``/``hi`` the union of their runs.
+    """
 
     def __init__(
         self,
@@ -35,6 +126,8 @@ class FaultyRobot:
         cell_cm: float,
         robot_length_cm: float,
         robot_width_cm: float,
+        tunnel_width_cm: float | None = None,
+        y_cm: float | None = None,
     ) -> None:
         self.index = index
         self.code = fault_code(index)
@@ -43,91 +136,178 @@ class FaultyRobot:
         self.cell_cm = cell_cm
         self.length_cm = robot_length_cm
         self.width_cm = robot_width_cm
+        self.tunnel_width_cm = 2.0 * robot_width_cm if tunnel_width_cm is None else tunnel_width_cm
+        c = physics.friction_radius_cm
+        self.friction_radius_cm = mean_radius(robot_length_cm, robot_width_cm) if c is None else c
         self.exited = False
-        self.x_cm = x_cm
-        self.theta_deg = theta_deg
-        self.lane = lane
-        self.lanes, self.lo, self.hi = self.footprint(x_cm, theta_deg, lane)
+        phi = fold_phi(theta_deg)
+        h = half_across(robot_length_cm, robot_width_cm, phi)
+        if y_cm is None:  # lying against the wall of its lane (a failed robot: in its lane)
+            y_cm = h if lane == 0 else self.tunnel_width_cm - h
+        self.x_cm, self.y_cm, self.phi_deg = x_cm, y_cm, phi
+        self.spans = self.footprint(x_cm, y_cm, phi)
 
     # --- geometry ----------------------------------------------------------------------
 
-    def footprint(self, x_cm: float, theta_deg: float, lane: int) -> tuple[tuple[int, ...], int, int]:
-        """(lanes, lo, hi): the cells lo..hi-1 of each lane that a body at (x, theta) covers."""
-        t = math.radians(theta_deg)
-        extent = self.length_cm * math.cos(t) + self.width_cm * math.sin(t)
-        n = max(1, round(extent / self.cell_cm))
-        lo = math.floor(x_cm / self.cell_cm - n / 2 + 0.5)
-        lanes = tuple(range(LANES)) if theta_deg >= self.physics.two_lane_deg else (lane,)
-        return lanes, lo, lo + n
+    @property
+    def theta_deg(self) -> float:
+        return abs(self.phi_deg)
+
+    def corners(self, x_cm: float, y_cm: float, phi_deg: float) -> list[tuple[float, float]]:
+        t = math.radians(phi_deg)
+        ux, uy = math.cos(t), math.sin(t)
+        a, b = self.length_cm / 2.0, self.width_cm / 2.0
+        return [
+            (x_cm + sa * a * ux - sb * b * uy, y_cm + sa * a * uy + sb * b * ux)
+            for sa, sb in ((1, 1), (-1, 1), (-1, -1), (1, -1))
+        ]
+
+    def footprint(self, x_cm: float, y_cm: float, phi_deg: float) -> tuple[tuple[int, int], ...]:
+        """(lo, hi) per lane: the cells whose centres the body's run in that lane covers."""
+        corners = self.corners(x_cm, y_cm, phi_deg)
+        half = self.tunnel_width_cm / 2.0
+        spans = []
+        for lane in range(LANES):
+            run = _clip_x_range(corners, lane * half + _EPS, (lane + 1) * half - _EPS)
+            if run is None:
+                spans.append((0, 0))
+                continue
+            lo = math.floor(run[0] / self.cell_cm + 0.5)
+            hi = max(math.floor(run[1] / self.cell_cm + 0.5), lo)
+            spans.append((lo, hi) if hi > lo else (0, 0))
+        return tuple(spans)
+
+    @property
+    def lanes(self) -> tuple[int, ...]:
+        return tuple(ln for ln, (lo, hi) in enumerate(self.spans) if hi > lo)
+
+    @property
+    def lo(self) -> int:
+        return min((self.spans[ln][0] for ln in self.lanes), default=0)
+
+    @property
+    def hi(self) -> int:
+        return max((self.spans[ln][1] for ln in self.lanes), default=0)
+
+    def span(self, lane: int) -> tuple[int, int]:
+        """(lo, hi) of the body's cells in ``lane`` (lo == hi: it holds none there)."""
+        return self.spans[lane]
 
     @property
     def blocks_both_lanes(self) -> bool:
         return len(self.lanes) == LANES
 
+    @property
+    def half_across_cm(self) -> float:
+        return half_across(self.length_cm, self.width_cm, self.phi_deg)
+
     def cells(self) -> set[tuple[int, int]]:
         if self.exited:
             return set()
-        return {(ln, c) for ln in self.lanes for c in range(max(self.lo, 0), min(self.hi, self.tunnel.n_cells))}
+        n = self.tunnel.n_cells
+        return {(ln, c) for ln, (lo, hi) in enumerate(self.spans) for c in range(max(lo, 0), min(hi, n))}
 
-    def squeeze_probability(self) -> float:
-        """Chance per maneuver that a blocked robot squeezes past; falls as theta grows.
+    def gap_cm(self, lane: int) -> float:
+        """Free width between the body and the wall of ``lane``."""
+        h = self.half_across_cm
+        gap = self.y_cm - h if lane == 0 else self.tunnel_width_cm - self.y_cm - h
+        return max(gap, 0.0)
 
-        Only a two-lane body needs squeezing: past a one-lane body a robot changes lane.
+    def squeeze_probability(self, lane: int | None = None) -> float:
+        """Chance per maneuver that a robot in ``lane`` blocked by the body squeezes past it.
+
+        1.0 if the body holds no cell of that lane. ``lane=None`` (engine not yet switched to
+        lanes) takes the side with the larger gap.
         """
-        p = self.physics
-        if not self.blocks_both_lanes:
+        if lane is None:
+            return max(self.squeeze_probability(ln) for ln in range(LANES))
+        if self.exited or lane not in self.lanes:
             return 1.0
-        span = 90.0 - p.two_lane_deg
-        frac = 1.0 if span <= 0 else (self.theta_deg - p.two_lane_deg) / span
-        return p.squeeze_at_threshold + (p.squeeze_perpendicular - p.squeeze_at_threshold) * frac
+        return squeeze_law(self.gap_cm(lane), self.width_cm, self.physics.squeeze_no_gap)
 
     # --- moves -------------------------------------------------------------------------
 
     def place(self) -> bool:
         """Claim the current footprint at the start (or at a mid-run failure); False if not free."""
-        if not all(self.tunnel.span_free(ln, self.lo, self.hi, allow=self.code) for ln in self.lanes):
+        if not self._free(self.spans):
             return False
-        for ln in self.lanes:
-            self.tunnel.fill(ln, self.lo, self.hi, self.code)
+        for ln, (lo, hi) in enumerate(self.spans):
+            self.tunnel.fill(ln, lo, hi, self.code)
         return True
 
-    def try_set(self, x_cm: float, theta_deg: float, lane: int) -> bool:
-        """Move to (x, theta, lane) if the new footprint is free; True if anything changed."""
+    def _free(self, spans: tuple[tuple[int, int], ...]) -> bool:
+        return all(hi <= lo or self.tunnel.span_free(ln, lo, hi, allow=self.code) for ln, (lo, hi) in enumerate(spans))
+
+    def fits(self, phi_deg: float) -> bool:
+        """Whether the body at this angle fits across the tunnel."""
+        return 2.0 * half_across(self.length_cm, self.width_cm, phi_deg) <= self.tunnel_width_cm + _EPS
+
+    def try_set(self, x_cm: float, phi_deg: float, y_cm: float) -> bool:
+        """Move to (x, phi, y) if it fits and its footprint is free; True if anything changed."""
         if self.exited:
             return False
-        theta_deg = reflect_angle(theta_deg)
+        phi = fold_phi(phi_deg)
+        if not self.fits(phi):
+            return False
+        h = half_across(self.length_cm, self.width_cm, phi)
+        y = min(max(y_cm, h), self.tunnel_width_cm - h)  # the walls hold it in
         if x_cm < 0.0:  # pushed past home: it has left the tunnel
-            for ln in self.lanes:
-                self.tunnel.clear(ln, self.lo, self.hi, self.code)
+            for ln, (lo, hi) in enumerate(self.spans):
+                self.tunnel.clear(ln, lo, hi, self.code)
             self.exited = True
-            self.x_cm, self.theta_deg = x_cm, theta_deg
+            self.x_cm, self.y_cm, self.phi_deg = x_cm, y, phi
+            self.spans = ((0, 0),) * LANES
             return True
-        lanes, lo, hi = self.footprint(x_cm, theta_deg, lane)
-        if hi > self.tunnel.n_cells:  # the face is a dead end
+        spans = self.footprint(x_cm, y, phi)
+        if max(hi for _, hi in spans) > self.tunnel.n_cells:  # the face is a dead end
             return False
-        if not all(self.tunnel.span_free(ln, lo, hi, allow=self.code) for ln in lanes):
+        if not self._free(spans):
             return False
-        for ln in self.lanes:
-            self.tunnel.clear(ln, self.lo, self.hi, self.code)
-        for ln in lanes:
+        for ln, (lo, hi) in enumerate(self.spans):
+            self.tunnel.clear(ln, lo, hi, self.code)
+        for ln, (lo, hi) in enumerate(spans):
             self.tunnel.fill(ln, lo, hi, self.code)
-        changed = (x_cm, theta_deg, lanes) != (self.x_cm, self.theta_deg, self.lanes)
-        self.x_cm, self.theta_deg, self.lane = x_cm, theta_deg, lane
-        self.lanes, self.lo, self.hi = lanes, lo, hi
+        changed = (x_cm, y, phi) != (self.x_cm, self.y_cm, self.phi_deg)
+        self.x_cm, self.y_cm, self.phi_deg, self.spans = x_cm, y, phi, spans
         return changed
 
+    def contact_point_y(self, lane: int) -> float:
+        """Where a robot in ``lane`` meets the body across the tunnel: the middle of the overlap
+        of its lane's band with the body's span (the lane centre when the body fills the lane)."""
+        half = self.tunnel_width_cm / 2.0
+        h = self.half_across_cm
+        lo, hi = max(lane * half, self.y_cm - h), min((lane + 1) * half, self.y_cm + h)
+        if hi < lo:  # no overlap: the nearest point of the body
+            return self.y_cm + h if lane * half >= self.y_cm else self.y_cm - h
+        return 0.5 * (lo + hi)
+
+    def contact_motion(self, lane: int, direction: int) -> tuple[float, float]:
+        """(centre displacement along x in cm, turn in degrees) of one moving contact."""
+        c2 = self.friction_radius_cm**2
+        e = self.contact_point_y(lane) - self.y_cm
+        dx = self.cell_cm
+        shift = direction * dx * c2 / (c2 + e * e)
+        turn = -direction * dx * e / (c2 + e * e)
+        return shift, math.degrees(turn)
+
+    def contact(self, lane: int, direction: int, push: bool = False) -> bool:
+        """One contact that moves the body: by a robot in ``lane`` moving in ``direction``.
+
+        The contact point advances one cell along ``direction``; the body translates and turns
+        as the quasi-static slider above (the same rule for a push and a nudge; ``push`` only
+        says which it was and changes nothing here). All or nothing; True if anything changed.
+        """
+        if self.exited:
+            return False
+        shift, turn = self.contact_motion(lane, direction)
+        return self.try_set(self.x_cm + shift, self.phi_deg + turn, self.y_cm)
+
+    # --- the engine's former calls (until robot.py/model.py switch to contact()) ------------
+
     def nudge(self, direction: int, rotation_deg: float, lane_if_parallel: int) -> bool:
-        """Passive contact: about a cell in the contacting robot's direction, a small rotation."""
-        return self.try_set(
-            self.x_cm + direction * self.cell_cm, self.theta_deg + rotation_deg, self._lane(lane_if_parallel)
-        )
+        """Deprecated: a passive contact from ``lane_if_parallel``; ``rotation_deg`` is ignored."""
+        return self.contact(lane_if_parallel, direction, push=False)
 
     def push(self, lane_if_parallel: int) -> bool:
-        """Active Contact Response: one cell toward home and ``push_rotation_deg`` toward parallel."""
-        theta = max(self.theta_deg - self.physics.push_rotation_deg, 0.0)
-        return self.try_set(self.x_cm - self.cell_cm, theta, self._lane(lane_if_parallel))
-
-    def _lane(self, lane_if_parallel: int) -> int:
-        # A body already along one wall stays there; one that comes down to parallel settles
-        # along the wall the caller drew (its pushed end swings to either side).
-        return self.lane if not self.blocks_both_lanes else lane_if_parallel
+        """Deprecated: an active push toward home from ``lane_if_parallel``."""
+        return self.contact(lane_if_parallel, -1, push=True)

@@ -16,7 +16,12 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
-POLICY_NAMES = ("baseline", "acr", "acr_share")
+POLICY_NAMES = ("baseline", "acr", "acr_share", "push_always", "push_fixed")
+CONTACT_TRIGGERS = ("robot_sensed", "any")
+DECAY_DURING = ("trips", "always")
+# where a parameter's value comes from: the paper's text, the calibration's fit
+# (docs/calibration.md), or our own judgement (a physical estimate or a modelling choice)
+SOURCES = ("paper", "calibrated", "judgement")
 SCENARIO_DIR = Path(__file__).resolve().parent.parent / "data" / "scenarios"
 
 
@@ -24,9 +29,25 @@ class ParamError(ValueError):
     """A parameter or scenario is invalid; the message is one line naming the field."""
 
 
-def _p(default: Any, unit: str, lo: float | None, hi: float | None, doc: str, *, open_lo: bool = False) -> Any:
-    """A dataclass field with its unit, allowed range [lo, hi] (or (lo, hi] if open_lo) and meaning."""
-    return field(default=default, metadata={"unit": unit, "lo": lo, "hi": hi, "open_lo": open_lo, "doc": doc})
+def _p(
+    default: Any, unit: str, lo: float | None, hi: float | None, doc: str, *, source: str, open_lo: bool = False
+) -> Any:
+    """A dataclass field with its unit, allowed range [lo, hi] (or (lo, hi] if open_lo), meaning and source."""
+    assert source in SOURCES, source
+    meta = {"unit": unit, "lo": lo, "hi": hi, "open_lo": open_lo, "doc": doc, "source": source}
+    return field(default=default, metadata=meta)
+
+
+def _choice(default: str, choices: tuple[str, ...], doc: str, *, source: str) -> Any:
+    """A string field that must be one of ``choices``."""
+    assert source in SOURCES and default in choices, (source, default)
+    return field(default=default, metadata={"choices": choices, "doc": doc, "source": source})
+
+
+def _opaque(doc: str, *, source: str, **kw: Any) -> Any:
+    """A field without a numeric range (tables, lists): its meaning and source only."""
+    assert source in SOURCES, source
+    return field(metadata={"doc": doc, "source": source}, **kw)
 
 
 def _range_text(meta: Mapping[str, Any]) -> str:
@@ -49,6 +70,12 @@ def _check_fields(obj: Any, prefix: str = "") -> None:
     """Check every numeric field of a dataclass against the range in its metadata."""
     for f in fields(obj):
         meta = f.metadata
+        if "choices" in meta:
+            value = getattr(obj, f.name)
+            if value not in meta["choices"]:
+                allowed = ", ".join(meta["choices"])
+                raise ParamError(f"{prefix}{f.name} = {value!r} is unknown: allowed {allowed} ({meta['doc']})")
+            continue
         if "lo" not in meta:
             continue
         name, value = prefix + f.name, getattr(obj, f.name)
@@ -71,6 +98,12 @@ def _check_fields(obj: Any, prefix: str = "") -> None:
             raise ParamError(
                 f"{name} = {value!r} is out of range: allowed {_range_text(meta)}{_unit(meta)} ({meta['doc']})"
             )
+
+
+def body_across_cm(length_cm: float, width_cm: float, theta_deg: float) -> float:
+    """Width a length x width rectangle at angle theta (0 = along the axis) takes across the tunnel."""
+    t = math.radians(theta_deg)
+    return length_cm * abs(math.sin(t)) + width_cm * abs(math.cos(t))
 
 
 @dataclass(frozen=True)
@@ -140,49 +173,140 @@ class Fault:
 
 @dataclass(frozen=True)
 class ContactMapParams:
-    """The per-robot contact map M and its decay (paper Algorithms 1 and 2)."""
+    """The per-robot contact map M and its decay (paper Algorithms 1 and 2).
 
-    weight: float = _p(1.0, "", 0.0, None, "W, weight of one contact in the map", open_lo=True)
-    w_robot: float = _p(0.9, "", 0.0, 1.0, "w_r, likelihood that a sensed robot-robot contact is one")
-    w_wall: float = _p(0.8, "", 0.0, 1.0, "w_w, likelihood that a sensed robot-wall contact is one")
-    decay: float = _p(0.05, "", 0.0, None, "beta, amount every map entry loses each decay interval")
-    decay_interval_s: float = _p(10.0, "s", 0.0, None, "dC, time between two decays of the map", open_lo=True)
-    bin_cm: float = _p(4.0, "cm", 0.0, None, "width of one map bin along the tunnel", open_lo=True)
-    floor_at_zero: bool = _p(True, "", None, None, "floor map entries at 0 when decaying (a frequency is >= 0)")
+    ``w_robot`` and ``w_wall`` are the sensor's calibrated accuracy (the paper: "obtained
+    through the calibration of a contact sensor's sensitivity"); left unset (none) they are
+    1 - ``sensing.misread_probability``, resolved in one place, :func:`map_weights`.
+    """
+
+    weight: float = _p(1.0, "", 0.0, None, "W, weight of one contact in the map", source="judgement", open_lo=True)
+    w_robot: float | None = _p(
+        None,
+        "",
+        0.0,
+        1.0,
+        "w_r, likelihood that a sensed robot-robot contact is one (none: 1 - misread)",
+        source="judgement",
+    )
+    w_wall: float | None = _p(
+        None,
+        "",
+        0.0,
+        1.0,
+        "w_w, likelihood that a sensed robot-wall contact is one (none: 1 - misread)",
+        source="judgement",
+    )
+    decay: float = _p(0.05, "", 0.0, None, "beta, amount every map entry loses each decay interval", source="judgement")
+    decay_interval_s: float = _p(
+        10.0, "s", 0.0, None, "dC, time between two decays of the map", source="judgement", open_lo=True
+    )
+    decay_during: str = _choice(
+        "trips",
+        DECAY_DURING,
+        "when the map decays: trips (Algorithm 1: only inside the trip loops) | always",
+        source="paper",
+    )
+    bin_cm: float = _p(4.0, "cm", 0.0, None, "width of one map bin along the tunnel", source="judgement", open_lo=True)
+    floor_at_zero: bool = _p(
+        True, "", None, None, "floor map entries at 0 when decaying (a frequency is >= 0)", source="judgement"
+    )
 
 
 @dataclass(frozen=True)
 class SensingParams:
     """Noise of the contact sensors and of odometry."""
 
-    misread_probability: float = _p(0.1, "", 0.0, 1.0, "probability that a contact's type is misread")
-    position_noise_cm: float = _p(8.0, "cm", 0.0, None, "standard deviation of the estimated contact position")
+    misread_probability: float = _p(
+        0.1, "", 0.0, 1.0, "probability that a contact's type is misread", source="judgement"
+    )
+    position_noise_cm: float = _p(
+        8.0, "cm", 0.0, None, "standard deviation of the estimated contact position", source="judgement"
+    )
+
+
+def map_weights(cm: ContactMapParams, sensing: SensingParams) -> tuple[float, float]:
+    """(w_r, w_w): the map's weights, each defaulting to the sensor's accuracy 1 - misread.
+
+    The one place where the unset (none) weights are resolved; :attr:`Params.map_weights`
+    and :class:`acr_des.contact_map.ContactMap` both call it.
+    """
+    accuracy = 1.0 - sensing.misread_probability
+    w_r = accuracy if cm.w_robot is None else float(cm.w_robot)
+    w_w = accuracy if cm.w_wall is None else float(cm.w_wall)
+    return w_r, w_w
+
+
+def one_contact_r_c(w_robot: float, weight: float = 1.0) -> float:
+    """R_c after one robot-robot contact on an empty map (Algorithm 2, then the R_c formula).
+
+    The contact adds w_r W to c_r and (1 - w_r) W to c_w of one bin; every other bin of the
+    window is 0, so R_c = e^{w_r W} / (e^{w_r W} + e^{(1 - w_r) W}) = 1 / (1 + e^{-(2 w_r - 1) W}).
+    With the default weights (w_r = 1 - 0.1) this is 0.68997..., the default
+    ``fixed_push_probability``; tests/test_contact_map_paper.py checks it against the map.
+    """
+    return 1.0 / (1.0 + math.exp(-(2.0 * w_robot - 1.0) * weight))
 
 
 @dataclass(frozen=True)
 class FaultPhysicsParams:
-    """How a faulty robot obstructs, and how contacts move it (see docs/model.md)."""
+    """How a faulty robot obstructs, and how contacts move it (acr_des/fault.py, docs/model.md).
 
-    two_lane_deg: float = _p(30.0, "deg", 0.0, 90.0, "angle at and above which a faulty body blocks both lanes")
-    squeeze_perpendicular: float = _p(
-        0.2, "", 0.0, 1.0, "probability per maneuver of squeezing past a perpendicular faulty robot"
-    )
-    squeeze_at_threshold: float = _p(
-        0.8, "", 0.0, 1.0, "probability per maneuver of squeezing past a body at exactly two_lane_deg"
+    One geometric rule for every contact (push or nudge): the body is pushed along x where
+    the contacting robot's lane meets it and turns by the torque of that force about its
+    centre (a quasi-static slider with friction radius ``friction_radius_cm``). Whether a
+    contact moves it at all is a draw: ``nudge_*`` for a passive contact, ``push_success``
+    per attempt of an active push.
+    """
+
+    squeeze_no_gap: float = _p(
+        0.2,
+        "",
+        0.0,
+        1.0,
+        "probability per maneuver of squeezing past a body that leaves no gap; rises linearly to 1 at a robot width",
+        source="calibrated",
     )
     nudge_going_to_dig: float = _p(
-        0.2, "", 0.0, 1.0, "probability that a contact by a robot going to dig (pressing forward) nudges the body"
+        0.2,
+        "",
+        0.0,
+        1.0,
+        "probability that a contact by a robot going to dig (pressing forward) moves the body",
+        source="calibrated",
     )
     nudge_going_home: float = _p(
-        0.1, "", 0.0, 1.0, "probability that a passive contact by a robot going home (backing off) nudges the body"
+        0.1,
+        "",
+        0.0,
+        1.0,
+        "probability that a passive contact by a robot going home (backing off) moves the body",
+        source="calibrated",
     )
-    nudge_rotation_sd_deg: float = _p(3.0, "deg", 0.0, 90.0, "standard deviation of the rotation of a nudge")
-    push_s: float = _p(2.0, "s", 0.0, None, "duration of one active push attempt", open_lo=True)
-    push_success: float = _p(0.1, "", 0.0, 1.0, "probability that one push attempt moves the body a cell home")
-    push_rotation_deg: float = _p(5.0, "deg", 0.0, 90.0, "rotation toward parallel of one successful push")
-    dig_beside_slowdown: float = _p(
-        2.0, "", 1.0, None, "a dig beside a faulty body in the face zone lasts this many times longer"
+    push_s: float = _p(2.0, "s", 0.0, None, "duration of one active push attempt", source="judgement", open_lo=True)
+    push_success: float = _p(0.1, "", 0.0, 1.0, "probability that one push attempt moves the body", source="calibrated")
+    friction_radius_cm: float | None = _p(
+        None,
+        "cm",
+        0.0,
+        None,
+        "c, torque per unit force at which the body turns (none: mean distance of its footprint from its centre)",
+        source="judgement",
+        open_lo=True,
     )
+
+    # Read-only stand-ins for fields that issue 8 removed, so the engine keeps running until
+    # robot.py and model.py switch to FaultyRobot.contact(); not parameters (not in fields()).
+    @property
+    def nudge_rotation_sd_deg(self) -> float:
+        return 0.0
+
+    @property
+    def dig_beside_slowdown(self) -> float:
+        return 1.0
+
+
+_FIXED_PUSH_DEFAULT = one_contact_r_c(1.0 - SensingParams().misread_probability, ContactMapParams().weight)
 
 
 @dataclass(frozen=True)
@@ -190,44 +314,136 @@ class Params:
     """Everything one replicate needs. Build with :func:`load_scenario` or ``Params()``.
 
     Nested groups (``contact_map``, ``sensing``, ``fault_physics``) are addressed with dotted
-    names in overrides: ``p.with_overrides({"contact_map.decay": 0.1})``.
+    names in overrides: ``p.with_overrides({"contact_map.decay": 0.1})``. Every field's
+    metadata names its ``source``: ``paper`` (the paper's number), ``calibrated`` (fitted by
+    studies/calibrate.py, docs/calibration.md) or ``judgement`` (our estimate or choice).
     """
 
-    policy: str = field(default="acr", metadata={"doc": "controller: " + " | ".join(POLICY_NAMES)})
-    n_robots: int = _p(3, "", 1, 100_000, "active robots at the start (faults present at t = 0 come on top)")
-    duration_s: float = _p(1800.0, "s", 0.0, None, "simulated time of one replicate", open_lo=True)
-    tunnel_length_cm: float = _p(300.0, "cm", 0.0, None, "tunnel length, home at x = 0, face at x = L", open_lo=True)
-    cell_cm: float = _p(4.0, "cm", 0.0, None, "lattice cell size dx", open_lo=True)
-    robot_length_cm: float = _p(32.0, "cm", 0.0, None, "robot body length", open_lo=True)
-    robot_width_cm: float = _p(20.0, "cm", 0.0, None, "robot body width (sets a turned body's footprint)", open_lo=True)
-    speed_cm_s: float = _p(10.0, "cm/s", 0.0, None, "cruising speed v; one hop takes dx / v", open_lo=True)
-    hop_jitter: float = _p(0.2, "", 0.0, 0.99, "relative half-width of the uniform jitter of a hop time")
-    wall_contact_rate: float = _p(0.01, "1/cell", 0.0, 1.0, "wall contacts per cell travelled outside the face zone")
-    wall_contact_rate_face: float = _p(0.05, "1/cell", 0.0, 1.0, "wall contacts per cell travelled in the face zone")
-    face_zone_cm: float = _p(40.0, "cm", 0.0, None, "length of the face zone at the end of the tunnel")
-    face_capacity: int = _p(2, "", 1, 2, "robots that can dig at once (one per lane)")
-    maneuver_min_s: float = _p(2.0, "s", 0.0, None, "shortest default maneuver after a contact")
-    maneuver_max_s: float = _p(5.0, "s", 0.0, None, "longest default maneuver after a contact", open_lo=True)
-    turn_s: float = _p(3.0, "s", 0.0, None, "time to turn around (reversal, or at the face)")
-    dig_mean_s: float = _p(20.0, "s", 0.0, None, "mean of the exponential digging time", open_lo=True)
-    dig_success_probability: float = _p(0.7, "", 0.0, 1.0, "probability that one dig grabs pellets")
-    pellets_per_success: int = _p(1, "pellets", 0, 1000, "pellet clumps carried home after a successful dig")
-    give_up_s: float = _p(120.0, "s", 0.0, None, "T_g: give up a trip if the face is not reached in this time")
-    rest_s: float = _p(60.0, "s", 0.0, None, "T_r: time spent resting at home in conservative mode", open_lo=True)
-    entrance_initial: float = _p(1.0, "", 0.0, 1.0, "P_e(1), entrance probability of the first trip")
-    entrance_step: float = _p(0.1, "", 0.0, 1.0, "dr, change of P_e after a successful or failed trip")
+    policy: str = _choice("acr", POLICY_NAMES, "controller: " + " | ".join(POLICY_NAMES), source="paper")
+    n_robots: int = _p(
+        3, "", 1, 100_000, "active robots at the start (faults present at t = 0 come on top)", source="paper"
+    )
+    duration_s: float = _p(1800.0, "s", 0.0, None, "simulated time of one replicate", source="paper", open_lo=True)
+    tunnel_length_cm: float = _p(
+        300.0, "cm", 0.0, None, "tunnel length L, home at x = 0, face at x = L", source="paper", open_lo=True
+    )
+    tunnel_width_cm: float = _p(
+        40.0,
+        "cm",
+        0.0,
+        None,
+        "tunnel width: two robots side by side (the paper's two lanes)",
+        source="judgement",
+        open_lo=True,
+    )
+    cell_cm: float = _p(4.0, "cm", 0.0, None, "lattice cell size dx", source="judgement", open_lo=True)
+    robot_length_cm: float = _p(32.0, "cm", 0.0, None, "robot body length", source="paper", open_lo=True)
+    robot_width_cm: float = _p(
+        20.0, "cm", 0.0, None, "robot body width (sets a turned body's footprint)", source="judgement", open_lo=True
+    )
+    speed_cm_s: float = _p(
+        10.0, "cm/s", 0.0, None, "cruising speed v; one hop takes dx / v", source="judgement", open_lo=True
+    )
+    hop_jitter: float = _p(
+        0.2, "", 0.0, 0.99, "relative half-width of the uniform jitter of a hop time", source="judgement"
+    )
+    wall_contact_rate: float = _p(
+        0.01, "1/cell", 0.0, 1.0, "wall contacts per cell travelled outside the face zone", source="judgement"
+    )
+    wall_contact_rate_face: float = _p(
+        0.05, "1/cell", 0.0, 1.0, "wall contacts per cell travelled in the face zone", source="judgement"
+    )
+    face_zone_cm: float = _p(
+        40.0, "cm", 0.0, None, "length of the face zone at the end of the tunnel", source="judgement"
+    )
+    face_capacity: int = _p(2, "", 1, 2, "robots that can dig at once (one per lane)", source="judgement")
+    maneuver_min_s: float = _p(2.0, "s", 0.0, None, "shortest default maneuver after a contact", source="judgement")
+    maneuver_max_s: float = _p(
+        5.0, "s", 0.0, None, "longest default maneuver after a contact", source="judgement", open_lo=True
+    )
+    turn_s: float = _p(3.0, "s", 0.0, None, "time to turn around (reversal, or at the face)", source="judgement")
+    dig_mean_s: float = _p(
+        20.0, "s", 0.0, None, "mean of the exponential digging time", source="judgement", open_lo=True
+    )
+    dig_success_probability: float = _p(0.7, "", 0.0, 1.0, "probability that one dig grabs pellets", source="judgement")
+    pellets_per_success: int = _p(
+        1, "pellets", 0, 1000, "pellet clumps carried home after a successful dig", source="judgement"
+    )
+    give_up_s: float = _p(
+        120.0, "s", 0.0, None, "T_g: give up a trip if the face is not reached in this time", source="judgement"
+    )
+    rest_s: float = _p(
+        60.0, "s", 0.0, None, "T_r: time spent resting at home in conservative mode", source="judgement", open_lo=True
+    )
+    entrance_initial: float = _p(1.0, "", 0.0, 1.0, "P_e(1), entrance probability of the first trip", source="paper")
+    entrance_step: float = _p(
+        0.1, "", 0.0, 1.0, "dr, change of P_e after a successful or failed trip", source="judgement"
+    )
     reversal_probability: float = _p(
-        0.36, "", 0.0, 1.0, "P_r, probability of giving up on a sensed robot-robot contact while going to dig"
+        0.36,
+        "",
+        0.0,
+        1.0,
+        "P_r, probability of giving up on a triggering contact while going to dig",
+        source="paper",
     )
-    share_weight: float = _p(0.5, "", 0.0, 1.0, "acr_share: weight of the other robot's map in the blend")
-    faults: tuple[Fault, ...] = field(default=(), metadata={"doc": "faulty robots (see Fault)"})
+    contact_trigger: str = _choice(
+        "robot_sensed",
+        CONTACT_TRIGGERS,
+        "contacts that can trigger reversal and pushing: robot_sensed (sensed as robot-robot) | any (Algorithm 2)",
+        source="judgement",
+    )
+    fixed_push_probability: float = _p(
+        _FIXED_PUSH_DEFAULT,
+        "",
+        0.0,
+        1.0,
+        "push_fixed: push probability (default: R_c after one robot contact on an empty map)",
+        source="judgement",
+    )
+    share_weight: float = _p(
+        0.5, "", 0.0, 1.0, "acr_share: weight of the other robot's map in the blend", source="judgement"
+    )
+    faults: tuple[Fault, ...] = _opaque(
+        "faulty robots (see Fault; the paper scenario: one, perpendicular at mid-tunnel)",
+        source="judgement",
+        default=(),
+    )
     trajectory_dt_s: float | None = _p(
-        None, "s", 0.0, None, "sample robot positions this often (none: off)", open_lo=True
+        None,
+        "s",
+        0.0,
+        None,
+        "output: sample robot positions this often (none: off)",
+        source="judgement",
+        open_lo=True,
     )
-    map_snapshots_s: tuple[float, ...] = field(default=(), metadata={"doc": "times at which to copy every map"})
-    contact_map: ContactMapParams = field(default_factory=ContactMapParams)
-    sensing: SensingParams = field(default_factory=SensingParams)
-    fault_physics: FaultPhysicsParams = field(default_factory=FaultPhysicsParams)
+    map_snapshots_s: tuple[float, ...] = _opaque(
+        "output: times at which to copy every map", source="judgement", default=()
+    )
+    record_timeline: bool = _p(
+        False,
+        "",
+        None,
+        None,
+        "output: record the timeline table (one row per change of a robot)",
+        source="judgement",
+    )
+    contact_map: ContactMapParams = _opaque("the contact map", source="paper", default_factory=ContactMapParams)
+    sensing: SensingParams = _opaque("sensor noise", source="judgement", default_factory=SensingParams)
+    fault_physics: FaultPhysicsParams = _opaque(
+        "faulty-body physics", source="judgement", default_factory=FaultPhysicsParams
+    )
+
+    @property
+    def map_weights(self) -> tuple[float, float]:
+        """(w_r, w_w) the contact map uses: set values, else the sensor's accuracy."""
+        return map_weights(self.contact_map, self.sensing)
+
+    @property
+    def lane_change_s(self) -> float:
+        """Time of a lane change: sideways travel over one lane width at cruising speed."""
+        return self.tunnel_width_cm / 2.0 / self.speed_cm_s
 
     def __post_init__(self) -> None:
         for name, kind in (
@@ -269,13 +485,20 @@ class Params:
             raise ParamError(
                 f"face_zone_cm = {self.face_zone_cm:g} exceeds tunnel_length_cm = {self.tunnel_length_cm:g}"
             )
-        if self.fault_physics.two_lane_deg <= 0.0:
+        if self.tunnel_width_cm < 2 * self.robot_width_cm:
             raise ParamError(
-                "fault_physics.two_lane_deg must be > 0 deg (0 would make a parallel body block both lanes)"
+                f"tunnel_width_cm = {self.tunnel_width_cm:g} must hold two robots side by side "
+                f"(allowed >= 2 * robot_width_cm = {2 * self.robot_width_cm:g} cm)"
             )
         for f in faults:
             if not isinstance(f, Fault):
                 raise ParamError(f"faults: {f!r} is not a Fault")
+            across = body_across_cm(self.robot_length_cm, self.robot_width_cm, f.theta_deg or 0.0)
+            if across > self.tunnel_width_cm + 1e-9:
+                raise ParamError(
+                    f"faults.theta_deg = {f.theta_deg:g}: the body would need {across:.1f} cm across a tunnel "
+                    f"of tunnel_width_cm = {self.tunnel_width_cm:g} (allowed: angles at which it fits)"
+                )
             if f.present_at_start and not 0.0 < f.x_cm < self.tunnel_length_cm:  # type: ignore[operator]
                 raise ParamError(
                     f"faults.x_cm = {f.x_cm!r} is outside the tunnel: allowed (0, {self.tunnel_length_cm:g}) cm"
@@ -408,8 +631,11 @@ def scenario_description(name: str) -> str:
     return str(data.get("description", ""))
 
 
-def describe_fields() -> list[tuple[str, Any, str, str, str]]:
-    """(dotted name, default, unit, allowed range, meaning) for every parameter."""
+def describe_fields() -> list[tuple[str, Any, str, str, str, str]]:
+    """(dotted name, default, unit, allowed range, meaning, source) for every parameter.
+
+    ``source`` is one of :data:`SOURCES`: ``paper``, ``calibrated`` or ``judgement``.
+    """
     rows = []
 
     def walk(cls: type, prefix: str) -> None:
@@ -419,8 +645,11 @@ def describe_fields() -> list[tuple[str, Any, str, str, str]]:
                 continue
             m = f.metadata
             default = f.default if f.default is not dataclasses.MISSING else f.default_factory()  # type: ignore[misc,operator]
-            rng = _range_text(m) if "lo" in m and m["lo"] is not None or m.get("hi") is not None else ""
-            rows.append((prefix + f.name, default, m.get("unit", ""), rng, m.get("doc", "")))
+            if "choices" in m:
+                rng = " | ".join(m["choices"])
+            else:
+                rng = _range_text(m) if "lo" in m and m["lo"] is not None or m.get("hi") is not None else ""
+            rows.append((prefix + f.name, default, m.get("unit", ""), rng, m.get("doc", ""), m["source"]))
 
     walk(Params, "")
     return rows

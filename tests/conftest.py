@@ -34,7 +34,6 @@ QUIET: dict[str, Any] = {
     "dig_success_probability": 1.0,
     "fault_physics.nudge_going_to_dig": 0.0,
     "fault_physics.nudge_going_home": 0.0,
-    "fault_physics.nudge_rotation_sd_deg": 0.0,
     "faults": [],
 }
 
