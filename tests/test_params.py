@@ -75,7 +75,7 @@ def test_every_parameter_is_documented() -> None:
     rows = describe_fields()
     names = [r[0] for r in rows]
     assert set(names) == set(Params().flat())
-    for name, _default, unit, rng, doc in rows:
+    for name, _default, unit, rng, doc, _source in rows:
         assert doc, f"{name} has no meaning"
         value = Params().flat()[name]
         if isinstance(value, (int, float)) and not isinstance(value, bool):
@@ -93,14 +93,13 @@ _UNITLESS = {
     "entrance_step",
     "reversal_probability",
     "share_weight",
-    "fault_physics.dig_beside_slowdown",
     "contact_map.weight",
     "contact_map.w_robot",
     "contact_map.w_wall",
     "contact_map.decay",
     "sensing.misread_probability",
-    "fault_physics.squeeze_perpendicular",
-    "fault_physics.squeeze_at_threshold",
+    "fault_physics.squeeze_no_gap",
+    "fixed_push_probability",
     "fault_physics.nudge_going_to_dig",
     "fault_physics.nudge_going_home",
     "fault_physics.push_success",

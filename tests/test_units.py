@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from acr_des.contact_map import ContactMap, logistic, share_maps
-from acr_des.fault import FaultyRobot, reflect_angle
-from acr_des.params import ContactMapParams, FaultPhysicsParams
+from acr_des.fault import reflect_angle
+from acr_des.params import ContactMapParams
 from acr_des.rng import STREAM_NAMES, Stream, Streams, as_seed_sequence, child
 from acr_des.tunnel import FREE, Tunnel, fault_code, is_fault_code
 
@@ -124,85 +124,11 @@ def test_share_maps_blends_symmetrically() -> None:
     assert a.dense(1.0)[0].sum() + b.dense(1.0)[0].sum() == pytest.approx(2.0)  # mass conserved
 
 
-# --- faulty robot --------------------------------------------------------------------------
-
-PHYS = FaultPhysicsParams(
-    two_lane_deg=30.0, squeeze_perpendicular=0.2, squeeze_at_threshold=0.8, push_rotation_deg=15.0
-)
-
-
-def body(x: float, theta: float, lane: int = 0, n_cells: int = 75, physics: FaultPhysicsParams = PHYS) -> FaultyRobot:
-    f = FaultyRobot(0, x, theta, lane, Tunnel(n_cells), physics, 4.0, 32.0, 20.0)
-    assert f.place()
-    return f
-
-
-@pytest.mark.parametrize(
-    ("theta", "extent_cm", "lanes"),
-    [
-        (0.0, 32.0, (1,)),
-        (20.0, 32 * math.cos(math.radians(20)) + 20 * math.sin(math.radians(20)), (1,)),
-        (30.0, 32 * math.cos(math.radians(30)) + 10.0, (0, 1)),
-        (90.0, 20.0, (0, 1)),
-    ],
-)
-def test_footprint_by_angle(theta: float, extent_cm: float, lanes: tuple) -> None:
-    f = body(150.0, theta, lane=1)
-    n = round(extent_cm / 4.0)
-    assert f.lanes == lanes and f.hi - f.lo == n
-    assert abs((f.lo + f.hi) / 2 * 4.0 - 150.0) <= 2.0  # centred within half a cell
-    assert f.cells() == {(ln, c) for ln in lanes for c in range(f.lo, f.hi)}
-    f.tunnel.check([(f.code, f.cells())])
-
-
-def test_squeeze_probability_falls_with_angle() -> None:
-    assert body(150.0, 10.0).squeeze_probability() == 1.0  # one lane: just change lane
-    assert body(150.0, 30.0).squeeze_probability() == pytest.approx(0.8)
-    assert body(150.0, 60.0).squeeze_probability() == pytest.approx(0.5)
-    assert body(150.0, 90.0).squeeze_probability() == pytest.approx(0.2)
+# --- faulty robot (its geometry: tests/test_fault_geometry.py) ----------------------------
 
 
 def test_reflect_angle_folds_into_0_90() -> None:
     assert [reflect_angle(a) for a in (-10.0, 0.0, 45.0, 95.0, 180.0, 200.0, 370.0)] == [10, 0, 45, 85, 0, 20, 10]
-
-
-def test_push_moves_one_cell_home_and_toward_parallel() -> None:
-    f = body(150.0, 90.0, physics=FaultPhysicsParams(push_rotation_deg=0.0))
-    lo, hi = f.lo, f.hi
-    assert f.push(lane_if_parallel=0)
-    assert (f.x_cm, f.theta_deg, f.lo, f.hi) == (146.0, 90.0, lo - 1, hi - 1)
-    f.tunnel.check([(f.code, f.cells())])
-    g = body(150.0, 20.0)
-    assert g.push(lane_if_parallel=1) and (g.x_cm, g.theta_deg, g.lanes) == (146.0, 5.0, (0,))  # one-lane stays
-    assert g.push(lane_if_parallel=1) and g.theta_deg == 0.0  # never below parallel
-
-
-def test_push_comes_down_to_one_lane_on_the_drawn_side() -> None:
-    f = body(150.0, 40.0)
-    assert f.blocks_both_lanes
-    assert f.push(lane_if_parallel=1) and f.theta_deg == 25.0 and f.lanes == (1,)
-    f.tunnel.check([(f.code, f.cells())])
-
-
-def test_moves_are_all_or_nothing() -> None:
-    f = body(150.0, 90.0, physics=FaultPhysicsParams(push_rotation_deg=0.0))
-    f.tunnel.fill(0, f.lo - 1, f.lo, 3)  # a robot right behind it in lane 0
-    before = (f.x_cm, f.theta_deg, f.lo, f.hi, f.tunnel.cells_of(f.code))
-    assert not f.push(0)
-    assert (f.x_cm, f.theta_deg, f.lo, f.hi, f.tunnel.cells_of(f.code)) == before
-    assert f.nudge(+1, 0.0, 0) and f.x_cm == 154.0  # the other way is free
-
-
-def test_face_is_a_dead_end_and_home_is_an_exit() -> None:
-    n = 75
-    f = body(n * 4.0 - 12.0, 90.0, physics=FaultPhysicsParams(push_rotation_deg=0.0))
-    while f.nudge(+1, 0.0, 0):
-        pass
-    assert f.hi == n and not f.exited  # pressed against the face, it stops there
-    g = body(6.0, 0.0)
-    assert g.push(0) and not g.exited
-    assert g.push(0) and g.exited and g.cells() == set() and g.tunnel.cells_of(g.code) == set()
-    assert not g.push(0) and not g.nudge(1, 0.0, 0)  # gone for good
 
 
 # --- RNG streams ---------------------------------------------------------------------------

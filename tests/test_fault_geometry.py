@@ -1,0 +1,260 @@
+"""The faulty body's geometry (acr_des/fault.py): footprint, squeeze law and the one contact rule."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from acr_des import ParamError, Params
+from acr_des.fault import FaultyRobot, fold_phi, half_across, mean_radius, squeeze_law
+from acr_des.params import FaultPhysicsParams
+from acr_des.tunnel import Tunnel
+
+L, W, T, DX, N = 32.0, 20.0, 40.0, 4.0, 75
+
+
+def body(
+    x: float = 150.0,
+    theta: float = 90.0,
+    lane: int = 0,
+    y: float | None = None,
+    tunnel_width: float = T,
+    physics: FaultPhysicsParams | None = None,
+    tunnel: Tunnel | None = None,
+) -> FaultyRobot:
+    f = FaultyRobot(0, x, theta, lane, tunnel or Tunnel(N), physics or FaultPhysicsParams(), DX, L, W, tunnel_width, y)
+    assert f.place()
+    return f
+
+
+def top_end(f: FaultyRobot) -> tuple[float, float]:
+    """Midpoint of the body's end nearer the wall of lane 1."""
+    t = math.radians(f.phi_deg)
+    s = 1.0 if math.sin(t) >= 0 else -1.0
+    return f.x_cm + s * L / 2 * math.cos(t), f.y_cm + s * L / 2 * math.sin(t)
+
+
+def state(f: FaultyRobot) -> tuple:
+    return (f.x_cm, f.y_cm, f.phi_deg, f.spans, f.exited, f.tunnel.cells_of(f.code))
+
+
+# --- footprint -------------------------------------------------------------------------------
+
+
+def test_parallel_holds_one_lane_perpendicular_both() -> None:
+    par = body(theta=0.0, lane=0)
+    assert par.y_cm == 10.0 and par.lanes == (0,) and par.span(0) == (34, 42)  # [136, 168) = 150 +- 16
+    assert not par.blocks_both_lanes
+    assert body(theta=0.0, lane=1).lanes == (1,)
+    perp = body(theta=90.0, lane=0)
+    assert perp.y_cm == 16.0 and perp.blocks_both_lanes
+    assert perp.span(0) == perp.span(1) == (35, 40)  # 20 cm along x: [140, 160)
+    perp.tunnel.check([(perp.code, perp.cells())])
+    assert perp.cells() == {(ln, c) for ln in (0, 1) for c in range(35, 40)}
+
+
+def test_span_across_the_tunnel_is_continuous_and_peaks_at_the_diagonal() -> None:
+    thetas = np.linspace(0.0, 90.0, 901)
+    across = np.array([2 * half_across(L, W, t) for t in thetas])
+    assert across[0] == pytest.approx(W) and across[-1] == pytest.approx(L)
+    steps = np.abs(np.diff(across))
+    assert steps.max() <= math.hypot(L, W) * math.radians(0.1) + 1e-12  # Lipschitz: no jump
+    peak = math.degrees(math.atan2(L, W))
+    rising, falling = across[thetas <= peak], across[thetas >= peak]
+    assert np.all(np.diff(rising) > 0) and np.all(np.diff(falling) < 0)
+    assert across.max() == pytest.approx(math.hypot(L, W), abs=1e-4)  # the diagonal, 37.7 cm < 40
+
+
+def test_footprint_changes_by_at_most_a_cell_per_small_turn() -> None:
+    """No threshold angle: turning by 0.5 deg moves each end of each lane's run by <= 1 cell,
+    and the run in the other lane grows from nothing (a body against the wall of lane 0)."""
+    prev = None
+    runs_1 = []
+    for theta in np.arange(0.0, 90.01, 0.5):
+        f = body(theta=float(theta), lane=0)
+        runs_1.append(f.span(1)[1] - f.span(1)[0])
+        if prev is not None:
+            for ln in (0, 1):
+                (a0, b0), (a1, b1) = prev.spans[ln], f.spans[ln]
+                if b0 > a0 and b1 > a1:
+                    assert abs(a1 - a0) <= 1 and abs(b1 - b0) <= 1, (theta, ln, prev.spans, f.spans)
+        prev = f
+    assert runs_1[0] == 0 and runs_1[-1] == 5 and max(runs_1) <= 9
+    first = next(i for i, n in enumerate(runs_1) if n > 0)
+    assert runs_1[first] <= 9 and 0 < first  # appears after a finite turn, not at once at 0
+
+
+def test_gap_beside_the_body() -> None:
+    f = body(theta=90.0, lane=0)
+    assert f.gap_cm(0) == 0.0 and f.gap_cm(1) == pytest.approx(T - L)  # 8 cm beside a perpendicular body
+    c = body(theta=90.0, y=20.0)
+    assert c.gap_cm(0) == pytest.approx(4.0) and c.gap_cm(1) == pytest.approx(4.0)
+    p = body(theta=0.0, lane=0)
+    assert p.gap_cm(1) == pytest.approx(T - W)  # a whole lane beside a parallel body
+
+
+# --- squeeze law -----------------------------------------------------------------------------
+
+
+def test_squeeze_law_endpoints_and_linearity() -> None:
+    assert squeeze_law(0.0, W, 0.2) == 0.2
+    assert squeeze_law(W, W, 0.2) == 1.0 and squeeze_law(2 * W, W, 0.2) == 1.0
+    assert squeeze_law(W / 2, W, 0.2) == pytest.approx(0.6)
+    assert squeeze_law(-1.0, W, 0.3) == 0.3
+
+
+def test_squeeze_probability_of_a_body_by_lane() -> None:
+    ph = FaultPhysicsParams(squeeze_no_gap=0.2)
+    perp = body(theta=90.0, lane=0, physics=ph)
+    assert perp.squeeze_probability(0) == pytest.approx(0.2)  # against that wall: no gap
+    assert perp.squeeze_probability(1) == pytest.approx(0.2 + 0.8 * 8.0 / 20.0)  # nearly total obstruction
+    par = body(theta=0.0, lane=0, physics=ph)
+    assert par.squeeze_probability(1) == 1.0  # a free lane
+    assert par.squeeze_probability(0) == pytest.approx(0.2)
+    assert par.squeeze_probability() == 1.0  # no lane given: the side with more room
+
+
+# --- the contact rule ------------------------------------------------------------------------
+
+
+def test_friction_radius_is_the_mean_distance_of_the_footprint() -> None:
+    n = 1000
+    xs = (np.arange(n) + 0.5) / n * L - L / 2
+    ys = (np.arange(n) + 0.5) / n * W - W / 2
+    grid = np.hypot(*np.meshgrid(xs, ys)).mean()
+    assert mean_radius(L, W) == pytest.approx(grid, rel=1e-5)
+    assert body().friction_radius_cm == mean_radius(L, W)
+    assert body(physics=FaultPhysicsParams(friction_radius_cm=7.0)).friction_radius_cm == 7.0
+
+
+def test_central_contact_only_translates_one_cell() -> None:
+    f = body(theta=0.0, lane=0)  # y = 10 = the centre of lane 0: lever arm 0
+    assert f.contact_motion(0, -1) == (-DX, 0.0)
+    assert f.contact(0, -1, push=True)
+    assert (f.x_cm, f.phi_deg, f.span(0)) == (146.0, 0.0, (33, 41))
+    f.tunnel.check([(f.code, f.cells())])
+
+
+def test_off_centre_contact_turns_like_a_lever() -> None:
+    """Perpendicular against wall 0 (y = 16); a robot in lane 1 meets it at y = (20 + 32) / 2 = 26."""
+    f = body(theta=90.0, lane=0)
+    c2 = mean_radius(L, W) ** 2
+    e = 26.0 - 16.0
+    shift, turn = f.contact_motion(1, -1)  # going home
+    assert shift == pytest.approx(-DX * c2 / (c2 + e * e))
+    assert turn == pytest.approx(math.degrees(DX * e / (c2 + e * e)))
+    top_before = top_end(f)
+    assert f.contact(1, -1)
+    top_after = top_end(f)
+    # the pressed end (the top, in lane 1) goes with the robot, further than the centre does
+    assert top_after[0] - top_before[0] < shift < 0.0
+    assert f.theta_deg == pytest.approx(90.0 - turn)  # toward parallel
+
+
+@pytest.mark.parametrize("lane", [0, 1])
+@pytest.mark.parametrize("y", [16.0, 20.0, 24.0])
+def test_push_home_turns_a_perpendicular_body_toward_parallel(lane: int, y: float) -> None:
+    f = body(theta=90.0, y=y)
+    assert f.contact_point_y(lane) != f.y_cm  # off-centre in every case here
+    assert f.contact(lane, -1, push=True) and f.theta_deg < 90.0
+
+
+def test_symmetric_contacts_give_zero_mean_rotation() -> None:
+    f = body(theta=90.0, y=20.0)  # centred: the lanes meet it at +-10 cm
+    (s0, t0), (s1, t1) = f.contact_motion(0, -1), f.contact_motion(1, -1)
+    assert t0 == pytest.approx(-t1) and t0 != 0.0 and s0 == pytest.approx(s1)
+    for d in (-1, 1):
+        assert f.contact_motion(0, d)[1] == pytest.approx(-f.contact_motion(1, d)[1])
+    tilted = body(theta=30.0, y=20.0)
+    assert tilted.contact_motion(0, 1)[1] + tilted.contact_motion(1, 1)[1] == pytest.approx(0.0, abs=1e-12)
+    # the opposite direction turns it the opposite way
+    assert f.contact_motion(1, 1)[1] == pytest.approx(-f.contact_motion(1, -1)[1])
+
+
+def test_walls_keep_the_body_inside() -> None:
+    f = body(theta=90.0, lane=0)
+    for _ in range(6):  # turn it through the diagonal: the wall moves it off y = 16
+        assert f.contact(1, -1)
+        h = f.half_across_cm
+        assert h - 1e-9 <= f.y_cm <= T - h + 1e-9
+    narrow = body(theta=90.0, lane=0, tunnel_width=36.0)  # the diagonal (37.7 cm) does not fit in 36
+    before = state(narrow)
+    moved = [narrow.contact(1, -1) for _ in range(20)]
+    assert narrow.theta_deg > 60.0 and not moved[-1]  # it jams short of the diagonal
+    assert state(narrow) != before
+
+
+def test_moves_are_all_or_nothing() -> None:
+    f = body(theta=90.0, lane=0)
+    f.tunnel.fill(0, f.span(0)[0] - 1, f.span(0)[0], 3)  # a robot right behind it in lane 0
+    before = state(f)
+    assert not f.contact(0, -1, push=True)  # central enough to need that cell: refused whole
+    assert state(f) == before
+    assert f.contact(0, +1)  # the other way is free
+    assert f.x_cm > 150.0
+
+
+def test_blocked_move_changes_nothing_in_the_tunnel() -> None:
+    t = Tunnel(N)
+    f = body(theta=0.0, lane=0, tunnel=t)
+    lo, _ = f.span(0)
+    t.fill(0, lo - 1, lo, 7)
+    grid = [row[:] for row in t.occ]
+    assert not f.contact(0, -1)
+    assert t.occ == grid and (f.x_cm, f.phi_deg) == (150.0, 0.0)
+
+
+def test_face_is_a_dead_end() -> None:
+    f = body(x=N * DX - 12.0, theta=90.0, lane=0)
+    for _ in range(10):
+        f.contact(0, +1)
+    assert f.hi == N and not f.exited  # pressed against the face, it stops there
+    before = state(f)
+    f2_moved = f.contact(0, +1)
+    assert not f2_moved and state(f) == before
+
+
+def test_pushed_past_home_it_has_left() -> None:
+    f = body(x=18.0, theta=0.0, lane=0)  # lo = 0: touching the home end
+    moved = 0
+    while not f.exited:
+        assert f.contact(0, -1, push=True)
+        moved += 1
+        assert moved < 10
+    assert f.x_cm < 0.0 and f.cells() == set() and f.tunnel.cells_of(f.code) == set()
+    assert f.lanes == () and not f.contact(0, -1) and not f.contact(0, 1)  # gone for good
+
+
+def test_fold_phi() -> None:
+    assert [fold_phi(a) for a in (0.0, 90.0, -90.0, 100.0, -100.0, 180.0, 270.0)] == [0, 90, 90, -80, 80, 0, 90]
+
+
+def test_deprecated_engine_calls_use_the_same_rule() -> None:
+    a, b = body(theta=90.0), body(theta=90.0)
+    assert a.push(1) == b.contact(1, -1, push=True) and state(a) == state(b)
+    assert a.nudge(1, 33.0, 0) == b.contact(0, 1) and state(a) == state(b)
+
+
+# --- parameters ------------------------------------------------------------------------------
+
+
+def test_tunnel_width_must_hold_two_robots() -> None:
+    with pytest.raises(ParamError, match="tunnel_width_cm = 30.*allowed >= 2 \\* robot_width_cm = 40") as e:
+        Params().with_overrides({"tunnel_width_cm": 30.0})
+    assert "\n" not in str(e.value)
+
+
+def test_a_fault_must_fit_across_the_tunnel() -> None:
+    with pytest.raises(ParamError, match="faults.theta_deg = 60") as e:
+        Params().with_overrides(
+            {"tunnel_width_cm": 36.0, "robot_width_cm": 18.0, "faults": [{"x_cm": 150.0, "theta_deg": 60.0}]}
+        )
+    assert "\n" not in str(e.value)
+    Params().with_overrides({"faults": [{"x_cm": 150.0, "theta_deg": 60.0}]})  # fits in 40 cm
+
+
+def test_lane_change_time_is_sideways_travel_over_a_lane() -> None:
+    p = Params()
+    assert p.lane_change_s == p.tunnel_width_cm / 2 / p.speed_cm_s == 2.0
