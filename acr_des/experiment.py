@@ -14,7 +14,7 @@ import pandas as pd
 from acr_des import __version__
 from acr_des.model import Model
 from acr_des.params import Params
-from acr_des.records import Records, frame
+from acr_des.records import Records, RobotRow, frame
 from acr_des.rng import as_seed_sequence
 
 SUMMARY_DOC: dict[str, str] = {
@@ -31,7 +31,7 @@ SUMMARY_DOC: dict[str, str] = {
     "faults_pending": "scheduled failures that never struck (the robot never re-entered or had already failed, "
     "or no robot passed the stretch)",
     "first_failure_s": "time of the first mid-run failure (s; NaN if none)",
-    "contacts_robot": "contacts with an active robot",
+    "contacts_robot": "contacts with an active robot (both robots sense one: two rows)",
     "contacts_fault": "contacts with a faulty robot",
     "contacts_wall": "contacts with a wall",
     "acr_activations": "active pushes begun",
@@ -52,7 +52,9 @@ class Result:
     pandas (building the frames costs about as much as simulating a paper replicate).
     """
 
-    def __init__(self, params: Params, seed: Any, summary: dict[str, Any], records: Records, robot_rows: list[tuple]):
+    def __init__(
+        self, params: Params, seed: Any, summary: dict[str, Any], records: Records, robot_rows: list[RobotRow]
+    ):
         self.params = params
         self.seed = seed
         self.summary = summary
@@ -84,6 +86,11 @@ class Result:
     def maps(self) -> pd.DataFrame | None:
         return frame("maps", self._records.maps) if self._records.maps else None
 
+    @cached_property
+    def timeline(self) -> pd.DataFrame | None:
+        """Every change of a robot's (front cell, lane, heading, state); None unless Params.record_timeline."""
+        return frame("timeline", self._records.timeline) if self.params.record_timeline else None
+
     def tables(self) -> dict[str, pd.DataFrame]:
         out = {
             "deposits": self.deposits,
@@ -95,6 +102,8 @@ class Result:
             out["trajectory"] = self.trajectory
         if self.maps is not None:
             out["maps"] = self.maps
+        if self.timeline is not None:
+            out["timeline"] = self.timeline
         return out
 
     def __repr__(self) -> str:
@@ -125,20 +134,31 @@ def _result(model: Model, seed: Any, wall_s: float) -> Result:
     """The summary in plain Python over the raw records (no pandas on this path)."""
     p, rec, now = model.params, model.records, model.env.now
     robot_rows = [
-        (r.id, r.trips, r.successes, r.pellets, r.p_e, r.n_contacts, r.blocked_s, r.active_time(now), r.hops, r.failed)
+        RobotRow(
+            r.id,
+            r.trips,
+            r.successes,
+            r.pellets,
+            r.p_e,
+            r.n_contacts,
+            r.blocked_s,
+            r.active_time(now),
+            r.hops,
+            r.failed,
+        )
         for r in model.robots
     ]
     first = model.faults[0] if model.faults else None
-    f0 = next((row for row in rec.fault_track if row[1] == 0), None)
-    by_type = Counter(c[3] for c in rec.contacts)
+    f0 = next((row for row in rec.fault_track if row.fault == 0), None)
+    by_type = Counter(c.true_type for c in rec.contacts)
     hops = sum(r.hops for r in model.robots)
     nan = math.nan
     summary: dict[str, Any] = {
-        "total_pellets": sum(d[2] for d in rec.deposits),
-        "pellets_at_10min": sum(d[2] for d in rec.deposits if d[0] <= 600.0),
-        "pellets_at_30min": sum(d[2] for d in rec.deposits if d[0] <= 1800.0),
-        "fault_x0_cm": float(f0[2]) if f0 is not None else nan,
-        "fault_theta0_deg": float(f0[3]) if f0 is not None else nan,
+        "total_pellets": sum(d.pellets for d in rec.deposits),
+        "pellets_at_10min": sum(d.pellets for d in rec.deposits if d.time_s <= 600.0),
+        "pellets_at_30min": sum(d.pellets for d in rec.deposits if d.time_s <= 1800.0),
+        "fault_x0_cm": float(f0.x_cm) if f0 is not None else nan,
+        "fault_theta0_deg": float(f0.theta_deg) if f0 is not None else nan,
         "fault_x_cm": float(first.x_cm) if first is not None else nan,
         "fault_theta_deg": float(first.theta_deg) if first is not None else nan,
         "fault_exited": bool(first.exited) if first is not None else False,

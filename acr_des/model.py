@@ -1,8 +1,9 @@
 """Wires one replicate: SimPy environment, tunnel, robots, faulty robots, policy, records.
 
 The model owns the environment and the random streams; robots borrow them. It is also the
-one place where a robot's contact acts on a faulty body, so the physics of nudges and pushes
-is the same code whichever policy asked for it.
+one place where a robot's contact or push acts on another body (a faulty one through
+``FaultyRobot.contact``, an active one by shifting it a cell), so the physics of nudges and
+pushes is the same code whichever policy asked for it.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import simpy
 from acr_des.fault import FaultyRobot
 from acr_des.params import Fault, ParamError, Params
 from acr_des.policies import make_policy
-from acr_des.records import Records
+from acr_des.records import Deposit, MapRow, Records, TrajectoryRow
 from acr_des.rng import Streams
 from acr_des.robot import Robot, State
 from acr_des.tunnel import Tunnel
@@ -31,8 +32,15 @@ class Model:
         self.params = p
         self.env = simpy.Environment()
         self.rng = Streams(seed)
-        self.policy = make_policy(p.policy)
+        self.policy = make_policy(p)
         self.body_cells = max(1, round(p.robot_length_cm / p.cell_cm))
+        # Turning room: a body turning in place sweeps a disc of its diagonal. If that is wider
+        # than a lane, the turn takes both lanes over the diagonal (the paper's tunnel is two
+        # robots wide, so it does); the cells are centred on the body.
+        diagonal = math.hypot(p.robot_length_cm, p.robot_width_cm)
+        self.turn_cells = max(self.body_cells, math.ceil(diagonal / p.cell_cm - 1e-9))
+        self.turn_both_lanes = diagonal > p.tunnel_width_cm / 2
+        self.lane_change_s = float(p.lane_change_s)
         self.tunnel = Tunnel(max(self.body_cells * 2, round(p.tunnel_length_cm / p.cell_cm)))
         self.face_cell = self.tunnel.n_cells - round(p.face_zone_cm / p.cell_cm)
         self.records = Records()
@@ -53,6 +61,7 @@ class Model:
                 self._place_initial(f)
         self._update_fail_times()
         for r in self.robots:
+            r.note()  # the timeline's row at t = 0 (nothing when it is off)
             self.env.process(r.run())
         if p.trajectory_dt_s:
             self.env.process(self._sample_trajectory(p.trajectory_dt_s))
@@ -132,40 +141,45 @@ class Model:
         self._add_fault(f)
         return True
 
-    def _lane_draw(self) -> int:
-        return 0 if self.rng.faults.uniform() < 0.5 else 1
-
     def passive_nudge(self, robot: Robot, code: int) -> None:
-        """A default-maneuver contact may nudge the body a cell along the robot's travel.
+        """A default-maneuver contact may nudge the body: G's one geometric contact rule.
 
-        The nudge probability depends on what the robot is doing, not on the policy: a robot
-        going to dig presses forward while it decides whether to give up, a robot carrying
-        pellets home backs off sooner (docs/model.md explains why this asymmetry is needed).
+        Whether it moves at all is a draw whose probability depends on what the robot is
+        doing, not on the policy (docs/model.md gives the reason for the two values).
         """
         fp = self.params.fault_physics
         prob = fp.nudge_going_to_dig if robot.state == State.GOING_TO_DIG else fp.nudge_going_home
-        faults = self.rng.faults
-        if faults.uniform() < prob:
+        if self.rng.faults.uniform() < prob:
             f = self.fault_by_code[code]
-            if f.nudge(robot.heading, fp.nudge_rotation_sd_deg * faults.normal(), self._lane_draw()):
+            if f.contact(robot.lane, robot.heading, push=False):
                 self.records.fault_moved(self.env.now, f)
 
-    def active_push(self, robot: Robot, code: int) -> None:
+    def push_fault(self, robot: Robot, code: int) -> None:
+        """One push attempt on a faulty body: the same geometric rule, after a push_success draw."""
         f = self.fault_by_code[code]
-        if self.rng.faults.uniform() < self.params.fault_physics.push_success and f.push(self._lane_draw()):
+        if self.rng.faults.uniform() < self.params.fault_physics.push_success and f.contact(
+            robot.lane, robot.heading, push=True
+        ):
             self.records.fault_moved(self.env.now, f)
+
+    def push_robot(self, robot: Robot, other: Robot) -> None:
+        """One push attempt on an active robot: it senses a robot-robot contact, and after a
+        push_success draw moves back one cell if the cell behind it is free."""
+        other.hit(robot, robot.front_x_cm())
+        if self.rng.faults.uniform() < self.params.fault_physics.push_success:
+            other.shift(robot.heading)
 
     # --- records -------------------------------------------------------------------------
 
     def record_deposit(self, robot: Robot, pellets: int) -> None:
-        self.records.deposits.append((self.env.now, robot.id, pellets))
+        self.records.deposits.append(Deposit(self.env.now, robot.id, pellets))
 
     def _sample_trajectory(self, dt: float) -> Generator[Any, Any, None]:
         rows = self.records.trajectory
         while True:
             now = self.env.now
             for r in self.robots:
-                rows.append((now, r.id, r.x_cm(), r.state.label))
+                rows.append(TrajectoryRow(now, r.id, r.x_cm(), r.state.label))
             yield self.env.timeout(dt)
 
     def _snapshot_maps(self, times: list[float]) -> Generator[Any, Any, None]:
@@ -181,7 +195,7 @@ class Model:
             c_r, c_w = r.map.dense(t)
             for b in range(r.map.n_bins):
                 x = (b + 0.5) * bin_cm
-                self.records.maps.append((t, r.id, b, x, float(c_r[b]), float(c_w[b]), r.map.r_c(t, x)))
+                self.records.maps.append(MapRow(t, r.id, b, x, float(c_r[b]), float(c_w[b]), r.map.r_c(t, x)))
 
     # --- running and checking ------------------------------------------------------------
 
@@ -202,5 +216,10 @@ class Model:
         for r in self.robots:
             assert 0.0 <= r.p_e <= 1.0, f"robot {r.id}: P_e = {r.p_e}"
             assert r.in_tunnel or r.lo == -r.len or r.failed, f"robot {r.id} off the lattice at lo = {r.lo}"
+            assert r.lo + r.len <= self.tunnel.n_cells, f"robot {r.id} past the face at lo = {r.lo}"
+            assert r.side < 0 or r.turn_span is None, f"robot {r.id} turns while changing lane"
+            if r.turn_span is not None:
+                a, b = r.turn_span
+                assert a <= r.lo and r.lo + r.len <= b, f"robot {r.id}: turning room {r.turn_span} misses its body"
         for f in self.faults:
             assert 0.0 <= f.theta_deg <= 90.0 and math.isfinite(f.x_cm)

@@ -1,19 +1,99 @@
 """Record types of one replicate and the tidy tables built from them.
 
-Rows are appended as plain tuples during the run (cheap) and turned into typed DataFrames
-once at the end. Every column is documented in COLUMNS; the tests hold the tables to it.
+Each table's row is a NamedTuple whose fields are its columns; the column docs live beside
+the fields in :data:`DOCS`, and :data:`COLUMNS` is derived from both, so a column cannot move
+or be renamed without the docs (and the tests holding the tables to them) noticing. Rows are
+appended during the run (a NamedTuple costs about what a tuple costs) and turned into typed
+DataFrames once at the end.
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import pandas as pd
 
 if TYPE_CHECKING:
     from acr_des.fault import FaultyRobot
 
-COLUMNS: dict[str, dict[str, str]] = {
+
+class Deposit(NamedTuple):
+    time_s: float
+    robot: int
+    pellets: int
+
+
+class Contact(NamedTuple):
+    time_s: float
+    robot: int
+    state: str
+    true_type: str
+    sensed_type: str
+    x_cm: float
+    est_x_cm: float
+    r_c: float
+    response: str
+
+
+class FaultTrack(NamedTuple):
+    time_s: float
+    fault: int
+    x_cm: float
+    theta_deg: float
+    lanes: int
+    y_cm: float
+
+
+class RobotRow(NamedTuple):
+    robot: int
+    trips: int
+    successes: int
+    pellets: int
+    p_e_final: float
+    contacts: int
+    blocked_s: float
+    active_s: float
+    hops: int
+    failed: bool
+
+
+class TrajectoryRow(NamedTuple):
+    time_s: float
+    robot: int
+    x_cm: float
+    state: str
+
+
+class MapRow(NamedTuple):
+    time_s: float
+    robot: int
+    bin: int
+    x_cm: float
+    c_r: float
+    c_w: float
+    r_c: float
+
+
+class TimelineRow(NamedTuple):
+    time_s: float
+    robot: int
+    x_cm: float
+    lane: int
+    heading: int
+    state: str
+
+
+ROW_TYPES: dict[str, type[tuple]] = {  # type: ignore[type-arg]
+    "deposits": Deposit,
+    "contacts": Contact,
+    "fault_track": FaultTrack,
+    "robots": RobotRow,
+    "trajectory": TrajectoryRow,
+    "maps": MapRow,
+    "timeline": TimelineRow,
+}
+
+DOCS: dict[str, dict[str, str]] = {
     "deposits": {
         "time_s": "simulated time of the deposit (s)",
         "robot": "index of the active robot",
@@ -21,14 +101,15 @@ COLUMNS: dict[str, dict[str, str]] = {
     },
     "contacts": {
         "time_s": "simulated time of the contact (s)",
-        "robot": "index of the robot that sensed it",
-        "state": "its state: going_to_dig or going_home (only a moving robot senses a contact)",
+        "robot": "index of the robot that sensed it (a robot-robot contact gives one row per robot)",
+        "state": "its state when it sensed it: going_to_dig, digging, going_home, turning or pushing",
         "true_type": "what it really touched: robot, fault (a faulty robot) or wall",
         "sensed_type": "what its sensors said: robot or wall",
-        "x_cm": "true position of the robot's front (cm)",
+        "x_cm": "true position of the contact point (cm)",
         "est_x_cm": "the position the robot estimated and mapped (cm)",
         "r_c": "R_c at the contact after the map update (NaN without a map)",
-        "response": "passive (default maneuver), reversal (gave up) or acr (active push)",
+        "response": "passive (default maneuver), reversal (gave up) or acr (active push); a robot hit "
+        "while busy carries it out at its next decision point",
     },
     "fault_track": {
         "time_s": "simulated time of the change (s)",
@@ -36,6 +117,7 @@ COLUMNS: dict[str, dict[str, str]] = {
         "x_cm": "its centre (cm); negative once it has left the tunnel",
         "theta_deg": "its angle to the tunnel axis (deg, 0 = parallel)",
         "lanes": "lanes it blocks (1 or 2; 0 once out of the tunnel)",
+        "y_cm": "its lateral centre across the tunnel (cm, 0 = wall of lane 0)",
     },
     "robots": {
         "robot": "index of the active robot",
@@ -43,10 +125,10 @@ COLUMNS: dict[str, dict[str, str]] = {
         "successes": "trips that brought pellets home",
         "pellets": "pellet clumps deposited",
         "p_e_final": "entrance probability at the end",
-        "contacts": "contacts it sensed",
-        "blocked_s": "time spent handling contacts (s)",
+        "contacts": "contacts it sensed (as the mover or as the body hit)",
+        "blocked_s": "time spent handling contacts: maneuvers, pushes, lane changes, waits for room (s)",
         "active_s": "time spent on trips, from entering to coming home or breaking down (s)",
-        "hops": "cells travelled (hops, and the cells a squeeze covers)",
+        "hops": "cells travelled (hops, cells backed up or pushed back, and the cells a squeeze covers)",
         "failed": "it became a faulty robot during the run",
     },
     "trajectory": {
@@ -64,28 +146,54 @@ COLUMNS: dict[str, dict[str, str]] = {
         "c_w": "robot-wall row M(c_w, l)",
         "r_c": "R_c a contact there would get",
     },
+    "timeline": {
+        "time_s": "simulated time of the change (s)",
+        "robot": "index of the active robot",
+        "x_cm": "centre of its body (cm; 0 while at home)",
+        "lane": "its lane, 0 or 1 (a lane change writes a row at its start and one at its end)",
+        "heading": "+1 toward the face, -1 toward home",
+        "state": "its state label",
+    },
 }
+
+
+def _columns() -> dict[str, dict[str, str]]:
+    out = {}
+    for name, row in ROW_TYPES.items():
+        docs = DOCS[name]
+        fields = row._fields  # type: ignore[attr-defined]
+        if set(fields) != set(docs):
+            raise RuntimeError(f"records: table {name} has fields {fields} but docs for {sorted(docs)}")
+        out[name] = {f: docs[f] for f in fields}
+    return out
+
+
+COLUMNS: dict[str, dict[str, str]] = _columns()
+FLOAT_COLUMNS: tuple[str, ...] = ("time_s", "x_cm", "est_x_cm", "r_c", "theta_deg", "y_cm", "blocked_s", "active_s")
+FLOAT_COLUMNS += ("p_e_final", "c_r", "c_w")
 
 
 class Records:
     """Append-only row lists filled during the run."""
 
     def __init__(self) -> None:
-        self.deposits: list[tuple] = []
-        self.contacts: list[tuple] = []
-        self.fault_track: list[tuple] = []
-        self.trajectory: list[tuple] = []
-        self.maps: list[tuple] = []
+        self.deposits: list[Deposit] = []
+        self.contacts: list[Contact] = []
+        self.fault_track: list[FaultTrack] = []
+        self.trajectory: list[TrajectoryRow] = []
+        self.maps: list[MapRow] = []
+        self.timeline: list[TimelineRow] = []
 
     def fault_moved(self, t: float, f: FaultyRobot) -> None:
-        self.fault_track.append((t, f.index, f.x_cm, f.theta_deg, 0 if f.exited else len(f.lanes)))
+        lanes = 0 if f.exited else len(f.lanes)
+        self.fault_track.append(FaultTrack(t, f.index, f.x_cm, f.theta_deg, lanes, float(getattr(f, "y_cm", 0.0))))
 
 
-def frame(name: str, rows: list[tuple]) -> pd.DataFrame:
+def frame(name: str, rows: list) -> pd.DataFrame:  # type: ignore[type-arg]
     """A typed DataFrame with the documented columns of table ``name``."""
     cols = list(COLUMNS[name])
     df = pd.DataFrame.from_records(rows, columns=cols)
-    for c in ("time_s", "x_cm", "est_x_cm", "r_c", "theta_deg", "blocked_s", "active_s", "p_e_final", "c_r", "c_w"):
+    for c in FLOAT_COLUMNS:
         if c in df.columns:
             df[c] = df[c].astype(float)
     return df

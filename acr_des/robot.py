@@ -1,13 +1,40 @@
 """The robot controller: the paper's two-layer FSM as one SimPy generator process.
 
-Top layer, each trip: enter with probability P_e (Active mode) or rest for T_r
-(Conservative mode); P_e moves by +/- dr after each trip, clamped to [0, 1]. Bottom layer:
-GoingToDig -> Digging -> GoingHome, with contact handling from every state but Resting.
-
 A robot's body is the run of cells lo..lo+len-1 in one lane; cells below 0 are home. It
-advances one cell per hop (one SimPy timeout). A hop into a held lane-cell is a contact
-with whoever holds it; wall contacts arrive as a hazard accumulated per cell travelled.
-There are no interrupts: a mid-run failure is a time compared once per hop.
+advances one cell per hop (one SimPy timeout). A hop into a held lane-cell is a contact with
+whoever holds it; wall contacts arrive as a hazard accumulated per cell travelled.
+
+States and the paper's algorithms (Algorithm 1 = the trip loops, Algorithm 2 = the contact):
+
+| state        | what the robot does                           | paper                               |
+|--------------|-----------------------------------------------|-------------------------------------|
+| at_home      | draws q < P_e: enter, else rest               | Alg. 1 ``if p < P_e(k)``            |
+| resting      | waits T_r at home; senses nothing             | Conservative mode                   |
+| going_to_dig | hops to the face; gives up after T_g;         | Alg. 1 ``while should_dig``,        |
+|              | waits at the face for digging room            | ``t > T_g``                         |
+| digging      | digs at the face (its lane's face cells)      | ``GrabsPellets``                    |
+| turning      | claims its turning room (both lanes over its  | the turn between the two loops      |
+|              | swept diagonal), backs up or waits for it     |                                     |
+| going_home   | hops home; P_e +/- dr on arrival              | Alg. 1 ``while should_go_home``     |
+| pushing      | Active Contact Response: pushes what is in    | Alg. 2 ``ActiveContactResponse()``  |
+|              | front toward home, one attempt per push_s     |                                     |
+| faulty       | a body on the lattice (fault.py)              |                                     |
+
+Every contact, in every state but resting, is one pass of Algorithm 2: **sense** (type
+misread, position noise), **map** (``ContactMap.update``), **respond** (``Policy.respond``:
+reversal, push or the default maneuver), **physics** (the robot carries the response out;
+the model moves faulty bodies), **record** (one contacts row). A contact between two active
+robots is sensed by both, each with its own draws, map and response; a wall or a faulty body
+only by the active robot.
+
+No interrupts (a SimPy interrupt costs about ten plain timeouts). A robot that is hit while
+it sits in a timeout (mid-hop, digging, waiting for room, turning, maneuvering, pushing,
+changing lane) senses, maps and records the contact at once, and its response is queued in
+``pending``; it carries it out at its next decision point: the next hop of a leg, or the end
+of its current dig, wait or turn. One response waits at a time: a reversal or a push queued
+is kept, a default maneuver queued is replaced by a later response. A hit that lands on the
+target lane of a lane change makes the change fail when its time is up (the robot slides back).
+A mid-run failure is a time compared once per hop.
 """
 
 from __future__ import annotations
@@ -18,37 +45,37 @@ from enum import IntEnum
 from typing import TYPE_CHECKING, Any
 
 from acr_des.contact_map import ContactMap, share_maps
-from acr_des.tunnel import FAULT_BASE, FREE, is_fault_code
+from acr_des.policies import Response, Sensed
+from acr_des.records import Contact, TimelineRow
+from acr_des.states import LABELS, State
+from acr_des.tunnel import FREE, LANES, is_fault_code
 
 if TYPE_CHECKING:
     from acr_des.model import Model
 
+__all__ = ["Robot", "State", "Leg", "Response", "WALL", "ROBOT", "FAULT"]
+
 ProcessGen = Generator[Any, Any, Any]
 
-
-class State(IntEnum):
-    AT_HOME = 0
-    RESTING = 1
-    GOING_TO_DIG = 2
-    DIGGING = 3
-    GOING_HOME = 4
-    FAULTY = 5
-
-    @property
-    def label(self) -> str:
-        return _LABELS[self]
-
-
-_LABELS = {s: s.name.lower() for s in State}
-
-# what a hop ran into
+# what a contact really was
 WALL, ROBOT, FAULT = "wall", "robot", "fault"
-# how a robot answered a contact
-PASSIVE, REVERSAL, ACTIVE = "passive", "reversal", "acr"
-# how a leg of a trip ended
-AT_FACE, REACHED_HOME, GAVE_UP, BROKE_DOWN = range(4)
+
+
+class Leg(IntEnum):
+    """How a leg of a trip ended."""
+
+    AT_FACE = 0
+    REACHED_HOME = 1
+    GAVE_UP = 2
+    BROKE_DOWN = 3
+
+
+AT_FACE, REACHED_HOME, GAVE_UP, BROKE_DOWN = Leg.AT_FACE, Leg.REACHED_HOME, Leg.GAVE_UP, Leg.BROKE_DOWN
+PASSIVE, REVERSAL, ACTIVE = Response.PASSIVE, Response.REVERSAL, Response.ACTIVE
 HOP_BATCH = 256  # hop times drawn at once per robot
-WALL_CONTACT = FREE - 10**9  # travel's marker for "a wall contact ended the free run"; no body has this code
+# travel's markers for what ended a free run; no body has these codes
+WALL_CONTACT = FREE - 10**9
+PENDING = FREE - 10**9 - 1
 
 
 class Robot:
@@ -66,10 +93,16 @@ class Robot:
         self.heading = 1
         self.state = State.AT_HOME
         self.p_e = p.entrance_initial
-        self.map = ContactMap(p.contact_map, p.tunnel_length_cm, p.robot_length_cm) if model.policy.uses_map else None
+        self.map = ContactMap.for_params(p) if model.policy.uses_map else None
         self.hazard = model.rng.contacts.exponential(1.0)
         self.fail_at = math.inf  # earliest time a pending failure could strike this robot (set by the model)
         self.failed = False
+        # physical sub-states: the other lane held during a lane change, the turning room held
+        self.side = -1
+        self.side_hit = False  # a body met the target lane of the lane change under way
+        self.turn_span: tuple[int, int] | None = None
+        self.turn_request = math.inf  # when it began to wait for turning room (priority)
+        self.pending: Response | None = None  # a response to a contact sensed while busy
         # counters for the robots table
         self.trips = self.successes = self.pellets = 0
         self.hops = self.waits = self.n_contacts = 0
@@ -81,8 +114,9 @@ class Robot:
         self._ih = HOP_BATCH  # empty: the first hop draws a batch
         self.blocked_s = 0.0
         self.active_s = 0.0  # finished trips; active_time() adds the one under way
-        self.beside_fault = False  # digging beside a faulty body in the face zone
         self._trip_start: float | None = None
+        self._timeline = model.records.timeline if p.record_timeline else None
+        self._last_row: tuple[int, int, int, int] | None = None
 
     # --- geometry ----------------------------------------------------------------------
 
@@ -94,7 +128,11 @@ class Robot:
         if not self.in_tunnel:
             return set()
         n = self.model.tunnel.n_cells
-        return {(self.lane, c) for c in range(max(self.lo, 0), min(self.lo + self.len, n))}
+        if self.turn_span is not None:
+            a, b = self.turn_span
+            return {(ln, c) for ln in range(LANES) for c in range(max(a, 0), min(b, n))}
+        lanes = (self.lane, self.side) if self.side >= 0 else (self.lane,)
+        return {(ln, c) for ln in lanes for c in range(max(self.lo, 0), min(self.lo + self.len, n))}
 
     def x_cm(self) -> float:
         """Centre of the body; 0 while at home."""
@@ -102,6 +140,10 @@ class Robot:
 
     def next_cell(self) -> int:
         return self.lo + self.len if self.heading > 0 else self.lo - 1
+
+    def front_x_cm(self) -> float:
+        """Where its front is: the contact point of a hop that meets a body."""
+        return (self.lo + self.len if self.heading > 0 else self.lo) * self._cell_cm
 
     # --- process -------------------------------------------------------------------------
 
@@ -116,43 +158,55 @@ class Robot:
                 # rounded so that ten steps of 0.1 land on 0 exactly, not on 1e-16
                 self.p_e = round(min(max(self.p_e + step, 0.0), 1.0), 12)
             else:
-                self.state = State.RESTING
+                self.set_state(State.RESTING)
                 yield from self.wait(p.rest_s)
+                self.set_state(State.AT_HOME)
 
     def trip(self) -> Generator[Any, Any, bool | None]:
         """One Active-mode trip. True if it brought pellets home, None if it broke down."""
         p, env, m = self.p, self.env, self.model
         self.trips += 1
         t0 = self._trip_start = env.now
-        self.state, self.heading, self.lo = State.GOING_TO_DIG, 1, -self.len
+        if self.map is not None:
+            self.map.resume(t0)  # Algorithm 1 decays the map inside the trip loops only
+        self.heading, self.lo = 1, -self.len
         self.lane = 0 if m.rng.decisions.uniform() < 0.5 else 1
+        self.set_state(State.GOING_TO_DIG)
         leg = yield from self.travel(t0)
         if leg == BROKE_DOWN:
             self._end_trip()
             return None
         carrying = 0
+        if leg == AT_FACE and (yield from self.settle()):
+            leg = GAVE_UP
         while leg == AT_FACE and m.diggers >= p.face_capacity:  # room to dig: wait, within T_g
             if env.now - t0 > p.give_up_s:
                 leg = GAVE_UP
                 break
+            start = env.now
             yield from self.wait(self.maneuver_s())
+            self.blocked_s += env.now - start
+            if (yield from self.settle()):
+                leg = GAVE_UP
         if leg == AT_FACE:
-            self.state = State.DIGGING
+            self.set_state(State.DIGGING)
             m.diggers += 1
-            slowdown = p.fault_physics.dig_beside_slowdown if self.beside_fault else 1.0
-            self.beside_fault = False
-            yield from self.wait(slowdown * m.rng.digging.exponential(p.dig_mean_s))
+            yield from self.wait(m.rng.digging.exponential(p.dig_mean_s))
             m.diggers -= 1
             if m.rng.digging.uniform() < p.dig_success_probability:
                 carrying = p.pellets_per_success
                 m.pellets_dug += carrying
-        yield from self.wait(p.turn_s)
-        self.state, self.heading = State.GOING_HOME, -1
+            yield from self.settle()
+        if self.pending is REVERSAL:  # already turning back
+            self.pending = None
+        yield from self.turn()
+        self.set_state(State.GOING_HOME)
         leg = yield from self.travel(t0)
         if leg == BROKE_DOWN:
             self._end_trip()
             return None
-        self.state = State.AT_HOME
+        self.pending = None  # home: a contact on the last hop needs no answer
+        self.set_state(State.AT_HOME)
         if carrying:
             self.pellets += carrying
             self.successes += 1
@@ -165,8 +219,11 @@ class Robot:
         return self.active_s + (now - self._trip_start if self._trip_start is not None else 0.0)
 
     def _end_trip(self) -> None:
-        self.active_s += self.env.now - self._trip_start  # type: ignore[operator]
+        now = self.env.now
+        self.active_s += now - self._trip_start  # type: ignore[operator]
         self._trip_start = None
+        if self.map is not None:
+            self.map.pause(now)
 
     def wait(self, dt: float) -> ProcessGen:
         self.waits += 1
@@ -176,11 +233,49 @@ class Robot:
         p = self.p
         return p.maneuver_min_s + (p.maneuver_max_s - p.maneuver_min_s) * self.model.rng.contacts.uniform()
 
-    def travel(self, t0: float) -> Generator[Any, Any, int]:
+    def settle(self) -> Generator[Any, Any, bool]:
+        """Carry out a response queued while busy, at a decision point outside a leg. True: reversal."""
+        resp = self.pending
+        if resp is None:
+            return False
+        self.pending = None
+        if resp is REVERSAL:
+            return True
+        start = self.env.now  # a default maneuver (a push needs a leg home: travel carries it out)
+        yield from self.wait(self.maneuver_s())
+        self.blocked_s += self.env.now - start
+        return False
+
+    # --- timeline ----------------------------------------------------------------------
+
+    def set_state(self, state: State) -> None:
+        self.state = state
+        if self._timeline is not None:
+            self.note()
+
+    def note(self, force: bool = False) -> None:
+        """A timeline row if (front cell, lane, heading, state) changed (or ``force``)."""
+        if self._timeline is None:
+            return
+        front = self.lo + self.len - 1 if self.heading > 0 else self.lo
+        key = (front, self.lane, self.heading, int(self.state))
+        if key == self._last_row and not force:
+            return
+        self._last_row = key
+        self._timeline.append(
+            TimelineRow(self.env.now, self.id, self.x_cm(), self.lane, self.heading, LABELS[self.state])
+        )
+
+    # --- legs ----------------------------------------------------------------------------
+
+    def travel(self, t0: float) -> Generator[Any, Any, Leg]:
         """Hop toward the face (heading +1) or home (-1) until the leg ends. The hot path.
 
         The inner loop hops while nothing happens, with its state in locals and hop times
-        drawn in batches: per hop it does one occupancy read, two writes and one timeout.
+        drawn in batches: per hop it does one occupancy read, two writes, one timeout and one
+        read of ``pending``. Anything that stops the free run (a contact, a queued response)
+        is handled outside it, and the run restarts from the robot's attributes, since a
+        push or a lane change may have moved the robot meanwhile.
         """
         m, env = self.model, self.env
         n, length, h, me = m.tunnel.n_cells, self.len, self.heading, self.id
@@ -191,9 +286,16 @@ class Robot:
         fail_at = self.fail_at
         limit = min(deadline, fail_at)  # before this time no clock check can end the leg
         timeout = env.timeout
+        timeline = self._timeline is not None
         hazard, hops, ih = self.hazard, self._hop_times, self._ih
         try:
             while True:
+                while self.pending is not None:  # one queued response at a time; more may come meanwhile
+                    start = env.now
+                    resp = yield from self.carry_out_pending()
+                    self.blocked_s += env.now - start
+                    if resp is REVERSAL:
+                        return GAVE_UP
                 lo, row = self.lo, occ[self.lane]
                 code = FREE
                 while True:  # free run; the two headings are written out to keep branches off it
@@ -232,6 +334,8 @@ class Robot:
                         lo -= 1
                     self.lo = lo
                     self.hops += 1
+                    if timeline:
+                        self.note()
                     if ih == HOP_BATCH:
                         hops, ih = self._draw_hop_times(), 0
                     yield timeout(hops[ih])
@@ -241,89 +345,90 @@ class Robot:
                     if hazard <= 0.0:
                         code = WALL_CONTACT
                         break
+                    if self.pending is not None:  # hit during the hop
+                        code = PENDING
+                        break
+                if code == PENDING:
+                    continue
                 if code == WALL_CONTACT:
                     hazard = m.rng.contacts.exponential(1.0)
-                    if (yield from self.contact(WALL, FREE)) == REVERSAL:
-                        return GAVE_UP
+                    resp = yield from self.contact(WALL, FREE)
                 else:
-                    true_type = FAULT if is_fault_code(code) else ROBOT
-                    if (yield from self.contact(true_type, code)) == REVERSAL:
-                        return GAVE_UP
-                    if h > 0 and self._beside_fault_at_face():
-                        self.beside_fault = True
-                        return AT_FACE
+                    resp = yield from self.contact(FAULT if is_fault_code(code) else ROBOT, code)
+                if resp is REVERSAL:
+                    return GAVE_UP
         finally:  # runs when a leg ends; a leg cut off by the end of the run needs nothing saved
             self.hazard, self._hop_times, self._ih = hazard, hops, ih
-
-    def _beside_fault_at_face(self) -> bool:
-        """Still blocked by a faulty body inside the face zone, with room to dig: dig beside it.
-
-        A body at the face must leave some way to dig, or every policy would score zero; the
-        dig beside it is slower (``fault_physics.dig_beside_slowdown``), and every approach is
-        a contact with it first (map, reversal draw, nudge), so it still obstructs.
-        """
-        m = self.model
-        nxt = self.lo + self.len
-        if not m.face_cell <= nxt < m.tunnel.n_cells or m.diggers >= self.p.face_capacity:
-            return False
-        return is_fault_code(m.tunnel.occ[self.lane][nxt])
 
     def _draw_hop_times(self) -> list[float]:
         p = self.p
         u = self.model.rng.motion.batch(HOP_BATCH)
         return ((p.cell_cm / p.speed_cm_s) * (1.0 + p.hop_jitter * (2.0 * u - 1.0))).tolist()
 
-    # --- contacts ------------------------------------------------------------------------
+    # --- contacts: sense -> respond -> physics -> record ----------------------------------
 
-    def contact(self, true_type: str, code: int) -> Generator[Any, Any, str]:
-        """Sense, update the map, choose a response (Algorithm 2) and carry it out."""
-        m, p, env = self.model, self.p, self.env
-        start = env.now
+    def sense(self, true_type: str, x_true: float) -> Response:
+        """Sense one contact, update the map, choose the response (Algorithm 2), record it."""
+        m, now = self.model, self.env.now
         sensing = m.rng.sensing
         sensed_robot = true_type != WALL
         if sensing.uniform() < self._misread:
             sensed_robot = not sensed_robot
-        x_true = (self.lo + self.len if self.heading > 0 else self.lo) * self._cell_cm
         est_x = x_true + self._position_sd * sensing.normal()
         r_c = math.nan
         if self.map is not None:
-            r_c = self.map.update(start, est_x, sensed_robot)
-        u = m.rng.decisions.uniform()
-        if self.state == State.GOING_TO_DIG and sensed_robot and u < p.reversal_probability:
-            response = REVERSAL
-        elif self.state == State.GOING_HOME and sensed_robot and m.policy.pushes(r_c, u):
-            response = ACTIVE
-        else:
-            response = PASSIVE
-        if true_type == FAULT and response != ACTIVE:
-            m.passive_nudge(self, code)
-        elif true_type == ROBOT and m.policy.shares_maps:
-            other = m.robots[code]
-            if self.map is not None and other.map is not None:
-                share_maps(self.map, other.map, start, p.share_weight)
+            r_c = self.map.update(now, est_x, sensed_robot)
+        sensed = Sensed.ROBOT if sensed_robot else Sensed.WALL
+        response = m.policy.respond(self.state, sensed, r_c, m.rng.decisions.uniform())
         self.n_contacts += 1
-        m.records.contacts.append(  # columns: records.COLUMNS["contacts"]
-            (
-                start,
-                self.id,
-                _LABELS[self.state],
-                true_type,
-                "robot" if sensed_robot else "wall",
-                x_true,
-                est_x,
-                r_c,
-                response,
-            )
+        m.records.contacts.append(
+            Contact(now, self.id, LABELS[self.state], true_type, sensed.value, x_true, est_x, r_c, response.value)
         )
-        if response == PASSIVE:
-            yield from self.wait(self.maneuver_s())
-            if true_type != WALL:
-                yield from self.get_around()
-        elif response == ACTIVE:
-            m.acr_activations += 1
-            yield from self.push_until_clear()
+        return response
+
+    def contact(self, true_type: str, code: int) -> Generator[Any, Any, Response]:
+        """The mover's side of a contact: sense, let the other body feel it, carry out the response."""
+        m, env = self.model, self.env
+        start = env.now
+        x_true = self.front_x_cm()
+        response = self.sense(true_type, x_true)
+        if true_type == ROBOT:
+            other = m.robots[code]
+            other.hit(self, x_true)
+            if m.policy.shares_maps and self.map is not None and other.map is not None:
+                share_maps(self.map, other.map, start, self.p.share_weight)
+        elif true_type == FAULT and response is not ACTIVE:
+            m.passive_nudge(self, code)
+        yield from self.carry_out(response, true_type != WALL)
         self.blocked_s += env.now - start
         return response
+
+    def hit(self, mover: Robot, x_true: float) -> None:
+        """Another robot ran into this one (or pushed it): sense now, answer at the next decision point."""
+        response = self.sense(ROBOT, x_true)
+        if self.pending is None or self.pending is PASSIVE:
+            self.pending = response
+        if self.side >= 0 and mover.lane == self.side:
+            self.side_hit = True
+
+    def carry_out(self, response: Response, body: bool) -> ProcessGen:
+        if response is PASSIVE:
+            yield from self.wait(self.maneuver_s())
+            if body:
+                yield from self.get_around()
+        elif response is ACTIVE:
+            self.model.acr_activations += 1
+            yield from self.push()
+        # a reversal ends the leg: the caller turns the robot around
+
+    def carry_out_pending(self) -> Generator[Any, Any, Response]:
+        resp = self.pending
+        assert resp is not None
+        self.pending = None
+        yield from self.carry_out(resp, body=True)
+        return resp
+
+    # --- physics of the robot's own moves --------------------------------------------------
 
     def get_around(self) -> ProcessGen:
         """After a default maneuver: change lane, or squeeze past a two-lane faulty body.
@@ -338,22 +443,36 @@ class Robot:
         if is_fault_code(code):
             fault = m.fault_by_code[code]
             if fault.blocks_both_lanes:
-                if m.rng.faults.uniform() < fault.squeeze_probability():
-                    cells = self.squeeze_past(fault.lo, fault.hi)
+                if m.rng.faults.uniform() < fault.squeeze_probability(self.lane):
+                    cells = self.squeeze_past(*fault.span(self.lane))
                     if cells:
                         self.hops += cells
                         yield from self.wait(cells * self.p.cell_cm / self.p.speed_cm_s)
                 return
-        self.change_lane()
+        yield from self.change_lane()
 
-    def change_lane(self) -> bool:
+    def change_lane(self) -> Generator[Any, Any, bool]:
+        """Slide into the other lane: it must be free over the body; the slide takes lane_change_s.
+
+        The robot holds both lanes while it slides (the exclusion invariant holds throughout).
+        If another robot runs into its target-lane cells meanwhile (both sense it), the change
+        fails: the robot slides back when its time is up and answers that contact.
+        """
         t, other = self.model.tunnel, 1 - self.lane
-        hi = self.lo + self.len
-        if not t.span_free(other, self.lo, hi):
+        lo, hi = self.lo, self.lo + self.len
+        if not t.span_free(other, lo, hi):
             return False
-        t.clear(self.lane, self.lo, hi, self.id)
-        t.fill(other, self.lo, hi, self.id)
+        t.fill(other, lo, hi, self.id)
+        self.side, self.side_hit = other, False
+        self.note(force=True)
+        yield from self.wait(self.model.lane_change_s)
+        self.side = -1
+        if self.side_hit:
+            t.clear(other, lo, hi, self.id)
+            return False
+        t.clear(self.lane, lo, hi, self.id)
         self.lane = other
+        self.note()
         return True
 
     def squeeze_past(self, f_lo: int, f_hi: int) -> int:
@@ -367,23 +486,134 @@ class Robot:
         t.fill(self.lane, new_lo, new_lo + self.len, self.id)
         moved = abs(new_lo - self.lo)
         self.lo = new_lo
+        self.note()
         return moved
 
-    def push_until_clear(self) -> ProcessGen:
-        """Active Contact Response: push toward home until the way is clear or T_g passes."""
+    def shift(self, direction: int) -> bool:
+        """Move one cell along ``direction`` (pushed, or backing up) if the cell there is free."""
+        if self.side >= 0 or self.turn_span is not None or not self.in_tunnel:
+            return False
+        t = self.model.tunnel
+        row = t.occ[self.lane]
+        if direction < 0:
+            new = self.lo - 1
+            if new >= 0:
+                if row[new] != FREE:
+                    return False
+                row[new] = self.id
+            row[self.lo + self.len - 1] = FREE
+        else:
+            new = self.lo + self.len
+            if new >= t.n_cells or row[new] != FREE:
+                return False
+            row[new] = self.id
+            if self.lo >= 0:
+                row[self.lo] = FREE
+        self.lo += direction
+        self.hops += 1
+        self.note()
+        return True
+
+    def push(self) -> ProcessGen:
+        """Active Contact Response: push what is in front, one attempt per push_s.
+
+        Stops when the way is clear, when the body pushed has moved away (something else is
+        in front, or nothing), or after T_g without that (then the default maneuver).
+        """
         m, p, env = self.model, self.p, self.env
         start = env.now
+        resume = self.state
+        self.set_state(State.PUSHING)
         push_s, tunnel = p.fault_physics.push_s, m.tunnel
-        while True:  # one attempt per push_s; this loop is a third of a paper run's events
-            self.waits += 1
-            yield env.timeout(push_s)
-            code = tunnel.occupant(self.lane, self.next_cell())
-            if code <= FAULT_BASE:  # a faulty body: push it
-                m.active_push(self, code)
+        target = tunnel.occupant(self.lane, self.next_cell())
+        try:
+            while True:
+                yield from self.wait(push_s)
                 code = tunnel.occupant(self.lane, self.next_cell())
-            if code == FREE:
-                return
-            if env.now - start >= p.give_up_s:  # no progress: fall back to the default maneuver
-                yield from self.wait(self.maneuver_s())
-                yield from self.get_around()
-                return
+                if code == FREE or code != target:
+                    return
+                if is_fault_code(code):
+                    m.push_fault(self, code)
+                else:
+                    m.push_robot(self, m.robots[code])
+                if tunnel.occupant(self.lane, self.next_cell()) != target:
+                    return
+                if env.now - start >= p.give_up_s:  # no progress: fall back to the default maneuver
+                    self.set_state(resume)
+                    yield from self.wait(self.maneuver_s())
+                    yield from self.get_around()
+                    return
+        finally:
+            self.set_state(resume)
+
+    # --- turning -------------------------------------------------------------------------
+
+    def turn_room(self) -> tuple[int, int]:
+        """Cells lo..hi-1 (both lanes) a turn in place sweeps: the swept diagonal around the centre."""
+        extra = self.model.turn_cells - self.len
+        a = self.lo - extra // 2
+        if self.heading < 0:
+            a -= extra % 2  # an odd extra cell goes to the front
+        return a, a + self.model.turn_cells
+
+    def turn(self) -> ProcessGen:
+        """Turn around in place: claim the turning room in both lanes for turn_s, then head back.
+
+        While the room is held by others the robot backs up a cell at a time (driving backward
+        at cruising speed) if the body in the way will stay put, else waits a default maneuver
+        for it to pass; either way it senses whatever runs into it. Two robots side by side at
+        the face, both waiting to turn, would wait for each other: the one that asked later
+        backs away. A robot that is still waiting after the longest default maneuver backs up
+        whatever holds its room (what it waits for is stuck too). At home it turns freely.
+        """
+        m, env, tunnel = self.model, self.env, self.model.tunnel
+        start = env.now
+        self.set_state(State.TURNING)
+        self.turn_request = start
+        occ, n, me = tunnel.occ, tunnel.n_cells, self.id
+        both = m.turn_both_lanes
+        while True:
+            a, b = self.turn_room()
+            lo_c, hi_c = max(a, 0), min(b, n)
+            if self.lo + self.len <= 0:  # wholly at home: room for everyone
+                hi_c = lo_c
+            lanes = range(LANES) if both else (self.lane,)
+            blockers = {o for ln in lanes for o in occ[ln][lo_c:hi_c] if o != FREE and o != me}
+            if not blockers:
+                break
+            stuck = env.now - start >= self.p.maneuver_max_s  # what it waits for is stuck as well
+            if (stuck or any(self._should_back_up(o) for o in blockers)) and self.shift(-self.heading):
+                yield from self.wait(self.p.cell_cm / self.p.speed_cm_s)
+                continue
+            yield from self.wait(self.maneuver_s())
+        self.turn_request = math.inf
+        lanes = range(LANES) if both else (self.lane,)
+        if hi_c > lo_c:
+            for ln in lanes:
+                tunnel.fill(ln, lo_c, hi_c, me)
+            self.turn_span = (a, b)
+        self.blocked_s += env.now - start
+        self.note(force=True)
+        yield from self.wait(self.p.turn_s)
+        if self.turn_span is not None:
+            for ln in lanes:
+                tunnel.clear(ln, lo_c, hi_c, me)
+            tunnel.fill(self.lane, self.lo, self.lo + self.len, me)
+            self.turn_span = None
+        self.heading = -self.heading
+        self.note()
+
+    def _should_back_up(self, blocker: int) -> bool:
+        """Back away from a body that will stay put; wait for one that is passing by.
+
+        A faulty body, a digging or pushing robot, and a robot turning (or waiting to turn,
+        if it asked first) stay where they are: backing up is the way out. A robot on the
+        move will pass (backing up beside it would keep pace with it), and a robot waiting
+        to turn that asked later backs away itself.
+        """
+        if is_fault_code(blocker):
+            return True
+        other = self.model.robots[blocker]
+        if other.state == State.TURNING:
+            return (other.turn_request, other.id) < (self.turn_request, self.id)
+        return other.state not in (State.GOING_TO_DIG, State.GOING_HOME)

@@ -49,7 +49,9 @@ def configs(draw: st.DrawFn) -> tuple[Params, int]:
                 Fault(robot=draw(st.integers(0, n - 1)), at_s=draw(st.floats(0.0, duration)), theta_deg=theta)
             )
     over = {
-        "policy": draw(st.sampled_from(["baseline", "acr", "acr_share"])),
+        "policy": draw(st.sampled_from(["baseline", "acr", "acr_share", "push_always", "push_fixed"])),
+        "contact_trigger": draw(st.sampled_from(["robot_sensed", "any"])),
+        "fixed_push_probability": draw(prob),
         "n_robots": n,
         "duration_s": duration,
         "tunnel_length_cm": length,
@@ -79,15 +81,12 @@ def configs(draw: st.DrawFn) -> tuple[Params, int]:
         "contact_map.w_wall": draw(prob),
         "sensing.misread_probability": draw(prob),
         "sensing.position_noise_cm": draw(st.floats(0.0, 50.0)),
-        "fault_physics.two_lane_deg": draw(st.floats(1.0, 90.0)),
-        "fault_physics.squeeze_perpendicular": draw(prob),
-        "fault_physics.squeeze_at_threshold": draw(prob),
+        "fault_physics.squeeze_no_gap": draw(prob),
         "fault_physics.nudge_going_to_dig": draw(prob),
         "fault_physics.nudge_going_home": draw(prob),
-        "fault_physics.nudge_rotation_sd_deg": draw(st.floats(0.0, 45.0)),
         "fault_physics.push_s": draw(st.floats(0.1, 5.0)),
         "fault_physics.push_success": draw(prob),
-        "fault_physics.push_rotation_deg": draw(st.floats(0.0, 45.0)),
+        "contact_map.decay_during": draw(st.sampled_from(["trips", "always"])),
     }
     try:
         p = Params().with_overrides(over)
@@ -113,8 +112,15 @@ def check_bodies(m: Model) -> None:
     for r in m.robots:
         cells = r.cells()
         if r.in_tunnel:
-            want = {(r.lane, c) for c in range(max(r.lo, 0), min(r.lo + r.len, n))}
-            assert cells == want and r.lo + r.len <= n, f"robot {r.id} at lo = {r.lo}"
+            body = {(r.lane, c) for c in range(max(r.lo, 0), min(r.lo + r.len, n))}
+            if r.turn_span is not None:  # turning: both lanes over its turning room
+                a, b = r.turn_span
+                want = {(ln, c) for ln in (0, 1) for c in range(max(a, 0), min(b, n))}
+            elif r.side >= 0:  # changing lane: both lanes over its body
+                want = body | {(r.side, c) for c, _ in ((c, 0) for _, c in body)}
+            else:
+                want = body
+            assert body <= cells and cells == want and r.lo + r.len <= n, f"robot {r.id} at lo = {r.lo}"
         assert not cells & fault_cells, f"robot {r.id} inside a faulty body"
     for lane in (0, 1):
         for c, code in enumerate(m.tunnel.occ[lane]):
@@ -289,7 +295,7 @@ def test_zero_maneuver_time_is_rejected_and_a_short_one_advances() -> None:
             "maneuver_max_s": 0.05,
             "reversal_probability": 0.0,
             "faults": [Fault(x_cm=150.0, theta_deg=90.0)],
-            "fault_physics.squeeze_perpendicular": 0.0,
+            "fault_physics.squeeze_no_gap": 0.0,
             "fault_physics.nudge_going_to_dig": 0.0,
             "duration_s": 100.0,
         }
