@@ -5,6 +5,9 @@ shared machine; each figure is the median of several repeats.
 
     python bench/bench_replicate.py            # about a minute
     python bench/bench_replicate.py --profile  # also where a paper replicate's time goes
+    python bench/bench_replicate.py --compare-with OLD_CHECKOUT   # cost per cell-move against
+        # another source tree (e.g. `git worktree add --detach /tmp/old <commit>`), measured in
+        # alternation in subprocesses on the same seeds
 """
 
 from __future__ import annotations
@@ -12,8 +15,10 @@ from __future__ import annotations
 import argparse
 import cProfile
 import io
+import os
 import pstats
 import statistics
+import subprocess
 import sys
 import time
 
@@ -38,6 +43,47 @@ def bare_simpy(n_robots: int, moves_per_robot: int, hop_s: float) -> float:
     return time.perf_counter() - t0
 
 
+_PER_MOVE = """
+import sys, time
+from acr_des import load_scenario, run_replicate
+p = load_scenario("paper")
+for pol in sys.argv[2].split(","):
+    q = p.with_overrides({"policy": pol})
+    run_replicate(q, seed=0)  # warm up imports and caches
+    wall = moves = 0.0
+    for s in range(int(sys.argv[1])):
+        r = run_replicate(q, seed=s)
+        wall += r.summary["wall_s"]
+        moves += r.summary["cell_moves"]
+    print(pol, wall / moves)
+"""
+
+
+def per_move_in(src: str, seeds: int, policies: str) -> dict[str, float]:
+    """Wall s per cell-move of paper replicates, running the package found under ``src``."""
+    env = {**os.environ, "PYTHONPATH": src}
+    out = subprocess.run(
+        [sys.executable, "-c", _PER_MOVE, str(seeds), policies], env=env, capture_output=True, text=True, check=True
+    )
+    return {line.split()[0]: float(line.split()[1]) for line in out.stdout.splitlines()}
+
+
+def compare(old_src: str, repeats: int, seeds: int) -> None:
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    policies = "baseline,acr"
+    new: dict[str, list[float]] = {}
+    old: dict[str, list[float]] = {}
+    for _ in range(repeats):  # alternate, so drifts of a shared machine hit both alike
+        for k, v in per_move_in(here, seeds, policies).items():
+            new.setdefault(k, []).append(v)
+        for k, v in per_move_in(old_src, seeds, policies).items():
+            old.setdefault(k, []).append(v)
+    print(f"\n[cell-move cost against {old_src}] paper scenario, seeds 0..{seeds - 1}, median of {repeats}")
+    for pol in policies.split(","):
+        n, o = statistics.median(new[pol]), statistics.median(old[pol])
+        print(f"{pol:>10}: this tree {1e6 * n:.2f} us, other {1e6 * o:.2f} us per cell-move: ratio {n / o:.2f}")
+
+
 def median_time(fn, repeats: int) -> float:
     return statistics.median(fn() for _ in range(repeats))
 
@@ -48,7 +94,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--profile", action="store_true")
     ap.add_argument("--sizes", default="4,64,512,2048")
     ap.add_argument("--scaling-duration", type=float, default=200.0, help="simulated seconds per scaling run")
+    ap.add_argument("--compare-with", metavar="SRC", help="another source tree to compare the cell-move cost with")
+    ap.add_argument("--compare-seeds", type=int, default=10)
+    ap.add_argument("--only-compare", action="store_true", help="skip everything but --compare-with")
     a = ap.parse_args(argv)
+    if a.compare_with:
+        compare(a.compare_with, a.repeats, a.compare_seeds)
+        if a.only_compare:
+            return 0
     print(f"acr_des {__version__}, simpy {simpy.__version__}, numpy {np.__version__}, python {sys.version.split()[0]}")
 
     # 1. a paper replicate

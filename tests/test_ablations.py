@@ -1,0 +1,90 @@
+"""The policies as strategies: respond() tables, and that they differ in nothing else."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from conftest import quiet_params
+
+from acr_des import Params, run_replicate
+from acr_des.policies import ACR, Baseline, PushAlways, PushFixed, Response, Sensed, make_policy
+from acr_des.states import State
+
+P, R, A = Response.PASSIVE, Response.REVERSAL, Response.ACTIVE
+ROBOT, WALL = Sensed.ROBOT, Sensed.WALL
+NAMES = ("baseline", "acr", "acr_share", "push_always", "push_fixed")
+
+
+@pytest.mark.parametrize(
+    ("policy", "r_c", "u", "home_robot"),
+    [
+        (Baseline(), 0.9, 0.1, P),
+        (ACR(), 0.9, 0.1, A),
+        (ACR(), 0.9, 0.95, P),
+        (ACR(), math.nan, 0.0, P),  # NaN never exceeds a draw
+        (PushAlways(), math.nan, 0.999, A),
+        (PushFixed(probability=0.69), math.nan, 0.68, A),
+        (PushFixed(probability=0.69), math.nan, 0.70, P),
+    ],
+)
+def test_respond_table(policy, r_c: float, u: float, home_robot: Response) -> None:  # type: ignore[no-untyped-def]
+    """Going home: push or not by policy; every other state answers as every policy does."""
+    assert policy.respond(State.GOING_HOME, ROBOT, r_c, u) == home_robot
+    assert policy.respond(State.GOING_HOME, WALL, r_c, u) == P  # trigger: robot-sensed contacts only
+    for state in (State.DIGGING, State.TURNING, State.PUSHING):
+        assert policy.respond(state, ROBOT, r_c, u) == P
+    rev = R if u < policy.reversal_probability else P
+    assert policy.respond(State.GOING_TO_DIG, ROBOT, r_c, u) == rev
+    assert policy.respond(State.GOING_TO_DIG, WALL, r_c, u) == P
+
+
+def test_trigger_any_lets_wall_contacts_reverse_and_push() -> None:
+    for name in NAMES:
+        pol = make_policy(Params(policy=name, contact_trigger="any"))
+        base = make_policy(Params(policy=name))
+        for state in (State.GOING_TO_DIG, State.GOING_HOME):
+            for u in (0.01, 0.5, 0.99):
+                assert pol.respond(state, WALL, 1.0, u) == base.respond(state, ROBOT, 1.0, u)
+
+
+def test_make_policy_reads_its_parameters() -> None:
+    p = Params(policy="push_fixed", fixed_push_probability=0.25, reversal_probability=0.5)
+    pol = make_policy(p)
+    assert isinstance(pol, PushFixed) and pol.probability == 0.25 and pol.reversal_probability == 0.5
+    assert [make_policy(Params(policy=n)).uses_map for n in NAMES] == [False, True, True, False, False]
+
+
+def test_same_seed_same_environment_when_no_contact_triggers() -> None:
+    """One robot, no fault, walls sensed without error: no contact can trigger a push, so every
+    policy must produce the very same run from the same seed (same noise, no bonus anywhere)."""
+    p = quiet_params(n_robots=1, wall_contact_rate=0.05, wall_contact_rate_face=0.1, hop_jitter=0.2)
+    p = p.with_overrides({"maneuver_max_s": 5.0, "dig_success_probability": 0.7, "duration_s": 900.0})
+    runs = {n: run_replicate(p.with_overrides({"policy": n}), 21) for n in NAMES}
+    ref = runs["baseline"]
+    assert len(ref.contacts) > 5 and len(ref.deposits) > 3
+    for n, r in runs.items():
+        assert r.deposits.time_s.tolist() == ref.deposits.time_s.tolist(), n
+        assert r.contacts.drop(columns="r_c").equals(ref.contacts.drop(columns="r_c")), n
+        assert r.summary["acr_activations"] == 0
+
+
+def test_a_push_costs_time_whatever_is_in_front() -> None:
+    """Every wall contact misread as a robot on the way home: push_always pushes (nothing in
+    front: one attempt, push_s), Baseline maneuvers. The same contacts, the same draws: with
+    push_s longer than any maneuver, push_always is slower, never faster."""
+    p = quiet_params(
+        n_robots=1,
+        wall_contact_rate=0.05,
+        wall_contact_rate_face=0.05,
+        duration_s=600.0,
+        **{"sensing.misread_probability": 1.0, "fault_physics.push_s": 6.0},
+    )
+    base = run_replicate(p.with_overrides({"policy": "baseline"}), 5)
+    push = run_replicate(p.with_overrides({"policy": "push_always"}), 5)
+    home = push.contacts[push.contacts.state == "going_home"]
+    assert len(home) > 0 and set(home.response) == {"acr"}
+    first = min(len(base.deposits), len(push.deposits))
+    assert first >= 1
+    delays = push.deposits.time_s.iloc[:first].to_numpy() - base.deposits.time_s.iloc[:first].to_numpy()
+    assert (delays > 0).all()
