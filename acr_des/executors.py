@@ -13,9 +13,42 @@ or every result, so its memory stays flat in the number of tasks.
 from __future__ import annotations
 
 import os
+import sys
+import threading
+import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Protocol
+
+
+class WorkerDied(RuntimeError):
+    """A worker process died mid-task (killed by a signal, the out-of-memory killer, ...)."""
+
+
+def _exit_with_parent(parent: int) -> None:
+    """Pool-worker initializer: end this worker when the process that started it dies.
+
+    On Linux the kernel sends SIGKILL when the parent dies (PR_SET_PDEATHSIG); elsewhere, and
+    as a backstop, a daemon thread checks every half second that the parent is still ours.
+    """
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+            import signal
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent:  # the parent died before the line above took effect
+        os._exit(1)
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
 
 
 class Executor(Protocol):
@@ -65,17 +98,25 @@ class ProcessExecutor:
     def __init__(self, workers: int | None = None, in_flight_per_worker: int = 4) -> None:
         self.workers = workers or os.cpu_count() or 1
         self._limit = self.workers * in_flight_per_worker
-        self._pool = ProcessPoolExecutor(max_workers=self.workers)
+        self._pool = ProcessPoolExecutor(
+            max_workers=self.workers, initializer=_exit_with_parent, initargs=(os.getpid(),)
+        )
 
     def imap_unordered(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
         def wait_any(pending: set[Future]) -> tuple[set[Future], set[Future]]:
             done, rest = wait(pending, return_when=FIRST_COMPLETED)
             return set(done), set(rest)
 
-        return _bounded(lambda t: self._pool.submit(fn, t), tasks, self._limit, wait_any)
+        try:
+            yield from _bounded(lambda t: self._pool.submit(fn, t), tasks, self._limit, wait_any)
+        except BrokenProcessPool:
+            raise WorkerDied("a worker process died (killed by a signal, e.g. the out-of-memory killer)") from None
 
     def close(self) -> None:
-        self._pool.shutdown(wait=True, cancel_futures=True)
+        try:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+        except BrokenProcessPool:
+            pass
 
 
 class DaskExecutor:
@@ -110,7 +151,12 @@ class DaskExecutor:
             return set(done), set(rest)
 
         # pure=False: two equal tasks are still two tasks (they never are here, but be explicit)
-        return _bounded(lambda t: self._client.submit(fn, t, pure=False), tasks, self._limit, wait_any)
+        try:
+            yield from _bounded(lambda t: self._client.submit(fn, t, pure=False), tasks, self._limit, wait_any)
+        except Exception as e:
+            if type(e).__name__ == "KilledWorker":
+                raise WorkerDied(f"a Dask worker died running a task ({e})") from None
+            raise
 
     def close(self) -> None:
         self._client.close()

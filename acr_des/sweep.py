@@ -2,19 +2,30 @@
 
 A design is a grid (a dict of parameter name to list of values; its Cartesian product, last
 name fastest) or any DataFrame of parameter rows (a Latin hypercube, a Sobol design, ...).
-Replicate ``rep`` of design row ``row`` runs with ``SeedSequence(root_seed, spawn_key=(row, rep))``,
-so every result row can be rerun alone (:func:`rerun`) and gives the same numbers.
+Values may be anything ``Params`` accepts, ``Fault`` objects (or lists or tables of them) for
+``faults`` included.
+
+Seeds: replicate ``rep`` of design row ``row`` runs with
+``SeedSequence(root_seed, spawn_key=(seed_group, rep))``. By default ``seed_group`` is the
+row. With ``seed_by=(columns...)`` it is the index of the row's configuration (its values in
+those columns, numbered in order of first appearance), so rows that differ only elsewhere (the
+policy, say) share their seeds: common random numbers. Every result row can be rerun alone
+(:func:`rerun`) and gives the same numbers.
 
 On disk (``out``)::
 
-    sweep.json                       manifest: version, root seed, replicates, base params, design
-    summary/part-*.parquet           one row per replicate (columns: see :func:`run`)
-    tables/<name>/part-*.parquet     per-replicate tables when asked (``tables=("deposits", ...)``)
+    .lock                            held (flock) while a sweep writes here: one writer at a time
+    sweep.json                       manifest: version, root seed, replicates, seeding, tables, base, design
+    summary/part-<id>.parquet        one row per replicate (columns: see :func:`run`)
+    tables/<name>/part-<id>.parquet  per-replicate tables when asked (``tables=("deposits", ...)``)
 
-Parts are written under a temporary name and renamed, so a part is on disk whole or not at
-all; ``resume=True`` skips every (row, replicate) already on disk, so a sweep killed at any
-moment and resumed ends with every replicate exactly once. A replicate that raises becomes a
-row with ``status = "error"`` and its message; the sweep goes on.
+A part commits as a unit: its tables are written first, each under a temporary name renamed
+into place, and its summary last, under the same ``<id>``. A table part without its summary
+(a flush that failed half way) is ignored by :func:`load` and removed on resume, and the
+buffer of a failed flush is never written again. ``resume=True`` skips every (row, replicate)
+already on disk, so a sweep killed at any moment and resumed ends with every replicate
+exactly once. A replicate that raises, or runs past ``time_limit_s``, becomes a row with
+``status = "error"`` and its message; the sweep goes on.
 """
 
 from __future__ import annotations
@@ -24,36 +35,42 @@ import itertools
 import json
 import math
 import os
+import sys
 import time
 import traceback
 import uuid
 from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from acr_des import __version__
-from acr_des.executors import check_scheduler, make_executor
+from acr_des import __version__, jsonio
+from acr_des.executors import Executor, WorkerDied, check_scheduler, make_executor
 from acr_des.experiment import SUMMARY_DOC, run_replicate
-from acr_des.params import ParamError, Params
+from acr_des.lock import LOCK_NAME, FolderBusy, FolderLock
+from acr_des.params import Fault, ParamError, Params
+from acr_des.timeout import ReplicateTimeout, wall_limit
 
 ID_COLUMNS: dict[str, str] = {
     "row": "design row (0-based)",
     "replicate": "replicate within the row (0-based)",
-    "root_seed": "the sweep's root seed; the replicate ran with SeedSequence(root_seed, spawn_key=(row, replicate))",
+    "root_seed": "the sweep's root seed",
+    "seed_group": "the replicate ran with SeedSequence(root_seed, spawn_key=(seed_group, replicate)); seed_group "
+    "is the row, or with seed_by the index of the row's configuration",
     "params_hash": "first 16 hex digits of the SHA-256 of the parameters' canonical JSON (params_hash())",
-    "status": "ok, or error if the replicate raised",
+    "status": "ok, or error if the replicate raised or ran past time_limit_s",
     "error": "the exception (type: message) for an error row, else empty",
 }
-TABLE_NAMES = ("deposits", "contacts", "fault_track", "robots", "trajectory", "maps")
+TABLE_NAMES = ("deposits", "contacts", "fault_track", "robots", "trajectory", "maps", "timeline")
 MANIFEST = "sweep.json"
+QUARANTINE = "quarantine"
 
 
 class SweepError(ValueError):
-    """A sweep cannot start as asked (bad design, or an output folder that does not match)."""
+    """A sweep cannot start or go on as asked (bad design, an output folder that does not match)."""
 
 
 # --- parameters, hashes, seeds ----------------------------------------------------------------
@@ -65,9 +82,9 @@ def params_hash(p: Params) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def seed_for(root_seed: int, row: int, replicate: int) -> np.random.SeedSequence:
-    """The seed of replicate ``replicate`` of design row ``row``."""
-    return np.random.SeedSequence(root_seed, spawn_key=(row, replicate))
+def seed_for(root_seed: int, seed_group: int, replicate: int) -> np.random.SeedSequence:
+    """The seed of replicate ``replicate`` of seed group ``seed_group`` (the row by default)."""
+    return np.random.SeedSequence(root_seed, spawn_key=(seed_group, replicate))
 
 
 def _json_default(v: Any) -> Any:
@@ -97,21 +114,28 @@ def _coerce(value: Any, like: Any) -> Any:
     value = _plain(value)
     if isinstance(like, bool) or isinstance(value, bool):
         return value
-    if isinstance(like, float) and isinstance(value, int):
+    if isinstance(like, float) and isinstance(value, int) and abs(value) <= 2**53:
         return float(value)
     if isinstance(like, int) and isinstance(value, float) and value.is_integer():
         return int(value)
     return value
 
 
+def _is_nan(v: Any) -> bool:
+    return isinstance(v, (float, np.floating)) and math.isnan(v)
+
+
 def expand_design(design: Mapping[str, Sequence[Any]] | pd.DataFrame) -> pd.DataFrame:
     """The design as a DataFrame with one row per parameter combination (index 0..n-1).
 
     A dict is a grid: the Cartesian product of its lists, the last name varying fastest. A
-    DataFrame is taken as it is (its columns are parameter names). An empty dict is one row
-    of the base parameters.
+    DataFrame is taken as it is (its columns are parameter names; NaN or None in a cell keeps
+    the base's value). An empty dict is one row of the base parameters. A grid value of NaN
+    is an error (it would silently mean "the base's value").
     """
     if isinstance(design, pd.DataFrame):
+        if design.empty and len(design.columns) == 0 and len(design.index) == 0:
+            raise SweepError("design: the DataFrame has no rows (give at least one, or a dict grid)")
         return design.reset_index(drop=True)
     if not isinstance(design, Mapping):
         raise SweepError(
@@ -122,6 +146,8 @@ def expand_design(design: Mapping[str, Sequence[Any]] | pd.DataFrame) -> pd.Data
         values = design[name]
         if isinstance(values, (str, bytes)) or not isinstance(values, Sequence) or len(values) == 0:
             raise SweepError(f"design[{name!r}] must be a non-empty list of values, got {values!r}")
+        if any(_is_nan(v) for v in values):
+            raise SweepError(f"design[{name!r}] holds nan: give a number (leave the name out to keep the base's)")
     rows = list(itertools.product(*(design[n] for n in names)))
     df = pd.DataFrame({n: pd.Series([r[i] for r in rows], dtype=object) for i, n in enumerate(names)})
     if not names:
@@ -129,16 +155,22 @@ def expand_design(design: Mapping[str, Sequence[Any]] | pd.DataFrame) -> pd.Data
     return df.infer_objects()
 
 
+def _design_value(key: str, v: Any, like: Any) -> Any:
+    if key == "faults" and isinstance(v, (Fault, Mapping)):
+        return [v]  # one Fault (or its table) as a design value means a list of one
+    return _coerce(v, like)
+
+
 def row_params(base: Params, design_row: Mapping[str, Any]) -> Params:
-    """``base`` with one design row's values applied (missing values, NaN, mean: keep the base's)."""
+    """``base`` with one design row's values applied (missing values, None, NaN: keep the base's)."""
     flat = base.flat()
     top = base.to_dict()
     overrides = {}
     for k, v in design_row.items():
-        if isinstance(v, float) and math.isnan(v):
+        if v is None or _is_nan(v) or v is pd.NA:
             continue
         like = flat.get(k, top.get(k))
-        overrides[k] = _coerce(v, like)
+        overrides[k] = _design_value(str(k), v, like)
     return base.with_overrides(overrides) if overrides else base
 
 
@@ -161,35 +193,134 @@ def _rows(base: Params, design: pd.DataFrame) -> list[_Row]:
     return out
 
 
+def seed_groups(design: pd.DataFrame, seed_by: Sequence[str] | None) -> list[int]:
+    """Each design row's seed group: the row itself, or with ``seed_by`` the index of its values in
+    those columns, numbered in order of first appearance (``seed_by=()``: every row shares)."""
+    if seed_by is None:
+        return list(range(len(design)))
+    keys: dict[str, int] = {}
+    out = []
+    for rec in design[list(seed_by)].to_dict("records") if seed_by else [{}] * len(design):
+        key = json.dumps([rec[c] for c in seed_by], default=_json_default, sort_keys=True)
+        out.append(keys.setdefault(key, len(keys)))
+    return out
+
+
+# --- validation --------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A validated sweep: every row's parameters and seed group, and how to run it."""
+
+    base: Params
+    frame: pd.DataFrame
+    rows: list[_Row]
+    groups: list[int]
+    replicates: int
+    root_seed: int
+    seed_by: tuple[str, ...] | None
+    tables: tuple[str, ...]
+    time_limit_s: float | None
+
+    @property
+    def n_total(self) -> int:
+        return len(self.rows) * self.replicates
+
+
+def _int_at_least(name: str, v: Any, lo: int) -> int:
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
+        raise SweepError(f"{name} = {v!r} must be an integer >= {lo}")
+    return int(v)
+
+
+def validate(
+    base: Params,
+    design: Mapping[str, Sequence[Any]] | pd.DataFrame,
+    replicates: int,
+    *,
+    root_seed: int = 0,
+    seed_by: Sequence[str] | None = None,
+    tables: Sequence[str] = (),
+    time_limit_s: float | None = None,
+) -> Plan:
+    """Check every argument and build every row's Params; nothing is run or written."""
+    if not isinstance(base, Params):
+        raise SweepError(f"base must be a Params, got {type(base).__name__}")
+    replicates = _int_at_least("replicates", replicates, 1)
+    root_seed = _int_at_least("root_seed", root_seed, 0)
+    if isinstance(tables, str):
+        tables = (tables,)
+    bad = [t for t in tables if t not in TABLE_NAMES]
+    if bad:
+        raise SweepError(f"tables: {bad[0]!r} is unknown: allowed {', '.join(TABLE_NAMES)}")
+    if time_limit_s is not None and (
+        isinstance(time_limit_s, bool)
+        or not isinstance(time_limit_s, (int, float, np.integer, np.floating))
+        or not 0 < time_limit_s < math.inf
+    ):
+        raise SweepError(f"time_limit_s = {time_limit_s!r} must be a number of seconds > 0 (or None: no limit)")
+    frame = expand_design(design)
+    if isinstance(seed_by, str):
+        seed_by = (seed_by,)
+    if seed_by is not None:
+        missing = [c for c in seed_by if c not in frame.columns]
+        if missing:
+            raise SweepError(f"seed_by: {missing[0]!r} is not a design column: allowed {', '.join(frame.columns)}")
+    rows = _rows(base, frame)
+    collisions = set(base.flat()) & (set(SUMMARY_DOC) | set(ID_COLUMNS))
+    if collisions:  # the core added a parameter named like a result column
+        raise SweepError(f"parameter names clash with result columns: {sorted(collisions)}")
+    return Plan(
+        base,
+        frame,
+        rows,
+        seed_groups(frame, seed_by),
+        replicates,
+        root_seed,
+        tuple(seed_by) if seed_by is not None else None,
+        tuple(dict.fromkeys(tables)),
+        float(time_limit_s) if time_limit_s is not None else None,
+    )
+
+
 # --- the task run in workers -----------------------------------------------------------------
 
 
 @dataclass(frozen=True)
 class _Task:
     root_seed: int
-    items: tuple[tuple[int, int, Params], ...]  # (row, replicate, params)
+    items: tuple[tuple[int, int, int, Params], ...]  # (row, replicate, seed group, params)
     tables: tuple[str, ...]
+    time_limit_s: float | None = None
 
 
 _Outcome = tuple[int, int, "dict[str, Any] | None", str, "dict[str, pd.DataFrame]"]
 
 
+def _where(e: BaseException) -> str:
+    last = traceback.extract_tb(e.__traceback__)[-1] if e.__traceback__ else None
+    return f" at {Path(last.filename).name}:{last.lineno}" if last else ""
+
+
 def _run_task(task: _Task) -> list[_Outcome]:
     """Run a batch of replicates; an exception becomes an error record, never escapes."""
     out: list[_Outcome] = []
-    for row, rep, p in task.items:
+    for row, rep, group, p in task.items:
         try:
-            res = run_replicate(p, seed_for(task.root_seed, row, rep))
-        except Exception as e:  # noqa: BLE001 - failure isolation is the point
-            last = traceback.extract_tb(e.__traceback__)[-1] if e.__traceback__ else None
-            where = f" at {Path(last.filename).name}:{last.lineno}" if last else ""
-            out.append((row, rep, None, f"{type(e).__name__}: {e}{where}", {}))
+            with wall_limit(task.time_limit_s):
+                res = run_replicate(p, seed_for(task.root_seed, group, rep))
+                tabs = {}
+                for name in task.tables:
+                    df = getattr(res, name, None)
+                    if df is not None:
+                        tabs[name] = df
+        except ReplicateTimeout as e:
+            out.append((row, rep, None, f"ReplicateTimeout: {e}", {}))
             continue
-        tabs = {}
-        for name in task.tables:
-            df = getattr(res, name, None)
-            if df is not None:
-                tabs[name] = df
+        except Exception as e:  # noqa: BLE001 - failure isolation is the point
+            out.append((row, rep, None, f"{type(e).__name__}: {e}{_where(e)}", {}))
+            continue
         out.append((row, rep, res.summary, "", tabs))
     return out
 
@@ -197,192 +328,270 @@ def _run_task(task: _Task) -> list[_Outcome]:
 # --- output folder -----------------------------------------------------------------------------
 
 
-def _write_part(folder: Path, df: pd.DataFrame) -> Path:
+def _new_part_name() -> str:
+    return f"part-{time.time_ns():020d}-{uuid.uuid4().hex[:8]}.parquet"
+
+
+def _write_file(path: Path, df: pd.DataFrame) -> None:
     """Write ``df`` atomically: a hidden temporary file, flushed, then renamed into place."""
-    folder.mkdir(parents=True, exist_ok=True)
-    name = f"part-{time.time_ns():020d}-{uuid.uuid4().hex[:8]}.parquet"
-    tmp = folder / f".{name}.tmp"
-    with open(tmp, "wb") as fh:
-        df.to_parquet(fh, index=False)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, folder / name)
-    return folder / name
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    try:
+        with open(tmp, "wb") as fh:
+            df.to_parquet(fh, index=False)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 def _parts(folder: Path) -> list[Path]:
     return sorted(folder.glob("part-*.parquet")) if folder.is_dir() else []
 
 
-def _done(out: Path) -> set[tuple[int, int]]:
-    done: set[tuple[int, int]] = set()
-    for part in _parts(out / "summary"):
-        ids = pd.read_parquet(part, columns=["row", "replicate"])
-        done.update(zip(ids["row"].tolist(), ids["replicate"].tolist(), strict=True))
-    return done
+def _read_part(path: Path, columns: list[str] | None = None) -> pd.DataFrame:
+    try:
+        return pd.read_parquet(path, columns=columns)
+    except Exception as e:  # noqa: BLE001 - any unreadable part gets the same one-line report
+        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        raise SweepError(f"{path}: not a readable sweep part ({first[:160]})") from None
 
 
-def _manifest(base: Params, design: pd.DataFrame, replicates: int, root_seed: int, rows: list[_Row]) -> dict:
-    design_json = json.loads(json.dumps(design.to_dict("records"), default=_json_default))
+def _table_dirs(out: Path) -> list[Path]:
+    tables = out / "tables"
+    return sorted(d for d in tables.iterdir() if d.is_dir()) if tables.is_dir() else []
+
+
+def _manifest_dict(plan: Plan) -> dict[str, Any]:
     return {
         "package": "acr_des",
         "version": __version__,
-        "root_seed": root_seed,
-        "replicates": replicates,
-        "seeds": "SeedSequence(root_seed, spawn_key=(row, replicate))",
-        "base_params": base.to_dict(),
-        "base_hash": params_hash(base),
-        "design": design_json,
-        "row_hashes": [r.hash for r in rows],
+        "root_seed": plan.root_seed,
+        "replicates": plan.replicates,
+        "seeds": "SeedSequence(root_seed, spawn_key=(seed_group, replicate))",
+        "seed_by": list(plan.seed_by) if plan.seed_by is not None else None,
+        "seed_groups": plan.groups,
+        "tables": list(plan.tables),
+        "base_params": plan.base.to_dict(),
+        "base_hash": params_hash(plan.base),
+        "design": jsonio.plain(plan.frame.to_dict("records")),
+        "row_hashes": [r.hash for r in plan.rows],
     }
 
 
-def _check_folder(out: Path, manifest: dict, resume: bool) -> None:
+def read_manifest(out: Path) -> dict[str, Any]:
+    """The manifest in ``out``, or a one-line SweepError naming the file when it is not one."""
     path = out / MANIFEST
-    if not path.exists():
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise SweepError(f"{out} holds no sweep ({MANIFEST} is missing)") from None
+    except (OSError, UnicodeDecodeError, ValueError) as e:
+        raise SweepError(f"{path}: not a sweep manifest ({type(e).__name__}: {str(e)[:120]})") from None
+    if not isinstance(data, dict) or "row_hashes" not in data:
+        raise SweepError(f"{path}: not a sweep manifest (expected a JSON object with row_hashes)")
+    return data
+
+
+_RESUME_KEYS = {
+    "version": "package version",
+    "root_seed": "root_seed",
+    "replicates": "replicates",
+    "base_hash": "base parameters",
+    "row_hashes": "design rows",
+    "seed_groups": "seeding (seed_by)",
+    "tables": "tables",
+}
+
+
+def _check_resume(out: Path, new: dict[str, Any], resume: bool) -> bool:
+    """True if ``out`` already holds this sweep (and resume is allowed); raise if it holds another."""
+    if not (out / MANIFEST).exists():
         if _parts(out / "summary"):
             raise SweepError(f"{out} holds sweep results but no {MANIFEST}: choose another folder")
-        return
+        return False
     if not resume:
         raise SweepError(f"{out} already holds a sweep: pass resume=True (--resume) to continue it, or another folder")
-    old = json.loads(path.read_text())
-    for key in ("root_seed", "replicates", "base_hash", "row_hashes"):
-        if old.get(key) != manifest[key]:
-            raise SweepError(f"cannot resume {out}: its {key} differs from this sweep's (same design and seed needed)")
+    old = read_manifest(out)
+    old.setdefault("seed_groups", list(range(len(old["row_hashes"]))))  # manifests from before seed_by
+    old.setdefault("tables", new["tables"] if not new["tables"] else [])
+    for key, what in _RESUME_KEYS.items():
+        if old.get(key) != new[key]:
+            mine, theirs = _short(new[key]), _short(old.get(key))
+            raise SweepError(
+                f"cannot resume {out}: its {what} ({key} = {theirs}) differ from this sweep's ({mine}); "
+                "the same design, seed, tables and package version are needed"
+            )
+    return True
 
 
-def _clean_tmp(out: Path) -> None:
+def _short(v: Any) -> str:
+    text = json.dumps(v, default=str)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+@dataclass
+class Folder:
+    """An output folder held by this process: its lock, what is on disk, and the part writer."""
+
+    out: Path
+    tables: tuple[str, ...]
+    lock: FolderLock
+    created: bool
+    done: set[tuple[int, int]] = field(default_factory=set)
+    notes: list[str] = field(default_factory=list)
+
+    def commit(self, records: list[dict[str, Any]], tabs: dict[str, list[pd.DataFrame]]) -> None:
+        """Write one part: its tables first, its summary last under the same name (the commit)."""
+        name = _new_part_name()
+        for tname, dfs in tabs.items():
+            if dfs:
+                _write_file(self.out / "tables" / tname / name, pd.concat(dfs, ignore_index=True))
+        _write_file(self.out / "summary" / name, _frame(records))
+
+    def close(self) -> None:
+        self.lock.release()
+
+    def discard_if_new(self) -> None:
+        """Undo the set-up of a folder this sweep created, when the sweep could not start."""
+        self.lock.release()
+        if self.created:
+            (self.out / LOCK_NAME).unlink(missing_ok=True)
+            (self.out / MANIFEST).unlink(missing_ok=True)
+            try:
+                self.out.rmdir()
+            except OSError:
+                pass
+
+
+def _quarantine(out: Path, part: Path, why: str, notes: list[str]) -> None:
+    dest = out / QUARANTINE / f"{part.parent.name}-{part.name}"
+    dest.parent.mkdir(exist_ok=True)
+    os.replace(part, dest)
+    notes.append(f"{part.relative_to(out)}: {why}; moved to {dest.relative_to(out)}")
+
+
+def _scan(out: Path, notes: list[str]) -> set[tuple[int, int]]:
+    """The (row, replicate) pairs committed in ``out``, after setting aside what cannot count.
+
+    Unreadable summary parts and parts whose every pair another part already holds (a copy) go
+    to ``quarantine/``; table parts without their summary part (a flush that failed half way)
+    are removed. A part that overlaps another only partly is an error: which copy is right?
+    """
     for tmp in out.rglob(".part-*.tmp"):
         tmp.unlink(missing_ok=True)
+    done: set[tuple[int, int]] = set()
+    owner: dict[tuple[int, int], str] = {}
+    for part in _parts(out / "summary"):
+        try:
+            ids = _read_part(part, ["row", "replicate"])
+        except SweepError as e:
+            _quarantine(out, part, str(e).split(": ", 1)[-1], notes)
+            continue
+        pairs = list(zip(ids["row"].tolist(), ids["replicate"].tolist(), strict=True))
+        clash = [pr for pr in pairs if pr in done]
+        if clash and len(clash) == len(pairs) and len(set(pairs)) == len(pairs):
+            _quarantine(out, part, f"duplicates rows already in {owner[clash[0]]}", notes)
+            continue
+        if clash or len(set(pairs)) != len(pairs):
+            first = clash[0] if clash else next(p for p in pairs if pairs.count(p) > 1)
+            other = owner.get(first, part.name)
+            raise SweepError(
+                f"{part}: (row {first[0]}, replicate {first[1]}) is also in {other}; remove one of the two parts"
+            )
+        done.update(pairs)
+        owner.update(dict.fromkeys(pairs, part.name))
+    committed = {p.name for p in _parts(out / "summary")}
+    for tdir in _table_dirs(out):
+        for part in _parts(tdir):
+            if part.name not in committed:
+                part.unlink()
+                notes.append(f"{part.relative_to(out)}: its summary part was never written; removed")
+    return done
 
 
-# --- the entry points ----------------------------------------------------------------------------
+def open_folder(out: str | Path, plan: Plan, resume: bool) -> Folder:
+    """Take the folder's lock, check it holds this sweep (or nothing), and find what is done."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise SweepError(f"{out} is a file, not a folder: choose another output folder")
+    created = not out.exists()
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise SweepError(f"{out}: cannot create the output folder ({e.strerror or e})") from None
+    try:
+        lock = FolderLock(out).acquire()
+    except FolderBusy as e:
+        raise SweepError(str(e)) from None
+    folder = Folder(out, plan.tables, lock, created)
+    try:
+        manifest = _manifest_dict(plan)
+        _check_resume(out, manifest, resume)
+        folder.done = _scan(out, folder.notes)
+        if not (out / MANIFEST).exists():
+            jsonio.write(out / MANIFEST, manifest)
+    except BaseException:
+        folder.discard_if_new() if created else folder.close()
+        raise
+    return folder
 
 
-def run(
-    base: Params,
-    design: Mapping[str, Sequence[Any]] | pd.DataFrame,
-    replicates: int,
+# --- the streaming loop ------------------------------------------------------------------------
+
+
+def _batches(todo: Iterator[tuple[int, int]], size: int, plan: Plan) -> Iterator[_Task]:
+    while True:
+        chunk = list(itertools.islice(todo, size))
+        if not chunk:
+            return
+        items = tuple((r, k, plan.groups[r], plan.rows[r].params) for r, k in chunk)
+        yield _Task(plan.root_seed, items, plan.tables, plan.time_limit_s)
+
+
+def stream(
+    plan: Plan,
+    executor: Executor | None,
+    folder: Folder | None,
     *,
-    root_seed: int = 0,
-    scheduler: str = "processes",
-    out: str | Path | None = None,
-    resume: bool = False,
     progress: bool = True,
-    tables: Sequence[str] = (),
-    workers: int | None = None,
     batch_size: int | None = None,
     part_rows: int = 2000,
     part_seconds: float = 30.0,
     collect: bool = True,
-) -> pd.DataFrame:
-    """Run every design row ``replicates`` times and return one summary row per replicate.
-
-    Parameters
-    ----------
-    base : Params
-        Parameters every row starts from.
-    design : dict or DataFrame
-        A grid ``{name: [values]}`` (dotted names for nested groups) or a DataFrame of rows.
-    replicates : int
-        Replicates per design row (>= 1).
-    root_seed : int
-        Root of every replicate's seed: ``SeedSequence(root_seed, spawn_key=(row, replicate))``.
-    scheduler : str
-        ``"sequential"``, ``"processes"`` (a local pool, all cores), ``"local"`` (a Dask
-        LocalCluster) or the address of a Dask scheduler (``"tcp://host:port"``).
-    out : path, optional
-        Folder to stream parquet parts to. Without it results are only returned.
-    resume : bool
-        Continue the sweep in ``out``, skipping every replicate already on disk.
-    progress : bool
-        Show a tqdm progress bar (replicates done, rate, time left).
-    tables : names
-        Per-replicate tables to keep as well (``deposits``, ``contacts``, ``fault_track``,
-        ``robots``, ``trajectory``, ``maps``), each with ``row`` and ``replicate`` columns
-        added; read them with ``load(out, table=name)``. Needs ``out``.
-    workers : int, optional
-        Worker processes for ``processes`` and ``local`` (default: all cores).
-    batch_size : int, optional
-        Replicates per task (default: enough tasks for about 8 per worker, at most 64 each).
-    part_rows, part_seconds : int, float
-        A summary part is written every ``part_rows`` replicates or ``part_seconds`` seconds.
-    collect : bool
-        Return the results. With ``collect=False`` (and ``out``) nothing is kept in memory and
-        an empty frame is returned; read the results with :func:`load`.
-
-    Returns
-    -------
-    DataFrame
-        One row per replicate, sorted by ``row`` then ``replicate``, with columns ``row``,
-        ``replicate``, ``root_seed``, ``params_hash``, ``status``, ``error`` (see ``ID_COLUMNS``),
-        then every parameter under its dotted name (``Params.flat()``), then every summary key
-        (``experiment.SUMMARY_DOC``; NaN on error rows). With ``out`` and ``resume`` it holds
-        everything on disk, including replicates run before.
-    """
-    if isinstance(replicates, bool) or not isinstance(replicates, (int, np.integer)) or replicates < 1:
-        raise SweepError(f"replicates = {replicates!r} must be an integer >= 1")
-    if isinstance(root_seed, bool) or not isinstance(root_seed, (int, np.integer)) or root_seed < 0:
-        raise SweepError(f"root_seed = {root_seed!r} must be an integer >= 0")
-    bad = [t for t in tables if t not in TABLE_NAMES]
-    if bad:
-        raise SweepError(f"tables: {bad[0]!r} is unknown: allowed {', '.join(TABLE_NAMES)}")
-    if tables and out is None:
-        raise SweepError("tables need an output folder (out=...)")
-    if not collect and out is None:
-        raise SweepError("collect=False needs an output folder (out=...)")
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise SweepError(f"workers = {workers!r} must be an integer >= 1")
-    check_scheduler(scheduler)
-    replicates, root_seed = int(replicates), int(root_seed)
-    frame = expand_design(design)
-    rows = _rows(base, frame)
-    collisions = set(base.flat()) & (set(SUMMARY_DOC) | set(ID_COLUMNS))
-    if collisions:  # the core added a parameter named like a result column
-        raise SweepError(f"parameter names clash with result columns: {sorted(collisions)}")
-
-    out_dir = Path(out) if out is not None else None
-    done: set[tuple[int, int]] = set()
-    if out_dir is not None:
-        manifest = _manifest(base, frame, replicates, root_seed, rows)
-        _check_folder(out_dir, manifest, resume)
-        out_dir.mkdir(parents=True, exist_ok=True)
-        _clean_tmp(out_dir)
-        done = _done(out_dir)
-        if not (out_dir / MANIFEST).exists():
-            tmp = out_dir / f".{MANIFEST}.tmp"
-            tmp.write_text(json.dumps(manifest, indent=1, default=_json_default) + "\n")
-            os.replace(tmp, out_dir / MANIFEST)
-
-    n_todo = len(rows) * replicates - len(done)
-    todo = ((r, k) for r in range(len(rows)) for k in range(replicates) if (r, k) not in done)
-    executor = make_executor(scheduler, workers) if n_todo else None
+) -> list[dict[str, Any]]:
+    """Run every (row, replicate) not yet in ``folder``; commit parts as they fill; return the records
+    (only when ``collect``)."""
+    done = folder.done if folder is not None else set()
+    n_todo = plan.n_total - len(done)
+    todo = ((r, k) for r in range(len(plan.rows)) for k in range(plan.replicates) if (r, k) not in done)
     n_workers = executor.workers if executor else 1
     size = batch_size or max(1, min(64, math.ceil(n_todo / (8 * n_workers)))) if n_todo else 1
-    tasks = _batches(todo, size, rows, root_seed, tuple(tables))
+    tasks = _batches(todo, size, plan)
 
     kept: list[dict[str, Any]] = []
     buffer: list[dict[str, Any]] = []
-    tbuf: dict[str, list[pd.DataFrame]] = {t: [] for t in tables}
+    tbuf: dict[str, list[pd.DataFrame]] = {t: [] for t in plan.tables}
     last_flush = time.monotonic()
 
     def flush() -> None:
-        nonlocal buffer, last_flush
-        if buffer and out_dir is not None:
-            _write_part(out_dir / "summary", _frame(buffer))
-            for name, dfs in tbuf.items():
-                if dfs:
-                    _write_part(out_dir / "tables" / name, pd.concat(dfs, ignore_index=True))
-                    dfs.clear()
-        buffer = []
+        nonlocal buffer, tbuf, last_flush
+        # take the buffers first: a flush that fails part way never writes the same rows again
+        records, tabs = buffer, tbuf
+        buffer, tbuf = [], {t: [] for t in plan.tables}
         last_flush = time.monotonic()
+        if records and folder is not None:
+            folder.commit(records, tabs)
 
-    bar = _bar(n_todo, progress)
+    bar = _bar(plan.n_total, len(done), progress)
+    flushed_ok = False
     try:
-        if executor is not None:
+        if executor is not None and n_todo:
             for results in executor.imap_unordered(_run_task, tasks):
                 for row, rep, summary, error, tabs in results:
-                    rec = _record(rows[row], row, rep, root_seed, summary, error)
+                    rec = _record(plan, row, rep, summary, error)
                     buffer.append(rec)
                     if collect:
                         kept.append(rec)
@@ -391,37 +600,27 @@ def run(
                 bar.update(len(results))
                 if len(buffer) >= part_rows or time.monotonic() - last_flush >= part_seconds:
                     flush()
+        flush()
+        flushed_ok = True
+    except WorkerDied as e:
+        raise SweepError(f"{e}; the replicates that finished are on disk: resume (--resume) runs the rest") from None
     finally:
-        # on success, Ctrl-C or a broken pool alike: what finished reaches the disk, so --resume keeps it
+        # on Ctrl-C or a broken pool alike: what finished reaches the disk, so --resume keeps it
         try:
-            flush()
+            if not flushed_ok:
+                flush()
         finally:
             bar.close()
-            if executor is not None:
-                executor.close()
-
-    if not collect:
-        return _frame([])
-    if out_dir is not None:
-        return load(out_dir)
-    return _sort(_frame(kept))
+    return kept
 
 
-def _batches(
-    todo: Iterator[tuple[int, int]], size: int, rows: list[_Row], root_seed: int, tables: tuple[str, ...]
-) -> Iterator[_Task]:
-    while True:
-        chunk = list(itertools.islice(todo, size))
-        if not chunk:
-            return
-        yield _Task(root_seed, tuple((r, k, rows[r].params) for r, k in chunk), tables)
-
-
-def _record(info: _Row, row: int, rep: int, root_seed: int, summary: dict | None, error: str) -> dict[str, Any]:
+def _record(plan: Plan, row: int, rep: int, summary: dict | None, error: str) -> dict[str, Any]:
+    info = plan.rows[row]
     rec: dict[str, Any] = {
         "row": row,
         "replicate": rep,
-        "root_seed": root_seed,
+        "root_seed": plan.root_seed,
+        "seed_group": plan.groups[row],
         "params_hash": info.hash,
         "status": "error" if summary is None else "ok",
         "error": error,
@@ -445,32 +644,179 @@ def _sort(df: pd.DataFrame) -> pd.DataFrame:
     return df.sort_values(["row", "replicate"], kind="stable").reset_index(drop=True)
 
 
-def _bar(total: int, enabled: bool) -> Any:
+def _bar(total: int, initial: int, enabled: bool) -> Any:
     from tqdm.auto import tqdm
 
-    return tqdm(total=total, unit="rep", desc="sweep", disable=not enabled, smoothing=0.1)
+    return tqdm(total=total, initial=initial, unit="rep", desc="sweep", disable=not enabled, smoothing=0.1)
+
+
+# --- the entry points ----------------------------------------------------------------------------
+
+
+def run(
+    base: Params,
+    design: Mapping[str, Sequence[Any]] | pd.DataFrame,
+    replicates: int,
+    *,
+    root_seed: int = 0,
+    seed_by: Sequence[str] | None = None,
+    tables: Sequence[str] = (),
+    scheduler: str = "processes",
+    out: str | Path | None = None,
+    resume: bool = False,
+    progress: bool = True,
+    workers: int | None = None,
+    batch_size: int | None = None,
+    part_rows: int = 2000,
+    part_seconds: float = 30.0,
+    time_limit_s: float | None = None,
+    collect: bool = True,
+) -> pd.DataFrame:
+    """Run every design row ``replicates`` times and return one summary row per replicate.
+
+    ``run(base, design, replicates, *, root_seed=0, seed_by=None, tables=(), scheduler="processes",
+    out=None, resume=False, progress=True, workers=None, batch_size=None, part_rows=2000,
+    part_seconds=30.0, time_limit_s=None, collect=True) -> DataFrame``
+
+    Parameters
+    ----------
+    base : Params
+        Parameters every row starts from.
+    design : dict or DataFrame
+        A grid ``{name: [values]}`` (dotted names for nested groups) or a DataFrame of rows.
+        ``faults`` values may be ``Fault`` objects, lists of them, or tables (dicts).
+    replicates : int
+        Replicates per design row (>= 1).
+    root_seed : int
+        Root of every replicate's seed: ``SeedSequence(root_seed, spawn_key=(seed_group, replicate))``.
+    seed_by : column names, optional
+        Common random numbers. ``None`` (default): each row is its own seed group (seed group =
+        row). Else the design columns that define the seed: rows with equal values in them
+        share seeds, so every policy of one configuration sees the same randomness. Groups are
+        numbered in order of first appearance; ``()`` puts every row in group 0.
+    tables : names
+        Per-replicate tables to keep as well (``deposits``, ``contacts``, ``fault_track``,
+        ``robots``, ``trajectory``, ``maps``, ``timeline``), each with ``row`` and ``replicate``
+        columns added, written per part beside the summary; read them with
+        ``load(out, table=name)``. Needs ``out``.
+    scheduler : str
+        ``"sequential"``, ``"processes"`` (a local pool, all cores), ``"local"`` (a Dask
+        LocalCluster) or the address of a Dask scheduler (``"tcp://host:port"``).
+    out : path, optional
+        Folder to stream parquet parts to (one writer at a time: a second gets a SweepError).
+        Without it results are only returned.
+    resume : bool
+        Continue the sweep in ``out``, skipping every replicate already on disk. The design,
+        seeds, tables and package version must match the folder's.
+    progress : bool
+        Show a tqdm progress bar (replicates done out of the total, rate, time left).
+    workers : int, optional
+        Worker processes for ``processes`` and ``local`` (default: all cores).
+    batch_size : int, optional
+        Replicates per task (default: enough tasks for about 8 per worker, at most 64 each).
+    part_rows, part_seconds : int, float
+        A part is committed every ``part_rows`` replicates or ``part_seconds`` seconds.
+    time_limit_s : float, optional
+        Wall-clock limit of one replicate; a replicate past it becomes an error row.
+    collect : bool
+        Return the results. With ``collect=False`` (and ``out``) nothing is kept in memory and
+        an empty frame is returned; read the results with :func:`load`.
+
+    Returns
+    -------
+    DataFrame
+        One row per replicate, sorted by ``row`` then ``replicate``, with columns ``row``,
+        ``replicate``, ``root_seed``, ``seed_group``, ``params_hash``, ``status``, ``error`` (see
+        ``ID_COLUMNS``), then every parameter under its dotted name (``Params.flat()``), then
+        every summary key (``experiment.SUMMARY_DOC``; NaN on error rows). With ``out`` and
+        ``resume`` it holds everything on disk, including replicates run before.
+    """
+    plan = validate(
+        base, design, replicates, root_seed=root_seed, seed_by=seed_by, tables=tables, time_limit_s=time_limit_s
+    )
+    if plan.tables and out is None:
+        raise SweepError("tables need an output folder (out=...)")
+    if not collect and out is None:
+        raise SweepError("collect=False needs an output folder (out=...)")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise SweepError(f"workers = {workers!r} must be an integer >= 1")
+    for name, v in (("batch_size", batch_size), ("part_rows", part_rows)):
+        if v is not None:
+            _int_at_least(name, v, 1)
+    check_scheduler(scheduler)
+
+    folder = open_folder(out, plan, resume) if out is not None else None
+    try:
+        for note in folder.notes if folder is not None else []:
+            print(f"sweep: {note}", file=sys.stderr)
+        n_todo = plan.n_total - (len(folder.done) if folder is not None else 0)
+        try:
+            executor = make_executor(scheduler, workers) if n_todo else None
+        except BaseException:  # e.g. a Dask scheduler that does not answer: leave no half-made folder
+            if folder is not None:
+                folder.discard_if_new()
+                folder = None
+            raise
+        try:
+            kw = {"batch_size": batch_size, "part_rows": part_rows, "part_seconds": part_seconds}
+            kept = stream(plan, executor, folder, progress=progress, collect=collect, **kw)  # type: ignore[arg-type]
+        finally:
+            if executor is not None:
+                executor.close()
+    finally:
+        if folder is not None:
+            folder.close()
+
+    if not collect:
+        return _frame([])
+    if out is not None:
+        return load(out)
+    return _sort(_frame(kept))
 
 
 def load(folder: str | Path, table: str | None = None) -> pd.DataFrame:
-    """Everything a sweep wrote to ``folder``: the summary rows (as :func:`run` returns them), or
-    with ``table`` one per-replicate table with its ``row`` and ``replicate`` columns."""
+    """Everything a sweep committed to ``folder``: the summary rows (as :func:`run` returns them), or
+    with ``table`` one per-replicate table with its ``row`` and ``replicate`` columns.
+
+    Temporary files and table parts whose summary part was never written (an interrupted
+    commit) are ignored. A (row, replicate) pair in two summary parts is an error naming both.
+    """
     folder = Path(folder)
-    if not (folder / MANIFEST).exists():
-        raise SweepError(f"{folder} holds no sweep ({MANIFEST} is missing)")
-    sub = folder / "summary" if table is None else folder / "tables" / table
+    read_manifest(folder)
     if table is not None and table not in TABLE_NAMES:
         raise SweepError(f"table {table!r} is unknown: allowed {', '.join(TABLE_NAMES)}")
-    parts = [pd.read_parquet(p) for p in _parts(sub)]
-    parts = [p for p in parts if not p.empty]
-    if not parts:
+    summary = _parts(folder / "summary")
+    if table is None:
+        frames = [_read_part(p) for p in summary]
+        _check_unique(frames, summary)
+    else:
+        committed = {p.name for p in summary}
+        tparts = [p for p in _parts(folder / "tables" / table) if p.name in committed]
+        frames = [_read_part(p) for p in tparts]
+    frames = [f for f in frames if not f.empty]
+    if not frames:
         return _frame([])
-    df = pd.concat(parts, ignore_index=True) if len(parts) > 1 else parts[0]
+    df = pd.concat(frames, ignore_index=True) if len(frames) > 1 else frames[0]
     return _sort(df)
 
 
+def _check_unique(frames: list[pd.DataFrame], paths: list[Path]) -> None:
+    seen: dict[tuple[int, int], Path] = {}
+    for df, path in zip(frames, paths, strict=True):
+        if not {"row", "replicate"} <= set(df.columns):
+            raise SweepError(f"{path}: not a sweep summary part (no row and replicate columns)")
+        for pair in zip(df["row"].tolist(), df["replicate"].tolist(), strict=True):
+            if pair in seen:
+                raise SweepError(
+                    f"{path}: (row {pair[0]}, replicate {pair[1]}) is also in {seen[pair].name}: the folder "
+                    "holds duplicated replicates (resume=True moves a copied part aside)"
+                )
+            seen[pair] = path
+
+
 def manifest(folder: str | Path) -> dict[str, Any]:
-    """The sweep's manifest (version, root seed, replicates, base parameters, design)."""
-    return json.loads((Path(folder) / MANIFEST).read_text())
+    """The sweep's manifest (version, root seed, replicates, seeding, base parameters, design)."""
+    return read_manifest(Path(folder))
 
 
 def rerun(folder: str | Path, row: int, replicate: int) -> Any:
@@ -481,4 +827,5 @@ def rerun(folder: str | Path, row: int, replicate: int) -> Any:
     p = row_params(base, design.iloc[row].to_dict())
     if params_hash(p) != m["row_hashes"][row]:
         raise SweepError(f"row {row}: the parameters rebuilt from {MANIFEST} do not match the recorded hash")
-    return run_replicate(p, seed_for(m["root_seed"], row, replicate))
+    group = m.get("seed_groups", list(range(len(m["row_hashes"]))))[row]
+    return run_replicate(p, seed_for(m["root_seed"], group, replicate))

@@ -51,7 +51,7 @@ def test_grid_is_cartesian_product_last_name_fastest():
 def test_result_columns_rows_and_ids(base, reference):
     df = reference
     assert len(df) == 4 * 3
-    assert list(df.columns[:6]) == list(sweep.ID_COLUMNS)
+    assert list(df.columns[: len(sweep.ID_COLUMNS)]) == list(sweep.ID_COLUMNS)
     assert set(base.flat()) <= set(df.columns)
     assert {"total_pellets", "pellets_at_10min", "blocked_fraction", "wall_s"} <= set(df.columns)
     assert (df.status == "ok").all() and (df.error == "").all() and (df.root_seed == 11).all()
@@ -94,6 +94,33 @@ def test_faults_and_dotted_names_in_a_grid(base):
     df = sweep.run(base, grid, 1, scheduler="sequential", progress=False)
     assert df.n_faults.tolist() == [0, 1] and df["contact_map.decay"].tolist() == [0.1, 0.1]
     assert df.fault_x0_cm.isna().tolist() == [True, False]
+
+
+def test_seed_by_gives_every_policy_of_a_configuration_the_same_seeds(base):
+    grid = {"n_robots": [3, 4], "policy": ["baseline", "acr"]}
+    crn = sweep.run(base, grid, 2, root_seed=3, seed_by=["n_robots"], scheduler="sequential", progress=False)
+    assert crn.seed_group.tolist() == [0, 0, 0, 0, 1, 1, 1, 1]  # (n_robots=3: rows 0, 1), (4: rows 2, 3)
+    # row 1 (3 robots, acr) ran with the seeds of group 0, the seeds row 0 has without seed_by
+    p = base.with_overrides({"n_robots": 3, "policy": "acr"})
+    for rep in range(2):
+        res = run_replicate(p, np.random.SeedSequence(3, spawn_key=(0, rep)))
+        assert crn[(crn.row == 1) & (crn.replicate == rep)].n_events.item() == res.summary["n_events"]
+    # the default keeps one group per row, bit for bit the seeds of before
+    plain = sweep.run(base, grid, 2, root_seed=3, scheduler="sequential", progress=False)
+    assert plain.seed_group.tolist() == plain.row.tolist()
+    same(plain[plain.row == 0], crn[crn.row == 0])
+    shared = sweep.run(base, grid, 1, root_seed=3, seed_by=(), scheduler="sequential", progress=False)
+    assert shared.seed_group.tolist() == [0, 0, 0, 0]
+    with pytest.raises(sweep.SweepError, match="seed_by: 'n_robot' is not a design column"):
+        sweep.run(base, grid, 1, seed_by=["n_robot"], scheduler="sequential", progress=False)
+
+
+def test_fault_objects_single_or_listed_or_tables_in_a_dataframe_design(base, tmp_path):
+    f = Fault(x_cm=100.0, theta_deg=45.0)
+    design = pd.DataFrame({"faults": [f, [f], {"x_cm": 100.0, "theta_deg": 45.0}, []]})
+    df = sweep.run(base, design, 1, scheduler="sequential", out=tmp_path / "o", progress=False)
+    assert df.params_hash.iloc[:3].nunique() == 1 and df.n_faults.tolist() == [1, 1, 1, 0]
+    assert sweep.rerun(tmp_path / "o", 0, 0).summary["n_faults"] == 1
 
 
 def test_bad_design_fails_before_any_work(base, tmp_path):
@@ -164,9 +191,9 @@ def test_resume_refills_lost_parts_and_refuses_another_design(base, reference, t
     (out / "summary" / ".part-x.parquet.tmp").write_bytes(b"half a file")
     with pytest.raises(sweep.SweepError, match="already holds a sweep"):
         sweep.run(base, GRID, 3, root_seed=11, scheduler="sequential", out=out, progress=False)
-    with pytest.raises(sweep.SweepError, match="root_seed differs"):
+    with pytest.raises(sweep.SweepError, match="root_seed"):
         sweep.run(base, GRID, 3, root_seed=12, scheduler="sequential", out=out, resume=True, progress=False)
-    with pytest.raises(sweep.SweepError, match="row_hashes differs"):
+    with pytest.raises(sweep.SweepError, match="design rows"):
         sweep.run(base, {"n_robots": [3]}, 3, root_seed=11, scheduler="sequential", out=out, resume=True)
     calls = []
     real = sweep.run_replicate
