@@ -7,16 +7,17 @@ exit code 2; no traceback.
 from __future__ import annotations
 
 import argparse
-import json
 import math
+import os
+import shutil
 import sys
 import tomllib
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from acr_des import __version__
-from acr_des.params import ParamError, Params, describe_fields, load_scenario, scenario_description, scenario_names
+from acr_des import __version__, jsonio
+from acr_des.params import ParamError, Params, describe_fields, scenario_description, scenario_names
 
 # subcommand name -> (configure parser, handler); other modules register theirs here
 SUBCOMMANDS: dict[str, tuple[Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]] = {}
@@ -45,7 +46,9 @@ def parse_sets(items: Sequence[str]) -> dict[str, Any]:
 
 
 def build_params(scenario: str, policy: str | None, sets: Sequence[str]) -> Params:
-    p = load_scenario(scenario)
+    from acr_des.design import resolve_scenario
+
+    p = resolve_scenario(scenario)
     overrides = parse_sets(sets)
     if policy is not None:
         overrides["policy"] = policy
@@ -94,23 +97,45 @@ def human_summary(res: Any) -> str:
     return "\n".join(lines)
 
 
+def check_run_out(out: Path) -> None:
+    """Refuse an output that would mix two runs or cannot be a folder, before the run starts."""
+    if out.exists() and not out.is_dir():
+        raise CliError(f"--out {out}: is a file, not a folder")
+    if out.is_dir() and any(out.iterdir()):
+        raise CliError(f"--out {out}: the folder is not empty (it would mix two runs): choose a new or empty folder")
+
+
 def write_run(res: Any, out: Path) -> None:
-    out.mkdir(parents=True, exist_ok=True)
-    for name, df in res.tables().items():
-        df.to_parquet(out / f"{name}.parquet", index=False)
-    (out / "summary.json").write_text(json.dumps(res.summary, indent=2) + "\n")
-    (out / "provenance.json").write_text(json.dumps(res.provenance, indent=2) + "\n")
+    """Write tables, summary.json and provenance.json into a temporary folder, then rename it to ``out``:
+    ``out`` holds one whole run or nothing (a full disk leaves no partial folder)."""
+    check_run_out(out)
+    tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
+    try:
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.mkdir(parents=True)
+        for name, df in res.tables().items():
+            df.to_parquet(tmp / f"{name}.parquet", index=False)
+        (tmp / "summary.json").write_text(jsonio.dumps(res.summary, indent=2) + "\n")
+        (tmp / "provenance.json").write_text(jsonio.dumps(res.provenance, indent=2) + "\n")
+        if out.is_dir():
+            out.rmdir()  # empty (checked above): the rename replaces it
+        os.replace(tmp, out)
+    except OSError as e:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise CliError(f"--out {out}: cannot write the run ({e.strerror or e}); nothing was kept") from None
 
 
 def cmd_run(a: argparse.Namespace) -> int:
     from acr_des.experiment import run_replicate
 
     p = build_params(a.scenario, a.policy, a.set)
+    if a.out:
+        check_run_out(Path(a.out))
     res = run_replicate(p, seed=a.seed)
     if a.out:
         write_run(res, Path(a.out))
     if a.json:
-        print(json.dumps(res.summary))
+        print(jsonio.dumps(res.summary))
     else:
         print(human_summary(res))
         if a.out:
@@ -141,7 +166,9 @@ def make_parser() -> argparse.ArgumentParser:
     ap = _OneLineParser(prog="acr-des", description="Fault-tolerant robot swarms in confined tunnels (ACR).")
     ap.add_argument("--version", action="version", version=f"acr-des {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
-    run = sub.add_parser("run", help="run one replicate and print its summary")
+    run = sub.add_parser(
+        "run", help="run one replicate and print its summary", formatter_class=argparse.ArgumentDefaultsHelpFormatter
+    )
     run.add_argument("--scenario", default="paper", help="built-in name (see `acr-des scenarios`) or a TOML path")
     run.add_argument("--policy", default=None, help="baseline | acr | acr_share (default: the scenario's)")
     run.add_argument("--seed", type=int, default=0, help="replicate seed (integer >= 0)")
@@ -149,12 +176,14 @@ def make_parser() -> argparse.ArgumentParser:
         "--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter (repeatable)"
     )
     run.add_argument("--json", action="store_true", help="print the summary as one JSON object")
-    run.add_argument("--out", default=None, help="write tables (parquet), summary and provenance.json here")
+    run.add_argument(
+        "--out", default=None, help="write tables (parquet), summary and provenance.json to this new folder"
+    )
     run.set_defaults(func=cmd_run)
     sub.add_parser("scenarios", help="list the built-in scenarios").set_defaults(func=cmd_scenarios)
     sub.add_parser("params", help="list every parameter with unit, range and meaning").set_defaults(func=cmd_params)
     for name, (configure, handler) in SUBCOMMANDS.items():
-        sp = sub.add_parser(name)
+        sp = sub.add_parser(name, help=(configure.__doc__ or "").strip().split("\n")[0] or None)
         configure(sp)
         sp.set_defaults(func=handler)
     return ap
@@ -183,6 +212,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # output piped into head and friends
         sys.stderr.close()
         return 0
+    except OSError as e:  # a disk or file error the commands did not name themselves
+        where = f"{e.filename}: " if e.filename else ""
+        print(f"acr-des: error: {where}{e.strerror or e}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("acr-des: interrupted", file=sys.stderr)
         return 130

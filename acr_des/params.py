@@ -16,6 +16,10 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from acr_des.limits import check_limits
+
 POLICY_NAMES = ("baseline", "acr", "acr_share")
 SCENARIO_DIR = Path(__file__).resolve().parent.parent / "data" / "scenarios"
 
@@ -37,8 +41,26 @@ def _range_text(meta: Mapping[str, Any]) -> str:
     return f"{left}{lo_s}, {hi_s}"
 
 
+MAX_EXACT_INT = 2**53  # larger integers lose digits as floats (and 10**400 does not fit one at all)
+
+
 def _is_number(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
+    """A real number as Params takes it: int or float, NumPy's included, not bool, and an integer no larger
+    than 2**53 in magnitude (checked before any conversion to float)."""
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+        return False
+    return not isinstance(v, (int, np.integer)) or abs(int(v)) <= MAX_EXACT_INT
+
+
+def _plain_number(v: Any) -> Any:
+    """NumPy scalars as the Python int or float they hold (hashes, JSON and TOML need plain values)."""
+    return v.item() if isinstance(v, (np.integer, np.floating, np.bool_)) else v
+
+
+def _short(value: Any) -> str:
+    """``repr(value)``, cut to one short line (a 400-digit integer or a long table must not flood)."""
+    text = " ".join(repr(value).split())
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def _unit(meta: Mapping[str, Any]) -> str:
@@ -51,19 +73,27 @@ def _check_fields(obj: Any, prefix: str = "") -> None:
         meta = f.metadata
         if "lo" not in meta:
             continue
-        name, value = prefix + f.name, getattr(obj, f.name)
+        name, value = prefix + f.name, _plain_number(getattr(obj, f.name))
         if value is None and f.default is None:
             continue
+        object.__setattr__(obj, f.name, value)  # np.int64(5) is stored as 5
         want_int = isinstance(f.default, int) and not isinstance(f.default, bool)
         if isinstance(f.default, bool):
             if not isinstance(value, bool):
-                raise ParamError(f"{name} = {value!r} must be true or false ({meta['doc']})")
+                raise ParamError(f"{name} = {_short(value)} must be true or false ({meta['doc']})")
             continue
         ok_type = isinstance(value, int) if want_int else isinstance(value, (int, float))
         if isinstance(value, bool) or not ok_type:
             kind = "an integer" if want_int else "a number"
-            raise ParamError(f"{name} = {value!r} must be {kind} in {_range_text(meta)}{_unit(meta)} ({meta['doc']})")
+            raise ParamError(
+                f"{name} = {_short(value)} must be {kind} in {_range_text(meta)}{_unit(meta)} ({meta['doc']})"
+            )
         lo, hi = meta["lo"], meta["hi"]
+        if isinstance(value, int) and abs(value) > MAX_EXACT_INT:  # before any float conversion
+            raise ParamError(
+                f"{name} = {_short(value)} is out of range: allowed {_range_text(meta)}{_unit(meta)} and at most "
+                f"2**53 in magnitude ({meta['doc']})"
+            )
         bad = not math.isfinite(value)
         bad |= lo is not None and (value <= lo if meta["open_lo"] else value < lo)
         bad |= hi is not None and value > hi
@@ -292,6 +322,7 @@ class Params:
                 f"map_snapshots_s = {list(self.map_snapshots_s)}: "
                 f"times must lie in [0, duration_s = {self.duration_s:g}] s"
             )
+        check_limits(self)  # progress and memory bounds on products of fields (acr_des.limits)
 
     # --- conversions -------------------------------------------------------------------
 

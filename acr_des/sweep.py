@@ -446,10 +446,19 @@ class Folder:
     def commit(self, records: list[dict[str, Any]], tabs: dict[str, list[pd.DataFrame]]) -> None:
         """Write one part: its tables first, its summary last under the same name (the commit)."""
         name = _new_part_name()
-        for tname, dfs in tabs.items():
-            if dfs:
-                _write_file(self.out / "tables" / tname / name, pd.concat(dfs, ignore_index=True))
-        _write_file(self.out / "summary" / name, _frame(records))
+        path = self.out / "summary" / name
+        try:
+            for tname, dfs in tabs.items():
+                if dfs:
+                    path = self.out / "tables" / tname / name
+                    _write_file(path, pd.concat(dfs, ignore_index=True))
+            path = self.out / "summary" / name
+            _write_file(path, _frame(records))
+        except OSError as e:
+            raise SweepError(
+                f"{path}: cannot write this part ({e.strerror or e}); its {len(records)} replicates were not "
+                "kept: resume (--resume) runs them again"
+            ) from None
 
     def close(self) -> None:
         self.lock.release()
@@ -752,10 +761,12 @@ def run(
         n_todo = plan.n_total - (len(folder.done) if folder is not None else 0)
         try:
             executor = make_executor(scheduler, workers) if n_todo else None
-        except BaseException:  # e.g. a Dask scheduler that does not answer: leave no half-made folder
+        except BaseException as e:  # e.g. a Dask scheduler that does not answer: leave no half-made folder
             if folder is not None:
                 folder.discard_if_new()
                 folder = None
+            if isinstance(e, OSError):
+                raise SweepError(f"scheduler {scheduler}: cannot start or reach it ({e})") from None
             raise
         try:
             kw = {"batch_size": batch_size, "part_rows": part_rows, "part_seconds": part_seconds}
@@ -800,8 +811,28 @@ def load(folder: str | Path, table: str | None = None) -> pd.DataFrame:
     return _sort(df)
 
 
-def _check_unique(frames: list[pd.DataFrame], paths: list[Path]) -> None:
+def report(folder: str | Path) -> dict[str, int]:
+    """Counts of what ``folder`` holds: replicates, error rows and design rows, read column by column
+    (the memory of one part at a time, whatever the sweep's size)."""
+    folder = Path(folder)
+    read_manifest(folder)
+    parts = _parts(folder / "summary")
+    n = errors = 0
+    rows: set[int] = set()
     seen: dict[tuple[int, int], Path] = {}
+    for part in parts:
+        df = _read_part(part, ["row", "replicate", "status"])
+        _check_unique([df], [part], seen)
+        n += len(df)
+        errors += int((df["status"] == "error").sum())
+        rows.update(df["row"].tolist())
+    return {"replicates": n, "errors": errors, "rows": len(rows)}
+
+
+def _check_unique(
+    frames: list[pd.DataFrame], paths: list[Path], seen: dict[tuple[int, int], Path] | None = None
+) -> None:
+    seen = {} if seen is None else seen
     for df, path in zip(frames, paths, strict=True):
         if not {"row", "replicate"} <= set(df.columns):
             raise SweepError(f"{path}: not a sweep summary part (no row and replicate columns)")

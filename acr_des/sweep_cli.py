@@ -1,16 +1,7 @@
-"""``acr-des sweep DESIGN.toml --out DIR``: a sweep from a TOML design file.
+"""``acr-des sweep DESIGN --out DIR``: a sweep from a design file (TOML grid, TOML [[rows]] or CSV).
 
-The design file::
-
-    scenario = "paper"          # built-in name or a scenario TOML path (relative to the design file)
-    replicates = 20
-    root_seed = 1
-    tables = ["deposits"]       # optional: per-replicate tables to keep
-    [base]                      # optional overrides of the scenario (dotted names or sub-tables)
-    duration_s = 1800.0
-    [grid]                      # lists; the sweep runs their Cartesian product
-    policy = ["baseline", "acr"]
-    n_robots = [3, 5, 10]
+See :mod:`acr_des.design` for the file formats. The sweep streams to ``--out`` and keeps
+nothing in memory (``collect=False``); the closing report is read back from disk.
 
 Importing this module registers the subcommand in :data:`acr_des.cli.SUBCOMMANDS`.
 """
@@ -18,114 +9,100 @@ Importing this module registers the subcommand in :data:`acr_des.cli.SUBCOMMANDS
 from __future__ import annotations
 
 import argparse
-import tomllib
-from pathlib import Path
-from typing import Any
+import sys
 
 from acr_des import cli
-from acr_des.params import Params, load_scenario
+from acr_des.design import read_design
 
-DESIGN_KEYS = {"scenario", "replicates", "root_seed", "base", "grid", "tables", "description"}
-
-
-def _flatten(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
-    """``{"contact_map": {"decay": 0.1}}`` -> ``{"contact_map.decay": 0.1}``; other values as they are."""
-    out: dict[str, Any] = {}
-    for k, v in d.items():
-        if isinstance(v, dict) and not prefix and k in ("contact_map", "sensing", "fault_physics"):
-            out.update(_flatten(v, k + "."))
-        else:
-            out[prefix + k] = v
-    return out
-
-
-def read_design(path: str | Path) -> tuple[Params, dict[str, list[Any]], int, int, list[str]]:
-    """(base params, grid, replicates, root seed, tables) from a design TOML file."""
-    path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise cli.CliError(f"design file {str(path)!r} does not exist") from None
-    except tomllib.TOMLDecodeError as e:
-        raise cli.CliError(f"design {path.name}: malformed TOML: {e}") from None
-    unknown = sorted(set(data) - DESIGN_KEYS)
-    if unknown:
-        raise cli.CliError(f"design {path.name}: unknown key {unknown[0]!r}: allowed {', '.join(sorted(DESIGN_KEYS))}")
-    scenario = data.get("scenario", "paper")
-    if not isinstance(scenario, str):
-        raise cli.CliError(f"design {path.name}: scenario must be a name or a path, got {scenario!r}")
-    if scenario.endswith(".toml") and not Path(scenario).is_absolute():
-        scenario = str(path.parent / scenario)
-    replicates = data.get("replicates")
-    if isinstance(replicates, bool) or not isinstance(replicates, int) or replicates < 1:
-        raise cli.CliError(f"design {path.name}: replicates = {replicates!r} must be an integer >= 1")
-    root_seed = data.get("root_seed", 0)
-    if isinstance(root_seed, bool) or not isinstance(root_seed, int) or root_seed < 0:
-        raise cli.CliError(f"design {path.name}: root_seed = {root_seed!r} must be an integer >= 0")
-    grid = data.get("grid", {})
-    if not isinstance(grid, dict):
-        raise cli.CliError(f"design {path.name}: [grid] must be a table of lists")
-    grid = _flatten(grid)
-    for k, v in grid.items():
-        if not isinstance(v, list) or not v:
-            raise cli.CliError(f"design {path.name}: grid.{k} must be a non-empty list of values, got {v!r}")
-    tables = data.get("tables", [])
-    if not isinstance(tables, list) or not all(isinstance(t, str) for t in tables):
-        raise cli.CliError(f"design {path.name}: tables must be a list of table names")
-    base = load_scenario(scenario)
-    overrides = data.get("base", {})
-    if not isinstance(overrides, dict):
-        raise cli.CliError(f"design {path.name}: [base] must be a table of parameter overrides")
-    if overrides:
-        base = base.with_overrides(_flatten(overrides))
-    return base, grid, replicates, root_seed, tables
+DESCRIPTION = (
+    "Run a parameter sweep from a design file (TOML grid, TOML [[rows]] or CSV); "
+    "results stream to parquet under --out, one writer per folder."
+)
 
 
 def configure(sp: argparse.ArgumentParser) -> None:
-    sp.description = "Run a parameter sweep from a TOML design; results stream to parquet under --out."
-    sp.add_argument("design", help="design TOML: scenario, replicates, root_seed, [base], [grid]")
-    sp.add_argument("--out", required=True, help="output folder (summary/part-*.parquet, sweep.json)")
-    sp.add_argument("--resume", action="store_true", help="continue a sweep in --out, skipping what is on disk")
+    """run a parameter sweep from a design file (TOML grid or [[rows]], or CSV), streamed to parquet"""
+    sp.description = DESCRIPTION
+    sp.formatter_class = argparse.ArgumentDefaultsHelpFormatter
+    sp.add_argument("design", help="design file: .toml (scenario, replicates, [base], [grid] or [[rows]]) or .csv")
+    sp.add_argument("--out", default=None, help="output folder (sweep.json, summary/ and tables/ parts); required")
+    sp.add_argument("--scenario", default=None, help="scenario name or .toml path (default: the design's, else paper)")
+    sp.add_argument("--replicates", type=int, default=None, help="replicates per design row (default: the design's)")
+    sp.add_argument("--seed", type=int, default=None, help="root seed (default: the design's root_seed, else 0)")
+    sp.add_argument(
+        "--set", action="append", default=[], metavar="KEY=VALUE", help="override a base parameter (repeatable)"
+    )
+    sp.add_argument("--resume", action="store_true", help="continue the sweep in --out, skipping what is on disk")
+    sp.add_argument("--dry-run", action="store_true", help="print the design rows and replicate count; run nothing")
     sp.add_argument(
         "--scheduler",
         default="processes",
-        help="sequential | processes (default, all cores) | local (a Dask LocalCluster) | tcp://host:port",
+        help="sequential | processes (all cores) | local (a Dask LocalCluster) | tcp://host:port",
     )
     sp.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
     sp.add_argument("--batch-size", type=int, default=None, help="replicates per task (default: automatic)")
-    sp.add_argument("--part-rows", type=int, default=2000, help="write a parquet part every this many replicates")
+    sp.add_argument("--part-rows", type=int, default=2000, help="commit a parquet part every this many replicates")
+    sp.add_argument(
+        "--time-limit", type=float, default=None, help="wall seconds one replicate may take before it is an error row"
+    )
     sp.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
 def handle(a: argparse.Namespace) -> int:
     from acr_des import sweep
 
-    for name in ("workers", "batch_size", "part_rows"):
+    for name in ("workers", "batch_size", "part_rows", "replicates"):
         v = getattr(a, name)
         if v is not None and v < 1:
             raise cli.CliError(f"--{name.replace('_', '-')} = {v} must be >= 1")
-    base, grid, replicates, root_seed, tables = read_design(a.design)
+    if a.seed is not None and a.seed < 0:
+        raise cli.CliError(f"--seed = {a.seed} must be >= 0")
+    if a.out is None and not a.dry_run:
+        raise cli.CliError("--out is required: the folder the sweep writes to")
+    sets = cli.parse_sets(a.set)
+    d = read_design(a.design, scenario=a.scenario, replicates=a.replicates, root_seed=a.seed, sets=sets)
+    if a.dry_run:
+        kw = {"root_seed": d.root_seed, "seed_by": d.seed_by, "tables": d.tables}
+        plan = sweep.validate(d.base, d.design, d.replicates, **kw)  # type: ignore[arg-type]
+        return _dry_run(plan)
     try:
-        df = sweep.run(
-            base,
-            grid,
-            replicates,
-            root_seed=root_seed,
+        sweep.run(
+            d.base,
+            d.design,
+            d.replicates,
+            root_seed=d.root_seed,
+            seed_by=d.seed_by,
+            tables=d.tables,
             scheduler=a.scheduler,
             out=a.out,
             resume=a.resume,
             progress=not a.quiet,
-            tables=tables,
             workers=a.workers,
             batch_size=a.batch_size,
             part_rows=a.part_rows,
+            time_limit_s=a.time_limit,
+            collect=False,
         )
     except ImportError as e:  # the dask extra is missing
         raise cli.CliError(str(e)) from None
-    except OSError as e:  # e.g. a Dask scheduler that does not answer
-        raise cli.CliError(f"scheduler {a.scheduler}: {e}") from None
-    n_err = int((df["status"] == "error").sum()) if len(df) else 0
-    print(f"{len(df)} replicates ({n_err} errors) over {df['row'].nunique() if len(df) else 0} design rows in {a.out}")
+    r = sweep.report(a.out)
+    print(f"{r['replicates']} replicates ({r['errors']} errors) over {r['rows']} design rows in {a.out}")
+    return 0
+
+
+def _dry_run(plan: object) -> int:
+    frame = plan.frame  # type: ignore[attr-defined]
+    n_rows, reps = len(plan.rows), plan.replicates  # type: ignore[attr-defined]
+    shown = frame.head(50)
+    if len(frame.columns):
+        text = shown.to_string(index=True, max_colwidth=40)
+    else:
+        text = "   (one row: the base parameters)"
+    print(text)
+    if n_rows > len(shown):
+        print(f"   ... {n_rows - len(shown)} more rows")
+    print(f"{n_rows} design rows x {reps} replicates = {n_rows * reps} replicates (dry run: nothing was run)")
+    sys.stdout.flush()
     return 0
 
 

@@ -13,6 +13,7 @@ import pytest
 
 from acr_des import load_scenario, run_replicate
 from acr_des.cli import main
+from acr_des.jsonio import loads_strict
 
 FAST = ["--set", "duration_s=120"]
 
@@ -87,16 +88,17 @@ def test_json_matches_the_api(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["run", "--scenario", "paper", "--policy", "baseline", "--seed", "4", "--json", *FAST]) == 0
     out = capsys.readouterr().out.strip()
     assert len(out.splitlines()) == 1
-    got = json.loads(out)
+    got = loads_strict(out)  # NaN would not parse: "none" is null
     want = run_replicate(load_scenario("paper").with_overrides({"policy": "baseline", "duration_s": 120.0}), 4).summary
     for key in ("total_pellets", "pellets_at_10min", "pellets_at_30min", "fault_x0_cm", "fault_theta0_deg",
                 "fault_x_cm", "fault_theta_deg", "fault_exited", "contacts_robot", "contacts_wall",
                 "acr_activations", "n_events", "wall_s"):  # fmt: skip
         assert key in got, key
 
-    def comparable(d: dict) -> dict:  # NaN marks "none" in the summary; NaN != NaN
-        return {k: "nan" if isinstance(v, float) and math.isnan(v) else v for k, v in d.items() if k != "wall_s"}
+    def comparable(d: dict) -> dict:  # NaN marks "none" in the summary, null in JSON
+        return {k: None if isinstance(v, float) and math.isnan(v) else v for k, v in d.items() if k != "wall_s"}
 
+    assert got["first_failure_s"] is None and math.isnan(want["first_failure_s"])
     assert comparable(got) == comparable(want)
 
 
@@ -112,7 +114,9 @@ def test_out_writes_parquet_and_provenance(tmp_path: Path, capsys: pytest.Captur
     args = ["run", "--policy", "acr", "--seed", "2", "--out", str(out), *FAST, "--set", "contact_map.decay=0.1"]
     assert main(args) == 0
     capsys.readouterr()
-    prov = json.loads((out / "provenance.json").read_text())
+    prov = loads_strict((out / "provenance.json").read_text())
+    summary = loads_strict((out / "summary.json").read_text())
+    assert summary["first_failure_s"] is None and summary["n_faults"] == 1
     assert prov["seed"] == 2 and prov["version"]
     assert prov["params"]["contact_map"]["decay"] == 0.1 and prov["params"]["duration_s"] == 120.0
     p = load_scenario("paper").with_overrides({"policy": "acr", "duration_s": 120.0, "contact_map.decay": 0.1})

@@ -8,13 +8,13 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
 from acr_des import Fault, cli, load_scenario, run_replicate, sweep
+from acr_des.design import read_design
 from acr_des.params import ParamError
 
 GRID = {"policy": ["baseline", "acr"], "n_robots": [3, 4]}
@@ -233,17 +233,12 @@ def test_sweep_killed_with_sigkill_then_resumed_has_every_replicate_once(tmp_pat
     proc.wait()
     before = sweep.load(out)
     assert 0 < len(before) < 300, "the sweep should have been killed part way"
-    base, grid, reps, seed, _ = _design(design)
+    d = read_design(design)
+    base, grid, reps, seed = d.base, d.design, d.replicates, d.root_seed
     df = sweep.run(base, grid, reps, root_seed=seed, scheduler="processes", workers=2, out=out, resume=True)
     assert len(df) == 300 and not df.duplicated(["row", "replicate"]).any() and (df.status == "ok").all()
     ref = sweep.run(base, grid, reps, root_seed=seed, scheduler="processes", workers=2, progress=False)
     same(ref, df)
-
-
-def _design(path: Path):
-    from acr_des import sweep_cli
-
-    return sweep_cli.read_design(path)
 
 
 def test_tables_are_kept_when_asked(base, reference, tmp_path):
@@ -276,11 +271,15 @@ def test_cli_sweep_runs_a_toml_design_and_rejects_bad_ones(tmp_path, capsys, ref
     assert cli.main(["sweep", str(d), "--out", str(out), "--quiet"]) == 2
     assert "--resume" in capsys.readouterr().err
     for body, msg in [
-        ("replicates = 0\n", "replicates"),
+        ("replicates = 0\n[grid]\nn_robots = [3]\n", "replicates"),
         ("replicates = 2\nbogus = 1\n", "unknown key 'bogus'"),
         ("replicates = 2\n[grid]\nn_robots = 3\n", "grid.n_robots must be a non-empty list"),
+        ("[grid]\nn_robots = [3]\n", "replicates is missing"),
+        ("replicates = 2\n", "no design rows"),
+        ("replicates = 2\n[grid]\n", "[grid] is empty"),
+        ("replicates = 2\n[grid]\nn_robots = [3, nan]\n", "holds nan"),
         ("replicates = 2\n[grid]\nn_robot = [3]\n", "unknown parameter"),
-        ("replicates = 2\n[base]\nreversal_probability = 3.0\n", "reversal_probability"),
+        ("replicates = 2\n[grid]\nn_robots = [3]\n[base]\nreversal_probability = 3.0\n", "reversal_probability"),
         ("replicates = [\n", "malformed TOML"),
     ]:
         d.write_text(body)
