@@ -804,9 +804,9 @@ def load(folder: str | Path, table: str | None = None) -> pd.DataFrame:
         committed = {p.name for p in summary}
         tparts = [p for p in _parts(folder / "tables" / table) if p.name in committed]
         frames = [_read_part(p) for p in tparts]
-    frames = [f for f in frames if not f.empty]
     if not frames:
         return _frame([])
+    frames = [f for f in frames if not f.empty] or frames[:1]  # all empty: keep the columns
     df = pd.concat(frames, ignore_index=True) if len(frames) > 1 else frames[0]
     return _sort(df)
 
