@@ -94,6 +94,9 @@ def _check_fields(obj: Any, prefix: str = "") -> None:
                 f"{name} = {_short(value)} is out of range: allowed {_range_text(meta)}{_unit(meta)} and at most "
                 f"2**53 in magnitude ({meta['doc']})"
             )
+        if not want_int and isinstance(value, int):  # 60 and 60.0 are one value: one hash, one JSON form
+            value = float(value)
+            object.__setattr__(obj, f.name, value)
         bad = not math.isfinite(value)
         bad |= lo is not None and (value <= lo if meta["open_lo"] else value < lo)
         bad |= hi is not None and value > hi

@@ -184,7 +184,9 @@ class _Row:
 def _rows(base: Params, design: pd.DataFrame) -> list[_Row]:
     """Build and validate every row's Params up front: a bad value fails before any work starts."""
     out = []
-    for i, rec in enumerate(design.to_dict("records")):
+    # to_dict("records") of a frame without columns is [] whatever its length: one {} per row instead
+    records = design.to_dict("records") if len(design.columns) else [{} for _ in range(len(design))]
+    for i, rec in enumerate(records):
         try:
             p = row_params(base, rec)
         except ParamError as e:

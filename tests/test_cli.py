@@ -36,6 +36,18 @@ BAD_RUNS = [
     (["--seed", "-1"], "seed"),
     (["--set", "n_robots=2.5"], "n_robots"),
     (["--set", "map_snapshots_s=5"], "map_snapshots_s"),
+    # issue 10: once tracebacks or hangs, now one line each
+    (["--set", f"n_robots={10**400}"], "n_robots"),
+    (["--set", f"cell_cm={10**400}"], "cell_cm"),
+    (["--set", "faults=[{x_cm=150.0,lane=1.0}]"], "faults.lane"),
+    (["--set", "tunnel_length_cm=1e9"], "tunnel_length_cm / cell_cm"),
+    (["--set", "sensing.position_noise_cm=1e308"], "sensing.position_noise_cm"),
+    (["--set", "fault_physics.push_s=1e-20"], "fault_physics.push_s"),
+    (["--set", "rest_s=1e-300", "--set", "entrance_initial=0"], "rest_s"),
+    (["--set", "contact_map.bin_cm=1e-6"], "contact_map.bin_cm"),
+    (["--set", "trajectory_dt_s=1e-6"], "trajectory_dt_s"),
+    (["--set", "duration_s=1e12"], "duration_s = 1e+12"),
+    (["--scenario", "../../../etc/hostname"], "../../../etc/hostname"),
 ]
 
 
@@ -151,3 +163,22 @@ def test_argparse_errors_are_one_line_too() -> None:
     r = run_cli("run", "--seed", "abc")
     assert r.returncode == 2
     assert len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+def test_run_out_refuses_a_file_or_a_used_folder_and_writes_whole_folders(tmp_path: Path, capsys) -> None:
+    a_file = tmp_path / "f"
+    a_file.write_text("x")
+    assert main(["run", *FAST, "--out", str(a_file)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "is a file" in err and "Traceback" not in err, err
+    out = tmp_path / "run"
+    assert main(["run", *FAST, "--seed", "1", "--out", str(out)]) == 0
+    before = sorted(p.name for p in out.iterdir())
+    assert main(["run", *FAST, "--seed", "2", "--out", str(out)]) == 2  # would mix two seeds
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "not empty" in err, err
+    assert sorted(p.name for p in out.iterdir()) == before
+    assert loads_strict((out / "provenance.json").read_text())["seed"] == 1
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary folder left
+    (tmp_path / "empty").mkdir()
+    assert main(["run", *FAST, "--out", str(tmp_path / "empty")]) == 0
