@@ -467,10 +467,11 @@ class Folder:
 
     def discard_if_new(self) -> None:
         """Undo the set-up of a folder this sweep created, when the sweep could not start."""
+        if self.created:  # while still holding the lock, so no other writer sees a half-undone folder
+            (self.out / MANIFEST).unlink(missing_ok=True)
+            (self.out / LOCK_NAME).unlink(missing_ok=True)
         self.lock.release()
         if self.created:
-            (self.out / LOCK_NAME).unlink(missing_ok=True)
-            (self.out / MANIFEST).unlink(missing_ok=True)
             try:
                 self.out.rmdir()
             except OSError:

@@ -10,9 +10,13 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import TYPE_CHECKING
 
 from acr_des import cli
 from acr_des.design import read_design
+
+if TYPE_CHECKING:
+    from acr_des.sweep import Plan
 
 DESCRIPTION = (
     "Run a parameter sweep from a design file (TOML grid, TOML [[rows]] or CSV); "
@@ -90,9 +94,9 @@ def handle(a: argparse.Namespace) -> int:
     return 0
 
 
-def _dry_run(plan: object) -> int:
-    frame = plan.frame  # type: ignore[attr-defined]
-    n_rows, reps = len(plan.rows), plan.replicates  # type: ignore[attr-defined]
+def _dry_run(plan: Plan) -> int:
+    frame = plan.frame
+    n_rows, reps = len(plan.rows), plan.replicates
     shown = frame.head(50)
     if len(frame.columns):
         text = shown.to_string(index=True, max_colwidth=40)

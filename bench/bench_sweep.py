@@ -8,7 +8,11 @@ Prints, from one run:
   - the same sweep through a Dask LocalCluster: via an already running cluster (scheduling overhead
     alone) and via ``scheduler="local"`` (cluster start-up included), against the process pool;
   - the peak resident memory of the parent process streaming N summary replicates to parquet, for
-    each N, each in a fresh process (``ru_maxrss``; the workers are not counted).
+    each N, each in a fresh process (``ru_maxrss``; the workers are not counted), through the API
+    (``sweep.run(..., collect=False)``) and through the command line (``acr-des sweep``, which
+    streams the same way and reads its closing report back from disk).
+
+    python bench/bench_sweep.py --memory-only --memory-counts 1000 8000   # the memory table alone
 """
 
 from __future__ import annotations
@@ -50,15 +54,30 @@ def best_of(k: int, fn) -> tuple[float, float]:
     return min(fn() for _ in range(k))
 
 
-def memory_child(n: int, duration_s: float) -> None:
-    """Stream n short summary replicates to a temporary folder; print the parent's peak RSS in MiB."""
+def memory_child(n: int, duration_s: float, path: str) -> None:
+    """Stream n short summary replicates to a temporary folder through the API or the command line;
+    print the parent's peak RSS in MiB."""
+    import contextlib
+    import io
+
+    from acr_des import cli
+
     base = load_scenario("paper").with_overrides({"duration_s": duration_s})
     with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "o"
         t0 = time.perf_counter()
-        sweep.run(base, {"policy": ["baseline", "acr"]}, n // 2, out=Path(tmp) / "o", collect=False, progress=False)
+        if path == "api":
+            sweep.run(base, {"policy": ["baseline", "acr"]}, n // 2, out=out, collect=False, progress=False)
+        else:
+            design = Path(tmp) / "d.toml"
+            design.write_text(
+                f'replicates = {n // 2}\n[base]\nduration_s = {duration_s!r}\n[grid]\npolicy = ["baseline", "acr"]\n'
+            )
+            with contextlib.redirect_stdout(io.StringIO()):
+                assert cli.main(["sweep", str(design), "--out", str(out), "--quiet"]) == 0
         dt = time.perf_counter() - t0
         peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # Linux: KiB; before load() below
-        rows = len(sweep.load(Path(tmp) / "o"))
+        rows = len(sweep.load(out))
     print(json.dumps({"n": n, "rows": rows, "peak_mib": peak, "seconds": dt}))
 
 
@@ -70,16 +89,21 @@ def main() -> int:
     ap.add_argument("--memory-counts", type=int, nargs="+", default=[1000, 10000], help="replicates per memory run")
     ap.add_argument("--memory-duration", type=float, default=60.0, help="simulated seconds of a memory replicate")
     ap.add_argument("--repeat", type=int, default=2, help="time each throughput run this many times, keep the best")
+    ap.add_argument("--memory-only", action="store_true", help="measure only the parent's peak memory")
     ap.add_argument("--_memory", type=int, default=None, help=argparse.SUPPRESS)
+    ap.add_argument("--_path", default="api", help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a._memory is not None:
-        memory_child(a._memory, a.memory_duration)
+        memory_child(a._memory, a.memory_duration, a._path)
         return 0
     if a.replicates < 2 or any(n < 2 for n in a.memory_counts) or a.memory_duration <= 0 or a.repeat < 1:
         print("bench_sweep: error: counts must be >= 2, --repeat >= 1 and --memory-duration > 0", file=sys.stderr)
         return 2
 
     cores = os.cpu_count() or 1
+    if a.memory_only:
+        memory_table(a)
+        return 0
     base = load_scenario("paper")
     design = {"policy": ["baseline", "acr"]}
     reps = a.replicates // 2
@@ -120,17 +144,22 @@ def main() -> int:
         )
         print("    (overhead against the process pool; 'local' includes starting and stopping the cluster)")
 
-    print(f"  parent peak memory, streaming summaries ({a.memory_duration:g} s simulated each, fresh process per N):")
-    for count in a.memory_counts:
-        cmd = [sys.executable, __file__, "--_memory", str(count), "--memory-duration", str(a.memory_duration)]
-        out = subprocess.run(cmd, capture_output=True, text=True, check=True)
-        r = json.loads(out.stdout.strip().splitlines()[-1])
-        print(
-            f"    {r['n']:>7d} replicates  peak {r['peak_mib']:7.1f} MiB"
-            f"   ({r['rows']} rows on disk, {r['seconds']:.1f} s)"
-        )
+    memory_table(a)
     print(f"  load average after: {os.getloadavg()[0]:.2f}")
     return 0
+
+
+def memory_table(a: argparse.Namespace) -> None:
+    print(f"  parent peak memory, streaming summaries ({a.memory_duration:g} s simulated each, fresh process per N):")
+    for path, label in (("api", "sweep.run(collect=False)"), ("cli", "acr-des sweep")):
+        for count in a.memory_counts:
+            cmd = [sys.executable, __file__, "--_memory", str(count), "--memory-duration", str(a.memory_duration)]
+            out = subprocess.run([*cmd, "--_path", path], capture_output=True, text=True, check=True)
+            r = json.loads(out.stdout.strip().splitlines()[-1])
+            print(
+                f"    {label:26s} {r['n']:>7d} replicates  peak {r['peak_mib']:7.1f} MiB"
+                f"   ({r['rows']} rows on disk, {r['seconds']:.1f} s)"
+            )
 
 
 if __name__ == "__main__":
