@@ -58,25 +58,43 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
+def _pellet_line(s: dict[str, Any], duration_s: float) -> str:
+    """Pellets at 10 and 30 min, saying so when the run ended before (not a misleading 0)."""
+    parts = []
+    for minutes, key in ((10, "pellets_at_10min"), (30, "pellets_at_30min")):
+        if duration_s >= 60.0 * minutes:
+            parts.append(f"at {minutes} min {s[key]}")
+        else:
+            parts.append(f"at {minutes} min -- (run shorter)")
+    return f"pellets           {'   '.join(parts)}   total {s['total_pellets']} in {duration_s:g} s"
+
+
+def _fault_lines(res: Any) -> list[str]:
+    """One line per faulty body: where it appeared, how it lay, where it ended or that it left."""
+    ft = res.fault_track
+    if len(ft) == 0:
+        return ["faulty robot      none"]
+    lines = []
+    for k, g in ft.sort_values("time_s", kind="stable").groupby("fault", sort=True):
+        first, last = g.iloc[0], g.iloc[-1]
+        when = "" if first.time_s == 0 else f" (failed at {first.time_s:.0f} s)"
+        gone = int(last.lanes) == 0 or float(last.x_cm) < 0
+        pose = f"x = {_fmt(float(last.x_cm))} cm, theta = {_fmt(float(last.theta_deg))} deg"
+        end = "left the tunnel" if gone else pose
+        lines.append(
+            f"faulty robot {int(k):<4d} start x = {_fmt(float(first.x_cm))} cm, "
+            f"theta = {_fmt(float(first.theta_deg))} deg{when};  end {end}"
+        )
+    return lines
+
+
 def human_summary(res: Any) -> str:
     s, p = res.summary, res.params
     lines = [
         f"acr-des {__version__}  policy={p.policy}  robots={p.n_robots}  seed={res.seed}  duration={p.duration_s:g} s",
-        f"pellets           at 10 min {s['pellets_at_10min']}   at 30 min {s['pellets_at_30min']}   "
-        f"total {s['total_pellets']}",
+        _pellet_line(s, p.duration_s),
     ]
-    if s["n_faults"]:
-        end = (
-            "left the tunnel"
-            if s["fault_exited"]
-            else f"x = {_fmt(s['fault_x_cm'])} cm, theta = {_fmt(s['fault_theta_deg'])} deg"
-        )
-        lines.append(
-            f"faulty robot      start x = {_fmt(s['fault_x0_cm'])} cm, "
-            f"theta = {_fmt(s['fault_theta0_deg'])} deg;  end {end}"
-        )
-    else:
-        lines.append("faulty robot      none")
+    lines += _fault_lines(res)
     if s["n_faults"] > 1 or s["faults_pending"] or not math.isnan(s["first_failure_s"]):
         first = "" if math.isnan(s["first_failure_s"]) else f", first at {s['first_failure_s']:.0f} s"
         lines.append(
@@ -128,6 +146,44 @@ def cmd_params(a: argparse.Namespace) -> int:
     for name, default, unit, rng, doc in describe_fields():
         print(f"{name:38s} {str(default):>10s} {unit:7s} {rng:14s} {doc}")
     return 0
+
+
+# --- acr-des animate (the trial view, acr_des.view) ---------------------------------------
+
+
+def _configure_animate(sp: argparse.ArgumentParser) -> None:
+    sp.description = "Run one replicate and write its animated top view (self-contained HTML, GIF or MP4)."
+    sp.formatter_class = argparse.ArgumentDefaultsHelpFormatter
+    sp.add_argument("--scenario", default="paper", help="built-in name (see `acr-des scenarios`) or a TOML path")
+    sp.add_argument("--policy", default=None, help="baseline | acr | acr_share | ... (default: the scenario's)")
+    sp.add_argument("--seed", type=int, default=0, help="replicate seed (integer >= 0)")
+    sp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter")
+    sp.add_argument("--out", default="trial.html", help="output file: .html (plays offline), .gif or .mp4")
+    sp.add_argument("--fps", type=float, default=5.0, help="frames per second of playback")
+    sp.add_argument("--speed", type=float, default=60.0, help="simulated seconds per second of playback")
+    sp.add_argument("--robot", type=int, default=None, help="whose R_c profile to draw (default: most fault contacts)")
+
+
+def cmd_animate(a: argparse.Namespace) -> int:
+    from acr_des.experiment import run_replicate
+    from acr_des.view import animate, view_params
+
+    if a.seed < 0:
+        raise CliError(f"--seed {a.seed}: must be an integer >= 0")
+    for name in ("fps", "speed"):
+        value = getattr(a, name)
+        if not (math.isfinite(value) and value > 0):
+            raise CliError(f"--{name} {value:g}: must be a number > 0")
+    p = build_params(a.scenario, a.policy, a.set)
+    if a.robot is not None and not 0 <= a.robot < p.n_robots:
+        raise CliError(f"--robot {a.robot}: allowed 0 to {p.n_robots - 1}")
+    res = run_replicate(view_params(p, fps=a.fps, speed=a.speed), seed=a.seed)
+    out = animate(res, a.out, fps=a.fps, speed=a.speed, robot=a.robot)
+    print(f"wrote {out}")
+    return 0
+
+
+SUBCOMMANDS["animate"] = (_configure_animate, cmd_animate)
 
 
 class _OneLineParser(argparse.ArgumentParser):
