@@ -154,7 +154,8 @@ class TrialView:
         rc.tick_params(labelsize=7)
         rc.grid(alpha=0.3)
         rc.set_title(
-            f"R_c along the tunnel of robot {self.robot} (probability of an active push at a contact there)",
+            f"R_c along the tunnel of robot {self.robot} (outlined in gold above): "
+            "the probability of an active push at a contact there",
             fontsize=9,
             loc="left",
         )
@@ -177,14 +178,19 @@ class TrialView:
 
     def _draw_scene(self, sc: Scene) -> None:
         ax = self.ax
+        out = [f.fault for f in sc.faults if f.exited]
+        if out:
+            label = "pushed out:\n" + ", ".join(f"faulty {k}" for k in out)
+            self._add(ax.text(-self.geo.home_cm / 2, 2.0, label, ha="center", va="bottom", fontsize=7, zorder=6))
         for f in sc.faults:
             if f.exited:
                 continue
             ax.add_patch(self._add(Polygon(f.body, closed=True, fc=FAULT_COLOR, ec="k", hatch="xx", zorder=3)))
             self._add(ax.text(f.x_cm, -1.0, f"faulty {f.fault}: {f.theta_deg:.0f}°", ha="center", va="top", fontsize=7))
         for r in sc.robots:
-            ec = "k" if r.robot != self.robot else "#e31a1c"
-            body = Polygon(r.body, closed=True, fc=state_color(r.state), ec=ec, lw=1.2, zorder=4)
+            chosen = r.robot == self.robot  # whose R_c is drawn below: a gold outline
+            ec, lw = ("#f2c200", 2.4) if chosen else ("k", 1.2)
+            body = Polygon(r.body, closed=True, fc=state_color(r.state), ec=ec, lw=lw, zorder=4)
             ax.add_patch(self._add(body))
             ax.add_patch(self._add(Polygon(r.nose, closed=True, fc="#111111", ec="none", zorder=5)))
             cx = float(r.body[:, 0].mean())

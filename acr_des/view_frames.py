@@ -208,6 +208,7 @@ def scene(tables: Tables, t: float, *, flash_s: float = 2.0) -> Scene:
     geo = tables.geometry
     sc = Scene(time_s=t, pellets=tables.pellets_at(t))
     at_home: list[tuple[int, str, int]] = []
+    entering: dict[int, int] = {}  # lane -> robots drawn at its entrance so far
     for rid in tables.robot_ids:
         now = tables.robot_at(rid, t)
         if now is None:
@@ -218,6 +219,10 @@ def scene(tables: Tables, t: float, *, flash_s: float = 2.0) -> Scene:
         if state in HOME_STATES:
             at_home.append((rid, state, heading))
             continue
+        if x <= 0.0:  # at the entrance (x is 0 until the body is in): queue a second one behind
+            queued = entering.setdefault(round(lane), 0)
+            entering[round(lane)] += 1
+            x = -geo.robot_length_cm * min(queued, 1)
         y = geo.lane_y(lane)
         sc.robots.append(
             RobotShape(

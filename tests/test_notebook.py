@@ -24,4 +24,10 @@ def test_notebook_executes(tmp_path: Path) -> None:
     code = [c for c in nb.cells if c.cell_type == "code"]
     assert all(not any(o.output_type == "error" for o in c.outputs) for c in code)
     images = sum("image/png" in o.get("data", {}) for c in code for o in c.outputs)
-    assert images >= 5, "the four figures and the parameter plot"
+    assert images >= 6, "the four figures, a frame of the trial view and the parameter plot"
+    (view_cell,) = [c for c in code if "interactive_output" in c.source]
+    kinds = [k for o in view_cell.outputs for k in o.get("data", {})]
+    assert "image/png" in kinds, "the view draws one frame without a widget frontend"
+    assert "application/vnd.jupyter.widget-view+json" in kinds, "and shows its controls"
+    (sweep_cell,) = [c for c in code if "sweep.run(" in c.source]
+    assert "for seed in" not in sweep_cell.source

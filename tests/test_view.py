@@ -235,3 +235,12 @@ def test_html_plays_in_headless_chromium(tmp_path: Path) -> None:
     dom = _chromium_run(binary, tmp_path, "--dump-dom", page.as_uri()).stdout
     assert re.search(r'<button id="play"[^>]*>\s*▶ Play</button>', dom), dom[:500]
     assert 'id="frame"' in dom and 'src="data:image/png;base64,' in dom
+
+
+def test_robots_queued_at_the_entrance_are_both_visible() -> None:
+    tl = pd.DataFrame(
+        [(0.0, 0, 0.0, 1, 1, "going_to_dig"), (0.0, 1, 0.0, 1, 1, "going_to_dig"), (0.0, 2, 0.0, 0, 1, "going_to_dig")],
+        columns=["time_s", "robot", "x_cm", "lane", "heading", "state"],
+    )
+    xs = {r.robot: r.x_cm for r in scene(Tables(fake_result(timeline=tl)), 0.0).robots}
+    assert xs == {0: 0.0, 1: -ROBOT_L, 2: 0.0}
