@@ -167,7 +167,7 @@ def _configure_animate(sp: argparse.ArgumentParser) -> None:
 
 def cmd_animate(a: argparse.Namespace) -> int:
     from acr_des.experiment import run_replicate
-    from acr_des.view import animate, view_params
+    from acr_des.view import animate, check_out, view_params
 
     if a.seed < 0:
         raise CliError(f"--seed {a.seed}: must be an integer >= 0")
@@ -175,6 +175,7 @@ def cmd_animate(a: argparse.Namespace) -> int:
         value = getattr(a, name)
         if not (math.isfinite(value) and value > 0):
             raise CliError(f"--{name} {value:g}: must be a number > 0")
+    check_out(a.out)  # before the run, not after it
     p = build_params(a.scenario, a.policy, a.set)
     if a.robot is not None and not 0 <= a.robot < p.n_robots:
         raise CliError(f"--robot {a.robot}: allowed 0 to {p.n_robots - 1}")

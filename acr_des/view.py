@@ -280,6 +280,14 @@ def render_frames(view: TrialView, times: Sequence[float], *, flash_s: float) ->
     return [view.png(float(t), flash_s=flash_s) for t in times]
 
 
+def check_out(out: str | Path) -> Path:
+    """``out`` as a Path if the view can write that kind of file, else a one-line ValueError."""
+    out = Path(out)
+    if out.suffix.lower() not in (".html", ".gif", ".mp4"):
+        raise ValueError(f"out = {str(out)!r}: allowed suffixes .html, .gif, .mp4")
+    return out
+
+
 def animate(
     result: Any,
     out: str | Path = "trial.html",
@@ -294,10 +302,8 @@ def animate(
     ``speed`` is simulated seconds per second of playback; a contact stays visible for at least
     one frame and at least half a second of playback.
     """
-    out = Path(out)
+    out = check_out(out)
     suffix = out.suffix.lower()
-    if suffix not in (".html", ".gif", ".mp4"):
-        raise ValueError(f"out = {str(out)!r}: allowed suffixes .html, .gif, .mp4")
     times = [float(t) for t in frame_times(result.params.duration_s, fps, speed)]
     flash_s = max(speed / fps, 0.5 * speed)
     view = TrialView(result, robot=robot, dpi=dpi)

@@ -14,7 +14,9 @@ import pandas as pd
 import pytest
 from PIL import Image
 
-from acr_des.view import STATE_COLORS, TrialView, animate
+from acr_des import load_scenario, run_replicate
+from acr_des.cli import main
+from acr_des.view import STATE_COLORS, TrialView, animate, view_params
 from acr_des.view_frames import Tables, frame_times, scene, timeline_from_trajectory
 
 W = 50.0  # tunnel width (cm) of the hand-made trial
@@ -174,11 +176,11 @@ def test_robots_are_drawn_at_their_pixels() -> None:
 
 
 def test_html_is_self_contained(tmp_path: Path) -> None:
-    out = animate(fake_result(), tmp_path / "trial.html", fps=5.0, speed=10.0)
+    out = animate(fake_result(), tmp_path / "trial.html", fps=1.0, speed=10.0)
     text = out.read_text()
     assert "http" not in " ".join(re.findall(r'(?:src|href)\s*=\s*"([^"]*)"', text))
     assert "<link" not in text and "<script src" not in text
-    assert text.count("iVBORw0KGgo") == 32  # PNG signature: the first frame's img, then 31 in the list
+    assert text.count("iVBORw0KGgo") == 8  # PNG signature: the first frame's img, then 7 (t = 0, 10, .. 60 s)
     assert '<button id="play"' in text
 
 
@@ -220,7 +222,7 @@ def test_html_plays_in_headless_chromium(tmp_path: Path) -> None:
     binary = _chromium()
     if binary is None:
         pytest.skip("no Chromium on this machine (.ci/run installs it from the system packages)")
-    page = animate(fake_result(), tmp_path / "trial.html", fps=5.0, speed=10.0)
+    page = animate(fake_result(), tmp_path / "trial.html", fps=1.0, speed=10.0)
     shot = tmp_path / "shot.png"
     _chromium_run(binary, tmp_path, f"--screenshot={shot}", page.as_uri())
     assert shot.exists(), "Chromium wrote no screenshot"
@@ -244,3 +246,50 @@ def test_robots_queued_at_the_entrance_are_both_visible() -> None:
     )
     xs = {r.robot: r.x_cm for r in scene(Tables(fake_result(timeline=tl)), 0.0).robots}
     assert xs == {0: 0.0, 1: -ROBOT_L, 2: 0.0}
+
+
+# --- a real trial and the command -------------------------------------------------------------
+
+
+def test_a_real_trial_is_drawn_from_its_timeline() -> None:
+    p = view_params(load_scenario("paper").with_overrides({"duration_s": 120.0}), fps=1.0, speed=10.0)
+    res = run_replicate(p, 1)
+    tables = Tables(res)
+    assert not tables.fallback
+    tl = res.timeline
+    for t in (15.0, 60.0, 110.0):
+        sc = scene(tables, t)
+        for r in sc.robots:
+            last = tl[(tl.robot == r.robot) & (tl.time_s <= t)].iloc[-1]
+            assert r.state == last.state and r.heading == last.heading
+            if not r.at_home and last.x_cm > 0:
+                assert r.x_cm == last.x_cm
+        (f,) = sc.faults
+        row = res.fault_track[res.fault_track.time_s <= t].iloc[-1]
+        assert (f.x_cm, f.y_cm, f.theta_deg) == (row.x_cm, row.y_cm, row.theta_deg)
+    # map snapshots at the frame times: the R_c panel has a profile for every frame
+    assert sorted(res.maps.time_s.unique()) == [float(x) for x in frame_times(120.0, 1.0, 10.0)]
+
+
+def test_animate_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "trial.html"
+    args = ["animate", "--seed", "2", "--set", "duration_s=40", "--fps", "1", "--speed", "20", "--out", str(out)]
+    assert main(args) == 0
+    assert capsys.readouterr().out.strip() == f"wrote {out}"
+    assert out.read_text().count("iVBORw0KGgo") == 4  # t = 0, 20, 40 s, and the first frame's img
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--fps", "0"], "--fps 0: must be a number > 0"),
+        (["--speed", "-1"], "--speed -1: must be a number > 0"),
+        (["--robot", "7"], "--robot 7: allowed 0 to 2"),
+        (["--out", "trial.avi"], "allowed suffixes .html, .gif, .mp4"),
+        (["--set", "duration_s=1800", "--speed", "1", "--fps", "30"], "allowed at most"),
+    ],
+)
+def test_animate_bad_input(args: list[str], message: str, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["animate", "--set", "duration_s=20", *args]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1, err
