@@ -153,16 +153,19 @@ def cmd_params(a: argparse.Namespace) -> int:
 
 
 def _configure_animate(sp: argparse.ArgumentParser) -> None:
+    from acr_des.params import POLICY_NAMES
+
     sp.description = "Run one replicate and write its animated top view (self-contained HTML, GIF or MP4)."
-    sp.formatter_class = argparse.ArgumentDefaultsHelpFormatter
-    sp.add_argument("--scenario", default="paper", help="built-in name (see `acr-des scenarios`) or a TOML path")
-    sp.add_argument("--policy", default=None, help="baseline | acr | acr_share | ... (default: the scenario's)")
-    sp.add_argument("--seed", type=int, default=0, help="replicate seed (integer >= 0)")
-    sp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter")
-    sp.add_argument("--out", default="trial.html", help="output file: .html (plays offline), .gif or .mp4")
-    sp.add_argument("--fps", type=float, default=5.0, help="frames per second of playback")
-    sp.add_argument("--speed", type=float, default=60.0, help="simulated seconds per second of playback")
-    sp.add_argument("--robot", type=int, default=None, help="whose R_c profile to draw (default: most fault contacts)")
+    sp.add_argument("--scenario", default="paper", help="built-in name or a TOML path (default: %(default)s)")
+    sp.add_argument("--policy", default=None, help=f"{' | '.join(POLICY_NAMES)} (default: the scenario's)")
+    sp.add_argument("--seed", type=int, default=0, help="replicate seed, an integer >= 0 (default: %(default)s)")
+    sp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter (repeatable)")
+    sp.add_argument("--out", default="trial.html", help=".html (plays offline), .gif or .mp4 (default: %(default)s)")
+    sp.add_argument("--fps", type=float, default=5.0, help="frames per second of playback (default: %(default)s)")
+    sp.add_argument(
+        "--speed", type=float, default=60.0, help="simulated seconds per second of playback (default: %(default)s)"
+    )
+    sp.add_argument("--robot", type=int, default=None, help="whose R_c to draw (default: the most fault contacts)")
 
 
 def cmd_animate(a: argparse.Namespace) -> int:
