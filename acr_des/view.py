@@ -5,12 +5,14 @@ face zone; the active robots as rectangles coloured by state with a nose where t
 every faulty body at its true angle and footprint; each contact flashing with its sensed
 type (ACR pushes in red); a clock and a pellet counter; and below, one robot's R_c profile
 along the tunnel, read from map snapshots at the frame times (``view_params`` asks the run
-for them; without snapshots the panel says so). ``.gif`` writes a GIF (Pillow), ``.mp4`` an
-MP4 when ffmpeg is installed.
+for them; without snapshots the panel says so). Snapshots rather than a replay of the
+contacts: they are the map itself, exact for every policy, map sharing included. ``.gif``
+writes a GIF (Pillow), ``.mp4`` an MP4 when ffmpeg is installed.
 
-The run must record ``Result.timeline`` (``Params.record_timeline``); a result without it is
-drawn from its sampled ``trajectory`` instead (fallback: every robot in lane 0, heading
-guessed from its state), and the frame says so.
+The run must record ``Result.timeline`` (``Params.record_timeline``; ``view_params`` sets it).
+A result without it, e.g. one made before the timeline existed, is drawn from its sampled
+``trajectory`` instead (fallback: every robot in lane 0, heading guessed from its state), and
+every frame says so.
 """
 
 from __future__ import annotations
@@ -56,12 +58,7 @@ def state_color(state: str) -> str:
 def view_params(params: Any, *, fps: float = 5.0, speed: float = 60.0) -> Any:
     """``params`` with what the view needs recorded: the timeline and map snapshots at the frame times."""
     times = frame_times(params.duration_s, fps, speed)
-    over: dict[str, Any] = {"map_snapshots_s": [float(t) for t in times]}
-    if hasattr(params, "record_timeline"):
-        over["record_timeline"] = True
-    else:  # fallback until the engine records a timeline: sample often enough for the frames
-        over["trajectory_dt_s"] = float(min(speed / fps, 1.0))
-    return params.with_overrides(over)
+    return params.with_overrides({"record_timeline": True, "map_snapshots_s": [float(t) for t in times]})
 
 
 def default_robot(result: Any) -> int:

@@ -45,7 +45,7 @@ class Geometry:
 
     @classmethod
     def of(cls, params: Any) -> Geometry:
-        # tunnel_width_cm arrives with the physics rework; before it, two robot widths and a gap
+        # params of a result made before Params had tunnel_width_cm: two robot widths and a gap
         width = getattr(params, "tunnel_width_cm", None) or 2.5 * params.robot_width_cm
         return cls(
             float(params.tunnel_length_cm),

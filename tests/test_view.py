@@ -293,3 +293,14 @@ def test_animate_bad_input(args: list[str], message: str, capsys: pytest.Capture
     assert main(["animate", "--set", "duration_s=20", *args]) == 2
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1, err
+
+
+@pytest.mark.parametrize("policy", ["baseline", "acr_share"])
+def test_recording_for_the_view_does_not_change_the_trial(policy: str) -> None:
+    p = load_scenario("paper").with_overrides({"policy": policy, "duration_s": 300.0})
+    plain, viewed = run_replicate(p, 4), run_replicate(view_params(p, fps=1.0, speed=10.0), 4)
+    pd.testing.assert_frame_equal(plain.contacts, viewed.contacts)
+    pd.testing.assert_frame_equal(plain.fault_track, viewed.fault_track)
+    assert {k: v for k, v in plain.summary.items() if k != "wall_s"} == {
+        k: v for k, v in viewed.summary.items() if k != "wall_s"
+    }
