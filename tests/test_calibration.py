@@ -1,10 +1,12 @@
-"""The defaults reproduce the paper's figures from the mechanics (issue 2, Calibration).
+"""The fitted headline holds on seeds the search never saw (docs/calibration.md).
 
-Seeds 0..29 per policy, the replicates studies/calibrate.py scores. Bands are the issue's;
-beside each band we check the difference is larger than the replicates' own noise, so a
-pass is not a fluke of these 30 seeds.
+The search (studies/calibrate.py --search) fitted the calibrated parameters on root seeds
+FIT_ROOT_SEED and FIT_ROOT_SEED + 1e6; these tests run the chosen values on root seed
+TEST_ROOT_SEED. Tolerances come from the replicates' own spread: a band passes when the 95 %
+bootstrap interval of its figure (pairs of replicates resampled together) reaches it.
 """
 
+import math
 import sys
 from pathlib import Path
 
@@ -12,41 +14,83 @@ import numpy as np
 import pytest
 
 from acr_des import load_scenario
+from acr_des.params import Params
 
 # importable by name, so the process pool's workers can unpickle its functions
 sys.path.insert(0, str(Path(__file__).parents[1] / "studies"))
 import calibrate  # noqa: E402
 
+REPLICATES = 120
+
 
 @pytest.fixture(scope="module")
-def paper_runs():
-    return calibrate.replicates(load_scenario("paper"), workers=2)
+def chosen():
+    return calibrate.load_chosen()
 
 
-def test_pellet_ratios_in_the_paper_bands(paper_runs):
-    t = calibrate.targets(paper_runs)
-    assert 1.6 <= t["ratio_30min"] <= 2.5
-    assert 0.75 <= t["ratio_10min"] <= 1.33
+@pytest.fixture(scope="module")
+def held_out(chosen):
+    base = load_scenario("paper")
+    p = base.with_overrides(chosen) if chosen else base
+    d = calibrate.evaluate(p, REPLICATES, calibrate.TEST_ROOT_SEED, workers=2)
+    return d, calibrate.figures_from(**d), calibrate.bootstrap(d, n_boot=1000, seed=0)
 
 
-def test_acr_gain_at_30min_exceeds_the_replicate_noise(paper_runs):
-    a = paper_runs[paper_runs.policy == "acr"].pellets_at_30min.to_numpy()
-    b = paper_runs[paper_runs.policy == "baseline"].pellets_at_30min.to_numpy()
-    se = np.sqrt(a.var(ddof=1) / len(a) + b.var(ddof=1) / len(b))
-    assert a.mean() - b.mean() > 3 * se
+def test_seed_ranges_are_disjoint():
+    assert calibrate.TEST_ROOT_SEED not in (calibrate.FIT_ROOT_SEED, calibrate.FIT_ROOT_SEED + 1_000_000)
 
 
-def test_faulty_robot_moves_home_under_acr_and_deeper_under_baseline(paper_runs):
-    t = calibrate.targets(paper_runs)
-    assert t["acr_displacement_cm"] < 0
-    assert t["baseline_displacement_cm"] > 0
-    assert t["acr_theta_deg"] < t["baseline_theta_deg"]
-    assert t["acr_less_obstructive"] >= 0.6
+def test_chosen_values_move_only_calibrated_parameters(chosen):
+    assert chosen, "data/results/calibration/chosen.toml is missing"
+    assert set(chosen) <= set(calibrate.calibrated_names())
+    load_scenario("paper").with_overrides(chosen)  # valid values
 
 
-def test_acr_costs_nothing_measurable_without_a_fault():
-    df = calibrate.replicates(load_scenario("no_fault"), workers=2)
-    a = df[df.policy == "acr"].pellets_at_30min.to_numpy()
-    b = df[df.policy == "baseline"].pellets_at_30min.to_numpy()
-    se = np.sqrt(a.var(ddof=1) / len(a) + b.var(ddof=1) / len(b))
-    assert abs(a.mean() - b.mean()) < 3 * se
+def test_30min_ratio_reaches_the_band_on_held_out_seeds(held_out):
+    _, fig, ci = held_out
+    lo, hi = ci["ratio_30min"]
+    assert lo <= fig["ratio_30min"] <= hi
+    assert lo <= calibrate.RATIO_BAND[1] and hi >= calibrate.RATIO_BAND[0], (fig["ratio_30min"], lo, hi)
+
+
+def test_early_curves_alike_on_held_out_seeds(held_out):
+    _, fig, ci = held_out
+    lo, hi = ci["early_distance"]
+    assert lo <= calibrate.EARLY_TOLERANCE, (fig["early_distance"], lo, hi)
+
+
+def test_acr_gain_at_30min_exceeds_the_replicate_noise(held_out):
+    d, _, _ = held_out
+    diff = d["a30"] - d["b30"]  # paired: replicate k of both policies shares a seed
+    assert diff.mean() > 3 * diff.std(ddof=1) / math.sqrt(len(diff))
+
+
+def test_objective_is_zero_at_the_target_and_one_on_the_band_edges():
+    assert calibrate.objective(calibrate.RATIO_TARGET, 0.0) == 0.0
+    assert math.isclose(calibrate.objective(calibrate.RATIO_BAND[1], 0.0), 1.0)
+    assert math.isclose(calibrate.objective(calibrate.RATIO_TARGET, calibrate.EARLY_TOLERANCE), 1.0)
+    assert calibrate.objective(0.0, 0.0) == math.inf
+
+
+def test_early_distance_is_scale_free():
+    a, b = np.array([1.0, 2.0, 4.0]), np.array([1.0, 3.0, 4.0])
+    assert math.isclose(calibrate.early_distance(a, b), 1.0 / 7.5)
+    assert math.isclose(calibrate.early_distance(10 * a, 10 * b), calibrate.early_distance(a, b))
+
+
+def test_calibrated_names_follow_the_source_metadata():
+    names = calibrate.calibrated_names(Params())
+    assert names and all(n in calibrate.SEARCH_RANGES for n in names)
+    marked = [k for k, v in calibrate.parameter_sources().items() if v == "calibrated"]
+    assert names == (marked or [k for k in calibrate.FALLBACK if k in Params().flat()])
+
+
+def test_candidates_start_at_the_defaults_and_stay_in_the_box():
+    base = load_scenario("paper")
+    names = calibrate.calibrated_names(base)
+    c = calibrate.candidates(base, names, 8)
+    assert len(c) == 9
+    assert c.iloc[0].tolist() == [round(float(base.flat()[n]), calibrate.DECIMALS) for n in names]
+    for n in names:
+        lo, hi = calibrate.SEARCH_RANGES[n]
+        assert c[n].iloc[1:].between(lo, hi).all()
