@@ -78,8 +78,8 @@ FALLBACK = (
 # MODEL.md section 9: squeeze 0.2-0.5 gave "crowd in the middle, then get around it").
 SEARCH_RANGES: dict[str, tuple[float, float]] = {
     "fault_physics.squeeze_perpendicular": (0.05, 0.6),
-    "fault_physics.squeeze_no_gap": (0.05, 0.6),
-    "fault_physics.push_success": (0.03, 0.5),
+    "fault_physics.squeeze_no_gap": (0.02, 0.6),
+    "fault_physics.push_success": (0.03, 0.8),
     "fault_physics.nudge_going_to_dig": (0.02, 0.5),
     "fault_physics.nudge_going_home": (0.0, 0.3),
 }
