@@ -292,8 +292,9 @@ class FaultPhysicsParams:
     per attempt of an active push.
     """
 
+    # the four calibrated values: studies/calibrate.py --search (data/results/calibration/chosen.toml)
     squeeze_no_gap: float = _p(
-        0.2,
+        0.09,
         "",
         0.0,
         1.0,
@@ -301,7 +302,7 @@ class FaultPhysicsParams:
         source="calibrated",
     )
     nudge_going_to_dig: float = _p(
-        0.2,
+        0.102,
         "",
         0.0,
         1.0,
@@ -309,7 +310,7 @@ class FaultPhysicsParams:
         source="calibrated",
     )
     nudge_going_home: float = _p(
-        0.1,
+        0.077,
         "",
         0.0,
         1.0,
@@ -317,7 +318,9 @@ class FaultPhysicsParams:
         source="calibrated",
     )
     push_s: float = _p(2.0, "s", 0.0, None, "duration of one active push attempt", source="judgement", open_lo=True)
-    push_success: float = _p(0.1, "", 0.0, 1.0, "probability that one push attempt moves the body", source="calibrated")
+    push_success: float = _p(
+        0.686, "", 0.0, 1.0, "probability that one push attempt moves the body", source="calibrated"
+    )
     friction_radius_cm: float | None = _p(
         None,
         "cm",

@@ -109,3 +109,9 @@ def test_candidates_start_at_the_defaults_and_stay_in_the_box():
     for n in names:
         lo, hi = calibrate.SEARCH_RANGES[n]
         assert c[n].iloc[1:].between(lo, hi).all()
+
+
+def test_the_defaults_are_the_chosen_values(chosen):
+    """The calibrated defaults in params.py are exactly what the search chose (no drift)."""
+    flat = load_scenario("paper").flat()
+    assert {k: flat[k] for k in chosen} == chosen
