@@ -7,7 +7,6 @@ exit code 2; no traceback.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 import tomllib
@@ -15,15 +14,12 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from acr_des import __version__
-from acr_des.params import ParamError, Params, describe_fields, load_scenario, scenario_description, scenario_names
+from acr_des import __version__, provenance
+from acr_des.errors import AcrError, CliError
+from acr_des.params import Params, describe_fields, load_scenario, scenario_description, scenario_names
 
 # subcommand name -> (configure parser, handler); other modules register theirs here
 SUBCOMMANDS: dict[str, tuple[Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]] = {}
-
-
-class CliError(Exception):
-    """A user error to print as one line with exit code 2."""
 
 
 def parse_value(text: str) -> Any:
@@ -94,12 +90,23 @@ def human_summary(res: Any) -> str:
     return "\n".join(lines)
 
 
-def write_run(res: Any, out: Path) -> None:
+def write_run(res: Any, out: Path, command: Sequence[str]) -> None:
+    """Tables as parquet, summary.json and provenance.json (strict JSON: NaN is null) under ``out``."""
+    if out.exists() and not out.is_dir():
+        raise CliError(f"--out {str(out)!r} is a file: give a folder")
     out.mkdir(parents=True, exist_ok=True)
     for name, df in res.tables().items():
         df.to_parquet(out / f"{name}.parquet", index=False)
-    (out / "summary.json").write_text(json.dumps(res.summary, indent=2) + "\n")
-    (out / "provenance.json").write_text(json.dumps(res.provenance, indent=2) + "\n")
+    (out / "summary.json").write_text(provenance.to_json(res.summary) + "\n")
+    prov = provenance.record(
+        "run",
+        params=res.params,
+        seed=res.seed,
+        seed_rule=res.provenance["seed_rule"],
+        command=command,
+        details={"wall_s": res.summary["wall_s"]},
+    )
+    provenance.write(out / "provenance.json", prov)
 
 
 def cmd_run(a: argparse.Namespace) -> int:
@@ -108,9 +115,9 @@ def cmd_run(a: argparse.Namespace) -> int:
     p = build_params(a.scenario, a.policy, a.set)
     res = run_replicate(p, seed=a.seed)
     if a.out:
-        write_run(res, Path(a.out))
+        write_run(res, Path(a.out), a.command)
     if a.json:
-        print(json.dumps(res.summary))
+        print(provenance.to_json(res.summary, indent=None))
     else:
         print(human_summary(res))
         if a.out:
@@ -172,9 +179,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     _register_optional()
     ap = make_parser()
     a = ap.parse_args(argv)
+    a.command = ["acr-des", *(sys.argv[1:] if argv is None else argv)]
     try:
         return int(a.func(a))
-    except (ParamError, CliError) as e:
+    except AcrError as e:  # ParamError, CliError, SweepError: the user's input
         print(f"acr-des: error: {e}", file=sys.stderr)
         return 2
     except ValueError as e:  # e.g. a bad seed; still the user's input

@@ -5,15 +5,16 @@ from __future__ import annotations
 import math
 import time
 from collections import Counter
-from functools import cached_property, lru_cache
+from functools import cached_property
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from acr_des import __version__
+from acr_des import provenance as _provenance
 from acr_des.model import Model
 from acr_des.params import Params
+from acr_des.provenance import source_revision  # noqa: F401  (kept importable from here)
 from acr_des.records import Records, frame
 from acr_des.rng import as_seed_sequence
 
@@ -58,7 +59,11 @@ class Result:
         self.summary = summary
         self._records = records
         self._robot_rows = robot_rows
-        self.provenance = provenance(params, seed)
+
+    @cached_property
+    def provenance(self) -> dict[str, Any]:
+        """Version, source revision, libraries, seed and full parameters: enough to rerun it exactly."""
+        return provenance(self.params, self.seed)
 
     @cached_property
     def deposits(self) -> pd.DataFrame:
@@ -163,47 +168,11 @@ def _result(model: Model, seed: Any, wall_s: float) -> Result:
     return Result(p, seed_label(seed), summary, rec, robot_rows)
 
 
-@lru_cache(maxsize=1)
-def source_revision() -> str | None:
-    """The git commit the package runs from (``+dirty`` with uncommitted changes), if known.
-
-    The version number alone does not tell two states of a working tree apart; this does.
-    None when the package is not in a git checkout or git is missing.
-    """
-    import subprocess
-    from pathlib import Path
-
-    here = Path(__file__).resolve().parent
-    try:
-        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=5)
-        if rev.returncode != 0:
-            return None
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no", "--", "acr_des"],
-            cwd=here.parent,
-            capture_output=True,
-            text=True,
-            timeout=5,
-        )
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return rev.stdout.strip()[:12] + ("+dirty" if dirty.stdout.strip() else "")
-
-
 def provenance(params: Params, seed: Any) -> dict[str, Any]:
-    """Version, source revision, seed and full parameters: enough to rerun the result exactly."""
-    import platform
-
-    import simpy
-
-    return {
-        "package": "acr_des",
-        "version": __version__,
-        "source": source_revision(),
-        "seed": seed_label(seed) if not isinstance(seed, dict) else seed,
-        "params": params.to_dict(),
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "simpy": simpy.__version__,
-        "pandas": pd.__version__,
-    }
+    """The provenance record of one replicate (:func:`acr_des.provenance.record`, kind ``run``)."""
+    return _provenance.record(
+        "run",
+        params=params,
+        seed=seed_label(seed) if not isinstance(seed, dict) else seed,
+        seed_rule="run_replicate(params, seed): numpy SeedSequence(seed), one named stream per stochastic element",
+    )

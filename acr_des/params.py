@@ -16,12 +16,10 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
+from acr_des.errors import ParamError  # noqa: F401  (re-exported: acr_des.params.ParamError)
+
 POLICY_NAMES = ("baseline", "acr", "acr_share")
-SCENARIO_DIR = Path(__file__).resolve().parent.parent / "data" / "scenarios"
-
-
-class ParamError(ValueError):
-    """A parameter or scenario is invalid; the message is one line naming the field."""
+SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"  # package data: a wheel install has them
 
 
 def _p(default: Any, unit: str, lo: float | None, hi: float | None, doc: str, *, open_lo: bool = False) -> Any:
@@ -378,7 +376,7 @@ def _reject_unknown(d: Mapping[str, Any], known: Iterable[str], prefix: str) -> 
 
 
 def scenario_names() -> list[str]:
-    """Names of the built-in scenarios (TOML files under data/scenarios/)."""
+    """Names of the built-in scenarios (TOML files under acr_des/scenarios/)."""
     return sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
 
 

@@ -94,8 +94,8 @@ def test_json_matches_the_api(capsys: pytest.CaptureFixture[str]) -> None:
                 "acr_activations", "n_events", "wall_s"):  # fmt: skip
         assert key in got, key
 
-    def comparable(d: dict) -> dict:  # NaN marks "none" in the summary; NaN != NaN
-        return {k: "nan" if isinstance(v, float) and math.isnan(v) else v for k, v in d.items() if k != "wall_s"}
+    def comparable(d: dict) -> dict:  # NaN marks "none" in the summary; strict JSON writes it as null
+        return {k: None if isinstance(v, float) and math.isnan(v) else v for k, v in d.items() if k != "wall_s"}
 
     assert comparable(got) == comparable(want)
 

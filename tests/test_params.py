@@ -63,7 +63,7 @@ def test_dict_round_trip(name: str) -> None:
 
 
 def test_toml_file_scenario_equals_builtin(tmp_path: Path) -> None:
-    text = (Path(__file__).resolve().parent.parent / "data" / "scenarios" / "paper.toml").read_text()
+    text = (Path(__file__).resolve().parent.parent / "acr_des" / "scenarios" / "paper.toml").read_text()
     path = tmp_path / "mine.toml"
     path.write_text(text + "\n[sensing]\nmisread_probability = 0.25\n")
     p = load_scenario(path)

@@ -1,0 +1,64 @@
+"""Keep the parameter table in ``docs/model.md`` generated from the code.
+
+``python -m acr_des.docgen`` rewrites the table between the markers ``<!-- params:start -->`` and
+``<!-- params:end -->`` from :func:`acr_des.params.describe_fields`; ``--check`` only compares
+and exits 1 when the committed table differs (the test suite runs the check).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from acr_des.params import describe_fields
+
+START, END = "<!-- params:start -->", "<!-- params:end -->"
+DEFAULT_DOC = Path(__file__).resolve().parent.parent / "docs" / "model.md"
+
+
+def _cell(v: object) -> str:
+    text = f"{v:g}" if isinstance(v, float) else str(v)
+    return text.replace("|", "\\|")
+
+
+def params_table() -> str:
+    """The Markdown table of every parameter: name, default, unit, allowed range, meaning."""
+    lines = ["| parameter | default | unit | allowed | meaning |", "|---|---|---|---|---|"]
+    for name, default, unit, rng, doc in describe_fields():
+        lines.append(f"| `{name}` | {_cell(default)} | {_cell(unit)} | {_cell(rng)} | {_cell(doc)} |")
+    return "\n".join(lines)
+
+
+def with_table(text: str) -> str:
+    """``text`` with the block between the markers replaced by :func:`params_table`."""
+    i, j = text.find(START), text.find(END)
+    if i < 0 or j < i:
+        raise ValueError(f"the markers {START} ... {END} are missing")
+    return text[: i + len(START)] + "\n" + params_table() + "\n" + text[j:]
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m acr_des.docgen", description=__doc__.splitlines()[0])
+    ap.add_argument("doc", nargs="?", type=Path, default=DEFAULT_DOC, help="Markdown file (default: docs/model.md)")
+    ap.add_argument("--check", action="store_true", help="compare only; exit 1 if the table is out of date")
+    a = ap.parse_args(argv)
+    try:
+        text = a.doc.read_text()
+        new = with_table(text)
+    except (OSError, ValueError) as e:
+        print(f"docgen: error: {a.doc}: {e}", file=sys.stderr)
+        return 2
+    if a.check:
+        if new != text:
+            print(f"docgen: {a.doc} parameter table is out of date: run python -m acr_des.docgen", file=sys.stderr)
+            return 1
+        return 0
+    if new != text:
+        a.doc.write_text(new)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

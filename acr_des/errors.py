@@ -1,0 +1,27 @@
+"""Every error type acr_des raises for bad input, in one place.
+
+Each is a :class:`ValueError` whose message is one line naming the field, file or option and
+what is allowed; the command line and the studies print it and exit with status 2.
+"""
+
+from __future__ import annotations
+
+
+class AcrError(ValueError):
+    """Base of the user-input errors: print the message as one line, exit 2."""
+
+
+class ParamError(AcrError):
+    """A parameter or scenario is invalid; the message is one line naming the field."""
+
+
+class CliError(AcrError):
+    """A command-line option or design file is invalid."""
+
+
+class SweepError(AcrError):
+    """A sweep cannot start as asked (bad design, or an output folder that does not match)."""
+
+
+class StudyError(AcrError):
+    """A study's option is invalid (for example ``--theta 100``) or its output folder is unusable."""

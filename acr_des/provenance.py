@@ -1,0 +1,168 @@
+"""One provenance record for everything acr_des writes: a run, a sweep, a study.
+
+Every record has the same top-level keys (:data:`KEYS`), so a reader never has to know which
+command wrote it:
+
+``kind``
+    what wrote it: ``"run"``, ``"sweep"`` or ``"study:<name>"``.
+``package``, ``version``, ``source``
+    the package, its version and the git revision it ran from (``+dirty`` with uncommitted
+    changes to the package; ``None`` outside a git checkout, e.g. from a wheel).
+``created_utc``
+    when the record was made, ISO 8601 in UTC.
+``python``, ``libraries``
+    the Python version and the versions of the libraries that decide the numbers.
+``command``
+    the command line as a list (``sys.argv`` unless given).
+``seed``, ``seed_rule``
+    the root seed and how each replicate's seed derives from it.
+``params``
+    the (base) parameters, ``Params.to_dict()``.
+``details``
+    whatever else the writer records (a study's design, a sweep's rows, wall times).
+
+The JSON is strict: NaN and infinities become ``null`` (:func:`to_json`), so any JSON parser
+reads it.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import math
+import os
+import platform
+import subprocess
+import sys
+from collections.abc import Mapping, Sequence
+from functools import lru_cache
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+from typing import Any
+
+KEYS = (
+    "kind",
+    "package",
+    "version",
+    "source",
+    "created_utc",
+    "python",
+    "libraries",
+    "command",
+    "seed",
+    "seed_rule",
+    "params",
+    "details",
+)
+LIBRARIES = ("simpy", "numpy", "pandas", "scipy", "statsmodels")
+PACKAGE_DIR = Path(__file__).resolve().parent
+
+
+@lru_cache(maxsize=1)
+def source_revision() -> str | None:
+    """The git commit the package runs from (``+dirty`` with uncommitted changes to it), if known.
+
+    The version number alone does not tell two states of a working tree apart; this does.
+    None when the package is not in a git checkout or git is missing.
+    """
+    try:
+        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=PACKAGE_DIR, capture_output=True, text=True, timeout=5)
+        if rev.returncode != 0:
+            return None
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no", "--", "."],
+            cwd=PACKAGE_DIR,
+            capture_output=True,
+            text=True,
+            timeout=5,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return rev.stdout.strip()[:12] + ("+dirty" if dirty.stdout.strip() else "")
+
+
+@lru_cache(maxsize=1)
+def library_versions() -> dict[str, str | None]:
+    """Installed versions of :data:`LIBRARIES` (None for one that is not installed)."""
+    out: dict[str, str | None] = {}
+    for name in LIBRARIES:
+        try:
+            out[name] = version(name)
+        except PackageNotFoundError:
+            out[name] = None
+    return out
+
+
+def package_version() -> str:
+    from acr_des import __version__
+
+    return __version__
+
+
+def record(
+    kind: str,
+    *,
+    params: Any,
+    seed: Any,
+    seed_rule: str,
+    command: Sequence[str] | None = None,
+    details: Mapping[str, Any] | None = None,
+) -> dict[str, Any]:
+    """The provenance record (keys :data:`KEYS`, in that order) as plain JSON-ready values.
+
+    ``params`` is a ``Params`` (or anything with ``to_dict()``) or a mapping; ``command`` defaults
+    to ``sys.argv`` with the script's path as given.
+    """
+    if hasattr(params, "to_dict"):
+        params = params.to_dict()
+    doc = {
+        "kind": kind,
+        "package": "acr_des",
+        "version": package_version(),
+        "source": source_revision(),
+        "created_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+        "python": platform.python_version(),
+        "libraries": library_versions(),
+        "command": list(sys.argv if command is None else command),
+        "seed": seed,
+        "seed_rule": seed_rule,
+        "params": params,
+        "details": dict(details or {}),
+    }
+    return plain(doc)
+
+
+def plain(v: Any) -> Any:
+    """``v`` as strict-JSON values: NaN and infinities to None, NumPy scalars and arrays, tuples,
+    paths and objects with ``to_dict()`` to their plain forms; mapping keys to strings."""
+    if isinstance(v, float):
+        return v if math.isfinite(v) else None
+    if isinstance(v, (str, int, bool)) or v is None:
+        return v
+    if isinstance(v, Mapping):
+        return {str(k): plain(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple, set, frozenset)):
+        return [plain(x) for x in (sorted(v) if isinstance(v, (set, frozenset)) else v)]
+    if isinstance(v, os.PathLike):
+        return os.fspath(v)
+    if hasattr(v, "tolist"):  # NumPy scalars and arrays
+        return plain(v.tolist())
+    if hasattr(v, "item"):
+        return plain(v.item())
+    if hasattr(v, "to_dict"):
+        return plain(v.to_dict())
+    return str(v)
+
+
+def to_json(v: Any, *, indent: int | None = 2) -> str:
+    """Strict JSON of ``v`` (see :func:`plain`); ``json.loads`` with NaN rejected reads it back."""
+    return json.dumps(plain(v), indent=indent, allow_nan=False)
+
+
+def write(path: str | Path, doc: Mapping[str, Any]) -> Path:
+    """Write ``doc`` as strict JSON to ``path``: a temporary file renamed into place."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(to_json(doc) + "\n")
+    os.replace(tmp, path)
+    return path

@@ -1,0 +1,38 @@
+"""The parameter table in docs/model.md is the one the code generates."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from acr_des import docgen
+from acr_des.params import describe_fields
+
+DOC = Path(__file__).resolve().parent.parent / "docs" / "model.md"
+
+
+def test_committed_table_matches_the_code() -> None:
+    text = DOC.read_text()
+    assert docgen.with_table(text) == text, "docs/model.md is out of date: run python -m acr_des.docgen"
+
+
+def test_table_has_one_row_per_parameter_with_its_default() -> None:
+    rows = docgen.params_table().splitlines()[2:]
+    fields = describe_fields()
+    assert len(rows) == len(fields)
+    by_name = {r.split(" | ")[0].strip("| `"): r.split(" | ")[1] for r in rows}
+    assert by_name["fault_physics.squeeze_perpendicular"] == "0.2"
+    assert by_name["fault_physics.push_success"] == "0.1"
+    assert by_name["n_robots"] == "3"
+
+
+def test_check_mode_fails_on_a_stale_table(tmp_path: Path) -> None:
+    stale = tmp_path / "m.md"
+    stale.write_text(f"intro\n{docgen.START}\n| old |\n{docgen.END}\nrest\n")
+    assert docgen.main([str(stale), "--check"]) == 1
+    assert docgen.main([str(stale)]) == 0
+    assert docgen.main([str(stale), "--check"]) == 0
+    assert stale.read_text().startswith("intro\n") and stale.read_text().endswith(f"{docgen.END}\nrest\n")
+    with pytest.raises(ValueError, match="markers"):
+        docgen.with_table("no markers here")
