@@ -10,16 +10,13 @@ import argparse
 import math
 import sys
 import tomllib
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from acr_des import __version__, provenance
+from acr_des import __version__, provenance, sweep_cli
 from acr_des.errors import AcrError, CliError
 from acr_des.params import Params, describe_fields, load_scenario, scenario_description, scenario_names
-
-# subcommand name -> (configure parser, handler); other modules register theirs here
-SUBCOMMANDS: dict[str, tuple[Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]] = {}
 
 
 def parse_value(text: str) -> Any:
@@ -160,23 +157,13 @@ def make_parser() -> argparse.ArgumentParser:
     run.set_defaults(func=cmd_run)
     sub.add_parser("scenarios", help="list the built-in scenarios").set_defaults(func=cmd_scenarios)
     sub.add_parser("params", help="list every parameter with unit, range and meaning").set_defaults(func=cmd_params)
-    for name, (configure, handler) in SUBCOMMANDS.items():
-        sp = sub.add_parser(name)
-        configure(sp)
-        sp.set_defaults(func=handler)
+    sw = sub.add_parser("sweep", help="run a parameter sweep from a TOML design (resumable)")
+    sweep_cli.configure(sw)
+    sw.set_defaults(func=sweep_cli.handle)
     return ap
 
 
-def _register_optional() -> None:
-    """Subcommands living in other modules (the sweep layer) add themselves if present."""
-    try:
-        from acr_des import sweep_cli  # noqa: F401
-    except ImportError:
-        pass
-
-
 def main(argv: Sequence[str] | None = None) -> int:
-    _register_optional()
     ap = make_parser()
     a = ap.parse_args(argv)
     a.command = ["acr-des", *(sys.argv[1:] if argv is None else argv)]
@@ -197,7 +184,4 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    # run as `python -m acr_des.cli`: use the imported module, where subcommands register
-    from acr_des.cli import main as _main
-
-    sys.exit(_main())
+    sys.exit(main())

@@ -20,7 +20,7 @@ class CliError(AcrError):
 
 
 class SweepError(AcrError):
-    """A sweep cannot start as asked (bad design, or an output folder that does not match)."""
+    """A sweep cannot start or go on as asked (bad design, an output folder that does not match)."""
 
 
 class StudyError(AcrError):

@@ -28,8 +28,6 @@ reads it.
 from __future__ import annotations
 
 import datetime as _dt
-import json
-import math
 import os
 import platform
 import subprocess
@@ -39,6 +37,8 @@ from functools import lru_cache
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any
+
+from acr_des import jsonio
 
 KEYS = (
     "kind",
@@ -133,30 +133,14 @@ def record(
 
 
 def plain(v: Any) -> Any:
-    """``v`` as strict-JSON values: NaN and infinities to None, NumPy scalars and arrays, tuples,
-    paths and objects with ``to_dict()`` to their plain forms; mapping keys to strings."""
-    if isinstance(v, float):
-        return v if math.isfinite(v) else None
-    if isinstance(v, (str, int, bool)) or v is None:
-        return v
-    if isinstance(v, Mapping):
-        return {str(k): plain(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple, set, frozenset)):
-        return [plain(x) for x in (sorted(v) if isinstance(v, (set, frozenset)) else v)]
-    if isinstance(v, os.PathLike):
-        return os.fspath(v)
-    if hasattr(v, "tolist"):  # NumPy scalars and arrays
-        return plain(v.tolist())
-    if hasattr(v, "item"):
-        return plain(v.item())
-    if hasattr(v, "to_dict"):
-        return plain(v.to_dict())
-    return str(v)
+    """``v`` as strict-JSON values (:func:`acr_des.jsonio.plain`: NaN and infinities to None, NumPy
+    values, tuples and objects with ``to_dict()`` to plain ones)."""
+    return jsonio.plain(v)
 
 
 def to_json(v: Any, *, indent: int | None = 2) -> str:
     """Strict JSON of ``v`` (see :func:`plain`); ``json.loads`` with NaN rejected reads it back."""
-    return json.dumps(plain(v), indent=indent, allow_nan=False)
+    return jsonio.dumps(v, indent=indent)
 
 
 def write(path: str | Path, doc: Mapping[str, Any]) -> Path:

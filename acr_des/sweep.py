@@ -47,7 +47,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from acr_des import __version__, jsonio
+from acr_des import __version__, jsonio, provenance
+from acr_des.errors import SweepError
 from acr_des.executors import Executor, WorkerDied, check_scheduler, make_executor
 from acr_des.experiment import SUMMARY_DOC, run_replicate
 from acr_des.lock import LOCK_NAME, FolderBusy, FolderLock
@@ -67,10 +68,6 @@ ID_COLUMNS: dict[str, str] = {
 TABLE_NAMES = ("deposits", "contacts", "fault_track", "robots", "trajectory", "maps", "timeline")
 MANIFEST = "sweep.json"
 QUARANTINE = "quarantine"
-
-
-class SweepError(ValueError):
-    """A sweep cannot start or go on as asked (bad design, an output folder that does not match)."""
 
 
 # --- parameters, hashes, seeds ----------------------------------------------------------------
@@ -365,7 +362,15 @@ def _table_dirs(out: Path) -> list[Path]:
 
 
 def _manifest_dict(plan: Plan) -> dict[str, Any]:
-    return {
+    # the provenance record's keys (acr_des.provenance.KEYS), then what resume and rerun read
+    prov = provenance.record(
+        "sweep",
+        params=plan.base,
+        seed=plan.root_seed,
+        seed_rule="SeedSequence(root_seed, spawn_key=(seed_group, replicate))",
+        details={"rows": len(plan.rows), "seed_by": list(plan.seed_by) if plan.seed_by is not None else None},
+    )
+    return prov | {
         "package": "acr_des",
         "version": __version__,
         "root_seed": plan.root_seed,

@@ -12,7 +12,7 @@ The design file::
     policy = ["baseline", "acr"]
     n_robots = [3, 5, 10]
 
-Importing this module registers the subcommand in :data:`acr_des.cli.SUBCOMMANDS`.
+``acr_des.cli`` adds the subcommand from :func:`configure` and :func:`handle`.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from acr_des import cli
+from acr_des.errors import CliError
 from acr_des.params import Params, load_scenario
 
 DESIGN_KEYS = {"scenario", "replicates", "root_seed", "base", "grid", "tables", "description"}
@@ -45,37 +45,37 @@ def read_design(path: str | Path) -> tuple[Params, dict[str, list[Any]], int, in
     try:
         data = tomllib.loads(path.read_text())
     except FileNotFoundError:
-        raise cli.CliError(f"design file {str(path)!r} does not exist") from None
+        raise CliError(f"design file {str(path)!r} does not exist") from None
     except tomllib.TOMLDecodeError as e:
-        raise cli.CliError(f"design {path.name}: malformed TOML: {e}") from None
+        raise CliError(f"design {path.name}: malformed TOML: {e}") from None
     unknown = sorted(set(data) - DESIGN_KEYS)
     if unknown:
-        raise cli.CliError(f"design {path.name}: unknown key {unknown[0]!r}: allowed {', '.join(sorted(DESIGN_KEYS))}")
+        raise CliError(f"design {path.name}: unknown key {unknown[0]!r}: allowed {', '.join(sorted(DESIGN_KEYS))}")
     scenario = data.get("scenario", "paper")
     if not isinstance(scenario, str):
-        raise cli.CliError(f"design {path.name}: scenario must be a name or a path, got {scenario!r}")
+        raise CliError(f"design {path.name}: scenario must be a name or a path, got {scenario!r}")
     if scenario.endswith(".toml") and not Path(scenario).is_absolute():
         scenario = str(path.parent / scenario)
     replicates = data.get("replicates")
     if isinstance(replicates, bool) or not isinstance(replicates, int) or replicates < 1:
-        raise cli.CliError(f"design {path.name}: replicates = {replicates!r} must be an integer >= 1")
+        raise CliError(f"design {path.name}: replicates = {replicates!r} must be an integer >= 1")
     root_seed = data.get("root_seed", 0)
     if isinstance(root_seed, bool) or not isinstance(root_seed, int) or root_seed < 0:
-        raise cli.CliError(f"design {path.name}: root_seed = {root_seed!r} must be an integer >= 0")
+        raise CliError(f"design {path.name}: root_seed = {root_seed!r} must be an integer >= 0")
     grid = data.get("grid", {})
     if not isinstance(grid, dict):
-        raise cli.CliError(f"design {path.name}: [grid] must be a table of lists")
+        raise CliError(f"design {path.name}: [grid] must be a table of lists")
     grid = _flatten(grid)
     for k, v in grid.items():
         if not isinstance(v, list) or not v:
-            raise cli.CliError(f"design {path.name}: grid.{k} must be a non-empty list of values, got {v!r}")
+            raise CliError(f"design {path.name}: grid.{k} must be a non-empty list of values, got {v!r}")
     tables = data.get("tables", [])
     if not isinstance(tables, list) or not all(isinstance(t, str) for t in tables):
-        raise cli.CliError(f"design {path.name}: tables must be a list of table names")
+        raise CliError(f"design {path.name}: tables must be a list of table names")
     base = load_scenario(scenario)
     overrides = data.get("base", {})
     if not isinstance(overrides, dict):
-        raise cli.CliError(f"design {path.name}: [base] must be a table of parameter overrides")
+        raise CliError(f"design {path.name}: [base] must be a table of parameter overrides")
     if overrides:
         base = base.with_overrides(_flatten(overrides))
     return base, grid, replicates, root_seed, tables
@@ -103,7 +103,7 @@ def handle(a: argparse.Namespace) -> int:
     for name in ("workers", "batch_size", "part_rows"):
         v = getattr(a, name)
         if v is not None and v < 1:
-            raise cli.CliError(f"--{name.replace('_', '-')} = {v} must be >= 1")
+            raise CliError(f"--{name.replace('_', '-')} = {v} must be >= 1")
     base, grid, replicates, root_seed, tables = read_design(a.design)
     try:
         df = sweep.run(
@@ -121,12 +121,9 @@ def handle(a: argparse.Namespace) -> int:
             part_rows=a.part_rows,
         )
     except ImportError as e:  # the dask extra is missing
-        raise cli.CliError(str(e)) from None
+        raise CliError(str(e)) from None
     except OSError as e:  # e.g. a Dask scheduler that does not answer
-        raise cli.CliError(f"scheduler {a.scheduler}: {e}") from None
+        raise CliError(f"scheduler {a.scheduler}: {e}") from None
     n_err = int((df["status"] == "error").sum()) if len(df) else 0
     print(f"{len(df)} replicates ({n_err} errors) over {df['row'].nunique() if len(df) else 0} design rows in {a.out}")
     return 0
-
-
-cli.SUBCOMMANDS["sweep"] = (configure, handle)

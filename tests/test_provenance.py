@@ -61,3 +61,23 @@ def test_run_out_to_a_file_is_one_line_exit_2(tmp_path: Path, capsys: pytest.Cap
     assert main(["run", "--set", "duration_s=10", "--out", str(f)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "is a file" in err
+
+
+def test_sweep_manifest_carries_the_record(tmp_path: Path) -> None:
+    from acr_des import sweep
+
+    base = load_scenario("paper").with_overrides({"duration_s": 30.0})
+    sweep.run(base, {"policy": ["baseline", "acr"]}, 1, root_seed=4, out=tmp_path / "s", scheduler="sequential",
+              progress=False, seed_by=())  # fmt: skip
+    m = _strict((tmp_path / "s" / "sweep.json").read_text())
+    assert isinstance(m, dict) and set(provenance.KEYS) <= set(m)
+    assert m["kind"] == "sweep" and m["seed"] == 4 and m["params"]["duration_s"] == 30.0
+    assert m["details"] == {"rows": 2, "seed_by": []}
+
+
+def test_cli_has_the_sweep_subcommand_without_a_registry() -> None:
+    from acr_des import cli
+
+    assert not hasattr(cli, "SUBCOMMANDS")
+    sub = next(a for a in cli.make_parser()._actions if a.dest == "command")
+    assert set(sub.choices) == {"run", "scenarios", "params", "sweep"}  # type: ignore[union-attr]
