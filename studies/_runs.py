@@ -1,33 +1,29 @@
-"""A small shared runner for the studies: options, runs, paired statistics and output files.
+"""What every study shares: its options, its sweeps, its output folder, figures, Markdown, provenance.
 
-Used by the fault-tolerance studies (fault_position, recovery, sensing, crowding) throughout, and
-by anova and scaling for the pieces they share (the process pool, the one-line exit-2 error,
-figure saving). Importing it selects matplotlib's Agg backend: studies only write files.
+Every study runs its replicates through ``acr_des.sweep.run``, so every study can resume a killed
+run (``--resume``) and run on any scheduler (``--scheduler``: processes, local, or a Dask address).
+Importing this module selects matplotlib's Agg backend: studies only write files.
 
-Seeds: replicate ``rep`` of configuration ``config`` (a row of the study's design, policy aside)
-runs under ``SeedSequence(root_seed, spawn_key=(config, rep))``, and every policy of that
-configuration runs under the *same* seed: Baseline, ACR and acr_share see the same environment
-noise (common random numbers, see acr_des/rng.py), so policy differences can be paired.
+Seeds: a study's design lists configurations (its rows, policy aside); replicate ``rep`` of
+configuration ``config`` runs under ``SeedSequence(root_seed, spawn_key=(config, rep))`` and every
+policy of a configuration runs under the *same* seed (``sweep.run(..., seed_by=<the configuration's
+columns>)``): Baseline, ACR and acr_share see the same environment noise (common random numbers,
+see acr_des/rng.py), so policy differences can be paired.
 
-Runs go through a local ``ProcessPoolExecutor`` (:func:`map_tasks`); ``acr_des.sweep.run`` gives
-the same seeds for ``(row, rep)`` and could serve :func:`run_summaries` (one call per policy with
-the same design keeps the seeds paired). Recovery runs keep each replicate's deposit series
-(see :func:`run_failure_replicate`); their failures at a chosen place are the core's
-``Fault(at_s=..., x_range_cm=(lo, hi))``.
+The raw sweeps live under ``<out>/runs/<name>/`` (not committed). Without ``--resume`` a study
+starts them afresh; with it, it continues what is on disk and runs only what is missing.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
+import shutil
 import sys
-from collections.abc import Callable, Iterable, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import matplotlib
 
@@ -37,11 +33,9 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from scipy import stats  # noqa: E402
-from tqdm import tqdm  # noqa: E402
 
-from acr_des import Fault, Params, __version__, load_scenario, run_replicate  # noqa: E402
-from acr_des.experiment import source_revision  # noqa: E402
-from acr_des.params import ParamError  # noqa: E402
+from acr_des import Params, load_scenario, provenance, sweep  # noqa: E402
+from acr_des.errors import AcrError  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent.parent / "data" / "results"
 SUMMARY_KEYS = (
@@ -59,54 +53,82 @@ SUMMARY_KEYS = (
     "blocked_fraction",
     "mean_p_e_final",
 )
+CRN_RULE = "SeedSequence(root_seed, spawn_key=(config, rep)); every policy of a configuration shares it"
+# matplotlib writes its version into PNG metadata; without it a figure's bytes depend only on its pixels
+PNG_METADATA: dict[str, str | None] = {"Software": None}
 
 
-def fail(message: str) -> None:
-    """One-line error on stderr and exit status 2 (bad input)."""
-    print(f"error: {message}", file=sys.stderr)
+# --- errors and options ----------------------------------------------------------------------
+
+
+def fail(message: str) -> NoReturn:
+    """One-line error on stderr naming the study, and exit status 2 (bad input)."""
+    print(f"{Path(sys.argv[0]).stem or 'study'}: error: {message}", file=sys.stderr)
     raise SystemExit(2)
 
 
+class _HelpFormatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
+    """The docstring as written, and every option's default in --help."""
+
+
 def parser(doc: str) -> argparse.ArgumentParser:
-    """An argument parser described by the first line of the study's docstring."""
-    return argparse.ArgumentParser(description=doc.split("\n")[0])
+    """An argument parser described by the study's docstring, with defaults in --help."""
+    return argparse.ArgumentParser(description=doc, formatter_class=_HelpFormatter)
 
 
-def parse(ap: argparse.ArgumentParser, argv: list[str] | None, *, reps: int) -> argparse.Namespace:
-    """Add the common options (:func:`common_args`), parse ``argv`` and check them (exit 2 on bad input)."""
-    args = common_args(ap, reps=reps).parse_args(argv)
-    check_common(args)
-    return args
+def add_common(ap: argparse.ArgumentParser, *, study: str, replicates: int, duration: bool = True) -> None:
+    """The options every study shares: one vocabulary (--replicates, --seed, --out, --workers, --quiet,
+    --resume, --scheduler, and --duration where the study takes it)."""
+    ap.add_argument("--replicates", type=int, default=replicates, help="replicates per configuration and policy")
+    ap.add_argument("--seed", type=int, default=0, help="root seed (>= 0)")
+    ap.add_argument("--out", type=Path, default=RESULTS / study, help="output folder")
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="worker processes (1: in this process)")
+    ap.add_argument(
+        "--scheduler", default="processes", help="processes | sequential | local (Dask LocalCluster) | tcp://host:port"
+    )
+    ap.add_argument("--resume", action="store_true", help="continue the sweeps in OUT/runs instead of starting afresh")
+    ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    if duration:
+        ap.add_argument("--duration", type=float, default=None, help="simulated seconds per run (None: the scenario's)")
 
 
-def common_args(parser: argparse.ArgumentParser, *, reps: int) -> argparse.ArgumentParser:
-    parser.add_argument("--reps", type=int, default=reps, help=f"replicates per configuration (default {reps})")
-    parser.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
-    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="worker processes (1: in process)")
-    parser.add_argument("--duration", type=float, default=None, help="simulated seconds per run (default: scenario)")
-    parser.add_argument("--out", type=Path, default=None, help="output directory (default data/results/<study>)")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    return parser
-
-
-def check_common(args: argparse.Namespace) -> None:
-    if args.reps < 1:
-        fail(f"--reps = {args.reps} must be >= 1")
+def check_common(args: argparse.Namespace, *, min_replicates: int = 1) -> None:
+    """Exit 2 with one line on a bad common option."""
+    if args.replicates < min_replicates:
+        fail(f"--replicates = {args.replicates} must be >= {min_replicates}")
     if args.workers < 1:
         fail(f"--workers = {args.workers} must be >= 1")
     if args.seed < 0:
         fail(f"--seed = {args.seed} must be >= 0")
-    if args.duration is not None and not args.duration > 0:
-        fail(f"--duration = {args.duration} must be > 0 s")
+    duration = getattr(args, "duration", None)
+    if duration is not None and not (math.isfinite(duration) and duration > 0):
+        fail(f"--duration = {duration} must be a finite number of seconds > 0")
+    try:
+        sweep.check_scheduler(args.scheduler)
+    except ValueError as e:
+        fail(f"--scheduler: {e}")
+    if args.out.exists() and not args.out.is_dir():
+        fail(f"--out {str(args.out)!r} is a file: give a folder")
 
 
-def parse_floats(text: str, name: str) -> list[float]:
+def parse(ap: argparse.ArgumentParser, argv: list[str] | None, *, study: str, replicates: int) -> argparse.Namespace:
+    """Add the common options, parse ``argv`` and check them (exit 2 on bad input)."""
+    add_common(ap, study=study, replicates=replicates)
+    args = ap.parse_args(argv)
+    check_common(args)
+    return args
+
+
+def parse_floats(text: str, name: str, *, lo: float = -math.inf, hi: float = math.inf) -> list[float]:
+    """Comma-separated finite numbers in [lo, hi]; exit 2 naming the option otherwise."""
     try:
         values = [float(v) for v in text.split(",") if v.strip()]
     except ValueError:
         fail(f"{name} = {text!r} must be a comma-separated list of numbers")
     if not values or not all(math.isfinite(v) for v in values):
         fail(f"{name} = {text!r} must hold at least one finite number")
+    if any(not lo <= v <= hi for v in values):
+        fail(f"{name} = {text!r}: each value must be in [{lo:g}, {hi:g}]")
     return values
 
 
@@ -127,10 +149,10 @@ def load_base(args: argparse.Namespace, overrides: Mapping[str, Any] | None = No
     """The ``--scenario`` with ``overrides`` and ``--duration`` applied; a bad name or value exits 2."""
     try:
         base = load_scenario(args.scenario)
-    except ParamError as e:
+    except AcrError as e:
         fail(str(e))
     overrides = dict(overrides or {})
-    if args.duration is not None:
+    if getattr(args, "duration", None) is not None:
         overrides["duration_s"] = args.duration
     return make_params(base, overrides) if overrides else base
 
@@ -139,132 +161,90 @@ def make_params(base: Params, overrides: Mapping[str, Any]) -> Params:
     """``base.with_overrides`` with a bad value turned into the one-line exit-2 error."""
     try:
         return base.with_overrides(dict(overrides))
-    except ParamError as e:
+    except AcrError as e:
         fail(str(e))
-    raise AssertionError  # unreachable
 
 
-def seed_for(root: int, config: int, rep: int) -> np.random.SeedSequence:
-    return np.random.SeedSequence(root, spawn_key=(config, rep))
+# --- designs and sweeps --------------------------------------------------------------------------
 
 
-# --- runs -----------------------------------------------------------------------------------
+def design(
+    configs: Sequence[tuple[Mapping[str, Any], Mapping[str, Any]]], policies: Iterable[str]
+) -> tuple[pd.DataFrame, pd.DataFrame, list[str]]:
+    """(sweep design, labels, seed_by) for ``configs``, each (labels, parameter overrides), times policies.
 
-
-@dataclass(frozen=True)
-class Task:
-    """One replicate to run: full params, its seed, and the labels to carry into its row."""
-
-    params: Params
-    config: int
-    rep: int
-    root_seed: int
-    meta: dict[str, Any] = field(default_factory=dict)
-    failure: dict[str, Any] | None = None  # {"at_s", "zone_cm": (lo, hi), "k"}: a zone-gated failure
-
-
-def _summary_row(task: Task) -> dict[str, Any]:
-    res = run_replicate(task.params, seed_for(task.root_seed, task.config, task.rep))
-    row = {**task.meta, "policy": task.params.policy, "config": task.config, "rep": task.rep}
-    row.update({k: res.summary[k] for k in SUMMARY_KEYS})
-    return row
-
-
-def map_tasks(fn: Callable[[Any], Any], tasks: Sequence[Any], workers: int, progress: bool, desc: str) -> list[Any]:
-    """``[fn(t) for t in tasks]`` in order, in this process (``workers`` = 1) or a process pool, with a
-    tqdm bar. ``fn`` and the tasks must be picklable; the results do not depend on ``workers``."""
-    bar = tqdm(total=len(tasks), desc=desc, disable=not progress, unit="run", smoothing=0.1)
-    out: list[Any] = []
-    try:
-        if workers <= 1:
-            for t in tasks:
-                out.append(fn(t))
-                bar.update()
-        else:
-            chunk = max(1, min(32, len(tasks) // (workers * 8)))
-            with ProcessPoolExecutor(max_workers=workers) as ex:
-                for r in ex.map(fn, tasks, chunksize=chunk):
-                    out.append(r)
-                    bar.update()
-    finally:
-        bar.close()
-    return out
-
-
-def build_tasks(
-    base: Params,
-    configs: Sequence[tuple[dict[str, Any], dict[str, Any]]],
-    policies: Iterable[str],
-    reps: int,
-    root_seed: int,
-) -> list[Task]:
-    """configs: (labels, overrides) per configuration; every policy x replicate of each."""
-    tasks = []
+    Rows run configuration by configuration, every policy of one after the other; the labels
+    frame has the configuration's labels and ``config`` (its index) per row; ``seed_by`` names
+    the override columns, so the sweep gives every policy of a configuration the same seeds and
+    numbers the configurations as listed (``config`` is the seed group).
+    """
+    policies = list(policies)
+    rows, labels = [], []
     for i, (meta, overrides) in enumerate(configs):
         for pol in policies:
-            p = make_params(base, {**overrides, "policy": pol})
-            tasks.extend(Task(p, i, r, root_seed, dict(meta)) for r in range(reps))
-    return tasks
+            rows.append({**overrides, "policy": pol})
+            labels.append({**meta, "config": i})
+    frame = pd.DataFrame(rows)
+    frame = frame.astype(object).where(frame.notna(), None) if len(frame) else frame
+    seed_by = [c for c in frame.columns if c != "policy"]
+    return frame, pd.DataFrame(labels), seed_by
 
 
-def run_summaries(tasks: Sequence[Task], *, workers: int, progress: bool = True, desc: str = "runs") -> pd.DataFrame:
-    """One row per task: its labels, policy, config, rep and the summary keys in SUMMARY_KEYS.
+def run(
+    name: str,
+    base: Params,
+    rows: pd.DataFrame,
+    args: argparse.Namespace,
+    *,
+    seed_by: Sequence[str] | None,
+    tables: Sequence[str] = (),
+    replicates: int | None = None,
+) -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]:
+    """Run ``rows`` x replicates through ``sweep.run`` into ``<out>/runs/<name>``.
 
-    Uses the local pool; this is the one function to point at ``acr_des.sweep.run`` (one call
-    per policy with the same design keeps the seeds paired).
+    Returns (one summary row per replicate, sorted by row then replicate; the per-replicate
+    ``tables``). Without ``--resume`` an earlier sweep of that name is discarded first. Any bad
+    value, folder or scheduler ends in the one-line exit-2 error.
     """
-    return pd.DataFrame(map_tasks(_summary_row, tasks, workers, progress, desc))
+    folder = args.out / "runs" / name
+    try:
+        if not args.resume and folder.exists():
+            shutil.rmtree(folder)
+        scheduler = "sequential" if args.workers == 1 and args.scheduler == "processes" else args.scheduler
+        df = sweep.run(
+            base,
+            rows,
+            args.replicates if replicates is None else replicates,
+            root_seed=args.seed,
+            seed_by=seed_by,
+            tables=tables,
+            scheduler=scheduler,
+            workers=args.workers,
+            out=folder,
+            resume=args.resume,
+            progress=not args.quiet,
+        )
+        tabs = {t: sweep.load(folder, table=t) for t in tables}
+    except AcrError as e:
+        fail(f"{e} (--resume needs the options of the run it continues)" if args.resume else str(e))
+    except ImportError as e:  # the dask extra is missing
+        fail(str(e))
+    except OSError as e:  # a folder that cannot be written, a Dask scheduler that does not answer
+        fail(f"{folder}: {e.strerror or e}" if e.filename else f"scheduler {args.scheduler}: {e}")
+    errors = df[df.status != "ok"]
+    if len(errors):
+        fail(f"{len(errors)} replicate(s) failed, first: {errors.error.iloc[0]}")
+    return df, tabs
 
 
-# --- zone-gated mid-run failures --------------------------------------------------------------
-
-
-def run_failure_replicate(task: Task) -> dict[str, Any]:
-    """One replicate in which up to ``k`` active robots fail at or after ``at_s``, each at the first
-    hop it makes with its centre inside ``zone_cm = (lo, hi)``: k core ``Fault(at_s, x_range_cm)``.
-    """
-    f = task.failure or {}
-    at_s, (z_lo, z_hi), k = float(f["at_s"]), f["zone_cm"], int(f["k"])
-    zone = Fault(at_s=at_s, x_range_cm=(float(z_lo), float(z_hi)))
-    params = task.params.with_overrides({"faults": [*task.params.faults, *([zone] * k)]})
-    res = run_replicate(params, seed_for(task.root_seed, task.config, task.rep))
-    s = res.summary
-    n_start = sum(1 for x in task.params.faults if x.present_at_start)
-    track = res.fault_track[res.fault_track.fault >= n_start]
-    first = track.groupby("fault").first()
-    last = track.groupby("fault").last()
-    deposits = res.deposits
-    row = {**task.meta, "policy": task.params.policy, "config": task.config, "rep": task.rep}
-    row.update(
-        pellets_at_10min=s["pellets_at_10min"],
-        pellets_at_30min=s["pellets_at_30min"],
-        total_pellets=s["total_pellets"],
-        acr_activations=s["acr_activations"],
-        n_failed=len(first),
-        failure_s=float(first.time_s.min()) if len(first) else math.nan,
-        last_failure_s=float(first.time_s.max()) if len(first) else math.nan,
-        failure_x_cm=float(first.sort_values("time_s").x_cm.iloc[0]) if len(first) else math.nan,
-        failed_exited=int((last.lanes == 0).sum()),
-        end_s=task.params.duration_s,
-        deposit_times=deposits.time_s.tolist(),
-        deposit_pellets=deposits.pellets.tolist(),
-    )
-    return row
-
-
-def run_failures(tasks: Sequence[Task], *, workers: int, progress: bool = True) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """(runs, deposits): one row per run (labels, failure times, place, end) and the long deposit table."""
-    rows = map_tasks(run_failure_replicate, tasks, workers, progress, "failure runs")
-    runs = pd.DataFrame(rows)
-    runs.insert(0, "run", np.arange(len(runs)))
-    deposits = pd.DataFrame(
-        {
-            "run": np.repeat(runs.run.to_numpy(), runs.deposit_times.map(len).to_numpy()),
-            "time_s": np.concatenate([np.asarray(t, float) for t in runs.deposit_times] or [np.empty(0)]),
-            "pellets": np.concatenate([np.asarray(t, float) for t in runs.deposit_pellets] or [np.empty(0)]),
-        }
-    )
-    return runs.drop(columns=["deposit_times", "deposit_pellets"]), deposits
+def summaries(df: pd.DataFrame, labels: pd.DataFrame, keys: Sequence[str] = SUMMARY_KEYS) -> pd.DataFrame:
+    """The study's runs table: labels, ``policy``, ``config``, ``rep`` and the summary ``keys``."""
+    lab = labels.drop(columns=["config"]).iloc[df.row.to_numpy()].reset_index(drop=True)
+    out = lab.assign(policy=df.policy.to_numpy(), config=labels.config.iloc[df.row.to_numpy()].to_numpy())
+    out["rep"] = df.replicate.to_numpy()
+    for k in keys:
+        out[k] = df[k].to_numpy()
+    return out
 
 
 # --- statistics shared by the studies (DataFrames only) ---------------------------------------
@@ -331,32 +311,49 @@ def mean_ci(df: pd.DataFrame, by: Sequence[str], value: str, *, sort: bool = Fal
 
 
 def save_figure(fig: Figure, path: Path, *, dpi: int = 120) -> None:
-    """Write ``fig`` to ``path`` and close it."""
-    fig.savefig(path, dpi=dpi)
+    """Write ``fig`` to ``path`` reproducibly (no software stamp in the file) and close it."""
+    fig.savefig(path, dpi=dpi, metadata=PNG_METADATA)
     plt.close(fig)
 
 
-def out_dir(args: argparse.Namespace, study: str) -> Path:
-    out = args.out or RESULTS / study
-    out.mkdir(parents=True, exist_ok=True)
-    return out
+def out_dir(args: argparse.Namespace) -> Path:
+    """The output folder, made if missing (exit 2 if it cannot be)."""
+    try:
+        args.out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        fail(f"--out {str(args.out)!r}: {e.strerror or e}")
+    return Path(args.out)
 
 
-def write_provenance(out: Path, study: str, args: argparse.Namespace, base: Params, extra: Mapping[str, Any]) -> None:
-    """provenance.json: package version, root seed, the seed rule, base parameters and the design."""
-    doc = {
-        "study": study,
-        "package": "acr_des",
-        "version": __version__,
-        "source": source_revision(),
-        "root_seed": args.seed,
-        "seed_rule": "numpy SeedSequence(root_seed, spawn_key=(config, rep)); all policies of a config share it",
-        "reps": args.reps,
-        "base_params": base.to_dict(),
-        "command": " ".join(["python", *[Path(sys.argv[0]).name, *sys.argv[1:]]]),
-        **extra,
-    }
-    (out / "provenance.json").write_text(json.dumps(doc, indent=2, default=str) + "\n")
+def command(argv: Sequence[str] | None) -> list[str]:
+    """The study's command line as a list: the script as given, then its arguments."""
+    script = Path(sys.argv[0])
+    name = f"studies/{script.name}" if script.suffix == ".py" else script.name
+    return [name, *(sys.argv[1:] if argv is None else argv)]
+
+
+def write_provenance(
+    out: Path,
+    study: str,
+    args: argparse.Namespace,
+    base: Params,
+    details: Mapping[str, Any],
+    *,
+    argv: Sequence[str] | None = None,
+    seed_rule: str = CRN_RULE,
+) -> None:
+    """provenance.json: the record of :mod:`acr_des.provenance` (kind ``study:<name>``), with the
+    study's options and ``details`` under ``details``."""
+    options = {k: v for k, v in vars(args).items() if not callable(v)}
+    doc = provenance.record(
+        f"study:{study}",
+        params=base,
+        seed=args.seed,
+        seed_rule=seed_rule,
+        command=command(argv),
+        details={"options": options, **details},
+    )
+    provenance.write(out / "provenance.json", doc)
 
 
 def markdown_table(df: pd.DataFrame, floatfmt: str = ".3g") -> str:

@@ -1,12 +1,15 @@
 """Crowding: 2 to 12 active robots in the paper's tunnel, every policy, with and without the faulty robot.
 
     python studies/crowding.py                        # default, about 1-2 min on 2 cores
-    python studies/crowding.py --robots 2,4 --reps 3 --duration 600
+    python studies/crowding.py --robots 2,4 --replicates 3 --duration 600
 
 Writes under data/results/crowding/: runs.parquet, means.csv (pellets per robot count, policy
 and fault condition), gain.csv (paired gain over Baseline), summary.md (the ACR gain against the
 number of robots, where adding a robot stops paying, whether map sharing helps),
 crowding.png and provenance.json.
+
+Seeds: configuration 2 i is robot count i with the faulty robot, 2 i + 1 the same count without
+it; every policy of a configuration shares its seeds (see studies/_runs.py).
 """
 
 from __future__ import annotations
@@ -14,7 +17,9 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -32,7 +37,7 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--robots", default="2,3,4,5,6,7,8,9,10,11,12", help="numbers of active robots")
     ap.add_argument("--policies", default=",".join(POLICIES), help="policies (baseline is always run)")
     ap.add_argument("--scenario", default="paper", help="scenario with the faulty robot")
-    return _runs.parse(ap, argv, reps=20)
+    return _runs.parse(ap, argv, study=STUDY, replicates=20)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -42,17 +47,18 @@ def main(argv: list[str] | None = None) -> int:
         _runs.fail(f"--robots = {args.robots!r}: each must be >= 1")
     policies = _runs.parse_policies(args.policies)
     base = _runs.load_base(args)
-    configs = []
+    configs: list[tuple[dict[str, Any], dict[str, Any]]] = []
     for n in ns:
-        configs.append(({"n_robots": n, "fault": "faulty robot"}, {"n_robots": n}))
+        configs.append(({"n_robots": n, "fault": "faulty robot"}, {"n_robots": n, "faults": list(base.faults)}))
         configs.append(({"n_robots": n, "fault": "no fault"}, {"n_robots": n, "faults": []}))
-    tasks = _runs.build_tasks(base, configs, policies, args.reps, args.seed)
-    # the many-robot runs are the slow ones: start them first so the pool finishes evenly
-    tasks.sort(key=lambda t: -t.params.n_robots)
-    runs = _runs.run_summaries(tasks, workers=args.workers, progress=not args.no_progress, desc=STUDY)
+    rows, labels, seed_by = _runs.design(configs, policies)
+    out = _runs.out_dir(args)
+    df, _ = _runs.run(STUDY, base, rows, args, seed_by=seed_by)
+    runs = _runs.summaries(df, labels)
+    # largest swarms first, as the table has always been ordered
+    runs = runs.iloc[np.argsort(-runs.n_robots.to_numpy(), kind="stable")].reset_index(drop=True)
     runs["pellets_per_robot"] = runs[VALUE] / runs.n_robots
 
-    out = _runs.out_dir(args, STUDY)
     runs.to_parquet(out / "runs.parquet", index=False)
     means = _runs.mean_ci(runs, ["n_robots", "policy", "fault"], VALUE, sort=True)
     means["per_robot"] = means["mean"] / means.n_robots
@@ -63,14 +69,16 @@ def main(argv: list[str] | None = None) -> int:
         gain["ratio_hi"] = (gain.mean_ref + gain.diff_hi) / gain.mean_ref
     gain.to_csv(out / "gain.csv", index=False)
     fig = crowding(means, gain)
-    fig.suptitle(f"Crowding in the {base.tunnel_length_cm:g} cm tunnel ({args.reps} replicates per point)")
+    fig.suptitle(f"Crowding in the {base.tunnel_length_cm:g} cm tunnel ({args.replicates} replicates per point)")
     _runs.save_figure(fig, out / "crowding.png")
     share = None
     if {"acr", "acr_share"} <= set(policies):
         share = _runs.paired_gain(runs, ["n_robots", "fault"], policy="acr_share", reference="acr")
         share.to_csv(out / "share_vs_acr.csv", index=False)
     (out / "summary.md").write_text(_summary(means, gain, share, args))
-    _runs.write_provenance(out, STUDY, args, base, {"n_robots": ns, "policies": policies, "n_runs": len(runs)})
+    _runs.write_provenance(
+        out, STUDY, args, base, {"n_robots": ns, "policies": policies, "n_runs": len(runs)}, argv=argv
+    )
     print(f"{STUDY}: {len(runs)} runs -> {out}")
     print(_runs.markdown_table(_peaks(means)))
     cols = ["policy", "fault", "n_robots", "ratio", "diff_lo", "diff_hi", "verdict"]
@@ -107,7 +115,8 @@ def _summary(means: pd.DataFrame, gain: pd.DataFrame, share: pd.DataFrame | None
     lines = [
         "# Crowding",
         "",
-        f"{args.reps} replicates per point; all policies of a (robot count, fault) point share seeds, so gains are",
+        f"{args.replicates} replicates per point; "
+        "all policies of a (robot count, fault) point share seeds, so gains are",
         "paired. The faulty robot is the scenario's (paper: perpendicular at mid-tunnel).",
         "",
         "## Where adding robots stops paying",

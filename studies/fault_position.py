@@ -1,12 +1,15 @@
 """Where the faulty robot is: initial position x angle, every policy, with a no-fault reference.
 
     python studies/fault_position.py                  # default grid, about 1-2 min on 2 cores
-    python studies/fault_position.py --reps 4 --x 60,240 --theta 0,90 --duration 600
+    python studies/fault_position.py --replicates 4 --x 60,240 --theta 0,90 --duration 600
 
 Writes under data/results/fault_position/: runs.parquet (one row per replicate), cells.csv
 (means per policy x position x angle), gain.csv (paired ACR - Baseline and acr_share - Baseline
 per cell), summary.md (which configurations ACR helps, where it cannot, the no-fault cost),
 heatmaps (pellets, ratio to Baseline, final displacement, final angle) and provenance.json.
+
+Seeds: configuration 0 is the no-fault reference, configuration 1 + i the i-th placement (x
+outer, angle inner); every policy of a configuration shares its seeds (see studies/_runs.py).
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 from matplotlib.figure import Figure
@@ -21,7 +25,8 @@ from matplotlib.figure import Figure
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _runs  # noqa: E402  (sets the Agg backend)
 
-from acr_des import Fault, ParamError  # noqa: E402
+from acr_des import Fault, Params  # noqa: E402
+from acr_des.errors import AcrError  # noqa: E402
 from acr_des.plots_faults import heatmaps  # noqa: E402
 
 STUDY = "fault_position"
@@ -31,28 +36,31 @@ POLICIES = ("baseline", "acr", "acr_share")
 def parse(argv: list[str] | None) -> argparse.Namespace:
     ap = _runs.parser(__doc__)
     ap.add_argument("--x", default="20,60,100,150,200,240,280", help="faulty robot centres (cm, comma-separated)")
-    ap.add_argument("--theta", default="0,15,30,45,60,75,90", help="initial angles (deg, 0 = parallel)")
+    ap.add_argument("--theta", default="0,15,30,45,60,75,90", help="initial angles (deg in [0, 90], 0 = parallel)")
     ap.add_argument("--policies", default=",".join(POLICIES), help="policies to compare (baseline is always run)")
     ap.add_argument("--scenario", default="paper", help="base scenario (its faults are replaced)")
-    return _runs.parse(ap, argv, reps=20)
+    return _runs.parse(ap, argv, study=STUDY, replicates=20)
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parse(argv)
     xs = _runs.parse_floats(args.x, "--x")
-    thetas = _runs.parse_floats(args.theta, "--theta")
+    thetas = _runs.parse_floats(args.theta, "--theta", lo=0.0, hi=90.0)
     policies = _runs.parse_policies(args.policies)
     base = _runs.load_base(args)
-    configs = [({"x_cm": -1.0, "theta_deg": -1.0, "fault": "none"}, {"faults": []})]
+    configs: list[tuple[dict[str, Any], dict[str, Any]]] = [
+        ({"x_cm": -1.0, "theta_deg": -1.0, "fault": "none"}, {"faults": []})
+    ]
     for x in xs:
         for th in thetas:
             configs.append(({"x_cm": x, "theta_deg": th, "fault": "faulty"}, {"faults": [Fault(x_cm=x, theta_deg=th)]}))
     _check_placements(base, configs)
-    tasks = _runs.build_tasks(base, configs, policies, args.reps, args.seed)
-    runs = _runs.run_summaries(tasks, workers=args.workers, progress=not args.no_progress, desc=STUDY)
+    rows, labels, seed_by = _runs.design(configs, policies)
+    out = _runs.out_dir(args)
+    df, _ = _runs.run(STUDY, base, rows, args, seed_by=seed_by)
+    runs = _runs.summaries(df, labels)
     runs["displacement_cm"] = runs.fault_x_cm - runs.fault_x0_cm
 
-    out = _runs.out_dir(args, STUDY)
     runs.to_parquet(out / "runs.parquet", index=False)
     faulty = runs[runs.fault == "faulty"]
     cells = (
@@ -80,28 +88,34 @@ def main(argv: list[str] | None = None) -> int:
         _summary(cells, gain, nf_gain, nofault, args, base.tunnel_length_cm, 2 * base.robot_length_cm)
     )
     _runs.write_provenance(
-        out, STUDY, args, base, {"x_cm": xs, "theta_deg": thetas, "policies": policies, "n_runs": len(runs)}
+        out,
+        STUDY,
+        args,
+        base,
+        {"x_cm": xs, "theta_deg": thetas, "policies": policies, "n_runs": len(runs)},
+        argv=argv,
     )
     print(f"{STUDY}: {len(runs)} runs -> {out}")
     print(_headline(gain, nf_gain))
     return 0
 
 
-def _check_placements(base, configs) -> None:  # type: ignore[no-untyped-def]
+def _check_placements(base: Params, configs: list[tuple[dict[str, Any], dict[str, Any]]]) -> None:
     """Fail early, with the core's message, on a faulty robot that cannot be placed."""
     from acr_des.model import Model
 
     for _, ov in configs:
         try:
             Model(_runs.make_params(base, ov), 0)
-        except ParamError as e:
+        except AcrError as e:
             _runs.fail(str(e))
 
 
 def _figures(cells: pd.DataFrame, gain: pd.DataFrame, duration_s: float) -> dict[str, Figure]:
     minutes = f"{duration_s / 60:g} min"
-    kw = {"x": "x_cm", "y": "theta_deg", "facet": "policy", "xlabel": "faulty robot centre x (cm; face at right)",
-          "ylabel": "initial angle (deg, 0 = parallel)"}  # fmt: skip
+    kw: dict[str, Any] = {"x": "x_cm", "y": "theta_deg", "facet": "policy",
+                          "xlabel": "faulty robot centre x (cm; face at right)",
+                          "ylabel": "initial angle (deg, 0 = parallel)"}  # fmt: skip
     figs: dict[str, Figure] = {
         "pellets_heatmap": heatmaps(cells, value="pellets", cbar_label=f"mean pellets at {minutes}",
                                     suptitle=f"Pellets deposited by {minutes}, by faulty robot placement", **kw),
@@ -134,11 +148,20 @@ def _headline(gain: pd.DataFrame, nf_gain: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
-def _summary(cells, gain, nf_gain, nofault, args, length_cm, face_cm) -> str:  # type: ignore[no-untyped-def]
+def _summary(
+    cells: pd.DataFrame,
+    gain: pd.DataFrame,
+    nf_gain: pd.DataFrame,
+    nofault: pd.DataFrame,
+    args: argparse.Namespace,
+    length_cm: float,
+    face_cm: float,
+) -> str:
     lines = [
         "# Fault position study",
         "",
-        f"{args.reps} replicates per placement and policy; every policy of a placement runs under the same seeds,",
+        f"{args.replicates} replicates per placement and policy; "
+        "every policy of a placement runs under the same seeds,",
         "so the comparison to Baseline is paired. Verdict: the 95% t interval of the mean paired difference in",
         "pellets at the end of the run lies above 0 (helps), below 0 (hurts), or covers 0 (no detectable difference).",
         "No correction for the many placements: read single cells with care (about 1 in 20 may flip by chance).",

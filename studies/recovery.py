@@ -1,7 +1,7 @@
 """How fast the swarm recovers when active robots fail mid-run, by policy, place, time and count.
 
     python studies/recovery.py                        # default design, under a minute on 2 cores
-    python studies/recovery.py --reps 4 --times 300 --k 1 --duration 900
+    python studies/recovery.py --replicates 4 --times 300 --k 1 --duration 900
 
 Failures: from time ``at_s`` on, the first ``k`` active robots to hop with their centre inside
 the zone fail there (stop in their lane, parallel). Zones: near home, mid-tunnel, near the face.
@@ -11,19 +11,26 @@ Recovery time is defined in acr_des/recovery.py (moving-window excavation rate b
 Writes under data/results/recovery/: runs.parquet (one row per replicate with its recovery
 time), deposits.parquet, km.csv (Kaplan-Meier curves), logrank.csv, medians.csv, summary.md,
 km_curves.png, rate_traces.png and provenance.json.
+
+Seeds: configuration i is the i-th (zone, failure time, k) in that nesting order; every policy of
+a configuration shares its seeds (see studies/_runs.py).
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _runs  # noqa: E402  (sets the Agg backend)
 
+from acr_des import Fault, Params  # noqa: E402
 from acr_des.plots_faults import km_curves, rate_traces  # noqa: E402
 from acr_des.recovery import kaplan_meier, logrank, moving_rate, recovery_times  # noqa: E402
 
@@ -42,15 +49,53 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--window", type=float, default=300.0, help="smoothing window of the rate (s)")
     ap.add_argument("--pre-window", type=float, default=300.0, help="window of the pre-failure level (s)")
     ap.add_argument("--fraction", type=float, default=0.8, help="share of the pre-failure level that is recovered")
-    args = _runs.parse(ap, argv, reps=30)
+    args = _runs.parse(ap, argv, study=STUDY, replicates=30)
     if not 0 < args.fraction <= 1:
         _runs.fail(f"--fraction = {args.fraction} must be in (0, 1]")
-    if args.window <= 0 or args.pre_window <= 0:
-        _runs.fail("--window and --pre-window must be > 0 s")
+    if not (0 < args.window < math.inf and 0 < args.pre_window < math.inf):
+        _runs.fail("--window and --pre-window must be finite and > 0 s")
     return args
 
 
 ZONE_NAMES = ("home", "mid", "face")
+
+
+def failure_runs(
+    df: pd.DataFrame, labels: pd.DataFrame, deposits: pd.DataFrame, track: pd.DataFrame, base: Params
+) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(runs, deposits): one row per run (labels, failure times and place, end of run) and the long
+    deposit table keyed by ``run`` (the replicate's position in the sweep, row by row)."""
+    runs = _runs.summaries(
+        df, labels, keys=("pellets_at_10min", "pellets_at_30min", "total_pellets", "acr_activations")
+    )
+    runs.insert(0, "run", np.arange(len(runs)))
+    run_of = pd.Series(runs.run.to_numpy(), index=pd.MultiIndex.from_arrays([df.row, df.replicate]))
+    # the faults present from the start come first in the track; the failures follow
+    n_start = sum(1 for f in base.faults if f.present_at_start)
+    failed = track[track.fault >= n_start].sort_values(["row", "replicate", "fault", "time_s"], kind="stable")
+    g = failed.groupby(["row", "replicate", "fault"], sort=True)
+    first, last = g.first().reset_index(), g.last().reset_index()
+    per_run = first.groupby(["row", "replicate"]).agg(
+        n_failed=("fault", "size"), failure_s=("time_s", "min"), last_failure_s=("time_s", "max")
+    )
+    earliest = first.sort_values("time_s", kind="stable").groupby(["row", "replicate"]).x_cm.first()
+    exited = (last.lanes == 0).groupby([last.row, last.replicate]).sum()
+    key = pd.MultiIndex.from_arrays([df.row, df.replicate])
+    runs["n_failed"] = per_run.n_failed.reindex(key).fillna(0).astype(int).to_numpy()
+    runs["failure_s"] = per_run.failure_s.reindex(key).to_numpy(float)
+    runs["last_failure_s"] = per_run.last_failure_s.reindex(key).to_numpy(float)
+    runs["failure_x_cm"] = earliest.reindex(key).to_numpy(float)
+    runs["failed_exited"] = exited.reindex(key).fillna(0).astype(int).to_numpy()
+    runs["end_s"] = df.duration_s.to_numpy(float)
+    dep = deposits.sort_values(["row", "replicate", "time_s"], kind="stable")
+    long = pd.DataFrame(
+        {
+            "run": run_of.reindex(pd.MultiIndex.from_arrays([dep.row, dep.replicate])).to_numpy(),
+            "time_s": dep.time_s.to_numpy(float),
+            "pellets": dep.pellets.to_numpy(float),
+        }
+    )
+    return runs, long.reset_index(drop=True)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -59,12 +104,14 @@ def main(argv: list[str] | None = None) -> int:
     edges = _runs.parse_floats(args.zones, "--zones")
     ks = _runs.parse_ints(args.k, "--k")
     policies = _runs.parse_policies(args.policies, with_baseline=False)
-    if len(edges) < 2 or edges != sorted(edges):
+    if len(edges) < 2 or edges != sorted(edges) or len(set(edges)) < len(edges):
         _runs.fail(f"--zones = {args.zones!r} must be at least two increasing edges")
-    overrides: dict = {"faults": [], "policy": policies[0] if policies else "x"}
+    overrides: dict[str, Any] = {"faults": [], "policy": policies[0] if policies else "x"}
     if args.robots is not None:
         overrides["n_robots"] = args.robots
     base = _runs.load_base(args, overrides)
+    if edges[0] < 0 or edges[-1] > base.tunnel_length_cm:
+        _runs.fail(f"--zones = {args.zones!r}: edges must lie in [0, tunnel_length_cm = {base.tunnel_length_cm:g}] cm")
     if any(k < 1 or k > base.n_robots for k in ks):
         _runs.fail(f"--k = {args.k!r}: each must be 1 to n_robots = {base.n_robots}")
     if any(not 0 <= t < base.duration_s for t in times):
@@ -72,22 +119,21 @@ def main(argv: list[str] | None = None) -> int:
     names = [ZONE_NAMES[i] if len(edges) == 4 else f"{edges[i]:g}-{edges[i + 1]:g}" for i in range(len(edges) - 1)]
     zones = list(zip(names, edges[:-1], edges[1:], strict=True))
 
-    tasks = []
-    config = 0
+    configs = []
     for zname, lo, hi in zones:
         for at in times:
             for k in ks:
                 meta = {"zone": zname, "zone_lo_cm": lo, "zone_hi_cm": hi, "at_s": at, "k": k}
-                failure = {"at_s": at, "zone_cm": (lo, hi + (1e-9 if hi == edges[-1] else 0.0)), "k": k}
-                for pol in policies:
-                    p = _runs.make_params(base, {"policy": pol})
-                    tasks += [_runs.Task(p, config, r, args.seed, meta, failure) for r in range(args.reps)]
-                config += 1
-    runs, deposits = _runs.run_failures(tasks, workers=args.workers, progress=not args.no_progress)
+                # from at_s on, the first k robots to hop with their centre in [lo, hi) fail there
+                zone = Fault(at_s=at, x_range_cm=(lo, hi + (1e-9 if hi == edges[-1] else 0.0)))
+                configs.append((meta, {"faults": [*base.faults, *([zone] * k)]}))
+    rows, labels, seed_by = _runs.design(configs, policies)
+    out = _runs.out_dir(args)
+    df, tabs = _runs.run(STUDY, base, rows, args, seed_by=seed_by, tables=("deposits", "fault_track"))
+    runs, deposits = failure_runs(df, labels, tabs["deposits"], tabs["fault_track"], base)
     rec = recovery_times(deposits, runs, window_s=args.window, pre_window_s=args.pre_window, fraction=args.fraction)
     rec["incomplete"] = rec.n_failed < rec.k
 
-    out = _runs.out_dir(args, STUDY)
     rec.to_parquet(out / "runs.parquet", index=False)
     deposits.to_parquet(out / "deposits.parquet", index=False)
     km = kaplan_meier(rec, ["k", "zone", "policy"])
@@ -129,7 +175,8 @@ def main(argv: list[str] | None = None) -> int:
         STUDY,
         args,
         base,
-        {
+        argv=argv,
+        details={
             "zones_cm": zones,
             "failure_times_s": times,
             "k": ks,

@@ -11,21 +11,21 @@ is 55 m and a round trip still fits. In the grown tunnel the give-up time T_g is
 (``give_up_s = 120 s * L / 300 cm``) so giving up means the same thing relative to a trip. The
 faulty robot, when there is one, is perpendicular at mid-tunnel as in the paper.
 
-Seeds: each policy is one sweep (``acr_des.sweep``) of the same design and root seed, so
-Baseline and ACR replicate ``rep`` of a row share ``SeedSequence(root, spawn_key=(row, rep))``
-(common random numbers). Sweeps resume: a killed study rerun with the same options continues.
+Seeds: one sweep (``acr_des.sweep``) over design row x policy with ``seed_by`` the design
+columns, so Baseline and ACR replicate ``rep`` of a row share ``SeedSequence(root, spawn_key=(row,
+rep))`` (common random numbers; ``row`` in the tables is that design row). ``--resume``
+continues a killed study.
 
 Writes to data/results/scaling/ (or --out): replicates.csv (one row per replicate),
 conditions.csv and .md (means and 95% intervals), gain.csv (ACR / Baseline with bootstrap
-intervals), four PNG figures, provenance.json, and the raw sweeps under runs/<policy>/.
+intervals), three PNG figures, provenance.json; wall times (which differ from run to run) go to
+timing/ (wall_time.csv, wall_time_vs_n.png; not committed), the raw sweep to runs/.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import shutil
 import sys
 from pathlib import Path
 
@@ -37,11 +37,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _runs  # noqa: E402  (sets the Agg backend)
 from _runs import fail  # noqa: E402
 
-from acr_des import Fault, __version__, load_scenario, sweep  # noqa: E402
+from acr_des import Fault, load_scenario  # noqa: E402
 from acr_des import plots_scaling as plots  # noqa: E402
 from acr_des import stats as astats  # noqa: E402
-from acr_des.experiment import source_revision
-from acr_des.params import ParamError  # noqa: E402
 
 RESULTS = _runs.RESULTS / "scaling"
 DEFAULT_N = [3, 10, 30, 100, 300, 1000]
@@ -52,42 +50,30 @@ METRICS = (
     "pellets_per_min_per_robot",
     "blocked_fraction",
     "blocked_fraction_active",
-    "wall_s",
     "n_events",
 )
+TIMING = ("wall_s", "n_events")  # wall time changes from run to run: timing/, never the committed tables
 PAPER_L_CM, PAPER_N, PAPER_TG_S = 300.0, 3, 120.0
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = _runs.parser(__doc__)
     ap.add_argument("--full", action="store_true", help=f"the large run: N = {FULL_N}, 20 replicates")
-    ap.add_argument("--n", type=int, nargs="+", default=None, help=f"swarm sizes (default {DEFAULT_N})")
-    ap.add_argument("--reps", type=int, default=None, help="replicates per condition (default 8; 20 with --full)")
-    ap.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
-    ap.add_argument(
-        "--grow-exponent", type=float, default=0.5, help="grown tunnel: L = 300 cm * (N/3)**e (default 0.5)"
-    )
-    ap.add_argument("--duration", type=float, default=None, help="simulated seconds per run (default: the paper's)")
-    ap.add_argument("--scheduler", default="processes", help="sequential | processes | local | tcp://host:port")
-    ap.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
-    ap.add_argument("--out", type=Path, default=RESULTS, help="output directory (default data/results/scaling)")
-    ap.add_argument("--fresh", action="store_true", help="discard earlier runs in OUT/runs instead of resuming")
-    ap.add_argument("--no-progress", action="store_true", help="no progress bar")
+    ap.add_argument("--n", type=int, nargs="+", default=None, help=f"swarm sizes (None: {DEFAULT_N})")
+    ap.add_argument("--grow-exponent", type=float, default=0.5, help="grown tunnel: L = 300 cm * (N/3)**e, e in [0, 1]")
+    _runs.add_common(ap, study="scaling", replicates=8)
+    ap.set_defaults(replicates=None)
+    for action in ap._actions:
+        if action.dest == "replicates":
+            action.help = "replicates per condition and policy (None: 8; 20 with --full)"
     a = ap.parse_args(argv)
     a.n = a.n or (FULL_N if a.full else DEFAULT_N)
-    a.reps = a.reps if a.reps is not None else (20 if a.full else 8)
+    a.replicates = a.replicates if a.replicates is not None else (20 if a.full else 8)
+    _runs.check_common(a, min_replicates=2)  # intervals need a spread
     if any(n < 1 for n in a.n):
         fail(f"--n {a.n}: swarm sizes must be >= 1")
-    if a.reps < 2:
-        fail(f"--reps = {a.reps} must be >= 2 (intervals need a spread)")
-    if a.seed < 0:
-        fail(f"--seed = {a.seed} must be >= 0")
     if not 0.0 <= a.grow_exponent <= 1.0:
         fail(f"--grow-exponent = {a.grow_exponent} must be in [0, 1]")
-    if a.duration is not None and not a.duration > 0:
-        fail(f"--duration = {a.duration} must be > 0 s")
-    if a.workers is not None and a.workers < 1:
-        fail(f"--workers = {a.workers} must be >= 1")
     return a
 
 
@@ -112,18 +98,19 @@ def design(ns: list[int], grow_exponent: float) -> tuple[pd.DataFrame, pd.DataFr
 
 
 def tidy(df: pd.DataFrame, labels: pd.DataFrame) -> pd.DataFrame:
-    """One row per replicate with the study's labels and per-minute rates."""
-    out = df.join(labels, on="row")
+    """One row per replicate with the study's labels and per-minute rates; ``row`` is the design row
+    (both policies of it share the seed)."""
+    out = df.assign(row=df.seed_group).join(labels, on="row")
     minutes = out.duration_s / 60.0
     out["pellets_per_min"] = out.total_pellets / minutes
     out["pellets_per_min_per_robot"] = out.pellets_per_min / out.n_robots
     keep = ["tunnel", "fault", "policy", "n_robots", "tunnel_length_cm", "give_up_s", "duration_s", "row", "replicate"]
-    keep += ["root_seed", "params_hash", "status", "error", "total_pellets", "pellets_at_10min", *METRICS]
+    keep += ["root_seed", "params_hash", "status", "error", "total_pellets", "pellets_at_10min", *METRICS, "wall_s"]
     keep += ["fault_x_cm", "fault_theta_deg", "fault_exited", "acr_activations", "contacts_fault"]
     return out[keep]
 
 
-def conditions(reps: pd.DataFrame) -> pd.DataFrame:
+def conditions(reps: pd.DataFrame, metrics: tuple[str, ...] = METRICS) -> pd.DataFrame:
     """Mean, sd and t-based 95% half-width of each metric per (tunnel, fault, policy, n_robots)."""
     ok = reps[reps.status == "ok"]
     keys = ["tunnel", "fault", "policy", "n_robots"]
@@ -134,7 +121,7 @@ def conditions(reps: pd.DataFrame) -> pd.DataFrame:
         row["n"] = len(g)
         row["errors"] = int(((reps[keys] == pd.Series(row)[keys]).all(axis=1) & (reps.status != "ok")).sum())
         t = sstats.t.ppf(0.975, len(g) - 1) if len(g) > 1 else math.nan
-        for m in METRICS:
+        for m in metrics:
             x = g[m].to_numpy(float)
             sd = float(np.std(x, ddof=1)) if len(x) > 1 else math.nan
             row[f"{m}_mean"] = float(x.mean())
@@ -161,18 +148,18 @@ def markdown(cond: pd.DataFrame, gn: pd.DataFrame, a: argparse.Namespace) -> str
     lines = [
         "# Scalability study",
         "",
-        f"acr_des {__version__}; {a.reps} replicates per condition; root seed {a.seed}; "
+        f"{a.replicates} replicates per condition; root seed {a.seed}; "
         f"grown tunnel L = 300 cm * (N/3)^{a.grow_exponent:g}, T_g scaled with L. "
-        "Means with 95% t intervals; wall time is measured on a shared machine.",
+        "Means with 95% t intervals. Wall times: timing/wall_time.csv (not committed; they change from run to run).",
         "",
-        "| tunnel | fault | N | L (cm) | policy | pellets/min | per robot | blocked (of trip time) | wall s |",
-        "|---|---|---:|---:|---|---:|---:|---:|---:|",
+        "| tunnel | fault | N | L (cm) | policy | pellets/min | per robot | blocked (of trip time) |",
+        "|---|---|---:|---:|---|---:|---:|---:|",
     ]
     for r in cond.itertuples():
         lines.append(
             f"| {r.tunnel} | {'yes' if r.fault else 'no'} | {r.n_robots} | {r.tunnel_length_cm:g} | {r.policy} | "
             f"{r.pellets_per_min_mean:.2f} ± {r.pellets_per_min_ci:.2f} | {r.pellets_per_min_per_robot_mean:.3g} | "
-            f"{100 * r.blocked_fraction_active_mean:.1f}% | {r.wall_s_mean:.3f} |"
+            f"{100 * r.blocked_fraction_active_mean:.1f}% |"
         )
     lines += ["", "## ACR gain (mean pellets ACR / Baseline, 95% bootstrap interval)", ""]
     lines += ["| tunnel | fault | N | gain | interval |", "|---|---|---:|---:|---|"]
@@ -188,66 +175,48 @@ def main(argv: list[str] | None = None) -> int:
     a = parse_args(argv)
     base = load_scenario("paper")
     if a.duration is not None:
-        base = base.with_overrides({"duration_s": a.duration})
+        base = _runs.make_params(base, {"duration_s": a.duration})
     rows, labels = design(a.n, a.grow_exponent)
-    runs = a.out / "runs"
-    if a.fresh and runs.exists():
-        shutil.rmtree(runs)
-    frames = []
-    for policy in POLICIES:
-        try:
-            df = sweep.run(
-                base.with_overrides({"policy": policy}),
-                rows,
-                a.reps,
-                root_seed=a.seed,
-                scheduler=a.scheduler,
-                workers=a.workers,
-                out=runs / policy,
-                resume=True,
-                progress=not a.no_progress,
-            )
-        except sweep.SweepError as e:
-            fail(f"{e} (use --fresh to discard earlier runs)" if "resume" in str(e) else str(e))
-        except (ParamError, ValueError, ImportError) as e:  # a bad value, scheduler, or no dask extra
-            fail(str(e))
-        frames.append(df)
-    reps = tidy(pd.concat(frames, ignore_index=True), labels)
+    configs = list(zip(labels.to_dict("records"), rows.to_dict("records"), strict=True))
+    grid, _, seed_by = _runs.design(configs, POLICIES)
+    out = _runs.out_dir(a)
+    df, _ = _runs.run("sweep", base, grid, a, seed_by=seed_by)
+    reps = tidy(df, labels)
     cond, gn = conditions(reps), gain(reps, a.seed)
+    timing = conditions(reps, TIMING)
 
-    a.out.mkdir(parents=True, exist_ok=True)
-    reps.to_csv(a.out / "replicates.csv", index=False)
-    cond.to_csv(a.out / "conditions.csv", index=False)
-    gn.to_csv(a.out / "gain.csv", index=False)
-    (a.out / "conditions.md").write_text(markdown(cond, gn, a))
+    reps.drop(columns=["wall_s"]).to_csv(out / "replicates.csv", index=False)
+    cond.to_csv(out / "conditions.csv", index=False)
+    gn.to_csv(out / "gain.csv", index=False)
+    (out / "conditions.md").write_text(markdown(cond, gn, a))
     figures = {
         "pellets_vs_n.png": plots.pellets_vs_n(cond),
         "gain_vs_n.png": plots.gain_vs_n(gn),
         "blocked_vs_n.png": plots.blocked_vs_n(cond),
-        "wall_time_vs_n.png": plots.wall_time_vs_n(cond),
     }
     for name, fig in figures.items():
-        _runs.save_figure(fig, a.out / name, dpi=130)
-    provenance = {
-        "study": "scaling",
-        "package": "acr_des",
-        "version": __version__,
-        "source": source_revision(),
-        "command": "python studies/scaling.py " + " ".join(sys.argv[1:] if argv is None else argv),
-        "root_seed": a.seed,
-        "seeds": "SeedSequence(root_seed, spawn_key=(row, replicate)), the same for both policies",
-        "replicates": a.reps,
-        "n_robots": sorted(set(a.n)),
-        "grow_exponent": a.grow_exponent,
-        "policies": list(POLICIES),
-        "base_params": base.to_dict(),
-        "design": json.loads(json.dumps(rows.to_dict("records"), default=lambda f: f.to_dict())),
-        "labels": labels.to_dict("records"),
-        "runs": {p: f"runs/{p}" for p in POLICIES},
-    }
-    (a.out / "provenance.json").write_text(json.dumps(provenance, indent=1) + "\n")
+        _runs.save_figure(fig, out / name, dpi=130)
+    (out / "timing").mkdir(exist_ok=True)
+    timing.to_csv(out / "timing" / "wall_time.csv", index=False)
+    _runs.save_figure(plots.wall_time_vs_n(timing), out / "timing" / "wall_time_vs_n.png", dpi=130)
+    _runs.write_provenance(
+        out,
+        "scaling",
+        a,
+        base,
+        {
+            "n_robots": sorted(set(a.n)),
+            "grow_exponent": a.grow_exponent,
+            "policies": list(POLICIES),
+            "design": rows.to_dict("records"),
+            "labels": labels.to_dict("records"),
+            "wall_s_total": float(reps.wall_s.sum()),
+        },
+        argv=argv,
+        seed_rule="SeedSequence(root_seed, spawn_key=(row, replicate)), the same for both policies",
+    )
     n_err = int((reps.status != "ok").sum())
-    print(f"{len(reps)} replicates ({n_err} errors); tables and figures in {a.out}")
+    print(f"{len(reps)} replicates ({n_err} errors); tables and figures in {out}")
     return 0
 
 

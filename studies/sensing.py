@@ -1,7 +1,7 @@
 """What sensing noise costs ACR, and which contact-map parameters matter: one-at-a-time and Sobol.
 
     python studies/sensing.py                         # default, about 1-2 min on 2 cores
-    python studies/sensing.py --reps 3 --sobol-n 16 --sobol-reps 1 --duration 600
+    python studies/sensing.py --replicates 3 --sobol-n 16 --sobol-replicates 1 --duration 600
 
 One-at-a-time (OAT): each parameter in turn over a range of levels, the others at the base
 scenario's values; ACR, and Baseline for the two sensing parameters (Baseline has no map, but
@@ -11,6 +11,11 @@ first/total-order indices from SALib over all seven parameters at once.
 Writes under data/results/sensing/: oat_runs.parquet, oat.csv (mean and 95% CI per level),
 tornado.csv, sobol_design.csv (every design point and its output), sobol_indices.csv,
 summary.md, oat_curves.png, tornado.png, sobol_indices.png and provenance.json.
+
+Seeds (common random numbers): replicate ``rep`` of every one-at-a-time level, of every
+parameter and both policies, runs under ``SeedSequence(root_seed, spawn_key=(0, rep))``; so
+does replicate ``rep`` of every Sobol design point. (Before the studies ran through
+``acr_des.sweep``, parameter i used ``(i, rep)`` and the Sobol points ``(10000, rep)``.)
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ import pandas as pd
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _runs  # noqa: E402  (sets the Agg backend)
 
+from acr_des import Params  # noqa: E402
 from acr_des.plots_faults import oat_curves, sobol_bars, tornado  # noqa: E402
 
 STUDY = "sensing"
@@ -46,14 +52,14 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     ap = _runs.parser(__doc__)
     ap.add_argument("--scenario", default="paper", help="base scenario")
     ap.add_argument("--sobol-n", type=int, default=128, help="Saltelli base sample size N (a power of 2)")
-    ap.add_argument("--sobol-reps", type=int, default=4, help="replicates averaged per Sobol design point")
+    ap.add_argument("--sobol-replicates", type=int, default=4, help="replicates averaged per Sobol design point")
     ap.add_argument("--skip-sobol", action="store_true", help="one-at-a-time only")
-    args = _runs.parse(ap, argv, reps=20)
+    args = _runs.parse(ap, argv, study=STUDY, replicates=20)
     n = args.sobol_n
     if n < 2 or n & (n - 1):
         _runs.fail(f"--sobol-n = {n} must be a power of 2 >= 2 (Sobol sequences need it)")
-    if args.sobol_reps < 1:
-        _runs.fail(f"--sobol-reps = {args.sobol_reps} must be >= 1")
+    if args.sobol_replicates < 1:
+        _runs.fail(f"--sobol-replicates = {args.sobol_replicates} must be >= 1")
     return args
 
 
@@ -62,19 +68,19 @@ def main(argv: list[str] | None = None) -> int:
     base = _runs.load_base(args, {"policy": "acr"})
     value_label = f"pellets deposited at {min(base.duration_s, 1800.0) / 60:g} min"
     defaults = base.flat()
-    out = _runs.out_dir(args, STUDY)
-    progress = not args.no_progress
+    out = _runs.out_dir(args)
 
-    # --- one at a time
-    # common random numbers: every level of one parameter runs under that parameter's seeds
-    tasks = []
-    for i, (name, (_, levels, _)) in enumerate(PARAMS.items()):
+    # --- one at a time; common random numbers: every level of every parameter shares the seeds
+    rows, meta = [], []
+    for name, (_, levels, _) in PARAMS.items():
         for lv in sorted(set(levels) | {float(defaults[name])}):
-            meta = {"parameter": name, "level": lv, "default": float(defaults[name])}
             for pol in ("baseline", "acr") if name in SENSING else ("acr",):
-                p = _runs.make_params(base, {name: lv, "policy": pol})
-                tasks += [_runs.Task(p, i, r, args.seed, dict(meta)) for r in range(args.reps)]
-    oat_runs = _runs.run_summaries(tasks, workers=args.workers, progress=progress, desc="one at a time")
+                rows.append({name: lv, "policy": pol})
+                meta.append({"parameter": name, "level": lv, "default": float(defaults[name]), "config": 0})
+    design = pd.DataFrame(rows)
+    design = design.astype(object).where(design.notna(), None)
+    df, _ = _runs.run("oat", base, design, args, seed_by=())
+    oat_runs = _runs.summaries(df, pd.DataFrame(meta))
     oat_runs.to_parquet(out / "oat_runs.parquet", index=False)
     oat = _runs.mean_ci(oat_runs, ["parameter", "level", "default", "policy"], VALUE)
     oat.to_csv(out / "oat.csv", index=False)
@@ -89,19 +95,20 @@ def main(argv: list[str] | None = None) -> int:
     fig = tornado(
         torn.assign(parameter=torn.parameter.map(labels)),
         value_label=value_label,
-        title=f"ACR, one parameter at a time ({args.reps} replicates per level)",
+        title=f"ACR, one parameter at a time ({args.replicates} replicates per level)",
     )
     _runs.save_figure(fig, out / "tornado.png")
 
     # --- global: Sobol
-    indices = design = None
+    indices = sobol_points = None
     if not args.skip_sobol:
-        indices, design, share = _sobol(base, args, progress)
-        design.to_csv(out / "sobol_design.csv", index=False)
+        indices, sobol_points, share = _sobol(base, args)
+        sobol_points.to_csv(out / "sobol_design.csv", index=False)
         indices.to_csv(out / "sobol_indices.csv", index=False)
         fig = sobol_bars(
             indices.assign(parameter=indices.parameter.map(labels)),
-            title=f"Sobol indices of ACR's {value_label}\n(N = {args.sobol_n}, {args.sobol_reps} replicates per point; "
+            title=f"Sobol indices of ACR's {value_label}\n(N = {args.sobol_n}, "
+            f"{args.sobol_replicates} replicates per point; "
             f"replicate noise ~{share:.0%} of the output variance)",
         )
         _runs.save_figure(fig, out / "sobol_indices.png")
@@ -117,13 +124,15 @@ def main(argv: list[str] | None = None) -> int:
         {
             "oat_levels": {k: v[1] for k, v in PARAMS.items()},
             "sobol_bounds": {k: v[2] for k, v in PARAMS.items()},
-            "sobol": {"N": args.sobol_n, "reps_per_point": args.sobol_reps, "calc_second_order": False},
+            "sobol": {"N": args.sobol_n, "replicates_per_point": args.sobol_replicates, "calc_second_order": False},
             "output": VALUE,
         },
+        argv=argv,
+        seed_rule="SeedSequence(root_seed, spawn_key=(0, rep)) for every OAT level, policy and Sobol point",
     )
     print(
         f"{STUDY}: {len(oat_runs)} OAT runs"
-        + (f", {len(design) * args.sobol_reps} Sobol runs" if design is not None else "")
+        + (f", {len(sobol_points) * args.sobol_replicates} Sobol runs" if sobol_points is not None else "")
     )
     print(_runs.markdown_table(torn))
     if indices is not None:
@@ -153,33 +162,29 @@ def _tornado_table(acr: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows).sort_values("span", ascending=False).reset_index(drop=True)
 
 
-def _sobol(base, args: argparse.Namespace, progress: bool):  # type: ignore[no-untyped-def]
+def _sobol(base: Params, args: argparse.Namespace) -> tuple[pd.DataFrame, pd.DataFrame, float]:
     from SALib.analyze import sobol as sobol_analyze
     from SALib.sample import sobol as sobol_sample
 
     names = list(PARAMS)
     problem = {"num_vars": len(names), "names": names, "bounds": [list(PARAMS[n][2]) for n in names]}
     x = sobol_sample.sample(problem, args.sobol_n, calc_second_order=False, seed=args.seed)
-    # Common random numbers: every design point runs under the same sobol_reps seeds, so the
+    # Common random numbers: every design point runs under the same sobol_replicates seeds, so the
     # estimators' differences f(A) - f(AB_i) are not swamped by independent replicate noise.
-    crn = 10_000  # config id of the Sobol seeds, apart from the OAT ones
-    tasks = []
-    for i, row in enumerate(x):
-        ov = dict(zip(names, map(float, row), strict=True))
-        p = _runs.make_params(base, ov)
-        tasks += [_runs.Task(p, crn, r, args.seed, {"point": i}) for r in range(args.sobol_reps)]
-    runs = _runs.run_summaries(tasks, workers=args.workers, progress=progress, desc="sobol")
+    points = pd.DataFrame(x.astype(float), columns=names)
+    df, _ = _runs.run("sobol", base, points, args, seed_by=(), replicates=args.sobol_replicates)
+    runs = pd.DataFrame({"point": df.row.to_numpy(), "rep": df.replicate.to_numpy(), VALUE: df[VALUE].to_numpy()})
     y = runs.groupby("point")[VALUE].mean().sort_index().to_numpy(float)
     # Share of the averaged output's variance that is replicate noise, from the covariance of the
     # replicates across points: cov(f_r, f_r') estimates var(signal) when the noise is independent
     per_rep = runs.pivot_table(index="point", columns="rep", values=VALUE).to_numpy(float)
     noise_share = float("nan")
-    if args.sobol_reps > 1:
+    if args.sobol_replicates > 1:
         cov = np.cov(per_rep, rowvar=False)
         off = cov[~np.eye(len(cov), dtype=bool)]
         var_g = max(float(off.mean()), 0.0)
         var_e = max(float(np.diag(cov).mean()) - var_g, 0.0)
-        noise_share = (var_e / args.sobol_reps) / (var_g + var_e / args.sobol_reps)
+        noise_share = (var_e / args.sobol_replicates) / (var_g + var_e / args.sobol_replicates)
     # SALib seeds its bootstrap only for a truthy seed: shift by one so --seed 0 is reproducible too
     si = sobol_analyze.analyze(problem, y, calc_second_order=False, seed=args.seed + 1)
     indices = pd.DataFrame(
@@ -189,7 +194,15 @@ def _sobol(base, args: argparse.Namespace, progress: bool):  # type: ignore[no-u
     return indices.sort_values("ST", ascending=False).reset_index(drop=True), design, noise_share
 
 
-def _summary(oat, torn, indices, ref, noise_share, args, labels) -> str:  # type: ignore[no-untyped-def]
+def _summary(
+    oat: pd.DataFrame,
+    torn: pd.DataFrame,
+    indices: pd.DataFrame | None,
+    ref: float,
+    noise_share: float,
+    args: argparse.Namespace,
+    labels: dict[str, str],
+) -> str:
     lines = [
         "# Sensing and contact-map sensitivity of ACR",
         "",
@@ -197,7 +210,7 @@ def _summary(oat, torn, indices, ref, noise_share, args, labels) -> str:  # type
         "",
         "## One at a time",
         "",
-        f"{args.reps} replicates per level. Range of the mean over the levels tried (largest first); a range",
+        f"{args.replicates} replicates per level. Range of the mean over the levels tried (largest first); a range",
         "smaller than about twice the typical 95% half-width is not distinguishable from noise.",
         "",
         _runs.markdown_table(torn.assign(parameter=torn.parameter.map(labels))),
@@ -211,7 +224,7 @@ def _summary(oat, torn, indices, ref, noise_share, args, labels) -> str:  # type
             "## Global (Sobol, SALib)",
             "",
             f"Saltelli design with N = {args.sobol_n} ({args.sobol_n * (len(PARAMS) + 2)} points), "
-            f"{args.sobol_reps} replicate(s) averaged per point, the same seeds at every point",
+            f"{args.sobol_replicates} replicate(s) averaged per point, the same seeds at every point",
             "(common random numbers); bounds in provenance.json. From the covariance of the replicates across",
             f"points, about {noise_share:.0%} of",
             "the averaged output's variance is replicate noise that no parameter explains; it inflates the",
