@@ -68,20 +68,35 @@ def fail(message: str) -> NoReturn:
 
 
 class _HelpFormatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
-    """The docstring as written, and every option's default in --help."""
+    """The docstring as written, and every option's default in --help (a None default is explained
+    in the option's own help, a flag's False goes without saying)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        if action.default is None or action.default is False:
+            return action.help
+        return super()._get_help_string(action)
+
+
+class _OneLineParser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line (no usage block), still with exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 
 
 def parser(doc: str) -> argparse.ArgumentParser:
     """An argument parser described by the study's docstring, with defaults in --help."""
-    return argparse.ArgumentParser(description=doc, formatter_class=_HelpFormatter)
+    prog = Path(sys.argv[0]).stem if sys.argv and sys.argv[0].endswith(".py") else None
+    return _OneLineParser(prog=prog, description=doc, formatter_class=_HelpFormatter)
 
 
 def add_common(ap: argparse.ArgumentParser, *, study: str, replicates: int, duration: bool = True) -> None:
     """The options every study shares: one vocabulary (--replicates, --seed, --out, --workers, --quiet,
     --resume, --scheduler, and --duration where the study takes it)."""
+    ap.set_defaults(study=study)
     ap.add_argument("--replicates", type=int, default=replicates, help="replicates per configuration and policy")
     ap.add_argument("--seed", type=int, default=0, help="root seed (>= 0)")
-    ap.add_argument("--out", type=Path, default=RESULTS / study, help="output folder")
+    ap.add_argument("--out", type=Path, default=None, help=f"output folder (default: data/results/{study})")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="worker processes (1: in this process)")
     ap.add_argument(
         "--scheduler", default="processes", help="processes | sequential | local (Dask LocalCluster) | tcp://host:port"
@@ -89,11 +104,13 @@ def add_common(ap: argparse.ArgumentParser, *, study: str, replicates: int, dura
     ap.add_argument("--resume", action="store_true", help="continue the sweeps in OUT/runs instead of starting afresh")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     if duration:
-        ap.add_argument("--duration", type=float, default=None, help="simulated seconds per run (None: the scenario's)")
+        ap.add_argument("--duration", type=float, default=None, help="simulated seconds per run (default: the scenario's)")
 
 
 def check_common(args: argparse.Namespace, *, min_replicates: int = 1) -> None:
-    """Exit 2 with one line on a bad common option."""
+    """Exit 2 with one line on a bad common option; fills in the default output folder."""
+    if args.out is None:
+        args.out = RESULTS / args.study
     if args.replicates < min_replicates:
         fail(f"--replicates = {args.replicates} must be >= {min_replicates}")
     if args.workers < 1:
@@ -120,7 +137,7 @@ def parse(ap: argparse.ArgumentParser, argv: list[str] | None, *, study: str, re
 
 
 def parse_floats(text: str, name: str, *, lo: float = -math.inf, hi: float = math.inf) -> list[float]:
-    """Comma-separated finite numbers in [lo, hi]; exit 2 naming the option otherwise."""
+    """Comma-separated finite numbers in [lo, hi], each once, in order; exit 2 naming the option otherwise."""
     try:
         values = [float(v) for v in text.split(",") if v.strip()]
     except ValueError:
@@ -129,7 +146,7 @@ def parse_floats(text: str, name: str, *, lo: float = -math.inf, hi: float = mat
         fail(f"{name} = {text!r} must hold at least one finite number")
     if any(not lo <= v <= hi for v in values):
         fail(f"{name} = {text!r}: each value must be in [{lo:g}, {hi:g}]")
-    return values
+    return list(dict.fromkeys(values))
 
 
 def parse_ints(text: str, name: str) -> list[int]:
@@ -231,14 +248,20 @@ def run(
         fail(str(e))
     except OSError as e:  # a folder that cannot be written, a Dask scheduler that does not answer
         fail(f"{folder}: {e.strerror or e}" if e.filename else f"scheduler {args.scheduler}: {e}")
-    errors = df[df.status != "ok"]
+    errors = df[df.status != "ok"] if len(df) else df
     if len(errors):
         fail(f"{len(errors)} replicate(s) failed, first: {errors.error.iloc[0]}")
     return df, tabs
 
 
 def summaries(df: pd.DataFrame, labels: pd.DataFrame, keys: Sequence[str] = SUMMARY_KEYS) -> pd.DataFrame:
-    """The study's runs table: labels, ``policy``, ``config``, ``rep`` and the summary ``keys``."""
+    """The study's runs table: labels, ``policy``, ``config``, ``rep`` and the summary ``keys``.
+
+    Checks that the sweep seeded every row by its configuration (two configurations with the
+    same parameters would share a seed group; the studies list each configuration once).
+    """
+    if "config" in labels and not (df.seed_group.to_numpy() == labels.config.iloc[df.row.to_numpy()].to_numpy()).all():
+        fail("two configurations have the same parameters (give each value once)")
     lab = labels.drop(columns=["config"]).iloc[df.row.to_numpy()].reset_index(drop=True)
     out = lab.assign(policy=df.policy.to_numpy(), config=labels.config.iloc[df.row.to_numpy()].to_numpy())
     out["rep"] = df.replicate.to_numpy()
@@ -325,6 +348,14 @@ def out_dir(args: argparse.Namespace) -> Path:
     return Path(args.out)
 
 
+def _shown(path: Path) -> str:
+    """A path as the provenance shows it: relative to the repository when inside it."""
+    try:
+        return path.resolve().relative_to(RESULTS.parent.parent).as_posix()
+    except ValueError:
+        return str(path)
+
+
 def command(argv: Sequence[str] | None) -> list[str]:
     """The study's command line as a list: the script as given, then its arguments."""
     script = Path(sys.argv[0])
@@ -345,6 +376,7 @@ def write_provenance(
     """provenance.json: the record of :mod:`acr_des.provenance` (kind ``study:<name>``), with the
     study's options and ``details`` under ``details``."""
     options = {k: v for k, v in vars(args).items() if not callable(v)}
+    options["out"] = _shown(Path(args.out))
     doc = provenance.record(
         f"study:{study}",
         params=base,

@@ -11,15 +11,14 @@ is 55 m and a round trip still fits. In the grown tunnel the give-up time T_g is
 (``give_up_s = 120 s * L / 300 cm``) so giving up means the same thing relative to a trip. The
 faulty robot, when there is one, is perpendicular at mid-tunnel as in the paper.
 
-Seeds: one sweep (``acr_des.sweep``) over design row x policy with ``seed_by`` the design
-columns, so Baseline and ACR replicate ``rep`` of a row share ``SeedSequence(root, spawn_key=(row,
-rep))`` (common random numbers; ``row`` in the tables is that design row). ``--resume``
-continues a killed study.
+Seeds: each policy is one sweep (``acr_des.sweep``) of the same design and root seed, so
+Baseline and ACR replicate ``rep`` of a row share ``SeedSequence(root, spawn_key=(row, rep))``
+(common random numbers). ``--resume`` continues a killed study.
 
 Writes to data/results/scaling/ (or --out): replicates.csv (one row per replicate),
 conditions.csv and .md (means and 95% intervals), gain.csv (ACR / Baseline with bootstrap
 intervals), three PNG figures, provenance.json; wall times (which differ from run to run) go to
-timing/ (wall_time.csv, wall_time_vs_n.png; not committed), the raw sweep to runs/.
+timing/ (wall_time.csv, wall_time_vs_n.png; not committed), the raw sweeps to runs/<policy>/.
 """
 
 from __future__ import annotations
@@ -59,13 +58,13 @@ PAPER_L_CM, PAPER_N, PAPER_TG_S = 300.0, 3, 120.0
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap = _runs.parser(__doc__)
     ap.add_argument("--full", action="store_true", help=f"the large run: N = {FULL_N}, 20 replicates")
-    ap.add_argument("--n", type=int, nargs="+", default=None, help=f"swarm sizes (None: {DEFAULT_N})")
+    ap.add_argument("--n", type=int, nargs="+", default=None, help=f"swarm sizes (default: {DEFAULT_N})")
     ap.add_argument("--grow-exponent", type=float, default=0.5, help="grown tunnel: L = 300 cm * (N/3)**e, e in [0, 1]")
     _runs.add_common(ap, study="scaling", replicates=8)
     ap.set_defaults(replicates=None)
     for action in ap._actions:
         if action.dest == "replicates":
-            action.help = "replicates per condition and policy (None: 8; 20 with --full)"
+            action.help = "replicates per condition and policy (default: 8; 20 with --full)"
     a = ap.parse_args(argv)
     a.n = a.n or (FULL_N if a.full else DEFAULT_N)
     a.replicates = a.replicates if a.replicates is not None else (20 if a.full else 8)
@@ -100,7 +99,7 @@ def design(ns: list[int], grow_exponent: float) -> tuple[pd.DataFrame, pd.DataFr
 def tidy(df: pd.DataFrame, labels: pd.DataFrame) -> pd.DataFrame:
     """One row per replicate with the study's labels and per-minute rates; ``row`` is the design row
     (both policies of it share the seed)."""
-    out = df.assign(row=df.seed_group).join(labels, on="row")
+    out = df.join(labels, on="row")
     minutes = out.duration_s / 60.0
     out["pellets_per_min"] = out.total_pellets / minutes
     out["pellets_per_min_per_robot"] = out.pellets_per_min / out.n_robots
@@ -177,11 +176,14 @@ def main(argv: list[str] | None = None) -> int:
     if a.duration is not None:
         base = _runs.make_params(base, {"duration_s": a.duration})
     rows, labels = design(a.n, a.grow_exponent)
-    configs = list(zip(labels.to_dict("records"), rows.to_dict("records"), strict=True))
-    grid, _, seed_by = _runs.design(configs, POLICIES)
     out = _runs.out_dir(a)
-    df, _ = _runs.run("sweep", base, grid, a, seed_by=seed_by)
-    reps = tidy(df, labels)
+    # one sweep per policy over the same design: row j of both runs under SeedSequence(root, (j, rep))
+    # (the fixed and the grown tunnel at N = 3 have the same parameters but are separate rows)
+    frames = []
+    for policy in POLICIES:
+        df, _ = _runs.run(policy, _runs.make_params(base, {"policy": policy}), rows, a, seed_by=None)
+        frames.append(df)
+    reps = tidy(pd.concat(frames, ignore_index=True), labels)
     cond, gn = conditions(reps), gain(reps, a.seed)
     timing = conditions(reps, TIMING)
 
