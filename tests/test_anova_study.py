@@ -8,9 +8,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 from scipy import stats as sps
+
+from acr_des import load_scenario, provenance, run_replicate
 
 ROOT = Path(__file__).resolve().parent.parent
 SCRIPT = ROOT / "studies" / "anova.py"
@@ -31,31 +34,66 @@ def _run(*args: str) -> subprocess.CompletedProcess:
 @pytest.fixture(scope="module")
 def study(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("anova")
-    proc = _run("--trials", "6", "--draws", "40", "--boot", "200", "--workers", "2", "--no-progress", "--out", str(out))
+    proc = _run("--replicates", "6", "--draws", "40", "--boot", "200", "--workers", "2", "--quiet", "--out", str(out))
     assert proc.returncode == 0, proc.stderr
     assert "1. paper design" in proc.stdout and "F = 0.74, P = 0.49" in proc.stdout
     return out
 
 
-def test_outputs_exist(study: Path) -> None:
-    for name in ("results.csv", "results.md", "trials.csv", "bins.csv", "paper_anova.csv", "p_draws.csv", "power.csv"):
-        assert (study / name).stat().st_size > 0, name
+def _committed(folder: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if p.is_file() and p.name != "provenance.json"}
+
+
+def test_outputs_and_their_provenance(study: Path) -> None:
+    res = pd.read_csv(study / "results.csv")
+    md = (study / "results.md").read_text()
+    assert all(q.replace("|", "/") in md for q in res.quantity)  # the Markdown holds every row of the table
     figs = sorted(p.name for p in study.glob("*.png"))
-    for name in ("fig_cumulative_3trials.png", "fig_fault_final.png", "fig_space_time.png", "fig_contact_map.png"):
-        assert name in figs
+    assert figs == sorted(
+        ["fig_contact_map.png", "fig_cumulative_3trials.png", "fig_cumulative_all.png", "fig_fault_final.png",
+         "fig_fault_final_all.png", "fig_p_values.png", "fig_space_time.png"]
+    )  # fmt: skip
     prov = json.loads((study / "provenance.json").read_text())
-    assert prov["root_seed"] == 0 and prov["params"]["n_robots"] == 3 and prov["version"]
-    assert prov["options"]["trials"] == 6
+    assert tuple(prov) == provenance.KEYS and prov["kind"] == "study:anova"
+    assert prov["seed"] == 0 and prov["params"]["n_robots"] == 3 and prov["version"]
+    assert prov["details"]["options"]["replicates"] == 6
+    assert prov["command"][:3] == ["studies/anova.py", "--replicates", "6"]
+
+
+def test_trials_rerun_alone_from_their_seed(study: Path) -> None:
+    trials = pd.read_csv(study / "trials.csv")
+    assert len(trials) == 12 and "wall_s" not in trials  # wall time never reaches a committed table
+    for m, policy in enumerate(("baseline", "acr")):
+        t = trials[trials.policy == policy].sort_values("trial")
+        assert t.seed_spawn_key.tolist() == [f"{m}/{i}" for i in range(6)]
+    row = trials[(trials.policy == "acr") & (trials.trial == 4)].iloc[0]
+    p = load_scenario("paper").with_overrides({"policy": "acr"})
+    alone = run_replicate(p, np.random.SeedSequence(0, spawn_key=(1, 4))).summary
+    assert (row.pellets_at_30min, row.contacts_fault, row.fault_x_cm) == (
+        alone["pellets_at_30min"],
+        alone["contacts_fault"],
+        alone["fault_x_cm"],
+    )
+
+
+def test_rerun_leaves_committed_files_byte_identical(study: Path) -> None:
+    before = _committed(study)
+    proc = _run("--replicates", "6", "--draws", "40", "--boot", "200", "--workers", "1", "--quiet", "--out", str(study))
+    assert proc.returncode == 0, proc.stderr
+    after = _committed(study)
+    assert sorted(after) == sorted(before)
+    changed = [name for name in before if before[name] != after[name]]
+    assert changed == [], changed
 
 
 def test_paper_anova_agrees_with_scipy_on_the_written_bins(study: Path) -> None:
     bins = pd.read_csv(study / "bins.csv")
-    anova = pd.read_csv(study / "paper_anova.csv").set_index("method")
-    assert set(bins.trial) == set(range(6)) and bins.groupby(["method", "trial"]).size().eq(10).all()
-    for method in ("baseline", "acr"):
-        g = bins[(bins.method == method) & (bins.trial < 3)]
+    anova = pd.read_csv(study / "paper_anova.csv").set_index("policy")
+    assert set(bins.trial) == set(range(6)) and bins.groupby(["policy", "trial"]).size().eq(10).all()
+    for policy in ("baseline", "acr"):
+        g = bins[(bins.policy == policy) & (bins.trial < 3)]
         ref = sps.f_oneway(*[t.pellets.to_numpy(float) for _, t in g.groupby("trial")])
-        row = anova.loc[method]
+        row = anova.loc[policy]
         assert (row.ddof1, row.ddof2) == (2, 27)
         assert row.F == pytest.approx(ref.statistic, rel=1e-9, nan_ok=True)
         assert row.p == pytest.approx(ref.pvalue, rel=1e-9, nan_ok=True)
@@ -67,7 +105,7 @@ def test_results_table_is_consistent_with_trials(study: Path) -> None:
     assert list(res.columns) == [
         "part",
         "quantity",
-        "method",
+        "policy",
         "value",
         "df",
         "p",
@@ -77,13 +115,13 @@ def test_results_table_is_consistent_with_trials(study: Path) -> None:
         "paper",
     ]
     ratio = res[res.quantity.str.startswith("ratio") & res.part.str.contains("6 trials")].iloc[0]
-    means = trials.groupby("method").pellets_at_30min.mean()
+    means = trials.groupby("policy").pellets_at_30min.mean()
     assert ratio.value == pytest.approx(means["acr"] / means["baseline"])
     assert ratio.ci_low <= ratio.value <= ratio.ci_high
     bins = pd.read_csv(study / "bins.csv")
-    totals = bins.groupby(["method", "trial"]).pellets.sum()
+    totals = bins.groupby(["policy", "trial"]).pellets.sum()
     assert (
-        totals.to_numpy() == trials.set_index(["method", "trial"]).pellets_at_30min.loc[totals.index].to_numpy()
+        totals.to_numpy() == trials.set_index(["policy", "trial"]).pellets_at_30min.loc[totals.index].to_numpy()
     ).all()
     draws = pd.read_csv(study / "p_draws.csv")
     assert len(draws) == 2 * 2 * 40 and set(draws.kind) == {"simulated trials", "control: bins shuffled across trials"}
@@ -92,7 +130,7 @@ def test_results_table_is_consistent_with_trials(study: Path) -> None:
 @pytest.mark.parametrize(
     "args, word",
     [
-        (["--trials", "2"], "--trials"),
+        (["--replicates", "2"], "--replicates"),
         (["--bin-s", "7"], "--bin-s"),
         (["--workers", "0"], "--workers"),
         (["--scenario", "no_fault"], "faulty robot"),
@@ -106,17 +144,17 @@ def test_bad_input_is_one_line_and_exit_2(args: list[str], word: str, tmp_path: 
     assert len(lines) == 1 and word in lines[0], proc.stderr
 
 
-def test_sequential_equals_parallel() -> None:
+def test_sequential_equals_parallel(tmp_path: Path) -> None:
     mod = _load_module()
-    from acr_des import load_scenario
-
     base = load_scenario("paper")
-    one = mod.run_all(base, 4, 3, workers=1, progress=False)
-    two = mod.run_all(base, 4, 3, workers=2, progress=False)
-    drop = ["wall_s"]
-    s1 = pd.DataFrame([r["summary"] for r in one]).drop(columns=drop)
-    s2 = pd.DataFrame([r["summary"] for r in two]).drop(columns=drop)
+    runs = []
+    for workers in ("1", "2"):
+        args = mod.parse_args(["--replicates", "4", "--seed", "3", "--workers", workers, "--quiet", "--out",
+                               str(tmp_path / workers)])  # fmt: skip
+        runs.append(mod.run_all(base, args))
+    (s1, d1, x1), (s2, d2, x2) = runs
     pd.testing.assert_frame_equal(s1, s2)
-    assert s1.groupby("method").seed_spawn_key.nunique().eq(4).all(), "every trial its own seed"
-    for a, b in zip(one, two, strict=True):
-        pd.testing.assert_frame_equal(a["deposits"], b["deposits"])
+    assert s1.groupby("policy").seed_spawn_key.nunique().eq(4).all(), "every trial its own seed"
+    pd.testing.assert_frame_equal(d1, d2)
+    for name in x1:
+        pd.testing.assert_frame_equal(x1[name], x2[name])

@@ -1,17 +1,22 @@
-"""Each fault-tolerance study end to end on a tiny configuration, and their bad-input handling."""
+"""Each fault-tolerance study end to end on a tiny configuration, checked against its own tables,
+and their bad-input handling."""
 
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
 
 import matplotlib
+import numpy as np
 import pandas as pd
 import pytest
+from scipy import stats as sps
 
 matplotlib.use("Agg")
+import matplotlib.image as mpimg  # noqa: E402
 
 STUDIES = Path(__file__).resolve().parent.parent / "studies"
 sys.path.insert(0, str(STUDIES))
@@ -22,122 +27,297 @@ import fault_position  # noqa: E402
 import recovery  # noqa: E402
 import sensing  # noqa: E402
 
-TINY = ["--workers", "1", "--no-progress", "--seed", "3"]
+from acr_des import Fault, load_scenario, provenance, run_replicate  # noqa: E402
+
+TINY = ["--workers", "1", "--quiet", "--seed", "3"]
 
 
-def _provenance(out: Path, reps: int) -> dict:
+def _provenance(out: Path, study: str, argv: list[str]) -> dict:
     prov = json.loads((out / "provenance.json").read_text())
-    assert prov["version"] and prov["root_seed"] == 3 and prov["reps"] == reps
-    assert prov["base_params"]["tunnel_length_cm"] > 0
+    assert tuple(prov) == provenance.KEYS
+    assert prov["kind"] == f"study:{study}" and prov["seed"] == 3
+    assert prov["command"][1:] == argv
+    assert prov["details"]["options"]["replicates"] == int(argv[argv.index("--replicates") + 1])
     return prov
+
+
+def _paired(runs: pd.DataFrame, by: list[str], policy: str, value: str = "pellets_at_30min") -> pd.DataFrame:
+    """Mean paired difference policy - baseline per group and its 95% t interval, by hand."""
+    wide = runs.pivot_table(index=[*by, "rep"], columns="policy", values=value)
+    d = (wide[policy] - wide["baseline"]).groupby(level=by)
+    n = d.size()
+    half = sps.t.ppf(0.975, n - 1) * d.std(ddof=1) / np.sqrt(n)
+    return pd.DataFrame({"diff": d.mean(), "lo": d.mean() - half, "hi": d.mean() + half, "n": n}).reset_index()
+
+
+def _png_ok(path: Path) -> None:
+    img = mpimg.imread(path)
+    assert img.ndim == 3 and img.shape[0] > 100 and img.shape[1] > 100
+    assert float(img[..., :3].std()) > 0.01, f"{path.name} is blank"
 
 
 def test_fault_position_end_to_end(tmp_path):
     out = tmp_path / "fp"
-    argv = ["--reps", "2", "--x", "60,280", "--theta", "0,90", "--duration", "300", "--out", str(out), *TINY]
+    argv = ["--replicates", "2", "--x", "60,280", "--theta", "0,90", "--duration", "300", "--out", str(out), *TINY]
     assert fault_position.main(argv) == 0
     runs = pd.read_parquet(out / "runs.parquet")
-    # 1 no-fault + 4 placements, 3 policies, 2 reps
+    # 1 no-fault + 4 placements, 3 policies, 2 replicates
     assert len(runs) == 5 * 3 * 2
     faulty = runs[runs.fault == "faulty"]
-    assert set(zip(faulty.fault_x0_cm.round(), faulty.fault_theta0_deg, strict=True)) >= {(60.0, 0.0), (280.0, 90.0)}
-    assert runs[runs.fault == "none"].n_faults.eq(0).all()
+    assert sorted(set(zip(faulty.fault_x0_cm, faulty.fault_theta0_deg, strict=True))) == sorted(
+        set(zip(faulty.x_cm, faulty.theta_deg, strict=True))
+    )
+    assert runs[runs.fault == "none"].n_faults.eq(0).all() and faulty.n_faults.eq(1).all()
+    # the rows reproduce alone: placement (280, 90) is configuration 4, replicate 1, seed (4, 1)
+    one = runs[(runs.x_cm == 280) & (runs.theta_deg == 90) & (runs.policy == "acr") & (runs.rep == 1)].iloc[0]
+    assert one.config == 4
+    p = load_scenario("paper").with_overrides(
+        {"duration_s": 300.0, "policy": "acr", "faults": [Fault(x_cm=280.0, theta_deg=90.0)]}
+    )
+    alone = run_replicate(p, np.random.SeedSequence(3, spawn_key=(4, 1))).summary
+    assert one.pellets_at_30min == alone["pellets_at_30min"] and one.fault_x_cm == alone["fault_x_cm"]
+    # gain.csv: the paired differences and their verdicts, recomputed from runs.parquet
     gain = pd.read_csv(out / "gain.csv")
     assert len(gain) == 2 * 4 and set(gain.policy) == {"acr", "acr_share"}
-    assert gain.verdict.isin(["helps", "hurts", "no detectable difference"]).all()
+    for pol in ("acr", "acr_share"):
+        ref = _paired(faulty, ["x_cm", "theta_deg"], pol).sort_values(["x_cm", "theta_deg"]).reset_index(drop=True)
+        got = gain[gain.policy == pol].sort_values(["x_cm", "theta_deg"]).reset_index(drop=True)
+        np.testing.assert_allclose(got["diff"], ref["diff"], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(got.diff_lo, ref.lo, rtol=1e-12, atol=1e-12, equal_nan=True)
+        want = np.where(ref.lo > 0, "helps", np.where(ref.hi < 0, "hurts", "no detectable difference"))
+        assert list(got.verdict) == list(want)
+    cells = pd.read_csv(out / "cells.csv")
+    mean = faulty.groupby(["policy", "x_cm", "theta_deg"]).pellets_at_30min.mean()
+    np.testing.assert_allclose(cells.set_index(["policy", "x_cm", "theta_deg"]).pellets.loc[mean.index], mean)
     for png in ("pellets_heatmap", "ratio_heatmap", "displacement_heatmap", "final_angle_heatmap"):
-        assert (out / f"{png}.png").stat().st_size > 10_000
+        _png_ok(out / f"{png}.png")
     assert "No faulty robot" in (out / "summary.md").read_text()
-    assert _provenance(out, 2)["x_cm"] == [60.0, 280.0]
+    assert _provenance(out, "fault_position", argv)["details"]["x_cm"] == [60.0, 280.0]
 
 
-def test_policies_of_a_configuration_share_seeds():
+def test_policies_of_a_configuration_share_seeds(tmp_path):
     # the paired design: every policy of a configuration runs under SeedSequence(root, (config, rep))
-    from acr_des import load_scenario
-
     base = load_scenario("paper").with_overrides({"duration_s": 120.0})
-    tasks = _runs.build_tasks(base, [({"c": 0}, {}), ({"c": 1}, {})], ["baseline", "acr"], 2, 5)
-    keys = {(t.params.policy, t.config, t.rep): _runs.seed_for(t.root_seed, t.config, t.rep).spawn_key for t in tasks}
-    assert keys["baseline", 1, 1] == keys["acr", 1, 1] == (1, 1)
-    assert len(set(keys.values())) == 4
-    rows = _runs.run_summaries(tasks[:2], workers=1, progress=False)
-    again = _runs.run_summaries(tasks[:2], workers=2, progress=False)
-    pd.testing.assert_frame_equal(rows, again)  # sequential equals parallel
+    configs = [({"c": 0}, {"n_robots": 3}), ({"c": 1}, {"n_robots": 4})]
+    rows, labels, seed_by = _runs.design(configs, ["baseline", "acr"])
+    assert seed_by == ["n_robots"] and labels.config.tolist() == [0, 0, 1, 1]
+    ns = _runs.parse(_runs.parser("x"), ["--replicates", "2", "--seed", "5", "--out", str(tmp_path), "--quiet",
+                                        "--workers", "1"], study="x", replicates=2)  # fmt: skip
+    df, _ = _runs.run("t", base, rows, ns, seed_by=seed_by)
+    assert df.seed_group.tolist() == [0, 0, 0, 0, 1, 1, 1, 1]
+    want = run_replicate(
+        base.with_overrides({"policy": "acr", "n_robots": 4}), np.random.SeedSequence(5, spawn_key=(1, 1))
+    )
+    got = df[(df.policy == "acr") & (df.n_robots == 4) & (df.replicate == 1)].iloc[0]
+    assert got.total_pellets == want.summary["total_pellets"] and got.contacts_robot == want.summary["contacts_robot"]
+    ns.workers, ns.scheduler = 2, "processes"
+    again, _ = _runs.run("t", base, rows, ns, seed_by=seed_by)  # sequential equals parallel
+    cols = [c for c in df.columns if c != "wall_s"]
+    pd.testing.assert_frame_equal(df[cols], again[cols])
+
+
+def _km(durations: np.ndarray, events: np.ndarray) -> dict[float, float]:
+    """Product-limit estimate S(t) at each distinct time, by hand."""
+    s, out = 1.0, {}
+    for t in np.unique(durations):
+        at_risk = (durations >= t).sum()
+        d = ((durations == t) & events).sum()
+        s *= 1 - d / at_risk
+        out[float(t)] = s
+    return out
+
+
+def _logrank_two(t1, e1, t2, e2) -> float:
+    """The two-sample log-rank chi-square statistic, by hand."""
+    t = np.concatenate([t1, t2])
+    e = np.concatenate([e1, e2]).astype(bool)
+    g = np.concatenate([np.zeros(len(t1)), np.ones(len(t2))])
+    o_minus_e = var = 0.0
+    for u in np.unique(t[e]):
+        n = (t >= u).sum()
+        n1 = ((t >= u) & (g == 0)).sum()
+        d = ((t == u) & e).sum()
+        d1 = ((t == u) & e & (g == 0)).sum()
+        o_minus_e += d1 - d * n1 / n
+        var += d * (n1 / n) * (1 - n1 / n) * (n - d) / (n - 1) if n > 1 else 0.0
+    return o_minus_e**2 / var if var > 0 else math.nan
 
 
 def test_recovery_end_to_end(tmp_path):
     out = tmp_path / "rec"
-    argv = ["--reps", "3", "--times", "200", "--k", "1,2", "--duration", "900", "--out", str(out), *TINY]
+    argv = ["--replicates", "3", "--times", "200", "--k", "1,2", "--duration", "900", "--out", str(out), *TINY]
     assert recovery.main(argv) == 0
     runs = pd.read_parquet(out / "runs.parquet")
-    assert len(runs) == 3 * 2 * 3 * 3  # zones x k x policies x reps
+    assert len(runs) == 3 * 2 * 3 * 3  # zones x k x policies x replicates
     struck = runs[runs.n_failed > 0]
     assert len(struck) > 0.8 * len(runs)
     # failures strike no earlier than allowed, inside their zone, and never more than k
     assert (struck.failure_s >= struck.at_s).all()
     assert ((struck.failure_x_cm >= struck.zone_lo_cm) & (struck.failure_x_cm <= struck.zone_hi_cm)).all()
     assert (runs.n_failed <= runs.k).all()
-    d = runs[runs.defined]
-    assert ((d.recovery_s >= 0) & (d.recovery_s <= d.end_s - 300.0 - d.failure_s + 1e-9)).all()
+    deposits = pd.read_parquet(out / "deposits.parquet")
+    totals = deposits.groupby("run").pellets.sum().reindex(runs.run, fill_value=0.0)
+    np.testing.assert_array_equal(totals.to_numpy(), runs.total_pellets.to_numpy(float))
+    # km.csv is the product-limit estimate of the defined runs, group by group
     km = pd.read_csv(out / "km.csv")
-    assert km.survival.between(0, 1).all() and set(km.policy) == {"baseline", "acr", "acr_share"}
+    d = runs[runs.defined]
+    checked = 0
+    for (k, zone, pol), g in d.groupby(["k", "zone", "policy"]):
+        want = _km(g.recovery_s.to_numpy(float), g.recovered.to_numpy(bool))
+        got = km[(km.k == k) & (km.zone == zone) & (km.policy == pol)]
+        for t, s in want.items():
+            row = got[np.isclose(got.time_s, t)]
+            assert len(row) == 1 and row.survival.iloc[0] == pytest.approx(s, abs=1e-12), (k, zone, pol, t)
+            checked += 1
+    assert checked >= 10
+    # logrank.csv: the baseline-acr statistic per stratum, by hand
     lr = pd.read_csv(out / "logrank.csv")
     assert set(lr.pair) == {"all", "baseline-acr", "baseline-acr_share"}
-    assert lr.p_value.dropna().between(0, 1).all()
+    pairs = lr[lr.pair == "baseline-acr"]
+    for r in pairs.itertuples():
+        g = d[(d.k == r.k) & (d.zone == r.zone)]
+        a, b = g[g.policy == "acr"], g[g.policy == "baseline"]
+        want = _logrank_two(a.recovery_s.to_numpy(float), a.recovered.to_numpy(), b.recovery_s.to_numpy(float),
+                            b.recovered.to_numpy())  # fmt: skip
+        if math.isfinite(want):
+            assert r.statistic == pytest.approx(want, rel=1e-9)
+            assert r.p_value == pytest.approx(sps.chi2.sf(want, 1), rel=1e-9)
     for png in ("km_curves", "rate_traces"):
-        assert (out / f"{png}.png").stat().st_size > 10_000
-    assert _provenance(out, 3)["recovery"] == {"window_s": 300.0, "pre_window_s": 300.0, "fraction": 0.8}
+        _png_ok(out / f"{png}.png")
+    prov = _provenance(out, "recovery", argv)
+    assert prov["details"]["recovery"] == {"window_s": 300.0, "pre_window_s": 300.0, "fraction": 0.8}
 
 
 def test_sensing_end_to_end(tmp_path):
     out = tmp_path / "sens"
-    argv = ["--reps", "2", "--sobol-n", "4", "--sobol-reps", "1", "--duration", "300", "--out", str(out), *TINY]
-    assert sensing.main(argv) == 0
+    argv = ["--replicates", "2", "--sobol-n", "4", "--sobol-replicates", "2", "--duration", "300", "--out", str(out)]
+    assert sensing.main([*argv, *TINY]) == 0
+    oat_runs = pd.read_parquet(out / "oat_runs.parquet")
     oat = pd.read_csv(out / "oat.csv")
     assert set(oat.parameter) == set(sensing.PARAMS)
     assert set(oat[oat.parameter == "contact_map.decay"].policy) == {"acr"}
     assert set(oat[oat.parameter == "sensing.misread_probability"].policy) == {"acr", "baseline"}
+    # oat.csv: mean and 95% t half-width of the runs of each level, by hand
+    g = oat_runs.groupby(["parameter", "level", "policy"]).pellets_at_30min
+    mean, sd, n = g.mean(), g.std(ddof=1), g.size()
+    got = oat.set_index(["parameter", "level", "policy"]).loc[mean.index]
+    np.testing.assert_allclose(got["mean"], mean)
+    np.testing.assert_allclose(got.ci, sps.t.ppf(0.975, n - 1) * sd / np.sqrt(n), equal_nan=True)
+    torn = pd.read_csv(out / "tornado.csv")
+    acr = oat[oat.policy == "acr"]
+    span = acr.groupby("parameter")["mean"].agg(lambda m: m.max() - m.min())
+    np.testing.assert_allclose(torn.set_index("parameter").span.loc[span.index], span)
+    assert torn.span.is_monotonic_decreasing
     idx = pd.read_csv(out / "sobol_indices.csv")
     assert set(idx.parameter) == set(sensing.PARAMS) and idx[["S1", "ST"]].notna().all().all()
     design = pd.read_csv(out / "sobol_design.csv")
     assert len(design) == 4 * (len(sensing.PARAMS) + 2)
     for name, (_, _, (lo, hi)) in sensing.PARAMS.items():
         assert design[name].between(lo, hi).all()
+    # each design point's output is the mean of its replicates in the raw sweep
+    from acr_des import sweep
+
+    raw = sweep.load(out / "runs" / "sobol")
+    per_point = raw.groupby("row").pellets_at_30min.mean().to_numpy()
+    np.testing.assert_allclose(design.pellets_at_30min.to_numpy(), per_point)
     for png in ("oat_curves", "tornado", "sobol_indices"):
-        assert (out / f"{png}.png").stat().st_size > 10_000
+        _png_ok(out / f"{png}.png")
 
 
 def test_crowding_end_to_end(tmp_path):
     out = tmp_path / "crowd"
-    argv = ["--robots", "2,5", "--reps", "2", "--duration", "300", "--out", str(out), *TINY]
+    argv = ["--robots", "2,5", "--replicates", "2", "--duration", "300", "--out", str(out), *TINY]
     assert crowding.main(argv) == 0
     runs = pd.read_parquet(out / "runs.parquet")
     assert len(runs) == 2 * 2 * 3 * 2
+    assert runs.n_robots.tolist() == sorted(runs.n_robots, reverse=True)
     assert runs.groupby("fault").n_faults.max().to_dict() == {"faulty robot": 1, "no fault": 0}
     means = pd.read_csv(out / "means.csv")
     assert len(means) == 2 * 3 * 2
-    assert len(pd.read_csv(out / "share_vs_acr.csv")) == 4
-    assert (out / "crowding.png").stat().st_size > 10_000
+    want = runs.groupby(["n_robots", "policy", "fault"]).pellets_at_30min.mean()
+    got = means.set_index(["n_robots", "policy", "fault"])
+    np.testing.assert_allclose(got["mean"].loc[want.index], want)
+    np.testing.assert_allclose(got.per_robot.loc[want.index], want / want.index.get_level_values("n_robots"))
+    gain = pd.read_csv(out / "gain.csv")
+    np.testing.assert_allclose(gain.ratio, gain.mean_policy / gain.mean_ref)
+    np.testing.assert_allclose(gain.ratio_lo, (gain.mean_ref + gain.diff_lo) / gain.mean_ref)
+    share = pd.read_csv(out / "share_vs_acr.csv")
+    assert len(share) == 4
+    wide = runs.pivot_table(index=["n_robots", "fault", "rep"], columns="policy", values="pellets_at_30min")
+    diff = (wide.acr_share - wide.acr).groupby(level=["n_robots", "fault"]).mean()
+    np.testing.assert_allclose(share.set_index(["n_robots", "fault"])["diff"].loc[diff.index], diff)
+    _png_ok(out / "crowding.png")
+
+
+STABLE_SKIP = {"provenance.json"}
+
+
+def _committed_files(out: Path) -> dict[str, bytes]:
+    """Every file a study commits: all but provenance.json and the runs/ and timing/ folders."""
+    return {
+        p.relative_to(out).as_posix(): p.read_bytes()
+        for p in sorted(out.rglob("*"))
+        if p.is_file() and p.name not in STABLE_SKIP and p.relative_to(out).parts[0] not in ("runs", "timing")
+    }
+
+
+def test_a_study_run_twice_writes_the_same_bytes(tmp_path):
+    out = tmp_path / "crowd"
+    argv = ["--robots", "2,3", "--replicates", "2", "--duration", "240", "--out", str(out), *TINY]
+    assert crowding.main(argv) == 0
+    first = _committed_files(out)
+    assert {"runs.parquet", "means.csv", "gain.csv", "crowding.png", "summary.md"} <= set(first)
+    assert crowding.main(argv) == 0  # starts afresh: the sweep reruns
+    assert _committed_files(out) == first
 
 
 @pytest.mark.parametrize(
     "script,args,needle",
     [
         ("fault_position.py", ["--x", "299", "--theta", "0"], "faults.x_cm"),
-        ("fault_position.py", ["--reps", "0"], "--reps"),
+        ("fault_position.py", ["--theta", "100"], "--theta"),
+        ("fault_position.py", ["--replicates", "0"], "--replicates"),
         ("recovery.py", ["--k", "9"], "--k"),
         ("recovery.py", ["--fraction", "1.5"], "--fraction"),
+        ("recovery.py", ["--zones", "500,600"], "--zones"),
         ("sensing.py", ["--sobol-n", "10"], "power of 2"),
+        ("sensing.py", ["--duration", "inf"], "--duration"),
         ("crowding.py", ["--robots", "two"], "--robots"),
         ("crowding.py", ["--scenario", "nope"], "nope"),
+        ("crowding.py", ["--replicates", "x"], "--replicates"),
+        ("scaling.py", ["--duration", "inf"], "--duration"),
+        ("anova.py", ["--scheduler", "nope"], "--scheduler"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(tmp_path, script, args, needle):
     proc = subprocess.run(
-        [sys.executable, str(STUDIES / script), *args, "--out", str(tmp_path / "x"), "--no-progress"],
+        [sys.executable, str(STUDIES / script), *args, "--out", str(tmp_path / "x"), "--quiet"],
         capture_output=True,
         text=True,
         timeout=60,
     )
-    assert proc.returncode == 2
-    assert proc.stderr.strip().count("\n") == 0 and needle in proc.stderr
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.strip().count("\n") == 0 and needle in proc.stderr, proc.stderr
+    assert proc.stderr.startswith(f"{Path(script).stem}: error: ")
+
+
+@pytest.mark.parametrize("script", ["anova.py", "scaling.py", "fault_position.py", "recovery.py", "sensing.py",
+                                    "crowding.py"])  # fmt: skip
+def test_out_as_a_file_is_one_line_and_exit_2(tmp_path, script):
+    f = tmp_path / "file"
+    f.write_text("x")
+    proc = subprocess.run([sys.executable, str(STUDIES / script), "--out", str(f), "--quiet"], capture_output=True,
+                          text=True, timeout=60)  # fmt: skip
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "is a file" in proc.stderr, proc.stderr
+
+
+@pytest.mark.parametrize("script", ["anova.py", "scaling.py", "fault_position.py", "recovery.py", "sensing.py",
+                                    "crowding.py"])  # fmt: skip
+def test_one_vocabulary_with_defaults_in_help(script):
+    text = subprocess.run([sys.executable, str(STUDIES / script), "--help"], capture_output=True, text=True,
+                          timeout=60).stdout  # fmt: skip
+    for option in ("--replicates", "--seed", "--out", "--workers", "--quiet", "--resume", "--scheduler"):
+        assert option in text, (script, option)
+    for old in ("--reps", "--trials", "--no-progress", "--fresh"):
+        assert old not in text, (script, old)
+    assert "(default: 0)" in text and "(default: processes)" in text

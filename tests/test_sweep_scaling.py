@@ -12,8 +12,10 @@ import matplotlib
 
 matplotlib.use("Agg")
 
+import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
+from scipy import stats as sps  # noqa: E402
 
 from acr_des import plots_scaling  # noqa: E402
 
@@ -30,7 +32,7 @@ def _study():
 
 def small_args(out: Path) -> list[str]:
     """A small study: two swarm sizes, three replicates, 10 simulated minutes, in process."""
-    return f"--n 3 12 --reps 3 --duration 600 --scheduler sequential --no-progress --out {out}".split()
+    return f"--n 3 12 --replicates 3 --duration 600 --scheduler sequential --quiet --out {out}".split()
 
 
 @pytest.fixture(scope="module")
@@ -59,43 +61,67 @@ def test_design_grows_the_tunnel_and_scales_give_up(small_run):
 
 def test_study_writes_tidy_tables_figures_and_provenance(small_run):
     _, out = small_run
-    for name in ("replicates.csv", "conditions.csv", "conditions.md", "gain.csv", "provenance.json"):
-        assert (out / name).stat().st_size > 0, name
-    for name in ("pellets_vs_n", "gain_vs_n", "blocked_vs_n", "wall_time_vs_n"):
+    for name in ("pellets_vs_n", "gain_vs_n", "blocked_vs_n"):
         assert (out / f"{name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (out / "timing" / "wall_time_vs_n.png").exists() and not (out / "wall_time_vs_n.png").exists()
     reps = pd.read_csv(out / "replicates.csv")
     assert len(reps) == 2 * 8 * 3 and (reps.status == "ok").all()
+    assert "wall_s" not in reps  # wall time changes from run to run: timing/, not the committed table
     assert not reps.duplicated(["policy", "row", "replicate"]).any()
     # common random numbers: both policies ran every (row, replicate) under the same seed
     pairs = reps.groupby(["row", "replicate"]).policy.nunique()
     assert (pairs == 2).all()
     assert (reps.pellets_per_min * reps.duration_s / 60 - reps.total_pellets).abs().max() < 1e-9
     assert (reps.pellets_per_min_per_robot * reps.n_robots - reps.pellets_per_min).abs().max() < 1e-9
+    # conditions.csv: mean, sd and 95% t half-width of every metric, recomputed from replicates.csv
     cond = pd.read_csv(out / "conditions.csv")
     assert len(cond) == 2 * 2 * 2 * 2 and (cond.n == 3).all()
+    keys = ["tunnel", "fault", "policy", "n_robots"]
+    g = reps.groupby(keys)
+    c = cond.set_index(keys)
+    for m in ("pellets_per_min", "blocked_fraction_active", "n_events"):
+        mean, sd = g[m].mean(), g[m].std(ddof=1)
+        np.testing.assert_allclose(c[f"{m}_mean"].loc[mean.index], mean, rtol=1e-12)
+        np.testing.assert_allclose(c[f"{m}_sd"].loc[mean.index], sd, rtol=1e-12)
+        np.testing.assert_allclose(c[f"{m}_ci"].loc[mean.index], sps.t.ppf(0.975, 2) * sd / np.sqrt(3), rtol=1e-12)
+    # gain.csv: the ratio of mean total pellets ACR / Baseline per condition
     gain = pd.read_csv(out / "gain.csv")
     assert len(gain) == 2 * 2 * 2
-    assert ((gain.ci_low <= gain.ratio) & (gain.ratio <= gain.ci_high) | gain.ratio.isna()).all()
+    tot = reps.groupby(["tunnel", "fault", "n_robots", "policy"]).total_pellets.mean().unstack("policy")
+    want = (tot.acr / tot.baseline).rename("ratio")
+    got = gain.set_index(["tunnel", "fault", "n_robots"]).ratio.loc[want.index]
+    np.testing.assert_allclose(got, want, rtol=1e-12)
     prov = json.loads((out / "provenance.json").read_text())
-    assert prov["root_seed"] == 0 and prov["n_robots"] == [3, 12] and len(prov["design"]) == 8
+    assert prov["kind"] == "study:scaling" and prov["seed"] == 0
+    assert prov["details"]["n_robots"] == [3, 12] and len(prov["details"]["design"]) == 8
+    assert prov["details"]["wall_s_total"] > 0
 
 
 def test_rerunning_the_study_resumes_without_new_work(small_run):
     study, out = small_run
     before = pd.read_csv(out / "replicates.csv")
-    assert study.main(small_args(out)) == 0
-    after = pd.read_csv(out / "replicates.csv")
-    pd.testing.assert_frame_equal(before, after)  # wall_s too: nothing was rerun
+    timing = pd.read_csv(out / "timing" / "wall_time.csv")
+    assert study.main([*small_args(out), "--resume"]) == 0
+    pd.testing.assert_frame_equal(before, pd.read_csv(out / "replicates.csv"))
+    # the wall times too: nothing was rerun, everything was read back from the sweeps on disk
+    pd.testing.assert_frame_equal(timing, pd.read_csv(out / "timing" / "wall_time.csv"))
 
 
 def test_bad_input_is_one_line_and_exit_2(small_run, tmp_path, capsys):
     study, _ = small_run
-    for args in (["--reps", "1"], ["--n", "0"], ["--grow-exponent", "2"], ["--duration", "0"], ["--scheduler", "nope"]):
+    for args in (
+        ["--replicates", "1"],
+        ["--n", "0"],
+        ["--grow-exponent", "2"],
+        ["--duration", "0"],
+        ["--duration", "inf"],
+        ["--scheduler", "nope"],
+    ):
         with pytest.raises(SystemExit) as e:
-            study.main([*args, "--n", "3", "--out", str(tmp_path), "--no-progress"] if "--n" not in args else [*args])
+            study.main([*args, "--n", "3", "--out", str(tmp_path), "--quiet"] if "--n" not in args else [*args])
         err = capsys.readouterr().err
-        assert e.value.code == 2 and err.count("\n") == 1 and err.startswith("error: "), (args, err)
-    r = subprocess.run([sys.executable, str(SCRIPT), "--reps", "0"], capture_output=True, text=True)
+        assert e.value.code == 2 and err.count("\n") == 1 and ": error: " in err, (args, err)
+    r = subprocess.run([sys.executable, str(SCRIPT), "--replicates", "0"], capture_output=True, text=True)
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "Traceback" not in r.stderr, r.stderr
 
 
@@ -103,7 +129,12 @@ def test_plots_are_labelled(small_run):
     _, out = small_run
     cond = pd.read_csv(out / "conditions.csv")
     gain = pd.read_csv(out / "gain.csv")
-    for fig in (plots_scaling.pellets_vs_n(cond), plots_scaling.blocked_vs_n(cond), plots_scaling.wall_time_vs_n(cond)):
+    timing = pd.read_csv(out / "timing" / "wall_time.csv")
+    for fig in (
+        plots_scaling.pellets_vs_n(cond),
+        plots_scaling.blocked_vs_n(cond),
+        plots_scaling.wall_time_vs_n(timing),
+    ):
         for ax in fig.axes:
             assert ax.get_ylabel() and ax.get_xscale() == "log"
         assert fig.axes[-1].get_xlabel().startswith("active robots N")
