@@ -181,7 +181,9 @@ class _Row:
 def _rows(base: Params, design: pd.DataFrame) -> list[_Row]:
     """Build and validate every row's Params up front: a bad value fails before any work starts."""
     out = []
-    for i, rec in enumerate(design.to_dict("records")):
+    # to_dict("records") of a frame without columns is [] whatever its length: one {} per row instead
+    records = design.to_dict("records") if len(design.columns) else [{} for _ in range(len(design))]
+    for i, rec in enumerate(records):
         try:
             p = row_params(base, rec)
         except ParamError as e:
@@ -451,20 +453,30 @@ class Folder:
     def commit(self, records: list[dict[str, Any]], tabs: dict[str, list[pd.DataFrame]]) -> None:
         """Write one part: its tables first, its summary last under the same name (the commit)."""
         name = _new_part_name()
-        for tname, dfs in tabs.items():
-            if dfs:
-                _write_file(self.out / "tables" / tname / name, pd.concat(dfs, ignore_index=True))
-        _write_file(self.out / "summary" / name, _frame(records))
+        path = self.out / "summary" / name
+        try:
+            for tname, dfs in tabs.items():
+                if dfs:
+                    path = self.out / "tables" / tname / name
+                    _write_file(path, pd.concat(dfs, ignore_index=True))
+            path = self.out / "summary" / name
+            _write_file(path, _frame(records))
+        except OSError as e:
+            raise SweepError(
+                f"{path}: cannot write this part ({e.strerror or e}); its {len(records)} replicates were not "
+                "kept: resume (--resume) runs them again"
+            ) from None
 
     def close(self) -> None:
         self.lock.release()
 
     def discard_if_new(self) -> None:
         """Undo the set-up of a folder this sweep created, when the sweep could not start."""
+        if self.created:  # while still holding the lock, so no other writer sees a half-undone folder
+            (self.out / MANIFEST).unlink(missing_ok=True)
+            (self.out / LOCK_NAME).unlink(missing_ok=True)
         self.lock.release()
         if self.created:
-            (self.out / LOCK_NAME).unlink(missing_ok=True)
-            (self.out / MANIFEST).unlink(missing_ok=True)
             try:
                 self.out.rmdir()
             except OSError:
@@ -757,10 +769,12 @@ def run(
         n_todo = plan.n_total - (len(folder.done) if folder is not None else 0)
         try:
             executor = make_executor(scheduler, workers) if n_todo else None
-        except BaseException:  # e.g. a Dask scheduler that does not answer: leave no half-made folder
+        except BaseException as e:  # e.g. a Dask scheduler that does not answer: leave no half-made folder
             if folder is not None:
                 folder.discard_if_new()
                 folder = None
+            if isinstance(e, OSError):
+                raise SweepError(f"scheduler {scheduler}: cannot start or reach it ({e})") from None
             raise
         try:
             kw = {"batch_size": batch_size, "part_rows": part_rows, "part_seconds": part_seconds}
@@ -798,15 +812,35 @@ def load(folder: str | Path, table: str | None = None) -> pd.DataFrame:
         committed = {p.name for p in summary}
         tparts = [p for p in _parts(folder / "tables" / table) if p.name in committed]
         frames = [_read_part(p) for p in tparts]
-    frames = [f for f in frames if not f.empty]
     if not frames:
         return _frame([])
+    frames = [f for f in frames if not f.empty] or frames[:1]  # all empty: keep the columns
     df = pd.concat(frames, ignore_index=True) if len(frames) > 1 else frames[0]
     return _sort(df)
 
 
-def _check_unique(frames: list[pd.DataFrame], paths: list[Path]) -> None:
+def report(folder: str | Path) -> dict[str, int]:
+    """Counts of what ``folder`` holds: replicates, error rows and design rows, read column by column
+    (the memory of one part at a time, whatever the sweep's size)."""
+    folder = Path(folder)
+    read_manifest(folder)
+    parts = _parts(folder / "summary")
+    n = errors = 0
+    rows: set[int] = set()
     seen: dict[tuple[int, int], Path] = {}
+    for part in parts:
+        df = _read_part(part, ["row", "replicate", "status"])
+        _check_unique([df], [part], seen)
+        n += len(df)
+        errors += int((df["status"] == "error").sum())
+        rows.update(df["row"].tolist())
+    return {"replicates": n, "errors": errors, "rows": len(rows)}
+
+
+def _check_unique(
+    frames: list[pd.DataFrame], paths: list[Path], seen: dict[tuple[int, int], Path] | None = None
+) -> None:
+    seen = {} if seen is None else seen
     for df, path in zip(frames, paths, strict=True):
         if not {"row", "replicate"} <= set(df.columns):
             raise SweepError(f"{path}: not a sweep summary part (no row and replicate columns)")

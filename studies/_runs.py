@@ -104,7 +104,8 @@ def add_common(ap: argparse.ArgumentParser, *, study: str, replicates: int, dura
     ap.add_argument("--resume", action="store_true", help="continue the sweeps in OUT/runs instead of starting afresh")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     if duration:
-        ap.add_argument("--duration", type=float, default=None, help="simulated seconds per run (default: the scenario's)")
+        help_duration = "simulated seconds per run (default: the scenario's)"
+        ap.add_argument("--duration", type=float, default=None, help=help_duration)
 
 
 def check_common(args: argparse.Namespace, *, min_replicates: int = 1) -> None:

@@ -13,6 +13,7 @@ import pytest
 
 from acr_des import load_scenario, run_replicate
 from acr_des.cli import main
+from acr_des.jsonio import loads_strict
 
 FAST = ["--set", "duration_s=120"]
 
@@ -35,6 +36,18 @@ BAD_RUNS = [
     (["--seed", "-1"], "seed"),
     (["--set", "n_robots=2.5"], "n_robots"),
     (["--set", "map_snapshots_s=5"], "map_snapshots_s"),
+    # issue 10: once tracebacks or hangs, now one line each
+    (["--set", f"n_robots={10**400}"], "n_robots"),
+    (["--set", f"cell_cm={10**400}"], "cell_cm"),
+    (["--set", "faults=[{x_cm=150.0,lane=1.0}]"], "faults.lane"),
+    (["--set", "tunnel_length_cm=1e9"], "tunnel_length_cm / cell_cm"),
+    (["--set", "sensing.position_noise_cm=1e308"], "sensing.position_noise_cm"),
+    (["--set", "fault_physics.push_s=1e-20"], "fault_physics.push_s"),
+    (["--set", "rest_s=1e-300", "--set", "entrance_initial=0"], "rest_s"),
+    (["--set", "contact_map.bin_cm=1e-6"], "contact_map.bin_cm"),
+    (["--set", "trajectory_dt_s=1e-6"], "trajectory_dt_s"),
+    (["--set", "duration_s=1e12"], "duration_s = 1e+12"),
+    (["--scenario", "../../../etc/hostname"], "../../../etc/hostname"),
 ]
 
 
@@ -87,16 +100,17 @@ def test_json_matches_the_api(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["run", "--scenario", "paper", "--policy", "baseline", "--seed", "4", "--json", *FAST]) == 0
     out = capsys.readouterr().out.strip()
     assert len(out.splitlines()) == 1
-    got = json.loads(out)
+    got = loads_strict(out)  # NaN would not parse: "none" is null
     want = run_replicate(load_scenario("paper").with_overrides({"policy": "baseline", "duration_s": 120.0}), 4).summary
     for key in ("total_pellets", "pellets_at_10min", "pellets_at_30min", "fault_x0_cm", "fault_theta0_deg",
                 "fault_x_cm", "fault_theta_deg", "fault_exited", "contacts_robot", "contacts_wall",
                 "acr_activations", "n_events", "wall_s"):  # fmt: skip
         assert key in got, key
 
-    def comparable(d: dict) -> dict:  # NaN marks "none" in the summary; strict JSON writes it as null
+    def comparable(d: dict) -> dict:  # NaN marks "none" in the summary, null in JSON
         return {k: None if isinstance(v, float) and math.isnan(v) else v for k, v in d.items() if k != "wall_s"}
 
+    assert got["first_failure_s"] is None and math.isnan(want["first_failure_s"])
     assert comparable(got) == comparable(want)
 
 
@@ -112,7 +126,9 @@ def test_out_writes_parquet_and_provenance(tmp_path: Path, capsys: pytest.Captur
     args = ["run", "--policy", "acr", "--seed", "2", "--out", str(out), *FAST, "--set", "contact_map.decay=0.1"]
     assert main(args) == 0
     capsys.readouterr()
-    prov = json.loads((out / "provenance.json").read_text())
+    prov = loads_strict((out / "provenance.json").read_text())
+    summary = loads_strict((out / "summary.json").read_text())
+    assert summary["first_failure_s"] is None and summary["n_faults"] == 1
     assert prov["seed"] == 2 and prov["version"]
     assert prov["params"]["contact_map"]["decay"] == 0.1 and prov["params"]["duration_s"] == 120.0
     p = load_scenario("paper").with_overrides({"policy": "acr", "duration_s": 120.0, "contact_map.decay": 0.1})
@@ -147,3 +163,22 @@ def test_argparse_errors_are_one_line_too() -> None:
     r = run_cli("run", "--seed", "abc")
     assert r.returncode == 2
     assert len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+def test_run_out_refuses_a_file_or_a_used_folder_and_writes_whole_folders(tmp_path: Path, capsys) -> None:
+    a_file = tmp_path / "f"
+    a_file.write_text("x")
+    assert main(["run", *FAST, "--out", str(a_file)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "is a file" in err and "Traceback" not in err, err
+    out = tmp_path / "run"
+    assert main(["run", *FAST, "--seed", "1", "--out", str(out)]) == 0
+    before = sorted(p.name for p in out.iterdir())
+    assert main(["run", *FAST, "--seed", "2", "--out", str(out)]) == 2  # would mix two seeds
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "not empty" in err, err
+    assert sorted(p.name for p in out.iterdir()) == before
+    assert loads_strict((out / "provenance.json").read_text())["seed"] == 1
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary folder left
+    (tmp_path / "empty").mkdir()
+    assert main(["run", *FAST, "--out", str(tmp_path / "empty")]) == 0
