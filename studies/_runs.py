@@ -1,4 +1,4 @@
-"""A small shared runner for the studies: options, runs, paired statistics and output files.
+"""A small shared runner for the studies: options, runs and output files (statistics: acr_des.analysis).
 
 Used by the fault-tolerance studies (fault_position, recovery, sensing, crowding) throughout, and
 by anova and scaling for the pieces they share (the process pool, the one-line exit-2 error,
@@ -36,7 +36,6 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
-from scipy import stats  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
 from acr_des import Fault, Params, __version__, load_scenario, run_replicate  # noqa: E402
@@ -265,66 +264,6 @@ def run_failures(tasks: Sequence[Task], *, workers: int, progress: bool = True) 
         }
     )
     return runs.drop(columns=["deposit_times", "deposit_pellets"]), deposits
-
-
-# --- statistics shared by the studies (DataFrames only) ---------------------------------------
-
-
-def paired_gain(
-    df: pd.DataFrame, by: Sequence[str], *, policy: str, reference: str = "baseline", value: str = "pellets_at_30min"
-) -> pd.DataFrame:
-    """Paired comparison of ``policy`` against ``reference`` per group (same config and rep = same seed).
-
-    Returns one row per group: the ``by`` columns plus ``policy``, ``mean_ref``, ``mean_policy``,
-    ``ratio`` (mean_policy / mean_ref; NaN if mean_ref = 0), ``diff`` (mean paired difference),
-    ``diff_lo``, ``diff_hi`` (its 95% t interval), ``n`` (pairs), ``p_value`` (paired t-test;
-    NaN if every difference is equal), and ``verdict``: "helps" / "hurts" if the 95% interval
-    excludes 0 on that side, else "no detectable difference".
-    """
-    keys = list(by)
-    a = df[df.policy == reference].set_index([*keys, "rep"])[value]
-    b = df[df.policy == policy].set_index([*keys, "rep"])[value]
-    both = pd.concat({"ref": a, "pol": b}, axis=1).dropna().reset_index()
-    rows = []
-    for gkey, g in both.groupby(keys, sort=True):
-        d = (g.pol - g.ref).to_numpy(float)
-        n = len(d)
-        mean, sd = d.mean(), d.std(ddof=1) if n > 1 else math.nan
-        half = stats.t.ppf(0.975, n - 1) * sd / math.sqrt(n) if n > 1 else math.nan
-        p = stats.ttest_1samp(d, 0.0).pvalue if n > 1 and sd > 0 else math.nan
-        lo, hi = mean - half, mean + half
-        verdict = "helps" if lo > 0 else "hurts" if hi < 0 else "no detectable difference"
-        mref = float(g.ref.mean())
-        row = dict(zip(keys, gkey if isinstance(gkey, tuple) else (gkey,), strict=True))
-        row.update(
-            policy=policy,
-            mean_ref=mref,
-            mean_policy=float(g.pol.mean()),
-            ratio=float(g.pol.mean()) / mref if mref > 0 else math.nan,
-            diff=float(mean),
-            diff_lo=float(lo),
-            diff_hi=float(hi),
-            n=n,
-            p_value=float(p),
-            verdict=verdict,
-        )
-        rows.append(row)
-    return pd.DataFrame(rows)
-
-
-def gains_over_baseline(df: pd.DataFrame, by: Sequence[str], policies: Iterable[str]) -> pd.DataFrame:
-    """:func:`paired_gain` of every policy but Baseline against Baseline, stacked (empty if none)."""
-    parts = [paired_gain(df, by, policy=p) for p in policies if p != "baseline"]
-    return pd.concat(parts or [pd.DataFrame()], ignore_index=True)
-
-
-def mean_ci(df: pd.DataFrame, by: Sequence[str], value: str, *, sort: bool = False) -> pd.DataFrame:
-    """Per group of ``by``: ``mean``, ``sd``, ``n`` of ``value`` and ``ci``, the 95% t half-width
-    (with n - 1 clipped at 1 degree of freedom; NaN sd for one replicate)."""
-    g = df.groupby(list(by), sort=sort)[value]
-    out = g.agg(mean="mean", sd="std", n="size").reset_index()
-    out["ci"] = stats.t.ppf(0.975, (out.n - 1).clip(lower=1)) * out.sd / np.sqrt(out.n)
-    return out
 
 
 # --- output ----------------------------------------------------------------------------------

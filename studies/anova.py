@@ -32,7 +32,8 @@ import pandas as pd
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _runs  # noqa: E402  (sets the Agg backend)
 
-from acr_des import Params, __version__, load_scenario, plots, run_replicate, stats  # noqa: E402
+from acr_des import Params, __version__, load_scenario, plots, run_replicate  # noqa: E402
+from acr_des.analysis import stats  # noqa: E402
 from acr_des.experiment import source_revision
 
 METHODS = ("baseline", "acr")

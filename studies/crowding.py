@@ -20,7 +20,8 @@ import pandas as pd
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _runs  # noqa: E402  (sets the Agg backend)
 
-from acr_des.plots_faults import crowding  # noqa: E402
+from acr_des.analysis import gains_over_baseline, mean_ci, paired_gain, peaks  # noqa: E402
+from acr_des.plots import crowding  # noqa: E402
 
 STUDY = "crowding"
 POLICIES = ("baseline", "acr", "acr_share")
@@ -54,10 +55,10 @@ def main(argv: list[str] | None = None) -> int:
 
     out = _runs.out_dir(args, STUDY)
     runs.to_parquet(out / "runs.parquet", index=False)
-    means = _runs.mean_ci(runs, ["n_robots", "policy", "fault"], VALUE, sort=True)
+    means = mean_ci(runs, ["n_robots", "policy", "fault"], VALUE, sort=True)
     means["per_robot"] = means["mean"] / means.n_robots
     means.to_csv(out / "means.csv", index=False)
-    gain = _runs.gains_over_baseline(runs, ["n_robots", "fault"], policies)
+    gain = gains_over_baseline(runs, ["n_robots", "fault"], policies)
     if len(gain):  # interval of the ratio from the paired-difference interval (mean_ref held fixed)
         gain["ratio_lo"] = (gain.mean_ref + gain.diff_lo) / gain.mean_ref
         gain["ratio_hi"] = (gain.mean_ref + gain.diff_hi) / gain.mean_ref
@@ -67,40 +68,15 @@ def main(argv: list[str] | None = None) -> int:
     _runs.save_figure(fig, out / "crowding.png")
     share = None
     if {"acr", "acr_share"} <= set(policies):
-        share = _runs.paired_gain(runs, ["n_robots", "fault"], policy="acr_share", reference="acr")
+        share = paired_gain(runs, ["n_robots", "fault"], policy="acr_share", reference="acr")
         share.to_csv(out / "share_vs_acr.csv", index=False)
     (out / "summary.md").write_text(_summary(means, gain, share, args))
     _runs.write_provenance(out, STUDY, args, base, {"n_robots": ns, "policies": policies, "n_runs": len(runs)})
     print(f"{STUDY}: {len(runs)} runs -> {out}")
-    print(_runs.markdown_table(_peaks(means)))
+    print(_runs.markdown_table(peaks(means)))
     cols = ["policy", "fault", "n_robots", "ratio", "diff_lo", "diff_hi", "verdict"]
     print(_runs.markdown_table(gain[cols]))
     return 0
-
-
-def _peaks(means: pd.DataFrame) -> pd.DataFrame:
-    """Per policy and fault condition: the robot count with the most pellets, and the first count
-    beyond which one more robot lowers the mean by more than its 95% interval allows."""
-    rows = []
-    for (pol, fault), g in means.groupby(["policy", "fault"], sort=False):
-        g = g.sort_values("n_robots").reset_index(drop=True)
-        best = g.loc[g["mean"].idxmax()]
-        drop = None
-        for i in range(1, len(g)):
-            a, b = g.iloc[i - 1], g.iloc[i]
-            if b["mean"] + b.ci < a["mean"] - a.ci:  # intervals apart: a real loss
-                drop = int(b.n_robots)
-                break
-        rows.append(
-            {
-                "policy": pol,
-                "fault": fault,
-                "best_n": int(best.n_robots),
-                "best_mean": float(best["mean"]),
-                "first_clear_drop_at": drop if drop is not None else "none",
-            }
-        )
-    return pd.DataFrame(rows)
 
 
 def _summary(means: pd.DataFrame, gain: pd.DataFrame, share: pd.DataFrame | None, args: argparse.Namespace) -> str:
@@ -115,7 +91,7 @@ def _summary(means: pd.DataFrame, gain: pd.DataFrame, share: pd.DataFrame | None
         "best_n: robot count with the highest mean; first_clear_drop_at: first count whose 95% interval lies",
         "wholly below the previous count's (one more robot clearly lowers the output).",
         "",
-        _runs.markdown_table(_peaks(means)),
+        _runs.markdown_table(peaks(means)),
         "",
         "## Gain over Baseline",
         "",

@@ -22,7 +22,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _runs  # noqa: E402  (sets the Agg backend)
 
 from acr_des import Fault, ParamError  # noqa: E402
-from acr_des.plots_faults import heatmaps  # noqa: E402
+from acr_des.analysis import gains_over_baseline  # noqa: E402
+from acr_des.plots import heatmaps  # noqa: E402
 
 STUDY = "fault_position"
 POLICIES = ("baseline", "acr", "acr_share")
@@ -68,10 +69,10 @@ def main(argv: list[str] | None = None) -> int:
         .reset_index()
     )
     cells.to_csv(out / "cells.csv", index=False)
-    gain = _runs.gains_over_baseline(faulty, ["x_cm", "theta_deg"], policies)
+    gain = gains_over_baseline(faulty, ["x_cm", "theta_deg"], policies)
     gain.to_csv(out / "gain.csv", index=False)
     nofault = runs[runs.fault == "none"]
-    nf_gain = _runs.gains_over_baseline(nofault, ["fault"], policies)
+    nf_gain = gains_over_baseline(nofault, ["fault"], policies)
     nf_gain.to_csv(out / "no_fault.csv", index=False)
 
     for name, fig in _figures(cells, gain, base.duration_s).items():
@@ -116,7 +117,7 @@ def _figures(cells: pd.DataFrame, gain: pd.DataFrame, duration_s: float) -> dict
         figs["ratio_heatmap"] = heatmaps(
             gain, value="ratio", ratio=True, fmt="{:.2f}", cbar_label=f"mean pellets ratio to Baseline at {minutes}",
             titles={"acr": "ACR / Baseline", "acr_share": "ACR + map sharing / Baseline"},
-            suptitle="Gain over Baseline (blue > 1: better than Baseline)", **kw,
+            suptitle="Gain over Baseline (blue > 1: better than Baseline)", interval=("diff_lo", "diff_hi"), **kw,
         )  # fmt: skip
     return figs
 

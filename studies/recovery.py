@@ -5,7 +5,7 @@
 
 Failures: from time ``at_s`` on, the first ``k`` active robots to hop with their centre inside
 the zone fail there (stop in their lane, parallel). Zones: near home, mid-tunnel, near the face.
-Recovery time is defined in acr_des/recovery.py (moving-window excavation rate back to
+Recovery time is defined in acr_des/analysis/recovery.py (moving-window excavation rate back to
 ``--fraction`` of its pre-failure level, censored at the end of the run).
 
 Writes under data/results/recovery/: runs.parquet (one row per replicate with its recovery
@@ -24,8 +24,8 @@ import pandas as pd
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _runs  # noqa: E402  (sets the Agg backend)
 
-from acr_des.plots_faults import km_curves, rate_traces  # noqa: E402
-from acr_des.recovery import kaplan_meier, logrank, moving_rate, recovery_times  # noqa: E402
+from acr_des.analysis.recovery import kaplan_meier, logrank, moving_rate, recovery_times  # noqa: E402
+from acr_des.plots import km_curves, rate_traces  # noqa: E402
 
 STUDY = "recovery"
 POLICIES = ("baseline", "acr", "acr_share")
@@ -167,7 +167,8 @@ def _summary(rec: pd.DataFrame, medians: pd.DataFrame, lr: pd.DataFrame, args: a
     lines = [
         "# Recovery from mid-run failures",
         "",
-        "**Recovery time** (acr_des/recovery.py): from the first failure at t_f, the earliest start s >= t_f of a",
+        "**Recovery time** (acr_des/analysis/recovery.py): from the first failure at t_f, the earliest start "
+        "s >= t_f of a",
         f"{args.window:g}-s window whose deposits reach {args.fraction:.0%} of the rate over the {args.pre_window:g} s",
         "before t_f; recovery time = s - t_f. Censored at the last window that fits in the run if never reached.",
         "Runs with nothing deposited in the pre-failure window, or where no failure struck, are left out.",

@@ -16,32 +16,29 @@ Baseline and ACR replicate ``rep`` of a row share ``SeedSequence(root, spawn_key
 (common random numbers). Sweeps resume: a killed study rerun with the same options continues.
 
 Writes to data/results/scaling/ (or --out): replicates.csv (one row per replicate),
-conditions.csv and .md (means and 95% intervals), gain.csv (ACR / Baseline with bootstrap
-intervals), four PNG figures, provenance.json, and the raw sweeps under runs/<policy>/.
+conditions.csv and .md (means and 95% intervals), gain.csv (ACR / Baseline with paired
+Fieller intervals), four PNG figures, provenance.json, and the raw sweeps under runs/<policy>/.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import math
 import shutil
 import sys
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
-from scipy import stats as sstats
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _runs  # noqa: E402  (sets the Agg backend)
 from _runs import fail  # noqa: E402
 
 from acr_des import Fault, __version__, load_scenario, sweep  # noqa: E402
-from acr_des import plots_scaling as plots  # noqa: E402
-from acr_des import stats as astats  # noqa: E402
+from acr_des.analysis import group_means, paired_ratio  # noqa: E402
 from acr_des.experiment import source_revision
 from acr_des.params import ParamError  # noqa: E402
+from acr_des.plots import scaling as plots  # noqa: E402
 
 RESULTS = _runs.RESULTS / "scaling"
 DEFAULT_N = [3, 10, 30, 100, 300, 1000]
@@ -123,40 +120,6 @@ def tidy(df: pd.DataFrame, labels: pd.DataFrame) -> pd.DataFrame:
     return out[keep]
 
 
-def conditions(reps: pd.DataFrame) -> pd.DataFrame:
-    """Mean, sd and t-based 95% half-width of each metric per (tunnel, fault, policy, n_robots)."""
-    ok = reps[reps.status == "ok"]
-    keys = ["tunnel", "fault", "policy", "n_robots"]
-    rows = []
-    for key, g in ok.groupby(keys, sort=True):
-        row = dict(zip(keys, key, strict=True))
-        row["tunnel_length_cm"] = float(g.tunnel_length_cm.iloc[0])
-        row["n"] = len(g)
-        row["errors"] = int(((reps[keys] == pd.Series(row)[keys]).all(axis=1) & (reps.status != "ok")).sum())
-        t = sstats.t.ppf(0.975, len(g) - 1) if len(g) > 1 else math.nan
-        for m in METRICS:
-            x = g[m].to_numpy(float)
-            sd = float(np.std(x, ddof=1)) if len(x) > 1 else math.nan
-            row[f"{m}_mean"] = float(x.mean())
-            row[f"{m}_sd"] = sd
-            row[f"{m}_ci"] = t * sd / math.sqrt(len(x))
-        rows.append(row)
-    return pd.DataFrame(rows)
-
-
-def gain(reps: pd.DataFrame, seed: int) -> pd.DataFrame:
-    """ACR / Baseline mean pellets per (tunnel, fault, n_robots), percentile-bootstrap 95% interval."""
-    ok = reps[reps.status == "ok"]
-    rows = []
-    for (tunnel, fault, n), g in ok.groupby(["tunnel", "fault", "n_robots"], sort=True):
-        r = astats.bootstrap_ratio(g, "total_pellets", "policy", "acr", "baseline", seed=seed)
-        length = float(g.tunnel_length_cm.iloc[0])
-        rows.append(
-            {"tunnel": tunnel, "fault": fault, "n_robots": n, "tunnel_length_cm": length, **r.iloc[0].to_dict()}
-        )
-    return pd.DataFrame(rows)
-
-
 def markdown(cond: pd.DataFrame, gn: pd.DataFrame, a: argparse.Namespace) -> str:
     lines = [
         "# Scalability study",
@@ -174,7 +137,7 @@ def markdown(cond: pd.DataFrame, gn: pd.DataFrame, a: argparse.Namespace) -> str
             f"{r.pellets_per_min_mean:.2f} ± {r.pellets_per_min_ci:.2f} | {r.pellets_per_min_per_robot_mean:.3g} | "
             f"{100 * r.blocked_fraction_active_mean:.1f}% | {r.wall_s_mean:.3f} |"
         )
-    lines += ["", "## ACR gain (mean pellets ACR / Baseline, 95% bootstrap interval)", ""]
+    lines += ["", "## ACR gain (mean pellets ACR / Baseline, paired 95% Fieller interval)", ""]
     lines += ["| tunnel | fault | N | gain | interval |", "|---|---|---:|---:|---|"]
     for r in gn.itertuples():
         lines.append(
@@ -213,7 +176,9 @@ def main(argv: list[str] | None = None) -> int:
             fail(str(e))
         frames.append(df)
     reps = tidy(pd.concat(frames, ignore_index=True), labels)
-    cond, gn = conditions(reps), gain(reps, a.seed)
+    cond = group_means(reps, ["tunnel", "fault", "policy", "n_robots", "tunnel_length_cm"], METRICS)
+    ok = reps[reps.status == "ok"]
+    gn = paired_ratio(ok, ["tunnel", "fault", "n_robots", "tunnel_length_cm"], policy="acr", pair="replicate")
 
     a.out.mkdir(parents=True, exist_ok=True)
     reps.to_csv(a.out / "replicates.csv", index=False)

@@ -25,7 +25,8 @@ import pandas as pd
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _runs  # noqa: E402  (sets the Agg backend)
 
-from acr_des.plots_faults import oat_curves, sobol_bars, tornado  # noqa: E402
+from acr_des.analysis import mean_ci, tornado_table  # noqa: E402
+from acr_des.plots import oat_curves, sobol_bars, tornado  # noqa: E402
 
 STUDY = "sensing"
 # parameter -> (label, OAT levels, Sobol bounds)
@@ -76,11 +77,11 @@ def main(argv: list[str] | None = None) -> int:
                 tasks += [_runs.Task(p, i, r, args.seed, dict(meta)) for r in range(args.reps)]
     oat_runs = _runs.run_summaries(tasks, workers=args.workers, progress=progress, desc="one at a time")
     oat_runs.to_parquet(out / "oat_runs.parquet", index=False)
-    oat = _runs.mean_ci(oat_runs, ["parameter", "level", "default", "policy"], VALUE)
+    oat = mean_ci(oat_runs, ["parameter", "level", "default", "policy"], VALUE)
     oat.to_csv(out / "oat.csv", index=False)
     acr = oat[oat.policy == "acr"]
     ref = float(acr[acr.level == acr.default][["mean"]].mean().iloc[0])
-    torn = _tornado_table(acr)
+    torn = tornado_table(acr)
     torn.to_csv(out / "tornado.csv", index=False)
     labels = {k: v[0] for k, v in PARAMS.items()}
     fig = oat_curves(oat, value="mean", value_label=value_label, labels=labels)
@@ -129,28 +130,6 @@ def main(argv: list[str] | None = None) -> int:
     if indices is not None:
         print(_runs.markdown_table(indices))
     return 0
-
-
-def _tornado_table(acr: pd.DataFrame) -> pd.DataFrame:
-    """Per parameter: output at its lowest and highest level, the range over all levels (span)."""
-    rows = []
-    for name, g in acr.groupby("parameter", sort=False):
-        g = g.sort_values("level")
-        rows.append(
-            {
-                "parameter": name,
-                "low_level": g.level.iloc[0],
-                "low": g["mean"].iloc[0],
-                "high_level": g.level.iloc[-1],
-                "high": g["mean"].iloc[-1],
-                "at_default": float(g.loc[g.level == g.default, "mean"].iloc[0]),
-                "min": g["mean"].min(),
-                "max": g["mean"].max(),
-                "span": g["mean"].max() - g["mean"].min(),
-                "ci_typical": g.ci.median(),
-            }
-        )
-    return pd.DataFrame(rows).sort_values("span", ascending=False).reset_index(drop=True)
 
 
 def _sobol(base, args: argparse.Namespace, progress: bool):  # type: ignore[no-untyped-def]

@@ -8,9 +8,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from acr_des.analysis.recovery import kaplan_meier, logrank, moving_rate, recovery_times
 from acr_des.contact_map import ContactMap, share_maps
 from acr_des.params import ContactMapParams
-from acr_des.recovery import kaplan_meier, logrank, moving_rate, recovery_times
 
 
 def _deposits(times, pellets=None, run=0):

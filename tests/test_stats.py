@@ -1,4 +1,4 @@
-"""acr_des.stats against outside references (scipy, hand-computed sums of squares, textbook power)."""
+"""acr_des.analysis.stats against outside references (scipy, hand-computed sums of squares, textbook power)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 from scipy import stats as sps
 
 from acr_des import load_scenario, run_replicate
-from acr_des import stats as st
+from acr_des.analysis import stats as st
 
 
 def _groups(df: pd.DataFrame, dv: str, by: str) -> list[np.ndarray]:

@@ -15,7 +15,7 @@ matplotlib.use("Agg")
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 
-from acr_des import plots_scaling  # noqa: E402
+from acr_des.plots import scaling as plots_scaling  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 SCRIPT = ROOT / "studies" / "scaling.py"

@@ -3,7 +3,8 @@
 The frames are the study's tables (``studies/scaling.py``): ``conditions`` has one row per
 (tunnel, fault, policy, n_robots) with ``<metric>_mean`` and ``<metric>_ci`` (half-width of a
 95% interval) columns; ``gain`` has one row per (tunnel, fault, n_robots) with ``ratio``,
-``ci_low`` and ``ci_high``. Nothing here runs the simulator. Use the Agg backend for files.
+``ci_low`` and ``ci_high`` (:func:`acr_des.analysis.paired.paired_ratio`). Nothing here runs
+the simulator. Use the Agg backend for files.
 """
 
 from __future__ import annotations
@@ -16,9 +17,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from acr_des.plots import METHOD_COLORS as POLICY_COLORS
-from acr_des.plots import METHOD_LABELS as POLICY_LABELS
-from acr_des.plots import need_columns, ordered_levels
+from acr_des.plots.palette import need_columns, ordered_levels, ordered_policies, policy_color, policy_label
 
 FAULT_STYLES = {True: "-", False: "--"}
 FAULT_LABELS = {True: "with a faulty robot", False: "no faulty robot"}
@@ -30,7 +29,7 @@ def _tunnels(df: pd.DataFrame) -> list[str]:
 
 
 def _policies(df: pd.DataFrame) -> list[str]:
-    return ordered_levels(df.policy, POLICY_LABELS)
+    return ordered_policies(df.policy)
 
 
 def _tunnel_title(df: pd.DataFrame, tunnel: str) -> str:
@@ -54,9 +53,7 @@ def _n_axis(ax: plt.Axes, ns: Sequence[int]) -> None:
 
 
 def _legend(fig: Figure, policies: Sequence[str], faults: Sequence[bool]) -> None:
-    handles = [
-        Line2D([], [], color=POLICY_COLORS.get(p, "k"), marker="o", label=POLICY_LABELS.get(p, p)) for p in policies
-    ]
+    handles = [Line2D([], [], color=policy_color(p), marker="o", label=policy_label(p)) for p in policies]
     handles += [Line2D([], [], color="0.3", ls=FAULT_STYLES[f], label=FAULT_LABELS[f]) for f in faults]
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False)
 
@@ -96,7 +93,7 @@ def _metric_panels(
                         d.n_robots * dodge,
                         d[f"{metric}_mean"],
                         yerr=d[f"{metric}_ci"] if bars else None,
-                        color=POLICY_COLORS.get(pol, "k"),
+                        color=policy_color(pol),
                         ls=FAULT_STYLES[bool(fault)],
                         marker="o",
                         ms=4,
@@ -170,7 +167,11 @@ def wall_time_vs_n(conditions: pd.DataFrame) -> Figure:
 
 
 def gain_vs_n(gain: pd.DataFrame) -> Figure:
-    """ACR's gain (mean pellets ACR / Baseline) against N with bootstrap 95% intervals; 1 = no gain."""
+    """ACR's gain (mean pellets ACR / Baseline) against N with paired 95% intervals; 1 = no gain.
+
+    ``gain`` has ``tunnel``, ``fault``, ``n_robots``, ``ratio``, ``ci_low``, ``ci_high`` and, if
+    present, ``policy`` (the policy over Baseline, which sets the colour; ACR otherwise).
+    """
     need_columns(gain, ["tunnel", "fault", "n_robots", "ratio", "ci_low", "ci_high"], "gain_vs_n")
     tunnels = _tunnels(gain)
     faults = sorted(set(gain.fault), reverse=True)
@@ -187,7 +188,7 @@ def gain_vs_n(gain: pd.DataFrame) -> Figure:
                 d.n_robots[ok] * dodge,
                 d.ratio[ok],
                 yerr=[lo[ok], hi[ok]],
-                color="#1b9e77",
+                color=policy_color(d.policy.iloc[0] if "policy" in d and len(d) else "acr"),
                 ls=FAULT_STYLES[bool(fault)],
                 marker="o",
                 ms=4,
@@ -201,6 +202,6 @@ def gain_vs_n(gain: pd.DataFrame) -> Figure:
         ax.grid(True, alpha=0.3)
         ax.legend(frameon=False, fontsize=9)
     axes[0][0].set_ylabel("ACR / Baseline pellets (ratio of means)")
-    fig.suptitle("ACR gain against swarm size (95% bootstrap intervals; 1 = no gain)", fontsize=12)
+    fig.suptitle("ACR gain against swarm size (paired 95% Fieller intervals; 1 = no gain)", fontsize=12)
     fig.tight_layout(rect=(0, 0, 1, 0.95))
     return fig

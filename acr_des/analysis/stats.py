@@ -3,7 +3,8 @@
 Every function takes long (tidy) DataFrames and returns a DataFrame whose columns are
 listed in its docstring, in the manner of pingouin. Nothing here imports the simulator:
 the tables come from ``Result.deposits`` / ``Result.summary`` with a method and a trial
-column added by the caller.
+column added by the caller. Paired comparisons (policies run under the same seeds) are in
+:mod:`acr_des.analysis.paired`.
 
 How the paper's one-way ANOVA is read (MODEL.md section 6): the groups are the trials of
 one method, the observations the pellets deposited in each time bin. With three trials of
@@ -21,17 +22,13 @@ import numpy as np
 import pandas as pd
 from scipy import stats as sps
 
+from acr_des.analysis._columns import check_columns
+
 PAPER_BIN_S = 180.0
 """Bin width (s) that reproduces the paper's degrees of freedom: 10 bins per 30-min trial, F(2, 27)."""
 
 PAPER_ANOVA = {"baseline": (0.74, 0.49), "acr": (0.31, 0.74)}
 """The paper's within-method one-way ANOVA: method -> (F, P)."""
-
-
-def _check_columns(df: pd.DataFrame, cols: Sequence[str], what: str) -> None:
-    missing = [c for c in cols if c not in df.columns]
-    if missing:
-        raise ValueError(f"{what}: missing column(s) {', '.join(missing)}; have {', '.join(map(str, df.columns))}")
 
 
 def pellets_per_bin(
@@ -60,8 +57,8 @@ def pellets_per_bin(
     DataFrame with columns ``by`` + ``bin`` (0-based), ``t_start_s``, ``t_end_s``, ``pellets``.
     """
     by = list(by)
-    _check_columns(deposits, [*by, "time_s", "pellets"], "deposits")
-    _check_columns(trials, by, "trials")
+    check_columns(deposits, [*by, "time_s", "pellets"], "deposits")
+    check_columns(trials, by, "trials")
     if not bin_s > 0 or not math.isfinite(bin_s):
         raise ValueError(f"bin_s = {bin_s!r} must be a positive number of seconds")
     n_bins = duration_s / bin_s
@@ -99,8 +96,8 @@ def cumulative_pellets(
     DataFrame with columns ``by`` + ``time_s``, ``pellets`` (cumulative count at ``time_s``).
     """
     by = list(by)
-    _check_columns(deposits, [*by, "time_s", "pellets"], "deposits")
-    _check_columns(trials, by, "trials")
+    check_columns(deposits, [*by, "time_s", "pellets"], "deposits")
+    check_columns(trials, by, "trials")
     grid = np.asarray(times_s, dtype=float)
     rows = []
     groups = {k: g for k, g in deposits.groupby(by)}
@@ -135,7 +132,7 @@ def one_way_anova(df: pd.DataFrame, dv: str, between: str) -> pd.DataFrame:
     import statsmodels.formula.api as smf
     from statsmodels.stats.anova import anova_lm
 
-    _check_columns(df, [dv, between], "one_way_anova")
+    check_columns(df, [dv, between], "one_way_anova")
     data = df[[dv, between]].dropna()
     k = data[between].nunique()
     if k < 2:
@@ -205,7 +202,7 @@ def anova_p_draws(
     -------
     DataFrame with columns ``draw``, ``trials`` (the chosen trial labels joined by ``,``), ``p``.
     """
-    _check_columns(df, [dv, trial, bin_col], "anova_p_draws")
+    check_columns(df, [dv, trial, bin_col], "anova_p_draws")
     wide = df.pivot_table(index=trial, columns=bin_col, values=dv, aggfunc="sum")
     if wide.isna().any().any():
         raise ValueError("anova_p_draws: every trial needs a value in every bin")
@@ -231,7 +228,7 @@ def shuffle_trials(df: pd.DataFrame, dv: str, trial: str, within: str = "bin", s
     trial differ from another as a whole, so an ANOVA across trials of the result tests only
     chance. Returns a copy of ``df`` (same columns) with ``dv`` shuffled.
     """
-    _check_columns(df, [dv, trial, within], "shuffle_trials")
+    check_columns(df, [dv, trial, within], "shuffle_trials")
     rng = np.random.default_rng(seed)
     out = df.copy()
     for _, idx in out.groupby(within).groups.items():
@@ -282,7 +279,7 @@ def two_way_anova(df: pd.DataFrame, dv: str, a: str, b: str) -> pd.DataFrame:
     import statsmodels.formula.api as smf
     from statsmodels.stats.anova import anova_lm
 
-    _check_columns(df, [dv, a, b], "two_way_anova")
+    check_columns(df, [dv, a, b], "two_way_anova")
     data = df[[dv, a, b]].dropna()
     model = smf.ols(f"{_safe_name(dv)} ~ C({_safe_name(a)}) * C({_safe_name(b)})", data=data).fit()
     table = anova_lm(model, typ=2)
@@ -311,7 +308,7 @@ def welch_ttest(df: pd.DataFrame, dv: str, group: str, a: str, b: str) -> pd.Dat
     (two-sided), ``cohen_d`` ((mean_b - mean_a) / pooled sd) and ``hedges_g`` (d with the
     small-sample correction).
     """
-    _check_columns(df, [dv, group], "welch_ttest")
+    check_columns(df, [dv, group], "welch_ttest")
     xa = df.loc[df[group] == a, dv].dropna().to_numpy(float)
     xb = df.loc[df[group] == b, dv].dropna().to_numpy(float)
     if len(xa) < 2 or len(xb) < 2:
@@ -363,7 +360,7 @@ def bootstrap_ratio(
     ``ci_low``, ``ci_high``, ``ci`` (the level), ``n_boot``. Resamples whose denominator mean
     is 0 are dropped from the interval.
     """
-    _check_columns(df, [dv, group], "bootstrap_ratio")
+    check_columns(df, [dv, group], "bootstrap_ratio")
     xn = df.loc[df[group] == num, dv].dropna().to_numpy(float)
     xd = df.loc[df[group] == den, dv].dropna().to_numpy(float)
     if len(xn) == 0 or len(xd) == 0:

@@ -11,16 +11,14 @@ from collections.abc import Sequence
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from matplotlib.artist import Artist
 from matplotlib.colors import Normalize, TwoSlopeNorm
 from matplotlib.figure import Figure
+from matplotlib.layout_engine import ConstrainedLayoutEngine
+from matplotlib.patches import Rectangle
 
-from acr_des.plots import METHOD_LABELS as POLICY_LABELS
-
-POLICY_COLORS = {"baseline": "tab:gray", "acr": "tab:blue", "acr_share": "tab:orange"}
-
-
-def _label(policy: str) -> str:
-    return POLICY_LABELS.get(policy, policy)
+from acr_des.plots._layout import wrap_to_width
+from acr_des.plots.palette import DIVERGING_CMAP, SEQUENCE_CMAP, ordered_policies, policy_color, policy_label
 
 
 def heatmaps(
@@ -38,16 +36,24 @@ def heatmaps(
     center: float | None = None,
     fmt: str = "{:.1f}",
     suptitle: str | None = None,
+    n: str | None = "n",
+    interval: tuple[str, str] | None = None,
+    null: float = 0.0,
 ) -> Figure:
     """One annotated heatmap of ``value`` over (``x``, ``y``) per level of ``facet``.
 
     ``df`` holds one row per (facet, x, y) cell. With ``ratio=True`` the colour scale is
     diverging and centred on 1 (a ratio of two policies); with ``center`` it is diverging and
     symmetric about that value (a signed change); otherwise sequential. All panels share it.
+
+    Each cell shows its value and, when the column ``n`` exists, its number of replicates.
+    With ``interval = (lo, hi)`` (columns of a 95% interval), the cells whose interval excludes
+    ``null`` are framed in black and their value starred: e.g. the interval of a paired
+    difference against 0 for a ratio heatmap.
     """
     levels = list(dict.fromkeys(df[facet]))
     fig, axes = plt.subplots(
-        1, len(levels), figsize=(4.6 * len(levels) + 0.8, 4.2), squeeze=False, layout="constrained"
+        1, len(levels), figsize=(4.6 * len(levels) + 0.8, 4.4), squeeze=False, layout="constrained"
     )
     vals = df[value].to_numpy(float)
     finite = vals[np.isfinite(vals)]
@@ -55,34 +61,56 @@ def heatmaps(
     if ratio:
         span = max(abs(np.log2(finite)).max(), 0.1) if len(finite) and (finite > 0).all() else 1.0
         norm = TwoSlopeNorm(vcenter=1.0, vmin=min(2.0**-span, finite.min()), vmax=max(2.0**span, finite.max()))
-        cmap = "RdBu"
+        cmap = DIVERGING_CMAP
     elif center is not None and len(finite):
         half = max(abs(finite - center).max(), 1e-9)
         norm = TwoSlopeNorm(vcenter=center, vmin=center - half, vmax=center + half)
         cmap = "PuOr_r"
     else:
         norm = Normalize(vmin=min(0.0, finite.min()) if len(finite) else 0, vmax=finite.max() if len(finite) else 1)
-        cmap = "viridis"
+        cmap = SEQUENCE_CMAP
+    has_n = n is not None and n in df.columns
+    cell = df.assign(
+        _n=df[n] if has_n else np.nan,
+        _sig=((df[interval[0]] > null) | (df[interval[1]] < null)).astype(float) if interval else 0.0,
+    )
     im = None
     for ax, level in zip(axes[0], levels, strict=True):
-        grid = df[df[facet] == level].pivot_table(index=y, columns=x, values=value, aggfunc="mean")
+        part = cell[cell[facet] == level]
+        grid = part.pivot_table(index=y, columns=x, values=value, aggfunc="mean")
+        counts = part.pivot_table(index=y, columns=x, values="_n", aggfunc="sum").reindex_like(grid)
+        sig = part.pivot_table(index=y, columns=x, values="_sig", aggfunc="max").reindex_like(grid)
         im = ax.imshow(grid.to_numpy(float), origin="lower", aspect="auto", cmap=cmap, norm=norm)
         ax.set_xticks(range(grid.shape[1]), [f"{v:g}" for v in grid.columns])
         ax.set_yticks(range(grid.shape[0]), [f"{v:g}" for v in grid.index])
         ax.set_xlabel(xlabel)
         ax.set_ylabel(ylabel)
-        ax.set_title((titles or {}).get(level, _label(str(level))))
-        arr = grid.to_numpy(float)
+        ax.set_title((titles or {}).get(level, policy_label(str(level))))
+        arr, cnt, mark = grid.to_numpy(float), counts.to_numpy(float), sig.to_numpy(float) > 0
         for i in range(arr.shape[0]):
             for j in range(arr.shape[1]):
-                if np.isfinite(arr[i, j]):
-                    rgba = im.cmap(im.norm(arr[i, j]))
-                    dark = 0.299 * rgba[0] + 0.587 * rgba[1] + 0.114 * rgba[2] < 0.5
-                    ax.text(
-                        j, i, fmt.format(arr[i, j]), ha="center", va="center", fontsize=8, color="w" if dark else "k"
-                    )
+                if not np.isfinite(arr[i, j]):
+                    continue
+                rgba = im.cmap(im.norm(arr[i, j]))
+                dark = 0.299 * rgba[0] + 0.587 * rgba[1] + 0.114 * rgba[2] < 0.5
+                text = fmt.format(arr[i, j]) + ("*" if mark[i, j] else "")
+                if has_n and np.isfinite(cnt[i, j]):
+                    text += f"\nn={cnt[i, j]:.0f}"
+                ax.text(j, i, text, ha="center", va="center", fontsize=7, color="w" if dark else "k", linespacing=1.1)
+                if mark[i, j]:
+                    ax.add_patch(Rectangle((j - 0.46, i - 0.46), 0.92, 0.92, fill=False, ec="k", lw=1.6))
     assert im is not None
     fig.colorbar(im, ax=axes[0].tolist(), label=cbar_label, shrink=0.9)
+    notes = []
+    if has_n:
+        notes.append("n = replicates per cell")
+    if interval:
+        notes.append(f"* and framed: the 95% interval excludes {null:g}")
+    if notes:
+        fig.text(0.5, 0.005, "; ".join(notes), ha="center", va="bottom", fontsize=8)
+        engine = fig.get_layout_engine()
+        if isinstance(engine, ConstrainedLayoutEngine):
+            engine.set(rect=(0, 0.04, 1, 0.96))  # room for the note below the panels
     if suptitle:
         fig.suptitle(suptitle)
     return fig
@@ -98,7 +126,7 @@ def km_curves(
 ) -> Figure:
     """Kaplan-Meier step curves (share of runs not yet recovered against time since the failure).
 
-    ``km`` has the columns of :func:`acr_des.recovery.kaplan_meier`: ``group`` plus optional
+    ``km`` has the columns of :func:`acr_des.analysis.recovery.kaplan_meier`: ``group`` plus optional
     ``row`` / ``col`` facets, ``time_s``, ``survival``, ``ci_lower``, ``ci_upper``, ``n``, ``median_s``.
     ``order`` maps a column name (group, row or col) to the order of its levels.
     """
@@ -110,9 +138,9 @@ def km_curves(
 
     rows = levels(row) if row else [None]
     cols = levels(col) if col else [None]
-    groups = levels(group)
+    groups = levels(group) if group in order else ordered_policies(km[group])
     fig, axes = plt.subplots(
-        len(rows), len(cols), figsize=(3.6 * len(cols) + 0.6, 2.9 * len(rows) + 0.6), squeeze=False, sharex=True,
+        len(rows), len(cols), figsize=(3.6 * len(cols) + 0.6, 2.9 * len(rows) + 1.0), squeeze=False, sharex=True,
         sharey=True, layout="constrained",
     )  # fmt: skip
     for i, rv in enumerate(rows):
@@ -123,23 +151,33 @@ def km_curves(
                 sel = sel[sel[row] == rv]
             if col:
                 sel = sel[sel[col] == cv]
+            ns = []
             for g in groups:
                 part = sel[sel[group] == g]
                 if part.empty:
                     continue
-                c = POLICY_COLORS.get(str(g))
+                c = policy_color(str(g))
                 t = part.time_s.to_numpy(float) / 60.0
-                ax.step(t, part.survival, where="post", color=c, label=f"{_label(str(g))} (n={part.n.iloc[0]})")
+                ax.step(t, part.survival, where="post", color=c, label=policy_label(str(g)))
                 ax.fill_between(t, part.ci_lower, part.ci_upper, step="post", color=c, alpha=0.15, lw=0)
-            title = " | ".join(s for s in (f"{row} = {rv}" if row else "", f"{col} = {cv}" if col else "") if s)
-            ax.set_title(title, fontsize=9)
+                ns.append(int(part.n.iloc[0]))
+            facets = [s for s in (f"{row} = {rv}" if row else "", f"{col} = {cv}" if col else "") if s]
+            if ns:  # the runs behind each curve, in the legend's order
+                facets.append("n = " + ("/".join(map(str, ns)) if len(set(ns)) > 1 else f"{ns[0]} each"))
+            ax.set_title(" | ".join(facets), fontsize=8)
             ax.set_ylim(-0.02, 1.02)
             ax.grid(alpha=0.3)
             if i == len(rows) - 1:
                 ax.set_xlabel("time since failure (min)")
             if j == 0:
                 ax.set_ylabel("share not yet recovered")
-            ax.legend(fontsize=7, loc="upper right")
+    # one legend for every panel, outside the axes: in a panel it would sit on the curves
+    handles: dict[str, Artist] = {}
+    for ax in axes.flat:
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+            handles.setdefault(lab, h)
+    fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncol=len(handles), fontsize=8,
+               frameon=False)  # fmt: skip
     return fig
 
 
@@ -172,10 +210,16 @@ def tornado(oat: pd.DataFrame, *, value_label: str, title: str = "One-at-a-time 
         Line2D([], [], color="tab:green", marker="o", ls="", label="at the highest level (value shown)"),
         Line2D([], [], color="k", marker="|", ms=12, mew=2, ls="", label="at the default"),
     ]
-    ax.legend(handles=handles, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2)
-    ax.margins(x=0.06)
+    fig.legend(handles=handles, fontsize=7, loc="outside lower center", ncol=2)
+    # bars are sticky at their left end, so margins would not widen the view: set it, with room
+    # on both sides for the end points and their level labels
+    ends = d[["min", "max", "low", "high", "at_default"]].to_numpy(float)
+    lo, hi = np.nanmin(ends), np.nanmax(ends)
+    pad = 0.08 * (hi - lo) if hi > lo else max(abs(hi), 1.0) * 0.1
+    ax.set_xlim(lo - pad, hi + pad)
+    ax.set_ylim(-0.75, len(d) - 0.25)
     ax.grid(axis="x", alpha=0.3)
-    ax.set_title(title, fontsize=10)
+    fig.suptitle(wrap_to_width(title, 0.95 * fig.get_figwidth(), 10), fontsize=10)
     return fig
 
 
@@ -194,8 +238,8 @@ def oat_curves(oat_runs: pd.DataFrame, *, value: str, value_label: str, labels: 
         part = oat_runs[oat_runs.parameter == name]
         for pol, g in part.groupby("policy", sort=False):
             g = g.sort_values("level")
-            ax.errorbar(g.level, g["mean"], yerr=g.ci, marker="o", ms=3, capsize=2, color=POLICY_COLORS.get(pol),
-                        label=_label(pol))  # fmt: skip
+            ax.errorbar(g.level, g["mean"], yerr=g.ci, marker="o", ms=3, capsize=2, color=policy_color(pol),
+                        label=policy_label(pol))  # fmt: skip
         if "default" in part.columns:
             ax.axvline(float(part.default.iloc[0]), color="k", ls=":", lw=1, label="default")
         ax.set_xlabel(labels.get(name, name))
@@ -221,7 +265,9 @@ def sobol_bars(indices: pd.DataFrame, *, title: str) -> Figure:
     ax.set_yticks(y, d.parameter)
     ax.axvline(0, color="k", lw=0.8)
     ax.set_xlabel("Sobol index (share of output variance)")
-    ax.set_title(title, fontsize=10)
+    # the title is the study's, often long: centre it on the figure (not on the axes, which the
+    # parameter names push to the right) and wrap it to the figure's width rather than clip it
+    fig.suptitle(wrap_to_width(title, 0.95 * fig.get_figwidth(), 10), fontsize=10)
     ax.legend(fontsize=8, loc="lower right")
     ax.grid(axis="x", alpha=0.3)
     return fig
@@ -237,15 +283,15 @@ def crowding(means: pd.DataFrame, gains: pd.DataFrame) -> Figure:
     for (pol, fault), g in means.groupby(["policy", "fault"], sort=False):
         ls = "-" if fault == "faulty robot" else "--"
         a1.errorbar(g.n_robots, g["mean"], yerr=g.ci, ls=ls, marker="o", ms=3, capsize=2,
-                    color=POLICY_COLORS.get(pol), label=f"{_label(pol)}, {fault}")  # fmt: skip
+                    color=policy_color(pol), label=f"{policy_label(pol)}, {fault}")  # fmt: skip
     a1.set_xlabel("active robots")
     a1.set_ylabel("pellets deposited at 30 min (mean, 95% CI)")
     a1.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
     a1.grid(alpha=0.3)
     for (pol, fault), g in gains.groupby(["policy", "fault"], sort=False):
         ls = "-" if fault == "faulty robot" else "--"
-        c = POLICY_COLORS.get(pol)
-        a2.plot(g.n_robots, g.ratio, ls=ls, marker="o", ms=3, color=c, label=f"{_label(pol)} / Baseline, {fault}")
+        c = policy_color(pol)
+        a2.plot(g.n_robots, g.ratio, ls=ls, marker="o", ms=3, color=c, label=f"{policy_label(pol)} / Baseline, {fault}")
         a2.fill_between(g.n_robots, g.ratio_lo, g.ratio_hi, color=c, alpha=0.12, lw=0)
     a2.axhline(1.0, color="k", lw=0.8)
     a2.set_xlabel("active robots")
@@ -267,7 +313,7 @@ def rate_traces(rates: pd.DataFrame, *, facet: str, group: str = "policy", failu
                              layout="constrained")  # fmt: skip
     for ax, lv in zip(axes[0], levels, strict=True):
         for g, part in rates[rates[facet] == lv].groupby(group, sort=False):
-            ax.plot(part.time_s / 60.0, part.rate_min, color=POLICY_COLORS.get(str(g)), label=_label(str(g)))
+            ax.plot(part.time_s / 60.0, part.rate_min, color=policy_color(str(g)), label=policy_label(str(g)))
         if failure_s is not None:
             ax.axvline(failure_s / 60.0, color="k", ls=":", lw=1, label="failure allowed from")
         ax.set_title(f"{facet} = {lv}", fontsize=9)

@@ -1,13 +1,13 @@
-"""Figures of the paper's experiment. Each function takes DataFrames and returns a matplotlib Figure.
+"""Figures of single trials and of the paper's experiment: DataFrames in, matplotlib Figures out.
 
 Nothing here runs the simulator: the frames come from ``Result`` tables with a ``method``
-(and where needed ``trial``) column added by the caller. The caller saves or shows the
+(the policy; and where needed ``trial``) column added by the caller. The caller saves or shows the
 figure; use the Agg backend for files (``matplotlib.use("Agg")``).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import matplotlib.pyplot as plt
@@ -16,50 +16,27 @@ import pandas as pd
 import seaborn as sns
 from matplotlib.figure import Figure
 
-METHOD_LABELS = {"baseline": "Baseline", "acr": "ACR", "acr_share": "ACR + map sharing"}
-METHOD_COLORS = {"baseline": "#d95f02", "acr": "#1b9e77", "acr_share": "#7570b3"}
-STATE_COLORS = {"going_to_dig": "#1f78b4", "digging": "#6a3d9a", "going_home": "#33a02c", "resting": "#b2b2b2"}
-
-
-# --- helpers shared by the plot modules (plots_scaling, ...) ---------------------------------
-
-
-def need_columns(df: pd.DataFrame, cols: Sequence[str], what: str) -> None:
-    """Raise ``ValueError`` naming the plot (``what``) and every column of ``cols`` missing from ``df``."""
-    missing = [c for c in cols if c not in df.columns]
-    if missing:
-        raise ValueError(f"{what}: missing column(s) {', '.join(missing)}")
-
-
-def ordered_levels(values: Iterable[Any], preferred: Iterable[Any]) -> list[Any]:
-    """The distinct ``values``: those in ``preferred`` first, in its order, then the rest sorted."""
-    present = set(values)
-    known = [v for v in dict.fromkeys(preferred) if v in present]
-    return known + sorted(present - set(known))
+from acr_des.plots._layout import cluster_points, place_labels
+from acr_des.plots.palette import need_columns, ordered_policies, policy_color, policy_label
 
 
 def _methods(df: pd.DataFrame) -> list[str]:
-    return ordered_levels(df.method, METHOD_LABELS)
-
-
-def _label(method: str) -> str:
-    return METHOD_LABELS.get(method, str(method))
+    return ordered_policies(df.method)
 
 
 def _palette(methods: Sequence[str]) -> dict[str, str]:
-    extra = iter(sns.color_palette("tab10", len(methods)).as_hex())
-    return {_label(m): METHOD_COLORS.get(m, next(extra)) for m in methods}
+    return {policy_label(m): policy_color(m) for m in methods}
 
 
 def cumulative_pellets(cum: pd.DataFrame, *, title: str | None = None) -> Figure:
     """Mean cumulative pellets over time per method with a shaded +-1 standard deviation (paper Fig. 3.1).
 
     ``cum`` has columns ``method``, ``trial``, ``time_s``, ``pellets`` (cumulative count), as
-    returned by :func:`acr_des.stats.cumulative_pellets`.
+    returned by :func:`acr_des.analysis.stats.cumulative_pellets`.
     """
     need_columns(cum, ["method", "trial", "time_s", "pellets"], "cumulative_pellets")
     methods = _methods(cum)
-    d = cum.assign(time_min=cum.time_s / 60.0, Method=cum.method.map(_label))
+    d = cum.assign(time_min=cum.time_s / 60.0, Method=cum.method.map(policy_label))
     n = d.groupby("method").trial.nunique()
     fig, ax = plt.subplots(figsize=(7, 4.2), layout="constrained")
     sns.lineplot(
@@ -67,7 +44,7 @@ def cumulative_pellets(cum: pd.DataFrame, *, title: str | None = None) -> Figure
         x="time_min",
         y="pellets",
         hue="Method",
-        hue_order=[_label(m) for m in methods],
+        hue_order=[policy_label(m) for m in methods],
         style="Method",
         palette=_palette(methods),
         errorbar="sd",
@@ -110,14 +87,14 @@ def fault_final(final: pd.DataFrame, *, tunnel_length_cm: float | None = None, t
                 "",
                 xy=(xe, r.theta_deg),
                 xytext=(r.x0_cm, r.theta0_deg),
-                arrowprops={"arrowstyle": "->", "color": colors[_label(m)], "alpha": alpha, "lw": 1},
+                arrowprops={"arrowstyle": "->", "color": colors[policy_label(m)], "alpha": alpha, "lw": 1},
             )
         ax.scatter(d.x0_cm, d.theta0_deg, marker="*", s=160, color="k", zorder=3, label="start")
         ax.scatter(
             x_end[~exited.to_numpy()],
             d.theta_deg[~exited],
             s=45,
-            color=colors[_label(m)],
+            color=colors[policy_label(m)],
             edgecolor="k",
             zorder=4,
             label="end of trial",
@@ -128,21 +105,15 @@ def fault_final(final: pd.DataFrame, *, tunnel_length_cm: float | None = None, t
                 d.theta_deg[exited],
                 s=60,
                 facecolor="none",
-                edgecolor=colors[_label(m)],
+                edgecolor=colors[policy_label(m)],
                 zorder=4,
                 label="pushed out of the tunnel",
             )
-        if len(d) <= 10:
-            # stacked labels: ends often coincide (pushed out, or parallel against the wall)
-            for i, (xe, r) in enumerate(zip(x_end, d.itertuples(), strict=True)):
-                at = (xe, r.theta_deg)
-                dy = (6 + 10 * i) * (-1 if r.theta_deg > 60 else 1)  # stack away from the top edge
-                ax.annotate(f"trial {r.trial}", at, xytext=(6, dy), textcoords="offset points", fontsize=8, va="center")
         ax.set_xlim(-0.04 * length, length * 1.02)
         ax.set_ylim(-5, 95)
         ax.set_yticks([0, 15, 30, 45, 60, 75, 90])
         ax.set_xlabel(f"faulty robot position x (cm; 0 = home, {length:g} = face)")
-        ax.set_title(f"{_label(m)} ({len(d)} trials)")
+        ax.set_title(f"{policy_label(m)} ({len(d)} trials)")
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("faulty robot angle (deg; 0 = parallel)")
     handles: dict[str, Any] = {}
@@ -151,7 +122,24 @@ def fault_final(final: pd.DataFrame, *, tunnel_length_cm: float | None = None, t
             handles.setdefault(lab, h)
     fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncol=4, fontsize=8, frameon=False)
     fig.suptitle(title or "Final configuration of the faulty robot")
+    _label_trials(fig, axes, final, methods)
     return fig
+
+
+def _label_trials(fig: Figure, axes: np.ndarray, final: pd.DataFrame, methods: Sequence[str]) -> None:
+    """Name the trials at their end points: one label per cluster of ends closer than a marker
+    (ends often coincide: pushed out, or parallel against the wall), placed clear of the others."""
+    fig.canvas.draw()  # the final layout fixes the data-to-pixel scale the clusters are measured in
+    for ax, m in zip(axes, methods, strict=True):
+        d = final[final.method == m].sort_values("trial")
+        if len(d) > 10:
+            continue  # too many to name; the markers say enough
+        exited = d["exited"].astype(bool).to_numpy() if "exited" in d else np.zeros(len(d), bool)
+        ends = np.column_stack([np.where(exited, 0.0, d.x_cm), d.theta_deg])
+        groups = cluster_points(ax.transData.transform(ends), radius=6.0 * fig.dpi / 72.0)
+        trials = d.trial.to_numpy()
+        texts = [("trial " if len(g) == 1 else "trials ") + ", ".join(str(trials[i]) for i in g) for g in groups]
+        place_labels(ax, [tuple(ends[g[0]]) for g in groups], texts, fontsize=8)
 
 
 def space_time(trajectory: pd.DataFrame, fault_track: pd.DataFrame, *, duration_s: float | None = None) -> Figure:
@@ -184,7 +172,7 @@ def space_time(trajectory: pd.DataFrame, fault_track: pd.DataFrame, *, duration_
             xs = np.append(g.x_cm.to_numpy(float), g.x_cm.iloc[-1])
             ax.step(ts, xs, where="post", color="k", lw=2.5, label="faulty robot" if k == 0 else None)
         ax.set_ylabel("position x (cm; 0 = home)")
-        ax.set_title(_label(m))
+        ax.set_title(policy_label(m))
         ax.set_xlim(0, t_end / 60.0)
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("time (min)")
@@ -234,7 +222,7 @@ def contact_map(maps: pd.DataFrame, fault_x: pd.DataFrame | None = None, *, titl
 def p_value_hist(draws: pd.DataFrame, *, bins: int = 20, alpha: float = 0.05) -> Figure:
     """Histograms of within-method ANOVA p-values over random 3-trial draws, against the uniform density.
 
-    ``draws`` has columns ``method`` and ``p`` (as from :func:`acr_des.stats.anova_p_draws`
+    ``draws`` has columns ``method`` and ``p`` (as from :func:`acr_des.analysis.stats.anova_p_draws`
     with a method column added) and optionally ``kind`` (e.g. simulated trials vs a shuffled
     control), drawn as overlaid step histograms.
     """
@@ -250,13 +238,15 @@ def p_value_hist(draws: pd.DataFrame, *, bins: int = 20, alpha: float = 0.05) ->
         for i, kind in enumerate(kinds):
             p = d.loc[(d.method == m) & (d.kind == kind), "p"].dropna()
             share = 100 * (p < alpha).mean()
-            style = {"color": colors[_label(m)], "alpha": 0.55} if i == 0 else {"color": "0.25", "histtype": "step"}
+            style = (
+                {"color": colors[policy_label(m)], "alpha": 0.55} if i == 0 else {"color": "0.25", "histtype": "step"}
+            )
             ax.hist(p, bins=edges, density=True, lw=1.5, label=f"{kind}: {share:.1f}% < {alpha:g}", **style)
         ax.axhline(1.0, color="k", ls="--", lw=1, label="uniform (no trial effect)")
         ax.axvline(alpha, color="firebrick", lw=1, label=f"alpha = {alpha:g}")
         ax.set_xlim(0, 1)
         ax.set_xlabel("p-value of the one-way ANOVA across 3 trials")
-        ax.set_title(f"{_label(m)} ({len(p)} random 3-trial draws)")
+        ax.set_title(f"{policy_label(m)} ({len(p)} random 3-trial draws)")
         ax.grid(alpha=0.3)
         ax.legend(loc="upper right", fontsize=7.5)
     axes[0].set_ylabel("density")

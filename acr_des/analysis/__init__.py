@@ -1,0 +1,35 @@
+"""Statistics of replicate tables: DataFrames in, DataFrames out (in the manner of pingouin).
+
+Nothing in this subpackage imports the simulator (a test parses every module and enforces
+it): the tables come from ``Result`` / ``sweep.run`` with the labels added by the caller.
+
+Modules
+-------
+stats        the paper's ANOVA, bins of pellets, Welch, bootstrap, power (independent samples)
+paired       paired comparisons of policies run under the same seeds (t and Fieller intervals)
+means        group means with t intervals; where a curve of means peaks
+sensitivity  one-at-a-time sensitivity (the tornado table)
+recovery     recovery time after a failure, Kaplan-Meier and log-rank
+"""
+
+from __future__ import annotations
+
+from acr_des.analysis.means import group_means, mean_ci, peaks
+from acr_des.analysis.paired import fieller_interval, gains_over_baseline, paired_gain, paired_ratio
+from acr_des.analysis.recovery import kaplan_meier, logrank, moving_rate, recovery_times
+from acr_des.analysis.sensitivity import tornado_table
+
+__all__ = [
+    "fieller_interval",
+    "gains_over_baseline",
+    "group_means",
+    "kaplan_meier",
+    "logrank",
+    "mean_ci",
+    "moving_rate",
+    "paired_gain",
+    "paired_ratio",
+    "peaks",
+    "recovery_times",
+    "tornado_table",
+]

@@ -1,0 +1,69 @@
+"""The one palette: every policy keeps its colour and label in every figure.
+
+Baseline is orange and ACR teal; ACR with map sharing is purple. The two push ablations of
+ACR get colours next to ACR's: a dark teal (push at every contact) and a yellow-green (push
+with a fixed probability), so a reader sees them as ACR's kin and can still tell them apart.
+A policy not listed gets a colour from a fixed list chosen by a hash of its name, so it too
+keeps its colour from figure to figure.
+"""
+
+from __future__ import annotations
+
+import zlib
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+import pandas as pd
+
+POLICY_LABELS = {
+    "baseline": "Baseline",
+    "acr": "ACR",
+    "acr_share": "ACR + map sharing",
+    "push_always": "ACR, always push",
+    "push_fixed": "ACR, fixed push probability",
+}
+POLICY_COLORS = {
+    "baseline": "#d95f02",
+    "acr": "#1b9e77",
+    "acr_share": "#7570b3",
+    "push_always": "#08513c",
+    "push_fixed": "#8fbf26",
+}
+POLICY_ORDER = tuple(POLICY_LABELS)
+_SPARE_COLORS = ("#e7298a", "#a6761d", "#e6ab02", "#666666", "#1f78b4", "#b15928")
+
+STATE_COLORS = {"going_to_dig": "#1f78b4", "digging": "#6a3d9a", "going_home": "#33a02c", "resting": "#b2b2b2"}
+SEQUENCE_CMAP = "viridis"
+DIVERGING_CMAP = "RdBu"
+
+
+def policy_color(policy: Any) -> str:
+    """The colour of ``policy`` (a hex string), the same in every figure."""
+    name = str(policy)
+    if name in POLICY_COLORS:
+        return POLICY_COLORS[name]
+    return _SPARE_COLORS[zlib.crc32(name.encode()) % len(_SPARE_COLORS)]
+
+
+def policy_label(policy: Any) -> str:
+    """The display name of ``policy``."""
+    return POLICY_LABELS.get(str(policy), str(policy))
+
+
+def ordered_levels(values: Iterable[Any], preferred: Iterable[Any]) -> list[Any]:
+    """The distinct ``values``: those in ``preferred`` first, in its order, then the rest sorted."""
+    present = set(values)
+    known = [v for v in dict.fromkeys(preferred) if v in present]
+    return known + sorted(present - set(known), key=str)
+
+
+def ordered_policies(values: Iterable[Any]) -> list[Any]:
+    """The distinct policies in ``values``, in the palette's order (Baseline, ACR, its variants, others)."""
+    return ordered_levels(values, POLICY_ORDER)
+
+
+def need_columns(df: pd.DataFrame, cols: Sequence[str], what: str) -> None:
+    """Raise ``ValueError`` naming the plot (``what``) and every column of ``cols`` missing from ``df``."""
+    missing = [c for c in cols if c not in df.columns]
+    if missing:
+        raise ValueError(f"{what}: missing column(s) {', '.join(missing)}")
