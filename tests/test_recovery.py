@@ -111,6 +111,34 @@ def test_kaplan_meier_product_limit_by_hand():
     assert km.median_s.iloc[0] == pytest.approx(2.0)
 
 
+def test_kaplan_meier_table_and_greenwood_band_by_hand():
+    df = pd.DataFrame(
+        {
+            "g": "a",
+            "recovery_s": [1.0, 2.0, 2.0, 3.0, 4.0, 5.0],
+            "recovered": [True, False, True, True, False, True],
+            "defined": True,
+        }
+    )
+    km = kaplan_meier(df, "g")
+    # (at risk, events) at t = 1, 2, 3, 4, 5: (6, 1), (5, 1), (3, 1), (2, 0), (1, 1)
+    table = [(6, 1), (5, 1), (3, 1), (2, 0), (1, 1)]
+    assert km.time_s.tolist() == [0.0, 1.0, 2.0, 3.0, 4.0, 5.0]
+    assert km.at_risk.tolist() == [6, 6, 5, 3, 2, 1]
+    s_t, var, z = 1.0, 0.0, 1.959963984540054
+    for row, (n, d) in zip(km.iloc[1:].itertuples(), table, strict=True):
+        s_t *= 1 - d / n
+        assert row.survival == pytest.approx(s_t, rel=1e-12)
+        if not 0 < s_t < 1:
+            continue
+        var += d / (n * (n - d))  # Greenwood's sum
+        # exponential Greenwood: a symmetric interval for log(-log S), mapped back
+        c, se = math.log(-math.log(s_t)), math.sqrt(var) / abs(math.log(s_t))
+        assert row.ci_lower == pytest.approx(math.exp(-math.exp(c + z * se)), rel=1e-9)
+        assert row.ci_upper == pytest.approx(math.exp(-math.exp(c - z * se)), rel=1e-9)
+    assert km.survival.iloc[-1] == 0.0 and km.median_s.iloc[0] == 3.0 and (km.n == 6).all()
+
+
 def _logrank_by_hand(t_a, t_b):
     """Two-sample log-rank chi-square with every time an event (no ties across groups)."""
     times = sorted(set(t_a) | set(t_b))

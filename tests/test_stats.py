@@ -65,16 +65,16 @@ def test_vectorised_f_oneway_matches_scipy() -> None:
     assert np.isnan(st.f_oneway_p(vals)[0])
 
 
-def test_icc_separates_trial_effect_from_none() -> None:
-    rng = np.random.default_rng(4)
-    trial = np.repeat(np.arange(40), 10)
-    noise = rng.normal(size=len(trial))
-    shifted = noise + 2.0 * rng.normal(size=40)[trial]
-    none = st.one_way_anova(pd.DataFrame({"t": trial, "y": noise}), "y", "t").iloc[0]
-    strong = st.one_way_anova(pd.DataFrame({"t": trial, "y": shifted}), "y", "t").iloc[0]
-    # population ICC 0 and 4 / 5; the sd of the estimate at 40 groups of 10 is about 0.05 and 0.06
-    assert abs(none.icc1) < 0.15
-    assert 0.6 < strong.icc1 < 0.95
+def test_icc_and_effect_size_by_hand() -> None:
+    # groups (1, 3), (4, 6), (8, 10): means 2, 5, 9, grand mean 16/3
+    # SS_between = 2 * (100 + 1 + 121) / 9 = 148/3 on 2 df -> MS_b = 74/3; SS_within = 6 on 3 df -> MS_w = 2
+    df = pd.DataFrame({"t": [0, 0, 1, 1, 2, 2], "y": [1.0, 3.0, 4.0, 6.0, 8.0, 10.0]})
+    r = st.one_way_anova(df, "y", "t").iloc[0]
+    assert (r.ss_between, r.ss_within) == pytest.approx((148 / 3, 6.0), rel=1e-12)
+    assert r.F == pytest.approx(37 / 3, rel=1e-12)
+    assert r.np2 == pytest.approx((148 / 3) / (148 / 3 + 6), rel=1e-12)
+    # ICC(1) = (MS_b - MS_w) / (MS_b + (n0 - 1) MS_w) with n0 = 2: (68/3) / (80/3)
+    assert r.icc1 == pytest.approx(0.85, rel=1e-12)
 
 
 def test_pellets_per_bin_counts_every_deposit_and_empty_trials() -> None:
@@ -120,7 +120,19 @@ def test_welch_matches_scipy_and_effect_sizes() -> None:
     assert got.dof == pytest.approx(ref.df, rel=1e-10)
     pooled = math.sqrt((7 * xa.var() + 12 * xb.var()) / 19)
     assert got.cohen_d == pytest.approx((xb.mean() - xa.mean()) / pooled, rel=1e-10)
-    assert abs(got.hedges_g) < abs(got.cohen_d)
+    assert got.hedges_g == pytest.approx(got.cohen_d * (1 - 3 / (4 * 21 - 9)), rel=1e-12)
+
+
+def test_cohen_d_and_hedges_g_exact() -> None:
+    # a = 1..4 (mean 2.5, var 5/3), b = 3, 5, 7, 9 (mean 6, var 20/3): pooled var 25/6, so
+    # d = 3.5 / (5 / sqrt 6) = 0.7 sqrt 6 and g = d (1 - 3 / (4 * 8 - 9)) = 14 sqrt 6 / 23
+    df = pd.DataFrame({"m": ["a"] * 4 + ["b"] * 4, "y": [1.0, 2, 3, 4, 3, 5, 7, 9]})
+    got = st.welch_ttest(df, "y", "m", "a", "b").iloc[0]
+    assert got.cohen_d == pytest.approx(0.7 * math.sqrt(6), rel=1e-12)
+    assert got.hedges_g == pytest.approx(14 * math.sqrt(6) / 23, rel=1e-12)
+    # Welch by hand: se^2 = 5/12 + 20/12 = 25/12, T = 3.5 / sqrt(25/12); df = (25/12)^2 / ((5/12)^2 + (20/12)^2) / 3
+    assert got["T"] == pytest.approx(3.5 / math.sqrt(25 / 12), rel=1e-12)
+    assert got.dof == pytest.approx(3 * 625 / 425, rel=1e-12)
 
 
 def test_two_way_anova_balanced_sums_of_squares() -> None:
@@ -145,12 +157,18 @@ def test_two_way_anova_balanced_sums_of_squares() -> None:
     assert out.ddof.tolist() == [1, 3, 3, df_res]
 
 
-def test_bootstrap_ratio() -> None:
-    df = pd.DataFrame({"m": ["x"] * 6 + ["y"] * 6, "v": [10, 12, 14, 9, 11, 16, 5, 6, 7, 4, 6, 8]})
-    one = st.bootstrap_ratio(df, "v", "m", "x", "y", n_boot=3000, seed=1).iloc[0]
-    assert one.ratio == pytest.approx(72 / 36)
-    assert one.ci_low < one.ratio < one.ci_high
-    assert one.equals(st.bootstrap_ratio(df, "v", "m", "x", "y", n_boot=3000, seed=1).iloc[0])
+def test_bootstrap_ratio_exact_percentiles() -> None:
+    # numerator (0, 3, 9) over a constant 3: a resampled mean is 0 or 9 with probability 1/27
+    # each (3.7% > 2.5%), so the percentile bounds are exactly 0 / 3 and 9 / 3
+    df = pd.DataFrame({"m": ["x"] * 3 + ["y"] * 2, "v": [0.0, 3.0, 9.0, 3.0, 3.0]})
+    one = st.bootstrap_ratio(df, "v", "m", "x", "y", n_boot=4000, seed=1).iloc[0]
+    assert (one.ratio, one.ci_low, one.ci_high, one.n_boot) == (4 / 3, 0.0, 3.0, 4000)
+    assert (one.n_num, one.n_den) == (3, 2)
+    # the denominator is resampled too: (1, 3) gives means 1, 2, 3 with probability 1/4, 1/2, 1/4
+    den = pd.DataFrame({"m": ["x", "x", "y", "y"], "v": [6.0, 6.0, 1.0, 3.0]})
+    two = st.bootstrap_ratio(den, "v", "m", "x", "y", n_boot=4000, seed=2).iloc[0]
+    assert (two.ratio, two.ci_low, two.ci_high) == (3.0, 2.0, 6.0)
+    assert one.equals(st.bootstrap_ratio(df, "v", "m", "x", "y", n_boot=4000, seed=1).iloc[0])
     flat = pd.DataFrame({"m": ["x", "x", "y", "y"], "v": [6, 6, 3, 3]})
     f = st.bootstrap_ratio(flat, "v", "m", "x", "y", n_boot=200).iloc[0]
     assert (f.ratio, f.ci_low, f.ci_high) == (2.0, 2.0, 2.0)

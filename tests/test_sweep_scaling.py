@@ -12,8 +12,10 @@ import matplotlib
 
 matplotlib.use("Agg")
 
+import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
+from scipy import stats as sps  # noqa: E402
 
 from acr_des.plots import scaling as plots_scaling  # noqa: E402
 
@@ -75,7 +77,20 @@ def test_study_writes_tidy_tables_figures_and_provenance(small_run):
     assert len(cond) == 2 * 2 * 2 * 2 and (cond.n == 3).all()
     gain = pd.read_csv(out / "gain.csv")
     assert len(gain) == 2 * 2 * 2
-    assert ((gain.ci_low <= gain.ratio) & (gain.ratio <= gain.ci_high) | gain.ratio.isna()).all()
+    assert gain.policy.eq("acr").all() and gain.reference.eq("baseline").all() and (gain.n == 3).all()
+    # the interval is paired (Fieller): at each bound the paired t-test of acr - R * baseline
+    # over the replicates of that row sits exactly at p = 0.05
+    bounded = 0
+    for r in gain.itertuples():
+        g = reps[(reps.tunnel == r.tunnel) & (reps.fault == r.fault) & (reps.n_robots == r.n_robots)]
+        ref = g[g.policy == "baseline"].sort_values("replicate").total_pellets.to_numpy(float)
+        pol = g[g.policy == "acr"].sort_values("replicate").total_pellets.to_numpy(float)
+        assert r.ratio == pytest.approx(pol.mean() / ref.mean(), rel=1e-12)
+        if np.isfinite(r.ci_low) and r.ci_low < r.ci_high:
+            bounded += 1
+            for bound in (r.ci_low, r.ci_high):
+                assert sps.ttest_1samp(pol - bound * ref, 0.0).pvalue == pytest.approx(0.05, rel=1e-6)
+    assert bounded > 0
     prov = json.loads((out / "provenance.json").read_text())
     assert prov["root_seed"] == 0 and prov["n_robots"] == [3, 12] and len(prov["design"]) == 8
 
