@@ -1,7 +1,7 @@
 """The one palette: every policy keeps its colour and label in every figure.
 
 Baseline is orange and ACR teal; ACR with map sharing is purple. The two push ablations of
-ACR get colours next to ACR's: a dark teal (push at every contact) and a yellow-green (push
+ACR get colours next to ACR's: a dark teal (push at every contact) and a light teal (push
 with a fixed probability), so a reader sees them as ACR's kin and can still tell them apart.
 A policy not listed gets a colour from a fixed list chosen by a hash of its name, so it too
 keeps its colour from figure to figure.
@@ -27,7 +27,7 @@ POLICY_COLORS = {
     "acr": "#1b9e77",
     "acr_share": "#7570b3",
     "push_always": "#08513c",
-    "push_fixed": "#8fbf26",
+    "push_fixed": "#66c2a5",
 }
 POLICY_ORDER = tuple(POLICY_LABELS)
 _SPARE_COLORS = ("#e7298a", "#a6761d", "#e6ab02", "#666666", "#1f78b4", "#b15928")

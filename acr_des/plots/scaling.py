@@ -140,6 +140,7 @@ def blocked_vs_n(conditions: pd.DataFrame) -> Figure:
     )
     for ax in fig.axes:
         ax.yaxis.set_major_formatter(plt.FuncFormatter(lambda v, _: f"{100 * v:.0f}%"))
+    fig.tight_layout(rect=(0, 0.07, 1, 0.97))  # again: the percent labels are wider than the numbers
     return fig
 
 

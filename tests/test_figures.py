@@ -1,0 +1,326 @@
+"""Every figure function on small synthetic frames: nothing clipped, labels apart, one palette."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+from collections.abc import Callable  # noqa: E402
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import pytest  # noqa: E402
+from matplotlib.colors import to_hex  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.text import Text  # noqa: E402
+from matplotlib.transforms import Bbox  # noqa: E402
+
+from acr_des import plots  # noqa: E402
+from acr_des.plots.palette import POLICY_COLORS, policy_color  # noqa: E402
+
+POLICIES = ["baseline", "acr", "acr_share", "push_always", "push_fixed"]
+LONG = "a title long enough to run past the edge of the figure if nobody wrapped it, " * 2
+
+
+@pytest.fixture(autouse=True)
+def _close() -> None:
+    yield
+    plt.close("all")
+
+
+def _cum() -> pd.DataFrame:
+    t = np.arange(0.0, 1801.0, 300.0)
+    return pd.concat(
+        [pd.DataFrame({"method": m, "trial": k, "time_s": t, "pellets": np.arange(len(t)) * (k + f)})
+         for f, m in enumerate(["baseline", "acr"], 1) for k in range(3)]
+    )  # fmt: skip
+
+
+def _final() -> pd.DataFrame:
+    # five trials of ACR end at the same place (pushed out) and two close together at the wall
+    return pd.DataFrame(
+        {
+            "method": ["baseline"] * 4 + ["acr"] * 7,
+            "trial": [0, 1, 2, 3, 0, 1, 2, 3, 4, 5, 6],
+            "x0_cm": 150.0,
+            "theta0_deg": 90.0,
+            "x_cm": [190.0, 188.0, 150.0, 290.0, -3.0, -3.0, -3.0, -3.0, -3.0, 80.0, 82.0],
+            "theta_deg": [85.0, 86.0, 90.0, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0],
+            "exited": [False] * 4 + [True] * 5 + [False] * 2,
+        }
+    )
+
+
+def _space_time() -> tuple[pd.DataFrame, pd.DataFrame]:
+    t = np.arange(0.0, 61.0, 1.0)
+    traj = pd.concat(
+        [pd.DataFrame({"method": m, "time_s": t, "robot": r, "x_cm": (t * (r + 1)) % 300, "state": "going_to_dig"})
+         for m in ("baseline", "acr") for r in range(3)]
+    )  # fmt: skip
+    track = pd.DataFrame({"method": ["baseline", "acr", "acr"], "time_s": [0.0, 0.0, 30.0], "x_cm": [150.0] * 3})
+    return traj, track
+
+
+def _maps() -> pd.DataFrame:
+    x = np.arange(2.0, 300.0, 4.0)
+    maps = pd.concat(
+        [pd.DataFrame({"time_s": t, "x_cm": x, "c_r": np.exp(-(((x - 150) / 8) ** 2)) * t / 60, "c_w": 0.1})
+         for t in (60.0, 120.0)]
+    )  # fmt: skip
+    return maps.assign(r_c=1 / (1 + np.exp(maps.c_w - maps.c_r)))
+
+
+def _cells() -> pd.DataFrame:
+    rows = []
+    for pol in ("acr", "acr_share"):
+        for i, x in enumerate((20.0, 150.0, 280.0)):
+            for j, th in enumerate((0.0, 45.0, 90.0)):
+                ratio = 0.8 + 0.1 * (i + j)
+                rows.append({"policy": pol, "x_cm": x, "theta_deg": th, "ratio": ratio, "n": 20 + i,
+                             "diff_lo": ratio - 1.05, "diff_hi": ratio - 0.95})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def _km() -> pd.DataFrame:
+    rows = []
+    for zone in ("home", "middle", "face"):
+        for k in (1, 2):
+            for pol, rate in (("baseline", 1.0), ("acr", 1.5), ("acr_share", 2.0)):
+                t = np.array([0.0, 60.0, 120.0, 300.0, 600.0, 900.0])
+                s = np.exp(-rate * t / 600)
+                rows.append(pd.DataFrame({"zone": zone, "k": k, "policy": pol, "time_s": t, "survival": s,
+                                          "ci_lower": s * 0.8, "ci_upper": np.minimum(s * 1.2, 1), "n": 20,
+                                          "median_s": 300.0}))  # fmt: skip
+    return pd.concat(rows, ignore_index=True)
+
+
+def _tornado() -> pd.DataFrame:
+    return pd.DataFrame(
+        {
+            "parameter": ["contact-type misread probability", "w_r, robot-contact likelihood", "dC, decay (s)"],
+            "low_level": [0.0, 0.5, 2.0],
+            "low": [9.9, 9.1, 10.7],
+            "high_level": [0.5, 1.0, 60.0],
+            "high": [12.9, 11.9, 11.6],
+            "at_default": [11.0, 11.6, 11.3],
+            "min": [9.9, 9.1, 10.7],
+            "max": [12.9, 11.9, 11.7],
+        }
+    )
+
+
+def _oat() -> pd.DataFrame:
+    rows = []
+    for name in ("a", "b", "c", "d", "e"):
+        for pol in ("baseline", "acr"):
+            for lv in (0.0, 0.5, 1.0):
+                rows.append({"parameter": name, "level": lv, "policy": pol, "mean": 10 + lv, "ci": 0.5, "default": 0.5})
+    return pd.DataFrame(rows)
+
+
+def _sobol() -> pd.DataFrame:
+    names = ["contact-type misread probability", "W, contact weight", "w_r, robot-contact likelihood"]
+    return pd.DataFrame({"parameter": names, "S1": [0.1, -0.02, 0.07], "S1_conf": [0.2, 0.15, 0.17],
+                         "ST": [0.97, 0.63, 0.62], "ST_conf": [0.25, 0.2, 0.2]})  # fmt: skip
+
+
+def _crowding() -> tuple[pd.DataFrame, pd.DataFrame]:
+    means, gains = [], []
+    for pol in ("baseline", "acr", "acr_share"):
+        for fault in ("faulty robot", "no fault"):
+            for n in (2, 4, 8, 12):
+                means.append({"n_robots": n, "policy": pol, "fault": fault, "mean": 10 + n, "ci": 1.0})
+                if pol != "baseline":
+                    gains.append({"n_robots": n, "policy": pol, "fault": fault, "ratio": 1.1, "ratio_lo": 1.0,
+                                  "ratio_hi": 1.2})  # fmt: skip
+    return pd.DataFrame(means), pd.DataFrame(gains)
+
+
+def _rates() -> pd.DataFrame:
+    t = np.arange(300.0, 1801.0, 30.0)
+    return pd.concat(
+        [pd.DataFrame({"zone": z, "policy": p, "time_s": t, "rate_min": 0.5 + 0.1 * i})
+         for z in ("home", "face") for i, p in enumerate(("baseline", "acr", "push_always"))]
+    )  # fmt: skip
+
+
+def _conditions() -> pd.DataFrame:
+    rows = []
+    for tunnel in ("fixed", "grown"):
+        for fault in (True, False):
+            for pol in ("baseline", "acr"):
+                for n in (3, 10, 30, 100):
+                    row = {"tunnel": tunnel, "fault": fault, "policy": pol, "n_robots": n,
+                           "tunnel_length_cm": 300.0 if tunnel == "fixed" else 300.0 * (n / 3) ** 0.5}  # fmt: skip
+                    for m in ("pellets_per_min", "pellets_per_min_per_robot", "blocked_fraction_active",
+                              "wall_s", "n_events"):  # fmt: skip
+                        row[f"{m}_mean"], row[f"{m}_ci"] = 0.1 * n + 1, 0.05
+                    rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _gain() -> pd.DataFrame:
+    c = _conditions()
+    g = c[c.policy == "acr"][["tunnel", "fault", "n_robots", "tunnel_length_cm"]].copy()
+    return g.assign(policy="acr", ratio=1.1, ci_low=0.9, ci_high=1.3)
+
+
+FIGURES: dict[str, Callable[[], Figure]] = {
+    "cumulative_pellets": lambda: plots.cumulative_pellets(_cum()),
+    "fault_final": lambda: plots.fault_final(_final(), tunnel_length_cm=300.0),
+    "space_time": lambda: plots.space_time(*_space_time(), duration_s=60.0),
+    "contact_map": lambda: plots.contact_map(_maps(), pd.DataFrame({"time_s": [60.0, 120.0], "x_cm": [150.0] * 2})),
+    "p_value_hist": lambda: plots.p_value_hist(
+        pd.DataFrame({"method": np.repeat(["baseline", "acr"], 50), "p": np.linspace(0, 1, 100)})
+    ),
+    "heatmaps": lambda: plots.heatmaps(
+        _cells(),
+        x="x_cm",
+        y="theta_deg",
+        value="ratio",
+        facet="policy",
+        xlabel="x (cm)",
+        ylabel="angle (deg)",
+        cbar_label="ratio to Baseline",
+        ratio=True,
+        fmt="{:.2f}",
+        suptitle="Gain",
+        interval=("diff_lo", "diff_hi"),
+    ),  # fmt: skip
+    "km_curves": lambda: plots.km_curves(_km(), row="k", col="zone"),
+    "tornado": lambda: plots.tornado(_tornado(), value_label="pellets at 30 min", title=LONG),
+    "oat_curves": lambda: plots.oat_curves(_oat(), value="mean", value_label="pellets", labels={}),
+    "sobol_bars": lambda: plots.sobol_bars(_sobol(), title=LONG + "\n(N = 128, 4 replicates per point)"),
+    "crowding": lambda: plots.crowding(*_crowding()),
+    "rate_traces": lambda: plots.rate_traces(_rates(), facet="zone", failure_s=600.0),
+    "pellets_vs_n": lambda: plots.pellets_vs_n(_conditions()),
+    "blocked_vs_n": lambda: plots.blocked_vs_n(_conditions()),
+    "wall_time_vs_n": lambda: plots.wall_time_vs_n(_conditions()),
+    "gain_vs_n": lambda: plots.gain_vs_n(_gain()),
+}
+
+
+def _drawn_texts(fig: Figure) -> list[Text]:
+    """Every non-empty visible text the figure draws (tick labels only for ticks in view)."""
+    texts = [t for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip()]
+    hidden = {id(t) for ax in fig.axes if not ax.get_visible() for t in ax.findobj(Text)}
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            lo, hi = sorted(axis.get_view_interval())
+            for tick in axis.get_major_ticks() + axis.get_minor_ticks():
+                if not lo - 1e-9 * abs(hi - lo) <= tick.get_loc() <= hi + 1e-9 * abs(hi - lo):
+                    hidden |= {id(tick.label1), id(tick.label2)}
+    return [t for t in texts if id(t) not in hidden]
+
+
+def _inside(box: Bbox, frame: Bbox, tol: float = 1.0) -> bool:
+    lo_ok = box.x0 >= frame.x0 - tol and box.y0 >= frame.y0 - tol
+    return lo_ok and box.x1 <= frame.x1 + tol and box.y1 <= frame.y1 + tol
+
+
+@pytest.mark.parametrize("name", list(FIGURES))
+def test_no_text_is_clipped(name: str) -> None:
+    fig = FIGURES[name]()
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    canvas = fig.bbox
+    texts = _drawn_texts(fig)
+    assert texts, "a figure with no text at all"
+    out = [f"{t.get_text()[:40]!r} at {t.get_window_extent(renderer).bounds}" for t in texts
+           if not _inside(t.get_window_extent(renderer), canvas)]  # fmt: skip
+    assert not out, f"{name}: text outside the {canvas.bounds} canvas: {out}"
+
+
+def _overlap(a: Bbox, b: Bbox) -> bool:
+    return min(a.x1, b.x1) - max(a.x0, b.x0) > 0.5 and min(a.y1, b.y1) - max(a.y0, b.y0) > 0.5
+
+
+def test_trial_labels_do_not_overlap_and_name_every_trial() -> None:
+    fig = plots.fault_final(_final(), tunnel_length_cm=300.0)
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    for ax, n_trials in zip(fig.axes, (4, 7), strict=True):
+        labels = [t for t in ax.texts if t.get_text().startswith("trial")]
+        named = sorted(int(s) for t in labels for s in t.get_text().split(" ", 1)[1].split(", "))
+        assert named == list(range(n_trials))
+        boxes = [t.get_window_extent(renderer) for t in labels]
+        frame = ax.get_window_extent(renderer)
+        for i, a in enumerate(boxes):
+            assert _inside(a, frame), labels[i].get_text()
+            for j in range(i):
+                assert not _overlap(a, boxes[j]), (labels[i].get_text(), labels[j].get_text())
+    acr = [t.get_text() for t in fig.axes[1].texts if t.get_text().startswith("trial")]
+    assert "trials 0, 1, 2, 3, 4" in acr, "coincident ends share one label"
+
+
+def test_km_legend_sits_outside_every_panel() -> None:
+    fig = plots.km_curves(_km(), row="k", col="zone")
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    assert all(ax.get_legend() is None for ax in fig.axes)
+    (legend,) = fig.legends
+    box = legend.get_window_extent(renderer)
+    assert not any(_overlap(box, ax.get_window_extent(renderer)) for ax in fig.axes)
+    assert [t.get_text() for t in legend.get_texts()] == ["Baseline", "ACR", "ACR + map sharing"]
+    assert fig.axes[0].get_title() == "k = 1 | zone = home | n = 20 each"
+
+
+def _policy_of(label: str) -> str | None:
+    """The policy whose display name starts ``label`` (the longest such name), if any."""
+    names = {plots.policy_label(p): p for p in POLICIES}
+    hits = [n for n in names if label == n or label.startswith(n + ",") or label.startswith(n + " ")]
+    return names[max(hits, key=len)] if hits else None
+
+
+def _line_colors(fig: Figure) -> dict[str, set[str]]:
+    """Policy -> colours of the lines and error bars drawn under a label naming it."""
+    out: dict[str, set[str]] = {}
+    for ax in fig.axes:
+        drawn = [(line.get_label(), line.get_color()) for line in ax.get_lines()]
+        drawn += [(c.get_label(), c.lines[0].get_color()) for c in ax.containers if hasattr(c, "lines")]
+        for label, color in drawn:
+            pol = _policy_of(str(label))
+            if pol is not None:
+                out.setdefault(pol, set()).add(to_hex(color))
+    return out
+
+
+@pytest.mark.parametrize("name", ["km_curves", "crowding", "rate_traces", "oat_curves"])
+def test_every_policy_keeps_its_palette_colour(name: str) -> None:
+    seen = _line_colors(FIGURES[name]())
+    assert len(seen) >= 2, (name, seen)
+    for pol, c in seen.items():
+        assert c == {POLICY_COLORS[pol]}, (name, pol, c)
+
+
+def test_palette_is_one_and_tells_the_policies_apart() -> None:
+    assert set(POLICIES) <= set(POLICY_COLORS)
+    rgb = {p: np.array(matplotlib.colors.to_rgb(POLICY_COLORS[p])) for p in POLICIES}
+    for i, a in enumerate(POLICIES):
+        for b in POLICIES[:i]:
+            assert np.linalg.norm(rgb[a] - rgb[b]) > 0.25, (a, b)
+    # the push ablations are ACR's kin: nearer to ACR than to Baseline
+    for p in ("push_always", "push_fixed"):
+        assert np.linalg.norm(rgb[p] - rgb["acr"]) < np.linalg.norm(rgb[p] - rgb["baseline"])
+    assert policy_color("someone_new") == policy_color("someone_new") not in POLICY_COLORS.values()
+    # the same colour in the figures of the paper's experiment
+    fig = plots.cumulative_pellets(_cum())
+    assert {to_hex(line.get_color()) for line in fig.axes[0].get_lines()[:2]} == {
+        POLICY_COLORS["baseline"],
+        POLICY_COLORS["acr"],
+    }
+
+
+def test_heatmap_annotates_n_and_marks_intervals_that_exclude_the_null() -> None:
+    fig = FIGURES["heatmaps"]()
+    ax = fig.axes[0]
+    texts = [t.get_text() for t in ax.texts]
+    assert len(texts) == 9 and all("\nn=" in s for s in texts)
+    assert texts[0] == "0.80*\nn=20"  # ratio 0.8: its difference interval (-0.25, -0.15) excludes 0
+    starred = sorted(s.split("\n")[0] for s in texts if "*" in s)
+    # ratios 0.8 + 0.1 (i + j): the interval (r - 1.05, r - 0.95) excludes 0 unless r = 1.0
+    assert starred == ["0.80*", "0.90*", "0.90*", "1.10*", "1.10*", "1.20*"]
+    assert len(ax.patches) == 6, "one frame per marked cell"
+    assert any("interval excludes 0" in t.get_text() for t in fig.texts)
