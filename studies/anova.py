@@ -31,7 +31,8 @@ import pandas as pd
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _runs  # noqa: E402  (sets the Agg backend)
 
-from acr_des import Params, plots, stats  # noqa: E402
+from acr_des import Params, plots  # noqa: E402
+from acr_des.analysis import stats  # noqa: E402
 from acr_des.experiment import SUMMARY_DOC  # noqa: E402
 
 POLICIES = ("baseline", "acr")

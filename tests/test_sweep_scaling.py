@@ -17,7 +17,7 @@ import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 from scipy import stats as sps  # noqa: E402
 
-from acr_des import plots_scaling  # noqa: E402
+from acr_des.plots import scaling as plots_scaling  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 SCRIPT = ROOT / "studies" / "scaling.py"
@@ -87,10 +87,20 @@ def test_study_writes_tidy_tables_figures_and_provenance(small_run):
     # gain.csv: the ratio of mean total pellets ACR / Baseline per condition
     gain = pd.read_csv(out / "gain.csv")
     assert len(gain) == 2 * 2 * 2
-    tot = reps.groupby(["tunnel", "fault", "n_robots", "policy"]).total_pellets.mean().unstack("policy")
-    want = (tot.acr / tot.baseline).rename("ratio")
-    got = gain.set_index(["tunnel", "fault", "n_robots"]).ratio.loc[want.index]
-    np.testing.assert_allclose(got, want, rtol=1e-12)
+    assert gain.policy.eq("acr").all() and gain.reference.eq("baseline").all() and (gain.n == 3).all()
+    # the interval is paired (Fieller): at each bound the paired t-test of acr - R * baseline
+    # over the replicates of that row sits exactly at p = 0.05
+    bounded = 0
+    for r in gain.itertuples():
+        g = reps[(reps.tunnel == r.tunnel) & (reps.fault == r.fault) & (reps.n_robots == r.n_robots)]
+        ref = g[g.policy == "baseline"].sort_values("replicate").total_pellets.to_numpy(float)
+        pol = g[g.policy == "acr"].sort_values("replicate").total_pellets.to_numpy(float)
+        assert r.ratio == pytest.approx(pol.mean() / ref.mean(), rel=1e-12)
+        if np.isfinite(r.ci_low) and r.ci_low < r.ci_high:
+            bounded += 1
+            for bound in (r.ci_low, r.ci_high):
+                assert sps.ttest_1samp(pol - bound * ref, 0.0).pvalue == pytest.approx(0.05, rel=1e-6)
+    assert bounded > 0
     prov = json.loads((out / "provenance.json").read_text())
     assert prov["kind"] == "study:scaling" and prov["seed"] == 0
     assert prov["details"]["n_robots"] == [3, 12] and len(prov["details"]["design"]) == 8
