@@ -11,43 +11,17 @@ import math
 import os
 import shutil
 import sys
-import tomllib
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from acr_des import __version__, jsonio
-from acr_des.params import ParamError, Params, describe_fields, scenario_description, scenario_names
-
-# subcommand name -> (configure parser, handler); other modules register theirs here
-SUBCOMMANDS: dict[str, tuple[Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]] = {}
-
-
-class CliError(Exception):
-    """A user error to print as one line with exit code 2."""
-
-
-def parse_value(text: str) -> Any:
-    """A --set value as TOML would read it (numbers, booleans, lists, tables), else a string."""
-    try:
-        return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        return text
-
-
-def parse_sets(items: Sequence[str]) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for item in items:
-        key, sep, value = item.partition("=")
-        if not sep or not key.strip():
-            raise CliError(f"--set {item!r}: expected key=value, e.g. --set reversal_probability=0.5")
-        out[key.strip()] = parse_value(value.strip())
-    return out
+from acr_des import __version__, jsonio, provenance, sweep_cli
+from acr_des.design import parse_sets, parse_value, resolve_scenario  # noqa: F401  (parse_* used by callers)
+from acr_des.errors import AcrError, CliError
+from acr_des.params import Params, describe_fields, scenario_description, scenario_names
 
 
 def build_params(scenario: str, policy: str | None, sets: Sequence[str]) -> Params:
-    from acr_des.design import resolve_scenario
-
     p = resolve_scenario(scenario)
     overrides = parse_sets(sets)
     if policy is not None:
@@ -123,7 +97,7 @@ def check_run_out(out: Path) -> None:
         raise CliError(f"--out {out}: the folder is not empty (it would mix two runs): choose a new or empty folder")
 
 
-def write_run(res: Any, out: Path) -> None:
+def write_run(res: Any, out: Path, command: Sequence[str]) -> None:
     """Write tables, summary.json and provenance.json into a temporary folder, then rename it to ``out``:
     ``out`` holds one whole run or nothing (a full disk leaves no partial folder)."""
     check_run_out(out)
@@ -134,7 +108,15 @@ def write_run(res: Any, out: Path) -> None:
         for name, df in res.tables().items():
             df.to_parquet(tmp / f"{name}.parquet", index=False)
         (tmp / "summary.json").write_text(jsonio.dumps(res.summary, indent=2) + "\n")
-        (tmp / "provenance.json").write_text(jsonio.dumps(res.provenance, indent=2) + "\n")
+        prov = provenance.record(
+            "run",
+            params=res.params,
+            seed=res.seed,
+            seed_rule=res.provenance["seed_rule"],
+            command=command,
+            details={"wall_s": res.summary["wall_s"]},
+        )
+        provenance.write(tmp / "provenance.json", prov)
         if out.is_dir():
             out.rmdir()  # empty (checked above): the rename replaces it
         os.replace(tmp, out)
@@ -151,7 +133,7 @@ def cmd_run(a: argparse.Namespace) -> int:
         check_run_out(Path(a.out))
     res = run_replicate(p, seed=a.seed)
     if a.out:
-        write_run(res, Path(a.out))
+        write_run(res, Path(a.out), a.command)
     if a.json:
         print(jsonio.dumps(res.summary))
     else:
@@ -213,9 +195,6 @@ def cmd_animate(a: argparse.Namespace) -> int:
     return 0
 
 
-SUBCOMMANDS["animate"] = (_configure_animate, cmd_animate)
-
-
 class _OneLineParser(argparse.ArgumentParser):
     """argparse, but a usage error is one line (the CLI's promise), still with exit code 2."""
 
@@ -245,28 +224,22 @@ def make_parser() -> argparse.ArgumentParser:
     sub.add_parser("params", help="list every parameter with unit, range, source and meaning").set_defaults(
         func=cmd_params
     )
-    for name, (configure, handler) in SUBCOMMANDS.items():
-        sp = sub.add_parser(name, help=(configure.__doc__ or "").strip().split("\n")[0] or None)
-        configure(sp)
-        sp.set_defaults(func=handler)
+    sw = sub.add_parser("sweep", help=(sweep_cli.configure.__doc__ or "").strip().split("\n")[0] or None)
+    sweep_cli.configure(sw)
+    sw.set_defaults(func=sweep_cli.handle)
+    an = sub.add_parser("animate", help="run one replicate and write its animated top view (HTML, GIF or MP4)")
+    _configure_animate(an)
+    an.set_defaults(func=cmd_animate)
     return ap
 
 
-def _register_optional() -> None:
-    """Subcommands living in other modules (the sweep layer) add themselves if present."""
-    try:
-        from acr_des import sweep_cli  # noqa: F401
-    except ImportError:
-        pass
-
-
 def main(argv: Sequence[str] | None = None) -> int:
-    _register_optional()
     ap = make_parser()
     a = ap.parse_args(argv)
+    a.command = ["acr-des", *(sys.argv[1:] if argv is None else argv)]
     try:
         return int(a.func(a))
-    except (ParamError, CliError) as e:
+    except AcrError as e:  # ParamError, CliError, SweepError: the user's input
         print(f"acr-des: error: {e}", file=sys.stderr)
         return 2
     except ValueError as e:  # e.g. a bad seed; still the user's input
@@ -285,7 +258,4 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    # run as `python -m acr_des.cli`: use the imported module, where subcommands register
-    from acr_des.cli import main as _main
-
-    sys.exit(_main())
+    sys.exit(main())

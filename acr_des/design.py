@@ -38,6 +38,7 @@ from typing import Any
 
 import pandas as pd
 
+from acr_des.errors import CliError
 from acr_des.params import ParamError, Params, load_scenario, scenario_names
 
 TOML_KEYS = {"scenario", "replicates", "root_seed", "seed_by", "base", "grid", "rows", "tables", "description"}
@@ -59,6 +60,25 @@ class Design:
     tables: list[str] = field(default_factory=list)
     seed_by: list[str] | None = None
     description: str = ""
+
+
+def parse_value(text: str) -> Any:
+    """A --set value as TOML would read it (numbers, booleans, lists, tables), else a string."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def parse_sets(items: Sequence[str]) -> dict[str, Any]:
+    """``["key=value", ...]`` (``--set``) as a dict of parameter overrides."""
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise CliError(f"--set {item!r}: expected key=value, e.g. --set reversal_probability=0.5")
+        out[key.strip()] = parse_value(value.strip())
+    return out
 
 
 def resolve_scenario(text: str, relative_to: Path | None = None) -> Params:

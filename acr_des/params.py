@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from acr_des.errors import ParamError  # noqa: F401  (re-exported: acr_des.params.ParamError)
 from acr_des.limits import check_limits
 
 POLICY_NAMES = ("baseline", "acr", "acr_share", "push_always", "push_fixed")
@@ -26,11 +27,7 @@ DECAY_DURING = ("trips", "always")
 # where a parameter's value comes from: the paper's text, the calibration's fit
 # (docs/calibration.md), or our own judgement (a physical estimate or a modelling choice)
 SOURCES = ("paper", "calibrated", "judgement")
-SCENARIO_DIR = Path(__file__).resolve().parent.parent / "data" / "scenarios"
-
-
-class ParamError(ValueError):
-    """A parameter or scenario is invalid; the message is one line naming the field."""
+SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"  # package data: a wheel install has them
 
 
 def _p(
@@ -638,7 +635,7 @@ def _reject_unknown(d: Mapping[str, Any], known: Iterable[str], prefix: str) -> 
 
 
 def scenario_names() -> list[str]:
-    """Names of the built-in scenarios (TOML files under data/scenarios/)."""
+    """Names of the built-in scenarios (TOML files under acr_des/scenarios/)."""
     return sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
 
 

@@ -3,7 +3,7 @@
 See :mod:`acr_des.design` for the file formats. The sweep streams to ``--out`` and keeps
 nothing in memory (``collect=False``); the closing report is read back from disk.
 
-Importing this module registers the subcommand in :data:`acr_des.cli.SUBCOMMANDS`.
+``acr_des.cli`` adds the subcommand from :func:`configure` and :func:`handle`.
 """
 
 from __future__ import annotations
@@ -12,8 +12,8 @@ import argparse
 import sys
 from typing import TYPE_CHECKING
 
-from acr_des import cli
-from acr_des.design import read_design
+from acr_des.design import parse_sets, read_design
+from acr_des.errors import CliError
 
 if TYPE_CHECKING:
     from acr_des.sweep import Plan
@@ -58,12 +58,12 @@ def handle(a: argparse.Namespace) -> int:
     for name in ("workers", "batch_size", "part_rows", "replicates"):
         v = getattr(a, name)
         if v is not None and v < 1:
-            raise cli.CliError(f"--{name.replace('_', '-')} = {v} must be >= 1")
+            raise CliError(f"--{name.replace('_', '-')} = {v} must be >= 1")
     if a.seed is not None and a.seed < 0:
-        raise cli.CliError(f"--seed = {a.seed} must be >= 0")
+        raise CliError(f"--seed = {a.seed} must be >= 0")
     if a.out is None and not a.dry_run:
-        raise cli.CliError("--out is required: the folder the sweep writes to")
-    sets = cli.parse_sets(a.set)
+        raise CliError("--out is required: the folder the sweep writes to")
+    sets = parse_sets(a.set)
     d = read_design(a.design, scenario=a.scenario, replicates=a.replicates, root_seed=a.seed, sets=sets)
     if a.dry_run:
         kw = {"root_seed": d.root_seed, "seed_by": d.seed_by, "tables": d.tables}
@@ -88,7 +88,7 @@ def handle(a: argparse.Namespace) -> int:
             collect=False,
         )
     except ImportError as e:  # the dask extra is missing
-        raise cli.CliError(str(e)) from None
+        raise CliError(str(e)) from None
     r = sweep.report(a.out)
     print(f"{r['replicates']} replicates ({r['errors']} errors) over {r['rows']} design rows in {a.out}")
     return 0
@@ -108,6 +108,3 @@ def _dry_run(plan: Plan) -> int:
     print(f"{n_rows} design rows x {reps} replicates = {n_rows * reps} replicates (dry run: nothing was run)")
     sys.stdout.flush()
     return 0
-
-
-cli.SUBCOMMANDS["sweep"] = (configure, handle)
