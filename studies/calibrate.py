@@ -69,7 +69,7 @@ POLICIES = ("baseline", "acr")
 # Used only if the core marks no parameter as "calibrated": the squeeze law, push success per
 # attempt and the nudge probabilities (the knobs MODEL.md section 9 found decisive).
 FALLBACK = (
-    "fault_physics.squeeze_perpendicular",
+    "fault_physics.squeeze_no_gap",
     "fault_physics.push_success",
     "fault_physics.nudge_going_to_dig",
     "fault_physics.nudge_going_home",
@@ -77,7 +77,6 @@ FALLBACK = (
 # Search box per calibrated parameter (probabilities; wide enough to hold the paper's regimes,
 # MODEL.md section 9: squeeze 0.2-0.5 gave "crowd in the middle, then get around it").
 SEARCH_RANGES: dict[str, tuple[float, float]] = {
-    "fault_physics.squeeze_perpendicular": (0.05, 0.6),
     "fault_physics.squeeze_no_gap": (0.02, 0.6),
     "fault_physics.push_success": (0.03, 0.8),
     "fault_physics.nudge_going_to_dig": (0.02, 0.5),

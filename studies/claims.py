@@ -21,7 +21,6 @@ and ``provenance.json`` to ``--out`` (default data/results/claims).
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 import tempfile
@@ -39,8 +38,8 @@ from scipy import stats as sps
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import calibrate  # noqa: E402
 
-from acr_des import Params, __version__, load_scenario, stats, sweep  # noqa: E402
-from acr_des.experiment import source_revision  # noqa: E402
+from acr_des import Params, load_scenario, provenance, sweep  # noqa: E402
+from acr_des.analysis import stats  # noqa: E402
 from acr_des.params import POLICY_NAMES, ParamError  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent.parent / "data" / "results" / "claims"
@@ -810,23 +809,22 @@ def main(argv: list[str] | None = None) -> int:
         + ". `fitted` marks what the calibration fitted (docs/calibration.md); everything else is a prediction.\n\n"
     )
     (a.out / "claims.md").write_text(header + markdown(t))
-    prov = {
-        "study": "claims",
-        "package": "acr_des",
-        "version": __version__,
-        "source": source_revision(),
-        "command": ["studies/claims.py", *(argv if argv is not None else sys.argv[1:])],
-        "root_seed": a.seed,
-        "seed_rule": "SeedSequence(root_seed, spawn_key=(configuration row, replicate)); every policy shares it",
-        "replicates": a.replicates,
-        "overrides": overrides,
-        "configurations": configurations(base),
-        "policies": sorted(runs.summary),
-        "base_params": base.to_dict(),
-        "anova_bin_s": stats.PAPER_BIN_S,
-        "wall_s": round(wall, 1),
-    }
-    (a.out / "provenance.json").write_text(json.dumps(prov, indent=1, default=str) + "\n")
+    doc = provenance.record(
+        "study:claims",
+        params=base,
+        seed=a.seed,
+        seed_rule="SeedSequence(root_seed, spawn_key=(configuration row, replicate)); every policy shares it",
+        command=["studies/claims.py", *(argv if argv is not None else sys.argv[1:])],
+        details={
+            "replicates": a.replicates,
+            "overrides": overrides,
+            "configurations": configurations(base),
+            "policies": sorted(runs.summary),
+            "anova_bin_s": stats.PAPER_BIN_S,
+            "wall_s": round(wall, 1),
+        },
+    )
+    provenance.write(a.out / "provenance.json", doc)
     if not a.quiet:
         print(markdown(t))
         print(f"{len(t)} claims in {wall:.0f} s; wrote {a.out}")

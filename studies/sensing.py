@@ -69,6 +69,8 @@ def main(argv: list[str] | None = None) -> int:
     base = _runs.load_base(args, {"policy": "acr"})
     value_label = f"pellets deposited at {min(base.duration_s, 1800.0) / 60:g} min"
     defaults = base.flat()
+    # unset map weights default to the sensor's accuracy: the level they really run at
+    defaults["contact_map.w_robot"], defaults["contact_map.w_wall"] = base.map_weights
     out = _runs.out_dir(args)
 
     # --- one at a time; common random numbers: every level of every parameter shares the seeds

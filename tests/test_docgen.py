@@ -22,8 +22,8 @@ def test_table_has_one_row_per_parameter_with_its_default() -> None:
     fields = describe_fields()
     assert len(rows) == len(fields)
     by_name = {r.split(" | ")[0].strip("| `"): r.split(" | ")[1] for r in rows}
-    assert by_name["fault_physics.squeeze_perpendicular"] == "0.2"
-    assert by_name["fault_physics.push_success"] == "0.1"
+    assert by_name["fault_physics.squeeze_no_gap"] == "0.09"
+    assert by_name["fault_physics.push_success"] == "0.686"
     assert by_name["n_robots"] == "3"
 
 
