@@ -36,6 +36,9 @@ from acr_des.analysis import stats  # noqa: E402
 from acr_des.experiment import SUMMARY_DOC  # noqa: E402
 
 POLICIES = ("baseline", "acr")
+# ablations of ACR (issue 8): the same pushes without the map (push_always) or at a fixed
+# probability (push_fixed); run beside the paper's two, compared with ACR in part 4
+CONTROLS = ("push_always", "push_fixed")
 PAPER_TRIALS = 3
 MAP_TIMES_S = (30.0, 60.0, 120.0, 180.0)
 CUM_STEP_S = 10.0
@@ -53,7 +56,7 @@ def run_all(base: Params, args: argparse.Namespace) -> tuple[pd.DataFrame, pd.Da
     trajectory and contact maps recorded (same seeds; recording changes no result); their
     ``trajectory``, ``fault_track``, ``maps`` and ``contacts`` make the figures.
     """
-    rows = pd.DataFrame({"policy": list(POLICIES)})
+    rows = pd.DataFrame({"policy": [*POLICIES, *CONTROLS]})  # rows 0, 1 keep the paper policies' seeds
     df, tabs = _runs.run("trials", base, rows, args, seed_by=None, tables=("deposits",))
     tag = pd.DataFrame({"policy": df.policy, "trial": df.replicate})
     seed = pd.DataFrame(
@@ -65,7 +68,15 @@ def run_all(base: Params, args: argparse.Namespace) -> tuple[pd.DataFrame, pd.Da
         {"trajectory_dt_s": 1.0, "map_snapshots_s": tuple(t for t in MAP_TIMES_S if t < base.duration_s)}
     )
     names = ("trajectory", "fault_track", "maps", "contacts")
-    d_df, d_tabs = _runs.run("detail", detail_base, rows, args, seed_by=None, tables=names, replicates=PAPER_TRIALS)
+    d_df, d_tabs = _runs.run(
+        "detail",
+        detail_base,
+        rows[rows.policy.isin(POLICIES)],
+        args,
+        seed_by=None,
+        tables=names,
+        replicates=PAPER_TRIALS,
+    )
     detail = {name: _tagged(d_tabs[name], d_df) for name in names}
     return summ, deposits, detail
 
@@ -129,10 +140,44 @@ def comparison_rows(part: str, summ: pd.DataFrame, bins: pd.DataFrame, n_boot: i
     return rows
 
 
+def ablation_rows(part: str, summ: pd.DataFrame, n_boot: int, seed: int) -> list[dict[str, Any]]:
+    """ACR against each ablation: Welch t on pellets at 30 min and a bootstrap ratio, whatever the answer.
+
+    The trials are independent (no common random numbers), so the intervals are unpaired.
+    """
+    rows = []
+    for ctl in CONTROLS:
+        if not (summ.policy == ctl).any():
+            continue
+        x = summ.loc[summ.policy == ctl, "pellets_at_30min"]
+        rows.append(
+            _row(part, "mean pellets at 30 min (sd)", ctl, x.mean(), detail=f"sd {x.std(ddof=1):.3g}, n {len(x)}")
+        )
+        w = stats.welch_ttest(summ, "pellets_at_30min", "policy", ctl, "acr").iloc[0]
+        rows.append(_row(part, f"Welch t, pellets at 30 min (ACR - {ctl})", "both", w["T"], df=_fmt_df(w.dof), p=w.p))
+        b = stats.bootstrap_ratio(summ, "pellets_at_30min", "policy", "acr", ctl, n_boot=n_boot, seed=seed).iloc[0]
+        verdict = "ACR better" if b.ci_low > 1 else "ACR worse" if b.ci_high < 1 else "no detectable difference"
+        rows.append(
+            _row(
+                part,
+                f"ratio ACR / {ctl}, pellets at 30 min",
+                "both",
+                b.ratio,
+                ci_low=b.ci_low,
+                ci_high=b.ci_high,
+                detail=f"bootstrap {b.ci:.0%} ({b.n_boot} resamples): {verdict}",
+                paper="not in the paper",
+            )
+        )
+    return rows
+
+
 def analyse(
     summ: pd.DataFrame, deposits: pd.DataFrame, base: Params, args: argparse.Namespace
 ) -> dict[str, pd.DataFrame]:
-    summ = summ.sort_values(["policy", "trial"], kind="stable")
+    controls = summ[summ.policy.isin(CONTROLS + ("acr",))]
+    summ = summ[summ.policy.isin(POLICIES)].sort_values(["policy", "trial"], kind="stable")
+    deposits = deposits[deposits.policy.isin(POLICIES)]
     keys = summ[["policy", "trial"]]
     by = ("policy", "trial")
     bins = stats.pellets_per_bin(deposits, keys, args.bin_s, base.duration_s, by=by)
@@ -227,6 +272,7 @@ def analyse(
                 stats.achieved_power(d_obs, PAPER_TRIALS),
             )
         )
+    rows += ablation_rows(f"4. ACR against its ablations ({n} trials)", controls, args.boot, args.seed)
     table = pd.DataFrame(rows)
     for c in ("df", "p", "ci_low", "ci_high", "detail", "paper"):
         if c not in table:
@@ -236,7 +282,7 @@ def analyse(
     cum = stats.cumulative_pellets(deposits, keys, times, by=by)
     return {
         "results": table,
-        "trials": summ,
+        "trials": pd.concat([summ, controls[controls.policy != "acr"]], ignore_index=True),
         "bins": bins,
         "paper_anova": pd.concat(paper_anova, ignore_index=True),
         "p_draws": pd.concat(draws, ignore_index=True),
@@ -392,14 +438,15 @@ def main(argv: list[str] | None = None) -> int:
         base,
         {
             "policies": list(POLICIES),
+            "controls": list(CONTROLS),
             "paper_trials": list(range(PAPER_TRIALS)),
             "map_snapshots_s": list(MAP_TIMES_S),
             "run_wall_s": round(t_run, 3),
             "outputs": sorted(p.name for p in out_dir.iterdir() if p.suffix in (".csv", ".md", ".png")),
         },
         argv=argv,
-        seed_rule="SeedSequence(root_seed, spawn_key=(policy index in [baseline, acr], trial)); no common random "
-        "numbers: the policies' trials are independent",
+        seed_rule="SeedSequence(root_seed, spawn_key=(policy index in [baseline, acr, push_always, push_fixed], "
+        "trial)); no common random numbers: the policies' trials are independent",
     )
     print_table(out["results"])
     print(f"\n{len(summ)} replicates in {t_run:.1f} s; wrote {len(figs)} figures and tables to {out_dir}")

@@ -26,12 +26,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _runs  # noqa: E402  (sets the Agg backend)
 
 from acr_des import Fault, Params  # noqa: E402
-from acr_des.analysis import gains_over_baseline  # noqa: E402
+from acr_des.analysis import gains_over_baseline, paired_gain  # noqa: E402
 from acr_des.errors import AcrError  # noqa: E402
 from acr_des.plots import heatmaps  # noqa: E402
 
 STUDY = "fault_position"
-POLICIES = ("baseline", "acr", "acr_share")
+POLICIES = ("baseline", "acr", "acr_share", "push_always", "push_fixed")
+ABLATIONS = ("push_always", "push_fixed")  # ACR without its map, and at a fixed push probability (issue 8)
 
 
 def parse(argv: list[str] | None) -> argparse.Namespace:
@@ -82,11 +83,14 @@ def main(argv: list[str] | None = None) -> int:
     nofault = runs[runs.fault == "none"]
     nf_gain = gains_over_baseline(nofault, ["fault"], policies)
     nf_gain.to_csv(out / "no_fault.csv", index=False)
+    ablation = acr_vs_ablations(runs, policies)
+    ablation.to_csv(out / "ablation.csv", index=False)
 
     for name, fig in _figures(cells, gain, base.duration_s).items():
         _runs.save_figure(fig, out / f"{name}.png")
     (out / "summary.md").write_text(
         _summary(cells, gain, nf_gain, nofault, args, base.tunnel_length_cm, 2 * base.robot_length_cm)
+        + _ablation_summary(ablation)
     )
     _runs.write_provenance(
         out,
@@ -99,6 +103,50 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{STUDY}: {len(runs)} runs -> {out}")
     print(_headline(gain, nf_gain))
     return 0
+
+
+def acr_vs_ablations(runs: pd.DataFrame, policies: list[str]) -> pd.DataFrame:
+    """ACR against each ablation it was run with, paired on seeds: per placement, over all placements, no fault.
+
+    Returns :func:`acr_des.analysis.paired_gain`'s columns plus ``reference`` (the ablation) and
+    ``scope`` (``placement``, ``all placements`` or ``no fault``). Over all placements every
+    (placement, replicate) is one pair: placements run under independent seeds.
+    """
+    parts = []
+    if "acr" not in policies:
+        return pd.DataFrame()
+    runs = runs.assign(pair=runs.x_cm.astype(str) + "/" + runs.theta_deg.astype(str) + "/" + runs.rep.astype(str))
+    faulty, nofault = runs[runs.fault == "faulty"], runs[runs.fault == "none"]
+    for ctl in (c for c in ABLATIONS if c in policies):
+        kw = {"policy": "acr", "reference": ctl}
+        per = paired_gain(faulty, ["x_cm", "theta_deg"], **kw).assign(scope="placement")
+        pooled = paired_gain(faulty, ["fault"], pair="pair", **kw).assign(scope="all placements")
+        none = paired_gain(nofault, ["fault"], **kw).assign(scope="no fault")
+        parts += [df.assign(reference=ctl) for df in (pooled, none, per)]
+    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
+
+
+def _ablation_summary(ab: pd.DataFrame) -> str:
+    if not len(ab):
+        return ""
+    lines = [
+        "",
+        "## ACR against its ablations",
+        "",
+        "push_always pushes on every robot contact on the way home (no map); push_fixed pushes with a fixed",
+        "probability. Paired on seeds; the verdict reads the 95% t interval of ACR - ablation.",
+        "",
+    ]
+    for ctl, g in ab.groupby("reference", sort=False):
+        for scope in ("all placements", "no fault"):
+            r = g[g.scope == scope].iloc[0]
+            lines.append(
+                f"- ACR - {ctl}, {scope}: {r['diff']:+.2f} pellets, 95% CI [{r.diff_lo:+.2f}, {r.diff_hi:+.2f}] "
+                f"(n = {int(r.n)}): {r.verdict}."
+            )
+        per = g[g.scope == "placement"].verdict.value_counts()
+        lines.append(f"- per placement, ACR vs {ctl}: " + ", ".join(f"{v}: {n}" for v, n in per.items()) + ".")
+    return "\n".join(lines) + "\n"
 
 
 def _check_placements(base: Params, configs: list[tuple[dict[str, Any], dict[str, Any]]]) -> None:
