@@ -9,8 +9,10 @@
 3. What three trials could not show: the distribution of the within-policy p-value over many
    random 3-trial draws (near uniform: trials differ only by seed) and the trials per policy a
    t-test needs to detect the observed effect.
+4. ACR against its ablations (push_always: no map; push_fixed: a fixed push probability), run
+   as policies 2 and 3 beside the paper's two: Welch t and a bootstrap ratio, whatever the answer.
 
-Seeds: trial ``i`` of policy ``m`` (0 Baseline, 1 ACR) runs under ``SeedSequence(--seed,
+Seeds: trial ``i`` of policy ``m`` (0 Baseline, 1 ACR, 2 push_always, 3 push_fixed) runs under ``SeedSequence(--seed,
 spawn_key=(m, i))`` (the child ``SeedSequence(--seed).spawn(2)[m].spawn(trials)[i]``), so the two
 policies' trials are independent, as physical trials are. The paper's design is trials 0-2 of each
 policy. Outputs go to ``--out`` (default ``data/results/anova``).

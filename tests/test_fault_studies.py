@@ -41,10 +41,12 @@ def _provenance(out: Path, study: str, argv: list[str]) -> dict:
     return prov
 
 
-def _paired(runs: pd.DataFrame, by: list[str], policy: str, value: str = "pellets_at_30min") -> pd.DataFrame:
-    """Mean paired difference policy - baseline per group and its 95% t interval, by hand."""
+def _paired(
+    runs: pd.DataFrame, by: list[str], policy: str, value: str = "pellets_at_30min", reference: str = "baseline"
+) -> pd.DataFrame:
+    """Mean paired difference policy - reference per group and its 95% t interval, by hand."""
     wide = runs.pivot_table(index=[*by, "rep"], columns="policy", values=value)
-    d = (wide[policy] - wide["baseline"]).groupby(level=by)
+    d = (wide[policy] - wide[reference]).groupby(level=by)
     n = d.size()
     half = sps.t.ppf(0.975, n - 1) * d.std(ddof=1) / np.sqrt(n)
     return pd.DataFrame({"diff": d.mean(), "lo": d.mean() - half, "hi": d.mean() + half, "n": n}).reset_index()
@@ -61,8 +63,8 @@ def test_fault_position_end_to_end(tmp_path):
     argv = ["--replicates", "2", "--x", "60,280", "--theta", "0,90", "--duration", "300", "--out", str(out), *TINY]
     assert fault_position.main(argv) == 0
     runs = pd.read_parquet(out / "runs.parquet")
-    # 1 no-fault + 4 placements, 3 policies, 2 replicates
-    assert len(runs) == 5 * 3 * 2
+    # 1 no-fault + 4 placements, 5 policies (baseline, acr, acr_share and the two ablations), 2 replicates
+    assert len(runs) == 5 * 5 * 2
     faulty = runs[runs.fault == "faulty"]
     assert sorted(set(zip(faulty.fault_x0_cm, faulty.fault_theta0_deg, strict=True))) == sorted(
         set(zip(faulty.x_cm, faulty.theta_deg, strict=True))
@@ -78,14 +80,24 @@ def test_fault_position_end_to_end(tmp_path):
     assert one.pellets_at_30min == alone["pellets_at_30min"] and one.fault_x_cm == alone["fault_x_cm"]
     # gain.csv: the paired differences and their verdicts, recomputed from runs.parquet
     gain = pd.read_csv(out / "gain.csv")
-    assert len(gain) == 2 * 4 and set(gain.policy) == {"acr", "acr_share"}
-    for pol in ("acr", "acr_share"):
+    pols = ("acr", "acr_share", "push_always", "push_fixed")
+    assert len(gain) == 4 * 4 and set(gain.policy) == set(pols)
+    for pol in pols:
         ref = _paired(faulty, ["x_cm", "theta_deg"], pol).sort_values(["x_cm", "theta_deg"]).reset_index(drop=True)
         got = gain[gain.policy == pol].sort_values(["x_cm", "theta_deg"]).reset_index(drop=True)
         np.testing.assert_allclose(got["diff"], ref["diff"], rtol=0, atol=1e-12)
         np.testing.assert_allclose(got.diff_lo, ref.lo, rtol=1e-12, atol=1e-12, equal_nan=True)
         want = np.where(ref.lo > 0, "helps", np.where(ref.hi < 0, "hurts", "no detectable difference"))
         assert list(got.verdict) == list(want)
+    # ablation.csv: ACR - ablation per placement, paired on seeds, recomputed by hand
+    ab = pd.read_csv(out / "ablation.csv")
+    for ctl in ("push_always", "push_fixed"):
+        ref = _paired(faulty, ["x_cm", "theta_deg"], "acr", reference=ctl).sort_values(["x_cm", "theta_deg"])
+        got = ab[(ab.reference == ctl) & (ab.scope == "placement")].sort_values(["x_cm", "theta_deg"])
+        np.testing.assert_allclose(got["diff"], ref["diff"], rtol=0, atol=1e-12)
+        pooled = ab[(ab.reference == ctl) & (ab.scope == "all placements")].iloc[0]
+        assert pooled.n == 4 * 2 and pooled["diff"] == pytest.approx(ref["diff"].mean(), abs=1e-12)
+    assert "ACR against its ablations" in (out / "summary.md").read_text()
     cells = pd.read_csv(out / "cells.csv")
     mean = faulty.groupby(["policy", "x_cm", "theta_deg"]).pellets_at_30min.mean()
     np.testing.assert_allclose(cells.set_index(["policy", "x_cm", "theta_deg"]).pellets.loc[mean.index], mean)
