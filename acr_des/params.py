@@ -342,6 +342,15 @@ class FaultPhysicsParams:
 _FIXED_PUSH_DEFAULT = one_contact_r_c(1.0 - SensingParams().misread_probability, ContactMapParams().weight)
 
 
+# the nested parameter groups, one table: Params' fields of these names hold these types and
+# are addressed with dotted names ("contact_map.decay") in overrides, TOML and describe_fields()
+GROUPS: dict[str, type] = {
+    "contact_map": ContactMapParams,
+    "sensing": SensingParams,
+    "fault_physics": FaultPhysicsParams,
+}
+
+
 @dataclass(frozen=True)
 class Params:
     """Everything one replicate needs. Build with :func:`load_scenario` or ``Params()``.
@@ -479,11 +488,7 @@ class Params:
         return self.tunnel_width_cm / 2.0 / self.speed_cm_s
 
     def __post_init__(self) -> None:
-        for name, kind in (
-            ("contact_map", ContactMapParams),
-            ("sensing", SensingParams),
-            ("fault_physics", FaultPhysicsParams),
-        ):
+        for name, kind in GROUPS.items():
             group = getattr(self, name)
             if isinstance(group, Mapping):  # Params(sensing={...}) as well as from_dict
                 _reject_unknown(group, {f.name for f in fields(kind)}, name + ".")
@@ -501,7 +506,7 @@ class Params:
             raise ParamError(f"map_snapshots_s = {snaps!r} must be a list of times in s, e.g. [300, 900]")
         object.__setattr__(self, "map_snapshots_s", tuple(float(t) for t in snaps))
         _check_fields(self)
-        for group in ("contact_map", "sensing", "fault_physics"):
+        for group in GROUPS:
             _check_fields(getattr(self, group), prefix=group + ".")
         if self.cell_cm > self.robot_length_cm:
             raise ParamError(f"cell_cm = {self.cell_cm:g} must not exceed robot_length_cm = {self.robot_length_cm:g}")
@@ -578,8 +583,7 @@ class Params:
         """Build from a nested dict as written by :meth:`to_dict` or read from TOML."""
         d = dict(d)
         _reject_unknown(d, {f.name for f in fields(cls)}, "")
-        groups = {"contact_map": ContactMapParams, "sensing": SensingParams, "fault_physics": FaultPhysicsParams}
-        for name, kind in groups.items():
+        for name, kind in GROUPS.items():
             if name in d:
                 sub = d[name]
                 if isinstance(sub, kind):
@@ -674,8 +678,8 @@ def describe_fields() -> list[tuple[str, Any, str, str, str, str]]:
 
     def walk(cls: type, prefix: str) -> None:
         for f in fields(cls):
-            if f.name in ("contact_map", "sensing", "fault_physics"):
-                walk(type(getattr(Params(), f.name)), f.name + ".")
+            if f.name in GROUPS:
+                walk(GROUPS[f.name], f.name + ".")
                 continue
             m = f.metadata
             default = f.default if f.default is not dataclasses.MISSING else f.default_factory()  # type: ignore[misc,operator]
