@@ -213,14 +213,11 @@ class FaultyRobot:
         gap = self.y_cm - h if lane == 0 else self.tunnel_width_cm - self.y_cm - h
         return max(gap, 0.0)
 
-    def squeeze_probability(self, lane: int | None = None) -> float:
+    def squeeze_probability(self, lane: int) -> float:
         """Chance per maneuver that a robot in ``lane`` blocked by the body squeezes past it.
 
-        1.0 if the body holds no cell of that lane. ``lane=None`` (engine not yet switched to
-        lanes) takes the side with the larger gap.
+        1.0 if the body holds no cell of that lane.
         """
-        if lane is None:
-            return max(self.squeeze_probability(ln) for ln in range(LANES))
         if self.exited or lane not in self.lanes:
             return 1.0
         return squeeze_law(self.gap_cm(lane), self.width_cm, self.physics.squeeze_no_gap)
@@ -301,13 +298,3 @@ class FaultyRobot:
             return False
         shift, turn = self.contact_motion(lane, direction)
         return self.try_set(self.x_cm + shift, self.phi_deg + turn, self.y_cm)
-
-    # --- the engine's former calls (until robot.py/model.py switch to contact()) ------------
-
-    def nudge(self, direction: int, rotation_deg: float, lane_if_parallel: int) -> bool:
-        """Deprecated: a passive contact from ``lane_if_parallel``; ``rotation_deg`` is ignored."""
-        return self.contact(lane_if_parallel, direction, push=False)
-
-    def push(self, lane_if_parallel: int) -> bool:
-        """Deprecated: an active push toward home from ``lane_if_parallel``."""
-        return self.contact(lane_if_parallel, -1, push=True)

@@ -328,16 +328,6 @@ class FaultPhysicsParams:
         open_lo=True,
     )
 
-    # Read-only stand-ins for fields that issue 8 removed, so the engine keeps running until
-    # robot.py and model.py switch to FaultyRobot.contact(); not parameters (not in fields()).
-    @property
-    def nudge_rotation_sd_deg(self) -> float:
-        return 0.0
-
-    @property
-    def dig_beside_slowdown(self) -> float:
-        return 1.0
-
 
 _FIXED_PUSH_DEFAULT = one_contact_r_c(1.0 - SensingParams().misread_probability, ContactMapParams().weight)
 

@@ -113,7 +113,6 @@ def test_squeeze_probability_of_a_body_by_lane() -> None:
     par = body(theta=0.0, lane=0, physics=ph)
     assert par.squeeze_probability(1) == 1.0  # a free lane
     assert par.squeeze_probability(0) == pytest.approx(0.2)
-    assert par.squeeze_probability() == 1.0  # no lane given: the side with more room
 
 
 # --- the contact rule ------------------------------------------------------------------------
@@ -229,12 +228,6 @@ def test_pushed_past_home_it_has_left() -> None:
 
 def test_fold_phi() -> None:
     assert [fold_phi(a) for a in (0.0, 90.0, -90.0, 100.0, -100.0, 180.0, 270.0)] == [0, 90, 90, -80, 80, 0, 90]
-
-
-def test_deprecated_engine_calls_use_the_same_rule() -> None:
-    a, b = body(theta=90.0), body(theta=90.0)
-    assert a.push(1) == b.contact(1, -1, push=True) and state(a) == state(b)
-    assert a.nudge(1, 33.0, 0) == b.contact(0, 1) and state(a) == state(b)
 
 
 # --- parameters ------------------------------------------------------------------------------
