@@ -47,6 +47,7 @@ class ContactMap:
         tunnel_length_cm: float,
         robot_length_cm: float,
         weights: tuple[float, float] | None = None,
+        start_s: float = 0.0,
     ) -> None:
         self._p = params
         self.n_bins = max(1, math.ceil(tunnel_length_cm / params.bin_cm))
@@ -56,7 +57,7 @@ class ContactMap:
         # without weights from a Params, unset weights follow the default sensor
         self.w_robot, self.w_wall = map_weights(params, SensingParams()) if weights is None else weights
         self._dc = params.decay_interval_s
-        self._t_prev = 0.0  # Algorithm 1's t_prev: time of the last decay (or of the start)
+        self._t_prev = start_s  # Algorithm 1's t_prev: time of the last decay (or of the start)
         self._k = 0  # decays before t_prev, inclusive
         self._paused = False
 

@@ -14,7 +14,7 @@ import pandas as pd
 from acr_des import __version__
 from acr_des.model import Model
 from acr_des.params import Params
-from acr_des.records import Records, RobotRow, frame
+from acr_des.records import Records, RobotRow, TunnelRow, frame
 from acr_des.rng import as_seed_sequence
 
 SUMMARY_DOC: dict[str, str] = {
@@ -41,6 +41,8 @@ SUMMARY_DOC: dict[str, str] = {
     "mean_p_e_final": "mean entrance probability at the end",
     "n_events": "SimPy timeouts the robots scheduled (hops plus waits)",
     "cell_moves": "cells travelled by all robots (hops, and the cells a squeeze past a faulty robot covers)",
+    "tunnels_with_pellets": "tunnels of the site that brought home at least one pellet clump",
+    "tunnels_blocked": "tunnels a faulty body holds both lanes of at the end (tunnels table, blocked_at_end)",
     "wall_s": "wall-clock time of the run (s)",
 }
 
@@ -53,13 +55,20 @@ class Result:
     """
 
     def __init__(
-        self, params: Params, seed: Any, summary: dict[str, Any], records: Records, robot_rows: list[RobotRow]
+        self,
+        params: Params,
+        seed: Any,
+        summary: dict[str, Any],
+        records: Records,
+        robot_rows: list[RobotRow],
+        tunnel_rows: list[TunnelRow] | None = None,
     ):
         self.params = params
         self.seed = seed
         self.summary = summary
         self._records = records
         self._robot_rows = robot_rows
+        self._tunnel_rows = tunnel_rows or []
         self.provenance = provenance(params, seed)
 
     @cached_property
@@ -77,6 +86,11 @@ class Result:
     @cached_property
     def robots(self) -> pd.DataFrame:
         return frame("robots", self._robot_rows)
+
+    @cached_property
+    def tunnels(self) -> pd.DataFrame:
+        """One row per tunnel of the site (one row with one tunnel)."""
+        return frame("tunnels", self._tunnel_rows)
 
     @cached_property
     def trajectory(self) -> pd.DataFrame | None:
@@ -97,6 +111,7 @@ class Result:
             "contacts": self.contacts,
             "fault_track": self.fault_track,
             "robots": self.robots,
+            "tunnels": self.tunnels,
         }
         if self.trajectory is not None:
             out["trajectory"] = self.trajectory
@@ -148,6 +163,18 @@ def _result(model: Model, seed: Any, wall_s: float) -> Result:
         )
         for r in model.robots
     ]
+    tunnel_rows = [
+        TunnelRow(
+            b.index,
+            float(b.length_cm),
+            b.trips,
+            b.pellets,
+            b.contacts,
+            len(b.faults),
+            any(f.blocks_both_lanes and not f.exited for f in b.faults),
+        )
+        for b in model.bores
+    ]
     first = model.faults[0] if model.faults else None
     f0 = next((row for row in rec.fault_track if row.fault == 0), None)
     by_type = Counter(c.true_type for c in rec.contacts)
@@ -178,9 +205,11 @@ def _result(model: Model, seed: Any, wall_s: float) -> Result:
         "mean_p_e_final": sum(r.p_e for r in model.robots) / len(model.robots),
         "n_events": hops + sum(r.waits for r in model.robots),
         "cell_moves": hops,
+        "tunnels_with_pellets": sum(t.pellets > 0 for t in tunnel_rows),
+        "tunnels_blocked": sum(t.blocked_at_end for t in tunnel_rows),
         "wall_s": float(wall_s),
     }
-    return Result(p, seed_label(seed), summary, rec, robot_rows)
+    return Result(p, seed_label(seed), summary, rec, robot_rows, tunnel_rows)
 
 
 @lru_cache(maxsize=1)

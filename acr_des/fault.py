@@ -132,6 +132,7 @@ class FaultyRobot:
         self.index = index
         self.code = fault_code(index)
         self.tunnel = tunnel
+        self.tunnel_index = 0  # which tunnel of a site ``tunnel`` is (the model sets it)
         self.physics = physics
         self.cell_cm = cell_cm
         self.length_cm = robot_length_cm

@@ -19,6 +19,7 @@ from typing import Any
 POLICY_NAMES = ("baseline", "acr", "acr_share", "push_always", "push_fixed")
 CONTACT_TRIGGERS = ("robot_sensed", "any")
 DECAY_DURING = ("trips", "always")
+TUNNEL_CHOICES = ("uniform", "learned")  # acr_des/site.py documents them
 # where a parameter's value comes from: the paper's text, the calibration's fit
 # (docs/calibration.md), or our own judgement (a physical estimate or a modelling choice)
 SOURCES = ("paper", "calibrated", "judgement")
@@ -44,10 +45,15 @@ def _choice(default: str, choices: tuple[str, ...], doc: str, *, source: str) ->
     return field(default=default, metadata={"choices": choices, "doc": doc, "source": source})
 
 
-def _opaque(doc: str, *, source: str, **kw: Any) -> Any:
-    """A field without a numeric range (tables, lists): its meaning and source only."""
+def _opaque(doc: str, *, source: str, allowed: str = "", unit: str = "", **kw: Any) -> Any:
+    """A field without a numeric range (tables, lists): its meaning, source and allowed values in words."""
     assert source in SOURCES, source
-    return field(metadata={"doc": doc, "source": source}, **kw)
+    meta = {"doc": doc, "source": source}
+    if allowed:
+        meta["allowed"] = allowed
+    if unit:
+        meta["unit"] = unit
+    return field(metadata=meta, **kw)
 
 
 def _range_text(meta: Mapping[str, Any]) -> str:
@@ -119,6 +125,10 @@ class Fault:
       centre in [lo, hi) at or after ``at_s`` fails there (a failure at a chosen place; give
       several for several failures).
 
+    ``tunnel`` (default 0) is the tunnel of a site of several (``Params.tunnels``) where a body
+    present from t = 0 lies, or where a stretch ``x_range_cm`` is watched; a named robot
+    (``robot=``) fails in whichever tunnel it is in.
+
     A robot that fails stops where it is, in its lane, parallel (``theta_deg=None``) or at
     ``theta_deg`` (a failure mid-turn). Angles are in [0, 90] degrees, 0 = parallel to the axis.
     """
@@ -129,6 +139,7 @@ class Fault:
     at_s: float | None = None
     lane: int = 0
     x_range_cm: tuple[float, float] | None = None
+    tunnel: int = 0
 
     def __post_init__(self) -> None:
         kinds = (self.x_cm is not None) + (self.robot is not None) + (self.x_range_cm is not None)
@@ -157,6 +168,8 @@ class Fault:
             raise ParamError(f"faults.x_cm = {self.x_cm!r} must be a number in (0, tunnel_length_cm) cm")
         if self.theta_deg is not None and (not _is_number(self.theta_deg) or not 0.0 <= self.theta_deg <= 90.0):
             raise ParamError(f"faults.theta_deg = {self.theta_deg!r} is out of range: allowed [0, 90] deg or none")
+        if isinstance(self.tunnel, bool) or not isinstance(self.tunnel, int) or self.tunnel < 0:
+            raise ParamError(f"faults.tunnel = {self.tunnel!r} must be a tunnel's index (an integer >= 0)")
         if isinstance(self.lane, bool) or self.lane not in (0, 1):
             raise ParamError(f"faults.lane = {self.lane!r} must be 0 or 1 (the lane a near-parallel body blocks)")
 
@@ -166,6 +179,8 @@ class Fault:
 
     def to_dict(self) -> dict[str, Any]:
         d = {k: v for k, v in dataclasses.asdict(self).items() if v is not None}
+        if d.get("tunnel") == 0:  # the default: left out, so one-tunnel scenarios read as before
+            del d["tunnel"]
         if "x_range_cm" in d:
             d["x_range_cm"] = list(d["x_range_cm"])
         return d
@@ -327,6 +342,27 @@ class Params:
     tunnel_length_cm: float = _p(
         300.0, "cm", 0.0, None, "tunnel length L, home at x = 0, face at x = L", source="paper", open_lo=True
     )
+    tunnels: int | tuple[float, ...] = _opaque(
+        "the site: a number of tunnels of tunnel_length_cm, or a list of their lengths (cm), sharing one home",
+        source="judgement",
+        allowed="a count in [1, 100000], or a list of lengths > 0 cm",
+        unit="tunnels (count) or cm (lengths)",
+        default=1,
+    )
+    tunnel_choice: str = _choice(
+        "uniform",
+        TUNNEL_CHOICES,
+        "how a robot picks a tunnel per trip: uniform | learned (one entrance probability per tunnel, acr_des/site.py)",
+        source="judgement",
+    )
+    failure_rate_per_h: float = _p(
+        0.0,
+        "1/h",
+        0.0,
+        None,
+        "breakdowns per hour of trip time: each active robot on a trip fails after an exponential time",
+        source="judgement",
+    )
     tunnel_width_cm: float = _p(
         40.0,
         "cm",
@@ -441,6 +477,17 @@ class Params:
         return map_weights(self.contact_map, self.sensing)
 
     @property
+    def n_tunnels(self) -> int:
+        return self.tunnels if isinstance(self.tunnels, int) else len(self.tunnels)
+
+    @property
+    def tunnel_lengths_cm(self) -> tuple[float, ...]:
+        """Length of each tunnel of the site (a count means all of tunnel_length_cm)."""
+        if isinstance(self.tunnels, int):
+            return (self.tunnel_length_cm,) * self.tunnels
+        return self.tunnels
+
+    @property
     def lane_change_s(self) -> float:
         """Time of a lane change: sideways travel over one lane width at cruising speed."""
         return self.tunnel_width_cm / 2.0 / self.speed_cm_s
@@ -467,6 +514,7 @@ class Params:
         if not isinstance(snaps, (list, tuple)) or not all(_is_number(t) for t in snaps):
             raise ParamError(f"map_snapshots_s = {snaps!r} must be a list of times in s, e.g. [300, 900]")
         object.__setattr__(self, "map_snapshots_s", tuple(float(t) for t in snaps))
+        object.__setattr__(self, "tunnels", _check_tunnels(self.tunnels))
         _check_fields(self)
         for group in ("contact_map", "sensing", "fault_physics"):
             _check_fields(getattr(self, group), prefix=group + ".")
@@ -485,6 +533,12 @@ class Params:
             raise ParamError(
                 f"face_zone_cm = {self.face_zone_cm:g} exceeds tunnel_length_cm = {self.tunnel_length_cm:g}"
             )
+        for length in self.tunnel_lengths_cm:
+            if length < 2 * self.robot_length_cm or length < self.face_zone_cm:
+                raise ParamError(
+                    f"tunnels: a length of {length:g} cm is too short "
+                    f"(allowed >= {max(2 * self.robot_length_cm, self.face_zone_cm):g} cm: two robots, the face zone)"
+                )
         if self.tunnel_width_cm < 2 * self.robot_width_cm:
             raise ParamError(
                 f"tunnel_width_cm = {self.tunnel_width_cm:g} must hold two robots side by side "
@@ -499,14 +553,14 @@ class Params:
                     f"faults.theta_deg = {f.theta_deg:g}: the body would need {across:.1f} cm across a tunnel "
                     f"of tunnel_width_cm = {self.tunnel_width_cm:g} (allowed: angles at which it fits)"
                 )
-            if f.present_at_start and not 0.0 < f.x_cm < self.tunnel_length_cm:  # type: ignore[operator]
+            if f.tunnel >= self.n_tunnels:
+                raise ParamError(f"faults.tunnel = {f.tunnel} is not a tunnel: allowed 0 to {self.n_tunnels - 1}")
+            length = self.tunnel_lengths_cm[f.tunnel]
+            if f.present_at_start and not 0.0 < f.x_cm < length:  # type: ignore[operator]
+                raise ParamError(f"faults.x_cm = {f.x_cm!r} is outside the tunnel: allowed (0, {length:g}) cm")
+            if f.x_range_cm is not None and (f.x_range_cm[1] <= 0.0 or f.x_range_cm[0] >= length):
                 raise ParamError(
-                    f"faults.x_cm = {f.x_cm!r} is outside the tunnel: allowed (0, {self.tunnel_length_cm:g}) cm"
-                )
-            if f.x_range_cm is not None and (f.x_range_cm[1] <= 0.0 or f.x_range_cm[0] >= self.tunnel_length_cm):
-                raise ParamError(
-                    f"faults.x_range_cm = {list(f.x_range_cm)} misses the tunnel: "
-                    f"allowed within (0, {self.tunnel_length_cm:g}) cm"
+                    f"faults.x_range_cm = {list(f.x_range_cm)} misses the tunnel: allowed within (0, {length:g}) cm"
                 )
             if f.robot is not None and f.robot >= self.n_robots:
                 raise ParamError(f"faults.robot = {f.robot} is not an active robot: allowed 0 to {self.n_robots - 1}")
@@ -523,6 +577,8 @@ class Params:
         d = dataclasses.asdict(self)
         d["faults"] = [f.to_dict() for f in self.faults]
         d["map_snapshots_s"] = list(self.map_snapshots_s)
+        if not isinstance(self.tunnels, int):
+            d["tunnels"] = list(self.tunnels)
         return d
 
     def flat(self) -> dict[str, Any]:
@@ -534,6 +590,8 @@ class Params:
             elif k == "faults":
                 out[k] = ";".join(",".join(f"{a}={b}" for a, b in f.items()) for f in v)
             elif k == "map_snapshots_s":
+                out[k] = ",".join(f"{t:g}" for t in v)
+            elif k == "tunnels" and isinstance(v, list):
                 out[k] = ",".join(f"{t:g}" for t in v)
             else:
                 out[k] = v
@@ -580,6 +638,20 @@ class Params:
                 else:
                     d[head] = value
         return Params.from_dict(d)
+
+
+MAX_TUNNELS = 100_000
+
+
+def _check_tunnels(v: Any) -> int | tuple[float, ...]:
+    """A count in [1, MAX_TUNNELS], or a non-empty list of positive lengths in cm."""
+    if isinstance(v, (list, tuple)):
+        if not 1 <= len(v) <= MAX_TUNNELS or not all(_is_number(x) and math.isfinite(x) and x > 0 for x in v):
+            raise ParamError(f"tunnels = {v!r} must be a count in [1, {MAX_TUNNELS}] or a list of lengths > 0 cm")
+        return tuple(float(x) for x in v)
+    if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= MAX_TUNNELS:
+        raise ParamError(f"tunnels = {v!r} must be a count in [1, {MAX_TUNNELS}] or a list of lengths > 0 cm")
+    return v
 
 
 def _to_fault(f: Any) -> Fault:
@@ -647,6 +719,8 @@ def describe_fields() -> list[tuple[str, Any, str, str, str, str]]:
             default = f.default if f.default is not dataclasses.MISSING else f.default_factory()  # type: ignore[misc,operator]
             if "choices" in m:
                 rng = " | ".join(m["choices"])
+            elif "allowed" in m:
+                rng = m["allowed"]
             else:
                 rng = _range_text(m) if "lo" in m and m["lo"] is not None or m.get("hi") is not None else ""
             rows.append((prefix + f.name, default, m.get("unit", ""), rng, m.get("doc", ""), m["source"]))

@@ -21,6 +21,7 @@ class Deposit(NamedTuple):
     time_s: float
     robot: int
     pellets: int
+    tunnel: int
 
 
 class Contact(NamedTuple):
@@ -33,6 +34,7 @@ class Contact(NamedTuple):
     est_x_cm: float
     r_c: float
     response: str
+    tunnel: int
 
 
 class FaultTrack(NamedTuple):
@@ -42,6 +44,7 @@ class FaultTrack(NamedTuple):
     theta_deg: float
     lanes: int
     y_cm: float
+    tunnel: int
 
 
 class RobotRow(NamedTuple):
@@ -62,6 +65,7 @@ class TrajectoryRow(NamedTuple):
     robot: int
     x_cm: float
     state: str
+    tunnel: int
 
 
 class MapRow(NamedTuple):
@@ -72,6 +76,7 @@ class MapRow(NamedTuple):
     c_r: float
     c_w: float
     r_c: float
+    tunnel: int
 
 
 class TimelineRow(NamedTuple):
@@ -81,6 +86,17 @@ class TimelineRow(NamedTuple):
     lane: int
     heading: int
     state: str
+    tunnel: int
+
+
+class TunnelRow(NamedTuple):
+    tunnel: int
+    length_cm: float
+    trips: int
+    pellets: int
+    contacts: int
+    faults: int
+    blocked_at_end: bool
 
 
 ROW_TYPES: dict[str, type[tuple]] = {  # type: ignore[type-arg]
@@ -91,6 +107,7 @@ ROW_TYPES: dict[str, type[tuple]] = {  # type: ignore[type-arg]
     "trajectory": TrajectoryRow,
     "maps": MapRow,
     "timeline": TimelineRow,
+    "tunnels": TunnelRow,
 }
 
 DOCS: dict[str, dict[str, str]] = {
@@ -98,6 +115,7 @@ DOCS: dict[str, dict[str, str]] = {
         "time_s": "simulated time of the deposit (s)",
         "robot": "index of the active robot",
         "pellets": "pellet clumps deposited",
+        "tunnel": "tunnel of the trip that brought them (0 with one tunnel)",
     },
     "contacts": {
         "time_s": "simulated time of the contact (s)",
@@ -110,6 +128,7 @@ DOCS: dict[str, dict[str, str]] = {
         "r_c": "R_c at the contact after the map update (NaN without a map)",
         "response": "passive (default maneuver), reversal (gave up) or acr (active push); a robot hit "
         "while busy carries it out at its next decision point",
+        "tunnel": "tunnel of the site it happened in (0 with one tunnel)",
     },
     "fault_track": {
         "time_s": "simulated time of the change (s)",
@@ -118,6 +137,7 @@ DOCS: dict[str, dict[str, str]] = {
         "theta_deg": "its angle to the tunnel axis (deg, 0 = parallel)",
         "lanes": "lanes it blocks (1 or 2; 0 once out of the tunnel)",
         "y_cm": "its lateral centre across the tunnel (cm, 0 = wall of lane 0)",
+        "tunnel": "tunnel of the site it lies in (0 with one tunnel)",
     },
     "robots": {
         "robot": "index of the active robot",
@@ -136,6 +156,7 @@ DOCS: dict[str, dict[str, str]] = {
         "robot": "index of the active robot",
         "x_cm": "centre of its body (cm; 0 at home)",
         "state": "its state",
+        "tunnel": "tunnel of its current trip (of its last one while at home; 0 before the first)",
     },
     "maps": {
         "time_s": "snapshot time (s)",
@@ -145,6 +166,7 @@ DOCS: dict[str, dict[str, str]] = {
         "c_r": "robot-robot row M(c_r, l)",
         "c_w": "robot-wall row M(c_w, l)",
         "r_c": "R_c a contact there would get",
+        "tunnel": "tunnel the map is of (a robot keeps one per tunnel it has worked in)",
     },
     "timeline": {
         "time_s": "simulated time of the change (s)",
@@ -153,6 +175,16 @@ DOCS: dict[str, dict[str, str]] = {
         "lane": "its lane, 0 or 1 (a lane change writes a row at its start and one at its end)",
         "heading": "+1 toward the face, -1 toward home",
         "state": "its state label",
+        "tunnel": "tunnel of its current trip (of its last one while at home; 0 before the first)",
+    },
+    "tunnels": {
+        "tunnel": "index of the tunnel in the site (0 .. tunnels - 1)",
+        "length_cm": "its length (cm)",
+        "trips": "trips begun into it",
+        "pellets": "pellet clumps brought home from it",
+        "contacts": "contacts sensed in it (a robot-robot contact counts once per robot that sensed it)",
+        "faults": "faulty robots in it: present at the start, scheduled or at the failure rate (out of it or not)",
+        "blocked_at_end": "a faulty body holds both of its lanes at the end of the run",
     },
 }
 
@@ -170,7 +202,7 @@ def _columns() -> dict[str, dict[str, str]]:
 
 COLUMNS: dict[str, dict[str, str]] = _columns()
 FLOAT_COLUMNS: tuple[str, ...] = ("time_s", "x_cm", "est_x_cm", "r_c", "theta_deg", "y_cm", "blocked_s", "active_s")
-FLOAT_COLUMNS += ("p_e_final", "c_r", "c_w")
+FLOAT_COLUMNS += ("p_e_final", "c_r", "c_w", "length_cm")
 
 
 class Records:
@@ -186,7 +218,8 @@ class Records:
 
     def fault_moved(self, t: float, f: FaultyRobot) -> None:
         lanes = 0 if f.exited else len(f.lanes)
-        self.fault_track.append(FaultTrack(t, f.index, f.x_cm, f.theta_deg, lanes, float(getattr(f, "y_cm", 0.0))))
+        y = float(getattr(f, "y_cm", 0.0))
+        self.fault_track.append(FaultTrack(t, f.index, f.x_cm, f.theta_deg, lanes, y, f.tunnel_index))
 
 
 def frame(name: str, rows: list) -> pd.DataFrame:  # type: ignore[type-arg]

@@ -12,7 +12,8 @@ import math
 
 import numpy as np
 
-STREAM_NAMES = ("motion", "contacts", "sensing", "decisions", "digging", "faults")
+# new streams go at the end: the i-th name is the i-th child, so earlier streams never change
+STREAM_NAMES = ("motion", "contacts", "sensing", "decisions", "digging", "faults", "site", "failures")
 _BUFFER = 512
 
 
@@ -83,3 +84,5 @@ class Streams:
     decisions: Stream
     digging: Stream
     faults: Stream
+    site: Stream  # the tunnel a robot picks (drawn only with several tunnels)
+    failures: Stream  # breakdowns at failure_rate_per_h (drawn only when it is > 0)

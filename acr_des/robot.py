@@ -34,7 +34,14 @@ changing lane) senses, maps and records the contact at once, and its response is
 of its current dig, wait or turn. One response waits at a time: a reversal or a push queued
 is kept, a default maneuver queued is replaced by a later response. A hit that lands on the
 target lane of a lane change makes the change fail when its time is up (the robot slides back).
-A mid-run failure is a time compared once per hop.
+A mid-run failure is a time compared once per hop (a scheduled one, or one at
+``failure_rate_per_h`` drawn at the start of each trip), so a robot breaks down at its next
+hop inside a tunnel.
+
+A site of several tunnels: ``bore`` is the tunnel of the robot's current (or last) trip; the
+model picks it when the trip starts (``Model.start_trip``). The robot keeps one contact map
+per tunnel (``maps``, made on its first trip there) and, for the learned choice, one entrance
+probability per tunnel it has visited (``q``, acr_des/site.py).
 """
 
 from __future__ import annotations
@@ -93,9 +100,15 @@ class Robot:
         self.heading = 1
         self.state = State.AT_HOME
         self.p_e = p.entrance_initial
-        self.map = ContactMap.for_params(p) if model.policy.uses_map else None
+        self.bore = model.bores[0]
+        # one tunnel: the map exists from t = 0; several: one is made on the first trip to each
+        self.map = ContactMap.for_params(p) if model.policy.uses_map and model.n_tunnels == 1 else None
+        self.maps: dict[int, ContactMap] = {0: self.map} if self.map is not None else {}
+        self.q: dict[int, float] = {}  # learned tunnel choice: entrance probability per visited tunnel
         self.hazard = model.rng.contacts.exponential(1.0)
-        self.fail_at = math.inf  # earliest time a pending failure could strike this robot (set by the model)
+        self.fail_at = math.inf  # earliest time a failure could strike this robot (set by the model)
+        self.sched_fail_at = math.inf  # earliest pending scheduled failure that could apply to it
+        self.rate_fail_at = math.inf  # its breakdown at failure_rate_per_h on this trip
         self.failed = False
         # physical sub-states: the other lane held during a lane change, the turning room held
         self.side = -1
@@ -124,10 +137,26 @@ class Robot:
     def in_tunnel(self) -> bool:
         return self.lo + self.len > 0 and not self.failed
 
+    def enter_bore(self, bore: Any) -> None:
+        """Work in tunnel ``bore`` from this trip on (at home): its lattice and its map."""
+        self.bore = bore
+        if self.model.policy.uses_map:
+            cmap = self.maps.get(bore.index)
+            if cmap is None:  # its decay clock starts with its first trip (or at 0 if it always decays)
+                p = self.p
+                start = 0.0 if p.contact_map.decay_during == "always" else self.env.now
+                cmap = ContactMap(p.contact_map, bore.length_cm, p.robot_length_cm, p.map_weights, start)
+                self.maps[bore.index] = cmap
+            self.map = cmap
+
+    def detach_records(self) -> None:
+        """The run is over: write no more timeline rows."""
+        self._timeline = None
+
     def cells(self) -> set[tuple[int, int]]:
         if not self.in_tunnel:
             return set()
-        n = self.model.tunnel.n_cells
+        n = self.bore.tunnel.n_cells
         if self.turn_span is not None:
             a, b = self.turn_span
             return {(ln, c) for ln in range(LANES) for c in range(max(a, 0), min(b, n))}
@@ -154,6 +183,7 @@ class Robot:
                 success = yield from self.trip()
                 if success is None:  # broke down: this robot is now a faulty body
                     return
+                self.model.end_trip(self, success)
                 step = p.entrance_step if success else -p.entrance_step
                 # rounded so that ten steps of 0.1 land on 0 exactly, not on 1e-16
                 self.p_e = round(min(max(self.p_e + step, 0.0), 1.0), 12)
@@ -166,6 +196,8 @@ class Robot:
         """One Active-mode trip. True if it brought pellets home, None if it broke down."""
         p, env, m = self.p, self.env, self.model
         self.trips += 1
+        m.start_trip(self)
+        bore = self.bore
         t0 = self._trip_start = env.now
         if self.map is not None:
             self.map.resume(t0)  # Algorithm 1 decays the map inside the trip loops only
@@ -179,7 +211,7 @@ class Robot:
         carrying = 0
         if leg == AT_FACE and (yield from self.settle()):
             leg = GAVE_UP
-        while leg == AT_FACE and m.diggers >= p.face_capacity:  # room to dig: wait, within T_g
+        while leg == AT_FACE and bore.diggers >= p.face_capacity:  # room to dig: wait, within T_g
             if env.now - t0 > p.give_up_s:
                 leg = GAVE_UP
                 break
@@ -190,9 +222,9 @@ class Robot:
                 leg = GAVE_UP
         if leg == AT_FACE:
             self.set_state(State.DIGGING)
-            m.diggers += 1
+            bore.diggers += 1
             yield from self.wait(m.rng.digging.exponential(p.dig_mean_s))
-            m.diggers -= 1
+            bore.diggers -= 1
             if m.rng.digging.uniform() < p.dig_success_probability:
                 carrying = p.pellets_per_success
                 m.pellets_dug += carrying
@@ -263,7 +295,9 @@ class Robot:
             return
         self._last_row = key
         self._timeline.append(
-            TimelineRow(self.env.now, self.id, self.x_cm(), self.lane, self.heading, LABELS[self.state])
+            TimelineRow(
+                self.env.now, self.id, self.x_cm(), self.lane, self.heading, LABELS[self.state], self.bore.index
+            )
         )
 
     # --- legs ----------------------------------------------------------------------------
@@ -278,9 +312,10 @@ class Robot:
         push or a lane change may have moved the robot meanwhile.
         """
         m, env = self.model, self.env
-        n, length, h, me = m.tunnel.n_cells, self.len, self.heading, self.id
-        occ = m.tunnel.occ
-        face_cell = m.face_cell
+        bore = self.bore
+        n, length, h, me = bore.tunnel.n_cells, self.len, self.heading, self.id
+        occ = bore.tunnel.occ
+        face_cell = bore.face_cell
         rate, rate_face = self.p.wall_contact_rate, self.p.wall_contact_rate_face
         deadline = t0 + self.p.give_up_s if h > 0 else math.inf
         fail_at = self.fail_at
@@ -381,8 +416,11 @@ class Robot:
         sensed = Sensed.ROBOT if sensed_robot else Sensed.WALL
         response = m.policy.respond(self.state, sensed, r_c, m.rng.decisions.uniform())
         self.n_contacts += 1
+        bore = self.bore
+        bore.contacts += 1
+        label = LABELS[self.state]
         m.records.contacts.append(
-            Contact(now, self.id, LABELS[self.state], true_type, sensed.value, x_true, est_x, r_c, response.value)
+            Contact(now, self.id, label, true_type, sensed.value, x_true, est_x, r_c, response.value, bore.index)
         )
         return response
 
@@ -437,7 +475,7 @@ class Robot:
         one can slip in), then takes the time those cells would take at cruising speed.
         """
         m = self.model
-        code = m.tunnel.occupant(self.lane, self.next_cell())
+        code = self.bore.tunnel.occupant(self.lane, self.next_cell())
         if code == FREE:
             return
         if is_fault_code(code):
@@ -458,7 +496,7 @@ class Robot:
         If another robot runs into its target-lane cells meanwhile (both sense it), the change
         fails: the robot slides back when its time is up and answers that contact.
         """
-        t, other = self.model.tunnel, 1 - self.lane
+        t, other = self.bore.tunnel, 1 - self.lane
         lo, hi = self.lo, self.lo + self.len
         if not t.span_free(other, lo, hi):
             return False
@@ -477,7 +515,7 @@ class Robot:
 
     def squeeze_past(self, f_lo: int, f_hi: int) -> int:
         """Jump to the far side of cells f_lo..f_hi-1; the number of cells moved (0: no room)."""
-        t = self.model.tunnel
+        t = self.bore.tunnel
         # past a body that reaches into the home area, a robot going home is simply home
         new_lo = f_hi if self.heading > 0 else max(f_lo - self.len, -self.len)
         if not t.span_free(self.lane, new_lo, new_lo + self.len):
@@ -493,7 +531,7 @@ class Robot:
         """Move one cell along ``direction`` (pushed, or backing up) if the cell there is free."""
         if self.side >= 0 or self.turn_span is not None or not self.in_tunnel:
             return False
-        t = self.model.tunnel
+        t = self.bore.tunnel
         row = t.occ[self.lane]
         if direction < 0:
             new = self.lo - 1
@@ -524,7 +562,7 @@ class Robot:
         start = env.now
         resume = self.state
         self.set_state(State.PUSHING)
-        push_s, tunnel = p.fault_physics.push_s, m.tunnel
+        push_s, tunnel = p.fault_physics.push_s, self.bore.tunnel
         target = tunnel.occupant(self.lane, self.next_cell())
         try:
             while True:
@@ -566,7 +604,7 @@ class Robot:
         backs away. A robot that is still waiting after the longest default maneuver backs up
         whatever holds its room (what it waits for is stuck too). At home it turns freely.
         """
-        m, env, tunnel = self.model, self.env, self.model.tunnel
+        m, env, tunnel = self.model, self.env, self.bore.tunnel
         start = env.now
         self.set_state(State.TURNING)
         self.turn_request = start
