@@ -48,7 +48,7 @@ ID_COLUMNS: dict[str, str] = {
     "status": "ok, or error if the replicate raised",
     "error": "the exception (type: message) for an error row, else empty",
 }
-TABLE_NAMES = ("deposits", "contacts", "fault_track", "robots", "trajectory", "maps")
+TABLE_NAMES = ("deposits", "contacts", "fault_track", "robots", "trajectory", "maps", "timeline", "tunnels")
 MANIFEST = "sweep.json"
 
 
