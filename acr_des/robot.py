@@ -47,6 +47,7 @@ probability per tunnel it has visited (``q``, acr_des/site.py).
 from __future__ import annotations
 
 import math
+from array import array
 from collections.abc import Generator
 from enum import IntEnum
 from typing import TYPE_CHECKING, Any
@@ -88,6 +89,50 @@ PENDING = FREE - 10**9 - 1
 class Robot:
     """One active robot. Its process is :meth:`run`; the model owns the environment and RNG."""
 
+    # slots: a robot's attributes packed in one small block (thousands of robots share the caches)
+    __slots__ = (
+        "_cell_cm",
+        "_hop_times",
+        "_ih",
+        "_last_row",
+        "_misread",
+        "_position_sd",
+        "_timeline",
+        "_trip_start",
+        "active_s",
+        "blocked_s",
+        "bore",
+        "env",
+        "fail_at",
+        "failed",
+        "hazard",
+        "heading",
+        "hops",
+        "id",
+        "lane",
+        "len",
+        "lo",
+        "map",
+        "maps",
+        "model",
+        "n_contacts",
+        "p",
+        "p_e",
+        "pellets",
+        "pending",
+        "q",
+        "rate_fail_at",
+        "sched_fail_at",
+        "side",
+        "side_hit",
+        "state",
+        "successes",
+        "trips",
+        "turn_request",
+        "turn_span",
+        "waits",
+    )
+
     def __init__(self, index: int, model: Model) -> None:
         p = model.params
         self.id = index
@@ -123,7 +168,7 @@ class Robot:
         self._misread = p.sensing.misread_probability
         self._position_sd = p.sensing.position_noise_cm
         self._cell_cm = p.cell_cm
-        self._hop_times: list[float] = []
+        self._hop_times: array[float] = array("d")
         self._ih = HOP_BATCH  # empty: the first hop draws a batch
         self.blocked_s = 0.0
         self.active_s = 0.0  # finished trips; active_time() adds the one under way
@@ -395,10 +440,12 @@ class Robot:
         finally:  # runs when a leg ends; a leg cut off by the end of the run needs nothing saved
             self.hazard, self._hop_times, self._ih = hazard, hops, ih
 
-    def _draw_hop_times(self) -> list[float]:
+    def _draw_hop_times(self) -> array[float]:
+        # a packed array of doubles: 2 kB a robot where a list of floats takes 8 kB, which at
+        # thousands of robots is most of the memory a hop touches
         p = self.p
         u = self.model.rng.motion.batch(HOP_BATCH)
-        return ((p.cell_cm / p.speed_cm_s) * (1.0 + p.hop_jitter * (2.0 * u - 1.0))).tolist()
+        return array("d", ((p.cell_cm / p.speed_cm_s) * (1.0 + p.hop_jitter * (2.0 * u - 1.0))).tobytes())
 
     # --- contacts: sense -> respond -> physics -> record ----------------------------------
 
