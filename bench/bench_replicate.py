@@ -5,6 +5,7 @@ shared machine; each figure is the median of several repeats.
 
     python bench/bench_replicate.py            # about two minutes
     python bench/bench_replicate.py --swarm    # also a 10,000-robot, 30-minute replicate (minutes)
+    python bench/bench_replicate.py --only-swarm   # only that
     python bench/bench_replicate.py --grown-tunnel   # also the old scaling: one tunnel grown with N
     python bench/bench_replicate.py --profile  # also where a paper replicate's time goes
 
@@ -231,6 +232,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--min-events", type=int, default=200_000, help="events timed per constant-mix figure")
     ap.add_argument("--memory-tunnels", default="10,100,1000,3000")
     ap.add_argument("--swarm", action="store_true", help="also a 10,000-robot, 30-minute replicate (minutes)")
+    ap.add_argument("--only-swarm", action="store_true", help="only the 10,000-robot replicate")
     ap.add_argument("--grown-tunnel", action="store_true", help="also the old scaling: one tunnel grown with N")
     ap.add_argument("--sizes", default="4,64,512,2048", help="N for --grown-tunnel")
     ap.add_argument("--scaling-duration", type=float, default=200.0, help="simulated seconds per grown-tunnel run")
@@ -243,6 +245,9 @@ def main(argv: list[str] | None = None) -> int:
         if a.only_compare:
             return 0
     print(f"acr_des {__version__}, simpy {simpy.__version__}, numpy {np.__version__}, python {sys.version.split()[0]}")
+    if a.only_swarm:
+        swarm_replicate()
+        return 0
 
     # 1. a paper replicate
     p = load_scenario("paper")
