@@ -7,45 +7,22 @@ exit code 2; no traceback.
 from __future__ import annotations
 
 import argparse
-import json
 import math
+import os
+import shutil
 import sys
-import tomllib
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from acr_des import __version__
-from acr_des.params import ParamError, Params, describe_fields, load_scenario, scenario_description, scenario_names
-
-# subcommand name -> (configure parser, handler); other modules register theirs here
-SUBCOMMANDS: dict[str, tuple[Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]] = {}
-
-
-class CliError(Exception):
-    """A user error to print as one line with exit code 2."""
-
-
-def parse_value(text: str) -> Any:
-    """A --set value as TOML would read it (numbers, booleans, lists, tables), else a string."""
-    try:
-        return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        return text
-
-
-def parse_sets(items: Sequence[str]) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for item in items:
-        key, sep, value = item.partition("=")
-        if not sep or not key.strip():
-            raise CliError(f"--set {item!r}: expected key=value, e.g. --set reversal_probability=0.5")
-        out[key.strip()] = parse_value(value.strip())
-    return out
+from acr_des import __version__, jsonio, provenance, sweep_cli
+from acr_des.design import parse_sets, parse_value, resolve_scenario  # noqa: F401  (parse_* used by callers)
+from acr_des.errors import AcrError, CliError
+from acr_des.params import Params, describe_fields, scenario_description, scenario_names
 
 
 def build_params(scenario: str, policy: str | None, sets: Sequence[str]) -> Params:
-    p = load_scenario(scenario)
+    p = resolve_scenario(scenario)
     overrides = parse_sets(sets)
     if policy is not None:
         overrides["policy"] = policy
@@ -94,23 +71,53 @@ def human_summary(res: Any) -> str:
     return "\n".join(lines)
 
 
-def write_run(res: Any, out: Path) -> None:
-    out.mkdir(parents=True, exist_ok=True)
-    for name, df in res.tables().items():
-        df.to_parquet(out / f"{name}.parquet", index=False)
-    (out / "summary.json").write_text(json.dumps(res.summary, indent=2) + "\n")
-    (out / "provenance.json").write_text(json.dumps(res.provenance, indent=2) + "\n")
+def check_run_out(out: Path) -> None:
+    """Refuse an output that would mix two runs or cannot be a folder, before the run starts."""
+    if out.exists() and not out.is_dir():
+        raise CliError(f"--out {out}: is a file, not a folder")
+    if out.is_dir() and any(out.iterdir()):
+        raise CliError(f"--out {out}: the folder is not empty (it would mix two runs): choose a new or empty folder")
+
+
+def write_run(res: Any, out: Path, command: Sequence[str]) -> None:
+    """Write tables, summary.json and provenance.json into a temporary folder, then rename it to ``out``:
+    ``out`` holds one whole run or nothing (a full disk leaves no partial folder)."""
+    check_run_out(out)
+    tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
+    try:
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.mkdir(parents=True)
+        for name, df in res.tables().items():
+            df.to_parquet(tmp / f"{name}.parquet", index=False)
+        (tmp / "summary.json").write_text(jsonio.dumps(res.summary, indent=2) + "\n")
+        prov = provenance.record(
+            "run",
+            params=res.params,
+            seed=res.seed,
+            seed_rule=res.provenance["seed_rule"],
+            command=command,
+            details={"wall_s": res.summary["wall_s"]},
+        )
+        provenance.write(tmp / "provenance.json", prov)
+        if out.is_dir():
+            out.rmdir()  # empty (checked above): the rename replaces it
+        os.replace(tmp, out)
+    except OSError as e:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise CliError(f"--out {out}: cannot write the run ({e.strerror or e}); nothing was kept") from None
 
 
 def cmd_run(a: argparse.Namespace) -> int:
     from acr_des.experiment import run_replicate
 
     p = build_params(a.scenario, a.policy, a.set)
+    if a.out:
+        check_run_out(Path(a.out))
     res = run_replicate(p, seed=a.seed)
     if a.out:
-        write_run(res, Path(a.out))
+        write_run(res, Path(a.out), a.command)
     if a.json:
-        print(json.dumps(res.summary))
+        print(jsonio.dumps(res.summary))
     else:
         print(human_summary(res))
         if a.out:
@@ -142,7 +149,9 @@ def make_parser() -> argparse.ArgumentParser:
     ap = _OneLineParser(prog="acr-des", description="Fault-tolerant robot swarms in confined tunnels (ACR).")
     ap.add_argument("--version", action="version", version=f"acr-des {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
-    run = sub.add_parser("run", help="run one replicate and print its summary")
+    run = sub.add_parser(
+        "run", help="run one replicate and print its summary", formatter_class=argparse.ArgumentDefaultsHelpFormatter
+    )
     run.add_argument("--scenario", default="paper", help="built-in name (see `acr-des scenarios`) or a TOML path")
     run.add_argument("--policy", default=None, help="baseline | acr | acr_share (default: the scenario's)")
     run.add_argument("--seed", type=int, default=0, help="replicate seed (integer >= 0)")
@@ -150,34 +159,27 @@ def make_parser() -> argparse.ArgumentParser:
         "--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter (repeatable)"
     )
     run.add_argument("--json", action="store_true", help="print the summary as one JSON object")
-    run.add_argument("--out", default=None, help="write tables (parquet), summary and provenance.json here")
+    run.add_argument(
+        "--out", default=None, help="write tables (parquet), summary and provenance.json to this new folder"
+    )
     run.set_defaults(func=cmd_run)
     sub.add_parser("scenarios", help="list the built-in scenarios").set_defaults(func=cmd_scenarios)
     sub.add_parser("params", help="list every parameter with unit, range, source and meaning").set_defaults(
         func=cmd_params
     )
-    for name, (configure, handler) in SUBCOMMANDS.items():
-        sp = sub.add_parser(name)
-        configure(sp)
-        sp.set_defaults(func=handler)
+    sw = sub.add_parser("sweep", help=(sweep_cli.configure.__doc__ or "").strip().split("\n")[0] or None)
+    sweep_cli.configure(sw)
+    sw.set_defaults(func=sweep_cli.handle)
     return ap
 
 
-def _register_optional() -> None:
-    """Subcommands living in other modules (the sweep layer) add themselves if present."""
-    try:
-        from acr_des import sweep_cli  # noqa: F401
-    except ImportError:
-        pass
-
-
 def main(argv: Sequence[str] | None = None) -> int:
-    _register_optional()
     ap = make_parser()
     a = ap.parse_args(argv)
+    a.command = ["acr-des", *(sys.argv[1:] if argv is None else argv)]
     try:
         return int(a.func(a))
-    except (ParamError, CliError) as e:
+    except AcrError as e:  # ParamError, CliError, SweepError: the user's input
         print(f"acr-des: error: {e}", file=sys.stderr)
         return 2
     except ValueError as e:  # e.g. a bad seed; still the user's input
@@ -186,13 +188,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # output piped into head and friends
         sys.stderr.close()
         return 0
+    except OSError as e:  # a disk or file error the commands did not name themselves
+        where = f"{e.filename}: " if e.filename else ""
+        print(f"acr-des: error: {where}{e.strerror or e}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("acr-des: interrupted", file=sys.stderr)
         return 130
 
 
 if __name__ == "__main__":
-    # run as `python -m acr_des.cli`: use the imported module, where subcommands register
-    from acr_des.cli import main as _main
-
-    sys.exit(_main())
+    sys.exit(main())

@@ -8,13 +8,13 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
 from acr_des import Fault, cli, load_scenario, run_replicate, sweep
+from acr_des.design import read_design
 from acr_des.params import ParamError
 
 GRID = {"policy": ["baseline", "acr"], "n_robots": [3, 4]}
@@ -51,7 +51,7 @@ def test_grid_is_cartesian_product_last_name_fastest():
 def test_result_columns_rows_and_ids(base, reference):
     df = reference
     assert len(df) == 4 * 3
-    assert list(df.columns[:6]) == list(sweep.ID_COLUMNS)
+    assert list(df.columns[: len(sweep.ID_COLUMNS)]) == list(sweep.ID_COLUMNS)
     assert set(base.flat()) <= set(df.columns)
     assert {"total_pellets", "pellets_at_10min", "blocked_fraction", "wall_s"} <= set(df.columns)
     assert (df.status == "ok").all() and (df.error == "").all() and (df.root_seed == 11).all()
@@ -94,6 +94,33 @@ def test_faults_and_dotted_names_in_a_grid(base):
     df = sweep.run(base, grid, 1, scheduler="sequential", progress=False)
     assert df.n_faults.tolist() == [0, 1] and df["contact_map.decay"].tolist() == [0.1, 0.1]
     assert df.fault_x0_cm.isna().tolist() == [True, False]
+
+
+def test_seed_by_gives_every_policy_of_a_configuration_the_same_seeds(base):
+    grid = {"n_robots": [3, 4], "policy": ["baseline", "acr"]}
+    crn = sweep.run(base, grid, 2, root_seed=3, seed_by=["n_robots"], scheduler="sequential", progress=False)
+    assert crn.seed_group.tolist() == [0, 0, 0, 0, 1, 1, 1, 1]  # (n_robots=3: rows 0, 1), (4: rows 2, 3)
+    # row 1 (3 robots, acr) ran with the seeds of group 0, the seeds row 0 has without seed_by
+    p = base.with_overrides({"n_robots": 3, "policy": "acr"})
+    for rep in range(2):
+        res = run_replicate(p, np.random.SeedSequence(3, spawn_key=(0, rep)))
+        assert crn[(crn.row == 1) & (crn.replicate == rep)].n_events.item() == res.summary["n_events"]
+    # the default keeps one group per row, bit for bit the seeds of before
+    plain = sweep.run(base, grid, 2, root_seed=3, scheduler="sequential", progress=False)
+    assert plain.seed_group.tolist() == plain.row.tolist()
+    same(plain[plain.row == 0], crn[crn.row == 0])
+    shared = sweep.run(base, grid, 1, root_seed=3, seed_by=(), scheduler="sequential", progress=False)
+    assert shared.seed_group.tolist() == [0, 0, 0, 0]
+    with pytest.raises(sweep.SweepError, match="seed_by: 'n_robot' is not a design column"):
+        sweep.run(base, grid, 1, seed_by=["n_robot"], scheduler="sequential", progress=False)
+
+
+def test_fault_objects_single_or_listed_or_tables_in_a_dataframe_design(base, tmp_path):
+    f = Fault(x_cm=100.0, theta_deg=45.0)
+    design = pd.DataFrame({"faults": [f, [f], {"x_cm": 100.0, "theta_deg": 45.0}, []]})
+    df = sweep.run(base, design, 1, scheduler="sequential", out=tmp_path / "o", progress=False)
+    assert df.params_hash.iloc[:3].nunique() == 1 and df.n_faults.tolist() == [1, 1, 1, 0]
+    assert sweep.rerun(tmp_path / "o", 0, 0).summary["n_faults"] == 1
 
 
 def test_bad_design_fails_before_any_work(base, tmp_path):
@@ -164,9 +191,9 @@ def test_resume_refills_lost_parts_and_refuses_another_design(base, reference, t
     (out / "summary" / ".part-x.parquet.tmp").write_bytes(b"half a file")
     with pytest.raises(sweep.SweepError, match="already holds a sweep"):
         sweep.run(base, GRID, 3, root_seed=11, scheduler="sequential", out=out, progress=False)
-    with pytest.raises(sweep.SweepError, match="root_seed differs"):
+    with pytest.raises(sweep.SweepError, match="root_seed"):
         sweep.run(base, GRID, 3, root_seed=12, scheduler="sequential", out=out, resume=True, progress=False)
-    with pytest.raises(sweep.SweepError, match="row_hashes differs"):
+    with pytest.raises(sweep.SweepError, match="design rows"):
         sweep.run(base, {"n_robots": [3]}, 3, root_seed=11, scheduler="sequential", out=out, resume=True)
     calls = []
     real = sweep.run_replicate
@@ -206,17 +233,12 @@ def test_sweep_killed_with_sigkill_then_resumed_has_every_replicate_once(tmp_pat
     proc.wait()
     before = sweep.load(out)
     assert 0 < len(before) < 300, "the sweep should have been killed part way"
-    base, grid, reps, seed, _ = _design(design)
+    d = read_design(design)
+    base, grid, reps, seed = d.base, d.design, d.replicates, d.root_seed
     df = sweep.run(base, grid, reps, root_seed=seed, scheduler="processes", workers=2, out=out, resume=True)
     assert len(df) == 300 and not df.duplicated(["row", "replicate"]).any() and (df.status == "ok").all()
     ref = sweep.run(base, grid, reps, root_seed=seed, scheduler="processes", workers=2, progress=False)
     same(ref, df)
-
-
-def _design(path: Path):
-    from acr_des import sweep_cli
-
-    return sweep_cli.read_design(path)
 
 
 def test_tables_are_kept_when_asked(base, reference, tmp_path):
@@ -249,11 +271,15 @@ def test_cli_sweep_runs_a_toml_design_and_rejects_bad_ones(tmp_path, capsys, ref
     assert cli.main(["sweep", str(d), "--out", str(out), "--quiet"]) == 2
     assert "--resume" in capsys.readouterr().err
     for body, msg in [
-        ("replicates = 0\n", "replicates"),
+        ("replicates = 0\n[grid]\nn_robots = [3]\n", "replicates"),
         ("replicates = 2\nbogus = 1\n", "unknown key 'bogus'"),
         ("replicates = 2\n[grid]\nn_robots = 3\n", "grid.n_robots must be a non-empty list"),
+        ("[grid]\nn_robots = [3]\n", "replicates is missing"),
+        ("replicates = 2\n", "no design rows"),
+        ("replicates = 2\n[grid]\n", "[grid] is empty"),
+        ("replicates = 2\n[grid]\nn_robots = [3, nan]\n", "holds nan"),
         ("replicates = 2\n[grid]\nn_robot = [3]\n", "unknown parameter"),
-        ("replicates = 2\n[base]\nreversal_probability = 3.0\n", "reversal_probability"),
+        ("replicates = 2\n[grid]\nn_robots = [3]\n[base]\nreversal_probability = 3.0\n", "reversal_probability"),
         ("replicates = [\n", "malformed TOML"),
     ]:
         d.write_text(body)
