@@ -15,7 +15,7 @@ from acr_des import provenance as _provenance
 from acr_des.model import Model
 from acr_des.params import Params
 from acr_des.provenance import source_revision  # noqa: F401  (kept importable from here)
-from acr_des.records import Records, RobotRow, frame
+from acr_des.records import Records, RobotRow, TunnelRow, frame
 from acr_des.rng import as_seed_sequence
 
 SUMMARY_DOC: dict[str, str] = {
@@ -42,6 +42,8 @@ SUMMARY_DOC: dict[str, str] = {
     "mean_p_e_final": "mean entrance probability at the end",
     "n_events": "SimPy timeouts the robots scheduled (hops plus waits)",
     "cell_moves": "cells travelled by all robots (hops, and the cells a squeeze past a faulty robot covers)",
+    "tunnels_with_pellets": "tunnels of the site that brought home at least one pellet clump",
+    "tunnels_blocked": "tunnels a faulty body holds both lanes of at the end (tunnels table, blocked_at_end)",
     "wall_s": "wall-clock time of the run (s)",
 }
 
@@ -54,13 +56,20 @@ class Result:
     """
 
     def __init__(
-        self, params: Params, seed: Any, summary: dict[str, Any], records: Records, robot_rows: list[RobotRow]
+        self,
+        params: Params,
+        seed: Any,
+        summary: dict[str, Any],
+        records: Records,
+        robot_rows: list[RobotRow],
+        tunnel_rows: list[TunnelRow] | None = None,
     ):
         self.params = params
         self.seed = seed
         self.summary = summary
         self._records = records
         self._robot_rows = robot_rows
+        self._tunnel_rows = tunnel_rows or []
 
     @cached_property
     def provenance(self) -> dict[str, Any]:
@@ -84,6 +93,11 @@ class Result:
         return frame("robots", self._robot_rows)
 
     @cached_property
+    def tunnels(self) -> pd.DataFrame:
+        """One row per tunnel of the site (one row with one tunnel)."""
+        return frame("tunnels", self._tunnel_rows)
+
+    @cached_property
     def trajectory(self) -> pd.DataFrame | None:
         return frame("trajectory", self._records.trajectory) if self.params.trajectory_dt_s else None
 
@@ -102,6 +116,7 @@ class Result:
             "contacts": self.contacts,
             "fault_track": self.fault_track,
             "robots": self.robots,
+            "tunnels": self.tunnels,
         }
         if self.trajectory is not None:
             out["trajectory"] = self.trajectory
@@ -153,6 +168,18 @@ def _result(model: Model, seed: Any, wall_s: float) -> Result:
         )
         for r in model.robots
     ]
+    tunnel_rows = [
+        TunnelRow(
+            b.index,
+            float(b.length_cm),
+            b.trips,
+            b.pellets,
+            b.contacts,
+            len(b.faults),
+            any(f.blocks_both_lanes and not f.exited for f in b.faults),
+        )
+        for b in model.bores
+    ]
     first = model.faults[0] if model.faults else None
     f0 = next((row for row in rec.fault_track if row.fault == 0), None)
     by_type = Counter(c.true_type for c in rec.contacts)
@@ -183,9 +210,11 @@ def _result(model: Model, seed: Any, wall_s: float) -> Result:
         "mean_p_e_final": sum(r.p_e for r in model.robots) / len(model.robots),
         "n_events": hops + sum(r.waits for r in model.robots),
         "cell_moves": hops,
+        "tunnels_with_pellets": sum(t.pellets > 0 for t in tunnel_rows),
+        "tunnels_blocked": sum(t.blocked_at_end for t in tunnel_rows),
         "wall_s": float(wall_s),
     }
-    return Result(p, seed_label(seed), summary, rec, robot_rows)
+    return Result(p, seed_label(seed), summary, rec, robot_rows, tunnel_rows)
 
 
 def provenance(params: Params, seed: Any) -> dict[str, Any]:

@@ -18,6 +18,7 @@ from typing import Any
 
 MAX_STEPS = 1e9  # about half an hour of simulation at a million events a second
 MAX_CELLS = 2_000_000  # lattice cells per lane (two lists of this many entries)
+MAX_SITE_CELLS = 50_000_000  # lattice cells per lane over all tunnels of a site
 MAX_BINS = 2_000_000  # contact-map bins per robot
 MAX_WINDOW_BINS = 10_000  # bins one R_c evaluation sums over
 MAX_TABLE_ROWS = 20_000_000  # trajectory samples, map snapshot rows
@@ -44,18 +45,25 @@ def check_limits(p: Any) -> None:
     for f in p.faults:
         if type(f.lane) is not int:
             raise ParamError(f"faults.lane = {f.lane!r} must be the integer 0 or 1")
-    cells = p.tunnel_length_cm / p.cell_cm
+    longest = max(p.tunnel_lengths_cm)  # a site of several tunnels: each is its own lattice
+    cells = longest / p.cell_cm
     if cells > MAX_CELLS:
         raise ParamError(
             f"tunnel_length_cm / cell_cm = {cells:.3g} cells exceeds {MAX_CELLS:,} "
             "(shorten the tunnel or use larger cells)"
         )
+    site_cells = sum(p.tunnel_lengths_cm) / p.cell_cm
+    if site_cells > MAX_SITE_CELLS:
+        raise ParamError(
+            f"tunnels: {site_cells:.3g} lattice cells in all exceeds {MAX_SITE_CELLS:,} "
+            "(fewer or shorter tunnels, or larger cells)"
+        )
     cm = p.contact_map
-    bins = p.tunnel_length_cm / cm.bin_cm
+    bins = longest / cm.bin_cm
     if bins > MAX_BINS:
         raise ParamError(
             f"contact_map.bin_cm = {cm.bin_cm:g} gives {bins:.3g} map bins, more than {MAX_BINS:,} "
-            f"(allowed >= {p.tunnel_length_cm / MAX_BINS:.3g} cm for this tunnel)"
+            f"(allowed >= {longest / MAX_BINS:.3g} cm for this tunnel)"
         )
     window = p.robot_length_cm / cm.bin_cm
     if window > MAX_WINDOW_BINS:

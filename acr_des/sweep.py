@@ -65,7 +65,7 @@ ID_COLUMNS: dict[str, str] = {
     "status": "ok, or error if the replicate raised or ran past time_limit_s",
     "error": "the exception (type: message) for an error row, else empty",
 }
-TABLE_NAMES = ("deposits", "contacts", "fault_track", "robots", "trajectory", "maps", "timeline")
+TABLE_NAMES = ("deposits", "contacts", "fault_track", "robots", "trajectory", "maps", "timeline", "tunnels")
 MANIFEST = "sweep.json"
 QUARANTINE = "quarantine"
 
