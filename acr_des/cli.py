@@ -18,7 +18,7 @@ from typing import Any, NoReturn
 from acr_des import __version__, jsonio, provenance, sweep_cli
 from acr_des.design import parse_sets, parse_value, resolve_scenario  # noqa: F401  (parse_* used by callers)
 from acr_des.errors import AcrError, CliError
-from acr_des.params import Params, describe_fields, scenario_description, scenario_names
+from acr_des.params import POLICY_NAMES, Params, describe_fields, scenario_description, scenario_names
 
 
 def build_params(scenario: str, policy: str | None, sets: Sequence[str]) -> Params:
@@ -210,7 +210,7 @@ def make_parser() -> argparse.ArgumentParser:
         "run", help="run one replicate and print its summary", formatter_class=argparse.ArgumentDefaultsHelpFormatter
     )
     run.add_argument("--scenario", default="paper", help="built-in name (see `acr-des scenarios`) or a TOML path")
-    run.add_argument("--policy", default=None, help="baseline | acr | acr_share (default: the scenario's)")
+    run.add_argument("--policy", default=None, help=" | ".join(POLICY_NAMES) + " (default: the scenario's)")
     run.add_argument("--seed", type=int, default=0, help="replicate seed (integer >= 0)")
     run.add_argument(
         "--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter (repeatable)"

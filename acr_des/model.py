@@ -130,6 +130,7 @@ class Model:
             p.cell_cm,
             p.robot_length_cm,
             p.robot_width_cm,
+            p.tunnel_width_cm,  # the body's room across the tunnel is the tunnel's, not a default
         )
         f.tunnel_index = bore.index
         return f

@@ -251,3 +251,13 @@ def test_a_fault_must_fit_across_the_tunnel() -> None:
 def test_lane_change_time_is_sideways_travel_over_a_lane() -> None:
     p = Params()
     assert p.lane_change_s == p.tunnel_width_cm / 2 / p.speed_cm_s == 2.0
+
+
+def test_the_model_gives_the_body_the_tunnels_width() -> None:
+    """A wider tunnel is wider for the faulty body too (the model passes tunnel_width_cm on)."""
+    from acr_des import load_scenario
+    from acr_des.model import Model
+
+    wide = load_scenario("paper").with_overrides({"tunnel_width_cm": 50.0})
+    (f,) = Model(wide, 0).faults
+    assert f.tunnel_width_cm == 50.0
