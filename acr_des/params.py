@@ -657,10 +657,14 @@ class Params:
             if tail:
                 if head not in d or not isinstance(d[head], dict):
                     _reject_unknown({key: 0}, set(self.flat()), "")
+                if not isinstance(d[head], dict):  # the group itself was set to a plain value
+                    raise ParamError(f"{head} must be a table of parameters, got {d[head]!r}")
                 _reject_unknown({tail: 0}, set(d[head]), head + ".")
                 d[head][tail] = value
             else:
                 _reject_unknown({head: 0}, set(d), "")
+                if head in GROUPS and not isinstance(value, Mapping):
+                    raise ParamError(f"{head} must be a table of parameters, got {value!r}")
                 if isinstance(d[head], dict) and isinstance(value, Mapping):
                     d[head].update(value)
                 else:

@@ -216,3 +216,14 @@ def test_fault_rejects_booleans(kwargs: dict) -> None:
 def test_scenario_directory_is_a_param_error(tmp_path: Path) -> None:
     with pytest.raises(ParamError):
         load_scenario(tmp_path)
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [{"sensing": 0}, {"sensing": 0, "sensing.misread_probability": 0}, {"contact_map": "x", "contact_map.decay": 1}],
+)
+def test_a_group_set_to_a_plain_value_is_one_line(overrides):
+    """Found by the fuzz test: a group replaced by a number, then a field of it, was a TypeError."""
+    with pytest.raises(ParamError, match=r"^\w+ must be a table of parameters, got ") as e:
+        Params().with_overrides(overrides)
+    assert "\n" not in str(e.value)
