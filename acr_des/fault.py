@@ -47,8 +47,9 @@ from __future__ import annotations
 
 import math
 
-from acr_des.params import FaultPhysicsParams
-from acr_des.tunnel import LANES, Tunnel, fault_code
+from acr_des.errors import ParamError
+from acr_des.params import FaultPhysicsParams, Params
+from acr_des.tunnel import LANES, Tunnel, body_cells, fault_code, lattice_cells
 
 _EPS = 1e-9  # cm: overlaps thinner than this are touching, not overlapping
 
@@ -299,3 +300,51 @@ class FaultyRobot:
             return False
         shift, turn = self.contact_motion(lane, direction)
         return self.try_set(self.x_cm + shift, self.phi_deg + turn, self.y_cm)
+
+
+# --- placing the bodies present at t = 0 (pure: Params validates with it, Model places with it) ---
+
+
+def placement_error(f: FaultyRobot, x_cm: float) -> str | None:
+    """Why body ``f`` cannot stand where it was put, or None, in which case it is now placed."""
+    inside = "(allowed: its footprint inside the tunnel)"
+    if f.lo < 0:
+        return f"faults.x_cm = {x_cm:g}: the body would reach into the home area {inside}"
+    if f.hi > f.tunnel.n_cells:
+        return f"faults.x_cm = {x_cm:g}: the body would reach past the face {inside}"
+    if not f.place():
+        return f"faults.x_cm = {x_cm:g}: overlaps another faulty robot (allowed: disjoint footprints)"
+    return None
+
+
+def check_initial_placements(p: Params) -> None:
+    """Raise ParamError if the faulty bodies present at t = 0 cannot all stand where ``p`` puts them.
+
+    Places them, in order, on empty lattices of their tunnels (only the tunnels that hold one
+    are built), exactly as the model will: a scenario that validates also runs.
+    """
+    present = [f for f in p.faults if f.present_at_start]
+    if not present:
+        return
+    cells = body_cells(p.robot_length_cm, p.cell_cm)
+    lengths = p.tunnel_lengths_cm
+    tunnels: dict[int, Tunnel] = {}
+    for i, spec in enumerate(present):
+        k = spec.tunnel
+        if k not in tunnels:
+            tunnels[k] = Tunnel(lattice_cells(lengths[k], p.cell_cm, cells))
+        f = FaultyRobot(
+            i,
+            float(spec.x_cm),  # type: ignore[arg-type]
+            float(spec.theta_deg or 0.0),
+            spec.lane,
+            tunnels[k],
+            p.fault_physics,
+            p.cell_cm,
+            p.robot_length_cm,
+            p.robot_width_cm,
+            p.tunnel_width_cm,
+        )
+        why = placement_error(f, float(spec.x_cm))  # type: ignore[arg-type]
+        if why:
+            raise ParamError(why)

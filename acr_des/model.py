@@ -20,14 +20,14 @@ from typing import Any
 import numpy as np
 import simpy
 
-from acr_des.fault import FaultyRobot
+from acr_des.fault import FaultyRobot, placement_error
 from acr_des.params import Fault, ParamError, Params
 from acr_des.policies import make_policy
 from acr_des.records import Deposit, MapRow, Records, TrajectoryRow
 from acr_des.rng import Streams
 from acr_des.robot import Robot, State
 from acr_des.site import Bore, choose_learned, choose_uniform, learn
-from acr_des.tunnel import Tunnel
+from acr_des.tunnel import Tunnel, body_cells, lattice_cells
 
 
 class Model:
@@ -39,7 +39,7 @@ class Model:
         self.env = simpy.Environment()
         self.rng = Streams(seed)
         self.policy = make_policy(p)
-        self.body_cells = max(1, round(p.robot_length_cm / p.cell_cm))
+        self.body_cells = body_cells(p.robot_length_cm, p.cell_cm)
         # Turning room: a body turning in place sweeps a disc of its diagonal. If that is wider
         # than a lane, the turn takes both lanes over the diagonal (the paper's tunnel is two
         # robots wide, so it does); the cells are centred on the body.
@@ -50,7 +50,7 @@ class Model:
         face_cells = round(p.face_zone_cm / p.cell_cm)
         self.bores: list[Bore] = []
         for k, length in enumerate(p.tunnel_lengths_cm):
-            n_cells = max(self.body_cells * 2, round(length / p.cell_cm))
+            n_cells = lattice_cells(length, p.cell_cm, self.body_cells)
             self.bores.append(Bore(k, length, n_cells, n_cells - face_cells))
         self.n_tunnels = len(self.bores)
         self.learned_choice = p.tunnel_choice == "learned"
@@ -144,20 +144,9 @@ class Model:
     def _place_initial(self, spec: Fault) -> None:
         bore = self.bores[spec.tunnel]
         f = self._new_fault(float(spec.x_cm), float(spec.theta_deg or 0.0), spec.lane, bore)  # type: ignore[arg-type]
-        if f.lo < 0:
-            raise ParamError(
-                f"faults.x_cm = {spec.x_cm:g}: the body would reach into the home area "
-                "(allowed: its footprint inside the tunnel)"
-            )
-        if f.hi > bore.tunnel.n_cells:
-            raise ParamError(
-                f"faults.x_cm = {spec.x_cm:g}: the body would reach past the face "
-                "(allowed: its footprint inside the tunnel)"
-            )
-        if not f.place():
-            raise ParamError(
-                f"faults.x_cm = {spec.x_cm:g}: overlaps another faulty robot (allowed: disjoint footprints)"
-            )
+        why = placement_error(f, float(spec.x_cm))  # type: ignore[arg-type]
+        if why:  # Params checks the same (fault.check_initial_placements), so this is a guard
+            raise ParamError(why)
         self._add_fault(f)
 
     def _update_fail_times(self) -> None:

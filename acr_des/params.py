@@ -598,6 +598,9 @@ class Params:
                 f"times must lie in [0, duration_s = {self.duration_s:g}] s"
             )
         check_limits(self)  # progress and memory bounds on products of fields (acr_des.limits)
+        from acr_des.fault import check_initial_placements  # fault.py imports this module
+
+        check_initial_placements(self)  # bodies present at t = 0 must fit where they are put
 
     # --- conversions -------------------------------------------------------------------
 

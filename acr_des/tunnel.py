@@ -23,6 +23,16 @@ def is_fault_code(code: int) -> bool:
     return code <= FAULT_BASE
 
 
+def lattice_cells(length_cm: float, cell_cm: float, body_cells: int) -> int:
+    """Cells of a tunnel of ``length_cm``: at least two bodies long, so a robot always fits."""
+    return max(body_cells * 2, round(length_cm / cell_cm))
+
+
+def body_cells(robot_length_cm: float, cell_cm: float) -> int:
+    """Cells one robot's body covers along the tunnel."""
+    return max(1, round(robot_length_cm / cell_cm))
+
+
 class Tunnel:
     """Lane-cell occupancy. ``occ[lane][cell]`` is FREE or the code of the body there.
 

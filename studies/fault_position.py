@@ -150,12 +150,10 @@ def _ablation_summary(ab: pd.DataFrame) -> str:
 
 
 def _check_placements(base: Params, configs: list[tuple[dict[str, Any], dict[str, Any]]]) -> None:
-    """Fail early, with the core's message, on a faulty robot that cannot be placed."""
-    from acr_des.model import Model
-
+    """Fail early, with the core's message, on a faulty robot that cannot be placed (Params checks it)."""
     for _, ov in configs:
         try:
-            Model(_runs.make_params(base, ov), 0)
+            _runs.make_params(base, ov)
         except AcrError as e:
             _runs.fail(str(e))
 

@@ -9,7 +9,7 @@ import pytest
 
 from acr_des import ParamError, Params
 from acr_des.fault import FaultyRobot, fold_phi, half_across, mean_radius, squeeze_law
-from acr_des.params import FaultPhysicsParams
+from acr_des.params import Fault, FaultPhysicsParams
 from acr_des.tunnel import Tunnel
 
 L, W, T, DX, N = 32.0, 20.0, 40.0, 4.0, 75
@@ -261,3 +261,19 @@ def test_the_model_gives_the_body_the_tunnels_width() -> None:
     wide = load_scenario("paper").with_overrides({"tunnel_width_cm": 50.0})
     (f,) = Model(wide, 0).faults
     assert f.tunnel_width_cm == 50.0
+
+
+@pytest.mark.parametrize(
+    ("faults", "message"),
+    [
+        ([Fault(x_cm=5.0, theta_deg=0.0)], "reach into the home area"),
+        ([Fault(x_cm=299.0, theta_deg=0.0)], "reach past the face"),
+        ([Fault(x_cm=100.0, theta_deg=90.0), Fault(x_cm=104.0, theta_deg=90.0)], "overlaps another faulty robot"),
+    ],
+)
+def test_params_rejects_the_placements_the_model_would(faults, message) -> None:
+    """Footprint checks are one pure function (fault.placement_error): Params and Model agree."""
+    from acr_des import ParamError, load_scenario
+
+    with pytest.raises(ParamError, match=message):
+        load_scenario("paper").with_overrides({"faults": faults})
