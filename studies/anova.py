@@ -102,13 +102,13 @@ def _fmt_df(*d: float) -> str:
     return ", ".join(f"{x:.3g}" if not float(x).is_integer() else f"{int(x)}" for x in d)
 
 
+def _mean_row(part: str, summ: pd.DataFrame, policy: str) -> dict[str, Any]:
+    x = summ.loc[summ.policy == policy, "pellets_at_30min"]
+    return _row(part, "mean pellets at 30 min (sd)", policy, x.mean(), detail=f"sd {x.std(ddof=1):.3g}, n {len(x)}")
+
+
 def comparison_rows(part: str, summ: pd.DataFrame, bins: pd.DataFrame, n_boot: int, seed: int) -> list[dict[str, Any]]:
-    rows = []
-    for m in POLICIES:
-        x = summ.loc[summ.policy == m, "pellets_at_30min"]
-        rows.append(
-            _row(part, "mean pellets at 30 min (sd)", m, x.mean(), detail=f"sd {x.std(ddof=1):.3g}, n {len(x)}")
-        )
+    rows = [_mean_row(part, summ, m) for m in POLICIES]
     w = stats.welch_ttest(summ, "pellets_at_30min", "policy", "baseline", "acr").iloc[0]
     rows.append(_row(part, "Welch t, pellets at 30 min (ACR - Baseline)", "both", w["T"], df=_fmt_df(w.dof), p=w.p))
     rows.append(_row(part, "Cohen's d, pellets at 30 min", "both", w.cohen_d, detail=f"Hedges g {w.hedges_g:.3g}"))
@@ -151,10 +151,7 @@ def ablation_rows(part: str, summ: pd.DataFrame, n_boot: int, seed: int) -> list
     for ctl in CONTROLS:
         if not (summ.policy == ctl).any():
             continue
-        x = summ.loc[summ.policy == ctl, "pellets_at_30min"]
-        rows.append(
-            _row(part, "mean pellets at 30 min (sd)", ctl, x.mean(), detail=f"sd {x.std(ddof=1):.3g}, n {len(x)}")
-        )
+        rows.append(_mean_row(part, summ, ctl))
         w = stats.welch_ttest(summ, "pellets_at_30min", "policy", ctl, "acr").iloc[0]
         rows.append(_row(part, f"Welch t, pellets at 30 min (ACR - {ctl})", "both", w["T"], df=_fmt_df(w.dof), p=w.p))
         b = stats.bootstrap_ratio(summ, "pellets_at_30min", "policy", "acr", ctl, n_boot=n_boot, seed=seed).iloc[0]
