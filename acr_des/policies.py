@@ -124,8 +124,8 @@ def make_policy(p: Params | str) -> Policy:
         raise ValueError(f"policy = {params.policy!r} is unknown: allowed {', '.join(POLICY_TYPES)}") from None
     kw: dict[str, object] = {
         "reversal_probability": params.reversal_probability,
-        "trigger_any": getattr(params, "contact_trigger", "robot_sensed") == "any",
+        "trigger_any": params.contact_trigger == "any",
     }
     if cls is PushFixed:
-        kw["probability"] = getattr(params, "fixed_push_probability", 0.69)
+        kw["probability"] = params.fixed_push_probability
     return cls(**kw)  # type: ignore[arg-type]

@@ -45,11 +45,9 @@ class Geometry:
 
     @classmethod
     def of(cls, params: Any) -> Geometry:
-        # params of a result made before Params had tunnel_width_cm: two robot widths and a gap
-        width = getattr(params, "tunnel_width_cm", None) or 2.5 * params.robot_width_cm
         return cls(
             float(params.tunnel_length_cm),
-            float(width),
+            float(params.tunnel_width_cm),
             float(params.robot_length_cm),
             float(params.robot_width_cm),
             float(params.face_zone_cm),
