@@ -16,7 +16,7 @@ What is fitted (paper section 6, Fig. 3.1; MODEL.md section 8), on the paper sce
 
 The objective is J = (ln(r30 / 1.9) / ln(2.1 / 1.9))^2 + (D / 0.2)^2: each term is below 1
 inside its band, and J is scale-free. Only the parameters whose ``source`` metadata is
-"calibrated" move (:func:`calibrated_names`; on a core without that metadata, FALLBACK). The
+"calibrated" move (:func:`calibrated_names`). The
 search: a Latin hypercube of ``--candidates`` points over SEARCH_RANGES plus the current
 defaults, each run for Baseline and ACR with ``--replicates`` replicates through
 ``acr_des.sweep.run`` on the fit seed range (root seed FIT_ROOT_SEED; the two policies use the
@@ -66,14 +66,6 @@ EARLY_GRID_S = tuple(float(t) for t in range(30, 601, 30))  # where the curve di
 REPORT_TIMES_S = (180.0, 300.0, 450.0, 600.0)  # 3, 5, 7.5, 10 min
 POLICIES = ("baseline", "acr")
 
-# Used only if the core marks no parameter as "calibrated": the squeeze law, push success per
-# attempt and the nudge probabilities (the knobs MODEL.md section 9 found decisive).
-FALLBACK = (
-    "fault_physics.squeeze_no_gap",
-    "fault_physics.push_success",
-    "fault_physics.nudge_going_to_dig",
-    "fault_physics.nudge_going_home",
-)
 # Search box per calibrated parameter (probabilities; wide enough to hold the paper's regimes,
 # MODEL.md section 9: squeeze 0.2-0.5 gave "crowd in the middle, then get around it").
 SEARCH_RANGES: dict[str, tuple[float, float]] = {
@@ -108,12 +100,8 @@ def parameter_sources(params: Params | None = None) -> dict[str, str]:
 
 
 def calibrated_names(params: Params | None = None) -> list[str]:
-    """The parameters the search may move: those marked ``source = "calibrated"``, else FALLBACK."""
-    marked = [k for k, v in parameter_sources(params).items() if v == "calibrated"]
-    if marked:
-        return marked
-    flat = (params or Params()).flat()
-    return [k for k in FALLBACK if k in flat]
+    """The parameters the search may move: those marked ``source = "calibrated"``."""
+    return [k for k, v in parameter_sources(params).items() if v == "calibrated"]
 
 
 def search_box(names: Sequence[str]) -> dict[str, tuple[float, float]]:

@@ -97,7 +97,7 @@ def test_calibrated_names_follow_the_source_metadata():
     names = calibrate.calibrated_names(Params())
     assert names and all(n in calibrate.SEARCH_RANGES for n in names)
     marked = [k for k, v in calibrate.parameter_sources().items() if v == "calibrated"]
-    assert names == (marked or [k for k in calibrate.FALLBACK if k in Params().flat()])
+    assert names == marked
 
 
 def test_candidates_start_at_the_defaults_and_stay_in_the_box():
