@@ -1,191 +1,525 @@
-"""Scalability study: swarms of 3 to 1000+ robots, Baseline and ACR, with and without a faulty robot.
+"""Scaling: crowding in one tunnel, swarm size on a site of many tunnels, and failures at a rate.
 
-    python studies/scaling.py            # N = 3 ... 1000, 8 replicates: about a minute on 2 cores
-    python studies/scaling.py --full     # N = 3 ... 3000, 20 replicates: about ten minutes
+    python studies/scaling.py --workers 2                  # all three parts (about 45 min on 2 cores)
+    python studies/scaling.py --part crowding,failures     # some parts (repeatable or a comma list)
+    python studies/scaling.py --part size --max-n 1000     # stop at a smaller swarm
 
-Two tunnels: the paper's, fixed at 300 cm (crowding grows with N), and one grown with N as
-``L = 300 cm * (N / 3) ** grow_exponent``. The default exponent 0.5 is a choice, stated here: at
-constant density (exponent 1) a 1000-robot tunnel is 1 km, a one-way trip takes 1000 s at
-10 cm/s and no robot could finish a trip in the 30-minute run; with 0.5 the 1000-robot tunnel
-is 55 m and a round trip still fits. In the grown tunnel the give-up time T_g is scaled with L
-(``give_up_s = 120 s * L / 300 cm``) so giving up means the same thing relative to a trip. The
-faulty robot, when there is one, is perpendicular at mid-tunnel as in the paper.
+Three parts, each with a figure, 95% intervals and a section of summary.md. Every number is a
+prediction of the model: nothing here is fitted.
 
-Seeds: each policy is one sweep (``acr_des.sweep``) of the same design and root seed, so
-Baseline and ACR replicate ``rep`` of a row share ``SeedSequence(root, spawn_key=(row, rep))``
-(common random numbers). ``--resume`` continues a killed study.
+1. crowding: the paper's 300 cm tunnel with 1 to 12 active robots, Baseline, ACR and the two push
+   ablations, with the paper's faulty robot (perpendicular at mid-tunnel) and without it. n_robots
+   counts the *active* robots: the faulty robot comes on top (the paper's scenario is 3 active + 1
+   faulty). Output = pellets at 30 min, total and per robot. Where clogging begins, by rules fixed
+   here before any data were seen: on the total, ``best_n`` (the count with the highest mean) and
+   ``first_clear_drop_at`` (the first count whose 95% interval lies wholly below the previous
+   count's, :func:`acr_des.analysis.peaks`); on the per-robot output, ``per_robot_best_n`` and
+   ``per_robot_clear_drop_at`` (the first larger count whose interval lies wholly below the best
+   count's, :func:`acr_des.analysis.levels.clear_drop_after_best`). Cost: about 2 core-minutes.
+2. size: N in {3, 30, 300, 1000, 3000, 10000} robots at a constant 3 robots per tunnel
+   (tunnels = round(N / 3): 1, 10, 100, 333, 1000 and 3333 tunnels, so 10,000 robots dig 3,333
+   tunnels), the ``swarm`` scenario's rules otherwise (learned tunnel choice, 0.3 failures per hour
+   of trip time, 300 cm tunnels, 30 min), Baseline and ACR. Output = pellets per robot-minute over
+   the run. Test: per-robot throughput at each N against the reference N (3000, the largest size with
+   5 replicates; with ``--max-n`` below it, the largest N run), difference of means with Welch's 95%
+   interval. Replicates by cost: ``--replicates`` for N <= 300, at most 5 for N <= 3000, at most 3
+   above. Cost: about 55 core-minutes (six 10,000-robot replicates of about 7 min each are most of
+   it; 3000 robots about 50 s, 1000 robots about 15 s per replicate).
+3. failures: 1000 robots in 333 tunnels (3 per tunnel), failure_rate_per_h in {0, 0.5, 1, 2, 4, 8}
+   (8 per hour breaks about three robots in four within the 30 min; the table gives the share that
+   failed, n_faults / n_robots), Baseline, ACR and the two push ablations, 5 replicates. Output =
+   pellets at 30 min and its loss against no failures, paired on the replicate (ratio with Fieller's
+   paired interval, and the paired difference), and cumulative pellets over time per rate (from the
+   runs' deposits). Cost: about 20 core-minutes.
 
-Writes to data/results/scaling/ (or --out): replicates.csv (one row per replicate),
-conditions.csv and .md (means and 95% intervals), gain.csv (ACR / Baseline with paired
-Fieller intervals), three PNG figures, provenance.json; wall times (which differ from run to run)
-go to timing/ (wall_time.csv, wall_time_vs_n.png; not committed), the raw sweeps to runs/<policy>/.
+Seeds (``SeedSequence(root_seed, spawn_key=(group, rep))``; see acr_des/sweep.py):
+- crowding, runs/crowding: group = configuration (robot count, fault), numbered in the order
+  n = 1 with the faulty robot, n = 1 without, n = 2 with, ...; all policies of a configuration share it.
+- size, runs/size_n<N>: one sweep per N, group 0: Baseline and ACR share the seed of replicate rep.
+  Different N reuse the spawn keys but run different models whose draws interleave differently from
+  the first event on; they are compared as independent samples (Welch), never paired.
+- failures, runs/failures: group 0 for every rate and policy (``seed_by=()``): replicate rep runs
+  under the same seed at every rate and under every policy, so the loss is paired on rep.
+
+Writes to data/results/scaling/ (or --out): summary.md (a section per part; a part not run keeps its
+section), crowding_runs.csv, crowding_means.csv, crowding_onset.csv, crowding.png; size_runs.csv,
+size_means.csv, size.png; failures_runs.csv, failures_means.csv, failures_loss.csv,
+failures_over_time.csv (means) and failures_curves.csv (per replicate), failures.png,
+failures_over_time.png; provenance.json. Raw sweeps go to runs/ and wall times to timing/
+(neither committed).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import math
+import re
 import sys
+import time
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _runs  # noqa: E402  (sets the Agg backend)
 from _runs import fail  # noqa: E402
 
-from acr_des import Fault, load_scenario  # noqa: E402
-from acr_des.analysis import group_means, paired_ratio  # noqa: E402
+from acr_des import Params  # noqa: E402
+from acr_des.analysis import group_means, mean_ci, peaks  # noqa: E402
+from acr_des.analysis.levels import clear_drop_after_best, paired_against, welch_against  # noqa: E402
 from acr_des.plots import scaling as plots  # noqa: E402
 
-RESULTS = _runs.RESULTS / "scaling"
-DEFAULT_N = [3, 10, 30, 100, 300, 1000]
-FULL_N = [3, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 3000]
-POLICIES = ("baseline", "acr")
-METRICS = (
-    "pellets_per_min",
-    "pellets_per_min_per_robot",
-    "blocked_fraction",
-    "blocked_fraction_active",
-    "n_events",
-)
-TIMING = ("wall_s", "n_events")  # wall time changes from run to run: timing/, never the committed tables
-PAPER_L_CM, PAPER_N, PAPER_TG_S = 300.0, 3, 120.0
+STUDY = "scaling"
+PARTS = ("crowding", "size", "failures")
+POLICIES = ("baseline", "acr", "push_always", "push_fixed")
+SIZE_POLICIES = ("baseline", "acr")
+ROBOTS = "1,2,3,4,5,6,7,8,9,10,11,12"
+SIZES = "3,30,300,1000,3000,10000"
+RATES = "0,0.5,1,2,4,8"
+PER_TUNNEL = 3  # robots per tunnel in the size and failures parts
+REFERENCE_N = 3000
+VALUE = "pellets_at_30min"
+# wall seconds of one 30-min replicate on one core (swarm rules, 3 robots per tunnel), for the printed
+# estimate only; measured before the engine work on main, which may halve them
+COST_S = {3: 0.03, 30: 0.2, 300: 3.0, 1000: 15.0, 3000: 50.0, 10000: 420.0}
+CROWDING_COST_S = 0.05
+
+
+def size_replicates(n: int, replicates: int) -> int:
+    """Replicates at swarm size ``n``: all of them up to 300 robots, at most 5 up to 3000, at most 3 above."""
+    return replicates if n <= 300 else min(replicates, 5) if n <= 3000 else min(replicates, 3)
+
+
+def tunnels_for(n: int) -> int:
+    """Tunnels for ``n`` robots at 3 per tunnel: round(n / 3) (n / 3 is never a half, so no tie)."""
+    return round(n / PER_TUNNEL)
+
+
+def reference_n(sizes: Sequence[int]) -> int:
+    """The size the others are compared with: 3000 if run, else the largest size run up to 3000, else
+    the smallest size run."""
+    below = [n for n in sizes if n <= REFERENCE_N]
+    return max(below) if below else min(sizes)
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap = _runs.parser(__doc__)
-    ap.add_argument("--full", action="store_true", help=f"the large run: N = {FULL_N}, 20 replicates")
-    ap.add_argument("--n", type=int, nargs="+", default=None, help=f"swarm sizes (default: {DEFAULT_N})")
-    ap.add_argument("--grow-exponent", type=float, default=0.5, help="grown tunnel: L = 300 cm * (N/3)**e, e in [0, 1]")
-    _runs.add_common(ap, study="scaling", replicates=8)
-    ap.set_defaults(replicates=None)
-    for action in ap._actions:
-        if action.dest == "replicates":
-            action.help = "replicates per condition and policy (default: 8; 20 with --full)"
+    ap.add_argument("--part", action="append", default=None, help="crowding | size | failures (default: all)")
+    ap.add_argument("--robots", default=ROBOTS, help="crowding: active robots in the one tunnel")
+    ap.add_argument("--sizes", default=SIZES, help="size: swarm sizes N (tunnels = round(N/3))")
+    ap.add_argument("--max-n", type=int, default=None, help="size: run only N <= MAX_N (default: all sizes)")
+    ap.add_argument("--rates", default=RATES, help="failures: failure_rate_per_h values (0 is the reference)")
+    ap.add_argument("--failure-robots", type=int, default=1000, help="failures: robots (tunnels = round(N/3))")
+    ap.add_argument("--failure-replicates", type=int, default=5, help="failures: replicates per rate and policy")
+    _runs.add_common(ap, study=STUDY, replicates=20)
     a = ap.parse_args(argv)
-    a.n = a.n or (FULL_N if a.full else DEFAULT_N)
-    a.replicates = a.replicates if a.replicates is not None else (20 if a.full else 8)
     _runs.check_common(a, min_replicates=2)  # intervals need a spread
-    if any(n < 1 for n in a.n):
-        fail(f"--n {a.n}: swarm sizes must be >= 1")
-    if not 0.0 <= a.grow_exponent <= 1.0:
-        fail(f"--grow-exponent = {a.grow_exponent} must be in [0, 1]")
+    parts = [p.strip() for v in (a.part or [",".join(PARTS)]) for p in v.split(",") if p.strip()]
+    bad = [p for p in parts if p not in PARTS]
+    if bad or not parts:
+        fail(f"--part {bad[0] if bad else ''!r} is unknown: allowed {', '.join(PARTS)}")
+    a.parts = [p for p in PARTS if p in parts]
+    a.robots_list = _runs.parse_ints(a.robots, "--robots")
+    if any(n < 1 for n in a.robots_list):
+        fail(f"--robots = {a.robots!r}: each must be >= 1")
+    sizes = _runs.parse_ints(a.sizes, "--sizes")
+    if any(n < 2 for n in sizes):
+        fail(f"--sizes = {a.sizes!r}: each must be >= 2 (round(N/3) >= 1 tunnel)")
+    if a.max_n is not None:
+        sizes = [n for n in sizes if n <= a.max_n]
+        if not sizes:
+            fail(f"--max-n = {a.max_n} leaves no size of --sizes {a.sizes!r}")
+    a.sizes_list = sorted(sizes)
+    a.rates_list = sorted(_runs.parse_floats(a.rates, "--rates", lo=0.0))
+    if 0.0 not in a.rates_list or len(a.rates_list) < 2:
+        fail(f"--rates = {a.rates!r} must hold 0 (the reference) and at least one rate > 0")
+    if a.failure_robots < 2:
+        fail(f"--failure-robots = {a.failure_robots} must be >= 2 (round(N/3) >= 1 tunnel)")
+    if a.failure_replicates < 2:
+        fail(f"--failure-replicates = {a.failure_replicates} must be >= 2")
     return a
 
 
-def design(ns: list[int], grow_exponent: float) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """(parameter rows for the sweep, their labels: tunnel and fault) in the same order."""
-    rows, labels = [], []
-    for tunnel in ("fixed", "grown"):
-        for fault in (True, False):
-            for n in sorted(set(ns)):
-                scale = (n / PAPER_N) ** grow_exponent if tunnel == "grown" else 1.0
-                length = round(PAPER_L_CM * max(scale, 1.0), 1)
-                rows.append(
-                    {
-                        "n_robots": n,
-                        "tunnel_length_cm": length,
-                        "give_up_s": PAPER_TG_S * length / PAPER_L_CM,
-                        "faults": [Fault(x_cm=length / 2, theta_deg=90.0)] if fault else [],
-                    }
-                )
-                labels.append({"tunnel": tunnel, "fault": fault})
-    return pd.DataFrame(rows), pd.DataFrame(labels)
+def _cost_s(n: int) -> float:
+    """Expected wall seconds of one 30-min replicate of ``n`` robots: COST_S interpolated on log-log axes,
+    proportional to ``n`` beyond its ends."""
+    ns = sorted(COST_S)
+    lo, hi = ns[0], ns[-1]
+    if n <= lo or n >= hi:
+        edge = lo if n <= lo else hi
+        return COST_S[edge] * n / edge
+    xs, ys = np.log(np.array(ns, float)), np.log(np.array([COST_S[k] for k in ns]))
+    return float(np.exp(np.interp(math.log(n), xs, ys)))
 
 
-def tidy(df: pd.DataFrame, labels: pd.DataFrame) -> pd.DataFrame:
-    """One row per replicate with the study's labels and per-minute rates; ``row`` is the design row
-    (both policies of it share the seed)."""
-    out = df.join(labels, on="row")
-    minutes = out.duration_s / 60.0
-    out["pellets_per_min"] = out.total_pellets / minutes
-    out["pellets_per_min_per_robot"] = out.pellets_per_min / out.n_robots
-    keep = ["tunnel", "fault", "policy", "n_robots", "tunnel_length_cm", "give_up_s", "duration_s", "row", "replicate"]
-    keep += ["root_seed", "params_hash", "status", "error", "total_pellets", "pellets_at_10min", *METRICS, "wall_s"]
-    keep += ["fault_x_cm", "fault_theta_deg", "fault_exited", "acr_activations", "contacts_fault"]
-    return out[keep]
+def expected_cost_s(a: argparse.Namespace) -> dict[str, float]:
+    """Expected core-seconds of each selected part (before the engine work; printed, never tested)."""
+    scale = (a.duration or 1800.0) / 1800.0
+    cost: dict[str, float] = {}
+    if "crowding" in a.parts:
+        cost["crowding"] = CROWDING_COST_S * len(a.robots_list) * 2 * len(POLICIES) * a.replicates * scale
+    if "size" in a.parts:
+        cost["size"] = sum(
+            _cost_s(n) * len(SIZE_POLICIES) * size_replicates(n, a.replicates) * scale for n in a.sizes_list
+        )
+    if "failures" in a.parts:
+        per = _cost_s(a.failure_robots) * scale
+        cost["failures"] = per * len(a.rates_list) * len(POLICIES) * a.failure_replicates
+    return cost
 
 
-def markdown(cond: pd.DataFrame, gn: pd.DataFrame, a: argparse.Namespace) -> str:
+def _base(scenario: str, a: argparse.Namespace, overrides: dict[str, Any] | None = None) -> Params:
+    """A built-in scenario with ``overrides`` and ``--duration`` applied (exit 2 on a bad value)."""
+    return _runs.load_base(argparse.Namespace(scenario=scenario, duration=a.duration), overrides)
+
+
+def _timing(out: Path, name: str, frame: pd.DataFrame) -> None:
+    (out / "timing").mkdir(exist_ok=True)
+    frame.to_csv(out / "timing" / f"{name}.csv", index=False)
+
+
+# --- crowding --------------------------------------------------------------------------------------
+
+
+def crowding_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]]:
+    base = _base("paper", a)
+    configs: list[tuple[dict[str, Any], dict[str, Any]]] = []
+    for n in a.robots_list:
+        configs.append(({"n_robots": n, "fault": "faulty robot"}, {"n_robots": n, "faults": list(base.faults)}))
+        configs.append(({"n_robots": n, "fault": "no fault"}, {"n_robots": n, "faults": []}))
+    rows, labels, seed_by = _runs.design(configs, POLICIES)
+    df, _ = _runs.run("crowding", base, rows, a, seed_by=seed_by)
+    keys = ["pellets_at_10min", VALUE, "total_pellets", "n_faults", "fault_exited", "blocked_fraction_active"]
+    runs = _runs.summaries(df, labels, keys)
+    runs["per_robot"] = runs[VALUE] / runs.n_robots
+    runs = runs.sort_values(["fault", "policy", "n_robots", "rep"], kind="stable").reset_index(drop=True)
+    tot = mean_ci(runs, ["fault", "policy", "n_robots"], VALUE, sort=True)
+    per = mean_ci(runs, ["fault", "policy", "n_robots"], "per_robot", sort=True)
+    means = tot.merge(
+        per.rename(columns={"mean": "per_robot_mean", "sd": "per_robot_sd", "ci": "per_robot_ci"}).drop(columns="n"),
+        on=["fault", "policy", "n_robots"],
+    )
+    onset = peaks(means, by=("policy", "fault"))
+    per_onset = clear_drop_after_best(means, ["policy", "fault"], value="per_robot_mean", ci="per_robot_ci")
+    onset = onset.merge(
+        per_onset.rename(
+            columns={
+                "best_n": "per_robot_best_n",
+                "best_mean": "per_robot_best",
+                "clear_drop_at": "per_robot_clear_drop_at",
+            }
+        ),
+        on=["policy", "fault"],
+    )
+    order = {p: i for i, p in enumerate(POLICIES)}
+    onset = onset.sort_values(
+        ["fault", "policy"], key=lambda c: c.map(order) if c.name == "policy" else c, kind="stable"
+    )
+    onset = onset.reset_index(drop=True)
+    runs.to_csv(out / "crowding_runs.csv", index=False)
+    means.to_csv(out / "crowding_means.csv", index=False)
+    onset.to_csv(out / "crowding_onset.csv", index=False)
+    fig = plots.crowding_vs_n(means)
+    _runs.save_figure(fig, out / "crowding.png")
+    _timing(out, "crowding_wall", df[["row", "replicate", "policy", "n_robots", "wall_s"]])
+    text = _crowding_md(means, onset, a, base)
+    return text, {"robots": a.robots_list, "policies": list(POLICIES), "n_runs": len(runs), "base": base.to_dict()}
+
+
+def _crowding_md(means: pd.DataFrame, onset: pd.DataFrame, a: argparse.Namespace, base: Params) -> str:
+    wide = means.assign(
+        total=[f"{m:.1f} ± {c:.1f}" for m, c in zip(means["mean"], means["ci"], strict=True)],
+        per_robot=[f"{m:.2f} ± {c:.2f}" for m, c in zip(means.per_robot_mean, means.per_robot_ci, strict=True)],
+    )
     lines = [
-        "# Scalability study",
+        "## 1. Crowding in one tunnel",
         "",
-        f"{a.replicates} replicates per condition; root seed {a.seed}; "
-        f"grown tunnel L = 300 cm * (N/3)^{a.grow_exponent:g}, T_g scaled with L. "
-        "Means with 95% t intervals. Wall times: timing/wall_time.csv (not committed; they change from run to run).",
+        f"The paper's {base.tunnel_length_cm:g} cm tunnel, {_minutes(base)} min, {a.replicates} replicates per point; "
+        "n_robots counts the active robots, the faulty robot (perpendicular at mid-tunnel) comes on top. "
+        "Every policy of a (n_robots, fault) point runs under the same seeds. Pellets by 30 min (by the end "
+        "of a shorter run), mean ± 95% t half-width. A prediction: nothing is fitted.",
         "",
-        "| tunnel | fault | N | L (cm) | policy | pellets/min | per robot | blocked (of trip time) |",
-        "|---|---|---:|---:|---|---:|---:|---:|",
+        "Where clogging begins (rules fixed in studies/scaling.py before the data): best_n = robot count with the "
+        "highest mean total; first_clear_drop_at = first count whose interval lies wholly below the previous "
+        "count's; per_robot_best_n / per_robot_clear_drop_at = the same for the per-robot output, the drop "
+        "measured against the best count's interval.",
+        "",
+        _runs.markdown_table(onset),
+        "",
     ]
-    for r in cond.itertuples():
-        lines.append(
-            f"| {r.tunnel} | {'yes' if r.fault else 'no'} | {r.n_robots} | {r.tunnel_length_cm:g} | {r.policy} | "
-            f"{r.pellets_per_min_mean:.2f} ± {r.pellets_per_min_ci:.2f} | {r.pellets_per_min_per_robot_mean:.3g} | "
-            f"{100 * r.blocked_fraction_active_mean:.1f}% |"
-        )
-    lines += ["", "## ACR gain (mean pellets ACR / Baseline, paired 95% Fieller interval)", ""]
-    lines += ["| tunnel | fault | N | gain | interval |", "|---|---|---:|---:|---|"]
-    for r in gn.itertuples():
-        lines.append(
-            f"| {r.tunnel} | {'yes' if r.fault else 'no'} | {r.n_robots} | {r.ratio:.2f} | "
-            f"{r.ci_low:.2f} to {r.ci_high:.2f} |"
-        )
+    for fault in ("faulty robot", "no fault"):
+        w = wide[wide.fault == fault]
+        if w.empty:
+            continue
+        for col, what in (("total", "total pellets"), ("per_robot", "pellets per robot")):
+            t = w.pivot(index="n_robots", columns="policy", values=col)[[p for p in POLICIES if p in set(w.policy)]]
+            lines += [f"{what}, {fault}:", "", _runs.markdown_table(t.reset_index()), ""]
+    return "\n".join(lines)
+
+
+# --- size ------------------------------------------------------------------------------------------
+
+
+def size_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]]:
+    base = _base("swarm", a)
+    frames, walls, seeds = [], [], {}
+    for n in a.sizes_list:
+        reps = size_replicates(n, a.replicates)
+        configs = [({"n_robots": n, "tunnels": tunnels_for(n)}, {"n_robots": n, "tunnels": tunnels_for(n)})]
+        rows, labels, seed_by = _runs.design(configs, SIZE_POLICIES)
+        df, _ = _runs.run(f"size_n{n}", base, rows, a, seed_by=seed_by, replicates=reps)
+        keys = ["total_pellets", VALUE, "n_faults", "tunnels_with_pellets", "blocked_fraction_active", "n_events"]
+        runs = _runs.summaries(df, labels, keys).drop(columns="config")
+        runs.insert(2, "replicates", reps)
+        frames.append(runs)
+        walls.append(df[["policy", "replicate", "wall_s", "n_events"]].assign(n_robots=n))
+        seeds[str(n)] = {"sweep": f"runs/size_n{n}", "replicates": reps, "spawn_key": "(0, rep)"}
+    runs = pd.concat(frames, ignore_index=True)
+    minutes = base.duration_s / 60.0
+    runs["per_robot_min"] = runs.total_pellets / (runs.n_robots * minutes)
+    runs["share_failed"] = runs.n_faults / runs.n_robots
+    ref = reference_n(a.sizes_list)
+    means = welch_against(runs, ["policy"], "n_robots", "per_robot_min", ref)
+    means.insert(2, "tunnels", [tunnels_for(int(n)) for n in means.n_robots])
+    fails = runs.groupby(["policy", "n_robots"], as_index=False).share_failed.mean()
+    means = means.merge(fails, on=["policy", "n_robots"], how="left")
+    runs.to_csv(out / "size_runs.csv", index=False)
+    means.to_csv(out / "size_means.csv", index=False)
+    _runs.save_figure(plots.size_vs_n(means), out / "size.png")
+    wall = pd.concat(walls, ignore_index=True)
+    per_n = wall.groupby(["n_robots", "policy"]).agg(
+        wall_s=("wall_s", "mean"), n=("wall_s", "size"), n_events=("n_events", "mean")
+    )
+    _timing(out, "size_wall", per_n.reset_index())
+    text = _size_md(means, a, base, ref)
+    return text, {"sizes": a.sizes_list, "reference_n": ref, "policies": list(SIZE_POLICIES), "seeds": seeds,
+                  "n_runs": len(runs), "base": base.to_dict()}  # fmt: skip
+
+
+def _size_md(means: pd.DataFrame, a: argparse.Namespace, base: Params, ref: int) -> str:
+    t = means.assign(
+        per_robot_min=[f"{m:.4f} ± {c:.4f}" for m, c in zip(means["mean"], means["ci"], strict=True)],
+        vs_ref=[
+            "reference" if v == "reference" else f"{d:+.4f} ({lo:+.4f} to {hi:+.4f})"
+            for v, d, lo, hi in zip(means.verdict, means["diff"], means.diff_lo, means.diff_hi, strict=True)
+        ],
+    )[["policy", "n_robots", "tunnels", "n", "per_robot_min", "vs_ref", "verdict", "share_failed"]]
+    lines = [
+        "## 2. Swarm size at 3 robots per tunnel",
+        "",
+        f"N robots in round(N/3) tunnels of {base.tunnel_length_cm:g} cm (10,000 robots: 3,333 tunnels), the swarm "
+        f"scenario's rules otherwise (tunnel choice {base.tunnel_choice}, {base.failure_rate_per_h:g} failures per "
+        f"hour of trip time, {_minutes(base)} min). Pellets per robot-minute, mean ± 95% t half-width; n = replicates "
+        f"(--replicates for N <= 300, at most 5 to 3000, at most 3 above). Test: difference of means against N = {ref} "
+        "with Welch's 95% interval (independent seeds across N); verdict above / below when it excludes 0. "
+        "Flat if the model is sound; a prediction, nothing is fitted. share_failed = mean n_faults / N.",
+        "",
+        _runs.markdown_table(t, floatfmt=".3f"),
+        "",
+    ]
+    for pol, g in means.groupby("policy", sort=False):
+        off = g[g.verdict.isin(["above", "below"])]
+        what = ", ".join(f"N = {int(r.n_robots)} {r.verdict}" for r in off.itertuples()) or "none"
+        lo, hi = g["mean"].min(), g["mean"].max()
+        lines.append(f"- {pol}: per-robot throughput {lo:.4f} to {hi:.4f}; clearly off N = {ref}: {what}.")
     return "\n".join(lines) + "\n"
+
+
+# --- failures --------------------------------------------------------------------------------------
+
+
+def failures_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]]:
+    n = a.failure_robots
+    base = _base("swarm", a, {"n_robots": n, "tunnels": tunnels_for(n)})
+    rows = pd.DataFrame([{"failure_rate_per_h": r, "policy": p} for r in a.rates_list for p in POLICIES])
+    labels = pd.DataFrame([{"failure_rate_per_h": r, "config": 0} for r in rows.failure_rate_per_h])
+    df, tabs = _runs.run(
+        "failures", base, rows, a, seed_by=(), tables=("deposits",), replicates=a.failure_replicates
+    )  # seed_by=(): one seed group, replicate rep shares its seed across every rate and policy
+    keys = ["pellets_at_10min", VALUE, "total_pellets", "n_faults", "first_failure_s", "tunnels_with_pellets"]
+    runs = _runs.summaries(df, labels, keys).drop(columns="config")
+    runs.insert(0, "n_robots", n)
+    runs.insert(1, "tunnels", tunnels_for(n))
+    runs["share_failed"] = runs.n_faults / n
+    runs = runs.sort_values(["policy", "failure_rate_per_h", "rep"], kind="stable").reset_index(drop=True)
+    means = group_means(
+        runs, ["policy", "failure_rate_per_h"], [VALUE, "pellets_at_10min", "share_failed"], status=None
+    )
+    loss = paired_against(runs, ["policy"], "failure_rate_per_h", VALUE, 0.0, pair="rep")
+    curves = cumulative_curves(tabs["deposits"], df, base.duration_s)
+    over = mean_ci(curves, ["policy", "failure_rate_per_h", "minute"], "pellets", sort=True)
+    runs.to_csv(out / "failures_runs.csv", index=False)
+    means.to_csv(out / "failures_means.csv", index=False)
+    loss.to_csv(out / "failures_loss.csv", index=False)
+    curves.to_csv(out / "failures_curves.csv", index=False)
+    over.to_csv(out / "failures_over_time.csv", index=False)
+    _runs.save_figure(plots.failures_vs_rate(means, loss), out / "failures.png")
+    _runs.save_figure(plots.failures_over_time(over), out / "failures_over_time.png")
+    _timing(out, "failures_wall", df[["policy", "failure_rate_per_h", "replicate", "wall_s"]])
+    text = _failures_md(means, loss, a, base)
+    return text, {"robots": n, "tunnels": tunnels_for(n), "rates": a.rates_list, "policies": list(POLICIES),
+                  "replicates": a.failure_replicates, "seeds": "spawn_key (0, rep) at every rate and policy",
+                  "n_runs": len(runs), "base": base.to_dict()}  # fmt: skip
+
+
+def cumulative_curves(deposits: pd.DataFrame, summary: pd.DataFrame, duration_s: float) -> pd.DataFrame:
+    """Cumulative pellets of every replicate at each whole minute 0, 1, ..., duration (deposits at or
+    before the minute), with its policy and rate: one row per (replicate, minute)."""
+    minutes = np.arange(0, int(math.floor(duration_s / 60.0)) + 1)
+    parts = []
+    dep = deposits.groupby(["row", "replicate"])
+    for r in summary.itertuples():
+        try:
+            d = dep.get_group((r.row, r.replicate))
+            t, p = d.time_s.to_numpy(float), d.pellets.to_numpy(float)
+        except KeyError:  # no deposit at all
+            t, p = np.zeros(0), np.zeros(0)
+        order = np.argsort(t, kind="stable")
+        cum = np.concatenate([[0.0], np.cumsum(p[order])])
+        idx = np.searchsorted(t[order], minutes * 60.0, side="right")
+        parts.append(
+            pd.DataFrame(
+                {
+                    "policy": r.policy,
+                    "failure_rate_per_h": r.failure_rate_per_h,
+                    "rep": r.replicate,
+                    "minute": minutes,
+                    "pellets": cum[idx],
+                }  # fmt: skip
+            )
+        )
+    out = pd.concat(parts, ignore_index=True)
+    return out.sort_values(["policy", "failure_rate_per_h", "rep", "minute"], kind="stable").reset_index(drop=True)
+
+
+def _failures_md(means: pd.DataFrame, loss: pd.DataFrame, a: argparse.Namespace, base: Params) -> str:
+    m = means.merge(loss, on=["policy", "failure_rate_per_h"], how="left")
+    t = pd.DataFrame(
+        {
+            "policy": m.policy,
+            "rate_per_h": m.failure_rate_per_h,
+            "share_failed": [f"{x:.2f} ± {c:.2f}" for x, c in zip(m.share_failed_mean, m.share_failed_ci, strict=True)],
+            "pellets_30min": [f"{x:.0f} ± {c:.0f}" for x, c in zip(m[f"{VALUE}_mean"], m[f"{VALUE}_ci"], strict=True)],
+            "ratio_to_0": [
+                "reference" if pd.isna(r) else f"{r:.3f} ({lo:.3f} to {hi:.3f})"
+                for r, lo, hi in zip(m.ratio, m.ratio_lo, m.ratio_hi, strict=True)
+            ],
+            "paired_diff": [
+                "" if pd.isna(d) else f"{d:.0f} ({lo:.0f} to {hi:.0f})"
+                for d, lo, hi in zip(m["diff"], m.diff_lo, m.diff_hi, strict=True)
+            ],
+        }
+    )
+    top = means[means.failure_rate_per_h == max(a.rates_list)]
+    lines = [
+        "## 3. Failures at a rate",
+        "",
+        f"{base.n_robots} robots in {tunnels_for(base.n_robots)} tunnels of {base.tunnel_length_cm:g} cm (3 per "
+        f"tunnel), the swarm scenario's rules, {_minutes(base)} min, {a.failure_replicates} replicates; replicate rep "
+        "runs under the same seed at every rate and policy, so the loss against no failures is paired on rep: "
+        "ratio of mean pellets at 30 min with Fieller's paired 95% interval, and the mean paired difference with "
+        "its t interval. share_failed = n_faults / n_robots (mean ± 95% half-width). Cumulative pellets over time "
+        "per rate: failures_over_time.png / .csv. A prediction: nothing is fitted.",
+        "",
+        _runs.markdown_table(t),
+        "",
+        f"At the top rate ({max(a.rates_list):g} per hour) the share failed is "
+        + ", ".join(f"{r.policy} {r.share_failed_mean:.2f}" for r in top.itertuples())
+        + (
+            " (most robots, > 0.5, for every policy)."
+            if (top.share_failed_mean > 0.5).all()
+            else " (not most robots for every policy)."
+        ),
+        "",
+    ]
+    return "\n".join(lines)
+
+
+# --- summary, provenance ---------------------------------------------------------------------------
+
+_MARK = "<!-- part: {} -->"
+
+
+def _old_sections(path: Path) -> dict[str, str]:
+    """The sections of an earlier summary.md, by part (a part not rerun keeps its section)."""
+    if not path.exists():
+        return {}
+    text = path.read_text()
+    found = {}
+    for part in PARTS:
+        m = re.search(re.escape(_MARK.format(part)) + r"\n(.*?)(?=\n<!-- part: |\Z)", text, flags=re.S)
+        if m:
+            found[part] = m.group(1).rstrip("\n") + "\n"
+    return found
+
+
+def write_summary(out: Path, sections: dict[str, str]) -> None:
+    old = _old_sections(out / "summary.md")
+    merged = {p: sections.get(p, old.get(p)) for p in PARTS}
+    head = [
+        "# Scaling: crowding in one tunnel, swarm size, failures at a rate",
+        "",
+        "Written by studies/scaling.py (its docstring has the design, the seeds and the cost). Every number here "
+        "is a prediction of the model: nothing is fitted. Intervals are 95%.",
+        "",
+    ]
+    body = [f"{_MARK.format(p)}\n{merged[p]}" for p in PARTS if merged[p]]
+    (out / "summary.md").write_text("\n".join(head) + "\n" + "\n".join(body))
+
+
+def write_provenance(
+    out: Path, a: argparse.Namespace, details: dict[str, dict[str, Any]], argv: list[str] | None
+) -> None:
+    old: dict[str, Any] = {}
+    if (out / "provenance.json").exists():
+        try:
+            old = json.loads((out / "provenance.json").read_text()).get("details", {}).get("parts", {})
+        except (json.JSONDecodeError, AttributeError):
+            old = {}
+    command = _runs.command(argv)
+    parts = {p: {**details[p], "command": command} if p in details else old.get(p) for p in PARTS}
+    parts = {p: v for p, v in parts.items() if v is not None}
+    base = _base("swarm", a)
+    seed_rule = (
+        "SeedSequence(root_seed, spawn_key=(group, rep)): crowding group = configuration (all policies share it); "
+        "size group 0 per sweep runs/size_n<N> (both policies share it); failures group 0 (every rate and policy)"
+    )
+    _runs.write_provenance(out, STUDY, a, base, {"parts": parts}, argv=argv, seed_rule=seed_rule)
+
+
+def _minutes(p: Params) -> str:
+    return f"{p.duration_s / 60:g}"
 
 
 def main(argv: list[str] | None = None) -> int:
     a = parse_args(argv)
-    base = load_scenario("paper")
-    if a.duration is not None:
-        base = _runs.make_params(base, {"duration_s": a.duration})
-    rows, labels = design(a.n, a.grow_exponent)
     out = _runs.out_dir(a)
-    # one sweep per policy over the same design: row j of both runs under SeedSequence(root, (j, rep))
-    # (the fixed and the grown tunnel at N = 3 have the same parameters but are separate rows)
-    frames = []
-    for policy in POLICIES:
-        df, _ = _runs.run(policy, _runs.make_params(base, {"policy": policy}), rows, a, seed_by=None)
-        frames.append(df)
-    reps = tidy(pd.concat(frames, ignore_index=True), labels)
-    keys = ["tunnel", "fault", "policy", "n_robots", "tunnel_length_cm"]
-    cond, timing = group_means(reps, keys, METRICS), group_means(reps, keys, TIMING)
-    ok = reps[reps.status == "ok"]
-    gn = paired_ratio(ok, ["tunnel", "fault", "n_robots", "tunnel_length_cm"], policy="acr", pair="replicate")
-
-    reps.drop(columns=["wall_s"]).to_csv(out / "replicates.csv", index=False)
-    cond.to_csv(out / "conditions.csv", index=False)
-    gn.to_csv(out / "gain.csv", index=False)
-    (out / "conditions.md").write_text(markdown(cond, gn, a))
-    figures = {
-        "pellets_vs_n.png": plots.pellets_vs_n(cond),
-        "gain_vs_n.png": plots.gain_vs_n(gn),
-        "blocked_vs_n.png": plots.blocked_vs_n(cond),
-    }
-    for name, fig in figures.items():
-        _runs.save_figure(fig, out / name, dpi=130)
-    (out / "timing").mkdir(exist_ok=True)
-    timing.to_csv(out / "timing" / "wall_time.csv", index=False)
-    _runs.save_figure(plots.wall_time_vs_n(timing), out / "timing" / "wall_time_vs_n.png", dpi=130)
-    _runs.write_provenance(
-        out,
-        "scaling",
-        a,
-        base,
-        {
-            "n_robots": sorted(set(a.n)),
-            "grow_exponent": a.grow_exponent,
-            "policies": list(POLICIES),
-            "design": rows.to_dict("records"),
-            "labels": labels.to_dict("records"),
-            "wall_s_total": float(reps.wall_s.sum()),
-        },
-        argv=argv,
-        seed_rule="SeedSequence(root_seed, spawn_key=(row, replicate)), the same for both policies",
+    cost = expected_cost_s(a)
+    total = sum(cost.values())
+    print(
+        f"{STUDY}: parts {', '.join(a.parts)}; expected cost about {total / 60:.0f} core-minutes "
+        f"(about {total / 60 / a.workers:.0f} min on {a.workers} worker(s)): "
+        + ", ".join(f"{k} {v / 60:.1f}" for k, v in cost.items()),
+        flush=True,
     )
-    n_err = int((reps.status != "ok").sum())
-    print(f"{len(reps)} replicates ({n_err} errors); tables and figures in {out}")
+    run = {"crowding": crowding_part, "size": size_part, "failures": failures_part}
+    sections, details, walls = {}, {}, []
+    for part in a.parts:
+        t0 = time.monotonic()
+        sections[part], details[part] = run[part](a, out)
+        walls.append({"part": part, "wall_s": time.monotonic() - t0, "workers": a.workers})
+        details[part]["wall_s"] = round(walls[-1]["wall_s"], 1)  # provenance.json only: it changes run to run
+        print(f"{STUDY}: {part} done in {walls[-1]['wall_s'] / 60:.1f} min", flush=True)
+    write_summary(out, sections)
+    write_provenance(out, a, details, argv)
+    _timing(out, "parts_wall", pd.DataFrame(walls))
+    print(f"{STUDY}: wrote {out}")
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(main())
