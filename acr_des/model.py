@@ -21,6 +21,7 @@ import numpy as np
 import simpy
 
 from acr_des.fault import FaultyRobot, placement_error
+from acr_des.gc_tuning import gc_threshold_for
 from acr_des.params import Fault, ParamError, Params
 from acr_des.policies import make_policy
 from acr_des.records import Deposit, MapRow, Records, TrajectoryRow
@@ -261,7 +262,8 @@ class Model:
 
     def run(self, until: float | None = None) -> None:
         p = self.params
-        self.env.run(until=p.duration_s if until is None else until)
+        with gc_threshold_for(len(self.robots)):
+            self.env.run(until=p.duration_s if until is None else until)
         if until is None and self.policy.uses_map:
             for t in sorted(t for t in p.map_snapshots_s if t == p.duration_s):
                 self._snapshot(t)
