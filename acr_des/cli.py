@@ -18,6 +18,7 @@ from typing import Any, NoReturn
 from acr_des import __version__, jsonio, provenance, sweep_cli
 from acr_des.design import parse_sets, parse_value, resolve_scenario  # noqa: F401  (parse_* used by callers)
 from acr_des.errors import AcrError, CliError
+from acr_des.help_format import DefaultsHelpFormatter
 from acr_des.params import POLICY_NAMES, Params, describe_fields, scenario_description, scenario_names
 
 
@@ -206,9 +207,7 @@ def make_parser() -> argparse.ArgumentParser:
     ap = _OneLineParser(prog="acr-des", description="Fault-tolerant robot swarms in confined tunnels (ACR).")
     ap.add_argument("--version", action="version", version=f"acr-des {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
-    run = sub.add_parser(
-        "run", help="run one replicate and print its summary", formatter_class=argparse.ArgumentDefaultsHelpFormatter
-    )
+    run = sub.add_parser("run", help="run one replicate and print its summary", formatter_class=DefaultsHelpFormatter)
     run.add_argument("--scenario", default="paper", help="built-in name (see `acr-des scenarios`) or a TOML path")
     run.add_argument("--policy", default=None, help=" | ".join(POLICY_NAMES) + " (default: the scenario's)")
     run.add_argument("--seed", type=int, default=0, help="replicate seed (integer >= 0)")

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 
 from acr_des.design import parse_sets, read_design
 from acr_des.errors import CliError
+from acr_des.help_format import DefaultsHelpFormatter
 
 if TYPE_CHECKING:
     from acr_des.sweep import Plan
@@ -27,7 +28,7 @@ DESCRIPTION = (
 def configure(sp: argparse.ArgumentParser) -> None:
     """run a parameter sweep from a design file (TOML grid or [[rows]], or CSV), streamed to parquet"""
     sp.description = DESCRIPTION
-    sp.formatter_class = argparse.ArgumentDefaultsHelpFormatter
+    sp.formatter_class = DefaultsHelpFormatter
     sp.add_argument("design", help="design file: .toml (scenario, replicates, [base], [grid] or [[rows]]) or .csv")
     sp.add_argument("--out", default=None, help="output folder (sweep.json, summary/ and tables/ parts); required")
     sp.add_argument("--scenario", default=None, help="scenario name or .toml path (default: the design's, else paper)")

@@ -36,6 +36,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from acr_des import Params, load_scenario, provenance, sweep  # noqa: E402
 from acr_des.errors import AcrError  # noqa: E402
+from acr_des.help_format import RawDefaultsHelpFormatter  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent.parent / "data" / "results"
 SUMMARY_KEYS = (
@@ -67,16 +68,6 @@ def fail(message: str) -> NoReturn:
     raise SystemExit(2)
 
 
-class _HelpFormatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
-    """The docstring as written, and every option's default in --help (a None default is explained
-    in the option's own help, a flag's False goes without saying)."""
-
-    def _get_help_string(self, action: argparse.Action) -> str | None:
-        if action.default is None or action.default is False:
-            return action.help
-        return super()._get_help_string(action)
-
-
 class _OneLineParser(argparse.ArgumentParser):
     """argparse, but a usage error is one line (no usage block), still with exit code 2."""
 
@@ -87,7 +78,7 @@ class _OneLineParser(argparse.ArgumentParser):
 def parser(doc: str) -> argparse.ArgumentParser:
     """An argument parser described by the study's docstring, with defaults in --help."""
     prog = Path(sys.argv[0]).stem if sys.argv and sys.argv[0].endswith(".py") else None
-    return _OneLineParser(prog=prog, description=doc, formatter_class=_HelpFormatter)
+    return _OneLineParser(prog=prog, description=doc, formatter_class=RawDefaultsHelpFormatter)
 
 
 def add_common(ap: argparse.ArgumentParser, *, study: str, replicates: int, duration: bool = True) -> None:

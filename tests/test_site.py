@@ -180,3 +180,19 @@ def test_a_network_sweep_runs_unchanged_on_the_process_pool(tmp_path) -> None:
     cols = ["total_pellets", "n_faults", "tunnels_with_pellets", "tunnels_blocked", "trips", "n_events"]
     assert seq[cols].equals(procs[cols])
     assert len(sweep.load(tmp_path, "tunnels")) == 8 * 3
+
+
+def test_a_network_sweep_runs_unchanged_on_a_dask_cluster(tmp_path) -> None:
+    pytest.importorskip("distributed")
+    base = net(duration_s=200.0, failure_rate_per_h=2.0)
+    grid = {"policy": ["baseline", "push_fixed"]}
+    seq = sweep.run(base, grid, 2, root_seed=5, scheduler="sequential", progress=False)
+    dask = sweep.run(
+        base, grid, 2, root_seed=5, scheduler="local", workers=2, progress=False, out=tmp_path, tables=["tunnels"]
+    )
+    cols = ["total_pellets", "n_faults", "tunnels_with_pellets", "tunnels_blocked", "trips", "n_events"]
+    assert seq[cols].equals(dask[cols])
+    tunnels = sweep.load(tmp_path, "tunnels")
+    assert len(tunnels) == 4 * 3
+    per_run = tunnels.groupby(["row", "replicate"]).pellets.sum().to_numpy()
+    assert (per_run == dask.sort_values(["row", "replicate"]).total_pellets.to_numpy()).all()

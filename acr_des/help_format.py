@@ -1,0 +1,18 @@
+"""One --help style for the command line and the studies: every option's default is shown,
+except a None default (the option's own help says what it means), a flag's False and an empty
+list (a repeatable option given no times)."""
+
+from __future__ import annotations
+
+import argparse
+
+
+class DefaultsHelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        if action.default is None or action.default is False or action.default == []:
+            return action.help
+        return super()._get_help_string(action)
+
+
+class RawDefaultsHelpFormatter(argparse.RawDescriptionHelpFormatter, DefaultsHelpFormatter):
+    """The same, with the description printed as written (a study's docstring)."""
