@@ -44,7 +44,8 @@ Seeds (``SeedSequence(root_seed, spawn_key=(group, rep))``; see acr_des/sweep.py
 Writes to data/results/scaling/ (or --out): summary.md (a section per part; a part not run keeps its
 section), crowding_runs.csv, crowding_means.csv, crowding_onset.csv, crowding.png; size_runs.csv,
 size_means.csv, size.png; failures_runs.csv, failures_means.csv, failures_loss.csv,
-failures_over_time.csv (means) and failures_curves.csv (per replicate), failures.png,
+failures_gain.csv (each policy against Baseline per rate), failures_over_time.csv (means) and
+failures_curves.csv (per replicate), failures.png,
 failures_over_time.png; provenance.json. Raw sweeps go to runs/ and wall times to timing/
 (neither committed).
 """
@@ -69,7 +70,7 @@ import _runs  # noqa: E402  (sets the Agg backend)
 from _runs import fail  # noqa: E402
 
 from acr_des import Params  # noqa: E402
-from acr_des.analysis import group_means, mean_ci, peaks  # noqa: E402
+from acr_des.analysis import gains_over_baseline, group_means, mean_ci, peaks  # noqa: E402
 from acr_des.analysis.levels import clear_drop_after_best, paired_against, welch_against  # noqa: E402
 from acr_des.plots import scaling as plots  # noqa: E402
 
@@ -350,17 +351,19 @@ def failures_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]
         runs, ["policy", "failure_rate_per_h"], [VALUE, "pellets_at_10min", "share_failed"], status=None
     )
     loss = paired_against(runs, ["policy"], "failure_rate_per_h", VALUE, 0.0, pair="rep")
+    gain = gains_over_baseline(runs, ["failure_rate_per_h"], POLICIES, value=VALUE)  # same seeds: paired on rep
     curves = cumulative_curves(tabs["deposits"], df, base.duration_s)
     over = mean_ci(curves, ["policy", "failure_rate_per_h", "minute"], "pellets", sort=True)
     runs.to_csv(out / "failures_runs.csv", index=False)
     means.to_csv(out / "failures_means.csv", index=False)
     loss.to_csv(out / "failures_loss.csv", index=False)
+    gain.to_csv(out / "failures_gain.csv", index=False)
     curves.to_csv(out / "failures_curves.csv", index=False)
     over.to_csv(out / "failures_over_time.csv", index=False)
     _runs.save_figure(plots.failures_vs_rate(means, loss), out / "failures.png")
     _runs.save_figure(plots.failures_over_time(over), out / "failures_over_time.png")
     _timing(out, "failures_wall", df[["policy", "failure_rate_per_h", "replicate", "wall_s"]])
-    text = _failures_md(means, loss, a, base)
+    text = _failures_md(means, loss, gain, a, base)
     return text, {"robots": n, "tunnels": tunnels_for(n), "rates": a.rates_list, "policies": list(POLICIES),
                   "replicates": a.failure_replicates, "seeds": "spawn_key (0, rep) at every rate and policy",
                   "n_runs": len(runs), "base": base.to_dict()}  # fmt: skip
@@ -396,7 +399,9 @@ def cumulative_curves(deposits: pd.DataFrame, summary: pd.DataFrame, duration_s:
     return out.sort_values(["policy", "failure_rate_per_h", "rep", "minute"], kind="stable").reset_index(drop=True)
 
 
-def _failures_md(means: pd.DataFrame, loss: pd.DataFrame, a: argparse.Namespace, base: Params) -> str:
+def _failures_md(
+    means: pd.DataFrame, loss: pd.DataFrame, gain: pd.DataFrame, a: argparse.Namespace, base: Params
+) -> str:
     m = means.merge(loss, on=["policy", "failure_rate_per_h"], how="left")
     t = pd.DataFrame(
         {
@@ -435,7 +440,16 @@ def _failures_md(means: pd.DataFrame, loss: pd.DataFrame, a: argparse.Namespace,
             else " (not most robots for every policy)."
         ),
         "",
+        "Each policy against Baseline at the same rate (same seeds, paired on rep): mean paired difference in "
+        "pellets at 30 min with its 95% t interval (failures_gain.csv).",
+        "",
     ]
+    if len(gain):
+        cells = zip(gain["diff"], gain.diff_lo, gain.diff_hi, strict=True)
+        g = gain.assign(cell=[f"{d:+.0f} ({lo:+.0f} to {hi:+.0f})" for d, lo, hi in cells])
+        wide = g.pivot(index="failure_rate_per_h", columns="policy", values="cell")
+        wide = wide[[p for p in POLICIES if p in wide.columns]].reset_index()
+        lines += [_runs.markdown_table(wide.rename(columns={"failure_rate_per_h": "rate_per_h"})), ""]
     return "\n".join(lines)
 
 

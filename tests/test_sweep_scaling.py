@@ -180,6 +180,17 @@ def test_failures_loss_paired_on_the_replicate(run):
             for bound in (r.ratio_lo, r.ratio_hi):
                 assert sps.ttest_1samp(b - bound * a, 0.0).pvalue == pytest.approx(0.05, rel=1e-6)
     assert bounded > 0
+    # each policy against Baseline at the same rate, paired on the replicate (the same seed)
+    gain = pd.read_csv(out / "failures_gain.csv")
+    assert len(gain) == 3 * 3 and "baseline" not in set(gain.policy)
+    for r in gain.itertuples():
+        at = runs[runs.failure_rate_per_h == r.failure_rate_per_h]
+        a = at[at.policy == "baseline"].sort_values("rep").pellets_at_30min.to_numpy(float)
+        b = at[at.policy == r.policy].sort_values("rep").pellets_at_30min.to_numpy(float)
+        assert r.diff == pytest.approx((b - a).mean(), abs=1e-12)
+        if np.std(b - a) > 0:
+            ci = sps.ttest_rel(b, a).confidence_interval(0.95)
+            assert (r.diff_lo, r.diff_hi) == pytest.approx((ci.low, ci.high), rel=1e-9)
     # cumulative pellets over time: a curve per replicate that ends at its total, and their means
     curves = pd.read_csv(out / "failures_curves.csv")
     assert sorted(curves.minute.unique()) == list(range(6))
