@@ -15,7 +15,8 @@ prediction of the model: nothing here is fitted.
    ``first_clear_drop_at`` (the first count whose 95% interval lies wholly below the previous
    count's, :func:`acr_des.analysis.peaks`); on the per-robot output, ``per_robot_best_n`` and
    ``per_robot_clear_drop_at`` (the first larger count whose interval lies wholly below the best
-   count's, :func:`acr_des.analysis.levels.clear_drop_after_best`). Cost: about 2 core-minutes.
+   count's, :func:`acr_des.analysis.levels.clear_drop_after_best`). Cost: about 1 core-minute
+   (1,920 replicates; 1.1 min on one worker, measured).
 2. size: N in {3, 30, 300, 1000, 3000, 10000} robots at a constant 3 robots per tunnel
    (tunnels = round(N / 3): 1, 10, 100, 333, 1000 and 3333 tunnels, so 10,000 robots dig 3,333
    tunnels), the ``swarm`` scenario's rules otherwise (learned tunnel choice, 0.3 failures per hour
@@ -23,14 +24,16 @@ prediction of the model: nothing here is fitted.
    the run. Test: per-robot throughput at each N against the reference N (3000, the largest size with
    5 replicates; with ``--max-n`` below it, the largest N run), difference of means with Welch's 95%
    interval. Replicates by cost: ``--replicates`` for N <= 300, at most 5 for N <= 3000, at most 3
-   above. Cost: about 55 core-minutes (six 10,000-robot replicates of about 7 min each are most of
-   it; 3000 robots about 50 s, 1000 robots about 15 s per replicate).
+   above. Cost: about 47 core-minutes, 24 min on two workers (measured): six 10,000-robot replicates
+   of about 4 min each are half of it; 3000 robots take about 1 min, 1000 robots about 30 s per
+   replicate (two running at once on a shared 2-core machine).
 3. failures: 1000 robots in 333 tunnels (3 per tunnel), failure_rate_per_h in {0, 0.5, 1, 2, 4, 8}
    (8 per hour breaks about three robots in four within the 30 min; the table gives the share that
    failed, n_faults / n_robots), Baseline, ACR and the two push ablations, 5 replicates. Output =
    pellets at 30 min and its loss against no failures, paired on the replicate (ratio with Fieller's
    paired interval, and the paired difference), and cumulative pellets over time per rate (from the
-   runs' deposits). Cost: about 20 core-minutes.
+   runs' deposits). Cost: about 18 core-minutes (120 replicates of about 9 s; 18.4 min on one worker,
+   measured: robots that break stop moving, so the higher rates cost less).
 
 Seeds (``SeedSequence(root_seed, spawn_key=(group, rep))``; see acr_des/sweep.py):
 - crowding, runs/crowding: group = configuration (robot count, fault), numbered in the order
@@ -84,10 +87,11 @@ RATES = "0,0.5,1,2,4,8"
 PER_TUNNEL = 3  # robots per tunnel in the size and failures parts
 REFERENCE_N = 3000
 VALUE = "pellets_at_30min"
-# wall seconds of one 30-min replicate on one core (swarm rules, 3 robots per tunnel), for the printed
-# estimate only; measured before the engine work on main, which may halve them
-COST_S = {3: 0.03, 30: 0.2, 300: 3.0, 1000: 15.0, 3000: 50.0, 10000: 420.0}
-CROWDING_COST_S = 0.05
+# wall seconds of one 30-min replicate (swarm rules, 3 robots per tunnel, 0.3 failures per hour), for the
+# printed estimate only: the size part's means with two workers on a shared 2-core machine; the failures
+# part's replicates cost less (broken robots stop moving), so its estimate is an upper bound
+COST_S = {3: 0.06, 30: 0.65, 300: 9.5, 1000: 32.0, 3000: 62.0, 10000: 243.0}
+CROWDING_COST_S = 0.035
 
 
 def size_replicates(n: int, replicates: int) -> int:
@@ -178,6 +182,12 @@ def _base(scenario: str, a: argparse.Namespace, overrides: dict[str, Any] | None
     return _runs.load_base(argparse.Namespace(scenario=scenario, duration=a.duration), overrides)
 
 
+def _core_s(df: pd.DataFrame) -> float:
+    """Summed wall seconds of a part's replicates, as the sweeps recorded them when they ran (a resumed
+    study reads them back): its cost in core-seconds, for provenance.json only."""
+    return round(float(df.wall_s.sum()), 1)
+
+
 def _timing(out: Path, name: str, frame: pd.DataFrame) -> None:
     (out / "timing").mkdir(exist_ok=True)
     frame.to_csv(out / "timing" / f"{name}.csv", index=False)
@@ -228,7 +238,8 @@ def crowding_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]
     _runs.save_figure(fig, out / "crowding.png")
     _timing(out, "crowding_wall", df[["row", "replicate", "policy", "n_robots", "wall_s"]])
     text = _crowding_md(means, onset, a, base)
-    return text, {"robots": a.robots_list, "policies": list(POLICIES), "n_runs": len(runs), "base": base.to_dict()}
+    return text, {"robots": a.robots_list, "policies": list(POLICIES), "n_runs": len(runs),
+                  "replicate_wall_s": _core_s(df), "base": base.to_dict()}  # fmt: skip
 
 
 def _crowding_md(means: pd.DataFrame, onset: pd.DataFrame, a: argparse.Namespace, base: Params) -> str:
@@ -298,7 +309,7 @@ def size_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]]:
     _timing(out, "size_wall", per_n.reset_index())
     text = _size_md(means, a, base, ref)
     return text, {"sizes": a.sizes_list, "reference_n": ref, "policies": list(SIZE_POLICIES), "seeds": seeds,
-                  "n_runs": len(runs), "base": base.to_dict()}  # fmt: skip
+                  "n_runs": len(runs), "replicate_wall_s": _core_s(wall), "base": base.to_dict()}  # fmt: skip
 
 
 def _size_md(means: pd.DataFrame, a: argparse.Namespace, base: Params, ref: int) -> str:
@@ -366,7 +377,7 @@ def failures_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]
     text = _failures_md(means, loss, gain, a, base)
     return text, {"robots": n, "tunnels": tunnels_for(n), "rates": a.rates_list, "policies": list(POLICIES),
                   "replicates": a.failure_replicates, "seeds": "spawn_key (0, rep) at every rate and policy",
-                  "n_runs": len(runs), "base": base.to_dict()}  # fmt: skip
+                  "n_runs": len(runs), "replicate_wall_s": _core_s(df), "base": base.to_dict()}  # fmt: skip
 
 
 def cumulative_curves(deposits: pd.DataFrame, summary: pd.DataFrame, duration_s: float) -> pd.DataFrame:
