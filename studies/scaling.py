@@ -88,10 +88,12 @@ PER_TUNNEL = 3  # robots per tunnel in the size and failures parts
 REFERENCE_N = 3000
 VALUE = "pellets_at_30min"
 # wall seconds of one 30-min replicate (swarm rules, 3 robots per tunnel, 0.3 failures per hour), for the
-# printed estimate only: the size part's means with two workers on a shared 2-core machine; the failures
-# part's replicates cost less (broken robots stop moving), so its estimate is an upper bound
+# printed estimate only: the size part's means with two workers on a shared 2-core machine
 COST_S = {3: 0.06, 30: 0.65, 300: 9.5, 1000: 32.0, 3000: 62.0, 10000: 243.0}
 CROWDING_COST_S = 0.035
+# the failures part's replicates cost less (broken robots stop moving): 1098 core-s for its 120 replicates
+# of 1000 robots, about 0.29 of COST_S[1000] each
+FAILURES_COST_FACTOR = 0.29
 
 
 def size_replicates(n: int, replicates: int) -> int:
@@ -172,7 +174,7 @@ def expected_cost_s(a: argparse.Namespace) -> dict[str, float]:
             _cost_s(n) * len(SIZE_POLICIES) * size_replicates(n, a.replicates) * scale for n in a.sizes_list
         )
     if "failures" in a.parts:
-        per = _cost_s(a.failure_robots) * scale
+        per = FAILURES_COST_FACTOR * _cost_s(a.failure_robots) * scale
         cost["failures"] = per * len(a.rates_list) * len(POLICIES) * a.failure_replicates
     return cost
 
