@@ -17,7 +17,7 @@ from typing import Any, NoReturn
 
 from acr_des import __version__, jsonio, provenance, sweep_cli
 from acr_des.design import parse_sets, parse_value, resolve_scenario  # noqa: F401  (parse_* used by callers)
-from acr_des.errors import AcrError, CliError
+from acr_des.errors import AcrError, CliError, Terminated
 from acr_des.help_format import DefaultsHelpFormatter
 from acr_des.params import POLICY_NAMES, Params, describe_fields, scenario_description, scenario_names
 
@@ -251,6 +251,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         where = f"{e.filename}: " if e.filename else ""
         print(f"acr-des: error: {where}{e.strerror or e}", file=sys.stderr)
         return 2
+    except Terminated as e:  # SIGTERM during a sweep: what finished is on disk
+        print(f"acr-des: {e}; the replicates that finished are on disk: --resume runs the rest", file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
         print("acr-des: interrupted", file=sys.stderr)
         return 130

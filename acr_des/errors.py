@@ -25,3 +25,8 @@ class SweepError(AcrError):
 
 class StudyError(AcrError):
     """A study's option is invalid (for example ``--theta 100``) or its output folder is unusable."""
+
+
+class Terminated(KeyboardInterrupt):
+    """The process was asked to stop (SIGTERM) during a sweep. Like Ctrl-C, it unwinds the sweep
+    so that the replicates that finished are committed first; the command line exits 143."""

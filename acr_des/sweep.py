@@ -35,11 +35,14 @@ import itertools
 import json
 import math
 import os
+import signal
 import sys
+import threading
 import time
 import traceback
 import uuid
 from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -48,7 +51,7 @@ import numpy as np
 import pandas as pd
 
 from acr_des import __version__, jsonio, provenance
-from acr_des.errors import SweepError
+from acr_des.errors import SweepError, Terminated
 from acr_des.executors import Executor, WorkerDied, check_scheduler, make_executor
 from acr_des.experiment import SUMMARY_DOC, run_replicate
 from acr_des.lock import LOCK_NAME, FolderBusy, FolderLock
@@ -568,6 +571,25 @@ def _batches(todo: Iterator[tuple[int, int]], size: int, plan: Plan) -> Iterator
         yield _Task(plan.root_seed, items, plan.tables, plan.time_limit_s)
 
 
+def _raise_terminated(signum: int, frame: object) -> None:
+    raise Terminated(f"stopped by signal {signal.Signals(signum).name}")
+
+
+@contextmanager
+def _sigterm_unwinds() -> Iterator[None]:
+    """Turn SIGTERM (a scheduler's or `kill`'s stop) into :class:`Terminated` while a sweep runs, so
+    it unwinds like Ctrl-C and commits what finished; SIGTERM's default would drop the buffer.
+    Signal handlers live in the main thread only: elsewhere nothing changes."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
 def stream(
     plan: Plan,
     executor: Executor | None,
@@ -604,30 +626,33 @@ def stream(
 
     bar = _bar(plan.n_total, len(done), progress)
     flushed_ok = False
-    try:
-        if executor is not None and n_todo:
-            for results in executor.imap_unordered(_run_task, tasks):
-                for row, rep, summary, error, tabs in results:
-                    rec = _record(plan, row, rep, summary, error)
-                    buffer.append(rec)
-                    if collect:
-                        kept.append(rec)
-                    for name, df in tabs.items():
-                        tbuf[name].append(df.assign(row=row, replicate=rep))
-                bar.update(len(results))
-                if len(buffer) >= part_rows or time.monotonic() - last_flush >= part_seconds:
-                    flush()
-        flush()
-        flushed_ok = True
-    except WorkerDied as e:
-        raise SweepError(f"{e}; the replicates that finished are on disk: resume (--resume) runs the rest") from None
-    finally:
-        # on Ctrl-C or a broken pool alike: what finished reaches the disk, so --resume keeps it
+    with _sigterm_unwinds():
         try:
-            if not flushed_ok:
-                flush()
+            if executor is not None and n_todo:
+                for results in executor.imap_unordered(_run_task, tasks):
+                    for row, rep, summary, error, tabs in results:
+                        rec = _record(plan, row, rep, summary, error)
+                        buffer.append(rec)
+                        if collect:
+                            kept.append(rec)
+                        for name, df in tabs.items():
+                            tbuf[name].append(df.assign(row=row, replicate=rep))
+                    bar.update(len(results))
+                    if len(buffer) >= part_rows or time.monotonic() - last_flush >= part_seconds:
+                        flush()
+            flush()
+            flushed_ok = True
+        except WorkerDied as e:
+            raise SweepError(
+                f"{e}; the replicates that finished are on disk: resume (--resume) runs the rest"
+            ) from None
         finally:
-            bar.close()
+            # on Ctrl-C, SIGTERM or a broken pool alike: what finished reaches the disk, so --resume keeps it
+            try:
+                if not flushed_ok:
+                    flush()
+            finally:
+                bar.close()
     return kept
 
 

@@ -424,3 +424,54 @@ def test_the_wall_limit_works_in_a_worker_thread_too():
     t.start()
     t.join(10)
     assert not t.is_alive() and got == ["the replicate ran past time_limit_s = 0.3 s of wall-clock time"]
+
+
+def test_sigterm_commits_what_finished_and_resume_completes(base, reference, tmp_path, monkeypatch):
+    real = sweep.run_replicate
+    order: list[tuple[int, int]] = []
+
+    def stop_at(p, seed):
+        key = tuple(seed.spawn_key)
+        if key == (2, 3):  # as a batch scheduler's or `kill`'s SIGTERM would, mid-sweep
+            os.kill(os.getpid(), signal.SIGTERM)  # the handler raises here: this one never finishes
+        result = real(p, seed)
+        order.append(key)
+        return result
+
+    monkeypatch.setattr(sweep, "run_replicate", stop_at)
+    out = tmp_path / "o"
+    before = signal.getsignal(signal.SIGTERM)
+    # parts of 1000 rows: nothing would reach the disk before the end but for the unwinding
+    with pytest.raises(sweep.Terminated, match="SIGTERM"):
+        sweep.run(base, GRID, REPS, **_kw(out, part_rows=1000))
+    assert signal.getsignal(signal.SIGTERM) is before  # the handler is the sweep's only while it runs
+    df = sweep.load(out)
+    assert sorted(zip(df.row, df.replicate, strict=True)) == sorted(order)  # every finished one, once
+    assert len(df) == 2 * REPS + 3
+    monkeypatch.setattr(sweep, "run_replicate", real)
+    resume_and_compare(base, reference, out)
+
+
+def test_the_command_exits_143_with_one_line_on_sigterm(tmp_path):
+    design = tmp_path / "d.toml"
+    design.write_text(
+        'scenario = "paper"\nreplicates = 4\nroot_seed = 5\n[base]\nduration_s = 60.0\n[grid]\npolicy = ["acr"]\n'
+    )
+    out = tmp_path / "o"
+    code = (
+        "import os, signal, sys\n"
+        "from acr_des import cli, sweep\n"
+        "real = sweep.run_replicate\n"
+        "def stop(p, seed):\n"
+        "    if tuple(seed.spawn_key) == (0, 2):\n"
+        "        os.kill(os.getpid(), signal.SIGTERM)\n"
+        "    return real(p, seed)\n"
+        "sweep.run_replicate = stop\n"
+        "sys.exit(cli.main(sys.argv[1:]))\n"
+    )
+    cmd = [sys.executable, "-c", code, "sweep", str(design), "--out", str(out), "--quiet", "--scheduler", "sequential"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 143, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "SIGTERM" in lines[0] and "--resume" in lines[0]
+    assert len(sweep.load(out)) == 2
