@@ -326,11 +326,6 @@ def print_table(table: pd.DataFrame) -> None:
             print("  " + "  ".join(bits))
 
 
-def _plot_frame(df: pd.DataFrame) -> pd.DataFrame:
-    """The figure functions of acr_des.plots read the policy from a ``method`` column."""
-    return df.rename(columns={"policy": "method"})
-
-
 def figures(detail: dict[str, pd.DataFrame], out: dict[str, pd.DataFrame], base: Params, folder: Path) -> list[Path]:
     paths = []
 
@@ -338,7 +333,7 @@ def figures(detail: dict[str, pd.DataFrame], out: dict[str, pd.DataFrame], base:
         paths.append(folder / name)
         _runs.save_figure(fig, paths[-1], dpi=130)
 
-    cum = _plot_frame(out["cumulative"])
+    cum = out["cumulative"]
     save(
         plots.cumulative_pellets(cum[cum.trial < PAPER_TRIALS], title="Paper design: 3 trials per policy"),
         "fig_cumulative_3trials.png",
@@ -347,7 +342,7 @@ def figures(detail: dict[str, pd.DataFrame], out: dict[str, pd.DataFrame], base:
         plots.cumulative_pellets(cum, title=f"All {out['trials'].trial.nunique()} trials per policy"),
         "fig_cumulative_all.png",
     )
-    final = _plot_frame(out["trials"]).rename(
+    final = out["trials"].rename(
         columns={
             "fault_x0_cm": "x0_cm",
             "fault_theta0_deg": "theta0_deg",
@@ -366,17 +361,17 @@ def figures(detail: dict[str, pd.DataFrame], out: dict[str, pd.DataFrame], base:
         ),
         "fig_fault_final_all.png",
     )
-    first = {name: _plot_frame(t[t.trial == 0]) for name, t in detail.items()}
+    first = {name: t[t.trial == 0] for name, t in detail.items()}
     save(plots.space_time(first["trajectory"], first["fault_track"], duration_s=base.duration_s), "fig_space_time.png")
     maps = first["maps"]
-    if len(maps[maps.method == "acr"]):
+    if len(maps[maps.policy == "acr"]):
         # the robot that touched the faulty robot most often by the last snapshot
         c = first["contacts"]
-        c = c[(c.method == "acr") & (c.true_type == "fault") & (c.time_s <= max(MAP_TIMES_S))]
+        c = c[(c.policy == "acr") & (c.true_type == "fault") & (c.time_s <= max(MAP_TIMES_S))]
         rid = int(c.robot.value_counts().idxmax()) if len(c) else 0
-        maps = maps[(maps.method == "acr") & (maps.robot == rid)]
+        maps = maps[(maps.policy == "acr") & (maps.robot == rid)]
         ft = first["fault_track"]
-        ft = ft[ft.method == "acr"].sort_values("time_s", kind="stable")
+        ft = ft[ft.policy == "acr"].sort_values("time_s", kind="stable")
         fx = pd.DataFrame(
             {"time_s": list(MAP_TIMES_S), "x_cm": [ft.loc[ft.time_s <= t, "x_cm"].iloc[-1] for t in MAP_TIMES_S]}
         )
@@ -384,7 +379,7 @@ def figures(detail: dict[str, pd.DataFrame], out: dict[str, pd.DataFrame], base:
             plots.contact_map(maps, fx, title=f"Contact map of robot {rid} (ACR, trial 0) as it forms"),
             "fig_contact_map.png",
         )
-    save(plots.p_value_hist(_plot_frame(out["p_draws"])), "fig_p_values.png")
+    save(plots.p_value_hist(out["p_draws"]), "fig_p_values.png")
     return paths
 
 

@@ -33,7 +33,7 @@ def _close() -> None:
 def _cum() -> pd.DataFrame:
     t = np.arange(0.0, 1801.0, 300.0)
     return pd.concat(
-        [pd.DataFrame({"method": m, "trial": k, "time_s": t, "pellets": np.arange(len(t)) * (k + f)})
+        [pd.DataFrame({"policy": m, "trial": k, "time_s": t, "pellets": np.arange(len(t)) * (k + f)})
          for f, m in enumerate(["baseline", "acr"], 1) for k in range(3)]
     )  # fmt: skip
 
@@ -42,7 +42,7 @@ def _final() -> pd.DataFrame:
     # five trials of ACR end at the same place (pushed out) and two close together at the wall
     return pd.DataFrame(
         {
-            "method": ["baseline"] * 4 + ["acr"] * 7,
+            "policy": ["baseline"] * 4 + ["acr"] * 7,
             "trial": [0, 1, 2, 3, 0, 1, 2, 3, 4, 5, 6],
             "x0_cm": 150.0,
             "theta0_deg": 90.0,
@@ -56,10 +56,10 @@ def _final() -> pd.DataFrame:
 def _space_time() -> tuple[pd.DataFrame, pd.DataFrame]:
     t = np.arange(0.0, 61.0, 1.0)
     traj = pd.concat(
-        [pd.DataFrame({"method": m, "time_s": t, "robot": r, "x_cm": (t * (r + 1)) % 300, "state": "going_to_dig"})
+        [pd.DataFrame({"policy": m, "time_s": t, "robot": r, "x_cm": (t * (r + 1)) % 300, "state": "going_to_dig"})
          for m in ("baseline", "acr") for r in range(3)]
     )  # fmt: skip
-    track = pd.DataFrame({"method": ["baseline", "acr", "acr"], "time_s": [0.0, 0.0, 30.0], "x_cm": [150.0] * 3})
+    track = pd.DataFrame({"policy": ["baseline", "acr", "acr"], "time_s": [0.0, 0.0, 30.0], "x_cm": [150.0] * 3})
     return traj, track
 
 
@@ -173,7 +173,7 @@ FIGURES: dict[str, Callable[[], Figure]] = {
     "space_time": lambda: plots.space_time(*_space_time(), duration_s=60.0),
     "contact_map": lambda: plots.contact_map(_maps(), pd.DataFrame({"time_s": [60.0, 120.0], "x_cm": [150.0] * 2})),
     "p_value_hist": lambda: plots.p_value_hist(
-        pd.DataFrame({"method": np.repeat(["baseline", "acr"], 50), "p": np.linspace(0, 1, 100)})
+        pd.DataFrame({"policy": np.repeat(["baseline", "acr"], 50), "p": np.linspace(0, 1, 100)})
     ),
     "heatmaps": lambda: plots.heatmaps(
         _cells(),

@@ -30,7 +30,7 @@ def test_cumulative_pellets() -> None:
     t = np.array([0.0, 600.0, 1200.0, 1800.0])
     cum = pd.concat(
         [
-            pd.DataFrame({"method": m, "trial": k, "time_s": t, "pellets": np.array([0, 1, 2, 3]) * (k + 1) * f})
+            pd.DataFrame({"policy": m, "trial": k, "time_s": t, "pellets": np.array([0, 1, 2, 3]) * (k + 1) * f})
             for m, f in (("baseline", 1), ("acr", 2))
             for k in range(2)
         ]
@@ -43,7 +43,7 @@ def test_cumulative_pellets() -> None:
     texts = _legend_texts(fig)
     assert any(s.startswith("Baseline") and "n = 2" in s for s in texts)
     assert any(s.startswith("ACR") for s in texts)
-    assert len(ax.collections) >= 2, "one shaded sd band per method"
+    assert len(ax.collections) >= 2, "one shaded sd band per policy"
     with pytest.raises(ValueError, match="missing column"):
         plots.cumulative_pellets(cum.drop(columns="trial"))
 
@@ -51,7 +51,7 @@ def test_cumulative_pellets() -> None:
 def test_fault_final() -> None:
     final = pd.DataFrame(
         {
-            "method": ["baseline", "baseline", "acr", "acr"],
+            "policy": ["baseline", "baseline", "acr", "acr"],
             "trial": [0, 1, 0, 1],
             "x0_cm": 150.0,
             "theta0_deg": 90.0,
@@ -73,13 +73,13 @@ def test_space_time() -> None:
     t = np.arange(0.0, 61.0, 1.0)
     traj = pd.concat(
         [
-            pd.DataFrame({"method": m, "time_s": t, "robot": r, "x_cm": (t * (r + 1)) % 300, "state": "going_to_dig"})
+            pd.DataFrame({"policy": m, "time_s": t, "robot": r, "x_cm": (t * (r + 1)) % 300, "state": "going_to_dig"})
             for m in ("baseline", "acr")
             for r in range(3)
         ]
     )
     track = pd.DataFrame(
-        {"method": ["baseline", "acr", "acr"], "time_s": [0.0, 0.0, 30.0], "x_cm": [150.0, 150.0, 140.0]}
+        {"policy": ["baseline", "acr", "acr"], "time_s": [0.0, 0.0, 30.0], "x_cm": [150.0, 150.0, 140.0]}
     )
     fig = plots.space_time(traj, track, duration_s=60.0)
     assert len(fig.axes) == 2
@@ -111,7 +111,7 @@ def test_contact_map() -> None:
 
 def test_p_value_hist() -> None:
     rng = np.random.default_rng(0)
-    draws = pd.DataFrame({"method": np.repeat(["baseline", "acr"], 200), "p": rng.uniform(size=400)})
+    draws = pd.DataFrame({"policy": np.repeat(["baseline", "acr"], 200), "p": rng.uniform(size=400)})
     draws["kind"] = np.tile(np.repeat(["real", "control"], 100), 2)
     fig = plots.p_value_hist(draws)
     assert len(fig.axes) == 2

@@ -19,14 +19,14 @@ def _groups(df: pd.DataFrame, dv: str, by: str) -> list[np.ndarray]:
 
 @pytest.fixture(scope="module")
 def sim_bins() -> pd.DataFrame:
-    """Pellets per paper bin of 3 trials per method of the paper scenario (the paper's design)."""
+    """Pellets per paper bin of 3 trials per policy of the paper scenario (the paper's design)."""
     base = load_scenario("paper")
     deps, keys = [], []
     for method in ("baseline", "acr"):
         for trial in range(3):
             res = run_replicate(base.with_overrides({"policy": method}), 100 + trial)
-            deps.append(res.deposits.assign(method=method, trial=trial))
-            keys.append({"method": method, "trial": trial})
+            deps.append(res.deposits.assign(policy=method, trial=trial))
+            keys.append({"policy": method, "trial": trial})
     return st.pellets_per_bin(pd.concat(deps), pd.DataFrame(keys), st.PAPER_BIN_S, base.duration_s)
 
 
@@ -43,7 +43,7 @@ def test_one_way_anova_matches_scipy_on_random_data(seed: int) -> None:
 
 
 def test_paper_anova_matches_scipy_on_simulated_bins(sim_bins: pd.DataFrame) -> None:
-    for method, g in sim_bins.groupby("method"):
+    for method, g in sim_bins.groupby("policy"):
         got = st.one_way_anova(g, "pellets", "trial").iloc[0]
         assert (got.ddof1, got.ddof2) == (2, 27), "3-minute bins give the paper's F(2, 27)"
         ref = sps.f_oneway(*_groups(g, "pellets", "trial"))
@@ -80,20 +80,20 @@ def test_icc_and_effect_size_by_hand() -> None:
 def test_pellets_per_bin_counts_every_deposit_and_empty_trials() -> None:
     deposits = pd.DataFrame(
         {
-            "method": ["a", "a", "a", "b"],
+            "policy": ["a", "a", "a", "b"],
             "trial": [0, 0, 0, 0],
             "time_s": [0.0, 179.9, 1800.0, 500.0],
             "pellets": [1, 2, 1, 3],
         }
     )
-    keys = pd.DataFrame({"method": ["a", "b", "b"], "trial": [0, 0, 1]})
+    keys = pd.DataFrame({"policy": ["a", "b", "b"], "trial": [0, 0, 1]})
     out = st.pellets_per_bin(deposits, keys, 180.0, 1800.0)
     assert len(out) == 3 * 10
     assert out.pellets.sum() == deposits.pellets.sum()
-    a = out[out.method == "a"].set_index("bin").pellets
+    a = out[out.policy == "a"].set_index("bin").pellets
     assert a[0] == 3 and a[9] == 1, "t = duration belongs to the last bin"
-    assert out[(out.method == "b") & (out.trial == 1)].pellets.sum() == 0
-    assert out[(out.method == "b") & (out.trial == 0)].set_index("bin").pellets[2] == 3
+    assert out[(out.policy == "b") & (out.trial == 1)].pellets.sum() == 0
+    assert out[(out.policy == "b") & (out.trial == 0)].set_index("bin").pellets[2] == 3
     with pytest.raises(ValueError, match="whole bins"):
         st.pellets_per_bin(deposits, keys, 700.0, 1800.0)
     with pytest.raises(ValueError, match="missing column"):
@@ -101,12 +101,12 @@ def test_pellets_per_bin_counts_every_deposit_and_empty_trials() -> None:
 
 
 def test_cumulative_pellets_is_a_sampled_step_function() -> None:
-    deposits = pd.DataFrame({"method": "a", "trial": [0, 0, 0], "time_s": [10.0, 20.0, 20.0], "pellets": [1, 1, 2]})
-    keys = pd.DataFrame({"method": ["a", "a"], "trial": [0, 1]})
+    deposits = pd.DataFrame({"policy": "a", "trial": [0, 0, 0], "time_s": [10.0, 20.0, 20.0], "pellets": [1, 1, 2]})
+    keys = pd.DataFrame({"policy": ["a", "a"], "trial": [0, 1]})
     out = st.cumulative_pellets(deposits, keys, [0.0, 10.0, 15.0, 20.0, 30.0])
     assert out[out.trial == 0].pellets.tolist() == [0, 1, 1, 4, 4]
     assert out[out.trial == 1].pellets.tolist() == [0] * 5
-    assert list(out.columns) == ["method", "trial", "time_s", "pellets"]
+    assert list(out.columns) == ["policy", "trial", "time_s", "pellets"]
 
 
 def test_welch_matches_scipy_and_effect_sizes() -> None:

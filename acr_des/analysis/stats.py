@@ -2,12 +2,12 @@
 
 Every function takes long (tidy) DataFrames and returns a DataFrame whose columns are
 listed in its docstring, in the manner of pingouin. Nothing here imports the simulator:
-the tables come from ``Result.deposits`` / ``Result.summary`` with a method and a trial
+the tables come from ``Result.deposits`` / ``Result.summary`` with a policy and a trial
 column added by the caller. Paired comparisons (policies run under the same seeds) are in
 :mod:`acr_des.analysis.paired`.
 
 How the paper's one-way ANOVA is read (MODEL.md section 6): the groups are the trials of
-one method, the observations the pellets deposited in each time bin. With three trials of
+one policy, the observations the pellets deposited in each time bin. With three trials of
 30 minutes, 3-minute bins give 10 observations per trial, i.e. F(2, 27), the middle of the
 14 to 32 residual degrees of freedom for which both reported pairs (F = 0.74, P = 0.49 and
 F = 0.31, P = 0.74) round right.
@@ -28,7 +28,7 @@ PAPER_BIN_S = 180.0
 """Bin width (s) that reproduces the paper's degrees of freedom: 10 bins per 30-min trial, F(2, 27)."""
 
 PAPER_ANOVA = {"baseline": (0.74, 0.49), "acr": (0.31, 0.74)}
-"""The paper's within-method one-way ANOVA: method -> (F, P)."""
+"""The paper's within-policy one-way ANOVA: policy -> (F, P)."""
 
 
 def pellets_per_bin(
@@ -36,7 +36,7 @@ def pellets_per_bin(
     trials: pd.DataFrame,
     bin_s: float,
     duration_s: float,
-    by: Sequence[str] = ("method", "trial"),
+    by: Sequence[str] = ("policy", "trial"),
 ) -> pd.DataFrame:
     """Pellets deposited per time bin and trial, zeros included.
 
@@ -78,7 +78,7 @@ def pellets_per_bin(
 
 
 def cumulative_pellets(
-    deposits: pd.DataFrame, trials: pd.DataFrame, times_s: Sequence[float], by: Sequence[str] = ("method", "trial")
+    deposits: pd.DataFrame, trials: pd.DataFrame, times_s: Sequence[float], by: Sequence[str] = ("policy", "trial")
 ) -> pd.DataFrame:
     """Cumulative pellets of every trial on a common time grid (a step function sampled).
 
@@ -192,7 +192,7 @@ def anova_p_draws(
     n_draws: int = 1000,
     seed: int = 0,
 ) -> pd.DataFrame:
-    """P-values of the paper's within-method ANOVA over many random draws of ``group_size`` trials.
+    """P-values of the paper's within-policy ANOVA over many random draws of ``group_size`` trials.
 
     Each draw picks ``group_size`` distinct trials at random from those in ``df`` and runs the
     one-way ANOVA of ``dv`` (one observation per ``bin_col`` level) across them. Trials that

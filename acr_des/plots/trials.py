@@ -1,7 +1,7 @@
 """Figures of single trials and of the paper's experiment: DataFrames in, matplotlib Figures out.
 
-Nothing here runs the simulator: the frames come from ``Result`` tables with a ``method``
-(the policy; and where needed ``trial``) column added by the caller. The caller saves or shows the
+Nothing here runs the simulator: the frames come from ``Result`` tables with a ``policy``
+(and where needed ``trial``) column added by the caller. The caller saves or shows the
 figure; use the Agg backend for files (``matplotlib.use("Agg")``).
 """
 
@@ -20,38 +20,38 @@ from acr_des.plots._layout import cluster_points, place_labels
 from acr_des.plots.palette import need_columns, ordered_policies, policy_color, policy_label
 
 
-def _methods(df: pd.DataFrame) -> list[str]:
-    return ordered_policies(df.method)
+def _policies(df: pd.DataFrame) -> list[str]:
+    return ordered_policies(df.policy)
 
 
-def _palette(methods: Sequence[str]) -> dict[str, str]:
-    return {policy_label(m): policy_color(m) for m in methods}
+def _palette(policies: Sequence[str]) -> dict[str, str]:
+    return {policy_label(m): policy_color(m) for m in policies}
 
 
 def cumulative_pellets(cum: pd.DataFrame, *, title: str | None = None) -> Figure:
-    """Mean cumulative pellets over time per method with a shaded +-1 standard deviation (paper Fig. 3.1).
+    """Mean cumulative pellets over time per policy with a shaded +-1 standard deviation (paper Fig. 3.1).
 
-    ``cum`` has columns ``method``, ``trial``, ``time_s``, ``pellets`` (cumulative count), as
+    ``cum`` has columns ``policy``, ``trial``, ``time_s``, ``pellets`` (cumulative count), as
     returned by :func:`acr_des.analysis.stats.cumulative_pellets`.
     """
-    need_columns(cum, ["method", "trial", "time_s", "pellets"], "cumulative_pellets")
-    methods = _methods(cum)
-    d = cum.assign(time_min=cum.time_s / 60.0, Method=cum.method.map(policy_label))
-    n = d.groupby("method").trial.nunique()
+    need_columns(cum, ["policy", "trial", "time_s", "pellets"], "cumulative_pellets")
+    policies = _policies(cum)
+    d = cum.assign(time_min=cum.time_s / 60.0, Policy=cum.policy.map(policy_label))
+    n = d.groupby("policy").trial.nunique()
     fig, ax = plt.subplots(figsize=(7, 4.2), layout="constrained")
     sns.lineplot(
         data=d,
         x="time_min",
         y="pellets",
-        hue="Method",
-        hue_order=[policy_label(m) for m in methods],
-        style="Method",
-        palette=_palette(methods),
+        hue="Policy",
+        hue_order=[policy_label(m) for m in policies],
+        style="Policy",
+        palette=_palette(policies),
         errorbar="sd",
         ax=ax,
     )
     handles, labels = ax.get_legend_handles_labels()
-    labels = [f"{lab} (mean ± sd, n = {n[m]})" for lab, m in zip(labels, methods, strict=True)]
+    labels = [f"{lab} (mean ± sd, n = {n[m]})" for lab, m in zip(labels, policies, strict=True)]
     ax.legend(handles, labels, loc="upper left", frameon=False)
     ax.set_xlabel("time (min)")
     ax.set_ylabel("cumulative pellets deposited (clumps)")
@@ -63,21 +63,21 @@ def cumulative_pellets(cum: pd.DataFrame, *, title: str | None = None) -> Figure
 
 
 def fault_final(final: pd.DataFrame, *, tunnel_length_cm: float | None = None, title: str | None = None) -> Figure:
-    """Final position and angle of the faulty robot in every trial, one panel per method (paper Fig. 3.2).
+    """Final position and angle of the faulty robot in every trial, one panel per policy (paper Fig. 3.2).
 
-    ``final`` has one row per trial with columns ``method``, ``trial``, ``x0_cm``, ``theta0_deg``
+    ``final`` has one row per trial with columns ``policy``, ``trial``, ``x0_cm``, ``theta0_deg``
     (where it started), ``x_cm``, ``theta_deg`` (where it ended) and optionally ``exited``
     (pushed out of the tunnel: drawn at x = 0 with an open marker). An arrow joins start and end.
     """
-    need_columns(final, ["method", "trial", "x0_cm", "theta0_deg", "x_cm", "theta_deg"], "fault_final")
-    methods = _methods(final)
+    need_columns(final, ["policy", "trial", "x0_cm", "theta0_deg", "x_cm", "theta_deg"], "fault_final")
+    policies = _policies(final)
     length = tunnel_length_cm or float(max(final.x0_cm.max(), final.x_cm.max()) * 1.1)
-    size = (4.2 * len(methods) + 0.6, 4.3)
-    fig, axes = plt.subplots(1, len(methods), figsize=size, sharey=True, layout="constrained")
+    size = (4.2 * len(policies) + 0.6, 4.3)
+    fig, axes = plt.subplots(1, len(policies), figsize=size, sharey=True, layout="constrained")
     axes = np.atleast_1d(axes)
-    colors = _palette(methods)
-    for ax, m in zip(axes, methods, strict=True):
-        d = final[final.method == m].sort_values("trial")
+    colors = _palette(policies)
+    for ax, m in zip(axes, policies, strict=True):
+        d = final[final.policy == m].sort_values("trial")
         ax.axhspan(60, 90, color="0.85", zorder=0, label="near perpendicular (60-90 deg)")
         alpha = 0.6 if len(d) <= 10 else 0.2
         exited = d["exited"].astype(bool) if "exited" in d else pd.Series(False, index=d.index)
@@ -122,16 +122,16 @@ def fault_final(final: pd.DataFrame, *, tunnel_length_cm: float | None = None, t
             handles.setdefault(lab, h)
     fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncol=4, fontsize=8, frameon=False)
     fig.suptitle(title or "Final configuration of the faulty robot")
-    _label_trials(fig, axes, final, methods)
+    _label_trials(fig, axes, final, policies)
     return fig
 
 
-def _label_trials(fig: Figure, axes: np.ndarray, final: pd.DataFrame, methods: Sequence[str]) -> None:
+def _label_trials(fig: Figure, axes: np.ndarray, final: pd.DataFrame, policies: Sequence[str]) -> None:
     """Name the trials at their end points: one label per cluster of ends closer than a marker
     (ends often coincide: pushed out, or parallel against the wall), placed clear of the others."""
     fig.canvas.draw()  # the final layout fixes the data-to-pixel scale the clusters are measured in
-    for ax, m in zip(axes, methods, strict=True):
-        d = final[final.method == m].sort_values("trial")
+    for ax, m in zip(axes, policies, strict=True):
+        d = final[final.policy == m].sort_values("trial")
         if len(d) > 10:
             continue  # too many to name; the markers say enough
         exited = d["exited"].astype(bool).to_numpy() if "exited" in d else np.zeros(len(d), bool)
@@ -143,29 +143,30 @@ def _label_trials(fig: Figure, axes: np.ndarray, final: pd.DataFrame, methods: S
 
 
 def space_time(trajectory: pd.DataFrame, fault_track: pd.DataFrame, *, duration_s: float | None = None) -> Figure:
-    """Position of every robot against time in one trial of each method, with the faulty robot (paper Fig. 4.1).
+    """Position of every robot against time in one trial of each policy, with the faulty robot (paper Fig. 4.1).
 
-    ``trajectory`` has columns ``method``, ``time_s``, ``robot``, ``x_cm`` (and optionally
+    ``trajectory`` has columns ``policy``, ``time_s``, ``robot``, ``x_cm`` (and optionally
     ``state``: resting samples are left out, the robot being at home). ``fault_track`` has
-    columns ``method``, ``time_s``, ``x_cm`` (and optionally ``fault``; changes only: it is
+    columns ``policy``, ``time_s``, ``x_cm`` (and optionally ``fault``; changes only: it is
     drawn as a step function held to the end).
     """
-    need_columns(trajectory, ["method", "time_s", "robot", "x_cm"], "space_time trajectory")
-    need_columns(fault_track, ["method", "time_s", "x_cm"], "space_time fault_track")
-    methods = _methods(trajectory)
+    need_columns(trajectory, ["policy", "time_s", "robot", "x_cm"], "space_time trajectory")
+    need_columns(fault_track, ["policy", "time_s", "x_cm"], "space_time fault_track")
+    policies = _policies(trajectory)
     t_end = duration_s or float(trajectory.time_s.max())
-    fig, axes = plt.subplots(len(methods), 1, figsize=(8, 2.8 * len(methods) + 0.5), sharex=True, layout="constrained")
+    size = (8, 2.8 * len(policies) + 0.5)
+    fig, axes = plt.subplots(len(policies), 1, figsize=size, sharex=True, layout="constrained")
     axes = np.atleast_1d(axes)
     robot_colors = sns.color_palette("deep", int(trajectory.robot.max()) + 1)
-    for ax, m in zip(axes, methods, strict=True):
-        d = trajectory[trajectory.method == m]
+    for ax, m in zip(axes, policies, strict=True):
+        d = trajectory[trajectory.policy == m]
         for rid, g in d.groupby("robot"):
             g = g.sort_values("time_s")
             x = g.x_cm.to_numpy(float).copy()
             if "state" in g:
                 x[(g.state == "resting").to_numpy()] = np.nan
             ax.plot(g.time_s / 60.0, x, lw=0.7, color=robot_colors[int(rid)], label=f"robot {rid}")
-        f = fault_track[fault_track.method == m]
+        f = fault_track[fault_track.policy == m]
         for k, g in f.groupby("fault") if "fault" in f else [(0, f)]:
             g = g.sort_values("time_s")
             ts = np.append(g.time_s.to_numpy(float), t_end) / 60.0
@@ -220,23 +221,23 @@ def contact_map(maps: pd.DataFrame, fault_x: pd.DataFrame | None = None, *, titl
 
 
 def p_value_hist(draws: pd.DataFrame, *, bins: int = 20, alpha: float = 0.05) -> Figure:
-    """Histograms of within-method ANOVA p-values over random 3-trial draws, against the uniform density.
+    """Histograms of within-policy ANOVA p-values over random 3-trial draws, against the uniform density.
 
-    ``draws`` has columns ``method`` and ``p`` (as from :func:`acr_des.analysis.stats.anova_p_draws`
-    with a method column added) and optionally ``kind`` (e.g. simulated trials vs a shuffled
+    ``draws`` has columns ``policy`` and ``p`` (as from :func:`acr_des.analysis.stats.anova_p_draws`
+    with a policy column added) and optionally ``kind`` (e.g. simulated trials vs a shuffled
     control), drawn as overlaid step histograms.
     """
-    need_columns(draws, ["method", "p"], "p_value_hist")
-    methods = _methods(draws)
+    need_columns(draws, ["policy", "p"], "p_value_hist")
+    policies = _policies(draws)
     d = draws if "kind" in draws else draws.assign(kind="draws")
     kinds = list(dict.fromkeys(d.kind))
-    fig, axes = plt.subplots(1, len(methods), figsize=(4.6 * len(methods), 3.9), sharey=True, layout="constrained")
+    fig, axes = plt.subplots(1, len(policies), figsize=(4.6 * len(policies), 3.9), sharey=True, layout="constrained")
     axes = np.atleast_1d(axes)
-    colors = _palette(methods)
+    colors = _palette(policies)
     edges = np.linspace(0, 1, bins + 1)
-    for ax, m in zip(axes, methods, strict=True):
+    for ax, m in zip(axes, policies, strict=True):
         for i, kind in enumerate(kinds):
-            p = d.loc[(d.method == m) & (d.kind == kind), "p"].dropna()
+            p = d.loc[(d.policy == m) & (d.kind == kind), "p"].dropna()
             share = 100 * (p < alpha).mean()
             style = (
                 {"color": colors[policy_label(m)], "alpha": 0.55} if i == 0 else {"color": "0.25", "histtype": "step"}
