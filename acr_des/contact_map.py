@@ -63,7 +63,7 @@ class ContactMap:
 
     @classmethod
     def for_params(cls, p: Params) -> ContactMap:
-        """A robot's map for a replicate's parameters (weights from the sensor unless set)."""
+        """Return a robot's map for a replicate's parameters (weights from the sensor unless set)."""
         return cls(p.contact_map, p.tunnel_length_cm, p.robot_length_cm, p.map_weights)
 
     def tick(self, t: float) -> int:
@@ -74,10 +74,14 @@ class ContactMap:
 
     @property
     def paused(self) -> bool:
+        """True while the decay clock is stopped (between trips, with decay_during = "trips")."""
         return self._paused
 
     def pause(self, t: float) -> None:
-        """A trip ended at ``t``: no decay until :meth:`resume` (with decay_during = "trips")."""
+        """Stop the decay clock at ``t`` (s), when a trip ends, until :meth:`resume` (decay_during = "trips").
+
+        The decays due by ``t`` are kept; with decay_during = "always" this does nothing.
+        """
         if self._paused or self._p.decay_during == "always":
             return
         n = int((t - self._t_prev) // self._dc)
@@ -86,7 +90,7 @@ class ContactMap:
         self._paused = True
 
     def resume(self, t: float) -> None:
-        """A trip begins at ``t``: one decay now if dC has passed since the last, then every dC."""
+        """Restart the decay clock at ``t`` (s), when a trip begins: one decay now if dC has passed, then every dC."""
         if not self._paused:
             return
         if t - self._t_prev >= self._dc:
@@ -95,6 +99,7 @@ class ContactMap:
         self._paused = False
 
     def bin_of(self, x_cm: float) -> int:
+        """Return the bin holding position ``x_cm`` (cm), clipped to the tunnel's bins."""
         return min(max(int(x_cm // self._p.bin_cm), 0), self.n_bins - 1)
 
     def _read(self, b: int, tick: int) -> tuple[float, float]:
@@ -163,7 +168,7 @@ class ContactMap:
         return logistic(d)
 
     def update(self, t: float, x_cm: float, sensed_robot: bool) -> float:
-        """What one contact does to the map: Algorithm 2's update, then R_c at the same place."""
+        """Add one contact sensed at ``x_cm`` (Algorithm 2's update) and return R_c at the same place."""
         k, b = self.tick(t), self.bin_of(x_cm)
         self._add(k, b, sensed_robot)
         return self._r_c(k, b)
@@ -179,6 +184,7 @@ class ContactMap:
         self._cells[b] = [float(c_r), float(c_w), float(self.tick(t))]
 
     def touched_bins(self) -> list[int]:
+        """Return the bins a contact or :meth:`set_bin` has written, in ascending order."""
         return sorted(self._cells)
 
 

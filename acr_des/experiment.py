@@ -78,18 +78,31 @@ class Result:
 
     @cached_property
     def deposits(self) -> pd.DataFrame:
+        """One row per pellet deposit at home: time_s, robot, pellets, tunnel (see :data:`acr_des.records.DOCS`)."""
         return frame("deposits", self._records.deposits)
 
     @cached_property
     def contacts(self) -> pd.DataFrame:
+        """One row per contact a robot sensed (a robot-robot contact gives one row per robot).
+
+        Columns: time_s, robot, state, true_type, sensed_type, x_cm, est_x_cm, r_c, response, tunnel.
+        """
         return frame("contacts", self._records.contacts)
 
     @cached_property
     def fault_track(self) -> pd.DataFrame:
+        """A faulty body's pose when it appears and after each move.
+
+        Columns: time_s, fault, x_cm, theta_deg, lanes, y_cm, tunnel.
+        """
         return frame("fault_track", self._records.fault_track)
 
     @cached_property
     def robots(self) -> pd.DataFrame:
+        """One row per active robot at the end of the run.
+
+        Columns: robot, trips, successes, pellets, p_e_final, contacts, blocked_s, active_s, hops, failed.
+        """
         return frame("robots", self._robot_rows)
 
     @cached_property
@@ -99,10 +112,15 @@ class Result:
 
     @cached_property
     def trajectory(self) -> pd.DataFrame | None:
+        """Robot positions every trajectory_dt_s (time_s, robot, x_cm, state, tunnel); None without trajectory_dt_s."""
         return frame("trajectory", self._records.trajectory) if self.params.trajectory_dt_s else None
 
     @cached_property
     def maps(self) -> pd.DataFrame | None:
+        """Each robot's map at the map_snapshots_s times, a row per bin; None without snapshots.
+
+        Columns: time_s, robot, bin, x_cm, c_r, c_w, r_c, tunnel.
+        """
         return frame("maps", self._records.maps) if self._records.maps else None
 
     @cached_property
@@ -111,6 +129,7 @@ class Result:
         return frame("timeline", self._records.timeline) if self.params.record_timeline else None
 
     def tables(self) -> dict[str, pd.DataFrame]:
+        """Return the run's tables by name: the five always kept, and trajectory, maps, timeline if recorded."""
         out = {
             "deposits": self.deposits,
             "contacts": self.contacts,
@@ -127,6 +146,7 @@ class Result:
         return out
 
     def __repr__(self) -> str:
+        """Show policy, seed and total pellets."""
         return f"Result(policy={self.params.policy!r}, seed={self.seed!r}, pellets={self.summary['total_pellets']})"
 
 
@@ -135,6 +155,7 @@ def _ratio(a: float, b: float) -> float:
 
 
 def seed_label(seed: int | np.random.SeedSequence) -> Any:
+    """Return ``seed`` as JSON-friendly provenance: the int, or a SeedSequence's entropy and spawn key."""
     if isinstance(seed, np.random.SeedSequence):
         return {"entropy": int(seed.entropy), "spawn_key": list(seed.spawn_key)}  # type: ignore[arg-type]
     return int(seed)
@@ -151,7 +172,7 @@ def run_replicate(params: Params, seed: int | np.random.SeedSequence = 0) -> Res
 
 
 def _result(model: Model, seed: Any, wall_s: float) -> Result:
-    """The summary in plain Python over the raw records (no pandas on this path)."""
+    """Return the Result with its summary computed in plain Python over the raw records (no pandas here)."""
     p, rec, now = model.params, model.records, model.env.now
     robot_rows = [
         RobotRow(
@@ -218,7 +239,7 @@ def _result(model: Model, seed: Any, wall_s: float) -> Result:
 
 
 def provenance(params: Params, seed: Any) -> dict[str, Any]:
-    """The provenance record of one replicate (:func:`acr_des.provenance.record`, kind ``run``)."""
+    """Return the provenance record of one replicate (:func:`acr_des.provenance.record`, kind ``run``)."""
     return _provenance.record(
         "run",
         params=params,

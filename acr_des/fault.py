@@ -61,7 +61,7 @@ def reflect_angle(theta: float) -> float:
 
 
 def fold_phi(phi_deg: float) -> float:
-    """A signed axis angle folded into (-90, 90] (an axis has no head or tail)."""
+    """Return a signed axis angle (deg) folded into (-90, 90] (an axis has no head or tail)."""
     phi = (phi_deg + 90.0) % 180.0 - 90.0
     return 90.0 if phi == -90.0 else phi
 
@@ -153,9 +153,11 @@ class FaultyRobot:
 
     @property
     def theta_deg(self) -> float:
+        """The angle to the tunnel axis, ``|phi_deg|`` (deg, 0 = parallel)."""
         return abs(self.phi_deg)
 
     def corners(self, x_cm: float, y_cm: float, phi_deg: float) -> list[tuple[float, float]]:
+        """Return the body's four corners (x, y) in cm at pose (``x_cm``, ``y_cm``, ``phi_deg``), going round it."""
         t = math.radians(phi_deg)
         ux, uy = math.cos(t), math.sin(t)
         a, b = self.length_cm / 2.0, self.width_cm / 2.0
@@ -181,14 +183,17 @@ class FaultyRobot:
 
     @property
     def lanes(self) -> tuple[int, ...]:
+        """The lanes the body holds cells in, in order."""
         return tuple(ln for ln, (lo, hi) in enumerate(self.spans) if hi > lo)
 
     @property
     def lo(self) -> int:
+        """The first cell of the union of its runs (0 when it holds none)."""
         return min((self.spans[ln][0] for ln in self.lanes), default=0)
 
     @property
     def hi(self) -> int:
+        """The end (exclusive) of the union of its runs (0 when it holds none)."""
         return max((self.spans[ln][1] for ln in self.lanes), default=0)
 
     def span(self, lane: int) -> tuple[int, int]:
@@ -197,13 +202,16 @@ class FaultyRobot:
 
     @property
     def blocks_both_lanes(self) -> bool:
+        """True when the body holds cells in both lanes."""
         return len(self.lanes) == LANES
 
     @property
     def half_across_cm(self) -> float:
+        """h(phi): half the body's span across the tunnel (cm) at its current angle."""
         return half_across(self.length_cm, self.width_cm, self.phi_deg)
 
     def cells(self) -> set[tuple[int, int]]:
+        """Return the (lane, cell) pairs the body holds inside the tunnel (none once it has left)."""
         if self.exited:
             return set()
         n = self.tunnel.n_cells
@@ -271,8 +279,11 @@ class FaultyRobot:
         return changed
 
     def contact_point_y(self, lane: int) -> float:
-        """Where a robot in ``lane`` meets the body across the tunnel: the middle of the overlap
-        of its lane's band with the body's span (the lane centre when the body fills the lane)."""
+        """Return where across the tunnel (cm) a robot in ``lane`` meets the body.
+
+        That is the middle of the overlap of its lane's band with the body's span (the lane centre
+        when the body fills the lane), or the body's nearest edge when they do not overlap.
+        """
         half = self.tunnel_width_cm / 2.0
         h = self.half_across_cm
         lo, hi = max(lane * half, self.y_cm - h), min((lane + 1) * half, self.y_cm + h)

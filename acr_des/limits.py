@@ -26,7 +26,7 @@ MAX_NOISE_RATIO = 1000.0  # position noise at most this many tunnel lengths
 
 
 def _steps(p: Any) -> list[tuple[str, float]]:
-    """(description, seconds) of every step a robot can repeat without bound."""
+    """Return (description, seconds) of every step a robot can repeat without bound."""
     fp = p.fault_physics
     hop = p.cell_cm / p.speed_cm_s * (1.0 - p.hop_jitter)
     return [

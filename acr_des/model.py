@@ -85,20 +85,23 @@ class Model:
 
     @property
     def tunnel(self) -> Tunnel:
+        """The lattice of the first tunnel (the only one with one tunnel)."""
         return self.bores[0].tunnel
 
     @property
     def face_cell(self) -> int:
+        """The face cell of the first tunnel."""
         return self.bores[0].face_cell
 
     @property
     def diggers(self) -> int:
+        """The robots digging at the first tunnel's face now."""
         return self.bores[0].diggers
 
     # --- the site ------------------------------------------------------------------------
 
     def start_trip(self, robot: Robot) -> None:
-        """A robot leaves home: pick its tunnel (site stream), and its failure time (failures stream)."""
+        """Start a robot's trip: pick its tunnel (site stream) and draw its failure time (failures stream)."""
         if self.n_tunnels > 1:
             k = (
                 choose_learned(robot.q, self.params.entrance_initial, self.n_tunnels, self.rng.site)
@@ -201,7 +204,7 @@ class Model:
         return True
 
     def passive_nudge(self, robot: Robot, code: int) -> None:
-        """A default-maneuver contact may nudge the body: G's one geometric contact rule.
+        """Let a default-maneuver contact nudge the body, by G's one geometric contact rule.
 
         Whether it moves at all is a draw whose probability depends on what the robot is
         doing, not on the policy (docs/model.md gives the reason for the two values).
@@ -222,8 +225,11 @@ class Model:
             self.records.fault_moved(self.env.now, f)
 
     def push_robot(self, robot: Robot, other: Robot) -> None:
-        """One push attempt on an active robot: it senses a robot-robot contact, and after a
-        push_success draw moves back one cell if the cell behind it is free."""
+        """Make one push attempt by ``robot`` on the active robot ``other``.
+
+        ``other`` senses a robot-robot contact, and after a push_success draw moves one cell along
+        the pusher's heading if that cell is free (see :meth:`Robot.shift`).
+        """
         other.hit(robot, robot.front_x_cm())
         if self.rng.faults.uniform() < self.params.fault_physics.push_success:
             other.shift(robot.heading)
@@ -231,6 +237,7 @@ class Model:
     # --- records -------------------------------------------------------------------------
 
     def record_deposit(self, robot: Robot, pellets: int) -> None:
+        """Count ``pellets`` brought home by ``robot`` for its tunnel and append a deposits row."""
         robot.bore.pellets += pellets
         self.records.deposits.append(Deposit(self.env.now, robot.id, pellets, robot.bore.index))
 
@@ -261,6 +268,10 @@ class Model:
     # --- running and checking ------------------------------------------------------------
 
     def run(self, until: float | None = None) -> None:
+        """Run the replicate to ``until`` (s), by default to duration_s.
+
+        A full run also takes the map snapshots due at duration_s and stops the robots writing timeline rows.
+        """
         p = self.params
         with gc_threshold_for(len(self.robots)):
             self.env.run(until=p.duration_s if until is None else until)

@@ -34,20 +34,20 @@ SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"  # package data: a 
 def _p(
     default: Any, unit: str, lo: float | None, hi: float | None, doc: str, *, source: str, open_lo: bool = False
 ) -> Any:
-    """A dataclass field with its unit, allowed range [lo, hi] (or (lo, hi] if open_lo), meaning and source."""
+    """Return a dataclass field with its unit, allowed range [lo, hi] (or (lo, hi] if open_lo), meaning, source."""
     assert source in SOURCES, source
     meta = {"unit": unit, "lo": lo, "hi": hi, "open_lo": open_lo, "doc": doc, "source": source}
     return field(default=default, metadata=meta)
 
 
 def _choice(default: str, choices: tuple[str, ...], doc: str, *, source: str) -> Any:
-    """A string field that must be one of ``choices``."""
+    """Return a string field that must be one of ``choices``."""
     assert source in SOURCES and default in choices, (source, default)
     return field(default=default, metadata={"choices": choices, "doc": doc, "source": source})
 
 
 def _opaque(doc: str, *, source: str, allowed: str = "", unit: str = "", **kw: Any) -> Any:
-    """A field without a numeric range (tables, lists): its meaning, source and allowed values in words."""
+    """Return a field without a numeric range (tables, lists): its meaning, source, allowed values in words."""
     assert source in SOURCES, source
     meta = {"doc": doc, "source": source}
     if allowed:
@@ -69,8 +69,11 @@ MAX_EXACT_INT = 2**53  # larger integers lose digits as floats (and 10**400 does
 
 
 def _is_number(v: Any) -> bool:
-    """A real number as Params takes it: int or float, NumPy's included, not bool, and an integer no larger
-    than 2**53 in magnitude (checked before any conversion to float)."""
+    """Return True if ``v`` is a real number as Params takes it.
+
+    That is an int or float, NumPy's included, not a bool, and an integer no larger than 2**53 in
+    magnitude (checked before any conversion to float).
+    """
     if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
         return False
     return not isinstance(v, (int, np.integer)) or abs(int(v)) <= MAX_EXACT_INT
@@ -172,6 +175,7 @@ class Fault:
     tunnel: int = 0
 
     def __post_init__(self) -> None:
+        """Check the fault's kind and fields; raise a one-line ParamError naming the field."""
         kinds = (self.x_cm is not None) + (self.robot is not None) + (self.x_range_cm is not None)
         if kinds != 1:
             raise ParamError(
@@ -205,9 +209,11 @@ class Fault:
 
     @property
     def present_at_start(self) -> bool:
+        """True for a body present from t = 0 (given by ``x_cm``), False for a mid-run failure."""
         return self.x_cm is not None
 
     def to_dict(self) -> dict[str, Any]:
+        """Return the fault as a TOML table: unset fields and the default ``tunnel = 0`` left out."""
         d = {k: v for k, v in dataclasses.asdict(self).items() if v is not None}
         if d.get("tunnel") == 0:  # the default: left out, so one-tunnel scenarios read as before
             del d["tunnel"]
@@ -510,6 +516,7 @@ class Params:
 
     @property
     def n_tunnels(self) -> int:
+        """The number of tunnels of the site (``tunnels`` as a count or a list of lengths)."""
         return self.tunnels if isinstance(self.tunnels, int) else len(self.tunnels)
 
     @property
@@ -525,6 +532,10 @@ class Params:
         return self.tunnel_width_cm / 2.0 / self.speed_cm_s
 
     def __post_init__(self) -> None:
+        """Turn tables into parameter groups and Faults, then validate every field and their combinations.
+
+        Raise a one-line ParamError naming the field and what is allowed.
+        """
         for name, kind in GROUPS.items():
             group = getattr(self, name)
             if isinstance(group, Mapping):  # Params(sensing={...}) as well as from_dict
@@ -653,7 +664,7 @@ class Params:
             raise ParamError(str(e)) from None
 
     def with_overrides(self, overrides: Mapping[str, Any]) -> Params:
-        """A new Params with ``overrides`` (dotted names for nested groups) applied."""
+        """Return a new Params with ``overrides`` (dotted names for nested groups) applied and validated."""
         d = self.to_dict()
         for key, value in overrides.items():
             head, _, tail = key.partition(".")
@@ -679,7 +690,7 @@ MAX_TUNNELS = 100_000
 
 
 def _check_tunnels(v: Any) -> int | tuple[float, ...]:
-    """A count in [1, MAX_TUNNELS], or a non-empty list of positive lengths in cm."""
+    """Return ``tunnels`` checked: a count in [1, MAX_TUNNELS], or a non-empty list of lengths > 0 cm as a tuple."""
     if isinstance(v, (list, tuple)):
         if not 1 <= len(v) <= MAX_TUNNELS or not all(_is_number(x) and math.isfinite(x) and x > 0 for x in v):
             raise ParamError(f"tunnels = {v!r} must be a count in [1, {MAX_TUNNELS}] or a list of lengths > 0 cm")
@@ -713,7 +724,7 @@ def scenario_names() -> list[str]:
 
 
 def load_scenario(name_or_path: str | Path) -> Params:
-    """A built-in scenario by name, or a TOML file of the same form by path."""
+    """Return the Params of a built-in scenario by name, or of a TOML file of the same form by path."""
     path = Path(name_or_path)
     if not path.suffix and not path.exists():
         path = SCENARIO_DIR / f"{name_or_path}.toml"
@@ -734,6 +745,7 @@ def load_scenario(name_or_path: str | Path) -> Params:
 
 
 def scenario_description(name: str) -> str:
+    """Return the description line of the built-in scenario ``name`` (empty if it has none)."""
     data = tomllib.loads((SCENARIO_DIR / f"{name}.toml").read_text())
     return str(data.get("description", ""))
 

@@ -31,12 +31,16 @@ from acr_des.states import State
 
 
 class Response(Enum):
+    """What a robot does about one sensed contact (the ``response`` column of the contacts table)."""
+
     PASSIVE = "passive"  # the default maneuver (Passive Contact Response)
     REVERSAL = "reversal"  # give up the trip and go home (Reversal Behavior)
     ACTIVE = "acr"  # push whatever is in front toward home (Active Contact Response)
 
 
 class Sensed(Enum):
+    """What the robot's sensors said it touched: another robot or the wall."""
+
     ROBOT = "robot"
     WALL = "wall"
 
@@ -52,7 +56,7 @@ class Policy:
     shares_maps: bool = False
 
     def pushes(self, r_c: float, u: float) -> bool:
-        """Given R_c and a U(0, 1) draw, does a robot going home push?"""
+        """Return True if a robot going home pushes, given R_c and a U(0, 1) draw ``u`` (here: never)."""
         return False
 
     def respond(self, state: State, sensed: Sensed, r_c: float, u: float) -> Response:
@@ -80,6 +84,7 @@ class ACR(Policy):
     uses_map: bool = True
 
     def pushes(self, r_c: float, u: float) -> bool:
+        """Return True (a push) when the draw ``u`` falls below R_c."""
         return u < r_c
 
 
@@ -98,6 +103,7 @@ class PushAlways(Policy):
     name: str = "push_always"
 
     def pushes(self, r_c: float, u: float) -> bool:
+        """Return True: every triggering contact on the way home is a push."""
         return True
 
 
@@ -109,6 +115,7 @@ class PushFixed(Policy):
     probability: float = 0.69
 
     def pushes(self, r_c: float, u: float) -> bool:
+        """Return True (a push) when the draw ``u`` falls below the fixed probability."""
         return u < self.probability
 
 
@@ -116,7 +123,7 @@ POLICY_TYPES: dict[str, type[Policy]] = {cls().name: cls for cls in (Baseline, A
 
 
 def make_policy(p: Params | str) -> Policy:
-    """The policy ``p.policy`` configured from ``p`` (a bare name uses the default parameters)."""
+    """Return the policy ``p.policy`` configured from ``p`` (a bare name uses the default parameters)."""
     params = Params(policy=p) if isinstance(p, str) else p
     try:
         cls = POLICY_TYPES[params.policy]

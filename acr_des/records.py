@@ -18,6 +18,8 @@ if TYPE_CHECKING:
 
 
 class Deposit(NamedTuple):
+    """A row of the deposits table: pellets a robot brought home (columns in :data:`DOCS`)."""
+
     time_s: float
     robot: int
     pellets: int
@@ -25,6 +27,8 @@ class Deposit(NamedTuple):
 
 
 class Contact(NamedTuple):
+    """A row of the contacts table: one contact as one robot sensed it (columns in :data:`DOCS`)."""
+
     time_s: float
     robot: int
     state: str
@@ -38,6 +42,8 @@ class Contact(NamedTuple):
 
 
 class FaultTrack(NamedTuple):
+    """A row of the fault_track table: a faulty body's pose after a change (columns in :data:`DOCS`)."""
+
     time_s: float
     fault: int
     x_cm: float
@@ -48,6 +54,8 @@ class FaultTrack(NamedTuple):
 
 
 class RobotRow(NamedTuple):
+    """A row of the robots table: one active robot's totals at the end (columns in :data:`DOCS`)."""
+
     robot: int
     trips: int
     successes: int
@@ -61,6 +69,8 @@ class RobotRow(NamedTuple):
 
 
 class TrajectoryRow(NamedTuple):
+    """A row of the trajectory table: one robot at one sample time (columns in :data:`DOCS`)."""
+
     time_s: float
     robot: int
     x_cm: float
@@ -69,6 +79,8 @@ class TrajectoryRow(NamedTuple):
 
 
 class MapRow(NamedTuple):
+    """A row of the maps table: one bin of one robot's map at a snapshot time (columns in :data:`DOCS`)."""
+
     time_s: float
     robot: int
     bin: int
@@ -80,6 +92,8 @@ class MapRow(NamedTuple):
 
 
 class TimelineRow(NamedTuple):
+    """A row of the timeline table: a robot's position, lane, heading or state changed (columns in :data:`DOCS`)."""
+
     time_s: float
     robot: int
     x_cm: float
@@ -90,6 +104,8 @@ class TimelineRow(NamedTuple):
 
 
 class TunnelRow(NamedTuple):
+    """A row of the tunnels table: one tunnel's totals at the end (columns in :data:`DOCS`)."""
+
     tunnel: int
     length_cm: float
     trips: int
@@ -217,13 +233,14 @@ class Records:
         self.timeline: list[TimelineRow] = []
 
     def fault_moved(self, t: float, f: FaultyRobot) -> None:
+        """Append a fault_track row for ``f`` at time ``t`` (s): its pose, lanes held (0 once it has left), tunnel."""
         lanes = 0 if f.exited else len(f.lanes)
         y = float(getattr(f, "y_cm", 0.0))
         self.fault_track.append(FaultTrack(t, f.index, f.x_cm, f.theta_deg, lanes, y, f.tunnel_index))
 
 
 def frame(name: str, rows: list) -> pd.DataFrame:  # type: ignore[type-arg]
-    """A typed DataFrame with the documented columns of table ``name``."""
+    """Return ``rows`` as a DataFrame with the documented columns of table ``name``, in order (floats as float)."""
     cols = list(COLUMNS[name])
     df = pd.DataFrame.from_records(rows, columns=cols)
     for c in FLOAT_COLUMNS:

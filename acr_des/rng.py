@@ -18,6 +18,7 @@ _BUFFER = 512
 
 
 def as_seed_sequence(seed: int | np.random.SeedSequence) -> np.random.SeedSequence:
+    """Return ``seed`` as a SeedSequence (an int >= 0 seeds a new one); raise ValueError for anything else."""
     if isinstance(seed, np.random.SeedSequence):
         return seed
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
@@ -26,7 +27,7 @@ def as_seed_sequence(seed: int | np.random.SeedSequence) -> np.random.SeedSequen
 
 
 def child(ss: np.random.SeedSequence, i: int) -> np.random.SeedSequence:
-    """The i-th child of ``ss``, as ``ss.spawn`` would make it, without mutating ``ss``."""
+    """Return the i-th child of ``ss``, as ``ss.spawn`` would make it, without mutating ``ss``."""
     return np.random.SeedSequence(ss.entropy, spawn_key=(*ss.spawn_key, i), pool_size=ss.pool_size)
 
 
@@ -61,10 +62,11 @@ class Stream:
         return self._z[i]
 
     def batch(self, n: int) -> np.ndarray:
-        """n fresh U(0, 1) draws as an array (for callers that buffer a derived quantity)."""
+        """Return ``n`` fresh U(0, 1) draws as an array (for callers that buffer a derived quantity)."""
         return self._gen.random(n)
 
     def exponential(self, mean: float) -> float:
+        """Return an exponential draw with mean ``mean`` (by inversion of one uniform from this stream)."""
         # 1 - u lies in (0, 1], so the log is finite
         return -mean * math.log(1.0 - self.uniform())
 

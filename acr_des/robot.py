@@ -180,6 +180,7 @@ class Robot:
 
     @property
     def in_tunnel(self) -> bool:
+        """True while some of the body is on the lattice and the robot has not failed."""
         return self.lo + self.len > 0 and not self.failed
 
     def enter_bore(self, bore: Any) -> None:
@@ -195,10 +196,11 @@ class Robot:
             self.map = cmap
 
     def detach_records(self) -> None:
-        """The run is over: write no more timeline rows."""
+        """Stop writing timeline rows (the run is over)."""
         self._timeline = None
 
     def cells(self) -> set[tuple[int, int]]:
+        """Return the (lane, cell) pairs the body holds: both lanes over its turning room, two lanes mid-change."""
         if not self.in_tunnel:
             return set()
         n = self.bore.tunnel.n_cells
@@ -213,6 +215,7 @@ class Robot:
         return max((self.lo + self.len / 2) * self.p.cell_cm, 0.0)
 
     def next_cell(self) -> int:
+        """Return the cell the body's front moves into on its next hop along its heading."""
         return self.lo + self.len if self.heading > 0 else self.lo - 1
 
     def front_x_cm(self) -> float:
@@ -222,6 +225,10 @@ class Robot:
     # --- process -------------------------------------------------------------------------
 
     def run(self) -> ProcessGen:
+        """Run the robot's life as a SimPy process: enter with probability P_e, else rest; end if it breaks down.
+
+        After each trip P_e moves up by entrance_step on a success and down on a failure (clipped to [0, 1]).
+        """
         p, decide = self.p, self.model.rng.decisions
         while True:
             if decide.uniform() < self.p_e:
@@ -303,10 +310,12 @@ class Robot:
             self.map.pause(now)
 
     def wait(self, dt: float) -> ProcessGen:
+        """Hold for ``dt`` simulated seconds (one SimPy timeout, counted in ``waits``)."""
         self.waits += 1
         yield self.env.timeout(dt)
 
     def maneuver_s(self) -> float:
+        """Return a default maneuver's duration (s), uniform in [maneuver_min_s, maneuver_max_s]."""
         p = self.p
         return p.maneuver_min_s + (p.maneuver_max_s - p.maneuver_min_s) * self.model.rng.contacts.uniform()
 
@@ -326,12 +335,13 @@ class Robot:
     # --- timeline ----------------------------------------------------------------------
 
     def set_state(self, state: State) -> None:
+        """Set the robot's state, writing a timeline row if it is recorded."""
         self.state = state
         if self._timeline is not None:
             self.note()
 
     def note(self, force: bool = False) -> None:
-        """A timeline row if (front cell, lane, heading, state) changed (or ``force``)."""
+        """Append a timeline row if (front cell, lane, heading, state) changed since the last one, or if ``force``."""
         if self._timeline is None:
             return
         front = self.lo + self.len - 1 if self.heading > 0 else self.lo
@@ -472,7 +482,10 @@ class Robot:
         return response
 
     def contact(self, true_type: str, code: int) -> Generator[Any, Any, Response]:
-        """The mover's side of a contact: sense, let the other body feel it, carry out the response."""
+        """Handle the mover's side of a contact: sense, let the other body feel it, carry out the response.
+
+        Return the response; the time it took counts as blocked.
+        """
         m, env = self.model, self.env
         start = env.now
         x_true = self.front_x_cm()
@@ -497,6 +510,7 @@ class Robot:
             self.side_hit = True
 
     def carry_out(self, response: Response, body: bool) -> ProcessGen:
+        """Carry out ``response``: a maneuver (and a way around a ``body``), a push, or nothing for a reversal."""
         if response is PASSIVE:
             yield from self.wait(self.maneuver_s())
             if body:
@@ -507,6 +521,7 @@ class Robot:
         # a reversal ends the leg: the caller turns the robot around
 
     def carry_out_pending(self) -> Generator[Any, Any, Response]:
+        """Carry out the response queued while busy (a body is assumed in front) and return it."""
         resp = self.pending
         assert resp is not None
         self.pending = None

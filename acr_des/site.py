@@ -48,11 +48,12 @@ class Bore:
 
 
 def choose_uniform(n_tunnels: int, stream: Stream) -> int:
+    """Return a tunnel index drawn uniformly from 0 .. n_tunnels - 1 with one uniform from ``stream``."""
     return min(int(stream.uniform() * n_tunnels), n_tunnels - 1)
 
 
 def choose_learned(q: dict[int, float], q0: float, n_tunnels: int, stream: Stream) -> int:
-    """Tunnel k with probability q_k / sum q; ``q`` holds the visited tunnels, the rest have q0."""
+    """Return tunnel k with probability q_k / sum q; ``q`` holds the visited tunnels, the rest have q0."""
     unvisited = n_tunnels - len(q)
     total = q0 * unvisited + sum(q.values())
     if total <= 0.0:

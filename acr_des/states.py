@@ -6,6 +6,8 @@ from enum import IntEnum
 
 
 class State(IntEnum):
+    """A robot's state: the paper's FSM states plus the physical sub-states turning and pushing."""
+
     AT_HOME = 0
     RESTING = 1
     GOING_TO_DIG = 2
@@ -17,6 +19,7 @@ class State(IntEnum):
 
     @property
     def label(self) -> str:
+        """The state's name in lower case, as the tables write it (``going_home``)."""
         return LABELS[self]
 
 

@@ -16,10 +16,12 @@ LANES = 2
 
 
 def fault_code(j: int) -> int:
+    """Return the occupant code of faulty robot ``j`` (FAULT_BASE - j: -2, -3, ...)."""
     return FAULT_BASE - j
 
 
 def is_fault_code(code: int) -> bool:
+    """Return True if ``code`` is a faulty robot's (not a robot's and not FREE)."""
     return code <= FAULT_BASE
 
 
@@ -53,7 +55,7 @@ class Tunnel:
         return FREE
 
     def span_free(self, lane: int, lo: int, hi: int, allow: int = FREE) -> bool:
-        """True if cells lo..hi-1 of ``lane`` are free (or held by ``allow``) and none is past the face."""
+        """Return True if cells lo..hi-1 of ``lane`` are free (or held by ``allow``) and none is past the face."""
         if hi > self.n_cells:
             return False
         seg = self.occ[lane][max(lo, 0) : max(hi, 0)]  # slices and list.count run in C
@@ -83,6 +85,7 @@ class Tunnel:
                 row[c] = FREE
 
     def cells_of(self, code: int) -> set[tuple[int, int]]:
+        """Return the (lane, cell) pairs held by ``code`` (a full scan; for tests and checks)."""
         return {(lane, c) for lane in range(LANES) for c, o in enumerate(self.occ[lane]) if o == code}
 
     def check(self, bodies: Iterable[tuple[int, set[tuple[int, int]]]]) -> None:
