@@ -23,6 +23,7 @@ from acr_des.params import POLICY_NAMES, Params, describe_fields, scenario_descr
 
 
 def build_params(scenario: str, policy: str | None, sets: Sequence[str]) -> Params:
+    """Return the scenario's Params with ``policy`` (when given) and the ``--set KEY=VALUE`` overrides applied."""
     p = resolve_scenario(scenario)
     overrides = parse_sets(sets)
     if policy is not None:
@@ -67,6 +68,7 @@ def _fault_lines(res: Any) -> list[str]:
 
 
 def human_summary(res: Any) -> str:
+    """Return the lines ``acr-des run`` prints for a replicate: pellets, faulty robots, failures, contacts, trips."""
     s, p = res.summary, res.params
     lines = [
         f"acr-des {__version__}  policy={p.policy}  robots={p.n_robots}  seed={res.seed}  duration={p.duration_s:g} s",
@@ -99,8 +101,12 @@ def check_run_out(out: Path) -> None:
 
 
 def write_run(res: Any, out: Path, command: Sequence[str]) -> None:
-    """Write tables, summary.json and provenance.json into a temporary folder, then rename it to ``out``:
-    ``out`` holds one whole run or nothing (a full disk leaves no partial folder)."""
+    """Write a run's tables (parquet), summary.json and provenance.json to the new folder ``out``.
+
+    They go into a temporary folder that is then renamed to ``out``, so ``out`` holds one whole run
+    or nothing (a full disk leaves no partial folder). Raise CliError if ``out`` is taken or cannot
+    be written.
+    """
     check_run_out(out)
     tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
     try:
@@ -127,6 +133,10 @@ def write_run(res: Any, out: Path, command: Sequence[str]) -> None:
 
 
 def cmd_run(a: argparse.Namespace) -> int:
+    """Run ``acr-des run``: one replicate, its summary printed (or as JSON), its files written to ``--out``.
+
+    Return the exit code, 0.
+    """
     from acr_des.experiment import run_replicate
 
     p = build_params(a.scenario, a.policy, a.set)
@@ -145,12 +155,14 @@ def cmd_run(a: argparse.Namespace) -> int:
 
 
 def cmd_scenarios(a: argparse.Namespace) -> int:
+    """Run ``acr-des scenarios``: print each built-in scenario's name and description; return 0."""
     for name in scenario_names():
         print(f"{name:18s} {scenario_description(name)}")
     return 0
 
 
 def cmd_params(a: argparse.Namespace) -> int:
+    """Run ``acr-des params``: print every parameter's name, default, unit, range, source and meaning; return 0."""
     for name, default, unit, rng, doc, source in describe_fields():
         shown = f"{default:.4g}" if isinstance(default, float) else str(default)
         print(f"{name:38s} {shown:>12s} {unit:7s} {rng:14s} {source:10s} {doc}")
@@ -177,6 +189,10 @@ def _configure_animate(sp: argparse.ArgumentParser) -> None:
 
 
 def cmd_animate(a: argparse.Namespace) -> int:
+    """Run ``acr-des animate``: one replicate recorded at the frame times, animated to ``--out``.
+
+    The options are checked before the run (and ``--robot`` against the scenario's robot count). Return 0.
+    """
     from acr_des.experiment import run_replicate
     from acr_des.view import animate, check_out, view_params
 
@@ -204,6 +220,7 @@ class _OneLineParser(argparse.ArgumentParser):
 
 
 def make_parser() -> argparse.ArgumentParser:
+    """Return the ``acr-des`` parser with its subcommands: run, scenarios, params, sweep and animate."""
     ap = _OneLineParser(prog="acr-des", description="Fault-tolerant robot swarms in confined tunnels (ACR).")
     ap.add_argument("--version", action="version", version=f"acr-des {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -233,6 +250,11 @@ def make_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run the ``acr-des`` command line on ``argv`` (default: ``sys.argv[1:]``) and return its exit code.
+
+    0 on success; 2 for bad input or a file error, as one line on stderr without a traceback; 130
+    after Ctrl-C; 143 after SIGTERM during a sweep (the finished replicates are on disk).
+    """
     ap = make_parser()
     a = ap.parse_args(argv)
     a.command = ["acr-des", *(sys.argv[1:] if argv is None else argv)]

@@ -62,7 +62,7 @@ class Design:
 
 
 def parse_value(text: str) -> Any:
-    """A --set value as TOML would read it (numbers, booleans, lists, tables), else a string."""
+    """Return a --set value as TOML would read it (numbers, booleans, lists, tables), else as a string."""
     try:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
@@ -81,7 +81,7 @@ def parse_sets(items: Sequence[str]) -> dict[str, Any]:
 
 
 def resolve_scenario(text: str, relative_to: Path | None = None) -> Params:
-    """A built-in scenario by name, or a scenario file by a path ending in ``.toml``.
+    """Return the Params of a built-in scenario by name, or of a scenario file by a path ending in ``.toml``.
 
     Anything else (``../../etc/hostname``) is refused: only ``.toml`` files are read as scenarios.
     """
@@ -121,7 +121,7 @@ def _has_nan(v: Any) -> bool:
 
 
 def parse_cell(text: str) -> Any:
-    """A CSV cell or ``--set`` value as TOML would read it; a bare word as a string; empty as None."""
+    """Return a CSV cell or ``--set`` value as TOML would read it; a bare word as a string; empty as None."""
     text = text.strip()
     if not text:
         return None
@@ -215,8 +215,11 @@ def read_design(
     root_seed: int | None = None,
     sets: Mapping[str, Any] | None = None,
 ) -> Design:
-    """Read a design file; ``scenario``, ``replicates``, ``root_seed`` and ``sets`` (base overrides)
-    given here win over the file's."""
+    """Read a design file (TOML grid, TOML [[rows]] or CSV) into a :class:`Design`.
+
+    ``scenario``, ``replicates``, ``root_seed`` and ``sets`` (base overrides) given here win over
+    the file's.
+    """
     path = Path(path)
     where = f"design {path.name}"
     text = _read_text(path)

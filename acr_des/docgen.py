@@ -24,7 +24,7 @@ def _cell(v: object) -> str:
 
 
 def params_table() -> str:
-    """The Markdown table of every parameter: name, default, unit, allowed range, source, meaning."""
+    """Return the Markdown table of every parameter: name, default, unit, allowed range, source, meaning."""
     lines = ["| parameter | default | unit | allowed | source | meaning |", "|---|---|---|---|---|---|"]
     for name, default, unit, rng, doc, source in describe_fields():
         cells = (_cell(default), _cell(unit), _cell(rng), source, _cell(doc))
@@ -41,6 +41,11 @@ def with_table(text: str) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Rewrite the parameter table in ``doc`` (default docs/model.md), or with ``--check`` only compare.
+
+    Return the exit code: 0 when the table is (now) current, 1 when ``--check`` finds it out of date,
+    2 when the file cannot be read or lacks the markers.
+    """
     ap = argparse.ArgumentParser(prog="python -m acr_des.docgen", description=__doc__.splitlines()[0])
     ap.add_argument("doc", nargs="?", type=Path, default=DEFAULT_DOC, help="Markdown file (default: docs/model.md)")
     ap.add_argument("--check", action="store_true", help="compare only; exit 1 if the table is out of date")

@@ -28,5 +28,8 @@ class StudyError(AcrError):
 
 
 class Terminated(KeyboardInterrupt):
-    """The process was asked to stop (SIGTERM) during a sweep. Like Ctrl-C, it unwinds the sweep
-    so that the replicates that finished are committed first; the command line exits 143."""
+    """The process was asked to stop (SIGTERM) during a sweep.
+
+    Like Ctrl-C, it unwinds the sweep so that the replicates that finished are committed first;
+    the command line exits 143.
+    """

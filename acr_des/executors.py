@@ -56,9 +56,11 @@ class Executor(Protocol):
 
     workers: int
 
-    def imap_unordered(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]: ...
+    def imap_unordered(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
+        """Yield ``fn(task)`` for every task in ``tasks``, in completion order."""
 
-    def close(self) -> None: ...
+    def close(self) -> None:
+        """Release the workers; the executor is not used again."""
 
 
 class SequentialExecutor:
@@ -67,10 +69,12 @@ class SequentialExecutor:
     workers = 1
 
     def imap_unordered(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
+        """Yield ``fn(task)`` for each task in turn, in this process (so in task order)."""
         for task in tasks:
             yield fn(task)
 
     def close(self) -> None:
+        """Do nothing: there are no workers to release."""
         pass
 
 
@@ -103,6 +107,11 @@ class ProcessExecutor:
         )
 
     def imap_unordered(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
+        """Yield ``fn(task)`` from the pool as tasks complete (workers x in_flight_per_worker in flight at most).
+
+        Raise WorkerDied if a worker process dies (the pool is then broken).
+        """
+
         def wait_any(pending: set[Future]) -> tuple[set[Future], set[Future]]:
             done, rest = wait(pending, return_when=FIRST_COMPLETED)
             return set(done), set(rest)
@@ -113,6 +122,7 @@ class ProcessExecutor:
             raise WorkerDied("a worker process died (killed by a signal, e.g. the out-of-memory killer)") from None
 
     def close(self) -> None:
+        """Shut the pool down: cancel the tasks not yet started and wait for the running ones."""
         try:
             self._pool.shutdown(wait=True, cancel_futures=True)
         except BrokenProcessPool:
@@ -144,6 +154,10 @@ class DaskExecutor:
         self._limit = self.workers * in_flight_per_worker
 
     def imap_unordered(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
+        """Yield ``fn(task)`` from the Dask workers as tasks complete (workers x in_flight_per_worker in flight).
+
+        Raise WorkerDied if Dask reports a killed worker.
+        """
         from distributed import wait as dwait
 
         def wait_any(pending: set[Any]) -> tuple[set[Any], set[Any]]:
@@ -159,6 +173,7 @@ class DaskExecutor:
             raise
 
     def close(self) -> None:
+        """Close the client, and the LocalCluster if this executor started one."""
         self._client.close()
         if self._cluster is not None:
             self._cluster.close()

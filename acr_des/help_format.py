@@ -1,6 +1,8 @@
-"""One --help style for the command line and the studies: every option's default is shown,
-except a None default (the option's own help says what it means), a flag's False and an empty
-list (a repeatable option given no times)."""
+"""One --help style for the command line and the studies.
+
+Every option's default is shown, except a None default (the option's own help says what it
+means), a flag's False and an empty list (a repeatable option given no times).
+"""
 
 from __future__ import annotations
 
@@ -8,6 +10,8 @@ import argparse
 
 
 class DefaultsHelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """argparse help that shows every option's default, except None, a flag's False and an empty list."""
+
     def _get_help_string(self, action: argparse.Action) -> str | None:
         if action.default is None or action.default is False or action.default == []:
             return action.help

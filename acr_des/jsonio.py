@@ -16,8 +16,12 @@ import numpy as np
 
 
 def plain(v: Any) -> Any:
-    """``v`` with NaN/inf floats as None, NumPy scalars/arrays, tuples and objects with ``to_dict`` as
-    plain JSON values (recursively)."""
+    """Return ``v`` as plain JSON values, recursively.
+
+    NaN and infinite floats become None; NumPy scalars and arrays, mappings (keys as strings),
+    tuples and sets, paths and objects with a ``to_dict`` method become the matching Python
+    numbers, lists, dicts and strings.
+    """
     if isinstance(v, float | np.floating):
         f = float(v)
         return f if math.isfinite(f) else None

@@ -40,6 +40,10 @@ class FolderLock:
         self._fd: int | None = None
 
     def acquire(self) -> FolderLock:
+        """Take the folder's lock (without waiting), write this process's pid into the lock file, return self.
+
+        Raise FolderBusy, naming the holder's pid, if another process holds it.
+        """
         fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -57,13 +61,16 @@ class FolderLock:
         return self
 
     def release(self) -> None:
+        """Drop the lock if this object holds it (closing the descriptor); safe to call twice."""
         if self._fd is not None:
             _held.discard(self._fd)
             os.close(self._fd)  # closing the last descriptor drops the flock
             self._fd = None
 
     def __enter__(self) -> FolderLock:
+        """Take the lock (see :meth:`acquire`)."""
         return self.acquire()
 
     def __exit__(self, *exc: object) -> None:
+        """Release the lock."""
         self.release()

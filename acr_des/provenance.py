@@ -60,7 +60,7 @@ PACKAGE_DIR = Path(__file__).resolve().parent
 
 @lru_cache(maxsize=1)
 def source_revision() -> str | None:
-    """The git commit the package runs from (``+dirty`` with uncommitted changes to it), if known.
+    """Return the git commit the package runs from (``+dirty`` with uncommitted changes to it), if known.
 
     The version number alone does not tell two states of a working tree apart; this does.
     None when the package is not in a git checkout or git is missing.
@@ -94,6 +94,7 @@ def library_versions() -> dict[str, str | None]:
 
 
 def package_version() -> str:
+    """Return the acr_des version number."""
     from acr_des import __version__
 
     return __version__
@@ -108,7 +109,7 @@ def record(
     command: Sequence[str] | None = None,
     details: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
-    """The provenance record (keys :data:`KEYS`, in that order) as plain JSON-ready values.
+    """Return the provenance record (keys :data:`KEYS`, in that order) as plain JSON-ready values.
 
     ``params`` is a ``Params`` (or anything with ``to_dict()``) or a mapping; ``command`` defaults
     to ``sys.argv`` with the script's path as given.
@@ -133,8 +134,11 @@ def record(
 
 
 def plain(v: Any) -> Any:
-    """``v`` as strict-JSON values (:func:`acr_des.jsonio.plain`: NaN and infinities to None, NumPy
-    values, tuples and objects with ``to_dict()`` to plain ones)."""
+    """Return ``v`` as strict-JSON values (see :func:`acr_des.jsonio.plain`).
+
+    NaN and infinities become None; NumPy values, tuples and objects with ``to_dict()`` become
+    plain ones.
+    """
     return jsonio.plain(v)
 
 

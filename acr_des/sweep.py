@@ -83,7 +83,7 @@ def params_hash(p: Params) -> str:
 
 
 def seed_for(root_seed: int, seed_group: int, replicate: int) -> np.random.SeedSequence:
-    """The seed of replicate ``replicate`` of seed group ``seed_group`` (the row by default)."""
+    """Return the seed of replicate ``replicate`` of seed group ``seed_group`` (the row by default)."""
     return np.random.SeedSequence(root_seed, spawn_key=(seed_group, replicate))
 
 
@@ -109,8 +109,11 @@ def _plain(v: Any) -> Any:
 
 
 def _coerce(value: Any, like: Any) -> Any:
-    """A design value in the type of the base's field: 300 for a float field becomes 300.0 (so the
-    hash does not depend on how the number was written), 5.0 for an integer field becomes 5."""
+    """Return a design value in the type of the base's field ``like``.
+
+    300 for a float field becomes 300.0 (so the hash does not depend on how the number was
+    written), and 5.0 for an integer field becomes 5.
+    """
     value = _plain(value)
     if isinstance(like, bool) or isinstance(value, bool):
         return value
@@ -126,7 +129,7 @@ def _is_nan(v: Any) -> bool:
 
 
 def expand_design(design: Mapping[str, Sequence[Any]] | pd.DataFrame) -> pd.DataFrame:
-    """The design as a DataFrame with one row per parameter combination (index 0..n-1).
+    """Return the design as a DataFrame with one row per parameter combination (index 0..n-1).
 
     A dict is a grid: the Cartesian product of its lists, the last name varying fastest. A
     DataFrame is taken as it is (its columns are parameter names; NaN or None in a cell keeps
@@ -162,7 +165,7 @@ def _design_value(key: str, v: Any, like: Any) -> Any:
 
 
 def row_params(base: Params, design_row: Mapping[str, Any]) -> Params:
-    """``base`` with one design row's values applied (missing values, None, NaN: keep the base's)."""
+    """Return ``base`` with one design row's values applied (missing values, None, NaN: keep the base's)."""
     flat = base.flat()
     top = base.to_dict()
     overrides = {}
@@ -196,8 +199,11 @@ def _rows(base: Params, design: pd.DataFrame) -> list[_Row]:
 
 
 def seed_groups(design: pd.DataFrame, seed_by: Sequence[str] | None) -> list[int]:
-    """Each design row's seed group: the row itself, or with ``seed_by`` the index of its values in
-    those columns, numbered in order of first appearance (``seed_by=()``: every row shares)."""
+    """Return each design row's seed group.
+
+    Without ``seed_by`` it is the row itself; with ``seed_by`` the index of the row's values in
+    those columns, numbered in order of first appearance (``seed_by=()``: every row shares one).
+    """
     if seed_by is None:
         return list(range(len(design)))
     keys: dict[str, int] = {}
@@ -227,6 +233,7 @@ class Plan:
 
     @property
     def n_total(self) -> int:
+        """The replicates the sweep runs in all: design rows x replicates."""
         return len(self.rows) * self.replicates
 
 
@@ -392,7 +399,7 @@ def _manifest_dict(plan: Plan) -> dict[str, Any]:
 
 
 def read_manifest(out: Path) -> dict[str, Any]:
-    """The manifest in ``out``, or a one-line SweepError naming the file when it is not one."""
+    """Return the manifest in ``out``, or raise a one-line SweepError naming the file when it is not one."""
     path = out / MANIFEST
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
@@ -417,7 +424,7 @@ _RESUME_KEYS = {
 
 
 def _check_resume(out: Path, new: dict[str, Any], resume: bool) -> bool:
-    """True if ``out`` already holds this sweep (and resume is allowed); raise if it holds another."""
+    """Return True if ``out`` already holds this sweep (and resume is allowed); raise if it holds another."""
     if not (out / MANIFEST).exists():
         if _parts(out / "summary"):
             raise SweepError(f"{out} holds sweep results but no {MANIFEST}: choose another folder")
@@ -471,6 +478,7 @@ class Folder:
             ) from None
 
     def close(self) -> None:
+        """Release the folder's lock."""
         self.lock.release()
 
     def discard_if_new(self) -> None:
@@ -494,7 +502,7 @@ def _quarantine(out: Path, part: Path, why: str, notes: list[str]) -> None:
 
 
 def _scan(out: Path, notes: list[str]) -> set[tuple[int, int]]:
-    """The (row, replicate) pairs committed in ``out``, after setting aside what cannot count.
+    """Return the (row, replicate) pairs committed in ``out``, after setting aside what cannot count.
 
     Unreadable summary parts and parts whose every pair another part already holds (a copy) go
     to ``quarantine/``; table parts without their summary part (a flush that failed half way)
@@ -577,9 +585,11 @@ def _raise_terminated(signum: int, frame: object) -> None:
 
 @contextmanager
 def _sigterm_unwinds() -> Iterator[None]:
-    """Turn SIGTERM (a scheduler's or `kill`'s stop) into :class:`Terminated` while a sweep runs, so
-    it unwinds like Ctrl-C and commits what finished; SIGTERM's default would drop the buffer.
-    Signal handlers live in the main thread only: elsewhere nothing changes."""
+    """Turn SIGTERM (a scheduler's or `kill`'s stop) into :class:`Terminated` while a sweep runs.
+
+    The sweep then unwinds like Ctrl-C and commits what finished; SIGTERM's default would drop the
+    buffer. Signal handlers live in the main thread only: elsewhere nothing changes.
+    """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -601,8 +611,10 @@ def stream(
     part_seconds: float = 30.0,
     collect: bool = True,
 ) -> list[dict[str, Any]]:
-    """Run every (row, replicate) not yet in ``folder``; commit parts as they fill; return the records
-    (only when ``collect``)."""
+    """Run every (row, replicate) not yet in ``folder`` and commit parts as they fill.
+
+    Return the summary records (dicts) when ``collect``, else an empty list.
+    """
     done = folder.done if folder is not None else set()
     n_todo = plan.n_total - len(done)
     todo = ((r, k) for r in range(len(plan.rows)) for k in range(plan.replicates) if (r, k) not in done)
@@ -819,8 +831,11 @@ def run(
 
 
 def load(folder: str | Path, table: str | None = None) -> pd.DataFrame:
-    """Everything a sweep committed to ``folder``: the summary rows (as :func:`run` returns them), or
-    with ``table`` one per-replicate table with its ``row`` and ``replicate`` columns.
+    """Return everything a sweep committed to ``folder`` as one DataFrame.
+
+    Without ``table``: the summary rows, with the columns :func:`run` returns (``row``,
+    ``replicate``, the other ``ID_COLUMNS``, the parameters, the summary keys). With ``table``:
+    that per-replicate table with its ``row`` and ``replicate`` columns added.
 
     Temporary files and table parts whose summary part was never written (an interrupted
     commit) are ignored. A (row, replicate) pair in two summary parts is an error naming both.
@@ -845,8 +860,11 @@ def load(folder: str | Path, table: str | None = None) -> pd.DataFrame:
 
 
 def report(folder: str | Path) -> dict[str, int]:
-    """Counts of what ``folder`` holds: replicates, error rows and design rows, read column by column
-    (the memory of one part at a time, whatever the sweep's size)."""
+    """Return counts of what ``folder`` holds: ``replicates``, ``errors`` (error rows) and design ``rows``.
+
+    The parts are read column by column (the memory of one part at a time, whatever the sweep's
+    size).
+    """
     folder = Path(folder)
     read_manifest(folder)
     parts = _parts(folder / "summary")
@@ -879,7 +897,7 @@ def _check_unique(
 
 
 def manifest(folder: str | Path) -> dict[str, Any]:
-    """The sweep's manifest (version, root seed, replicates, seeding, base parameters, design)."""
+    """Return the sweep's manifest (version, root seed, replicates, seeding, base parameters, design)."""
     return read_manifest(Path(folder))
 
 

@@ -26,7 +26,9 @@ DESCRIPTION = (
 
 
 def configure(sp: argparse.ArgumentParser) -> None:
-    """run a parameter sweep from a design file (TOML grid or [[rows]], or CSV), streamed to parquet"""
+    # The docstring's first line is the sweep line of `acr-des --help` (cli.make_parser reads it),
+    # lower case without a period like the other subcommands' help.
+    """run a parameter sweep from a design file (TOML grid or [[rows]], or CSV), streamed to parquet"""  # noqa: D400, D403
     sp.description = DESCRIPTION
     sp.formatter_class = DefaultsHelpFormatter
     sp.add_argument("design", help="design file: .toml (scenario, replicates, [base], [grid] or [[rows]]) or .csv")
@@ -54,6 +56,11 @@ def configure(sp: argparse.ArgumentParser) -> None:
 
 
 def handle(a: argparse.Namespace) -> int:
+    """Run ``acr-des sweep``: check the options, read the design, then run the sweep into ``--out``.
+
+    With ``--dry-run``, print the design rows and replicate count instead. Print one closing line
+    (replicates, error rows, design rows) read back from disk; return 0.
+    """
     from acr_des import sweep
 
     for name in ("workers", "batch_size", "part_rows", "replicates"):

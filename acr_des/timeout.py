@@ -22,6 +22,11 @@ class ReplicateTimeout(Exception):
 
 @contextmanager
 def wall_limit(seconds: float | None) -> Iterator[None]:
+    """Raise ReplicateTimeout in the block once it has run ``seconds`` of wall-clock time (None: no limit).
+
+    The main thread uses a SIGALRM timer; any other thread gets the exception raised in it by a
+    timer thread.
+    """
     if seconds is None:
         yield
         return
