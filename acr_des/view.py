@@ -49,7 +49,7 @@ _LEFT, _WIDTH = 0.06, 0.9
 
 
 def state_color(state: str) -> str:
-    """The state's colour; states this table does not know get a stable extra colour."""
+    """Return the state's colour (hex); a state this table does not know gets a stable extra colour."""
     if state in STATE_COLORS:
         return STATE_COLORS[state]
     return _EXTRA[sum(map(ord, state)) % len(_EXTRA)]
@@ -62,7 +62,7 @@ def view_params(params: Any, *, fps: float = 5.0, speed: float = 60.0) -> Any:
 
 
 def default_robot(result: Any) -> int:
-    """The robot that touched a faulty body most (its map has the most to show), else robot 0."""
+    """Return the robot that touched a faulty body most (its map has the most to show), else robot 0."""
     c = result.contacts
     touched = c[c.true_type == "fault"]
     return int(touched.robot.value_counts().idxmax()) if len(touched) else 0
@@ -90,10 +90,12 @@ class TrialView:
 
     @property
     def xlim(self) -> tuple[float, float]:
+        """The x range of the tunnel axes (cm): the home area, the tunnel and a margin."""
         return -self.geo.home_cm - 4.0, self.geo.length_cm + 8.0
 
     @property
     def ylim(self) -> tuple[float, float]:
+        """The y range of the tunnel axes (cm): the tunnel's width and a margin."""
         return -6.0, self.geo.width_cm + 6.0
 
     def _layout(self) -> tuple[Figure, Axes, Axes]:
@@ -261,7 +263,7 @@ class TrialView:
                 self._add(rc.axvline(r.x_cm, color=state_color(r.state), lw=1.5))
 
     def png(self, t: float, *, flash_s: float = 2.0) -> bytes:
-        """The frame at ``t`` as PNG bytes (pixel size fixed by the figure size and dpi)."""
+        """Return the frame at ``t`` (s) as PNG bytes (pixel size fixed by the figure size and dpi)."""
         self.draw(t, flash_s=flash_s)
         buf = io.BytesIO()
         self.figure.savefig(buf, format="png", dpi=self.dpi)
@@ -274,6 +276,7 @@ def _mmss(t: float) -> str:
 
 
 def render_frames(view: TrialView, times: Sequence[float], *, flash_s: float) -> list[bytes]:
+    """Return each frame at ``times`` (s) as PNG bytes; a contact shows for ``flash_s`` after it."""
     return [view.png(float(t), flash_s=flash_s) for t in times]
 
 

@@ -41,10 +41,12 @@ class Geometry:
         return 1.5 * self.robot_length_cm
 
     def lane_y(self, lane: float) -> float:
+        """Return the y (cm) of the middle of ``lane``; a fractional lane is a robot mid-change."""
         return (lane + 0.5) * self.width_cm / 2.0
 
     @classmethod
     def of(cls, params: Any) -> Geometry:
+        """Return the drawing's sizes from a replicate's Params."""
         return cls(
             float(params.tunnel_length_cm),
             float(params.tunnel_width_cm),
@@ -56,6 +58,8 @@ class Geometry:
 
 @dataclass(frozen=True)
 class RobotShape:
+    """One robot as drawn at one time: its pose, state and polygons (cm)."""
+
     robot: int
     state: str
     x_cm: float  # centre of the body
@@ -68,6 +72,8 @@ class RobotShape:
 
 @dataclass(frozen=True)
 class FaultShape:
+    """One faulty body as drawn at one time: its pose and outline (cm)."""
+
     fault: int
     x_cm: float
     y_cm: float
@@ -78,6 +84,8 @@ class FaultShape:
 
 @dataclass(frozen=True)
 class ContactMark:
+    """One recent contact as drawn: where, by whom, what was sensed and done, and how faded."""
+
     time_s: float
     robot: int
     x_cm: float
@@ -90,6 +98,8 @@ class ContactMark:
 
 @dataclass
 class Scene:
+    """Everything drawn at ``time_s``: robots, faulty bodies, recent contacts and pellets so far."""
+
     time_s: float
     robots: list[RobotShape] = field(default_factory=list)
     faults: list[FaultShape] = field(default_factory=list)
@@ -108,7 +118,7 @@ def rectangle(cx: float, cy: float, length: float, width: float, theta_deg: floa
 
 
 def nose(cx: float, cy: float, length: float, width: float, heading: int) -> np.ndarray:
-    """A triangle in the front third of a body, pointing where it heads (+1: face, -1: home)."""
+    """Return a triangle (3 x 2) in the front third of a body, pointing where it heads (+1: face, -1: home)."""
     tip = cx + heading * length / 2.0
     base = tip - heading * length / 3.0
     return np.array([[base, cy - width / 3.0], [tip, cy], [base, cy + width / 3.0]])
@@ -175,6 +185,7 @@ class Tables:
 
     @property
     def robot_ids(self) -> list[int]:
+        """The robots the timeline knows, in ascending order."""
         return sorted(self._robots)
 
     def robot_at(self, rid: int, t: float) -> tuple[float, float, int, str] | None:
@@ -193,10 +204,12 @@ class Tables:
         return float(row.x_cm), lane, int(row.heading), str(row.state)
 
     def pellets_at(self, t: float) -> int:
+        """Return the pellets deposited at home by time ``t`` (s), inclusive."""
         i = int(np.searchsorted(self._dep_t, t, side="right"))
         return int(self._dep_cum[i - 1]) if i > 0 else 0
 
     def fault_rows_at(self, t: float) -> list[pd.Series]:
+        """Return each faulty body's last fault_track row at or before ``t`` (s), by fault index."""
         ft = self.fault_track[self.fault_track.time_s <= t]
         return [g.iloc[-1] for _, g in ft.groupby("fault", sort=True)]
 
@@ -292,7 +305,7 @@ def home_shapes(geo: Geometry, robots: list[tuple[int, str, int]]) -> list[Robot
 
 
 def frame_times(duration_s: float, fps: float, speed: float, *, max_frames: int = 2000) -> np.ndarray:
-    """Simulated times of the frames: ``speed`` simulated seconds per second of playback."""
+    """Return the simulated times (s) of the frames: ``speed`` simulated seconds per second of playback."""
     if not fps > 0:
         raise ValueError(f"fps = {fps!r} must be > 0 frames per second")
     if not speed > 0:

@@ -68,7 +68,7 @@ slider.addEventListener("input", function () {{ stop(); show(parseInt(slider.val
 
 
 def player_html(pngs: Sequence[bytes], *, fps: float, title: str, caption: str = "") -> str:
-    """The page: ``pngs`` (encoded PNG files) played at ``fps`` frames per second."""
+    """Return a self-contained HTML page that plays ``pngs`` (encoded PNG files) at ``fps`` frames per second."""
     if not pngs:
         raise ValueError("player_html: no frames")
     b64 = [base64.b64encode(p).decode("ascii") for p in pngs]

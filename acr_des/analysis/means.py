@@ -70,8 +70,10 @@ def group_means(
 def peaks(
     means: pd.DataFrame, by: Sequence[str] = ("policy", "fault"), *, x: str = "n_robots", value: str = "mean"
 ) -> pd.DataFrame:
-    """Per group of ``by``: the ``x`` with the highest mean, and the first ``x`` whose 95% interval lies
-    wholly below the previous one's (one step more clearly lowers the output).
+    """Return, per group of ``by``, the ``x`` with the highest mean and the first clear drop.
+
+    The first clear drop is the first ``x`` whose 95% interval lies wholly below the previous one's
+    (one step more clearly lowers the output).
 
     Parameters
     ----------

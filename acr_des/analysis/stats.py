@@ -222,7 +222,7 @@ def anova_p_draws(
 
 
 def shuffle_trials(df: pd.DataFrame, dv: str, trial: str, within: str = "bin", seed: int = 0) -> pd.DataFrame:
-    """A null control: ``dv`` permuted across trials within each level of ``within``.
+    """Return a null control: ``df`` with ``dv`` permuted across trials within each level of ``within``.
 
     It keeps each bin's distribution (the time profile) and removes anything that makes one
     trial differ from another as a whole, so an ANOVA across trials of the result tests only

@@ -81,7 +81,7 @@ def place_labels(ax: Axes, xy: Sequence[tuple[float, float]], texts: Sequence[st
 
 
 def cluster_points(xy: np.ndarray, radius: float) -> list[list[int]]:
-    """Indices of ``xy`` grouped so that points within ``radius`` of a group's first point share it."""
+    """Return the indices of ``xy`` grouped: a point within ``radius`` of a group's first point joins it."""
     groups: list[list[int]] = []
     heads: list[np.ndarray] = []
     for i, p in enumerate(np.asarray(xy, float)):

@@ -38,7 +38,7 @@ DIVERGING_CMAP = "RdBu"
 
 
 def policy_color(policy: Any) -> str:
-    """The colour of ``policy`` (a hex string), the same in every figure."""
+    """Return the colour of ``policy`` (a hex string), the same in every figure."""
     name = str(policy)
     if name in POLICY_COLORS:
         return POLICY_COLORS[name]
@@ -46,19 +46,19 @@ def policy_color(policy: Any) -> str:
 
 
 def policy_label(policy: Any) -> str:
-    """The display name of ``policy``."""
+    """Return the display name of ``policy`` (the name itself for a policy without one)."""
     return POLICY_LABELS.get(str(policy), str(policy))
 
 
 def ordered_levels(values: Iterable[Any], preferred: Iterable[Any]) -> list[Any]:
-    """The distinct ``values``: those in ``preferred`` first, in its order, then the rest sorted."""
+    """Return the distinct ``values``: those in ``preferred`` first, in its order, then the rest sorted."""
     present = set(values)
     known = [v for v in dict.fromkeys(preferred) if v in present]
     return known + sorted(present - set(known), key=str)
 
 
 def ordered_policies(values: Iterable[Any]) -> list[Any]:
-    """The distinct policies in ``values``, in the palette's order (Baseline, ACR, its variants, others)."""
+    """Return the distinct policies in ``values``, in the palette's order (Baseline, ACR, its variants, others)."""
     return ordered_levels(values, POLICY_ORDER)
 
 

@@ -63,7 +63,7 @@ def cumulative_pellets(cum: pd.DataFrame, *, title: str | None = None) -> Figure
 
 
 def fault_final(final: pd.DataFrame, *, tunnel_length_cm: float | None = None, title: str | None = None) -> Figure:
-    """Final position and angle of the faulty robot in every trial, one panel per policy (paper Fig. 3.2).
+    """Plot the faulty robot's final position and angle in every trial, a panel per policy (paper Fig. 3.2).
 
     ``final`` has one row per trial with columns ``policy``, ``trial``, ``x0_cm``, ``theta0_deg``
     (where it started), ``x_cm``, ``theta_deg`` (where it ended) and optionally ``exited``
@@ -127,8 +127,11 @@ def fault_final(final: pd.DataFrame, *, tunnel_length_cm: float | None = None, t
 
 
 def _label_trials(fig: Figure, axes: np.ndarray, final: pd.DataFrame, policies: Sequence[str]) -> None:
-    """Name the trials at their end points: one label per cluster of ends closer than a marker
-    (ends often coincide: pushed out, or parallel against the wall), placed clear of the others."""
+    """Name the trials at their end points, one label per cluster of ends closer than a marker.
+
+    Ends often coincide (pushed out, or parallel against the wall); each label is placed clear of
+    the others.
+    """
     fig.canvas.draw()  # the final layout fixes the data-to-pixel scale the clusters are measured in
     for ax, m in zip(axes, policies, strict=True):
         d = final[final.policy == m].sort_values("trial")
