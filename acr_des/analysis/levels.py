@@ -1,5 +1,7 @@
-"""One level of a condition against a reference level: a swarm size against another, a failure rate
-against none, the per-robot output of a robot count against the best one. DataFrames in, DataFrames out.
+"""Compare one level of a condition with a reference level.
+
+A swarm size against another, a failure rate against none, the per-robot output of a robot count
+against the best one. DataFrames in, DataFrames out.
 
 ``welch_against`` compares independent samples (different seeds at each level); ``paired_against``
 compares samples paired on a column (the same seed at every level, e.g. ``rep``); ``clear_drop_after_best``
@@ -32,8 +34,9 @@ def _groups(df: pd.DataFrame, by: Sequence[str]) -> list[tuple[dict[str, object]
 def welch_against(
     df: pd.DataFrame, by: Sequence[str], x: str, value: str, reference: object, *, level: float = 0.95
 ) -> pd.DataFrame:
-    """Mean of ``value`` at every level of ``x`` against its mean at ``x == reference``, per group of ``by``
-    (independent samples: Welch's interval on the difference of means).
+    """Compare the mean of ``value`` at every level of ``x`` with its mean at ``x == reference``.
+
+    Per group of ``by``; independent samples (Welch's interval on the difference of means).
 
     Returns
     -------
@@ -98,8 +101,9 @@ def paired_against(
     pair: str = "rep",
     level: float = 0.95,
 ) -> pd.DataFrame:
-    """``value`` at every level of ``x`` but ``reference`` against ``reference``, paired on ``pair`` (the
-    same seed at every level), per group of ``by``.
+    """Compare ``value`` at every level of ``x`` but ``reference`` with ``reference``, paired on ``pair``.
+
+    Per group of ``by``; ``pair`` identifies the same seed at every level (e.g. ``rep``).
 
     Returns
     -------
@@ -156,7 +160,9 @@ def paired_against(
 def clear_drop_after_best(
     means: pd.DataFrame, by: Sequence[str], *, x: str = "n_robots", value: str = "mean", ci: str = "ci"
 ) -> pd.DataFrame:
-    """Per group of ``by``: the ``x`` with the highest mean, and the first larger ``x`` whose 95% interval
+    """Find the best ``x`` per group and the first larger ``x`` clearly below it.
+
+    Per group of ``by``: the ``x`` with the highest mean, and the first larger ``x`` whose 95% interval
     lies wholly below the best one's (from there on the curve is clearly lower than at its best).
 
     Returns

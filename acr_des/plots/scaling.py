@@ -133,8 +133,11 @@ def _metric_panels(
 
 
 def pellets_vs_n(conditions: pd.DataFrame) -> Figure:
-    """Pellets per minute against N, total (top) and per robot (bottom, log scale: it falls about as
-    1/N), mean and 95% interval. A mean of exactly 0 has no place on the log scale and is left out."""
+    """Plot pellets per minute against N, total and per robot, with 95% intervals.
+
+    Total on top, per robot below (log scale: it falls about as 1/N). A mean of exactly 0 has no
+    place on the log scale and is left out.
+    """
     return _metric_panels(
         conditions,
         [
@@ -162,9 +165,12 @@ def blocked_vs_n(conditions: pd.DataFrame) -> Figure:
 
 
 def wall_time_vs_n(conditions: pd.DataFrame) -> Figure:
-    """Mean simulator wall time per replicate against N (log-log, no intervals: wall time on a shared
-    machine is not a sample of one quantity), and below it the simulator's events per replicate (a
-    deterministic measure of work), each with a slope-1 guide (proportional to N)."""
+    """Plot the mean simulator wall time and the events per replicate against N.
+
+    Log-log, no intervals (wall time on a shared machine is not a sample of one quantity); below it
+    the simulator's events per replicate (a deterministic measure of work), each with a slope-1
+    guide (proportional to N).
+    """
     fig = _metric_panels(
         conditions,
         [("wall_s", "mean wall time per replicate (s)"), ("n_events", "SimPy timeouts per replicate")],
@@ -240,8 +246,10 @@ def _dodge(k: int, n: int, width: float) -> float:
 
 
 def crowding_vs_n(means: pd.DataFrame) -> Figure:
-    """Pellets at 30 min against the active robots in one tunnel: total (top) and per robot (bottom), one
-    column per fault condition, a line per policy with 95% intervals.
+    """Plot pellets at 30 min against the active robots in one tunnel.
+
+    Total (top) and per robot (bottom), one column per fault condition, a line per policy with 95%
+    intervals.
 
     ``means``: ``fault`` ("faulty robot" / "no fault"), ``policy``, ``n_robots``, ``mean``, ``ci``,
     ``per_robot_mean``, ``per_robot_ci``.
@@ -275,8 +283,10 @@ def crowding_vs_n(means: pd.DataFrame) -> Figure:
 
 
 def size_vs_n(means: pd.DataFrame) -> Figure:
-    """Pellets per robot-minute against the swarm size N at 3 robots per tunnel (left, log x), and its
-    difference from the reference size with Welch's 95% interval (right; 0 = the same throughput).
+    """Plot pellets per robot-minute against the swarm size N at 3 robots per tunnel.
+
+    Left: the means with 95% intervals (log x). Right: the difference from the reference size with
+    Welch's 95% interval (0 = the same throughput).
 
     ``means``: ``policy``, ``n_robots``, ``mean``, ``ci``, ``reference``, ``diff``, ``diff_lo``, ``diff_hi``
     (:func:`acr_des.analysis.levels.welch_against`).
@@ -309,8 +319,10 @@ def size_vs_n(means: pd.DataFrame) -> Figure:
 
 
 def failures_vs_rate(means: pd.DataFrame, loss: pd.DataFrame) -> Figure:
-    """Against the failure rate: pellets at 30 min (left), the ratio to no failures with Fieller's paired
-    95% interval (middle; 1 = no loss) and the share of robots that failed (right).
+    """Plot output, loss and share failed against the failure rate.
+
+    Pellets at 30 min (left), the ratio to no failures with Fieller's paired 95% interval (middle;
+    1 = no loss) and the share of robots that failed (right).
 
     ``means``: ``policy``, ``failure_rate_per_h``, ``pellets_at_30min_mean`` / ``_ci`` and
     ``share_failed_mean`` / ``_ci`` (:func:`acr_des.analysis.group_means`); ``loss``: ``policy``,
@@ -355,8 +367,9 @@ def failures_vs_rate(means: pd.DataFrame, loss: pd.DataFrame) -> Figure:
 
 
 def failures_over_time(over: pd.DataFrame) -> Figure:
-    """Cumulative pellets against time, one panel per policy, a line per failure rate (mean with a band of
-    its 95% interval).
+    """Plot cumulative pellets against time, one panel per policy, a line per failure rate.
+
+    Each line is the mean, with a band of its 95% interval.
 
     ``over``: ``policy``, ``failure_rate_per_h``, ``minute``, ``mean``, ``ci`` (:func:`acr_des.analysis.mean_ci`).
     """
