@@ -1,4 +1,5 @@
-"""Every figure function on small synthetic frames: nothing clipped, labels apart, one palette."""
+"""Every figure function on small synthetic frames (the scaling figures on the committed study tables): nothing
+clipped, labels apart, one palette."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import matplotlib
 matplotlib.use("Agg")
 
 from collections.abc import Callable  # noqa: E402
+from pathlib import Path  # noqa: E402
 
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
@@ -146,25 +148,9 @@ def _rates() -> pd.DataFrame:
     )  # fmt: skip
 
 
-def _conditions() -> pd.DataFrame:
-    rows = []
-    for tunnel in ("fixed", "grown"):
-        for fault in (True, False):
-            for pol in ("baseline", "acr"):
-                for n in (3, 10, 30, 100):
-                    row = {"tunnel": tunnel, "fault": fault, "policy": pol, "n_robots": n,
-                           "tunnel_length_cm": 300.0 if tunnel == "fixed" else 300.0 * (n / 3) ** 0.5}  # fmt: skip
-                    for m in ("pellets_per_min", "pellets_per_min_per_robot", "blocked_fraction_active",
-                              "wall_s", "n_events"):  # fmt: skip
-                        row[f"{m}_mean"], row[f"{m}_ci"] = 0.1 * n + 1, 0.05
-                    rows.append(row)
-    return pd.DataFrame(rows)
-
-
-def _gain() -> pd.DataFrame:
-    c = _conditions()
-    g = c[c.policy == "acr"][["tunnel", "fault", "n_robots", "tunnel_length_cm"]].copy()
-    return g.assign(policy="acr", ratio=1.1, ci_low=0.9, ci_high=1.3)
+def _scaling(name: str) -> pd.DataFrame:
+    """A table of the committed scaling study: the figures are checked on the shapes they really get."""
+    return pd.read_csv(Path(__file__).resolve().parent.parent / "data" / "results" / "scaling" / f"{name}.csv")
 
 
 FIGURES: dict[str, Callable[[], Figure]] = {
@@ -195,10 +181,10 @@ FIGURES: dict[str, Callable[[], Figure]] = {
     "sobol_bars": lambda: plots.sobol_bars(_sobol(), title=LONG + "\n(N = 128, 4 replicates per point)"),
     "crowding": lambda: plots.crowding(*_crowding()),
     "rate_traces": lambda: plots.rate_traces(_rates(), facet="zone", failure_s=600.0),
-    "pellets_vs_n": lambda: plots.pellets_vs_n(_conditions()),
-    "blocked_vs_n": lambda: plots.blocked_vs_n(_conditions()),
-    "wall_time_vs_n": lambda: plots.wall_time_vs_n(_conditions()),
-    "gain_vs_n": lambda: plots.gain_vs_n(_gain()),
+    "crowding_vs_n": lambda: plots.crowding_vs_n(_scaling("crowding_means")),
+    "size_vs_n": lambda: plots.size_vs_n(_scaling("size_means")),
+    "failures_vs_rate": lambda: plots.failures_vs_rate(_scaling("failures_means"), _scaling("failures_loss")),
+    "failures_over_time": lambda: plots.failures_over_time(_scaling("failures_over_time")),
 }
 
 

@@ -8,36 +8,36 @@ Modules
 palette  the colour and label of every policy, the same in every figure
 trials   single trials and the paper's experiment (cumulative pellets, final configuration, ...)
 faults   the fault-tolerance studies (heatmaps, Kaplan-Meier, tornado, Sobol, crowding, ...)
-scaling  the scalability study (rates, blocking, cost and gain against swarm size)
+scaling  the scaling study (crowding in one tunnel, swarm size, failures at a rate)
 """
 
 from __future__ import annotations
 
 from acr_des.plots.faults import crowding, heatmaps, km_curves, oat_curves, rate_traces, sobol_bars, tornado
 from acr_des.plots.palette import POLICY_COLORS, POLICY_LABELS, STATE_COLORS, policy_color, policy_label
-from acr_des.plots.scaling import blocked_vs_n, gain_vs_n, pellets_vs_n, wall_time_vs_n
+from acr_des.plots.scaling import crowding_vs_n, failures_over_time, failures_vs_rate, size_vs_n
 from acr_des.plots.trials import contact_map, cumulative_pellets, fault_final, p_value_hist, space_time
 
 __all__ = [
     "POLICY_COLORS",
     "POLICY_LABELS",
     "STATE_COLORS",
-    "blocked_vs_n",
     "contact_map",
     "crowding",
+    "crowding_vs_n",
     "cumulative_pellets",
+    "failures_over_time",
+    "failures_vs_rate",
     "fault_final",
-    "gain_vs_n",
     "heatmaps",
     "km_curves",
     "oat_curves",
     "p_value_hist",
-    "pellets_vs_n",
     "policy_color",
     "policy_label",
     "rate_traces",
+    "size_vs_n",
     "sobol_bars",
     "space_time",
     "tornado",
-    "wall_time_vs_n",
 ]
