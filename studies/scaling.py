@@ -355,13 +355,17 @@ def failures_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]
         "failures", base, rows, a, seed_by=(), tables=("deposits",), replicates=a.failure_replicates
     )  # seed_by=(): one seed group, replicate rep shares its seed across every rate and policy
     keys = ["pellets_at_10min", VALUE, "total_pellets", "n_faults", "first_failure_s", "tunnels_with_pellets"]
+    keys += ["tunnels_blocked", "faults_exited", "contacts_fault", "acr_activations"]  # the mechanism's side
     runs = _runs.summaries(df, labels, keys).drop(columns="config")
     runs.insert(0, "n_robots", n)
     runs.insert(1, "tunnels", tunnels_for(n))
     runs["share_failed"] = runs.n_faults / n
     runs = runs.sort_values(["policy", "failure_rate_per_h", "rep"], kind="stable").reset_index(drop=True)
     means = group_means(
-        runs, ["policy", "failure_rate_per_h"], [VALUE, "pellets_at_10min", "share_failed"], status=None
+        runs,
+        ["policy", "failure_rate_per_h"],
+        [VALUE, "pellets_at_10min", "share_failed", "tunnels_blocked", "faults_exited"],
+        status=None,
     )
     loss = paired_against(runs, ["policy"], "failure_rate_per_h", VALUE, 0.0, pair="rep")
     gain = gains_over_baseline(runs, ["failure_rate_per_h"], POLICIES, value=VALUE)  # same seeds: paired on rep
@@ -452,6 +456,12 @@ def _failures_md(
             if (top.share_failed_mean > 0.5).all()
             else " (not most robots for every policy)."
         ),
+        "",
+        "What the failed robots do to the others: tunnels a body blocks in both lanes at the end, mean over "
+        f"every rate and replicate, {means.tunnels_blocked_mean.max():g} at most (a robot breaks down where it "
+        "stands, in its lane); failed bodies pushed out of their tunnel by the end at the top rate: "
+        + ", ".join(f"{r.policy} {r.faults_exited_mean:.1f}" for r in top.itertuples())
+        + " (failures_means.csv).",
         "",
         "Each policy against Baseline at the same rate (same seeds, paired on rep): mean paired difference in "
         "pellets at 30 min with its 95% t interval (failures_gain.csv).",
