@@ -8,6 +8,8 @@ shared machine; each figure is the median of several repeats.
     python bench/bench_replicate.py --only-swarm   # only that
     python bench/bench_replicate.py --grown-tunnel   # also the old scaling: one tunnel grown with N
     python bench/bench_replicate.py --profile  # also where a paper replicate's time goes
+    python bench/bench_replicate.py --gc-ab 900   # the swarm for 900 simulated s with the GC's default
+        # gen-0 threshold and with the scaled one (acr_des/gc_tuning.py), in the order A B B A, one process
 
 Constant event mix: k tunnels x 3 robots, no fault, for k = 10 .. 3000. Every tunnel is an
 independent copy of the same workload, so the mix of events per robot does not change with k
@@ -162,6 +164,40 @@ def swarm_replicate() -> None:
     )
 
 
+def gc_ab(duration_s: float) -> None:
+    """The swarm with the collector's default gen-0 threshold (A) and the run's scaled one (B), A B B A."""
+    import acr_des.gc_tuning as tuning
+
+    p = load_scenario("swarm").with_overrides({"duration_s": duration_s})
+    spent = [0.0, 0.0]  # [collection start, seconds in collections]
+
+    def clock(phase: str, info: dict) -> None:
+        if phase == "start":
+            spent[0] = time.perf_counter()
+        else:
+            spent[1] += time.perf_counter() - spent[0]
+
+    print(f"\n[gc a/b] the swarm scenario for {duration_s:g} simulated s: default threshold, scaled, scaled, default")
+    gc.callbacks.append(clock)
+    per_robot = tuning.ALLOCATIONS_PER_ROBOT
+    try:
+        for variant in ("default", "scaled", "scaled", "default"):
+            tuning.ALLOCATIONS_PER_ROBOT = per_robot if variant == "scaled" else 0  # 0: never raised
+            gc.collect()
+            spent[1] = 0.0
+            m = Model(p, 0)
+            t0 = time.perf_counter()
+            m.run()
+            wall = time.perf_counter() - t0
+            n = sum(r.hops + r.waits for r in m.robots)
+            us = 1e6 * wall / n
+            print(f"{variant:>8}: wall {wall:6.1f} s, in collections {spent[1]:5.1f} s, {us:.2f} us per event")
+            del m
+    finally:
+        tuning.ALLOCATIONS_PER_ROBOT = per_robot
+        gc.callbacks.remove(clock)
+
+
 def bare_simpy(n_robots: int, moves_per_robot: int, hop_s: float) -> float:
     """Wall time of the engine alone: each robot a process doing one timeout per cell-move."""
 
@@ -233,6 +269,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--memory-tunnels", default="10,100,1000,3000")
     ap.add_argument("--swarm", action="store_true", help="also a 10,000-robot, 30-minute replicate (minutes)")
     ap.add_argument("--only-swarm", action="store_true", help="only the 10,000-robot replicate")
+    ap.add_argument("--gc-ab", type=float, metavar="SECONDS", help="only the GC threshold A/B on the swarm")
     ap.add_argument("--grown-tunnel", action="store_true", help="also the old scaling: one tunnel grown with N")
     ap.add_argument("--sizes", default="4,64,512,2048", help="N for --grown-tunnel")
     ap.add_argument("--scaling-duration", type=float, default=200.0, help="simulated seconds per grown-tunnel run")
@@ -247,6 +284,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"acr_des {__version__}, simpy {simpy.__version__}, numpy {np.__version__}, python {sys.version.split()[0]}")
     if a.only_swarm:
         swarm_replicate()
+        return 0
+    if a.gc_ab:
+        gc_ab(a.gc_ab)
         return 0
 
     # 1. a paper replicate
