@@ -62,9 +62,14 @@ class ContactMap:
         self._paused = False
 
     @classmethod
-    def for_params(cls, p: Params) -> ContactMap:
-        """Return a robot's map for a replicate's parameters (weights from the sensor unless set)."""
-        return cls(p.contact_map, p.tunnel_length_cm, p.robot_length_cm, p.map_weights)
+    def for_params(cls, p: Params, tunnel_length_cm: float | None = None, start_s: float = 0.0) -> ContactMap:
+        """Return a robot's map for a replicate's parameters (weights from the sensor unless set).
+
+        ``tunnel_length_cm`` is the mapped tunnel's (default: ``p.tunnel_length_cm``); ``start_s`` starts
+        its decay clock.
+        """
+        length = p.tunnel_length_cm if tunnel_length_cm is None else tunnel_length_cm
+        return cls(p.contact_map, length, p.robot_length_cm, p.map_weights, start_s)
 
     def tick(self, t: float) -> int:
         """Decays applied by time ``t`` (t at or after the last pause or resume)."""

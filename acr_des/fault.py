@@ -149,6 +149,30 @@ class FaultyRobot:
         self.x_cm, self.y_cm, self.phi_deg = x_cm, y_cm, phi
         self.spans = self.footprint(x_cm, y_cm, phi)
 
+    @classmethod
+    def for_params(
+        cls, index: int, x_cm: float, theta_deg: float, lane: int, tunnel: Tunnel, p: Params, tunnel_index: int = 0
+    ) -> FaultyRobot:
+        """Return body ``index`` at (``x_cm``, ``theta_deg``) in ``lane`` of ``tunnel`` with a replicate's sizes.
+
+        The one way the model and the validation of ``Params`` make a body, so both give it the same
+        geometry (the tunnel's width included). ``tunnel_index`` is the tunnel's index in the site.
+        """
+        f = cls(
+            index,
+            x_cm,
+            theta_deg,
+            lane,
+            tunnel,
+            p.fault_physics,
+            p.cell_cm,
+            p.robot_length_cm,
+            p.robot_width_cm,
+            p.tunnel_width_cm,
+        )
+        f.tunnel_index = tunnel_index
+        return f
+
     # --- geometry ----------------------------------------------------------------------
 
     @property
@@ -344,18 +368,7 @@ def check_initial_placements(p: Params) -> None:
         k = spec.tunnel
         if k not in tunnels:
             tunnels[k] = Tunnel(lattice_cells(lengths[k], p.cell_cm, cells))
-        f = FaultyRobot(
-            i,
-            float(spec.x_cm),  # type: ignore[arg-type]
-            float(spec.theta_deg or 0.0),
-            spec.lane,
-            tunnels[k],
-            p.fault_physics,
-            p.cell_cm,
-            p.robot_length_cm,
-            p.robot_width_cm,
-            p.tunnel_width_cm,
-        )
+        f = FaultyRobot.for_params(i, float(spec.x_cm), float(spec.theta_deg or 0.0), spec.lane, tunnels[k], p, k)  # type: ignore[arg-type]
         why = placement_error(f, float(spec.x_cm))  # type: ignore[arg-type]
         if why:
             raise ParamError(why)

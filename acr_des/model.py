@@ -85,18 +85,8 @@ class Model:
 
     @property
     def tunnel(self) -> Tunnel:
-        """The lattice of the first tunnel (the only one with one tunnel)."""
+        """The lattice of the first tunnel (the only one with one tunnel; tests read it)."""
         return self.bores[0].tunnel
-
-    @property
-    def face_cell(self) -> int:
-        """The face cell of the first tunnel."""
-        return self.bores[0].face_cell
-
-    @property
-    def diggers(self) -> int:
-        """The robots digging at the first tunnel's face now."""
-        return self.bores[0].diggers
 
     # --- the site ------------------------------------------------------------------------
 
@@ -123,21 +113,7 @@ class Model:
     # --- faults --------------------------------------------------------------------------
 
     def _new_fault(self, x_cm: float, theta: float, lane: int, bore: Bore) -> FaultyRobot:
-        p = self.params
-        f = FaultyRobot(
-            len(self.faults),
-            x_cm,
-            theta,
-            lane,
-            bore.tunnel,
-            p.fault_physics,
-            p.cell_cm,
-            p.robot_length_cm,
-            p.robot_width_cm,
-            p.tunnel_width_cm,  # the body's room across the tunnel is the tunnel's, not a default
-        )
-        f.tunnel_index = bore.index
-        return f
+        return FaultyRobot.for_params(len(self.faults), x_cm, theta, lane, bore.tunnel, self.params, bore.index)
 
     def _add_fault(self, f: FaultyRobot) -> None:
         self.faults.append(f)

@@ -235,8 +235,7 @@ class Records:
     def fault_moved(self, t: float, f: FaultyRobot) -> None:
         """Append a fault_track row for ``f`` at time ``t`` (s): its pose, lanes held (0 once it has left), tunnel."""
         lanes = 0 if f.exited else len(f.lanes)
-        y = float(getattr(f, "y_cm", 0.0))
-        self.fault_track.append(FaultTrack(t, f.index, f.x_cm, f.theta_deg, lanes, y, f.tunnel_index))
+        self.fault_track.append(FaultTrack(t, f.index, f.x_cm, f.theta_deg, lanes, float(f.y_cm), f.tunnel_index))
 
 
 def frame(name: str, rows: list) -> pd.DataFrame:  # type: ignore[type-arg]

@@ -55,6 +55,7 @@ from typing import TYPE_CHECKING, Any
 from acr_des.contact_map import ContactMap, share_maps
 from acr_des.policies import Response, Sensed
 from acr_des.records import Contact, TimelineRow
+from acr_des.site import stepped
 from acr_des.states import LABELS, State
 from acr_des.tunnel import FREE, LANES, is_fault_code
 
@@ -189,10 +190,8 @@ class Robot:
         if self.model.policy.uses_map:
             cmap = self.maps.get(bore.index)
             if cmap is None:  # its decay clock starts with its first trip (or at 0 if it always decays)
-                p = self.p
-                start = 0.0 if p.contact_map.decay_during == "always" else self.env.now
-                cmap = ContactMap(p.contact_map, bore.length_cm, p.robot_length_cm, p.map_weights, start)
-                self.maps[bore.index] = cmap
+                start = 0.0 if self.p.contact_map.decay_during == "always" else self.env.now
+                cmap = self.maps[bore.index] = ContactMap.for_params(self.p, bore.length_cm, start)
             self.map = cmap
 
     def detach_records(self) -> None:
@@ -236,9 +235,7 @@ class Robot:
                 if success is None:  # broke down: this robot is now a faulty body
                     return
                 self.model.end_trip(self, success)
-                step = p.entrance_step if success else -p.entrance_step
-                # rounded so that ten steps of 0.1 land on 0 exactly, not on 1e-16
-                self.p_e = round(min(max(self.p_e + step, 0.0), 1.0), 12)
+                self.p_e = stepped(self.p_e, p.entrance_step if success else -p.entrance_step)
             else:
                 self.set_state(State.RESTING)
                 yield from self.wait(p.rest_s)

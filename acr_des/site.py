@@ -73,6 +73,14 @@ def choose_learned(q: dict[int, float], q0: float, n_tunnels: int, stream: Strea
             return k
 
 
+def stepped(probability: float, step: float) -> float:
+    """Return ``probability + step`` clipped to [0, 1]: how P_e and every q_k move after a trip.
+
+    Rounded so that ten steps of 0.1 land on 0 exactly, not on 1e-16.
+    """
+    return round(min(max(probability + step, 0.0), 1.0), 12)
+
+
 def learn(q: dict[int, float], k: int, q0: float, step: float) -> None:
     """After a trip to tunnel k: q_k +- step like P_e (step > 0 success, < 0 failure)."""
-    q[k] = round(min(max(q.get(k, q0) + step, 0.0), 1.0), 12)
+    q[k] = stepped(q.get(k, q0), step)
