@@ -240,7 +240,7 @@ def make_parser() -> argparse.ArgumentParser:
     sub.add_parser("params", help="list every parameter with unit, range, source and meaning").set_defaults(
         func=cmd_params
     )
-    sw = sub.add_parser("sweep", help=(sweep_cli.configure.__doc__ or "").strip().split("\n")[0] or None)
+    sw = sub.add_parser("sweep", help=sweep_cli.HELP)
     sweep_cli.configure(sw)
     sw.set_defaults(func=sweep_cli.handle)
     an = sub.add_parser("animate", help="run one replicate and write its animated top view (HTML, GIF or MP4)")

@@ -600,6 +600,7 @@ def _sigterm_unwinds() -> Iterator[None]:
         signal.signal(signal.SIGTERM, old)
 
 
+@_sigterm_unwinds()
 def stream(
     plan: Plan,
     executor: Executor | None,
@@ -638,33 +639,30 @@ def stream(
 
     bar = _bar(plan.n_total, len(done), progress)
     flushed_ok = False
-    with _sigterm_unwinds():
-        try:
-            if executor is not None and n_todo:
-                for results in executor.imap_unordered(_run_task, tasks):
-                    for row, rep, summary, error, tabs in results:
-                        rec = _record(plan, row, rep, summary, error)
-                        buffer.append(rec)
-                        if collect:
-                            kept.append(rec)
-                        for name, df in tabs.items():
-                            tbuf[name].append(df.assign(row=row, replicate=rep))
-                    bar.update(len(results))
-                    if len(buffer) >= part_rows or time.monotonic() - last_flush >= part_seconds:
-                        flush()
-            flush()
-            flushed_ok = True
-        except WorkerDied as e:
-            raise SweepError(
-                f"{e}; the replicates that finished are on disk: resume (--resume) runs the rest"
-            ) from None
-        finally:
-            # on Ctrl-C, SIGTERM or a broken pool alike: what finished reaches the disk, so --resume keeps it
-            try:
-                if not flushed_ok:
+    try:
+        if executor is not None and n_todo:
+            for results in executor.imap_unordered(_run_task, tasks):
+                for row, rep, summary, error, tabs in results:
+                    rec = _record(plan, row, rep, summary, error)
+                    buffer.append(rec)
+                    if collect:
+                        kept.append(rec)
+                    for name, df in tabs.items():
+                        tbuf[name].append(df.assign(row=row, replicate=rep))
+                bar.update(len(results))
+                if len(buffer) >= part_rows or time.monotonic() - last_flush >= part_seconds:
                     flush()
-            finally:
-                bar.close()
+        flush()
+        flushed_ok = True
+    except WorkerDied as e:
+        raise SweepError(f"{e}; the replicates that finished are on disk: resume (--resume) runs the rest") from None
+    finally:
+        # on Ctrl-C, SIGTERM or a broken pool alike: what finished reaches the disk, so --resume keeps it
+        try:
+            if not flushed_ok:
+                flush()
+        finally:
+            bar.close()
     return kept
 
 

@@ -19,6 +19,7 @@ from acr_des.help_format import DefaultsHelpFormatter
 if TYPE_CHECKING:
     from acr_des.sweep import Plan
 
+HELP = "run a parameter sweep from a design file (TOML grid or [[rows]], or CSV), streamed to parquet"
 DESCRIPTION = (
     "Run a parameter sweep from a design file (TOML grid, TOML [[rows]] or CSV); "
     "results stream to parquet under --out, one writer per folder."
@@ -26,9 +27,7 @@ DESCRIPTION = (
 
 
 def configure(sp: argparse.ArgumentParser) -> None:
-    # The docstring's first line is the sweep line of `acr-des --help` (cli.make_parser reads it),
-    # lower case without a period like the other subcommands' help.
-    """run a parameter sweep from a design file (TOML grid or [[rows]], or CSV), streamed to parquet"""  # noqa: D400, D403
+    """Add the sweep subcommand's options to ``sp``."""
     sp.description = DESCRIPTION
     sp.formatter_class = DefaultsHelpFormatter
     sp.add_argument("design", help="design file: .toml (scenario, replicates, [base], [grid] or [[rows]]) or .csv")
