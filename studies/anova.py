@@ -109,22 +109,9 @@ def _mean_row(part: str, summ: pd.DataFrame, policy: str) -> dict[str, Any]:
 
 def comparison_rows(part: str, summ: pd.DataFrame, bins: pd.DataFrame, n_boot: int, seed: int) -> list[dict[str, Any]]:
     rows = [_mean_row(part, summ, m) for m in POLICIES]
-    w = stats.welch_ttest(summ, "pellets_at_30min", "policy", "baseline", "acr").iloc[0]
-    rows.append(_row(part, "Welch t, pellets at 30 min (ACR - Baseline)", "both", w["T"], df=_fmt_df(w.dof), p=w.p))
-    rows.append(_row(part, "Cohen's d, pellets at 30 min", "both", w.cohen_d, detail=f"Hedges g {w.hedges_g:.3g}"))
-    b = stats.bootstrap_ratio(summ, "pellets_at_30min", "policy", "acr", "baseline", n_boot=n_boot, seed=seed).iloc[0]
-    rows.append(
-        _row(
-            part,
-            "ratio ACR / Baseline, pellets at 30 min",
-            "both",
-            b.ratio,
-            ci_low=b.ci_low,
-            ci_high=b.ci_high,
-            detail=f"bootstrap {b.ci:.0%} ({b.n_boot} resamples)",
-            paper="nearly 2",
-        )
-    )
+    w, welch, ratio = _acr_against(part, summ, "baseline", "Baseline", n_boot, seed, paper="nearly 2")
+    cohen = _row(part, "Cohen's d, pellets at 30 min", "both", w.cohen_d, detail=f"Hedges g {w.hedges_g:.3g}")
+    rows += [welch, cohen, ratio]
     two = stats.two_way_anova(bins, "pellets", "policy", "bin")
     dfres = int(two.loc[two.source == "Residual", "ddof"].iloc[0])
     for _, r in two[two.source != "Residual"].iterrows():
@@ -151,24 +138,26 @@ def ablation_rows(part: str, summ: pd.DataFrame, n_boot: int, seed: int) -> list
     for ctl in CONTROLS:
         if not (summ.policy == ctl).any():
             continue
-        rows.append(_mean_row(part, summ, ctl))
-        w = stats.welch_ttest(summ, "pellets_at_30min", "policy", ctl, "acr").iloc[0]
-        rows.append(_row(part, f"Welch t, pellets at 30 min (ACR - {ctl})", "both", w["T"], df=_fmt_df(w.dof), p=w.p))
-        b = stats.bootstrap_ratio(summ, "pellets_at_30min", "policy", "acr", ctl, n_boot=n_boot, seed=seed).iloc[0]
-        verdict = "ACR better" if b.ci_low > 1 else "ACR worse" if b.ci_high < 1 else "no detectable difference"
-        rows.append(
-            _row(
-                part,
-                f"ratio ACR / {ctl}, pellets at 30 min",
-                "both",
-                b.ratio,
-                ci_low=b.ci_low,
-                ci_high=b.ci_high,
-                detail=f"bootstrap {b.ci:.0%} ({b.n_boot} resamples): {verdict}",
-                paper="not in the paper",
-            )
-        )
+        _, welch, ratio = _acr_against(part, summ, ctl, ctl, n_boot, seed, paper="not in the paper", verdict=True)
+        rows += [_mean_row(part, summ, ctl), welch, ratio]
     return rows
+
+
+def _acr_against(
+    part: str, summ: pd.DataFrame, ref: str, name: str, n_boot: int, seed: int, *, paper: str, verdict: bool = False
+) -> tuple[pd.Series, dict[str, Any], dict[str, Any]]:
+    """ACR against policy ``ref`` (shown as ``name``) on pellets at 30 min: (the Welch t row of
+    :func:`acr_des.analysis.stats.welch_ttest`, a results row of it, a results row of the bootstrap ratio)."""
+    w = stats.welch_ttest(summ, "pellets_at_30min", "policy", ref, "acr").iloc[0]
+    welch = _row(part, f"Welch t, pellets at 30 min (ACR - {name})", "both", w["T"], df=_fmt_df(w.dof), p=w.p)
+    b = stats.bootstrap_ratio(summ, "pellets_at_30min", "policy", "acr", ref, n_boot=n_boot, seed=seed).iloc[0]
+    detail = f"bootstrap {b.ci:.0%} ({b.n_boot} resamples)"
+    if verdict:
+        better = "ACR better" if b.ci_low > 1 else "ACR worse" if b.ci_high < 1 else "no detectable difference"
+        detail += f": {better}"
+    label = f"ratio ACR / {name}, pellets at 30 min"
+    ratio = _row(part, label, "both", b.ratio, ci_low=b.ci_low, ci_high=b.ci_high, detail=detail, paper=paper)
+    return w, welch, ratio
 
 
 def analyse(
