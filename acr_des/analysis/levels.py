@@ -18,17 +18,14 @@ import pandas as pd
 from scipy import stats
 
 from acr_des.analysis._columns import check_columns
-from acr_des.analysis.paired import fieller_interval
+from acr_des.analysis.paired import _key_dict, fieller_interval, paired_t
 
 
 def _groups(df: pd.DataFrame, by: Sequence[str]) -> list[tuple[dict[str, object], pd.DataFrame]]:
     keys = list(by)
     if not keys:
         return [({}, df)]
-    out = []
-    for gkey, g in df.groupby(keys, sort=True):
-        out.append((dict(zip(keys, gkey if isinstance(gkey, tuple) else (gkey,), strict=True)), g))
-    return out
+    return [(_key_dict(keys, gkey), g) for gkey, g in df.groupby(keys, sort=True)]
 
 
 def welch_against(
@@ -128,14 +125,9 @@ def paired_against(
             both = pd.concat({"ref": ref, "cur": cur}, axis=1).dropna()
             r, c = both.ref.to_numpy(float), both.cur.to_numpy(float)
             n = len(r)
-            d = c - r
+            diff, lo, hi = paired_t(c - r, level)
             lo_r, hi_r = fieller_interval(r, c, level)
-            if n > 1:
-                half = stats.t.ppf((1 + level) / 2, n - 1) * d.std(ddof=1) / math.sqrt(n)
-            else:
-                half = math.nan
             m_r, m_c = float(r.mean()) if n else math.nan, float(c.mean()) if n else math.nan
-            lo, hi = float(d.mean() - half) if n else math.nan, float(d.mean() + half) if n else math.nan
             ratio = m_c / m_r if n and m_r != 0 else math.nan
             rows.append(
                 {
@@ -148,7 +140,7 @@ def paired_against(
                     "ratio_lo": lo_r,
                     "ratio_hi": hi_r,
                     "loss": 1.0 - ratio,
-                    "diff": float(d.mean()) if n else math.nan,
+                    "diff": diff,
                     "diff_lo": lo,
                     "diff_hi": hi,
                     "verdict": "loss" if hi < 0 else "gain" if lo > 0 else "no detectable difference",

@@ -35,6 +35,19 @@ def _key_dict(keys: Sequence[str], gkey: object) -> dict[str, object]:
     return dict(zip(keys, gkey if isinstance(gkey, tuple) else (gkey,), strict=True))
 
 
+def paired_t(d: np.ndarray, level: float = 0.95) -> tuple[float, float, float]:
+    """Return (mean, lo, hi) of paired differences ``d``: the mean and its t interval at ``level``.
+
+    The bounds are NaN with fewer than 2 differences, all three with none.
+    """
+    n = len(d)
+    if n == 0:
+        return math.nan, math.nan, math.nan
+    mean = d.mean()
+    half = stats.t.ppf((1 + level) / 2, n - 1) * d.std(ddof=1) / math.sqrt(n) if n > 1 else math.nan
+    return float(mean), float(mean - half), float(mean + half)
+
+
 def paired_gain(
     df: pd.DataFrame,
     by: Sequence[str],
@@ -66,10 +79,8 @@ def paired_gain(
     for gkey, g in both.groupby(keys, sort=True):
         d = (g.pol - g.ref).to_numpy(float)
         n = len(d)
-        mean, sd = d.mean(), d.std(ddof=1) if n > 1 else math.nan
-        half = stats.t.ppf(0.975, n - 1) * sd / math.sqrt(n) if n > 1 else math.nan
-        p = stats.ttest_1samp(d, 0.0).pvalue if n > 1 and sd > 0 else math.nan
-        lo, hi = mean - half, mean + half
+        mean, lo, hi = paired_t(d)
+        p = stats.ttest_1samp(d, 0.0).pvalue if n > 1 and d.std(ddof=1) > 0 else math.nan
         verdict = "helps" if lo > 0 else "hurts" if hi < 0 else "no detectable difference"
         mref = float(g.ref.mean())
         row = _key_dict(keys, gkey)
