@@ -154,10 +154,12 @@ def parse_policies(text: str, *, with_baseline: bool = True) -> list[str]:
     return list(dict.fromkeys(["baseline", *names])) if with_baseline else names
 
 
-def load_base(args: argparse.Namespace, overrides: Mapping[str, Any] | None = None) -> Params:
-    """The ``--scenario`` with ``overrides`` and ``--duration`` applied; a bad name or value exits 2."""
+def load_base(
+    args: argparse.Namespace, overrides: Mapping[str, Any] | None = None, *, scenario: str | None = None
+) -> Params:
+    """The ``--scenario`` (or ``scenario``) with ``overrides`` and ``--duration``; a bad name or value exits 2."""
     try:
-        base = load_scenario(args.scenario)
+        base = load_scenario(scenario or args.scenario)
     except AcrError as e:
         fail(str(e))
     overrides = dict(overrides or {})

@@ -179,11 +179,6 @@ def expected_cost_s(a: argparse.Namespace) -> dict[str, float]:
     return cost
 
 
-def _base(scenario: str, a: argparse.Namespace, overrides: dict[str, Any] | None = None) -> Params:
-    """A built-in scenario with ``overrides`` and ``--duration`` applied (exit 2 on a bad value)."""
-    return _runs.load_base(argparse.Namespace(scenario=scenario, duration=a.duration), overrides)
-
-
 def _core_s(df: pd.DataFrame) -> float:
     """Summed wall seconds of a part's replicates, as the sweeps recorded them when they ran (a resumed
     study reads them back): its cost in core-seconds, for provenance.json only."""
@@ -199,7 +194,7 @@ def _timing(out: Path, name: str, frame: pd.DataFrame) -> None:
 
 
 def crowding_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]]:
-    base = _base("paper", a)
+    base = _runs.load_base(a, scenario="paper")
     configs: list[tuple[dict[str, Any], dict[str, Any]]] = []
     for n in a.robots_list:
         configs.append(({"n_robots": n, "fault": "faulty robot"}, {"n_robots": n, "faults": list(base.faults)}))
@@ -279,7 +274,7 @@ def _crowding_md(means: pd.DataFrame, onset: pd.DataFrame, a: argparse.Namespace
 
 
 def size_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]]:
-    base = _base("swarm", a)
+    base = _runs.load_base(a, scenario="swarm")
     frames, walls, seeds = [], [], {}
     for n in a.sizes_list:
         reps = size_replicates(n, a.replicates)
@@ -348,7 +343,7 @@ def _size_md(means: pd.DataFrame, a: argparse.Namespace, base: Params, ref: int)
 
 def failures_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]]:
     n = a.failure_robots
-    base = _base("swarm", a, {"n_robots": n, "tunnels": tunnels_for(n)})
+    base = _runs.load_base(a, {"n_robots": n, "tunnels": tunnels_for(n)}, scenario="swarm")
     rows = pd.DataFrame([{"failure_rate_per_h": r, "policy": p} for r in a.rates_list for p in POLICIES])
     labels = pd.DataFrame([{"failure_rate_per_h": r, "config": 0} for r in rows.failure_rate_per_h])
     df, tabs = _runs.run(
@@ -520,7 +515,7 @@ def write_provenance(
     command = _runs.command(argv)
     parts = {p: {**details[p], "command": command} if p in details else old.get(p) for p in PARTS}
     parts = {p: v for p, v in parts.items() if v is not None}
-    base = _base("swarm", a)
+    base = _runs.load_base(a, scenario="swarm")
     seed_rule = (
         "SeedSequence(root_seed, spawn_key=(group, rep)): crowding group = configuration (all policies share it); "
         "size group 0 per sweep runs/size_n<N> (both policies share it); failures group 0 (every rate and policy)"
