@@ -1,0 +1,93 @@
+"""The identity corpus: replicates whose every table and summary must not change under a refactor.
+
+``python tests/golden/corpus.py`` rewrites ``tables.json`` (only on purpose, for a deliberate
+change of the model). Each case stores one sha256 per table column and one per summary key,
+so a failing case names the table and the first column that differs.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from acr_des import Fault, load_scenario, run_replicate
+
+HERE = Path(__file__).parent
+GOLDEN = HERE / "tables.json"
+POLICIES = ("baseline", "acr", "acr_share", "push_always", "push_fixed")
+# the calibrated fault-physics values of the day the corpus was made, written out so a change of
+# default does not change what the corpus runs
+FIXED: dict[str, Any] = {
+    "fault_physics.squeeze_no_gap": 0.2,
+    "fault_physics.nudge_going_to_dig": 0.2,
+    "fault_physics.nudge_going_home": 0.1,
+    "fault_physics.push_success": 0.1,
+    "trajectory_dt_s": 30.0,
+    "record_timeline": True,
+    "map_snapshots_s": [600.0, 1800.0],
+}
+# a site with every kind of fault: placed bodies in two tunnels, a named robot failing, a failure
+# in a stretch, and failures at a rate
+NETWORK: dict[str, Any] = {
+    "tunnels": 6,
+    "n_robots": 18,
+    "duration_s": 900.0,
+    "failure_rate_per_h": 1.0,
+    "map_snapshots_s": [450.0, 900.0],
+    "faults": [
+        Fault(x_cm=150.0, theta_deg=90.0, tunnel=0),
+        Fault(x_cm=80.0, theta_deg=30.0, tunnel=3),
+        Fault(robot=2, at_s=200.0),
+        Fault(at_s=300.0, x_range_cm=(100.0, 200.0), tunnel=1),
+    ],
+}
+
+
+def cases() -> list[tuple[str, str, int]]:
+    """Return every (scenario, policy, seed) of the corpus; scenario ``network*`` is the site above."""
+    out = [(s, pol, seed) for s in ("paper", "no_fault", "midrun_failure") for pol in POLICIES for seed in (0, 7)]
+    out += [("network_all_faults", pol, seed) for pol in POLICIES for seed in (3,)]
+    out += [("network", pol, 5) for pol in ("baseline", "acr")]
+    return out
+
+
+def _digest(text: str) -> str:
+    return hashlib.sha256(text.encode()).hexdigest()[:20]
+
+
+def fingerprint(scenario: str, policy: str, seed: int) -> dict[str, dict[str, str]]:
+    """Return {table: {column: hash}} and {"summary": {key: hash}} of one replicate."""
+    if scenario == "network_all_faults":
+        p = load_scenario("network").with_overrides({**FIXED, **NETWORK, "policy": policy})
+    else:
+        p = load_scenario(scenario).with_overrides({**FIXED, "policy": policy})
+    r = run_replicate(p, seed)
+    out: dict[str, dict[str, str]] = {}
+    for name, df in sorted(r.tables().items()):
+        cols = {"__rows__": str(len(df))}
+        for c in df.columns:
+            cols[str(c)] = _digest(df[c].to_csv(index=False))
+        out[name] = cols
+    summ = {}
+    for k, v in sorted(r.summary.items()):
+        if k == "wall_s":
+            continue
+        summ[k] = _digest("nan" if isinstance(v, float) and math.isnan(v) else repr(v))
+    out["summary"] = summ
+    return out
+
+
+def key(case: tuple[str, str, int]) -> str:
+    """Return the JSON key of a case."""
+    return "/".join(map(str, case))
+
+
+if __name__ == "__main__":
+    data = {key(c): fingerprint(*c) for c in cases()}
+    GOLDEN.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
+    print(f"wrote {len(data)} cases to {GOLDEN}")
+    sys.exit(0)
