@@ -1,8 +1,14 @@
-"""studies/anova.py end to end with a small --trials, its bad-input exits, and sequential = parallel."""
+"""studies/anova.py end to end with a small --replicates, its bad-input exits, and sequential = parallel.
+
+The study runs in this process (its ``main(argv)``); the rerun that must leave every committed file
+byte-identical runs the script as a command, in parallel, and is marked slow.
+"""
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
+import io
 import json
 import subprocess
 import sys
@@ -31,12 +37,37 @@ def _run(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, str(SCRIPT), *args], capture_output=True, text=True, timeout=120, cwd=ROOT)
 
 
+def _main(mod, argv: list[str]) -> tuple[int, str, str]:
+    """``mod.main(argv)`` in this process, as ``python studies/anova.py ARGV`` would run it: (code, stdout, stderr).
+
+    ``sys.argv`` is the script and ``argv`` (the study names itself and records its command from it);
+    the code comes from ``main``'s return or a ``SystemExit``.
+    """
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(sys, "argv", [str(SCRIPT), *argv])
+        out, err = io.StringIO(), io.StringIO()
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                code = mod.main(argv)
+            except SystemExit as e:
+                code = e.code
+    return code, out.getvalue(), err.getvalue()
+
+
 @pytest.fixture(scope="module")
-def study(tmp_path_factory: pytest.TempPathFactory) -> Path:
+def anova():
+    return _load_module()
+
+
+STUDY_ARGS = ["--replicates", "6", "--draws", "40", "--boot", "200", "--quiet"]
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory: pytest.TempPathFactory, anova) -> Path:
     out = tmp_path_factory.mktemp("anova")
-    proc = _run("--replicates", "6", "--draws", "40", "--boot", "200", "--workers", "2", "--quiet", "--out", str(out))
-    assert proc.returncode == 0, proc.stderr
-    assert "1. paper design" in proc.stdout and "F = 0.74, P = 0.49" in proc.stdout
+    code, stdout, stderr = _main(anova, [*STUDY_ARGS, "--workers", "1", "--out", str(out)])
+    assert code == 0, stderr
+    assert "1. paper design" in stdout and "F = 0.74, P = 0.49" in stdout
     return out
 
 
@@ -77,9 +108,11 @@ def test_trials_rerun_alone_from_their_seed(study: Path) -> None:
     )
 
 
+@pytest.mark.slow
 def test_rerun_leaves_committed_files_byte_identical(study: Path) -> None:
+    """The script as a command, on two workers, rewrites what the in-process sequential run wrote, byte for byte."""
     before = _committed(study)
-    proc = _run("--replicates", "6", "--draws", "40", "--boot", "200", "--workers", "1", "--quiet", "--out", str(study))
+    proc = _run(*STUDY_ARGS, "--workers", "2", "--out", str(study))
     assert proc.returncode == 0, proc.stderr
     after = _committed(study)
     assert sorted(after) == sorted(before)
@@ -138,15 +171,15 @@ def test_results_table_is_consistent_with_trials(study: Path) -> None:
         (["--scenario", "nope"], "nope"),
     ],
 )
-def test_bad_input_is_one_line_and_exit_2(args: list[str], word: str, tmp_path: Path) -> None:
-    proc = _run(*args, "--out", str(tmp_path / "x"))
-    assert proc.returncode == 2
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and word in lines[0], proc.stderr
+def test_bad_input_is_one_line_and_exit_2(args: list[str], word: str, tmp_path: Path, anova) -> None:
+    code, _, err = _main(anova, [*args, "--out", str(tmp_path / "x")])
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and word in lines[0], err
 
 
-def test_sequential_equals_parallel(tmp_path: Path) -> None:
-    mod = _load_module()
+def test_sequential_equals_parallel(tmp_path: Path, anova) -> None:
+    mod = anova
     base = load_scenario("paper")
     runs = []
     for workers in ("1", "2"):

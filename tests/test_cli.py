@@ -86,11 +86,14 @@ def test_bad_scenario_files(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
 
 
 def run_cli(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "acr_des.cli", *args], capture_output=True, text=True, timeout=60)
+    """The installed ``acr-des`` command (the script beside this Python), else ``python -m acr_des.cli``."""
+    script = Path(sys.executable).with_name("acr-des")
+    cmd = [str(script)] if script.is_file() else [sys.executable, "-m", "acr_des.cli"]
+    return subprocess.run([*cmd, *args], capture_output=True, text=True, timeout=60)
 
 
 def test_real_process_exit_code_and_stderr() -> None:
-    """One bad input through the real entry point: exit 2, one stderr line, no traceback."""
+    """One bad input through the real entry point (a true subprocess): exit 2, one stderr line, no traceback."""
     r = run_cli("run", "--set", "reversal_probability=1.5")
     assert r.returncode == 2 and r.stdout == ""
     assert len(r.stderr.strip().splitlines()) == 1 and "reversal_probability" in r.stderr
@@ -159,10 +162,12 @@ def test_scenario_from_toml_path(tmp_path: Path, capsys: pytest.CaptureFixture[s
     assert got["n_faults"] == 0 and got["trips"] >= 2
 
 
-def test_argparse_errors_are_one_line_too() -> None:
-    r = run_cli("run", "--seed", "abc")
-    assert r.returncode == 2
-    assert len(r.stderr.strip().splitlines()) == 1, r.stderr
+def test_argparse_errors_are_one_line_too(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as e:
+        main(["run", "--seed", "abc"])
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "--seed" in err, err
 
 
 def test_run_out_refuses_a_file_or_a_used_folder_and_writes_whole_folders(tmp_path: Path, capsys) -> None:

@@ -3,9 +3,9 @@ and their bad-input handling."""
 
 from __future__ import annotations
 
+import importlib
 import json
 import math
-import subprocess
 import sys
 from pathlib import Path
 
@@ -283,6 +283,25 @@ def test_a_study_run_twice_writes_the_same_bytes(tmp_path):
     assert _committed_files(out) == first
 
 
+def _study_main(script: str, argv: list[str], monkeypatch, capsys) -> tuple[int, str, str]:
+    """Run ``studies/<script>``'s ``main(argv)`` in this process as if from the command line.
+
+    ``sys.argv[0]`` is the script (the studies name themselves from it in --help and errors) and
+    the help text is 80 columns wide, as in a terminal-less subprocess. Returns (exit code, stdout,
+    stderr), the code from a ``SystemExit`` (argparse, one-line errors) or from ``main``'s return.
+    """
+    module = importlib.import_module(Path(script).stem)  # studies/ is on sys.path
+    monkeypatch.setattr(sys, "argv", [str(STUDIES / script), *argv])
+    monkeypatch.setenv("COLUMNS", "80")
+    capsys.readouterr()
+    try:
+        code = module.main(argv)
+    except SystemExit as e:
+        code = e.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
 @pytest.mark.parametrize(
     "script,args,needle",
     [
@@ -301,33 +320,27 @@ def test_a_study_run_twice_writes_the_same_bytes(tmp_path):
         ("anova.py", ["--scheduler", "nope"], "--scheduler"),
     ],
 )
-def test_bad_input_is_one_line_and_exit_2(tmp_path, script, args, needle):
-    proc = subprocess.run(
-        [sys.executable, str(STUDIES / script), *args, "--out", str(tmp_path / "x"), "--quiet"],
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
-    assert proc.returncode == 2, proc.stderr
-    assert proc.stderr.strip().count("\n") == 0 and needle in proc.stderr, proc.stderr
-    assert proc.stderr.startswith(f"{Path(script).stem}: error: ")
+def test_bad_input_is_one_line_and_exit_2(tmp_path, script, args, needle, monkeypatch, capsys):
+    code, _, err = _study_main(script, [*args, "--out", str(tmp_path / "x"), "--quiet"], monkeypatch, capsys)
+    assert code == 2, err
+    assert err.strip().count("\n") == 0 and needle in err, err
+    assert err.startswith(f"{Path(script).stem}: error: ")
 
 
 @pytest.mark.parametrize("script", ["anova.py", "scaling.py", "fault_position.py", "recovery.py", "sensing.py",
                                     "crowding.py"])  # fmt: skip
-def test_out_as_a_file_is_one_line_and_exit_2(tmp_path, script):
+def test_out_as_a_file_is_one_line_and_exit_2(tmp_path, script, monkeypatch, capsys):
     f = tmp_path / "file"
     f.write_text("x")
-    proc = subprocess.run([sys.executable, str(STUDIES / script), "--out", str(f), "--quiet"], capture_output=True,
-                          text=True, timeout=60)  # fmt: skip
-    assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "is a file" in proc.stderr, proc.stderr
+    code, _, err = _study_main(script, ["--out", str(f), "--quiet"], monkeypatch, capsys)
+    assert code == 2 and err.count("\n") == 1 and "is a file" in err, err
 
 
 @pytest.mark.parametrize("script", ["anova.py", "scaling.py", "fault_position.py", "recovery.py", "sensing.py",
                                     "crowding.py"])  # fmt: skip
-def test_one_vocabulary_with_defaults_in_help(script):
-    text = subprocess.run([sys.executable, str(STUDIES / script), "--help"], capture_output=True, text=True,
-                          timeout=60).stdout  # fmt: skip
+def test_one_vocabulary_with_defaults_in_help(script, monkeypatch, capsys):
+    code, text, _ = _study_main(script, ["--help"], monkeypatch, capsys)
+    assert code == 0
     for option in ("--replicates", "--seed", "--out", "--workers", "--quiet", "--resume", "--scheduler"):
         assert option in text, (script, option)
     for old in ("--reps", "--trials", "--no-progress", "--fresh"):

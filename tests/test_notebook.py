@@ -1,10 +1,12 @@
-"""notebooks/explore.ipynb executes top to bottom (nbclient) and is stored without outputs."""
+"""notebooks/explore.ipynb executes top to bottom (nbclient; slow: a kernel and a trial of each policy) and is
+stored without outputs."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import nbformat
+import pytest
 from nbclient import NotebookClient
 
 NOTEBOOK = Path(__file__).resolve().parent.parent / "notebooks" / "explore.ipynb"
@@ -17,6 +19,7 @@ def test_notebook_is_stored_without_outputs() -> None:
             assert cell.outputs == [] and cell.execution_count is None
 
 
+@pytest.mark.slow
 def test_notebook_executes(tmp_path: Path) -> None:
     nb = nbformat.read(NOTEBOOK, as_version=4)
     client = NotebookClient(nb, timeout=120, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}})

@@ -216,7 +216,7 @@ def test_resume_refills_lost_parts_and_refuses_another_design(base, reference, t
 def test_sweep_killed_with_sigkill_then_resumed_has_every_replicate_once(tmp_path):
     design = tmp_path / "d.toml"
     design.write_text(
-        'scenario = "paper"\nreplicates = 150\nroot_seed = 5\n[base]\nduration_s = 900.0\n'
+        'scenario = "paper"\nreplicates = 150\nroot_seed = 5\n[base]\nduration_s = 300.0\n'
         '[grid]\npolicy = ["baseline", "acr"]\n'
     )
     out = tmp_path / "o"

@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import importlib.util
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import matplotlib
@@ -245,8 +243,10 @@ def test_bad_input_is_one_line_and_exit_2(run, tmp_path, capsys):
             study.main([*args, "--out", str(tmp_path), "--quiet"])
         err = capsys.readouterr().err
         assert e.value.code == 2 and err.count("\n") == 1 and ": error: " in err, (args, err)
-    r = subprocess.run([sys.executable, str(SCRIPT), "--max-n", "1"], capture_output=True, text=True)
-    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--max-n" in r.stderr, r.stderr
+    with pytest.raises(SystemExit) as e:
+        study.main(["--max-n", "1", "--out", str(tmp_path), "--quiet"])
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and err.count("\n") == 1 and "--max-n" in err, err
 
 
 def test_plots_are_labelled_and_check_columns(run):

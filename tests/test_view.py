@@ -218,6 +218,7 @@ def _chromium_run(binary: str, tmp_path: Path, *args: str) -> subprocess.Complet
     return subprocess.run([binary, *flags, *args], capture_output=True, text=True, timeout=120)
 
 
+@pytest.mark.slow
 def test_html_plays_in_headless_chromium(tmp_path: Path) -> None:
     binary = _chromium()
     if binary is None:
