@@ -1,6 +1,7 @@
 """The summary's keys are its documentation's: ``experiment.SUMMARY_DOC`` documents every key of
 ``run_replicate(...).summary`` and nothing else, whatever the run (one tunnel or a site, a fault or
-none, failures mid-run, a run shorter than the 10 and 30 minute marks)."""
+none, failures mid-run, a run shorter than the 10 and 30 minute marks); and every table's columns
+are the ones ``records.DOCS`` documents."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ import pytest
 
 from acr_des import Fault, load_scenario, run_replicate
 from acr_des.experiment import SUMMARY_DOC
+from acr_des.records import COLUMNS, DOCS
 
 RUNS = {
     "paper acr": ("paper", {"policy": "acr", "duration_s": 300.0}),
@@ -68,3 +70,15 @@ def test_the_runs_reach_the_keys_that_need_them(summaries: dict[str, dict]) -> N
     assert not math.isnan(got["every fault kind"]["first_failure_s"])
     assert got["no fault baseline"]["n_faults"] == 0
     assert got["a site with failures at a rate"]["tunnels_with_pellets"] > 1
+
+
+def test_every_table_has_its_documented_columns() -> None:
+    """The README points to records.DOCS for the tables: each table of a run that records all of them."""
+    p = load_scenario("paper").with_overrides(
+        {"duration_s": 200.0, "trajectory_dt_s": 10.0, "map_snapshots_s": [100.0], "record_timeline": True}
+    )
+    tables = run_replicate(p, seed=3).tables()
+    assert set(tables) == set(COLUMNS), "a table without documented columns, or one the run does not give"
+    for name, df in tables.items():
+        assert list(df.columns) == list(COLUMNS[name]), name
+        assert all(DOCS[name][c].strip() for c in df.columns), name
