@@ -19,7 +19,8 @@ from acr_des import __version__, jsonio, provenance, sweep_cli
 from acr_des.design import parse_sets, parse_value, resolve_scenario  # noqa: F401  (parse_* used by callers)
 from acr_des.errors import AcrError, CliError, Terminated
 from acr_des.help_format import DefaultsHelpFormatter
-from acr_des.params import POLICY_NAMES, Params, describe_fields, scenario_description, scenario_names
+from acr_des.params import Params, describe_fields, scenario_description, scenario_names
+from acr_des.policies import REGISTRY as POLICIES
 
 
 def build_params(scenario: str, policy: str | None, sets: Sequence[str]) -> Params:
@@ -173,11 +174,9 @@ def cmd_params(a: argparse.Namespace) -> int:
 
 
 def _configure_animate(sp: argparse.ArgumentParser) -> None:
-    from acr_des.params import POLICY_NAMES
-
     sp.description = "Run one replicate and write its animated top view (self-contained HTML, GIF or MP4)."
     sp.add_argument("--scenario", default="paper", help="built-in name or a TOML path (default: %(default)s)")
-    sp.add_argument("--policy", default=None, help=f"{' | '.join(POLICY_NAMES)} (default: the scenario's)")
+    sp.add_argument("--policy", default=None, help=f"{' | '.join(POLICIES)} (default: the scenario's)")
     sp.add_argument("--seed", type=int, default=0, help="replicate seed, an integer >= 0 (default: %(default)s)")
     sp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter (repeatable)")
     sp.add_argument("--out", default="trial.html", help=".html (plays offline), .gif or .mp4 (default: %(default)s)")
@@ -226,7 +225,7 @@ def make_parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run one replicate and print its summary", formatter_class=DefaultsHelpFormatter)
     run.add_argument("--scenario", default="paper", help="built-in name (see `acr-des scenarios`) or a TOML path")
-    run.add_argument("--policy", default=None, help=" | ".join(POLICY_NAMES) + " (default: the scenario's)")
+    run.add_argument("--policy", default=None, help=" | ".join(POLICIES) + " (default: the scenario's)")
     run.add_argument("--seed", type=int, default=0, help="replicate seed (integer >= 0)")
     run.add_argument(
         "--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter (repeatable)"

@@ -20,8 +20,8 @@ import numpy as np
 
 from acr_des.errors import ParamError  # noqa: F401  (re-exported: acr_des.params.ParamError)
 from acr_des.limits import check_limits
+from acr_des.policies import REGISTRY, PolicyConfig, policy_class
 
-POLICY_NAMES = ("baseline", "acr", "acr_share", "push_always", "push_fixed")
 CONTACT_TRIGGERS = ("robot_sensed", "any")
 DECAY_DURING = ("trips", "always")
 TUNNEL_CHOICES = ("uniform", "learned")  # acr_des/site.py documents them
@@ -294,7 +294,7 @@ def one_contact_r_c(w_robot: float, weight: float = 1.0) -> float:
     The contact adds w_r W to c_r and (1 - w_r) W to c_w of one bin; every other bin of the
     window is 0, so R_c = e^{w_r W} / (e^{w_r W} + e^{(1 - w_r) W}) = 1 / (1 + e^{-(2 w_r - 1) W}).
     With the default weights (w_r = 1 - 0.1) this is 0.68997..., the default
-    ``fixed_push_probability``; tests/test_contact_map_paper.py checks it against the map.
+    ``policy.probability`` of ``push_fixed``; tests/test_contact_map_paper.py checks it against the map.
     """
     return 1.0 / (1.0 + math.exp(-(2.0 * w_robot - 1.0) * weight))
 
@@ -350,9 +350,6 @@ class FaultPhysicsParams:
     )
 
 
-_FIXED_PUSH_DEFAULT = one_contact_r_c(1.0 - SensingParams().misread_probability, ContactMapParams().weight)
-
-
 # the nested parameter groups, one table: Params' fields of these names hold these types and
 # are addressed with dotted names ("contact_map.decay") in overrides, TOML and describe_fields()
 GROUPS: dict[str, type] = {
@@ -372,7 +369,10 @@ class Params:
     studies/calibrate.py, docs/calibration.md) or ``judgement`` (our estimate or choice).
     """
 
-    policy: str = _choice("acr", POLICY_NAMES, "controller: " + " | ".join(POLICY_NAMES), source="paper")
+    policy: str = _choice("acr", tuple(REGISTRY), "controller: " + " | ".join(REGISTRY), source="paper")
+    # the chosen policy's own parameters: the [policy] table's other keys, policy.<name> in
+    # overrides (acr_des.policies: each policy's Config); Params(policy={"name": ..., ...}) works too
+    policy_config: PolicyConfig = _opaque("the chosen policy's parameters", source="judgement", default=None)
     n_robots: int = _p(
         3, "", 1, 100_000, "active robots at the start (faults present at t = 0 come on top)", source="paper"
     )
@@ -467,17 +467,6 @@ class Params:
         "contacts that can trigger reversal and pushing: robot_sensed (sensed as robot-robot) | any (Algorithm 2)",
         source="judgement",
     )
-    fixed_push_probability: float = _p(
-        _FIXED_PUSH_DEFAULT,
-        "",
-        0.0,
-        1.0,
-        "push_fixed: push probability (default: R_c after one robot contact on an empty map)",
-        source="judgement",
-    )
-    share_weight: float = _p(
-        0.5, "", 0.0, 1.0, "acr_share: weight of the other robot's map in the blend", source="judgement"
-    )
     faults: tuple[Fault, ...] = _opaque(
         "faulty robots (see Fault; the paper scenario: one, perpendicular at mid-tunnel)",
         source="judgement",
@@ -543,8 +532,7 @@ class Params:
                 object.__setattr__(self, name, kind(**group))
             elif not isinstance(group, kind):
                 raise ParamError(f"{name} must be a table of parameters, got {group!r}")
-        if self.policy not in POLICY_NAMES:
-            raise ParamError(f"policy = {self.policy!r} is unknown: allowed {', '.join(POLICY_NAMES)}")
+        _resolve_policy(self)
         if not isinstance(self.faults, (list, tuple)):
             raise ParamError(f"faults = {self.faults!r} must be a list of faulty robots (Fault or tables)")
         faults = tuple(_to_fault(f) for f in self.faults)
@@ -618,6 +606,7 @@ class Params:
     def to_dict(self) -> dict[str, Any]:
         """Nested plain dict (faults as a list of dicts), the form of a scenario TOML file."""
         d = dataclasses.asdict(self)
+        d["policy"] = {"name": self.policy, **d.pop("policy_config")}  # the [policy] table
         d["faults"] = [f.to_dict() for f in self.faults]
         d["map_snapshots_s"] = list(self.map_snapshots_s)
         if not isinstance(self.tunnels, int):
@@ -628,7 +617,10 @@ class Params:
         """Dotted names to values; faults as a compact string. Used for result columns."""
         out: dict[str, Any] = {}
         for k, v in self.to_dict().items():
-            if isinstance(v, dict):
+            if k == "policy":  # the name as "policy", its parameters as "policy.<name>"
+                out[k] = v["name"]
+                out.update({f"policy.{kk}": vv for kk, vv in v.items() if kk != "name"})
+            elif isinstance(v, dict):
                 out.update({f"{k}.{kk}": vv for kk, vv in v.items()})
             elif k == "faults":
                 out[k] = ";".join(",".join(f"{a}={b}" for a, b in f.items()) for f in v)
@@ -644,6 +636,7 @@ class Params:
     def from_dict(cls, d: Mapping[str, Any]) -> Params:
         """Build from a nested dict as written by :meth:`to_dict` or read from TOML."""
         d = dict(d)
+        _move_legacy_policy_keys(d)
         _reject_unknown(d, {f.name for f in fields(cls)}, "")
         for name, kind in GROUPS.items():
             if name in d:
@@ -666,8 +659,13 @@ class Params:
     def with_overrides(self, overrides: Mapping[str, Any]) -> Params:
         """Return a new Params with ``overrides`` (dotted names for nested groups) applied and validated."""
         d = self.to_dict()
-        for key, value in overrides.items():
+        # a policy's name before its parameters: {"policy.probability": x, "policy": "push_fixed"} works
+        for key, value in sorted(overrides.items(), key=lambda kv: kv[0] not in ("policy", "policy.name")):
             head, _, tail = key.partition(".")
+            if head == "policy":
+                _override_policy(d, tail, value)
+                continue
+            _reject_legacy_policy_key(head)
             if tail:
                 if head not in d or not isinstance(d[head], dict):
                     _reject_unknown({key: 0}, set(self.flat()), "")
@@ -698,6 +696,88 @@ def _check_tunnels(v: Any) -> int | tuple[float, ...]:
     if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= MAX_TUNNELS:
         raise ParamError(f"tunnels = {v!r} must be a count in [1, {MAX_TUNNELS}] or a list of lengths > 0 cm")
     return v
+
+
+def _resolve_policy(p: Params) -> None:
+    """Split ``p.policy`` given as a table into its name and parameters; check both (in place, at construction)."""
+    name, config = p.policy, p.policy_config
+    if isinstance(name, Mapping):  # {"name": "push_fixed", "probability": 0.3}, the [policy] table
+        table = dict(name)
+        if "name" not in table:
+            raise ParamError(f"policy: the [policy] table needs a name: one of {', '.join(REGISTRY)}")
+        if config is not None:
+            raise ParamError("policy: give a policy's parameters in its [policy] table or as policy_config, not both")
+        name, config = table.pop("name"), table
+    try:
+        cls = policy_class(name)
+    except KeyError as e:
+        raise ParamError(e.args[0]) from None
+    if config is None:
+        config = cls.Config()
+    elif isinstance(config, Mapping):
+        known = {f.name for f in fields(cls.Config)}
+        for key in config:
+            owners = [n for n, c in REGISTRY.items() if key in {f.name for f in fields(c.Config)}]
+            if key not in known and owners:
+                takes = ", ".join(f"policy.{k}" for k in sorted(known)) or "none"
+                raise ParamError(
+                    f"policy.{key} is a parameter of {', '.join(owners)}, not of policy {name} (which takes {takes})"
+                )
+        _reject_unknown(config, known, "policy.")
+        config = cls.Config(**config)
+    elif type(config) is not cls.Config:
+        raise ParamError(f"policy_config = {config!r} is not the parameters of policy {name} ({cls.Config.__name__})")
+    object.__setattr__(p, "policy", name)
+    object.__setattr__(p, "policy_config", config)
+    _check_fields(config, prefix="policy.")
+
+
+def _override_policy(d: dict[str, Any], tail: str, value: Any) -> None:
+    """Apply one override of the policy (``policy``, ``policy.name`` or ``policy.<parameter>``) to ``d``."""
+    table = d["policy"]
+    if tail in ("", "name") and not isinstance(value, Mapping):
+        if value != table["name"]:  # another policy: its own parameters, at their defaults
+            d["policy"] = {"name": value}
+    elif tail == "" and isinstance(value, Mapping):
+        d["policy"] = dict(value) if value.get("name", table["name"]) != table["name"] else {**table, **value}
+    elif tail:
+        table[tail] = value  # Params checks the name against the chosen policy's parameters
+    else:
+        raise ParamError(f"policy = {value!r} must be a policy name or a [policy] table")
+
+
+def _legacy_policy_keys() -> dict[str, tuple[str, str]]:
+    """Old flat keys of a policy's parameters -> (policy, its parameter now), from the registry."""
+    return {old: (cls.name, new) for cls in REGISTRY.values() for old, new in cls.legacy_keys.items()}
+
+
+def _reject_legacy_policy_key(key: str) -> None:
+    """Raise a one-line ParamError saying where an old flat policy parameter went."""
+    moved = _legacy_policy_keys().get(key)
+    if moved:
+        pol, new = moved
+        raise ParamError(
+            f"{key} is now policy.{new}, a parameter of policy {pol} in its [policy] table "
+            f"(set policy.{new}, e.g. --set policy.{new}=...)"
+        )
+
+
+def _move_legacy_policy_keys(d: dict[str, Any]) -> None:
+    """Read a scenario or sweep folder written before the [policy] table, in place.
+
+    An old flat key (``fixed_push_probability``, ``share_weight``) becomes the parameter of
+    its policy when that policy is chosen and is dropped otherwise (it had no effect then).
+    """
+    for old, (pol, new) in _legacy_policy_keys().items():
+        if old not in d:
+            continue
+        value = d.pop(old)
+        chosen = d.get("policy", Params.__dataclass_fields__["policy"].default)
+        name = chosen.get("name") if isinstance(chosen, Mapping) else chosen
+        if name == pol:
+            table = dict(chosen) if isinstance(chosen, Mapping) else {"name": name}
+            table.setdefault(new, value)
+            d["policy"] = table
 
 
 def _to_fault(f: Any) -> Fault:
@@ -759,6 +839,10 @@ def describe_fields() -> list[tuple[str, Any, str, str, str, str]]:
 
     def walk(cls: type, prefix: str) -> None:
         for f in fields(cls):
+            if f.name == "policy_config":  # every policy's parameters, named policy.<parameter>
+                for pol in REGISTRY.values():
+                    walk(pol.Config, "policy.")
+                continue
             if f.name in GROUPS:
                 walk(GROUPS[f.name], f.name + ".")
                 continue

@@ -22,8 +22,9 @@ States and the paper's algorithms (Algorithm 1 = the trip loops, Algorithm 2 = t
 
 Every contact, in every state but resting, is one pass of Algorithm 2: **sense** (type
 misread, position noise), **map** (``ContactMap.update``), **respond** (``Policy.respond``:
-reversal, push or the default maneuver), **physics** (the robot carries the response out;
-the model moves faulty bodies), **record** (one contacts row). A contact between two active
+reversal, push or the default maneuver, from the robot's policy ``memory``; then
+``Policy.observe`` lets the policy learn from it), **physics** (the robot carries the response
+out; the model moves faulty bodies), **record** (one contacts row). A contact between two active
 robots is sensed by both, each with its own draws, map and response; a wall or a faulty body
 only by the active robot.
 
@@ -115,6 +116,7 @@ class Robot:
         "lo",
         "map",
         "maps",
+        "memory",
         "model",
         "n_contacts",
         "p",
@@ -151,6 +153,7 @@ class Robot:
         self.map = ContactMap.for_params(p) if model.policy.uses_map and model.n_tunnels == 1 else None
         self.maps: dict[int, ContactMap] = {0: self.map} if self.map is not None else {}
         self.q: dict[int, float] = {}  # learned tunnel choice: entrance probability per visited tunnel
+        self.memory = model.policy.new_memory()  # what the policy keeps for this robot (None: nothing)
         self.hazard = model.rng.contacts.exponential(1.0)
         self.fail_at = math.inf  # earliest time a failure could strike this robot (set by the model)
         self.sched_fail_at = math.inf  # earliest pending scheduled failure that could apply to it
@@ -468,7 +471,9 @@ class Robot:
         if self.map is not None:
             r_c = self.map.update(now, est_x, sensed_robot)
         sensed = Sensed.ROBOT if sensed_robot else Sensed.WALL
-        response = m.policy.respond(self.state, sensed, r_c, m.rng.decisions.uniform())
+        policy = m.policy
+        response = policy.respond(self.memory, now, self.state, sensed, r_c, m.rng.decisions.uniform())
+        policy.observe(self.memory, now, sensed, response)
         self.n_contacts += 1
         bore = self.bore
         bore.contacts += 1
@@ -491,7 +496,7 @@ class Robot:
             other = m.robots[code]
             other.hit(self, x_true)
             if m.policy.shares_maps and self.map is not None and other.map is not None:
-                share_maps(self.map, other.map, start, self.p.share_weight)
+                share_maps(self.map, other.map, start, m.policy.blend_weight)
         elif true_type == FAULT and response is not ACTIVE:
             m.passive_nudge(self, code)
         yield from self.carry_out(response, true_type != WALL)

@@ -8,35 +8,45 @@ import pytest
 from conftest import quiet_params
 
 from acr_des import Params, run_replicate
-from acr_des.policies import ACR, Baseline, PushAlways, PushFixed, Response, Sensed, make_policy
+from acr_des.policies import REGISTRY, Policy, Response, Sensed, make_policy
+from acr_des.policies.acr import ACR
+from acr_des.policies.baseline import Baseline
+from acr_des.policies.push_always import PushAlways
+from acr_des.policies.push_fixed import PushFixed, PushFixedConfig
 from acr_des.states import State
 
 P, R, A = Response.PASSIVE, Response.REVERSAL, Response.ACTIVE
 ROBOT, WALL = Sensed.ROBOT, Sensed.WALL
-NAMES = ("baseline", "acr", "acr_share", "push_always", "push_fixed")
+NAMES = tuple(REGISTRY)
+PAPER_PR = Params().reversal_probability
+
+
+def _pol(cls: type[Policy], **config: float) -> Policy:
+    return cls(cls.Config(**config), PAPER_PR)
 
 
 @pytest.mark.parametrize(
     ("policy", "r_c", "u", "home_robot"),
     [
-        (Baseline(), 0.9, 0.1, P),
-        (ACR(), 0.9, 0.1, A),
-        (ACR(), 0.9, 0.95, P),
-        (ACR(), math.nan, 0.0, P),  # NaN never exceeds a draw
-        (PushAlways(), math.nan, 0.999, A),
-        (PushFixed(probability=0.69), math.nan, 0.68, A),
-        (PushFixed(probability=0.69), math.nan, 0.70, P),
+        (_pol(Baseline), 0.9, 0.1, P),
+        (_pol(ACR), 0.9, 0.1, A),
+        (_pol(ACR), 0.9, 0.95, P),
+        (_pol(ACR), math.nan, 0.0, P),  # NaN never exceeds a draw
+        (_pol(PushAlways), math.nan, 0.999, A),
+        (_pol(PushFixed, probability=0.69), math.nan, 0.68, A),
+        (_pol(PushFixed, probability=0.69), math.nan, 0.70, P),
     ],
 )
 def test_respond_table(policy, r_c: float, u: float, home_robot: Response) -> None:  # type: ignore[no-untyped-def]
     """Going home: push or not by policy; every other state answers as every policy does."""
-    assert policy.respond(State.GOING_HOME, ROBOT, r_c, u) == home_robot
-    assert policy.respond(State.GOING_HOME, WALL, r_c, u) == P  # trigger: robot-sensed contacts only
+    mem = policy.new_memory()
+    assert policy.respond(mem, 0.0, State.GOING_HOME, ROBOT, r_c, u) == home_robot
+    assert policy.respond(mem, 0.0, State.GOING_HOME, WALL, r_c, u) == P  # trigger: robot-sensed contacts only
     for state in (State.DIGGING, State.TURNING, State.PUSHING):
-        assert policy.respond(state, ROBOT, r_c, u) == P
+        assert policy.respond(mem, 0.0, state, ROBOT, r_c, u) == P
     rev = R if u < policy.reversal_probability else P
-    assert policy.respond(State.GOING_TO_DIG, ROBOT, r_c, u) == rev
-    assert policy.respond(State.GOING_TO_DIG, WALL, r_c, u) == P
+    assert policy.respond(mem, 0.0, State.GOING_TO_DIG, ROBOT, r_c, u) == rev
+    assert policy.respond(mem, 0.0, State.GOING_TO_DIG, WALL, r_c, u) == P
 
 
 def test_trigger_any_lets_wall_contacts_reverse_and_push() -> None:
@@ -45,14 +55,24 @@ def test_trigger_any_lets_wall_contacts_reverse_and_push() -> None:
         base = make_policy(Params(policy=name))
         for state in (State.GOING_TO_DIG, State.GOING_HOME):
             for u in (0.01, 0.5, 0.99):
-                assert pol.respond(state, WALL, 1.0, u) == base.respond(state, ROBOT, 1.0, u)
+                want = base.respond(base.new_memory(), 0.0, state, ROBOT, 1.0, u)
+                assert pol.respond(pol.new_memory(), 0.0, state, WALL, 1.0, u) == want
 
 
 def test_make_policy_reads_its_parameters() -> None:
-    p = Params(policy="push_fixed", fixed_push_probability=0.25, reversal_probability=0.5)
+    p = Params(policy={"name": "push_fixed", "probability": 0.25}, reversal_probability=0.5)
     pol = make_policy(p)
-    assert isinstance(pol, PushFixed) and pol.probability == 0.25 and pol.reversal_probability == 0.5
-    assert [make_policy(Params(policy=n)).uses_map for n in NAMES] == [False, True, True, False, False]
+    assert isinstance(pol, PushFixed) and pol.config == PushFixedConfig(0.25) and pol.reversal_probability == 0.5
+    uses_map = {n: make_policy(Params(policy=n)).uses_map for n in NAMES}
+    assert {n for n, used in uses_map.items() if used} == {"acr", "acr_share"}
+
+
+def test_registry_is_the_classes() -> None:
+    """Every policy class with a name is registered once, under its name; the base is not."""
+    assert all(REGISTRY[n].name == n for n in NAMES) and "policy" not in REGISTRY
+    assert {"baseline", "acr", "acr_share", "push_always", "push_fixed"} <= set(NAMES)
+    with pytest.raises(TypeError, match="defined twice"):
+        type("Again", (Baseline,), {"name": "baseline"})
 
 
 def test_same_seed_same_environment_when_no_contact_triggers() -> None:

@@ -68,9 +68,12 @@ def test_fixed_push_probability_is_r_c_after_one_robot_contact() -> None:
     w_r, _ = p.map_weights
     paper = math.exp(w_r * 1.0) / (math.exp(w_r * 1.0) + math.exp((1 - w_r) * 1.0))  # Algorithm 2, one bin
     assert r_c == pytest.approx(paper, rel=1e-12)
-    assert p.fixed_push_probability == pytest.approx(r_c, rel=1e-12)
+    fixed = Params(policy="push_fixed").policy_config.probability  # type: ignore[attr-defined]
+    assert fixed == pytest.approx(r_c, rel=1e-12)
     assert one_contact_r_c(0.9) == pytest.approx(r_c, rel=1e-12)
-    assert round(p.fixed_push_probability, 2) == 0.69
+    # push_fixed writes the number out (policies import no parameters): equal to the last bit
+    assert fixed == one_contact_r_c(1.0 - p.sensing.misread_probability, p.contact_map.weight)
+    assert round(fixed, 2) == 0.69
 
 
 # --- decay only during trips ---------------------------------------------------------------------

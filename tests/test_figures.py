@@ -21,8 +21,9 @@ from matplotlib.transforms import Bbox  # noqa: E402
 
 from acr_des import plots  # noqa: E402
 from acr_des.plots.palette import POLICY_COLORS, policy_color  # noqa: E402
+from acr_des.policies import REGISTRY  # noqa: E402
 
-POLICIES = ["baseline", "acr", "acr_share", "push_always", "push_fixed"]
+POLICIES = list(REGISTRY)  # every policy there is: the registry, not a hand-kept list
 LONG = "a title long enough to run past the edge of the figure if nobody wrapped it, " * 2
 
 
@@ -278,12 +279,12 @@ def test_every_policy_keeps_its_palette_colour(name: str) -> None:
     seen = _line_colors(FIGURES[name]())
     assert len(seen) >= 2, (name, seen)
     for pol, c in seen.items():
-        assert c == {POLICY_COLORS[pol]}, (name, pol, c)
+        assert c == {policy_color(pol)}, (name, pol, c)
 
 
 def test_palette_is_one_and_tells_the_policies_apart() -> None:
-    assert set(POLICIES) <= set(POLICY_COLORS)
-    rgb = {p: np.array(matplotlib.colors.to_rgb(POLICY_COLORS[p])) for p in POLICIES}
+    # every registered policy has its colour (a named one, or a spare one fixed by its name)
+    rgb = {p: np.array(matplotlib.colors.to_rgb(policy_color(p))) for p in POLICIES}
     for i, a in enumerate(POLICIES):
         for b in POLICIES[:i]:
             assert np.linalg.norm(rgb[a] - rgb[b]) > 0.25, (a, b)

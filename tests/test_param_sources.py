@@ -9,6 +9,7 @@ import pytest
 from acr_des import Params
 from acr_des.cli import main
 from acr_des.params import SOURCES, ContactMapParams, FaultPhysicsParams, SensingParams, describe_fields
+from acr_des.policies import REGISTRY
 
 # the calibration (studies/calibrate.py) fits exactly these; docs/model.md lists them
 CALIBRATED = {
@@ -37,10 +38,10 @@ def sources() -> dict[str, str]:
 
 def test_every_field_has_a_valid_source() -> None:
     src = sources()
-    assert set(src) == set(Params().flat())
+    assert set(src) == set().union(*(Params(policy=n).flat() for n in REGISTRY))
     for name, s in src.items():
         assert s in SOURCES, f"{name}: source {s!r}"
-    for cls in (Params, ContactMapParams, SensingParams, FaultPhysicsParams):
+    for cls in (Params, ContactMapParams, SensingParams, FaultPhysicsParams, *(c.Config for c in REGISTRY.values())):
         for f in dataclasses.fields(cls):
             assert f.metadata.get("source") in SOURCES, f"{cls.__name__}.{f.name}"
 

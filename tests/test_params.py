@@ -10,6 +10,12 @@ import pytest
 
 from acr_des import Fault, ParamError, Params, load_scenario, scenario_names
 from acr_des.params import describe_fields
+from acr_des.policies import REGISTRY
+
+
+def every_flat_name() -> set[str]:
+    """Every dotted name a Params can have: the default's, plus each policy's own parameters."""
+    return set().union(*(Params(policy=name).flat() for name in REGISTRY))
 
 
 def test_paper_scenario_is_the_papers_experiment() -> None:
@@ -74,10 +80,10 @@ def test_toml_file_scenario_equals_builtin(tmp_path: Path) -> None:
 def test_every_parameter_is_documented() -> None:
     rows = describe_fields()
     names = [r[0] for r in rows]
-    assert set(names) == set(Params().flat())
-    for name, _default, unit, rng, doc, _source in rows:
+    assert set(names) == every_flat_name()
+    for name, default, unit, rng, doc, _source in rows:
         assert doc, f"{name} has no meaning"
-        value = Params().flat()[name]
+        value = default
         if isinstance(value, (int, float)) and not isinstance(value, bool):
             assert rng, f"{name} has no allowed range"
             assert unit or name in _UNITLESS, f"{name} has no unit"
@@ -92,14 +98,14 @@ _UNITLESS = {
     "entrance_initial",
     "entrance_step",
     "reversal_probability",
-    "share_weight",
+    "policy.share_weight",
     "contact_map.weight",
     "contact_map.w_robot",
     "contact_map.w_wall",
     "contact_map.decay",
     "sensing.misread_probability",
     "fault_physics.squeeze_no_gap",
-    "fixed_push_probability",
+    "policy.probability",
     "fault_physics.nudge_going_to_dig",
     "fault_physics.nudge_going_home",
     "fault_physics.push_success",
@@ -227,3 +233,71 @@ def test_a_group_set_to_a_plain_value_is_one_line(overrides):
     with pytest.raises(ParamError, match=r"^\w+ must be a table of parameters, got ") as e:
         Params().with_overrides(overrides)
     assert "\n" not in str(e.value)
+
+
+# --- the [policy] table -----------------------------------------------------------------------
+
+
+def test_policy_table_in_toml_and_the_flat_name_both_load(tmp_path: Path) -> None:
+    table = tmp_path / "table.toml"
+    table.write_text('[policy]\nname = "push_fixed"\nprobability = 0.3\n')
+    p = load_scenario(table)
+    assert p.policy == "push_fixed" and p.policy_config.probability == 0.3  # type: ignore[attr-defined]
+    assert p.to_dict()["policy"] == {"name": "push_fixed", "probability": 0.3}
+    assert p.flat()["policy"] == "push_fixed" and p.flat()["policy.probability"] == 0.3
+    flat = tmp_path / "flat.toml"
+    flat.write_text('policy = "push_fixed"\n')
+    assert load_scenario(flat) == Params(policy="push_fixed")
+    assert Params.from_dict(p.to_dict()) == p
+
+
+def test_old_flat_policy_keys_still_load(tmp_path: Path) -> None:
+    """A scenario or sweep folder from before the table: its knob goes to its policy, else it had no effect."""
+    old = tmp_path / "old.toml"
+    old.write_text('policy = "push_fixed"\nfixed_push_probability = 0.25\nshare_weight = 0.9\n')
+    assert load_scenario(old) == Params(policy={"name": "push_fixed", "probability": 0.25})
+    old.write_text('policy = "acr_share"\nfixed_push_probability = 0.25\nshare_weight = 0.9\n')
+    assert load_scenario(old).policy_config.share_weight == 0.9  # type: ignore[attr-defined]
+    old.write_text('policy = "acr"\nfixed_push_probability = 0.25\n')
+    assert load_scenario(old) == Params()
+
+
+def test_old_flat_policy_key_as_override_says_where_it_went() -> None:
+    with pytest.raises(ParamError) as e:
+        Params(policy="push_fixed").with_overrides({"fixed_push_probability": 0.3})
+    msg = str(e.value)
+    assert "\n" not in msg and "policy.probability" in msg and "push_fixed" in msg
+
+
+def test_policy_overrides() -> None:
+    p = Params(policy="push_fixed")
+    q = p.with_overrides({"policy.probability": 0.3})
+    assert q.policy_config.probability == 0.3  # type: ignore[attr-defined]
+    assert q.with_overrides({"policy": "push_fixed"}) == q  # the same policy keeps its parameters
+    assert q.with_overrides({"policy": "baseline"}) == Params(policy="baseline")  # another: its defaults
+    assert q.with_overrides({"policy": "baseline"}).policy == "baseline"
+    # the name first, whatever the order of the keys (a design with both columns)
+    assert Params().with_overrides({"policy.probability": 0.3, "policy": "push_fixed"}) == q
+    assert Params().with_overrides({"policy": {"name": "push_fixed", "probability": 0.3}}) == q
+    assert Params().with_overrides({"policy.name": "push_fixed", "policy.probability": 0.3}) == q
+    with pytest.raises(ParamError, match=r"policy\.probability is a parameter of push_fixed, not of policy acr"):
+        Params().with_overrides({"policy.probability": 0.3})
+    with pytest.raises(ParamError, match=r"policy\.probability = 1\.5 is out of range: allowed \[0, 1\]"):
+        p.with_overrides({"policy.probability": 1.5})
+    with pytest.raises(ParamError, match="unknown parameter 'policy.nope'"):
+        p.with_overrides({"policy.nope": 1.0})
+    with pytest.raises(ParamError, match="needs a name"):
+        Params(policy={"probability": 0.3})  # type: ignore[arg-type]
+
+
+def test_a_runs_hash_covers_only_its_policys_parameters() -> None:
+    from acr_des import sweep
+
+    for name, cls in REGISTRY.items():
+        table = Params(policy=name).to_dict()["policy"]
+        assert set(table) == {"name"} | {f.name for f in dataclasses.fields(cls.Config)}, name
+    a = Params(policy="push_fixed")
+    assert sweep.params_hash(a) != sweep.params_hash(a.with_overrides({"policy.probability": 0.3}))
+    # acr's hash reads no knob of push_fixed or acr_share: it is the hash of a dict without them
+    assert Params().to_dict()["policy"] == {"name": "acr"}
+    assert not [k for k in Params().flat() if k.startswith("policy.")]

@@ -7,6 +7,7 @@ robot mid-run); each replicate is stepped event by event with ``env.step()`` and
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -18,11 +19,23 @@ from acr_des import Fault, ParamError, Params
 from acr_des.contact_map import ContactMap, logistic
 from acr_des.model import Model
 from acr_des.params import ContactMapParams
+from acr_des.policies import REGISTRY
 from acr_des.tunnel import is_fault_code
 
 SETTINGS = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 prob = st.floats(0.0, 1.0)
 MAX_EVENTS = 200_000  # a few hundred simulated seconds of five robots take a few thousand
+
+
+@st.composite
+def policy_tables(draw: st.DrawFn) -> dict[str, object]:
+    """Any registered policy, each of its own parameters drawn within its allowed range."""
+    name = draw(st.sampled_from(sorted(REGISTRY)))
+    table: dict[str, object] = {"name": name}
+    for f in dataclasses.fields(REGISTRY[name].Config):
+        lo, hi = f.metadata["lo"], f.metadata["hi"]
+        table[f.name] = draw(st.floats(lo, hi if hi is not None else max(10.0, 10 * lo)))
+    return table
 
 
 @st.composite
@@ -49,9 +62,8 @@ def configs(draw: st.DrawFn) -> tuple[Params, int]:
                 Fault(robot=draw(st.integers(0, n - 1)), at_s=draw(st.floats(0.0, duration)), theta_deg=theta)
             )
     over = {
-        "policy": draw(st.sampled_from(["baseline", "acr", "acr_share", "push_always", "push_fixed"])),
+        "policy": draw(policy_tables()),
         "contact_trigger": draw(st.sampled_from(["robot_sensed", "any"])),
-        "fixed_push_probability": draw(prob),
         "n_robots": n,
         "duration_s": duration,
         "tunnel_length_cm": length,

@@ -1,0 +1,16 @@
+"""ACR: Active Contact Response, the paper's policy (Algorithm 2)."""
+
+from __future__ import annotations
+
+from acr_des.policies.base import Policy
+
+
+class ACR(Policy):
+    """Active Contact Response: push with probability R_c when going home (Algorithm 2)."""
+
+    name = "acr"
+    uses_map = True
+
+    def pushes(self, r_c: float, u: float) -> bool:
+        """Return True (a push) when the draw ``u`` falls below R_c."""
+        return u < r_c
