@@ -20,7 +20,7 @@ from matplotlib.text import Text  # noqa: E402
 from matplotlib.transforms import Bbox  # noqa: E402
 
 from acr_des import plots  # noqa: E402
-from acr_des.plots.palette import POLICY_COLORS, policy_color  # noqa: E402
+from acr_des.plots.palette import _SPARE_COLORS, POLICY_COLORS, policy_color  # noqa: E402
 from acr_des.policies import REGISTRY  # noqa: E402
 
 POLICIES = list(REGISTRY)  # every policy there is: the registry, not a hand-kept list
@@ -292,6 +292,9 @@ def test_palette_is_one_and_tells_the_policies_apart() -> None:
     for p in ("push_always", "push_fixed"):
         assert np.linalg.norm(rgb[p] - rgb["acr"]) < np.linalg.norm(rgb[p] - rgb["baseline"])
     assert policy_color("someone_new") == policy_color("someone_new") not in POLICY_COLORS.values()
+    for spare in _SPARE_COLORS:  # a policy without a named colour is still told apart from those with one
+        for named in POLICY_COLORS.values():
+            assert np.linalg.norm(np.subtract(matplotlib.colors.to_rgb(spare), matplotlib.colors.to_rgb(named))) > 0.25
     # the same colour in the figures of the paper's experiment
     fig = plots.cumulative_pellets(_cum())
     assert {to_hex(line.get_color()) for line in fig.axes[0].get_lines()[:2]} == {

@@ -30,7 +30,9 @@ POLICY_COLORS = {
     "push_fixed": "#66c2a5",
 }
 POLICY_ORDER = tuple(POLICY_LABELS)
-_SPARE_COLORS = ("#e7298a", "#a6761d", "#e6ab02", "#666666", "#1f78b4", "#b15928")
+# spares for a policy without a colour of its own, each at least 0.25 (RGB distance) from every
+# named colour (tests/test_figures.py checks it): no browns that pass for Baseline's orange
+_SPARE_COLORS = ("#e7298a", "#e6ab02", "#666666", "#1f78b4")
 
 STATE_COLORS = {"going_to_dig": "#1f78b4", "digging": "#6a3d9a", "going_home": "#33a02c", "resting": "#b2b2b2"}
 SEQUENCE_CMAP = "viridis"
