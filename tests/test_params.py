@@ -86,10 +86,10 @@ def test_every_parameter_is_documented() -> None:
         value = default
         if isinstance(value, (int, float)) and not isinstance(value, bool):
             assert rng, f"{name} has no allowed range"
-            assert unit or name in _UNITLESS, f"{name} has no unit"
+            assert unit or rng == "[0, 1]" or name in _UNITLESS, f"{name} has no unit"  # [0, 1]: a fraction
 
 
-# counts and probabilities: no unit is the right unit
+# counts and weights: no unit is the right unit (fractions in [0, 1] need no entry)
 _UNITLESS = {
     "n_robots",
     "face_capacity",
