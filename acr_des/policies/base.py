@@ -44,13 +44,15 @@ class Sensed(Enum):
 SOURCES = ("paper", "calibrated", "judgement")  # as acr_des.params.SOURCES
 
 
-def knob(default: float, unit: str, lo: float | None, hi: float | None, doc: str, *, source: str) -> Any:
-    """Return a dataclass field of a policy's ``Config``: unit, allowed range [lo, hi], meaning, source.
+def knob(
+    default: float, unit: str, lo: float | None, hi: float | None, doc: str, *, source: str, open_lo: bool = False
+) -> Any:
+    """Return a dataclass field of a policy's ``Config``: unit, range [lo, hi] ((lo, hi] if open_lo), meaning, source.
 
     The metadata is the form ``acr_des.params`` validates and documents every parameter with.
     """
     assert source in SOURCES, source
-    meta = {"unit": unit, "lo": lo, "hi": hi, "open_lo": False, "doc": doc, "source": source}
+    meta = {"unit": unit, "lo": lo, "hi": hi, "open_lo": open_lo, "doc": doc, "source": source}
     return field(default=default, metadata=meta)
 
 
