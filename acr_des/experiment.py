@@ -12,11 +12,11 @@ import numpy as np
 import pandas as pd
 
 from acr_des import provenance as _provenance
-from acr_des.model import Model
+from acr_des.core.rng import as_seed_sequence
+from acr_des.engine.model import Model
+from acr_des.engine.records import Records, RobotRow, TunnelRow, frame
 from acr_des.params import Params
 from acr_des.provenance import source_revision  # noqa: F401  (kept importable from here)
-from acr_des.records import Records, RobotRow, TunnelRow, frame
-from acr_des.rng import as_seed_sequence
 
 SUMMARY_DOC: dict[str, str] = {
     "total_pellets": "pellet clumps deposited over the whole run",
@@ -78,7 +78,7 @@ class Result:
 
     @cached_property
     def deposits(self) -> pd.DataFrame:
-        """One row per pellet deposit at home: time_s, robot, pellets, tunnel (see :data:`acr_des.records.DOCS`)."""
+        """One row per pellet deposit at home: time_s, robot, pellets, tunnel (:data:`acr_des.engine.records.DOCS`)."""
         return frame("deposits", self._records.deposits)
 
     @cached_property

@@ -24,7 +24,7 @@ from acr_des.policies import REGISTRY, PolicyConfig, policy_class
 
 CONTACT_TRIGGERS = ("robot_sensed", "any")
 DECAY_DURING = ("trips", "always")
-TUNNEL_CHOICES = ("uniform", "learned")  # acr_des/site.py documents them
+TUNNEL_CHOICES = ("uniform", "learned")  # acr_des/core/site.py documents them
 # where a parameter's value comes from: the paper's text, the calibration's fit
 # (docs/calibration.md), or our own judgement (a physical estimate or a modelling choice)
 SOURCES = ("paper", "calibrated", "judgement")
@@ -280,7 +280,7 @@ def map_weights(cm: ContactMapParams, sensing: SensingParams) -> tuple[float, fl
     """(w_r, w_w): the map's weights, each defaulting to the sensor's accuracy 1 - misread.
 
     The one place where the unset (none) weights are resolved; :attr:`Params.map_weights`
-    and :class:`acr_des.contact_map.ContactMap` both call it.
+    and :class:`acr_des.core.contact_map.ContactMap` both call it.
     """
     accuracy = 1.0 - sensing.misread_probability
     w_r = accuracy if cm.w_robot is None else float(cm.w_robot)
@@ -301,7 +301,7 @@ def one_contact_r_c(w_robot: float, weight: float = 1.0) -> float:
 
 @dataclass(frozen=True)
 class FaultPhysicsParams:
-    """How a faulty robot obstructs, and how contacts move it (acr_des/fault.py, docs/model.md).
+    """How a faulty robot obstructs, and how contacts move it (acr_des/core/fault.py, docs/model.md).
 
     One geometric rule for every contact (push or nudge): the body is pushed along x where
     the contacting robot's lane meets it and turns by the torque of that force about its
@@ -390,7 +390,7 @@ class Params:
     tunnel_choice: str = _choice(
         "uniform",
         TUNNEL_CHOICES,
-        "how a robot picks a tunnel per trip: uniform | learned (one entrance probability per tunnel, acr_des/site.py)",
+        "how a robot picks a tunnel per trip: uniform | learned (an entrance probability per tunnel, core/site.py)",
         source="judgement",
     )
     failure_rate_per_h: float = _p(
@@ -597,7 +597,7 @@ class Params:
                 f"times must lie in [0, duration_s = {self.duration_s:g}] s"
             )
         check_limits(self)  # progress and memory bounds on products of fields (acr_des.limits)
-        from acr_des.fault import check_initial_placements  # fault.py imports this module
+        from acr_des.core.fault import check_initial_placements  # fault.py imports this module
 
         check_initial_placements(self)  # bodies present at t = 0 must fit where they are put
 

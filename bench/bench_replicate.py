@@ -9,7 +9,7 @@ shared machine; each figure is the median of several repeats.
     python bench/bench_replicate.py --grown-tunnel   # also the old scaling: one tunnel grown with N
     python bench/bench_replicate.py --profile  # also where a paper replicate's time goes
     python bench/bench_replicate.py --gc-ab 900   # the swarm for 900 simulated s with the GC's default
-        # gen-0 threshold and with the scaled one (acr_des/gc_tuning.py), in the order A B B A, one process
+        # gen-0 threshold and with the scaled one (acr_des/engine/gc_tuning.py), in the order A B B A, one process
 
 Constant event mix: k tunnels x 3 robots, no fault, for k = 10 .. 3000. Every tunnel is an
 independent copy of the same workload, so the mix of events per robot does not change with k
@@ -40,7 +40,7 @@ import numpy as np
 import simpy
 
 from acr_des import Fault, Params, __version__, load_scenario, run_replicate
-from acr_des.model import Model
+from acr_des.engine.model import Model
 
 
 def bare_loop(n_procs: int, events: int, seed: int = 0) -> float:
@@ -166,7 +166,7 @@ def swarm_replicate() -> None:
 
 def gc_ab(duration_s: float) -> None:
     """The swarm with the collector's default gen-0 threshold (A) and the run's scaled one (B), A B B A."""
-    import acr_des.gc_tuning as tuning
+    import acr_des.engine.gc_tuning as tuning
 
     p = load_scenario("swarm").with_overrides({"duration_s": duration_s})
     spent = [0.0, 0.0]  # [collection start, seconds in collections]

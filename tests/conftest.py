@@ -16,7 +16,7 @@ import pytest
 import simpy
 
 from acr_des import Params
-from acr_des.model import Model
+from acr_des.engine.model import Model
 
 matplotlib.use("Agg")
 os.environ.setdefault("MPLBACKEND", "Agg")

@@ -8,12 +8,12 @@ import pytest
 from conftest import quiet_params
 
 from acr_des import Params, run_replicate
+from acr_des.core.states import State
 from acr_des.policies import REGISTRY, Policy, Response, Sensed, make_policy
 from acr_des.policies.acr import ACR
 from acr_des.policies.baseline import Baseline
 from acr_des.policies.push_always import PushAlways
 from acr_des.policies.push_fixed import PushFixed, PushFixedConfig
-from acr_des.states import State
 
 P, R, A = Response.PASSIVE, Response.REVERSAL, Response.ACTIVE
 ROBOT, WALL = Sensed.ROBOT, Sensed.WALL

@@ -40,9 +40,9 @@ def test_subpackage_imports_nothing_of_the_simulator(sub: str) -> None:
 
 def test_the_check_catches_a_simulator_import(tmp_path: Path) -> None:
     f = tmp_path / "m.py"
-    f.write_text("import acr_des.model\nfrom .. import sweep\nfrom acr_des.analysis import stats\n")
+    f.write_text("import acr_des.engine.model\nfrom .. import sweep\nfrom acr_des.analysis import stats\n")
     got = _imports(f, "acr_des.analysis")
-    assert got == ["acr_des.model", "acr_des", "acr_des.analysis"]
+    assert got == ["acr_des.engine.model", "acr_des", "acr_des.analysis"]
 
 
 def test_old_modules_are_gone() -> None:

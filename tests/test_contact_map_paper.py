@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from acr_des import ParamError, Params
-from acr_des.contact_map import ContactMap, share_maps
+from acr_des.core.contact_map import ContactMap, share_maps
 from acr_des.params import ContactMapParams, one_contact_r_c
 
 

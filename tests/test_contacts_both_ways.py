@@ -13,7 +13,7 @@ from typing import Any
 import pytest
 from conftest import HandModel, quiet_params
 
-from acr_des.robot import AT_FACE, REACHED_HOME, State
+from acr_des.engine.robot import AT_FACE, REACHED_HOME, State
 
 EXACT = {"rel": 1e-9, "abs": 1e-9}
 

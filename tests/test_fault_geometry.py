@@ -1,4 +1,4 @@
-"""The faulty body's geometry (acr_des/fault.py): footprint, squeeze law and the one contact rule."""
+"""The faulty body's geometry (acr_des/core/fault.py): footprint, squeeze law and the one contact rule."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from acr_des import ParamError, Params
-from acr_des.fault import FaultyRobot, fold_phi, half_across, mean_radius, squeeze_law
+from acr_des.core.fault import FaultyRobot, fold_phi, half_across, mean_radius, squeeze_law
+from acr_des.core.tunnel import Tunnel
 from acr_des.params import Fault, FaultPhysicsParams
-from acr_des.tunnel import Tunnel
 
 L, W, T, DX, N = 32.0, 20.0, 40.0, 4.0, 75
 
@@ -256,7 +256,7 @@ def test_lane_change_time_is_sideways_travel_over_a_lane() -> None:
 def test_the_model_gives_the_body_the_tunnels_width() -> None:
     """A wider tunnel is wider for the faulty body too (the model passes tunnel_width_cm on)."""
     from acr_des import load_scenario
-    from acr_des.model import Model
+    from acr_des.engine.model import Model
 
     wide = load_scenario("paper").with_overrides({"tunnel_width_cm": 50.0})
     (f,) = Model(wide, 0).faults

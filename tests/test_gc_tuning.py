@@ -7,7 +7,7 @@ import gc
 import pytest
 
 from acr_des import Params, run_replicate
-from acr_des.gc_tuning import ALLOCATIONS_PER_ROBOT, gc_threshold_for
+from acr_des.engine.gc_tuning import ALLOCATIONS_PER_ROBOT, gc_threshold_for
 
 
 @pytest.fixture

@@ -153,7 +153,7 @@ def test_bad_values_give_one_line_naming_the_field(override: dict, field: str, a
     p = load_scenario("paper")
     with pytest.raises(ParamError) as e:
         # faults are checked against the tunnel when the model is built, others at construction
-        from acr_des.model import Model
+        from acr_des.engine.model import Model
 
         Model(p.with_overrides(override), 0)
     msg = str(e.value)

@@ -6,9 +6,9 @@ import pytest
 from conftest import quiet_params
 
 from acr_des import ParamError, Params, run_replicate
+from acr_des.core.states import State
 from acr_des.policies import make_policy
 from acr_des.policies.adaptive_reversal import AdaptiveReversal, ReversalMemory
-from acr_des.states import State
 
 P0 = 0.25  # base P_r; step and half-life give excesses that are exact binary fractions
 DIG, HOME = State.GOING_TO_DIG, State.GOING_HOME

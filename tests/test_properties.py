@@ -16,11 +16,11 @@ from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 
 from acr_des import Fault, ParamError, Params
-from acr_des.contact_map import ContactMap, logistic
-from acr_des.model import Model
+from acr_des.core.contact_map import ContactMap, logistic
+from acr_des.core.tunnel import is_fault_code
+from acr_des.engine.model import Model
 from acr_des.params import ContactMapParams
 from acr_des.policies import REGISTRY
-from acr_des.tunnel import is_fault_code
 
 SETTINGS = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 prob = st.floats(0.0, 1.0)

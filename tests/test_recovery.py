@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 from acr_des.analysis.recovery import kaplan_meier, logrank, moving_rate, recovery_times
-from acr_des.contact_map import ContactMap, share_maps
+from acr_des.core.contact_map import ContactMap, share_maps
 from acr_des.params import ContactMapParams
 
 

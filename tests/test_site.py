@@ -7,8 +7,8 @@ import math
 import pytest
 
 from acr_des import Fault, ParamError, Params, load_scenario, run_replicate, sweep
-from acr_des.model import Model
-from acr_des.records import COLUMNS
+from acr_des.engine.model import Model
+from acr_des.engine.records import COLUMNS
 
 NET = {"tunnels": 3, "n_robots": 9, "duration_s": 600.0, "faults": []}
 TUNNEL_TABLES = ("deposits", "contacts", "fault_track", "trajectory", "timeline", "maps")

@@ -12,8 +12,8 @@ import pytest
 from conftest import quiet_params
 
 from acr_des import Fault, run_replicate
-from acr_des.model import Model
-from acr_des.rng import Streams
+from acr_des.core.rng import Streams
+from acr_des.engine.model import Model
 
 EXACT = {"rel": 1e-9, "abs": 1e-9}
 

@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from acr_des.contact_map import ContactMap, logistic, share_maps
-from acr_des.fault import reflect_angle
+from acr_des.core.contact_map import ContactMap, logistic, share_maps
+from acr_des.core.fault import reflect_angle
+from acr_des.core.rng import STREAM_NAMES, Stream, Streams, as_seed_sequence, child
+from acr_des.core.tunnel import FREE, Tunnel, fault_code, is_fault_code
 from acr_des.params import ContactMapParams
-from acr_des.rng import STREAM_NAMES, Stream, Streams, as_seed_sequence, child
-from acr_des.tunnel import FREE, Tunnel, fault_code, is_fault_code
 
 # --- tunnel --------------------------------------------------------------------------------
 

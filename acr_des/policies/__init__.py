@@ -1,7 +1,7 @@
 """Contact-response policies: strategy objects that decide, the robot only carries out.
 
 Layer rule: a policy module imports only :mod:`acr_des.policies.base` (and through it
-:mod:`acr_des.states`) and other policy modules; never SimPy, the engine or the parameters
+:mod:`acr_des.core.states`) and other policy modules; never SimPy, the engine or the parameters
 (``acr_des.params`` reads :data:`REGISTRY` to validate ``policy`` and its ``[policy]`` table).
 
 Every module of this package except ``base`` is imported here, in alphabetical order, and each

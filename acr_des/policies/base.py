@@ -14,7 +14,7 @@ parameters are a frozen dataclass ``Config`` whose fields carry the same metadat
 ``acr_des.params`` as ``policy.<field>``. Which contacts trigger reversal and pushing
 (``Params.contact_trigger``) and P_r (``Params.reversal_probability``) are shared by every policy.
 
-This module imports only :mod:`acr_des.states`: ``acr_des.params`` reads the registry.
+This module imports only :mod:`acr_des.core.states`: ``acr_des.params`` reads the registry.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any, ClassVar
 
-from acr_des.states import State
+from acr_des.core.states import State
 
 
 class Response(Enum):

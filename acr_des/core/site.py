@@ -24,10 +24,10 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from acr_des.tunnel import Tunnel
+from acr_des.core.tunnel import Tunnel
 
 if TYPE_CHECKING:
-    from acr_des.rng import Stream
+    from acr_des.core.rng import Stream
 
 
 class Bore:

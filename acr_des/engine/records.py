@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, NamedTuple
 import pandas as pd
 
 if TYPE_CHECKING:
-    from acr_des.fault import FaultyRobot
+    from acr_des.core.fault import FaultyRobot
 
 
 class Deposit(NamedTuple):

@@ -5,7 +5,7 @@ one place where a robot's contact or push acts on another body (a faulty one thr
 ``FaultyRobot.contact``, an active one by shifting it a cell), so the physics of nudges and
 pushes is the same code whichever policy asked for it.
 
-A site of several tunnels (``Params.tunnels``, acr_des/site.py) is a list of :class:`Bore`,
+A site of several tunnels (``Params.tunnels``, acr_des/core/site.py) is a list of :class:`Bore`,
 each its own lattice; a robot works in one per trip (``robot.bore``). Nothing here scans all
 robots or all tunnels per event: a failure at a rate is one time per robot drawn at the start
 of each trip, compared once per hop like a scheduled failure.
@@ -20,15 +20,15 @@ from typing import Any
 import numpy as np
 import simpy
 
-from acr_des.fault import FaultyRobot, placement_error
-from acr_des.gc_tuning import gc_threshold_for
+from acr_des.core.fault import FaultyRobot, placement_error
+from acr_des.core.rng import Streams
+from acr_des.core.site import Bore, choose_learned, choose_uniform, learn
+from acr_des.core.tunnel import Tunnel, body_cells, lattice_cells
+from acr_des.engine.gc_tuning import gc_threshold_for
+from acr_des.engine.records import Deposit, MapRow, Records, TrajectoryRow
+from acr_des.engine.robot import Robot, State
 from acr_des.params import Fault, ParamError, Params
 from acr_des.policies import make_policy
-from acr_des.records import Deposit, MapRow, Records, TrajectoryRow
-from acr_des.rng import Streams
-from acr_des.robot import Robot, State
-from acr_des.site import Bore, choose_learned, choose_uniform, learn
-from acr_des.tunnel import Tunnel, body_cells, lattice_cells
 
 
 class Model:

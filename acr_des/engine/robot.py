@@ -42,7 +42,7 @@ hop inside a tunnel.
 A site of several tunnels: ``bore`` is the tunnel of the robot's current (or last) trip; the
 model picks it when the trip starts (``Model.start_trip``). The robot keeps one contact map
 per tunnel (``maps``, made on its first trip there) and, for the learned choice, one entrance
-probability per tunnel it has visited (``q``, acr_des/site.py).
+probability per tunnel it has visited (``q``, acr_des/core/site.py).
 """
 
 from __future__ import annotations
@@ -53,15 +53,15 @@ from collections.abc import Generator
 from enum import IntEnum
 from typing import TYPE_CHECKING, Any
 
-from acr_des.contact_map import ContactMap, share_maps
+from acr_des.core.contact_map import ContactMap, share_maps
+from acr_des.core.site import stepped
+from acr_des.core.states import LABELS, State
+from acr_des.core.tunnel import FREE, LANES, is_fault_code
+from acr_des.engine.records import Contact, TimelineRow
 from acr_des.policies import Response, Sensed
-from acr_des.records import Contact, TimelineRow
-from acr_des.site import stepped
-from acr_des.states import LABELS, State
-from acr_des.tunnel import FREE, LANES, is_fault_code
 
 if TYPE_CHECKING:
-    from acr_des.model import Model
+    from acr_des.engine.model import Model
 
 __all__ = ["Robot", "State", "Leg", "Response", "WALL", "ROBOT", "FAULT"]
 

@@ -47,9 +47,9 @@ from __future__ import annotations
 
 import math
 
+from acr_des.core.tunnel import LANES, Tunnel, body_cells, fault_code, lattice_cells
 from acr_des.errors import ParamError
 from acr_des.params import FaultPhysicsParams, Params
-from acr_des.tunnel import LANES, Tunnel, body_cells, fault_code, lattice_cells
 
 _EPS = 1e-9  # cm: overlaps thinner than this are touching, not overlapping
 
