@@ -217,7 +217,7 @@ def _result(model: Model, seed: Any, wall_s: float) -> Result:
         "fault_exited": bool(first.exited) if first is not None else False,
         "n_faults": len(model.faults),
         "faults_exited": sum(f.exited for f in model.faults),
-        "faults_pending": len(model.pending),
+        "faults_pending": len(model.scheduled_failures),
         "first_failure_s": min(model.failure_times) if model.failure_times else nan,
         "contacts_robot": by_type["robot"],
         "contacts_fault": by_type["fault"],

@@ -13,7 +13,6 @@ from typing import Any
 
 import matplotlib
 import pytest
-import simpy
 
 from acr_des import Params
 from acr_des.engine.model import Model
@@ -51,17 +50,16 @@ def quiet() -> Any:
 class HandModel:
     """A Model whose robots do not run their FSM: the test places them and drives their legs.
 
-    ``Model.__init__`` schedules every robot's ``run()`` process; this swaps in a fresh SimPy
-    environment (robots borrow ``model.env``) so only the processes the test starts exist.
-    Uses only public attributes of Model and Robot, no change to the core.
+    ``Model(params, seed)`` schedules nothing (``Model.start`` would start every robot's
+    ``run()`` process), so only the processes the test starts exist. Uses only public
+    attributes of Model and Robot.
     """
 
     def __init__(self, params: Params, seed: int = 0) -> None:
         self.model = Model(params, seed)
-        self.env = simpy.Environment()
-        self.model.env = self.env
+        self.env = self.model.env
         for r in self.model.robots:
-            r.env = self.env
+            r.note()  # the timeline's row at t = 0, as Model.start writes it (nothing when it is off)
         self.legs: dict[int, Any] = {}
 
     def place(self, robot: int, lo: int, lane: int, heading: int, state: Any) -> None:

@@ -106,16 +106,19 @@ def test_no_import_cycle_in_the_package() -> None:
     assert cycle is None, "import cycle: " + " -> ".join(cycle or [])
 
 
-def test_type_checking_imports_are_few_and_point_up_or_sideways() -> None:
-    """Imports for annotations only (reported, not counted as cycles); they must not hide a real one."""
+def test_type_checking_imports_are_reported_and_stay_out_of_the_lower_layers() -> None:
+    """Imports for annotations only are listed (``pytest -s``), not counted as cycles.
+
+    The engine's modules annotate each other (a robot and its world), which is fine; but no
+    module of the core, the policies or the parameters may name the engine or anything above
+    it, even for an annotation.
+    """
     typing_only = {m: imports(m)[1] for m in MODULES}
-    both = {m: imports(m)[0] | typing_only[m] for m in MODULES}
     report = sorted(f"{m} -> {t}" for m, ts in typing_only.items() for t in ts)
-    print("TYPE_CHECKING-only imports:", *report, sep="\n  ")
-    assert len(report) <= 12, report
-    # with them the graph may close a loop (a robot annotates its model), never through core
-    cycle = find_cycle({m: ts for m, ts in both.items() if m.startswith("acr_des.core")})
-    assert cycle is None, cycle
+    print(f"{len(report)} TYPE_CHECKING-only imports:", *report, sep="\n  ")
+    lower = ("acr_des.core", "acr_des.policies", "acr_des.params", "acr_des.errors", "acr_des.limits")
+    bad = [f"{m} -> {t}" for m, ts in typing_only.items() if m.startswith(lower) for t in ts if not t.startswith(lower)]
+    assert not bad, bad
 
 
 CORE = sorted(m for m in MODULES if m.startswith("acr_des.core."))

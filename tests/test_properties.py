@@ -109,10 +109,12 @@ def configs(draw: st.DrawFn) -> tuple[Params, int]:
 
 def build(p: Params, seed: int) -> Model:
     try:
-        return Model(p, seed)
+        m = Model(p, seed)
     except ParamError:  # overlapping faults or a footprint past the face: rejected up front, correctly
         assume(False)
         raise
+    m.start()
+    return m
 
 
 def check_bodies(m: Model) -> None:
@@ -280,6 +282,7 @@ def test_logistic_in_unit_interval(d: float) -> None:
 def events_until(p: Params, horizon_s: float, cap: int = 20_000) -> tuple[int, float]:
     """(events stepped, time reached) running ``p`` to ``horizon_s`` or ``cap`` events, whichever first."""
     m = Model(p, 0)
+    m.start()
     k = 0
     while m.env.peek() <= horizon_s and k < cap:
         m.env.step()

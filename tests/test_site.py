@@ -30,6 +30,7 @@ def test_invariants_hold_after_every_event_in_a_network_with_all_kinds_of_fault(
     )
     for seed in range(3):
         m = Model(p, seed)
+        m.start()
         while m.env.peek() < p.duration_s:
             m.env.step()
             m.check_invariants()

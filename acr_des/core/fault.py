@@ -258,9 +258,13 @@ class FaultyRobot:
 
     # --- moves -------------------------------------------------------------------------
 
+    def can_place(self) -> bool:
+        """Return True if the current footprint is free of other bodies (checks only; nothing moves)."""
+        return self._free(self.spans)
+
     def place(self) -> bool:
         """Claim the current footprint at the start (or at a mid-run failure); False if not free."""
-        if not self._free(self.spans):
+        if not self.can_place():
             return False
         for ln, (lo, hi) in enumerate(self.spans):
             self.tunnel.fill(ln, lo, hi, self.code)
@@ -337,17 +341,17 @@ class FaultyRobot:
         return self.try_set(self.x_cm + shift, self.phi_deg + turn, self.y_cm)
 
 
-# --- placing the bodies present at t = 0 (pure: Params validates with it, Model places with it) ---
+# --- placing the bodies present at t = 0 (Params validates with it, the engine places with it) ---
 
 
 def placement_error(f: FaultyRobot, x_cm: float) -> str | None:
-    """Why body ``f`` cannot stand where it was put, or None, in which case it is now placed."""
+    """Why body ``f`` cannot stand where it was put, or None if it can. A check only: nothing is placed."""
     inside = "(allowed: its footprint inside the tunnel)"
     if f.lo < 0:
         return f"faults.x_cm = {x_cm:g}: the body would reach into the home area {inside}"
     if f.hi > f.tunnel.n_cells:
         return f"faults.x_cm = {x_cm:g}: the body would reach past the face {inside}"
-    if not f.place():
+    if not f.can_place():
         return f"faults.x_cm = {x_cm:g}: overlaps another faulty robot (allowed: disjoint footprints)"
     return None
 
@@ -372,3 +376,4 @@ def check_initial_placements(p: Params) -> None:
         why = placement_error(f, float(spec.x_cm))  # type: ignore[arg-type]
         if why:
             raise ParamError(why)
+        f.place()  # the next body must not overlap this one

@@ -24,7 +24,7 @@ Every contact, in every state but resting, is one pass of Algorithm 2: **sense**
 misread, position noise), **map** (``ContactMap.update``), **respond** (``Policy.respond``:
 reversal, push or the default maneuver, from the robot's policy ``memory``; then
 ``Policy.observe`` lets the policy learn from it), **physics** (the robot carries the response
-out; the model moves faulty bodies), **record** (one contacts row). A contact between two active
+out; engine/physics.py moves the bodies), **record** (one contacts row). A contact between two active
 robots is sensed by both, each with its own draws, map and response; a wall or a faulty body
 only by the active robot.
 
@@ -35,12 +35,12 @@ changing lane) senses, maps and records the contact at once, and its response is
 of its current dig, wait or turn. One response waits at a time: a reversal or a push queued
 is kept, a default maneuver queued is replaced by a later response. A hit that lands on the
 target lane of a lane change makes the change fail when its time is up (the robot slides back).
-A mid-run failure is a time compared once per hop (a scheduled one, or one at
-``failure_rate_per_h`` drawn at the start of each trip), so a robot breaks down at its next
-hop inside a tunnel.
+A mid-run failure is one time, ``fail_at``, compared once per hop (a scheduled failure, or one
+at ``failure_rate_per_h`` drawn at the start of each trip: engine/failures.py), so a robot
+breaks down at its next hop inside a tunnel.
 
 A site of several tunnels: ``bore`` is the tunnel of the robot's current (or last) trip; the
-model picks it when the trip starts (``Model.start_trip``). The robot keeps one contact map
+world picks it when the trip starts (``World.start_trip``). The robot keeps one contact map
 per tunnel (``maps``, made on its first trip there) and, for the learned choice, one entrance
 probability per tunnel it has visited (``q``, acr_des/core/site.py).
 """
@@ -57,11 +57,12 @@ from acr_des.core.contact_map import ContactMap, share_maps
 from acr_des.core.site import stepped
 from acr_des.core.states import LABELS, State
 from acr_des.core.tunnel import FREE, LANES, is_fault_code
+from acr_des.engine import physics, recorders
 from acr_des.engine.records import Contact, TimelineRow
 from acr_des.policies import Response, Sensed
 
 if TYPE_CHECKING:
-    from acr_des.engine.model import Model
+    from acr_des.engine.world import RobotConfig, World
 
 __all__ = ["Robot", "State", "Leg", "Response", "WALL", "ROBOT", "FAULT"]
 
@@ -89,21 +90,19 @@ PENDING = FREE - 10**9 - 1
 
 
 class Robot:
-    """One active robot. Its process is :meth:`run`; the model owns the environment and RNG."""
+    """One active robot. Its process is :meth:`run`; it reads the shared :class:`World` and its config ``cfg``."""
 
     # slots: a robot's attributes packed in one small block (thousands of robots share the caches)
     __slots__ = (
-        "_cell_cm",
         "_hop_times",
         "_ih",
         "_last_row",
-        "_misread",
-        "_position_sd",
         "_timeline",
         "_trip_start",
         "active_s",
         "blocked_s",
         "bore",
+        "cfg",
         "env",
         "fail_at",
         "failed",
@@ -117,15 +116,11 @@ class Robot:
         "map",
         "maps",
         "memory",
-        "model",
         "n_contacts",
-        "p",
         "p_e",
         "pellets",
         "pending",
         "q",
-        "rate_fail_at",
-        "sched_fail_at",
         "side",
         "side_hit",
         "state",
@@ -134,30 +129,29 @@ class Robot:
         "turn_request",
         "turn_span",
         "waits",
+        "world",
     )
 
-    def __init__(self, index: int, model: Model) -> None:
-        p = model.params
+    def __init__(self, index: int, world: World) -> None:
+        cfg: RobotConfig = world.config
         self.id = index
-        self.model = model
-        self.env = model.env
-        self.p = p
-        self.len = model.body_cells
+        self.world = world
+        self.env = world.env
+        self.cfg = cfg
+        self.len = cfg.body_cells
         self.lane = 0
         self.lo = -self.len  # wholly at home
         self.heading = 1
         self.state = State.AT_HOME
-        self.p_e = p.entrance_initial
-        self.bore = model.bores[0]
+        self.p_e = cfg.entrance_initial
+        self.bore = world.bores[0]
         # one tunnel: the map exists from t = 0; several: one is made on the first trip to each
-        self.map = ContactMap.for_params(p) if model.policy.uses_map and model.n_tunnels == 1 else None
+        self.map: ContactMap | None = cfg.new_map() if world.policy.uses_map and world.n_tunnels == 1 else None
         self.maps: dict[int, ContactMap] = {0: self.map} if self.map is not None else {}
         self.q: dict[int, float] = {}  # learned tunnel choice: entrance probability per visited tunnel
-        self.memory = model.policy.new_memory()  # what the policy keeps for this robot (None: nothing)
-        self.hazard = model.rng.contacts.exponential(1.0)
-        self.fail_at = math.inf  # earliest time a failure could strike this robot (set by the model)
-        self.sched_fail_at = math.inf  # earliest pending scheduled failure that could apply to it
-        self.rate_fail_at = math.inf  # its breakdown at failure_rate_per_h on this trip
+        self.memory = world.policy.new_memory()  # what the policy keeps for this robot (None: nothing)
+        self.hazard = world.rng.contacts.exponential(1.0)
+        self.fail_at = math.inf  # earliest time a failure could strike this robot (engine/failures.py)
         self.failed = False
         # physical sub-states: the other lane held during a lane change, the turning room held
         self.side = -1
@@ -168,16 +162,12 @@ class Robot:
         # counters for the robots table
         self.trips = self.successes = self.pellets = 0
         self.hops = self.waits = self.n_contacts = 0
-        # read on every contact: copied out of the nested parameter groups once
-        self._misread = p.sensing.misread_probability
-        self._position_sd = p.sensing.position_noise_cm
-        self._cell_cm = p.cell_cm
         self._hop_times: array[float] = array("d")
         self._ih = HOP_BATCH  # empty: the first hop draws a batch
         self.blocked_s = 0.0
         self.active_s = 0.0  # finished trips; active_time() adds the one under way
         self._trip_start: float | None = None
-        self._timeline = model.records.timeline if p.record_timeline else None
+        self._timeline = world.records.timeline if cfg.record_timeline else None
         self._last_row: tuple[int, int, int, int] | None = None
 
     # --- geometry ----------------------------------------------------------------------
@@ -190,11 +180,11 @@ class Robot:
     def enter_bore(self, bore: Any) -> None:
         """Work in tunnel ``bore`` from this trip on (at home): its lattice and its map."""
         self.bore = bore
-        if self.model.policy.uses_map:
+        if self.world.policy.uses_map:
             cmap = self.maps.get(bore.index)
             if cmap is None:  # its decay clock starts with its first trip (or at 0 if it always decays)
-                start = 0.0 if self.p.contact_map.decay_during == "always" else self.env.now
-                cmap = self.maps[bore.index] = ContactMap.for_params(self.p, bore.length_cm, start)
+                start = 0.0 if self.cfg.decay_always else self.env.now
+                cmap = self.maps[bore.index] = self.cfg.new_map(bore.length_cm, start)
             self.map = cmap
 
     def detach_records(self) -> None:
@@ -214,7 +204,7 @@ class Robot:
 
     def x_cm(self) -> float:
         """Centre of the body; 0 while at home."""
-        return max((self.lo + self.len / 2) * self.p.cell_cm, 0.0)
+        return max((self.lo + self.len / 2) * self.cfg.cell_cm, 0.0)
 
     def next_cell(self) -> int:
         """Return the cell the body's front moves into on its next hop along its heading."""
@@ -222,7 +212,7 @@ class Robot:
 
     def front_x_cm(self) -> float:
         """Where its front is: the contact point of a hop that meets a body."""
-        return (self.lo + self.len if self.heading > 0 else self.lo) * self._cell_cm
+        return (self.lo + self.len if self.heading > 0 else self.lo) * self.cfg.cell_cm
 
     # --- process -------------------------------------------------------------------------
 
@@ -231,13 +221,13 @@ class Robot:
 
         After each trip P_e moves up by entrance_step on a success and down on a failure (clipped to [0, 1]).
         """
-        p, decide = self.p, self.model.rng.decisions
+        p, decide = self.cfg, self.world.rng.decisions
         while True:
             if decide.uniform() < self.p_e:
                 success = yield from self.trip()
                 if success is None:  # broke down: this robot is now a faulty body
                     return
-                self.model.end_trip(self, success)
+                self.world.end_trip(self, success)
                 self.p_e = stepped(self.p_e, p.entrance_step if success else -p.entrance_step)
             else:
                 self.set_state(State.RESTING)
@@ -246,7 +236,7 @@ class Robot:
 
     def trip(self) -> Generator[Any, Any, bool | None]:
         """One Active-mode trip. True if it brought pellets home, None if it broke down."""
-        p, env, m = self.p, self.env, self.model
+        p, env, m = self.cfg, self.env, self.world
         self.trips += 1
         m.start_trip(self)
         bore = self.bore
@@ -294,7 +284,7 @@ class Robot:
         if carrying:
             self.pellets += carrying
             self.successes += 1
-            m.record_deposit(self, carrying)
+            recorders.record_deposit(m, self, carrying)
         self._end_trip()
         return carrying > 0
 
@@ -316,8 +306,8 @@ class Robot:
 
     def maneuver_s(self) -> float:
         """Return a default maneuver's duration (s), uniform in [maneuver_min_s, maneuver_max_s]."""
-        p = self.p
-        return p.maneuver_min_s + (p.maneuver_max_s - p.maneuver_min_s) * self.model.rng.contacts.uniform()
+        p = self.cfg
+        return p.maneuver_min_s + (p.maneuver_max_s - p.maneuver_min_s) * self.world.rng.contacts.uniform()
 
     def settle(self) -> Generator[Any, Any, bool]:
         """Carry out a response queued while busy, at a decision point outside a leg. True: reversal."""
@@ -366,13 +356,13 @@ class Robot:
         is handled outside it, and the run restarts from the robot's attributes, since a
         push or a lane change may have moved the robot meanwhile.
         """
-        m, env = self.model, self.env
+        m, env = self.world, self.env
         bore = self.bore
         n, length, h, me = bore.tunnel.n_cells, self.len, self.heading, self.id
         occ = bore.tunnel.occ
         face_cell = bore.face_cell
-        rate, rate_face = self.p.wall_contact_rate, self.p.wall_contact_rate_face
-        deadline = t0 + self.p.give_up_s if h > 0 else math.inf
+        rate, rate_face = self.cfg.wall_contact_rate, self.cfg.wall_contact_rate_face
+        deadline = t0 + self.cfg.give_up_s if h > 0 else math.inf
         fail_at = self.fail_at
         limit = min(deadline, fail_at)  # before this time no clock check can end the leg
         timeout = env.timeout
@@ -402,7 +392,7 @@ class Robot:
                         if now > deadline:
                             return GAVE_UP
                         if now >= fail_at and lo >= 0:
-                            if m.strike(self):
+                            if m.failures.strike(self):  # type: ignore[union-attr]
                                 return BROKE_DOWN
                             fail_at = self.fail_at  # another robot may have taken the pending failure
                             limit = min(deadline, fail_at)
@@ -453,20 +443,21 @@ class Robot:
     def _draw_hop_times(self) -> array[float]:
         # a packed array of doubles: 2 kB a robot where a list of floats takes 8 kB, which at
         # thousands of robots is most of the memory a hop touches
-        p = self.p
-        u = self.model.rng.motion.batch(HOP_BATCH)
+        p = self.cfg
+        u = self.world.rng.motion.batch(HOP_BATCH)
         return array("d", ((p.cell_cm / p.speed_cm_s) * (1.0 + p.hop_jitter * (2.0 * u - 1.0))).tobytes())
 
     # --- contacts: sense -> respond -> physics -> record ----------------------------------
 
     def sense(self, true_type: str, x_true: float) -> Response:
         """Sense one contact, update the map, choose the response (Algorithm 2), record it."""
-        m, now = self.model, self.env.now
+        m, now = self.world, self.env.now
         sensing = m.rng.sensing
         sensed_robot = true_type != WALL
-        if sensing.uniform() < self._misread:
+        cfg = self.cfg
+        if sensing.uniform() < cfg.misread_probability:
             sensed_robot = not sensed_robot
-        est_x = x_true + self._position_sd * sensing.normal()
+        est_x = x_true + cfg.position_noise_cm * sensing.normal()
         r_c = math.nan
         if self.map is not None:
             r_c = self.map.update(now, est_x, sensed_robot)
@@ -488,7 +479,7 @@ class Robot:
 
         Return the response; the time it took counts as blocked.
         """
-        m, env = self.model, self.env
+        m, env = self.world, self.env
         start = env.now
         x_true = self.front_x_cm()
         response = self.sense(true_type, x_true)
@@ -498,7 +489,7 @@ class Robot:
             if m.policy.shares_maps and self.map is not None and other.map is not None:
                 share_maps(self.map, other.map, start, m.policy.blend_weight)
         elif true_type == FAULT and response is not ACTIVE:
-            m.passive_nudge(self, code)
+            physics.passive_nudge(m, self, code)
         yield from self.carry_out(response, true_type != WALL)
         self.blocked_s += env.now - start
         return response
@@ -516,10 +507,10 @@ class Robot:
         if response is PASSIVE:
             yield from self.wait(self.maneuver_s())
             if body:
-                yield from self.get_around()
+                yield from physics.get_around(self)
         elif response is ACTIVE:
-            self.model.acr_activations += 1
-            yield from self.push()
+            self.world.acr_activations += 1
+            yield from physics.push(self)
         # a reversal ends the leg: the caller turns the robot around
 
     def carry_out_pending(self) -> Generator[Any, Any, Response]:
@@ -530,133 +521,15 @@ class Robot:
         yield from self.carry_out(resp, body=True)
         return resp
 
-    # --- physics of the robot's own moves --------------------------------------------------
-
-    def get_around(self) -> ProcessGen:
-        """After a default maneuver: change lane, or squeeze past a two-lane faulty body.
-
-        Squeezing past moves the body over the other's cells at once (all or nothing, so no
-        one can slip in), then takes the time those cells would take at cruising speed.
-        """
-        m = self.model
-        code = self.bore.tunnel.occupant(self.lane, self.next_cell())
-        if code == FREE:
-            return
-        if is_fault_code(code):
-            fault = m.fault_by_code[code]
-            if fault.blocks_both_lanes:
-                if m.rng.faults.uniform() < fault.squeeze_probability(self.lane):
-                    cells = self.squeeze_past(*fault.span(self.lane))
-                    if cells:
-                        self.hops += cells
-                        yield from self.wait(cells * self.p.cell_cm / self.p.speed_cm_s)
-                return
-        yield from self.change_lane()
-
-    def change_lane(self) -> Generator[Any, Any, bool]:
-        """Slide into the other lane: it must be free over the body; the slide takes lane_change_s.
-
-        The robot holds both lanes while it slides (the exclusion invariant holds throughout).
-        If another robot runs into its target-lane cells meanwhile (both sense it), the change
-        fails: the robot slides back when its time is up and answers that contact.
-        """
-        t, other = self.bore.tunnel, 1 - self.lane
-        lo, hi = self.lo, self.lo + self.len
-        if not t.span_free(other, lo, hi):
-            return False
-        t.fill(other, lo, hi, self.id)
-        self.side, self.side_hit = other, False
-        self.note(force=True)
-        yield from self.wait(self.model.lane_change_s)
-        self.side = -1
-        if self.side_hit:
-            t.clear(other, lo, hi, self.id)
-            return False
-        t.clear(self.lane, lo, hi, self.id)
-        self.lane = other
-        self.note()
-        return True
-
-    def squeeze_past(self, f_lo: int, f_hi: int) -> int:
-        """Jump to the far side of cells f_lo..f_hi-1; the number of cells moved (0: no room)."""
-        t = self.bore.tunnel
-        # past a body that reaches into the home area, a robot going home is simply home
-        new_lo = f_hi if self.heading > 0 else max(f_lo - self.len, -self.len)
-        if not t.span_free(self.lane, new_lo, new_lo + self.len):
-            return 0
-        t.clear(self.lane, self.lo, self.lo + self.len, self.id)
-        t.fill(self.lane, new_lo, new_lo + self.len, self.id)
-        moved = abs(new_lo - self.lo)
-        self.lo = new_lo
-        self.note()
-        return moved
-
-    def shift(self, direction: int) -> bool:
-        """Move one cell along ``direction`` (pushed, or backing up) if the cell there is free."""
-        if self.side >= 0 or self.turn_span is not None or not self.in_tunnel:
-            return False
-        t = self.bore.tunnel
-        row = t.occ[self.lane]
-        if direction < 0:
-            new = self.lo - 1
-            if new >= 0:
-                if row[new] != FREE:
-                    return False
-                row[new] = self.id
-            row[self.lo + self.len - 1] = FREE
-        else:
-            new = self.lo + self.len
-            if new >= t.n_cells or row[new] != FREE:
-                return False
-            row[new] = self.id
-            if self.lo >= 0:
-                row[self.lo] = FREE
-        self.lo += direction
-        self.hops += 1
-        self.note()
-        return True
-
-    def push(self) -> ProcessGen:
-        """Active Contact Response: push what is in front, one attempt per push_s.
-
-        Stops when the way is clear, when the body pushed has moved away (something else is
-        in front, or nothing), or after T_g without that (then the default maneuver).
-        """
-        m, p, env = self.model, self.p, self.env
-        start = env.now
-        resume = self.state
-        self.set_state(State.PUSHING)
-        push_s, tunnel = p.fault_physics.push_s, self.bore.tunnel
-        target = tunnel.occupant(self.lane, self.next_cell())
-        try:
-            while True:
-                yield from self.wait(push_s)
-                code = tunnel.occupant(self.lane, self.next_cell())
-                if code == FREE or code != target:
-                    return
-                if is_fault_code(code):
-                    m.push_fault(self, code)
-                else:
-                    m.push_robot(self, m.robots[code])
-                if tunnel.occupant(self.lane, self.next_cell()) != target:
-                    return
-                if env.now - start >= p.give_up_s:  # no progress: fall back to the default maneuver
-                    self.set_state(resume)
-                    yield from self.wait(self.maneuver_s())
-                    yield from self.get_around()
-                    return
-        finally:
-            self.set_state(resume)
-
     # --- turning -------------------------------------------------------------------------
 
     def turn_room(self) -> tuple[int, int]:
         """Cells lo..hi-1 (both lanes) a turn in place sweeps: the swept diagonal around the centre."""
-        extra = self.model.turn_cells - self.len
+        extra = self.cfg.turn_cells - self.len
         a = self.lo - extra // 2
         if self.heading < 0:
             a -= extra % 2  # an odd extra cell goes to the front
-        return a, a + self.model.turn_cells
+        return a, a + self.cfg.turn_cells
 
     def turn(self) -> ProcessGen:
         """Turn around in place: claim the turning room in both lanes for turn_s, then head back.
@@ -668,12 +541,12 @@ class Robot:
         backs away. A robot that is still waiting after the longest default maneuver backs up
         whatever holds its room (what it waits for is stuck too). At home it turns freely.
         """
-        m, env, tunnel = self.model, self.env, self.bore.tunnel
+        cfg, env, tunnel = self.cfg, self.env, self.bore.tunnel
         start = env.now
         self.set_state(State.TURNING)
         self.turn_request = start
         occ, n, me = tunnel.occ, tunnel.n_cells, self.id
-        both = m.turn_both_lanes
+        both = cfg.turn_both_lanes
         while True:
             a, b = self.turn_room()
             lo_c, hi_c = max(a, 0), min(b, n)
@@ -683,9 +556,9 @@ class Robot:
             blockers = {o for ln in lanes for o in occ[ln][lo_c:hi_c] if o != FREE and o != me}
             if not blockers:
                 break
-            stuck = env.now - start >= self.p.maneuver_max_s  # what it waits for is stuck as well
-            if (stuck or any(self._should_back_up(o) for o in blockers)) and self.shift(-self.heading):
-                yield from self.wait(self.p.cell_cm / self.p.speed_cm_s)
+            stuck = env.now - start >= cfg.maneuver_max_s  # what it waits for is stuck as well
+            if (stuck or any(self._should_back_up(o) for o in blockers)) and physics.shift(self, -self.heading):
+                yield from self.wait(cfg.cell_cm / cfg.speed_cm_s)
                 continue
             yield from self.wait(self.maneuver_s())
         self.turn_request = math.inf
@@ -696,7 +569,7 @@ class Robot:
             self.turn_span = (a, b)
         self.blocked_s += env.now - start
         self.note(force=True)
-        yield from self.wait(self.p.turn_s)
+        yield from self.wait(cfg.turn_s)
         if self.turn_span is not None:
             for ln in lanes:
                 tunnel.clear(ln, lo_c, hi_c, me)
@@ -715,7 +588,7 @@ class Robot:
         """
         if is_fault_code(blocker):
             return True
-        other = self.model.robots[blocker]
+        other = self.world.robots[blocker]
         if other.state == State.TURNING:
             return (other.turn_request, other.id) < (self.turn_request, self.id)
         return other.state not in (State.GOING_TO_DIG, State.GOING_HOME)
