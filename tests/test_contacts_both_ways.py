@@ -13,7 +13,8 @@ from typing import Any
 import pytest
 from conftest import HandModel, quiet_params
 
-from acr_des.engine.robot import AT_FACE, REACHED_HOME, State
+from acr_des.core.states import State
+from acr_des.engine.robot import AT_FACE, REACHED_HOME
 
 EXACT = {"rel": 1e-9, "abs": 1e-9}
 

@@ -9,7 +9,7 @@ import pytest
 
 from acr_des import ParamError, Params
 from acr_des.core.fault import FaultyRobot, fold_phi, half_across, mean_radius, squeeze_law
-from acr_des.core.tunnel import Tunnel
+from acr_des.core.tunnel import Tunnel, body_cells, lattice_cells
 from acr_des.params import Fault, FaultPhysicsParams
 
 L, W, T, DX, N = 32.0, 20.0, 40.0, 4.0, 75
@@ -277,3 +277,18 @@ def test_params_rejects_the_placements_the_model_would(faults, message) -> None:
 
     with pytest.raises(ParamError, match=message):
         load_scenario("paper").with_overrides({"faults": faults})
+
+
+def test_placement_error_checks_and_places_nothing() -> None:
+    """Checking a footprint must not claim it: the lattice is the same after the check, either way."""
+    from acr_des.core.fault import placement_error
+
+    p = Params()
+    t = Tunnel(lattice_cells(p.tunnel_length_cm, p.cell_cm, body_cells(p.robot_length_cm, p.cell_cm)))
+    f = FaultyRobot.for_params(0, 150.0, 90.0, 0, t, p)
+    before = [list(row) for row in t.occ]
+    assert placement_error(f, 150.0) is None and [list(row) for row in t.occ] == before
+    assert f.place() and placement_error(FaultyRobot.for_params(1, 150.0, 90.0, 0, t, p), 150.0)
+    g = FaultyRobot.for_params(1, 150.0, 90.0, 0, t, p)
+    after = [list(row) for row in t.occ]
+    assert "overlaps" in (placement_error(g, 150.0) or "") and [list(row) for row in t.occ] == after

@@ -64,7 +64,7 @@ from acr_des.policies import Response, Sensed
 if TYPE_CHECKING:
     from acr_des.engine.world import RobotConfig, World
 
-__all__ = ["Robot", "State", "Leg", "Response", "WALL", "ROBOT", "FAULT"]
+__all__ = ["AT_FACE", "BROKE_DOWN", "FAULT", "GAVE_UP", "REACHED_HOME", "ROBOT", "WALL", "Leg", "Robot"]
 
 ProcessGen = Generator[Any, Any, Any]
 
