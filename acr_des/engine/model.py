@@ -25,7 +25,6 @@ from acr_des.core.rng import Streams
 from acr_des.core.site import Bore
 from acr_des.core.tunnel import Tunnel
 from acr_des.engine import recorders
-from acr_des.engine.failures import Failures
 from acr_des.engine.gc_tuning import gc_threshold_for
 from acr_des.engine.records import Records
 from acr_des.engine.robot import Robot
@@ -46,7 +45,7 @@ class Model:
         self.records = Records()
         self.world = w = World(p, self.env, self.rng, self.policy, self.records)
         w.robots.extend(Robot(i, w) for i in range(p.n_robots))
-        self.failures = w.failures = Failures(w)
+        self.failures = w.failures
         self.failures.place_initial()
         self.started = False
 

@@ -392,7 +392,7 @@ class Robot:
                         if now > deadline:
                             return GAVE_UP
                         if now >= fail_at and lo >= 0:
-                            if m.failures.strike(self):  # type: ignore[union-attr]
+                            if m.failures.strike(self):
                                 return BROKE_DOWN
                             fail_at = self.fail_at  # another robot may have taken the pending failure
                             limit = min(deadline, fail_at)

@@ -18,13 +18,13 @@ from acr_des.core.contact_map import ContactMap
 from acr_des.core.fault import FaultyRobot
 from acr_des.core.site import Bore, choose_learned, choose_uniform, learn
 from acr_des.core.tunnel import body_cells, lattice_cells
+from acr_des.engine.failures import Failures
 from acr_des.params import ContactMapParams, Params
 
 if TYPE_CHECKING:
     import simpy
 
     from acr_des.core.rng import Streams
-    from acr_des.engine.failures import Failures
     from acr_des.engine.records import Records
     from acr_des.engine.robot import Robot
     from acr_des.policies import Policy
@@ -133,7 +133,7 @@ class World:
         self.robots: list[Robot] = []  # by id
         self.faults: list[FaultyRobot] = []  # by index, in the order they appeared
         self.fault_by_code: dict[int, FaultyRobot] = {}
-        self.failures: Failures | None = None  # set by the model (engine/failures.py)
+        self.failures = Failures(self)  # engine/failures.py: reads the robots once they are in
         # counters
         self.pellets_dug = 0
         self.acr_activations = 0
@@ -163,8 +163,7 @@ class World:
             )
             robot.enter_bore(self.bores[k])
         robot.bore.trips += 1
-        if self.failures is not None:
-            self.failures.trip_started(robot)
+        self.failures.trip_started(robot)
 
     def end_trip(self, robot: Robot, success: bool) -> None:
         """After a trip: the learned choice moves the robot's q for that tunnel like P_e."""
