@@ -20,9 +20,10 @@ from matplotlib.text import Text  # noqa: E402
 from matplotlib.transforms import Bbox  # noqa: E402
 
 from acr_des import plots  # noqa: E402
-from acr_des.plots.palette import POLICY_COLORS, policy_color  # noqa: E402
+from acr_des.plots.palette import _SPARE_COLORS, POLICY_COLORS, policy_color  # noqa: E402
+from acr_des.policies import REGISTRY  # noqa: E402
 
-POLICIES = ["baseline", "acr", "acr_share", "push_always", "push_fixed"]
+POLICIES = list(REGISTRY)  # every policy there is: the registry, not a hand-kept list
 LONG = "a title long enough to run past the edge of the figure if nobody wrapped it, " * 2
 
 
@@ -278,12 +279,12 @@ def test_every_policy_keeps_its_palette_colour(name: str) -> None:
     seen = _line_colors(FIGURES[name]())
     assert len(seen) >= 2, (name, seen)
     for pol, c in seen.items():
-        assert c == {POLICY_COLORS[pol]}, (name, pol, c)
+        assert c == {policy_color(pol)}, (name, pol, c)
 
 
 def test_palette_is_one_and_tells_the_policies_apart() -> None:
-    assert set(POLICIES) <= set(POLICY_COLORS)
-    rgb = {p: np.array(matplotlib.colors.to_rgb(POLICY_COLORS[p])) for p in POLICIES}
+    # every registered policy has its colour (a named one, or a spare one fixed by its name)
+    rgb = {p: np.array(matplotlib.colors.to_rgb(policy_color(p))) for p in POLICIES}
     for i, a in enumerate(POLICIES):
         for b in POLICIES[:i]:
             assert np.linalg.norm(rgb[a] - rgb[b]) > 0.25, (a, b)
@@ -291,6 +292,9 @@ def test_palette_is_one_and_tells_the_policies_apart() -> None:
     for p in ("push_always", "push_fixed"):
         assert np.linalg.norm(rgb[p] - rgb["acr"]) < np.linalg.norm(rgb[p] - rgb["baseline"])
     assert policy_color("someone_new") == policy_color("someone_new") not in POLICY_COLORS.values()
+    for spare in _SPARE_COLORS:  # a policy without a named colour is still told apart from those with one
+        for named in POLICY_COLORS.values():
+            assert np.linalg.norm(np.subtract(matplotlib.colors.to_rgb(spare), matplotlib.colors.to_rgb(named))) > 0.25
     # the same colour in the figures of the paper's experiment
     fig = plots.cumulative_pellets(_cum())
     assert {to_hex(line.get_color()) for line in fig.axes[0].get_lines()[:2]} == {

@@ -1,0 +1,153 @@
+"""Wires one replicate: SimPy environment, random streams, policy, world, robots, failures, recorders.
+
+``Model(params, seed)`` builds the replicate and schedules nothing: the world (tunnels,
+robots, the bodies present at t = 0) is in place, no process exists and no event is pending,
+so a test can drive robots by hand on ``model.env``. :meth:`Model.start` schedules the robots'
+processes and the recorders; :meth:`Model.run` starts the model if that has not happened and
+runs it. The model owns the environment and the random streams; robots borrow them through
+the world (engine/world.py). Physics (engine/physics.py) and failures (engine/failures.py)
+act on the world; nothing calls back into the model.
+
+A site of several tunnels (``Params.tunnels``, acr_des/core/site.py) is a list of Bores,
+each its own lattice; a robot works in one per trip (``robot.bore``). Nothing here scans all
+robots or all tunnels per event.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import simpy
+
+from acr_des.core.fault import FaultyRobot
+from acr_des.core.rng import Streams
+from acr_des.core.site import Bore
+from acr_des.core.tunnel import Tunnel
+from acr_des.engine import recorders
+from acr_des.engine.gc_tuning import gc_threshold_for
+from acr_des.engine.records import Records
+from acr_des.engine.robot import Robot
+from acr_des.engine.world import World
+from acr_des.params import Fault, Params
+from acr_des.policies import Policy, make_policy
+
+
+class Model:
+    """One replicate, ready to :meth:`start` and :meth:`run`. Deterministic given (params, seed)."""
+
+    def __init__(self, params: Params, seed: int | np.random.SeedSequence) -> None:
+        p = params
+        self.params = p
+        self.env = simpy.Environment()
+        self.rng = Streams(seed)
+        self.policy: Policy = make_policy(p)
+        self.records = Records()
+        self.world = w = World(p, self.env, self.rng, self.policy, self.records)
+        w.robots.extend(Robot(i, w) for i in range(p.n_robots))
+        self.failures = w.failures
+        self.failures.place_initial()
+        self.started = False
+
+    def start(self) -> None:
+        """Schedule every robot's process and the recorders (once); the timeline's rows at t = 0."""
+        if self.started:
+            raise RuntimeError("the model has been started already")
+        self.started = True
+        p, w, env = self.params, self.world, self.env
+        for r in w.robots:
+            r.note()  # the timeline's row at t = 0 (nothing when it is off)
+            env.process(r.run())
+        if p.trajectory_dt_s:
+            env.process(recorders.sample_trajectory(w, p.trajectory_dt_s))
+        if p.map_snapshots_s and self.policy.uses_map:
+            env.process(recorders.snapshot_maps(w, sorted(p.map_snapshots_s)))
+
+    # --- what the world holds, as the results and tests read it ------------------------
+
+    @property
+    def robots(self) -> list[Robot]:
+        """The active robots (and those that failed), by id."""
+        return self.world.robots
+
+    @property
+    def bores(self) -> list[Bore]:
+        """The site's tunnels."""
+        return self.world.bores
+
+    @property
+    def tunnel(self) -> Tunnel:
+        """The lattice of the first tunnel (the only one with one tunnel; tests read it)."""
+        return self.world.bores[0].tunnel
+
+    @property
+    def faults(self) -> list[FaultyRobot]:
+        """Every faulty body, placed at t = 0 or struck during the run, by index."""
+        return self.world.faults
+
+    @property
+    def fault_by_code(self) -> dict[int, FaultyRobot]:
+        """Faulty bodies by their lattice code."""
+        return self.world.fault_by_code
+
+    @property
+    def pellets_dug(self) -> int:
+        """Pellets grabbed at the faces so far."""
+        return self.world.pellets_dug
+
+    @property
+    def acr_activations(self) -> int:
+        """Active Contact Responses carried out so far."""
+        return self.world.acr_activations
+
+    @property
+    def failure_times(self) -> list[float]:
+        """When active robots broke down."""
+        return self.failures.times
+
+    @property
+    def scheduled_failures(self) -> list[Fault]:
+        """Scheduled failures that have not struck (yet)."""
+        return self.failures.scheduled
+
+    # --- running and checking ------------------------------------------------------------
+
+    def run(self, until: float | None = None) -> None:
+        """Run the replicate to ``until`` (s), by default to duration_s, starting it first if needed.
+
+        A full run also takes the map snapshots due at duration_s and stops the robots writing timeline rows.
+        """
+        p = self.params
+        if not self.started:
+            self.start()
+        with gc_threshold_for(len(self.robots)):
+            self.env.run(until=p.duration_s if until is None else until)
+        if until is None and self.policy.uses_map:
+            for t in sorted(t for t in p.map_snapshots_s if t == p.duration_s):
+                recorders.snapshot(self.world, t)
+        if until is None:
+            # The run is over: the robots' suspended generators run their ``finally`` blocks
+            # whenever the garbage collector reaches them, and must not write rows then.
+            for r in self.robots:
+                r.detach_records()
+
+    def check_invariants(self) -> None:
+        """Raise AssertionError if any invariant of the model is broken (tests call this)."""
+        for bore in self.bores:
+            bodies = [(r.id, r.cells()) for r in self.robots if r.bore is bore]
+            bodies += [(f.code, f.cells()) for f in bore.faults]
+            bore.tunnel.check(bodies)
+            assert 0 <= bore.diggers <= self.params.face_capacity, f"tunnel {bore.index}: {bore.diggers} diggers"
+        assert sum(len(b.faults) for b in self.bores) == len(self.faults)
+        deposited = sum(r.pellets for r in self.robots)
+        assert deposited <= self.pellets_dug, f"deposited {deposited} > dug {self.pellets_dug}"
+        for r in self.robots:
+            assert 0.0 <= r.p_e <= 1.0, f"robot {r.id}: P_e = {r.p_e}"
+            assert r.in_tunnel or r.lo == -r.len or r.failed, f"robot {r.id} off the lattice at lo = {r.lo}"
+            assert r.lo + r.len <= r.bore.tunnel.n_cells, f"robot {r.id} past the face at lo = {r.lo}"
+            assert r.side < 0 or r.turn_span is None, f"robot {r.id} turns while changing lane"
+            if r.turn_span is not None:
+                a, b = r.turn_span
+                assert a <= r.lo and r.lo + r.len <= b, f"robot {r.id}: turning room {r.turn_span} misses its body"
+        for f in self.faults:
+            assert 0.0 <= f.theta_deg <= 90.0 and math.isfinite(f.x_cm)
