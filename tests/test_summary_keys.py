@@ -12,7 +12,7 @@ import pytest
 
 from acr_des import Fault, load_scenario, run_replicate
 from acr_des.experiment import SUMMARY_DOC
-from acr_des.records import COLUMNS, DOCS
+from acr_des.engine.records import COLUMNS, DOCS
 
 RUNS = {
     "paper acr": ("paper", {"policy": "acr", "duration_s": 300.0}),
