@@ -30,12 +30,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import _runs  # noqa: E402  (sets the Agg backend)
-
-from acr_des import Params, plots  # noqa: E402
-from acr_des.analysis import stats  # noqa: E402
-from acr_des.experiment import SUMMARY_DOC  # noqa: E402
+from acr_des import Params, plots, study
+from acr_des.analysis import stats
+from acr_des.experiment import SUMMARY_DOC
 
 POLICIES = ("baseline", "acr")
 # ablations of ACR (issue 8): the same pushes without the map (push_always) or at a fixed
@@ -59,7 +56,7 @@ def run_all(base: Params, args: argparse.Namespace) -> tuple[pd.DataFrame, pd.Da
     ``trajectory``, ``fault_track``, ``maps`` and ``contacts`` make the figures.
     """
     rows = pd.DataFrame({"policy": [*POLICIES, *CONTROLS]})  # rows 0, 1 keep the paper policies' seeds
-    df, tabs = _runs.run("trials", base, rows, args, seed_by=None, tables=("deposits",))
+    df, tabs = study.run("trials", base, rows, args, seed_by=None, tables=("deposits",))
     tag = pd.DataFrame({"policy": df.policy, "trial": df.replicate})
     seed = pd.DataFrame(
         {"seed_entropy": df.root_seed, "seed_spawn_key": df.row.astype(str) + "/" + df.replicate.astype(str)}
@@ -70,7 +67,7 @@ def run_all(base: Params, args: argparse.Namespace) -> tuple[pd.DataFrame, pd.Da
         {"trajectory_dt_s": 1.0, "map_snapshots_s": tuple(t for t in MAP_TIMES_S if t < base.duration_s)}
     )
     names = ("trajectory", "fault_track", "maps", "contacts")
-    d_df, d_tabs = _runs.run(
+    d_df, d_tabs = study.run(
         "detail",
         detail_base,
         rows[rows.policy.isin(POLICIES)],
@@ -320,7 +317,7 @@ def figures(detail: dict[str, pd.DataFrame], out: dict[str, pd.DataFrame], base:
 
     def save(fig: Any, name: str) -> None:
         paths.append(folder / name)
-        _runs.save_figure(fig, paths[-1], dpi=130)
+        study.save_figure(fig, paths[-1], dpi=130)
 
     cum = out["cumulative"]
     save(
@@ -373,35 +370,35 @@ def figures(detail: dict[str, pd.DataFrame], out: dict[str, pd.DataFrame], base:
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
-    ap = _runs.parser(__doc__)
+    ap = study.parser(__doc__)
     ap.add_argument("--bin-s", type=float, default=stats.PAPER_BIN_S, help="ANOVA time-bin width in s (the paper's df)")
     ap.add_argument("--draws", type=int, default=2000, help="random 3-trial draws for the p-value distribution")
     ap.add_argument("--boot", type=int, default=5000, help="bootstrap resamples for the ratio's interval")
     ap.add_argument("--scenario", default="paper", help="scenario to run")
-    _runs.add_common(ap, study="anova", replicates=100, duration=False)
+    study.add_common(ap, study="anova", replicates=100, duration=False)
     for action in ap._actions:
         if action.dest == "replicates":
             action.help = "trials per policy for parts 2-3 (>= 4; the first 3 are the paper's)"
     args = ap.parse_args(argv)
-    _runs.check_common(args, min_replicates=PAPER_TRIALS + 1)
+    study.check_common(args, min_replicates=PAPER_TRIALS + 1)
     return args
 
 
 def check_args(args: argparse.Namespace, base: Params) -> None:
     if args.draws < 1 or args.boot < 10:
-        _runs.fail("--draws must be >= 1 and --boot >= 10")
+        study.fail("--draws must be >= 1 and --boot >= 10")
     n_bins = base.duration_s / args.bin_s if args.bin_s > 0 else math.nan
     if not (math.isfinite(n_bins) and abs(n_bins - round(n_bins)) < 1e-9 and round(n_bins) >= 2):
-        _runs.fail(f"--bin-s {args.bin_s:g}: must divide the {base.duration_s:g} s run into at least 2 whole bins")
+        study.fail(f"--bin-s {args.bin_s:g}: must divide the {base.duration_s:g} s run into at least 2 whole bins")
     if not base.faults:
-        _runs.fail(f"--scenario {args.scenario}: has no faulty robot; this study needs one")
+        study.fail(f"--scenario {args.scenario}: has no faulty robot; this study needs one")
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
-    base = _runs.load_base(args)
+    base = study.load_base(args)
     check_args(args, base)
-    out_dir = _runs.out_dir(args)
+    out_dir = study.out_dir(args)
     t0 = time.perf_counter()
     summ, deposits, detail = run_all(base, args)
     t_run = time.perf_counter() - t0
@@ -414,7 +411,7 @@ def main(argv: list[str] | None = None) -> int:
         + markdown(out["results"])
     )
     figs = figures(detail, out, base, out_dir)
-    _runs.write_provenance(
+    study.write_provenance(
         out_dir,
         "anova",
         args,

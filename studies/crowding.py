@@ -9,24 +9,20 @@ number of robots, where adding a robot stops paying, whether map sharing helps),
 crowding.png and provenance.json.
 
 Seeds: configuration 2 i is robot count i with the faulty robot, 2 i + 1 the same count without
-it; every policy of a configuration shares its seeds (see studies/_runs.py).
+it; every policy of a configuration shares its seeds (see acr_des/study).
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import _runs  # noqa: E402  (sets the Agg backend)
-
-from acr_des.analysis import gains_over_baseline, mean_ci, paired_gain, peaks  # noqa: E402
-from acr_des.plots import crowding  # noqa: E402
+from acr_des import study
+from acr_des.analysis import gains_over_baseline, mean_ci, paired_gain, peaks
+from acr_des.plots import crowding
 
 STUDY = "crowding"
 POLICIES = ("baseline", "acr", "acr_share")
@@ -34,28 +30,28 @@ VALUE = "pellets_at_30min"
 
 
 def parse(argv: list[str] | None) -> argparse.Namespace:
-    ap = _runs.parser(__doc__)
+    ap = study.parser(__doc__)
     ap.add_argument("--robots", default="2,3,4,5,6,7,8,9,10,11,12", help="numbers of active robots")
     ap.add_argument("--policies", default=",".join(POLICIES), help="policies (baseline is always run)")
     ap.add_argument("--scenario", default="paper", help="scenario with the faulty robot")
-    return _runs.parse(ap, argv, study=STUDY, replicates=20)
+    return study.parse(ap, argv, study=STUDY, replicates=20)
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parse(argv)
-    ns = _runs.parse_ints(args.robots, "--robots")
+    ns = study.parse_ints(args.robots, "--robots")
     if any(n < 1 for n in ns):
-        _runs.fail(f"--robots = {args.robots!r}: each must be >= 1")
-    policies = _runs.parse_policies(args.policies)
-    base = _runs.load_base(args)
+        study.fail(f"--robots = {args.robots!r}: each must be >= 1")
+    policies = study.parse_policies(args.policies)
+    base = study.load_base(args)
     configs: list[tuple[dict[str, Any], dict[str, Any]]] = []
     for n in ns:
         configs.append(({"n_robots": n, "fault": "faulty robot"}, {"n_robots": n, "faults": list(base.faults)}))
         configs.append(({"n_robots": n, "fault": "no fault"}, {"n_robots": n, "faults": []}))
-    rows, labels, seed_by = _runs.design(configs, policies)
-    out = _runs.out_dir(args)
-    df, _ = _runs.run(STUDY, base, rows, args, seed_by=seed_by)
-    runs = _runs.summaries(df, labels)
+    rows, labels, seed_by = study.design(configs, policies)
+    out = study.out_dir(args)
+    df, _ = study.run(STUDY, base, rows, args, seed_by=seed_by)
+    runs = study.summaries(df, labels)
     # largest swarms first, as the table has always been ordered
     runs = runs.iloc[np.argsort(-runs.n_robots.to_numpy(), kind="stable")].reset_index(drop=True)
     runs["pellets_per_robot"] = runs[VALUE] / runs.n_robots
@@ -71,19 +67,19 @@ def main(argv: list[str] | None = None) -> int:
     gain.to_csv(out / "gain.csv", index=False)
     fig = crowding(means, gain)
     fig.suptitle(f"Crowding in the {base.tunnel_length_cm:g} cm tunnel ({args.replicates} replicates per point)")
-    _runs.save_figure(fig, out / "crowding.png")
+    study.save_figure(fig, out / "crowding.png")
     share = None
     if {"acr", "acr_share"} <= set(policies):
         share = paired_gain(runs, ["n_robots", "fault"], policy="acr_share", reference="acr")
         share.to_csv(out / "share_vs_acr.csv", index=False)
     (out / "summary.md").write_text(_summary(means, gain, share, args))
-    _runs.write_provenance(
+    study.write_provenance(
         out, STUDY, args, base, {"n_robots": ns, "policies": policies, "n_runs": len(runs)}, argv=argv
     )
     print(f"{STUDY}: {len(runs)} runs -> {out}")
-    print(_runs.markdown_table(peaks(means)))
+    print(study.markdown_table(peaks(means)))
     cols = ["policy", "fault", "n_robots", "ratio", "diff_lo", "diff_hi", "verdict"]
-    print(_runs.markdown_table(gain[cols]))
+    print(study.markdown_table(gain[cols]))
     return 0
 
 
@@ -100,11 +96,11 @@ def _summary(means: pd.DataFrame, gain: pd.DataFrame, share: pd.DataFrame | None
         "best_n: robot count with the highest mean; first_clear_drop_at: first count whose 95% interval lies",
         "wholly below the previous count's (one more robot clearly lowers the output).",
         "",
-        _runs.markdown_table(peaks(means)),
+        study.markdown_table(peaks(means)),
         "",
         "## Gain over Baseline",
         "",
-        _runs.markdown_table(gain.drop(columns=["p_value"])),
+        study.markdown_table(gain.drop(columns=["p_value"])),
         "",
     ]
     for (pol, fault), g in gain.groupby(["policy", "fault"], sort=False):
@@ -113,7 +109,7 @@ def _summary(means: pd.DataFrame, gain: pd.DataFrame, share: pd.DataFrame | None
         lines.append(f"- {pol}, {fault}: helps at n = {helps or 'none'}; hurts at n = {hurts or 'none'}.")
     if share is not None and len(share):
         cols = ["n_robots", "fault", "mean_ref", "mean_policy", "diff", "diff_lo", "diff_hi", "verdict"]
-        lines += ["", "## Map sharing against plain ACR (paired; ref = acr)", "", _runs.markdown_table(share[cols]), ""]
+        lines += ["", "## Map sharing against plain ACR (paired; ref = acr)", "", study.markdown_table(share[cols]), ""]
         lines.append("acr_share vs acr: " + ", ".join(f"{v}: {n}" for v, n in share.verdict.value_counts().items()))
     return "\n".join(lines) + "\n"
 

@@ -9,26 +9,21 @@ per cell), summary.md (which configurations ACR helps, where it cannot, the no-f
 heatmaps (pellets, ratio to Baseline, final displacement, final angle) and provenance.json.
 
 Seeds: configuration 0 is the no-fault reference, configuration 1 + i the i-th placement (x
-outer, angle inner); every policy of a configuration shares its seeds (see studies/_runs.py).
+outer, angle inner); every policy of a configuration shares its seeds (see acr_des/study).
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
-from pathlib import Path
 from typing import Any
 
 import pandas as pd
 from matplotlib.figure import Figure
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import _runs  # noqa: E402  (sets the Agg backend)
-
-from acr_des import Fault, Params  # noqa: E402
-from acr_des.analysis import gains_over_baseline, paired_gain  # noqa: E402
-from acr_des.errors import AcrError  # noqa: E402
-from acr_des.plots import heatmaps  # noqa: E402
+from acr_des import Fault, Params, study
+from acr_des.analysis import gains_over_baseline, paired_gain
+from acr_des.errors import AcrError
+from acr_des.plots import heatmaps
 
 STUDY = "fault_position"
 POLICIES = ("baseline", "acr", "acr_share", "push_always", "push_fixed")
@@ -36,20 +31,20 @@ ABLATIONS = ("push_always", "push_fixed")  # ACR without its map, and at a fixed
 
 
 def parse(argv: list[str] | None) -> argparse.Namespace:
-    ap = _runs.parser(__doc__)
+    ap = study.parser(__doc__)
     ap.add_argument("--x", default="20,60,100,150,200,240,280", help="faulty robot centres (cm, comma-separated)")
     ap.add_argument("--theta", default="0,15,30,45,60,75,90", help="initial angles (deg in [0, 90], 0 = parallel)")
     ap.add_argument("--policies", default=",".join(POLICIES), help="policies to compare (baseline is always run)")
     ap.add_argument("--scenario", default="paper", help="base scenario (its faults are replaced)")
-    return _runs.parse(ap, argv, study=STUDY, replicates=20)
+    return study.parse(ap, argv, study=STUDY, replicates=20)
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parse(argv)
-    xs = _runs.parse_floats(args.x, "--x")
-    thetas = _runs.parse_floats(args.theta, "--theta", lo=0.0, hi=90.0)
-    policies = _runs.parse_policies(args.policies)
-    base = _runs.load_base(args)
+    xs = study.parse_floats(args.x, "--x")
+    thetas = study.parse_floats(args.theta, "--theta", lo=0.0, hi=90.0)
+    policies = study.parse_policies(args.policies)
+    base = study.load_base(args)
     configs: list[tuple[dict[str, Any], dict[str, Any]]] = [
         ({"x_cm": -1.0, "theta_deg": -1.0, "fault": "none"}, {"faults": []})
     ]
@@ -57,10 +52,10 @@ def main(argv: list[str] | None = None) -> int:
         for th in thetas:
             configs.append(({"x_cm": x, "theta_deg": th, "fault": "faulty"}, {"faults": [Fault(x_cm=x, theta_deg=th)]}))
     _check_placements(base, configs)
-    rows, labels, seed_by = _runs.design(configs, policies)
-    out = _runs.out_dir(args)
-    df, _ = _runs.run(STUDY, base, rows, args, seed_by=seed_by)
-    runs = _runs.summaries(df, labels)
+    rows, labels, seed_by = study.design(configs, policies)
+    out = study.out_dir(args)
+    df, _ = study.run(STUDY, base, rows, args, seed_by=seed_by)
+    runs = study.summaries(df, labels)
     runs["displacement_cm"] = runs.fault_x_cm - runs.fault_x0_cm
 
     runs.to_parquet(out / "runs.parquet", index=False)
@@ -87,12 +82,12 @@ def main(argv: list[str] | None = None) -> int:
     ablation.to_csv(out / "ablation.csv", index=False)
 
     for name, fig in _figures(cells, gain, base.duration_s).items():
-        _runs.save_figure(fig, out / f"{name}.png")
+        study.save_figure(fig, out / f"{name}.png")
     (out / "summary.md").write_text(
         _summary(cells, gain, nf_gain, nofault, args, base.tunnel_length_cm, 2 * base.robot_length_cm)
         + _ablation_summary(ablation)
     )
-    _runs.write_provenance(
+    study.write_provenance(
         out,
         STUDY,
         args,
@@ -153,9 +148,9 @@ def _check_placements(base: Params, configs: list[tuple[dict[str, Any], dict[str
     """Fail early, with the core's message, on a faulty robot that cannot be placed (Params checks it)."""
     for _, ov in configs:
         try:
-            _runs.make_params(base, ov)
+            study.make_params(base, ov)
         except AcrError as e:
-            _runs.fail(str(e))
+            study.fail(str(e))
 
 
 def _figures(cells: pd.DataFrame, gain: pd.DataFrame, duration_s: float) -> dict[str, Figure]:
@@ -238,16 +233,16 @@ def _summary(
                 + ", ".join(f"{v}: {n}" for v, n in face.verdict.value_counts().items())
                 + f"), against {rest.ratio.mean():.2f} elsewhere."
             )
-        lines += ["", _runs.markdown_table(g.drop(columns=["policy"])), ""]
+        lines += ["", study.markdown_table(g.drop(columns=["policy"])), ""]
     lines += ["## No faulty robot", ""]
     means = nofault.groupby("policy").pellets_at_30min.agg(["mean", "std", "size"]).reset_index()
-    lines += [_runs.markdown_table(means), ""]
+    lines += [study.markdown_table(means), ""]
     for r in nf_gain.itertuples(index=False):
         lines.append(
             f"- {r.policy} - Baseline: {r.diff:+.2f} pellets, 95% CI [{r.diff_lo:+.2f}, {r.diff_hi:+.2f}], "
             f"ratio {r.ratio:.3f}: {r.verdict}."
         )
-    lines += ["", "## Cell means", "", _runs.markdown_table(cells), ""]
+    lines += ["", "## Cell means", "", study.markdown_table(cells), ""]
     return "\n".join(lines)
 
 

@@ -13,33 +13,28 @@ time), deposits.parquet, km.csv (Kaplan-Meier curves), logrank.csv, medians.csv,
 km_curves.png, rate_traces.png and provenance.json.
 
 Seeds: configuration i is the i-th (zone, failure time, k) in that nesting order; every policy of
-a configuration shares its seeds (see studies/_runs.py).
+a configuration shares its seeds (see acr_des/study).
 """
 
 from __future__ import annotations
 
 import argparse
 import math
-import sys
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import _runs  # noqa: E402  (sets the Agg backend)
-
-from acr_des import Fault, Params  # noqa: E402
-from acr_des.analysis.recovery import kaplan_meier, logrank, moving_rate, recovery_times  # noqa: E402
-from acr_des.plots import km_curves, rate_traces  # noqa: E402
+from acr_des import Fault, Params, study
+from acr_des.analysis.recovery import kaplan_meier, logrank, moving_rate, recovery_times
+from acr_des.plots import km_curves, rate_traces
 
 STUDY = "recovery"
 POLICIES = ("baseline", "acr", "acr_share")
 
 
 def parse(argv: list[str] | None) -> argparse.Namespace:
-    ap = _runs.parser(__doc__)
+    ap = study.parser(__doc__)
     ap.add_argument("--scenario", default="midrun_failure", help="base scenario (its faults are replaced)")
     ap.add_argument("--robots", type=int, default=None, help="active robots (default: the scenario's)")
     ap.add_argument("--times", default="300,600,900", help="earliest failure times (s, comma-separated)")
@@ -49,11 +44,11 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--window", type=float, default=300.0, help="smoothing window of the rate (s)")
     ap.add_argument("--pre-window", type=float, default=300.0, help="window of the pre-failure level (s)")
     ap.add_argument("--fraction", type=float, default=0.8, help="share of the pre-failure level that is recovered")
-    args = _runs.parse(ap, argv, study=STUDY, replicates=30)
+    args = study.parse(ap, argv, study=STUDY, replicates=30)
     if not 0 < args.fraction <= 1:
-        _runs.fail(f"--fraction = {args.fraction} must be in (0, 1]")
+        study.fail(f"--fraction = {args.fraction} must be in (0, 1]")
     if not (0 < args.window < math.inf and 0 < args.pre_window < math.inf):
-        _runs.fail("--window and --pre-window must be finite and > 0 s")
+        study.fail("--window and --pre-window must be finite and > 0 s")
     return args
 
 
@@ -65,7 +60,7 @@ def failure_runs(
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """(runs, deposits): one row per run (labels, failure times and place, end of run) and the long
     deposit table keyed by ``run`` (the replicate's position in the sweep, row by row)."""
-    runs = _runs.summaries(
+    runs = study.summaries(
         df, labels, keys=("pellets_at_10min", "pellets_at_30min", "total_pellets", "acr_activations")
     )
     runs.insert(0, "run", np.arange(len(runs)))
@@ -100,22 +95,22 @@ def failure_runs(
 
 def main(argv: list[str] | None = None) -> int:
     args = parse(argv)
-    times = _runs.parse_floats(args.times, "--times")
-    edges = _runs.parse_floats(args.zones, "--zones")
-    ks = _runs.parse_ints(args.k, "--k")
-    policies = _runs.parse_policies(args.policies, with_baseline=False)
+    times = study.parse_floats(args.times, "--times")
+    edges = study.parse_floats(args.zones, "--zones")
+    ks = study.parse_ints(args.k, "--k")
+    policies = study.parse_policies(args.policies, with_baseline=False)
     if len(edges) < 2 or edges != sorted(edges) or len(set(edges)) < len(edges):
-        _runs.fail(f"--zones = {args.zones!r} must be at least two increasing edges")
+        study.fail(f"--zones = {args.zones!r} must be at least two increasing edges")
     overrides: dict[str, Any] = {"faults": [], "policy": policies[0] if policies else "x"}
     if args.robots is not None:
         overrides["n_robots"] = args.robots
-    base = _runs.load_base(args, overrides)
+    base = study.load_base(args, overrides)
     if edges[0] < 0 or edges[-1] > base.tunnel_length_cm:
-        _runs.fail(f"--zones = {args.zones!r}: edges must lie in [0, tunnel_length_cm = {base.tunnel_length_cm:g}] cm")
+        study.fail(f"--zones = {args.zones!r}: edges must lie in [0, tunnel_length_cm = {base.tunnel_length_cm:g}] cm")
     if any(k < 1 or k > base.n_robots for k in ks):
-        _runs.fail(f"--k = {args.k!r}: each must be 1 to n_robots = {base.n_robots}")
+        study.fail(f"--k = {args.k!r}: each must be 1 to n_robots = {base.n_robots}")
     if any(not 0 <= t < base.duration_s for t in times):
-        _runs.fail(f"--times = {args.times!r}: each must be in [0, duration = {base.duration_s:g}) s")
+        study.fail(f"--times = {args.times!r}: each must be in [0, duration = {base.duration_s:g}) s")
     names = [ZONE_NAMES[i] if len(edges) == 4 else f"{edges[i]:g}-{edges[i + 1]:g}" for i in range(len(edges) - 1)]
     zones = list(zip(names, edges[:-1], edges[1:], strict=True))
 
@@ -127,9 +122,9 @@ def main(argv: list[str] | None = None) -> int:
                 # from at_s on, the first k robots to hop with their centre in [lo, hi) fail there
                 zone = Fault(at_s=at, x_range_cm=(lo, hi + (1e-9 if hi == edges[-1] else 0.0)))
                 configs.append((meta, {"faults": [*base.faults, *([zone] * k)]}))
-    rows, labels, seed_by = _runs.design(configs, policies)
-    out = _runs.out_dir(args)
-    df, tabs = _runs.run(STUDY, base, rows, args, seed_by=seed_by, tables=("deposits", "fault_track"))
+    rows, labels, seed_by = study.design(configs, policies)
+    out = study.out_dir(args)
+    df, tabs = study.run(STUDY, base, rows, args, seed_by=seed_by, tables=("deposits", "fault_track"))
     runs, deposits = failure_runs(df, labels, tabs["deposits"], tabs["fault_track"], base)
     rec = recovery_times(deposits, runs, window_s=args.window, pre_window_s=args.pre_window, fraction=args.fraction)
     rec["incomplete"] = rec.n_failed < rec.k
@@ -159,7 +154,7 @@ def main(argv: list[str] | None = None) -> int:
         "before the first failure (Kaplan-Meier, 95% CI)",
         fontsize=10,
     )
-    _runs.save_figure(fig, out / "km_curves.png")
+    study.save_figure(fig, out / "km_curves.png")
     t_mid = times[len(times) // 2]
     sel = rec[(rec.k == ks[0]) & (rec.at_s == t_mid)]
     rates = moving_rate(deposits[deposits.run.isin(sel.run)], window_s=args.window, t_end=base.duration_s)
@@ -167,10 +162,10 @@ def main(argv: list[str] | None = None) -> int:
     mean_rates = rates.groupby(["zone", "policy", "time_s"], sort=False).rate_min.mean().reset_index()
     fig = rate_traces(mean_rates, facet="zone", failure_s=t_mid)
     fig.suptitle(f"Mean {args.window:g}-s excavation rate, {ks[0]} robot(s) failing from t = {t_mid:g} s", fontsize=10)
-    _runs.save_figure(fig, out / "rate_traces.png")
+    study.save_figure(fig, out / "rate_traces.png")
 
     (out / "summary.md").write_text(_summary(rec, medians, lr_all, args))
-    _runs.write_provenance(
+    study.write_provenance(
         out,
         STUDY,
         args,
@@ -187,8 +182,8 @@ def main(argv: list[str] | None = None) -> int:
         },
     )
     print(f"{STUDY}: {len(rec)} runs -> {out}")
-    print(_runs.markdown_table(medians))
-    print(_runs.markdown_table(lr_all[lr_all.pair != "all"][["pair", "k", "zone", "n", "statistic", "p_value"]]))
+    print(study.markdown_table(medians))
+    print(study.markdown_table(lr_all[lr_all.pair != "all"][["pair", "k", "zone", "n", "statistic", "p_value"]]))
     return 0
 
 
@@ -226,11 +221,11 @@ def _summary(rec: pd.DataFrame, medians: pd.DataFrame, lr: pd.DataFrame, args: a
         "",
         "## Medians and recovery shares",
         "",
-        _runs.markdown_table(medians),
+        study.markdown_table(medians),
         "",
         "## Log-rank tests (per k and zone; 'all' compares every policy at once)",
         "",
-        _runs.markdown_table(lr),
+        study.markdown_table(lr),
         "",
     ]
     pairs = lr[lr.pair != "all"]

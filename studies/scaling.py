@@ -59,7 +59,6 @@ import argparse
 import json
 import math
 import re
-import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -68,14 +67,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import _runs  # noqa: E402  (sets the Agg backend)
-from _runs import fail  # noqa: E402
-
-from acr_des import Params  # noqa: E402
-from acr_des.analysis import gains_over_baseline, group_means, mean_ci, peaks  # noqa: E402
-from acr_des.analysis.levels import clear_drop_after_best, paired_against, welch_against  # noqa: E402
-from acr_des.plots import scaling as plots  # noqa: E402
+from acr_des import Params, study
+from acr_des.analysis import gains_over_baseline, group_means, mean_ci, peaks
+from acr_des.analysis.levels import clear_drop_after_best, paired_against, welch_against
+from acr_des.plots import scaling as plots
+from acr_des.study import fail
 
 STUDY = "scaling"
 PARTS = ("crowding", "size", "failures")
@@ -114,7 +110,7 @@ def reference_n(sizes: Sequence[int]) -> int:
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
-    ap = _runs.parser(__doc__)
+    ap = study.parser(__doc__)
     ap.add_argument("--part", action="append", default=None, help="crowding | size | failures (default: all)")
     ap.add_argument("--robots", default=ROBOTS, help="crowding: active robots in the one tunnel")
     ap.add_argument("--sizes", default=SIZES, help="size: swarm sizes N (tunnels = round(N/3))")
@@ -122,18 +118,18 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--rates", default=RATES, help="failures: failure_rate_per_h values (0 is the reference)")
     ap.add_argument("--failure-robots", type=int, default=1000, help="failures: robots (tunnels = round(N/3))")
     ap.add_argument("--failure-replicates", type=int, default=5, help="failures: replicates per rate and policy")
-    _runs.add_common(ap, study=STUDY, replicates=20)
+    study.add_common(ap, study=STUDY, replicates=20)
     a = ap.parse_args(argv)
-    _runs.check_common(a, min_replicates=2)  # intervals need a spread
+    study.check_common(a, min_replicates=2)  # intervals need a spread
     parts = [p.strip() for v in (a.part or [",".join(PARTS)]) for p in v.split(",") if p.strip()]
     bad = [p for p in parts if p not in PARTS]
     if bad or not parts:
         fail(f"--part {bad[0] if bad else ''!r} is unknown: allowed {', '.join(PARTS)}")
     a.parts = [p for p in PARTS if p in parts]
-    a.robots_list = _runs.parse_ints(a.robots, "--robots")
+    a.robots_list = study.parse_ints(a.robots, "--robots")
     if any(n < 1 for n in a.robots_list):
         fail(f"--robots = {a.robots!r}: each must be >= 1")
-    sizes = _runs.parse_ints(a.sizes, "--sizes")
+    sizes = study.parse_ints(a.sizes, "--sizes")
     if any(n < 2 for n in sizes):
         fail(f"--sizes = {a.sizes!r}: each must be >= 2 (round(N/3) >= 1 tunnel)")
     if a.max_n is not None:
@@ -141,7 +137,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         if not sizes:
             fail(f"--max-n = {a.max_n} leaves no size of --sizes {a.sizes!r}")
     a.sizes_list = sorted(sizes)
-    a.rates_list = sorted(_runs.parse_floats(a.rates, "--rates", lo=0.0))
+    a.rates_list = sorted(study.parse_floats(a.rates, "--rates", lo=0.0))
     if 0.0 not in a.rates_list or len(a.rates_list) < 2:
         fail(f"--rates = {a.rates!r} must hold 0 (the reference) and at least one rate > 0")
     if a.failure_robots < 2:
@@ -194,15 +190,15 @@ def _timing(out: Path, name: str, frame: pd.DataFrame) -> None:
 
 
 def crowding_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]]:
-    base = _runs.load_base(a, scenario="paper")
+    base = study.load_base(a, scenario="paper")
     configs: list[tuple[dict[str, Any], dict[str, Any]]] = []
     for n in a.robots_list:
         configs.append(({"n_robots": n, "fault": "faulty robot"}, {"n_robots": n, "faults": list(base.faults)}))
         configs.append(({"n_robots": n, "fault": "no fault"}, {"n_robots": n, "faults": []}))
-    rows, labels, seed_by = _runs.design(configs, POLICIES)
-    df, _ = _runs.run("crowding", base, rows, a, seed_by=seed_by)
+    rows, labels, seed_by = study.design(configs, POLICIES)
+    df, _ = study.run("crowding", base, rows, a, seed_by=seed_by)
     keys = ["pellets_at_10min", VALUE, "total_pellets", "n_faults", "fault_exited", "blocked_fraction_active"]
-    runs = _runs.summaries(df, labels, keys)
+    runs = study.summaries(df, labels, keys)
     runs["per_robot"] = runs[VALUE] / runs.n_robots
     runs = runs.sort_values(["fault", "policy", "n_robots", "rep"], kind="stable").reset_index(drop=True)
     tot = mean_ci(runs, ["fault", "policy", "n_robots"], VALUE, sort=True)
@@ -232,7 +228,7 @@ def crowding_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]
     means.to_csv(out / "crowding_means.csv", index=False)
     onset.to_csv(out / "crowding_onset.csv", index=False)
     fig = plots.crowding_vs_n(means)
-    _runs.save_figure(fig, out / "crowding.png")
+    study.save_figure(fig, out / "crowding.png")
     _timing(out, "crowding_wall", df[["row", "replicate", "policy", "n_robots", "wall_s"]])
     text = _crowding_md(means, onset, a, base)
     return text, {"robots": a.robots_list, "policies": list(POLICIES), "n_runs": len(runs),
@@ -257,7 +253,7 @@ def _crowding_md(means: pd.DataFrame, onset: pd.DataFrame, a: argparse.Namespace
         "count's; per_robot_best_n / per_robot_clear_drop_at = the same for the per-robot output, the drop "
         "measured against the best count's interval.",
         "",
-        _runs.markdown_table(onset),
+        study.markdown_table(onset),
         "",
     ]
     for fault in ("faulty robot", "no fault"):
@@ -266,7 +262,7 @@ def _crowding_md(means: pd.DataFrame, onset: pd.DataFrame, a: argparse.Namespace
             continue
         for col, what in (("total", "total pellets"), ("per_robot", "pellets per robot")):
             t = w.pivot(index="n_robots", columns="policy", values=col)[[p for p in POLICIES if p in set(w.policy)]]
-            lines += [f"{what}, {fault}:", "", _runs.markdown_table(t.reset_index()), ""]
+            lines += [f"{what}, {fault}:", "", study.markdown_table(t.reset_index()), ""]
     return "\n".join(lines)
 
 
@@ -274,15 +270,15 @@ def _crowding_md(means: pd.DataFrame, onset: pd.DataFrame, a: argparse.Namespace
 
 
 def size_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]]:
-    base = _runs.load_base(a, scenario="swarm")
+    base = study.load_base(a, scenario="swarm")
     frames, walls, seeds = [], [], {}
     for n in a.sizes_list:
         reps = size_replicates(n, a.replicates)
         configs = [({"n_robots": n, "tunnels": tunnels_for(n)}, {"n_robots": n, "tunnels": tunnels_for(n)})]
-        rows, labels, seed_by = _runs.design(configs, SIZE_POLICIES)
-        df, _ = _runs.run(f"size_n{n}", base, rows, a, seed_by=seed_by, replicates=reps)
+        rows, labels, seed_by = study.design(configs, SIZE_POLICIES)
+        df, _ = study.run(f"size_n{n}", base, rows, a, seed_by=seed_by, replicates=reps)
         keys = ["total_pellets", VALUE, "n_faults", "tunnels_with_pellets", "blocked_fraction_active", "n_events"]
-        runs = _runs.summaries(df, labels, keys).drop(columns="config")
+        runs = study.summaries(df, labels, keys).drop(columns="config")
         runs.insert(2, "replicates", reps)
         frames.append(runs)
         walls.append(df[["policy", "replicate", "wall_s", "n_events"]].assign(n_robots=n))
@@ -298,7 +294,7 @@ def size_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]]:
     means = means.merge(fails, on=["policy", "n_robots"], how="left")
     runs.to_csv(out / "size_runs.csv", index=False)
     means.to_csv(out / "size_means.csv", index=False)
-    _runs.save_figure(plots.size_vs_n(means), out / "size.png")
+    study.save_figure(plots.size_vs_n(means), out / "size.png")
     wall = pd.concat(walls, ignore_index=True)
     per_n = wall.groupby(["n_robots", "policy"]).agg(
         wall_s=("wall_s", "mean"), n=("wall_s", "size"), n_events=("n_events", "mean")
@@ -327,7 +323,7 @@ def _size_md(means: pd.DataFrame, a: argparse.Namespace, base: Params, ref: int)
         "with Welch's 95% interval (independent seeds across N); verdict above / below when it excludes 0. "
         "Flat if the model is sound; a prediction, nothing is fitted. share_failed = mean n_faults / N.",
         "",
-        _runs.markdown_table(t, floatfmt=".3f"),
+        study.markdown_table(t, floatfmt=".3f"),
         "",
     ]
     for pol, g in means.groupby("policy", sort=False):
@@ -343,15 +339,15 @@ def _size_md(means: pd.DataFrame, a: argparse.Namespace, base: Params, ref: int)
 
 def failures_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]]:
     n = a.failure_robots
-    base = _runs.load_base(a, {"n_robots": n, "tunnels": tunnels_for(n)}, scenario="swarm")
+    base = study.load_base(a, {"n_robots": n, "tunnels": tunnels_for(n)}, scenario="swarm")
     rows = pd.DataFrame([{"failure_rate_per_h": r, "policy": p} for r in a.rates_list for p in POLICIES])
     labels = pd.DataFrame([{"failure_rate_per_h": r, "config": 0} for r in rows.failure_rate_per_h])
-    df, tabs = _runs.run(
+    df, tabs = study.run(
         "failures", base, rows, a, seed_by=(), tables=("deposits",), replicates=a.failure_replicates
     )  # seed_by=(): one seed group, replicate rep shares its seed across every rate and policy
     keys = ["pellets_at_10min", VALUE, "total_pellets", "n_faults", "first_failure_s", "tunnels_with_pellets"]
     keys += ["tunnels_blocked", "faults_exited", "contacts_fault", "acr_activations"]  # the mechanism's side
-    runs = _runs.summaries(df, labels, keys).drop(columns="config")
+    runs = study.summaries(df, labels, keys).drop(columns="config")
     runs.insert(0, "n_robots", n)
     runs.insert(1, "tunnels", tunnels_for(n))
     runs["share_failed"] = runs.n_faults / n
@@ -372,8 +368,8 @@ def failures_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]
     gain.to_csv(out / "failures_gain.csv", index=False)
     curves.to_csv(out / "failures_curves.csv", index=False)
     over.to_csv(out / "failures_over_time.csv", index=False)
-    _runs.save_figure(plots.failures_vs_rate(means, loss), out / "failures.png")
-    _runs.save_figure(plots.failures_over_time(over), out / "failures_over_time.png")
+    study.save_figure(plots.failures_vs_rate(means, loss), out / "failures.png")
+    study.save_figure(plots.failures_over_time(over), out / "failures_over_time.png")
     _timing(out, "failures_wall", df[["policy", "failure_rate_per_h", "replicate", "wall_s"]])
     text = _failures_md(means, loss, gain, a, base)
     return text, {"robots": n, "tunnels": tunnels_for(n), "rates": a.rates_list, "policies": list(POLICIES),
@@ -442,7 +438,7 @@ def _failures_md(
         "its t interval. share_failed = n_faults / n_robots (mean ± 95% half-width). Cumulative pellets over time "
         "per rate: failures_over_time.png / .csv. A prediction: nothing is fitted.",
         "",
-        _runs.markdown_table(t),
+        study.markdown_table(t),
         "",
         f"At the top rate ({max(a.rates_list):g} per hour) the share failed is "
         + ", ".join(f"{r.policy} {r.share_failed_mean:.2f}" for r in top.itertuples())
@@ -467,7 +463,7 @@ def _failures_md(
         g = gain.assign(cell=[f"{d:+.0f} ({lo:+.0f} to {hi:+.0f})" for d, lo, hi in cells])
         wide = g.pivot(index="failure_rate_per_h", columns="policy", values="cell")
         wide = wide[[p for p in POLICIES if p in wide.columns]].reset_index()
-        lines += [_runs.markdown_table(wide.rename(columns={"failure_rate_per_h": "rate_per_h"})), ""]
+        lines += [study.markdown_table(wide.rename(columns={"failure_rate_per_h": "rate_per_h"})), ""]
     return "\n".join(lines)
 
 
@@ -512,15 +508,15 @@ def write_provenance(
             old = json.loads((out / "provenance.json").read_text()).get("details", {}).get("parts", {})
         except (json.JSONDecodeError, AttributeError):
             old = {}
-    command = _runs.command(argv)
+    command = study.command(argv)
     parts = {p: {**details[p], "command": command} if p in details else old.get(p) for p in PARTS}
     parts = {p: v for p, v in parts.items() if v is not None}
-    base = _runs.load_base(a, scenario="swarm")
+    base = study.load_base(a, scenario="swarm")
     seed_rule = (
         "SeedSequence(root_seed, spawn_key=(group, rep)): crowding group = configuration (all policies share it); "
         "size group 0 per sweep runs/size_n<N> (both policies share it); failures group 0 (every rate and policy)"
     )
-    _runs.write_provenance(out, STUDY, a, base, {"parts": parts}, argv=argv, seed_rule=seed_rule)
+    study.write_provenance(out, STUDY, a, base, {"parts": parts}, argv=argv, seed_rule=seed_rule)
 
 
 def _minutes(p: Params) -> str:
@@ -529,7 +525,7 @@ def _minutes(p: Params) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     a = parse_args(argv)
-    out = _runs.out_dir(a)
+    out = study.out_dir(a)
     cost = expected_cost_s(a)
     total = sum(cost.values())
     print(

@@ -21,18 +21,13 @@ does replicate ``rep`` of every Sobol design point. (Before the studies ran thro
 from __future__ import annotations
 
 import argparse
-import sys
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import _runs  # noqa: E402  (sets the Agg backend)
-
-from acr_des import Params  # noqa: E402
-from acr_des.analysis import mean_ci, tornado_table  # noqa: E402
-from acr_des.plots import oat_curves, sobol_bars, tornado  # noqa: E402
+from acr_des import Params, study
+from acr_des.analysis import mean_ci, tornado_table
+from acr_des.plots import oat_curves, sobol_bars, tornado
 
 STUDY = "sensing"
 # parameter -> (label, OAT levels, Sobol bounds)
@@ -50,28 +45,28 @@ VALUE = "pellets_at_30min"
 
 
 def parse(argv: list[str] | None) -> argparse.Namespace:
-    ap = _runs.parser(__doc__)
+    ap = study.parser(__doc__)
     ap.add_argument("--scenario", default="paper", help="base scenario")
     ap.add_argument("--sobol-n", type=int, default=128, help="Saltelli base sample size N (a power of 2)")
     ap.add_argument("--sobol-replicates", type=int, default=4, help="replicates averaged per Sobol design point")
     ap.add_argument("--skip-sobol", action="store_true", help="one-at-a-time only")
-    args = _runs.parse(ap, argv, study=STUDY, replicates=20)
+    args = study.parse(ap, argv, study=STUDY, replicates=20)
     n = args.sobol_n
     if n < 2 or n & (n - 1):
-        _runs.fail(f"--sobol-n = {n} must be a power of 2 >= 2 (Sobol sequences need it)")
+        study.fail(f"--sobol-n = {n} must be a power of 2 >= 2 (Sobol sequences need it)")
     if args.sobol_replicates < 1:
-        _runs.fail(f"--sobol-replicates = {args.sobol_replicates} must be >= 1")
+        study.fail(f"--sobol-replicates = {args.sobol_replicates} must be >= 1")
     return args
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parse(argv)
-    base = _runs.load_base(args, {"policy": "acr"})
+    base = study.load_base(args, {"policy": "acr"})
     value_label = f"pellets deposited at {min(base.duration_s, 1800.0) / 60:g} min"
     defaults = base.flat()
     # unset map weights default to the sensor's accuracy: the level they really run at
     defaults["contact_map.w_robot"], defaults["contact_map.w_wall"] = base.map_weights
-    out = _runs.out_dir(args)
+    out = study.out_dir(args)
 
     # --- one at a time; common random numbers: every level of every parameter shares the seeds
     rows, meta = [], []
@@ -82,8 +77,8 @@ def main(argv: list[str] | None = None) -> int:
                 meta.append({"parameter": name, "level": lv, "default": float(defaults[name]), "config": 0})
     design = pd.DataFrame(rows)
     design = design.astype(object).where(design.notna(), None)
-    df, _ = _runs.run("oat", base, design, args, seed_by=())
-    oat_runs = _runs.summaries(df, pd.DataFrame(meta))
+    df, _ = study.run("oat", base, design, args, seed_by=())
+    oat_runs = study.summaries(df, pd.DataFrame(meta))
     oat_runs.to_parquet(out / "oat_runs.parquet", index=False)
     oat = mean_ci(oat_runs, ["parameter", "level", "default", "policy"], VALUE)
     oat.to_csv(out / "oat.csv", index=False)
@@ -94,13 +89,13 @@ def main(argv: list[str] | None = None) -> int:
     labels = {k: v[0] for k, v in PARAMS.items()}
     fig = oat_curves(oat, value="mean", value_label=value_label, labels=labels)
     fig.suptitle("ACR (and Baseline for sensing) against one parameter at a time; others at defaults", fontsize=10)
-    _runs.save_figure(fig, out / "oat_curves.png")
+    study.save_figure(fig, out / "oat_curves.png")
     fig = tornado(
         torn.assign(parameter=torn.parameter.map(labels)),
         value_label=value_label,
         title=f"ACR, one parameter at a time ({args.replicates} replicates per level)",
     )
-    _runs.save_figure(fig, out / "tornado.png")
+    study.save_figure(fig, out / "tornado.png")
 
     # --- global: Sobol
     indices = sobol_points = None
@@ -114,12 +109,12 @@ def main(argv: list[str] | None = None) -> int:
             f"{args.sobol_replicates} replicates per point; "
             f"replicate noise ~{share:.0%} of the output variance)",
         )
-        _runs.save_figure(fig, out / "sobol_indices.png")
+        study.save_figure(fig, out / "sobol_indices.png")
     else:
         share = float("nan")
 
     (out / "summary.md").write_text(_summary(oat, torn, indices, ref, share, args, labels))
-    _runs.write_provenance(
+    study.write_provenance(
         out,
         STUDY,
         args,
@@ -137,9 +132,9 @@ def main(argv: list[str] | None = None) -> int:
         f"{STUDY}: {len(oat_runs)} OAT runs"
         + (f", {len(sobol_points) * args.sobol_replicates} Sobol runs" if sobol_points is not None else "")
     )
-    print(_runs.markdown_table(torn))
+    print(study.markdown_table(torn))
     if indices is not None:
-        print(_runs.markdown_table(indices))
+        print(study.markdown_table(indices))
     return 0
 
 
@@ -153,7 +148,7 @@ def _sobol(base: Params, args: argparse.Namespace) -> tuple[pd.DataFrame, pd.Dat
     # Common random numbers: every design point runs under the same sobol_replicates seeds, so the
     # estimators' differences f(A) - f(AB_i) are not swamped by independent replicate noise.
     points = pd.DataFrame(x.astype(float), columns=names)
-    df, _ = _runs.run("sobol", base, points, args, seed_by=(), replicates=args.sobol_replicates)
+    df, _ = study.run("sobol", base, points, args, seed_by=(), replicates=args.sobol_replicates)
     runs = pd.DataFrame({"point": df.row.to_numpy(), "rep": df.replicate.to_numpy(), VALUE: df[VALUE].to_numpy()})
     y = runs.groupby("point")[VALUE].mean().sort_index().to_numpy(float)
     # Share of the averaged output's variance that is replicate noise, from the covariance of the
@@ -194,12 +189,12 @@ def _summary(
         f"{args.replicates} replicates per level. Range of the mean over the levels tried (largest first); a range",
         "smaller than about twice the typical 95% half-width is not distinguishable from noise.",
         "",
-        _runs.markdown_table(torn.assign(parameter=torn.parameter.map(labels))),
+        study.markdown_table(torn.assign(parameter=torn.parameter.map(labels))),
         "",
     ]
     for name in SENSING:
         part = oat[oat.parameter == name].pivot_table(index="level", columns="policy", values="mean")
-        lines += [f"### {labels[name]}", "", _runs.markdown_table(part.reset_index()), ""]
+        lines += [f"### {labels[name]}", "", study.markdown_table(part.reset_index()), ""]
     if indices is not None:
         lines += [
             "## Global (Sobol, SALib)",
@@ -211,7 +206,7 @@ def _summary(
             "the averaged output's variance is replicate noise that no parameter explains; it inflates the",
             "total-order indices (mostly) and widens the intervals. Read S_T well below that share as 'no effect'.",
             "",
-            _runs.markdown_table(indices.assign(parameter=indices.parameter.map(labels))),
+            study.markdown_table(indices.assign(parameter=indices.parameter.map(labels))),
             "",
         ]
     return "\n".join(lines)

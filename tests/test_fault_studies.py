@@ -21,13 +21,12 @@ import matplotlib.image as mpimg  # noqa: E402
 STUDIES = Path(__file__).resolve().parent.parent / "studies"
 sys.path.insert(0, str(STUDIES))
 
-import _runs  # noqa: E402
 import crowding  # noqa: E402
 import fault_position  # noqa: E402
 import recovery  # noqa: E402
 import sensing  # noqa: E402
 
-from acr_des import Fault, load_scenario, provenance, run_replicate  # noqa: E402
+from acr_des import Fault, load_scenario, provenance, run_replicate, study  # noqa: E402
 
 TINY = ["--workers", "1", "--quiet", "--seed", "3"]
 
@@ -111,11 +110,11 @@ def test_policies_of_a_configuration_share_seeds(tmp_path):
     # the paired design: every policy of a configuration runs under SeedSequence(root, (config, rep))
     base = load_scenario("paper").with_overrides({"duration_s": 120.0})
     configs = [({"c": 0}, {"n_robots": 3}), ({"c": 1}, {"n_robots": 4})]
-    rows, labels, seed_by = _runs.design(configs, ["baseline", "acr"])
+    rows, labels, seed_by = study.design(configs, ["baseline", "acr"])
     assert seed_by == ["n_robots"] and labels.config.tolist() == [0, 0, 1, 1]
-    ns = _runs.parse(_runs.parser("x"), ["--replicates", "2", "--seed", "5", "--out", str(tmp_path), "--quiet",
+    ns = study.parse(study.parser("x"), ["--replicates", "2", "--seed", "5", "--out", str(tmp_path), "--quiet",
                                         "--workers", "1"], study="x", replicates=2)  # fmt: skip
-    df, _ = _runs.run("t", base, rows, ns, seed_by=seed_by)
+    df, _ = study.run("t", base, rows, ns, seed_by=seed_by)
     assert df.seed_group.tolist() == [0, 0, 0, 0, 1, 1, 1, 1]
     want = run_replicate(
         base.with_overrides({"policy": "acr", "n_robots": 4}), np.random.SeedSequence(5, spawn_key=(1, 1))
@@ -123,7 +122,7 @@ def test_policies_of_a_configuration_share_seeds(tmp_path):
     got = df[(df.policy == "acr") & (df.n_robots == 4) & (df.replicate == 1)].iloc[0]
     assert got.total_pellets == want.summary["total_pellets"] and got.contacts_robot == want.summary["contacts_robot"]
     ns.workers, ns.scheduler = 2, "processes"
-    again, _ = _runs.run("t", base, rows, ns, seed_by=seed_by)  # sequential equals parallel
+    again, _ = study.run("t", base, rows, ns, seed_by=seed_by)  # sequential equals parallel
     cols = [c for c in df.columns if c != "wall_s"]
     pd.testing.assert_frame_equal(df[cols], again[cols])
 
