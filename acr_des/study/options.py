@@ -232,9 +232,7 @@ def read_overrides(path: Path) -> dict[str, Any]:
     return flat
 
 
-def overrides_from(
-    params_file: Path | None, sets: Sequence[str], *, option: str = "--params-file"
-) -> dict[str, Any]:
+def overrides_from(params_file: Path | None, sets: Sequence[str], *, option: str = "--params-file") -> dict[str, Any]:
     """Return the overrides of a TOML file and ``--set KEY=VALUE`` items (``--set`` wins); exit 2 if bad.
 
     Parameters
