@@ -19,7 +19,7 @@ inside its band, and J is scale-free. Only the parameters whose ``source`` metad
 "calibrated" move (:func:`calibrated_names`). The
 search: a Latin hypercube of ``--candidates`` points over SEARCH_RANGES plus the current
 defaults, each run for Baseline and ACR with ``--replicates`` replicates through
-``acr_des.sweep.run`` on the fit seed range (root seed FIT_ROOT_SEED; the two policies use the
+``acr_des.sweep.run`` on the fit seed range (root seed ``--seed``, FIT_ROOT_SEED; the two policies use the
 same design rows and root seed, so replicate k of candidate r shares its seed across
 policies); then the ``--refine`` best are rerun with ``--refine-replicates`` fresh replicates
 (root FIT_ROOT_SEED + 1000000, so no replicate repeats stage 1) and the lowest J there is chosen. The test
@@ -28,18 +28,23 @@ never sees; studies/claims.py uses yet another root seed.
 
     python studies/calibrate.py --search     # the search; writes search.csv, chosen.toml, fit.json
     python studies/calibrate.py              # the figures at the defaults + chosen.toml, fit seeds
-    python studies/calibrate.py --root-seed 202 --replicates 200   # the same on the test seeds
+    python studies/calibrate.py --seed 202 --replicates 200   # the same on the test seeds
+
+Every run writes what it computed to ``--out`` (default data/results/calibration): the search its
+search.csv, chosen.toml and fit.json; an evaluation (no ``--search``) evaluation.csv (the figures
+with 95 % bootstrap intervals) and evaluation.md; both provenance.json. ``--seed`` is the root seed
+of the run (default FIT_ROOT_SEED; the search's stage 2 uses ``--seed`` + 1000000 and its Latin
+hypercube ``--seed``); ``--root-seed`` is its old, deprecated name. The sweeps live under
+``<out>/runs/`` (``--resume`` continues them).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import tempfile
 import time
-import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import fields, is_dataclass
 from pathlib import Path
@@ -49,21 +54,25 @@ import numpy as np
 import pandas as pd
 from scipy.stats import qmc
 
-from acr_des import Params, __version__, load_scenario, sweep
+from acr_des import Params, __version__, study
+from acr_des.analysis.headline import (
+    EARLY_GRID_S,
+    EARLY_TOLERANCE,
+    RATIO_BAND,
+    RATIO_TARGET,
+    bootstrap_figures,
+    figures_from,
+)
 from acr_des.experiment import source_revision
-from acr_des.params import ParamError
 
-RESULTS = Path(__file__).resolve().parent.parent / "data" / "results" / "calibration"
+STUDY = "calibration"
+RESULTS = study.RESULTS / STUDY
 CHOSEN = RESULTS / "chosen.toml"
 
 FIT_ROOT_SEED = 101  # the search's seed range: nothing else uses it
 TEST_ROOT_SEED = 202  # tests/test_calibration.py: disjoint from the fit range
 
-RATIO_TARGET = 1.9
-RATIO_BAND = (1.7, 2.1)
-EARLY_TOLERANCE = 0.2
-EARLY_GRID_S = tuple(float(t) for t in range(30, 601, 30))  # where the curve distance is read
-REPORT_TIMES_S = (180.0, 300.0, 450.0, 600.0)  # 3, 5, 7.5, 10 min
+# the targets (RATIO_TARGET, RATIO_BAND, EARLY_TOLERANCE, EARLY_GRID_S): acr_des.analysis.headline
 POLICIES = ("baseline", "acr")
 
 # Search box per calibrated parameter (probabilities; wide enough to hold the paper's regimes,
@@ -74,11 +83,8 @@ SEARCH_RANGES: dict[str, tuple[float, float]] = {
     "fault_physics.nudge_going_to_dig": (0.02, 0.5),
     "fault_physics.nudge_going_home": (0.0, 0.3),
 }
+SEED_RULE = "SeedSequence(root_seed, spawn_key=(candidate row, replicate)); Baseline and ACR share it"
 DECIMALS = 3  # candidates are rounded before they run, so the chosen values are the ones evaluated
-
-
-class CalibrationError(ValueError):
-    """Bad input or a core this search cannot handle (one line, exit 2)."""
 
 
 # --- which parameters move --------------------------------------------------------------------
@@ -107,7 +113,7 @@ def calibrated_names(params: Params | None = None) -> list[str]:
 def search_box(names: Sequence[str]) -> dict[str, tuple[float, float]]:
     missing = [n for n in names if n not in SEARCH_RANGES]
     if missing:
-        raise CalibrationError(f"calibrated parameter {missing[0]} has no search range: add it to SEARCH_RANGES")
+        study.fail(f"calibrated parameter {missing[0]} has no search range: add it to SEARCH_RANGES")
     return {n: SEARCH_RANGES[n] for n in names}
 
 
@@ -132,33 +138,41 @@ def run_pair(
     root_seed: int,
     workers: int = 2,
     policies: Sequence[str] = POLICIES,
+    *,
+    folder: Path | None = None,
+    scheduler: str = "processes",
+    resume: bool = False,
+    quiet: bool = True,
 ) -> dict[str, tuple[pd.DataFrame, pd.DataFrame]]:
     """policy -> (summary rows, deposits) of ``design`` x ``replicates`` through ``sweep.run``.
 
-    One sweep per policy with the same design and root seed: row r, replicate k runs under
-    ``SeedSequence(root_seed, spawn_key=(r, k))`` for every policy (common random numbers).
+    One sweep per policy (``folder/<policy>``; a temporary folder without ``folder``) with the
+    same design and root seed: row r, replicate k runs under ``SeedSequence(root_seed,
+    spawn_key=(r, k))`` for every policy (common random numbers).
     """
     out: dict[str, tuple[pd.DataFrame, pd.DataFrame]] = {}
-    scheduler = "sequential" if workers <= 1 else "processes"
     with tempfile.TemporaryDirectory(prefix="calib-") as tmp:
         for pol in policies:
-            folder = Path(tmp) / pol
-            summ = sweep.run(
+            summ, tabs = study.sweep_into(
+                Path(folder or tmp) / pol,
                 base.with_overrides({"policy": pol}),
                 design,
-                replicates,
-                root_seed=root_seed,
-                scheduler=scheduler,
-                out=folder,
-                progress=False,
+                replicates=replicates,
+                seed=root_seed,
+                seed_by=None,
                 tables=("deposits",),
-                workers=None if workers <= 1 else workers,
+                workers=workers,
+                scheduler=scheduler,
+                resume=resume,
+                quiet=quiet,
             )
-            bad = summ[summ.status != "ok"]
-            if len(bad):
-                raise RuntimeError(f"{pol}: {len(bad)} replicates failed, first: {bad.error.iloc[0]}")
-            out[pol] = (summ, sweep.load(folder, table="deposits"))
+            out[pol] = (summ, tabs["deposits"])
     return out
+
+
+def _sweep_options(a: argparse.Namespace, name: str) -> dict[str, Any]:
+    """run_pair's keywords from the common options: the sweeps go to ``<out>/runs/<name>/<policy>``."""
+    return {"folder": Path(a.out) / "runs" / name, "scheduler": a.scheduler, "resume": a.resume, "quiet": a.quiet}
 
 
 def cumulative(summ: pd.DataFrame, deposits: pd.DataFrame, times_s: Sequence[float]) -> pd.DataFrame:
@@ -171,41 +185,9 @@ def cumulative(summ: pd.DataFrame, deposits: pd.DataFrame, times_s: Sequence[flo
     return pd.DataFrame(cols, index=idx)
 
 
-# --- figures and objective ----------------------------------------------------------------------
+# --- figures (the statistics: acr_des.analysis.headline) ------------------------------------------
 
-
-def early_distance(a: np.ndarray, b: np.ndarray) -> float:
-    """Relative L1 distance of two mean curves read on the same grid (0 = identical; NaN if both 0)."""
-    denom = float(np.sum((a + b) / 2.0))
-    return float(np.sum(np.abs(a - b)) / denom) if denom > 0 else math.nan
-
-
-def objective(ratio_30: float, distance: float) -> float:
-    """J: squared log-distance of the ratio to its target in band half-widths, plus (D / tolerance)^2."""
-    if not (ratio_30 > 0 and math.isfinite(ratio_30) and math.isfinite(distance)):
-        return math.inf
-    half = math.log(RATIO_BAND[1] / RATIO_TARGET)
-    return (math.log(ratio_30 / RATIO_TARGET) / half) ** 2 + (distance / EARLY_TOLERANCE) ** 2
-
-
-def figures_from(a30: np.ndarray, b30: np.ndarray, a_early: np.ndarray, b_early: np.ndarray) -> dict[str, float]:
-    """The fitted figures from per-replicate arrays: ``*30`` (n,), ``*_early`` (n, len(EARLY_GRID_S))."""
-    mb = float(b30.mean())
-    ratio = float(a30.mean()) / mb if mb > 0 else math.nan
-    ma, mb_e = a_early.mean(axis=0), b_early.mean(axis=0)
-    d = early_distance(ma, mb_e)
-    out = {
-        "n": float(len(a30)),
-        "baseline_30min": mb,
-        "acr_30min": float(a30.mean()),
-        "ratio_30min": ratio,
-        "early_distance": d,
-        "objective": objective(ratio, d),
-    }
-    for t in REPORT_TIMES_S:
-        j = EARLY_GRID_S.index(t)
-        out[f"ratio_{t / 60:g}min"] = float(ma[j] / mb_e[j]) if mb_e[j] > 0 else math.nan
-    return out
+bootstrap = bootstrap_figures  # the name tests/test_calibration.py and older notebooks use
 
 
 def per_row_arrays(runs: Mapping[str, tuple[pd.DataFrame, pd.DataFrame]]) -> dict[int, dict[str, np.ndarray]]:
@@ -227,32 +209,20 @@ def per_row_arrays(runs: Mapping[str, tuple[pd.DataFrame, pd.DataFrame]]) -> dic
     return out
 
 
-def bootstrap(d: Mapping[str, np.ndarray], n_boot: int = 2000, seed: int = 0) -> dict[str, tuple[float, float]]:
-    """95 % percentile intervals of the ratio and the early distance, resampling replicates in pairs
-    (replicate k of both policies shares a seed, so it is resampled as one unit)."""
-    rng = np.random.default_rng(seed)
-    n = len(d["a30"])
-    ratios, dists = np.empty(n_boot), np.empty(n_boot)
-    for i in range(n_boot):
-        k = rng.integers(0, n, n)
-        mb = d["b30"][k].mean()
-        ratios[i] = d["a30"][k].mean() / mb if mb > 0 else np.nan
-        dists[i] = early_distance(d["a_early"][k].mean(axis=0), d["b_early"][k].mean(axis=0))
-    return {
-        "ratio_30min": (float(np.nanpercentile(ratios, 2.5)), float(np.nanpercentile(ratios, 97.5))),
-        "early_distance": (float(np.nanpercentile(dists, 2.5)), float(np.nanpercentile(dists, 97.5))),
-    }
+def evaluate(base: Params, replicates: int, root_seed: int, workers: int = 2, **sweep: Any) -> dict[str, np.ndarray]:
+    """Per-replicate arrays of ``base`` (one design row) for both policies on ``root_seed``.
 
-
-def evaluate(base: Params, replicates: int, root_seed: int, workers: int = 2) -> dict[str, np.ndarray]:
-    """Per-replicate arrays of ``base`` (one design row) for both policies on ``root_seed``."""
+    ``sweep``: run_pair's keywords (folder, scheduler, resume, quiet).
+    """
     # one explicit row: sweep.run turns a design without columns into zero rows
     one = pd.DataFrame({"n_robots": [base.n_robots]})
-    return per_row_arrays(run_pair(base, one, replicates, root_seed, workers))[0]
+    return per_row_arrays(run_pair(base, one, replicates, root_seed, workers, **sweep))[0]
 
 
-def score_design(base: Params, design: pd.DataFrame, replicates: int, root_seed: int, workers: int) -> pd.DataFrame:
-    arrays = per_row_arrays(run_pair(base, design, replicates, root_seed, workers))
+def score_design(
+    base: Params, design: pd.DataFrame, replicates: int, root_seed: int, workers: int, **sweep: Any
+) -> pd.DataFrame:
+    arrays = per_row_arrays(run_pair(base, design, replicates, root_seed, workers, **sweep))
     rows = [figures_from(**arrays[r]) for r in range(len(design))]
     return pd.concat([design.reset_index(drop=True), pd.DataFrame(rows)], axis=1)
 
@@ -262,17 +232,7 @@ def score_design(base: Params, design: pd.DataFrame, replicates: int, root_seed:
 
 def load_chosen(path: Path = CHOSEN) -> dict[str, Any]:
     """Dotted name -> value from a chosen.toml (nested tables flattened); {} if it does not exist."""
-    if not path.exists():
-        return {}
-    data = tomllib.loads(path.read_text())
-    data.pop("meta", None)
-    flat: dict[str, Any] = {}
-    for k, v in data.items():
-        if isinstance(v, dict):
-            flat.update({f"{k}.{kk}": vv for kk, vv in v.items()})
-        else:
-            flat[k] = v
-    return flat
+    return study.read_overrides(path)
 
 
 def write_chosen(path: Path, values: Mapping[str, float], meta: Mapping[str, Any]) -> None:
@@ -292,27 +252,32 @@ def write_chosen(path: Path, values: Mapping[str, float], meta: Mapping[str, Any
 # --- command line ------------------------------------------------------------------------------------
 
 
+class _RootSeed(argparse.Action):
+    """``--root-seed``: the old name of ``--seed``, still accepted (with a note on stderr)."""
+
+    def __call__(self, parser: argparse.ArgumentParser, ns: argparse.Namespace, value: Any, opt: Any = None) -> None:
+        print("calibrate: --root-seed is deprecated: use --seed", file=sys.stderr)
+        ns.seed = value
+
+
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = study.parser(__doc__)
     ap.add_argument("--search", action="store_true", help="run the search and write its outputs")
     ap.add_argument("--candidates", type=int, default=40, help="Latin-hypercube points besides the defaults")
-    ap.add_argument("--replicates", type=int, default=40, help="replicates per policy and candidate (stage 1)")
     ap.add_argument("--refine", type=int, default=5, help="best candidates rerun in stage 2")
     ap.add_argument("--refine-replicates", type=int, default=160, help="replicates per policy in stage 2")
-    ap.add_argument("--root-seed", type=int, default=FIT_ROOT_SEED, help="seed range (evaluation only)")
-    ap.add_argument("--chosen", type=Path, default=CHOSEN, help="overrides applied when evaluating")
+    help_chosen = "overrides applied when evaluating (default: data/results/calibration/chosen.toml)"
+    ap.add_argument("--chosen", type=Path, default=None, help=help_chosen)
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a further override")
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--out", type=Path, default=RESULTS)
-    a = ap.parse_args(argv)
+    ap.add_argument(
+        "--root-seed", type=int, action=_RootSeed, default=argparse.SUPPRESS, help="deprecated name of --seed"
+    )
+    a = study.parse(ap, argv, study=STUDY, replicates=40, seed=FIT_ROOT_SEED)
     for name in ("candidates", "refine"):
         if getattr(a, name) < 0:
-            raise CalibrationError(f"--{name} = {getattr(a, name)} must be >= 0")
-    for name in ("replicates", "refine_replicates", "workers"):
-        if getattr(a, name) < 1:
-            raise CalibrationError(f"--{name.replace('_', '-')} = {getattr(a, name)} must be >= 1")
-    if a.root_seed < 0:
-        raise CalibrationError(f"--root-seed = {a.root_seed} must be >= 0")
+            study.fail(f"--{name} = {getattr(a, name)} must be >= 0")
+    if a.refine_replicates < 1:
+        study.fail(f"--refine-replicates = {a.refine_replicates} must be >= 1")
     return a
 
 
@@ -322,32 +287,34 @@ def _print(fig: Mapping[str, float], ci: Mapping[str, tuple[float, float]] | Non
         print(f"  {k:<16} {v:.3f}{extra}")
 
 
-def search(a: argparse.Namespace, base: Params) -> int:
+def search(a: argparse.Namespace, base: Params, argv: list[str] | None = None) -> int:
     names = calibrated_names(base)
     sources = parameter_sources(base)
-    design = candidates(base, names, a.candidates)
+    fit_seeds = [a.seed, a.seed + 1_000_000]  # stage 1, stage 2 (default: FIT_ROOT_SEED and FIT_ROOT_SEED + 1e6)
+    design = candidates(base, names, a.candidates, seed=a.seed)
     t0 = time.perf_counter()
     print(f"stage 1: {len(design)} candidates x {len(POLICIES)} policies x {a.replicates} replicates", flush=True)
-    s1 = score_design(base, design, a.replicates, FIT_ROOT_SEED, a.workers).assign(stage=1, candidate=design.index)
+    s1 = score_design(base, design, a.replicates, fit_seeds[0], a.workers, **_sweep_options(a, "stage1"))
+    s1 = s1.assign(stage=1, candidate=design.index)
     best = s1.sort_values("objective").head(a.refine)
     print(best.to_string(index=False), flush=True)
     top = best[names].reset_index(drop=True)
     print(f"stage 2: {len(top)} candidates x {a.refine_replicates} replicates", flush=True)
     # stage-2 rows are 0..refine-1 of a new design, so their seeds differ from stage 1's
-    s2 = score_design(base, top, a.refine_replicates, FIT_ROOT_SEED + 1_000_000, a.workers)
+    s2 = score_design(base, top, a.refine_replicates, fit_seeds[1], a.workers, **_sweep_options(a, "stage2"))
     s2 = s2.assign(stage=2, candidate=best.candidate.to_numpy())
     wall = time.perf_counter() - t0
     table = pd.concat([s1, s2], ignore_index=True)
-    a.out.mkdir(parents=True, exist_ok=True)
-    table.to_csv(a.out / "search.csv", index=False)
+    out = study.out_dir(a)
+    table.to_csv(out / "search.csv", index=False)
     win = s2.sort_values("objective").iloc[0]
     chosen = {k: float(win[k]) for k in names}
     write_chosen(
-        a.out / "chosen.toml",
+        out / "chosen.toml",
         chosen,
         {
             "objective": "J = (ln(r30/1.9)/ln(2.1/1.9))^2 + (D/0.2)^2, lowest J in stage 2",
-            "fit seeds": f"root {FIT_ROOT_SEED} (stage 1) and {FIT_ROOT_SEED + 1_000_000} (stage 2)",
+            "fit seeds": f"root {fit_seeds[0]} (stage 1) and {fit_seeds[1]} (stage 2)",
             "stage 2": f"{a.refine_replicates} replicates per policy, J = {win.objective:.3f}",
             "source revision": source_revision(),
         },
@@ -361,14 +328,14 @@ def search(a: argparse.Namespace, base: Params) -> int:
         "ratio_target": RATIO_TARGET,
         "early_tolerance": EARLY_TOLERANCE,
         "early_grid_s": EARLY_GRID_S,
-        "fit_root_seeds": [FIT_ROOT_SEED, FIT_ROOT_SEED + 1_000_000],
+        "fit_root_seeds": fit_seeds,
         "test_root_seed": TEST_ROOT_SEED,
         "search": {
             "candidates": a.candidates,
             "replicates": a.replicates,
             "refine": a.refine,
             "refine_replicates": a.refine_replicates,
-            "lhs_seed": FIT_ROOT_SEED,
+            "lhs_seed": a.seed,
             "ranges": search_box(names),
         },
         "version": __version__,
@@ -376,27 +343,56 @@ def search(a: argparse.Namespace, base: Params) -> int:
         "base_params": base.to_dict(),
         "wall_s": round(wall, 1),
     }
-    (a.out / "fit.json").write_text(json.dumps(fit, indent=1, default=str) + "\n")
-    print(f"chosen {chosen}  (J = {win.objective:.3f}, {wall:.0f} s); wrote {a.out}")
+    (out / "fit.json").write_text(json.dumps(fit, indent=1, default=str) + "\n")
+    details = {"mode": "search", "chosen": chosen, "fit_root_seeds": fit_seeds, "wall_s": round(wall, 1)}
+    study.write_provenance(out, STUDY, a, base, details, argv=argv, seed_rule=SEED_RULE)
+    print(f"chosen {chosen}  (J = {win.objective:.3f}, {wall:.0f} s); wrote {out}")
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    from acr_des.cli import CliError, parse_sets
+def evaluation_table(fig: Mapping[str, float], ci: Mapping[str, tuple[float, float]]) -> pd.DataFrame:
+    """The evaluated figures, one row each: ``figure``, ``value``, ``ci_low``, ``ci_high`` (NaN: no interval)."""
+    nan = (float("nan"), float("nan"))
+    return pd.DataFrame(
+        [{"figure": k, "value": v, "ci_low": ci.get(k, nan)[0], "ci_high": ci.get(k, nan)[1]} for k, v in fig.items()]
+    )
 
-    try:
-        a = parse_args(argv)
-        base = load_scenario("paper")
-        if a.search:
-            return search(a, base)
-        over = {**load_chosen(a.chosen), **parse_sets(a.set)}
-        p = base.with_overrides(over) if over else base
-    except (CalibrationError, ParamError, CliError, tomllib.TOMLDecodeError) as e:
-        print(f"calibrate: error: {e}", file=sys.stderr)
-        return 2
-    d = evaluate(p, a.replicates, a.root_seed, a.workers)
-    print(f"root seed {a.root_seed}, {a.replicates} replicates per policy, overrides {over}")
-    _print(figures_from(**d), bootstrap(d))
+
+def evaluation_markdown(t: pd.DataFrame, a: argparse.Namespace, over: Mapping[str, Any]) -> str:
+    lines = [
+        "# The fitted headline, evaluated",
+        "",
+        f"root seed {a.seed}, {a.replicates} replicates per policy, overrides {dict(over) or 'none'}; "
+        f"targets: ratio {RATIO_TARGET:g} in [{RATIO_BAND[0]:g}, {RATIO_BAND[1]:g}], "
+        f"early distance <= {EARLY_TOLERANCE:g} (docs/calibration.md). "
+        "Intervals: 95 % bootstrap over seed pairs.",
+        "",
+        study.markdown_table(t),
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    a = parse_args(argv)
+    base = study.load_base(a, scenario="paper")
+    if a.search:
+        return search(a, base, argv)
+    chosen = CHOSEN if a.chosen is None else a.chosen  # the default may be missing: no overrides
+    over = study.overrides_from(chosen if a.chosen is not None or chosen.exists() else None, a.set, option="--chosen")
+    p = study.make_params(base, over) if over else base
+    out = study.out_dir(a)
+    t0 = time.perf_counter()
+    d = evaluate(p, a.replicates, a.seed, a.workers, **_sweep_options(a, "evaluate"))
+    fig, ci = figures_from(**d), bootstrap_figures(d)
+    table = evaluation_table(fig, ci)
+    table.to_csv(out / "evaluation.csv", index=False)
+    (out / "evaluation.md").write_text(evaluation_markdown(table, a, over))
+    details = {"mode": "evaluate", "overrides": over, "wall_s": round(time.perf_counter() - t0, 1)}
+    study.write_provenance(out, STUDY, a, p, details, argv=argv, seed_rule=SEED_RULE)
+    print(f"root seed {a.seed}, {a.replicates} replicates per policy, overrides {over}")
+    _print(fig, ci)
+    print(f"wrote {out}")
     return 0
 
 

@@ -1,7 +1,7 @@
 """Validation report: every testable claim of the paper checked against the model on fresh seeds.
 
-    python studies/claims.py [--out DIR] [--replicates N] [--seed S] [--quiet]
-                             [--params-file chosen.toml] [--set KEY=VALUE ...]
+    python studies/claims.py [--replicates N] [--seed S] [--out DIR] [--workers W] [--quiet]
+                             [--resume] [--scheduler S] [--params-file chosen.toml] [--set KEY=VALUE ...]
 
 Each claim (CLAIMS) names where the paper makes it, the paper's value, a measure computed from
 the runs, and a verdict rule fixed here, in code, before any result is seen: a 95 % interval
@@ -14,8 +14,9 @@ this report.
 Runs: one ``acr_des.sweep.run`` per policy over the same design rows (the configurations
 below) and root seed ``--seed`` (default 303, used by nothing else: the calibration fits on
 101, its test checks on 202), so replicate k of a configuration shares its seed across
-policies; configurations are independent of each other. Writes ``claims.csv``, ``claims.md``
-and ``provenance.json`` to ``--out`` (default data/results/claims).
+policies; configurations are independent of each other. The sweeps live under ``<out>/runs/<policy>/``
+(``--resume`` continues them). Writes ``claims.csv``, ``claims.md`` and ``provenance.json`` to
+``--out`` (default data/results/claims).
 """
 
 from __future__ import annotations
@@ -23,9 +24,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-import tempfile
 import time
-import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,16 +32,21 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from scipy import stats as sps
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import calibrate  # noqa: E402
+from acr_des import Params, study
+from acr_des.analysis import stats
+from acr_des.analysis.headline import EARLY_GRID_S, EARLY_TOLERANCE, REPORT_TIMES_S, bootstrap_figures, early_distance
+from acr_des.analysis.intervals import (
+    bootstrap_ratio_draws,
+    percentile_interval,
+    ratio_interval,
+    t_interval,
+    welch_interval,
+    wilson_interval,
+)
+from acr_des.params import POLICY_NAMES
 
-from acr_des import Params, load_scenario, provenance, sweep  # noqa: E402
-from acr_des.analysis import stats  # noqa: E402
-from acr_des.params import POLICY_NAMES, ParamError  # noqa: E402
-
-RESULTS = Path(__file__).resolve().parent.parent / "data" / "results" / "claims"
+STUDY = "claims"
 ROOT_SEED = 303
 MID, HOME, FACE = 150.0, 50.0, 280.0  # body centre (cm): the paper's, near home, in the face zone
 TOTAL_OBSTRUCTION_DEG = 75.0  # "total obstruction arises when the faulty robot is oriented perpendicular"
@@ -77,62 +81,6 @@ def configurations(base: Params) -> dict[str, dict[str, Any]]:
 
 def grid_label(where: str, how: str) -> str:
     return "paper" if (where, how) == ("mid", "perpendicular") else f"{where}_{how}"
-
-
-# --- statistics (95 % intervals) -------------------------------------------------------------------
-
-
-def t_interval(x: np.ndarray) -> tuple[float, float, float]:
-    x = np.asarray(x, float)
-    x = x[np.isfinite(x)]
-    n = len(x)
-    if n < 2:
-        return (float(x.mean()) if n else math.nan, math.nan, math.nan)
-    m, se = float(x.mean()), float(x.std(ddof=1) / math.sqrt(n))
-    h = float(sps.t.ppf(0.975, n - 1)) * se
-    return m, m - h, m + h
-
-
-def welch_interval(a: np.ndarray, b: np.ndarray) -> tuple[float, float, float]:
-    """mean(a) - mean(b) with a Welch 95 % interval (independent samples)."""
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    a, b = a[np.isfinite(a)], b[np.isfinite(b)]
-    va, vb = a.var(ddof=1) / len(a), b.var(ddof=1) / len(b)
-    d = float(a.mean() - b.mean())
-    se = math.sqrt(va + vb)
-    if se == 0:
-        return d, d, d
-    dof = (va + vb) ** 2 / (va**2 / (len(a) - 1) + vb**2 / (len(b) - 1))
-    h = float(sps.t.ppf(0.975, dof)) * se
-    return d, d - h, d + h
-
-
-def wilson(k: int, n: int) -> tuple[float, float, float]:
-    if n == 0:
-        return math.nan, math.nan, math.nan
-    z, p = 1.959964, k / n
-    den = 1 + z * z / n
-    mid = (p + z * z / (2 * n)) / den
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
-    return p, max(0.0, mid - half), min(1.0, mid + half)
-
-
-def boot_ratio(a: np.ndarray, b: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    """Bootstrap draws of mean(a) / mean(b), resampling pairs (a[k], b[k] share a seed)."""
-    n = len(a)
-    k = rng.integers(0, n, (N_BOOT, n))
-    mb = b[k].mean(axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(mb > 0, a[k].mean(axis=1) / mb, np.nan)
-
-
-def ratio_interval(a: np.ndarray, b: np.ndarray, rng: np.random.Generator) -> tuple[float, float, float]:
-    mb = float(np.mean(b))
-    r = float(np.mean(a)) / mb if mb > 0 else math.nan
-    draws = boot_ratio(np.asarray(a, float), np.asarray(b, float), rng)
-    if not np.isfinite(draws).any():
-        return r, math.nan, math.nan
-    return r, float(np.nanpercentile(draws, 2.5)), float(np.nanpercentile(draws, 97.5))
 
 
 # --- verdict rules ---------------------------------------------------------------------------------
@@ -216,7 +164,7 @@ def _fmt(*v: float) -> str:
 
 def m_ratio_30(r: Runs) -> Measure:
     a, b = r.col("acr", "paper", "pellets_at_30min"), r.col("baseline", "paper", "pellets_at_30min")
-    v = ratio_interval(a, b, r.rng)
+    v = ratio_interval(a, b, r.rng, N_BOOT)
     return (*v, f"means ACR {a.mean():.3g}, Baseline {b.mean():.3g} pellets; bootstrap over seed pairs")
 
 
@@ -231,18 +179,18 @@ def _cum(r: Runs, policy: str, t: float) -> np.ndarray:
 def m_ratio_at(t: float) -> Callable[[Runs], Measure]:
     def m(r: Runs) -> Measure:
         a, b = _cum(r, "acr", t), _cum(r, "baseline", t)
-        v = ratio_interval(a, b, r.rng)
+        v = ratio_interval(a, b, r.rng, N_BOOT)
         return (*v, f"means ACR {a.mean():.3g}, Baseline {b.mean():.3g} pellets by {t / 60:g} min")
 
     return m
 
 
 def m_early_distance(r: Runs) -> Measure:
-    a = np.stack([_cum(r, "acr", t) for t in calibrate.EARLY_GRID_S], axis=1)
-    b = np.stack([_cum(r, "baseline", t) for t in calibrate.EARLY_GRID_S], axis=1)
+    a = np.stack([_cum(r, "acr", t) for t in EARLY_GRID_S], axis=1)
+    b = np.stack([_cum(r, "baseline", t) for t in EARLY_GRID_S], axis=1)
     d = {"a30": np.zeros(len(a)), "b30": np.ones(len(a)), "a_early": a, "b_early": b}
-    lo, hi = calibrate.bootstrap(d, n_boot=N_BOOT, seed=int(r.rng.integers(1 << 31)))["early_distance"]
-    v = calibrate.early_distance(a.mean(axis=0), b.mean(axis=0))
+    lo, hi = bootstrap_figures(d, n_boot=N_BOOT, seed=int(r.rng.integers(1 << 31)))["early_distance"]
+    v = early_distance(a.mean(axis=0), b.mean(axis=0))
     return v, lo, hi, "relative L1 distance of the mean curves, 30 s grid over 0-10 min (0 = identical)"
 
 
@@ -250,7 +198,7 @@ def m_late_gain(r: Runs) -> Measure:
     late = {
         p: r.col(p, "paper", "pellets_at_30min") - r.col(p, "paper", "pellets_at_10min") for p in ("acr", "baseline")
     }
-    v = t_interval(late["acr"] - late["baseline"])
+    v = t_interval(late["acr"] - late["baseline"], se_first=True)
     return (*v, f"pellets deposited 10-30 min: ACR {late['acr'].mean():.3g}, Baseline {late['baseline'].mean():.3g}")
 
 
@@ -260,7 +208,7 @@ def m_paired(policy: str, ref: str, config: str, column: str, what: str) -> Call
             missing = policy if not r.has(policy) else ref
             return math.nan, math.nan, math.nan, f"policy {missing!r} is not in this model ({', '.join(POLICY_NAMES)})"
         a, b = r.col(policy, config, column), r.col(ref, config, column)
-        v = t_interval(a - b)
+        v = t_interval(a - b, se_first=True)
         return (*v, f"{what}: {policy} {np.nanmean(a):.3g}, {ref} {np.nanmean(b):.3g} (paired by seed)")
 
     return m
@@ -268,7 +216,7 @@ def m_paired(policy: str, ref: str, config: str, column: str, what: str) -> Call
 
 def m_mean(policy: str, config: str, column: str, what: str) -> Callable[[Runs], Measure]:
     def m(r: Runs) -> Measure:
-        v = t_interval(r.col(policy, config, column))
+        v = t_interval(r.col(policy, config, column), se_first=True)
         return (*v, what)
 
     return m
@@ -277,7 +225,7 @@ def m_mean(policy: str, config: str, column: str, what: str) -> Callable[[Runs],
 def m_displacement(policy: str) -> Callable[[Runs], Measure]:
     def m(r: Runs) -> Measure:
         d = r.col(policy, "paper", "fault_x_cm") - r.col(policy, "paper", "fault_x0_cm")
-        v = t_interval(d)
+        v = t_interval(d, se_first=True)
         share = float(np.mean(d > 0))
         return (*v, f"cm, + = toward the face; {share:.0%} of runs end deeper than the start")
 
@@ -293,7 +241,7 @@ def _less_obstructive(r: Runs, policy: str, config: str = "paper") -> np.ndarray
 
 def m_share_less_obstructive(r: Runs) -> Measure:
     ok = _less_obstructive(r, "acr")
-    v = wilson(int(ok.sum()), len(ok))
+    v = wilson_interval(int(ok.sum()), len(ok))
     return (*v, f"share of ACR runs ending nearer home and nearer parallel (or out); {int(ok.sum())}/{len(ok)}")
 
 
@@ -301,7 +249,7 @@ def m_share_total_obstruction(r: Runs) -> Measure:
     th = r.col("acr", "paper", "fault_theta_deg")
     exited = r.col("acr", "paper", "fault_exited") > 0
     bad = (~exited) & (th >= TOTAL_OBSTRUCTION_DEG)
-    v = wilson(int(bad.sum()), len(bad))
+    v = wilson_interval(int(bad.sum()), len(bad))
     return (
         *v,
         f"share of ACR runs ending at >= {TOTAL_OBSTRUCTION_DEG:g} deg inside the tunnel; {int(bad.sum())}/{len(bad)}",
@@ -353,9 +301,8 @@ def m_ratio_difference(config: str, reference: str) -> Callable[[Runs], Measure]
         for c in (config, reference):
             a, b = r.col("acr", c, "pellets_at_30min"), r.col("baseline", c, "pellets_at_30min")
             ratios[c] = float(a.mean() / b.mean()) if b.mean() > 0 else math.nan
-            draws[c] = boot_ratio(a, b, r.rng)
-        diff = draws[config] - draws[reference]
-        lo, hi = float(np.nanpercentile(diff, 2.5)), float(np.nanpercentile(diff, 97.5))
+            draws[c] = bootstrap_ratio_draws(a, b, r.rng, N_BOOT)
+        lo, hi = percentile_interval(draws[config] - draws[reference])
         return (
             ratios[config] - ratios[reference],
             lo,
@@ -408,18 +355,8 @@ def m_activation_rate(r: Runs) -> Measure:
 
 def m_degradation(r: Runs) -> Measure:
     a, b = r.col("acr", "paper", "pellets_at_30min"), r.col("acr", "no_fault", "pellets_at_30min")
-    rng = r.rng
-    ra = a[rng.integers(0, len(a), (N_BOOT, len(a)))].mean(axis=1)
-    rb = b[rng.integers(0, len(b), (N_BOOT, len(b)))].mean(axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        d = np.where(rb > 0, ra / rb, np.nan)
-    v = float(a.mean() / b.mean()) if b.mean() > 0 else math.nan
-    return (
-        v,
-        float(np.nanpercentile(d, 2.5)),
-        float(np.nanpercentile(d, 97.5)),
-        (f"ACR pellets at 30 min with the fault {a.mean():.3g}, without {b.mean():.3g}"),
-    )
+    v = ratio_interval(a, b, r.rng, N_BOOT, paired=False)  # two configurations: independent seeds
+    return (*v, f"ACR pellets at 30 min with the fault {a.mean():.3g}, without {b.mean():.3g}")
 
 
 def m_robust(r: Runs) -> Measure:
@@ -428,7 +365,7 @@ def m_robust(r: Runs) -> Measure:
     parts = []
     for c in variants:
         d = r.col("acr", c, "pellets_at_30min") - r.col("baseline", c, "pellets_at_30min")
-        m, lo, hi = t_interval(d)
+        m, lo, hi = t_interval(d, se_first=True)
         parts.append(f"{c} {m:.3g}")
         if worst is None or lo < worst[1]:
             worst = (m, lo, hi, c)
@@ -462,14 +399,14 @@ CLAIMS: tuple[Claim, ...] = (
             m_ratio_at(t),
             fitted="yes",
         )
-        for i, t in enumerate(calibrate.REPORT_TIMES_S)
+        for i, t in enumerate(REPORT_TIMES_S)
     ),
     Claim(
         "C06",
         "cumulative curves alike over 0-10 min (distance)",
         f"{S6} para. 1, Fig. 3.1",
         "similar",
-        Rule("ci_overlaps", 0.0, calibrate.EARLY_TOLERANCE),
+        Rule("ci_overlaps", 0.0, EARLY_TOLERANCE),
         m_early_distance,
         fitted="yes",
     ),
@@ -678,40 +615,28 @@ def _config_diff(r: Runs, column: str) -> Measure:
 # --- running ---------------------------------------------------------------------------------------
 
 
-def run_all(base: Params, reps: int, root_seed: int, workers: int, quiet: bool) -> Runs:
-    """One sweep per policy over the configurations (ablations: the paper configuration only, row 0)."""
+def run_all(base: Params, args: argparse.Namespace) -> Runs:
+    """One sweep per policy over the configurations (ablations: the paper configuration only, row 0).
+
+    Sweep ``<out>/runs/<policy>``: row r, replicate k runs under ``SeedSequence(--seed, spawn_key=(r, k))``
+    for every policy (no seed_by: the rows are the seed groups).
+    """
     confs = configurations(base)
     labels = list(confs)
     design = pd.DataFrame([confs[c] for c in labels])
     policies = ["baseline", "acr", *[p for p in ABLATIONS if p in POLICY_NAMES]]
     summaries, deposits = {}, {}
-    scheduler = "sequential" if workers <= 1 else "processes"
-    with tempfile.TemporaryDirectory(prefix="claims-") as tmp:
-        for pol in policies:
-            d = design if pol in ("baseline", "acr") else design.iloc[:1]
-            folder = Path(tmp) / pol
-            if not quiet:
-                print(f"{pol}: {len(d)} configurations x {reps} replicates", file=sys.stderr, flush=True)
-            s = sweep.run(
-                base.with_overrides({"policy": pol}),
-                d,
-                reps,
-                root_seed=root_seed,
-                scheduler=scheduler,
-                out=folder,
-                progress=not quiet,
-                tables=("deposits",),
-                workers=None if workers <= 1 else workers,
-            )
-            bad = s[s.status != "ok"]
-            if len(bad):
-                raise RuntimeError(f"{pol}: {len(bad)} replicates failed, first: {bad.error.iloc[0]}")
-            s["config"] = [labels[i] for i in s.row]
-            summaries[pol] = s
-            dep = sweep.load(folder, table="deposits")
-            deposits[pol] = dep[dep.row == 0]
+    for pol in policies:
+        d = design if pol in ("baseline", "acr") else design.iloc[:1]
+        if not args.quiet:
+            print(f"{pol}: {len(d)} configurations x {args.replicates} replicates", file=sys.stderr, flush=True)
+        s, tabs = study.run(pol, base.with_overrides({"policy": pol}), d, args, seed_by=None, tables=("deposits",))
+        s["config"] = [labels[i] for i in s.row]
+        summaries[pol] = s
+        dep = tabs["deposits"]
+        deposits[pol] = dep[dep.row == 0]
     return Runs(
-        summaries, deposits, np.random.default_rng(root_seed), stats.PAPER_BIN_S, base.duration_s, base.n_robots
+        summaries, deposits, np.random.default_rng(args.seed), stats.PAPER_BIN_S, base.duration_s, base.n_robots
     )
 
 
@@ -756,51 +681,28 @@ def markdown(t: pd.DataFrame) -> str:
     return "\n".join(lines) + "\n"
 
 
-def load_overrides(path: Path | None) -> dict[str, Any]:
-    return calibrate.load_chosen(path) if path is not None else {}
-
-
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--out", type=Path, default=RESULTS, help="output folder (default data/results/claims)")
-    ap.add_argument("--replicates", type=int, default=100, help="replicates per configuration and policy (>= 4)")
-    ap.add_argument(
-        "--seed", type=int, default=ROOT_SEED, help=f"root seed (default {ROOT_SEED}, used by nothing else)"
-    )
+    ap = study.parser(__doc__)
     ap.add_argument(
         "--params-file", type=Path, default=None, help="TOML of overrides, e.g. the calibration's chosen.toml"
     )
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a further override")
-    ap.add_argument("--workers", type=int, default=2, help="worker processes (1: in this process)")
-    ap.add_argument("--quiet", action="store_true", help="no progress and no table on stdout")
-    return ap.parse_args(argv)
+    why = " (the ANOVA draws 3 trials from them)"
+    return study.parse(ap, argv, study=STUDY, replicates=100, seed=ROOT_SEED, min_replicates=4, why=why)
 
 
 def main(argv: list[str] | None = None) -> int:
-    from acr_des.cli import CliError, parse_sets
-
     a = parse_args(argv)
-    try:
-        if a.replicates < 4:
-            raise CliError(f"--replicates = {a.replicates} must be >= 4 (the ANOVA draws 3 trials from them)")
-        if a.seed < 0:
-            raise CliError(f"--seed = {a.seed} must be >= 0")
-        if a.workers < 1:
-            raise CliError(f"--workers = {a.workers} must be >= 1")
-        if a.params_file is not None and not a.params_file.is_file():
-            raise CliError(f"--params-file {a.params_file}: no such file")
-        overrides = {**load_overrides(a.params_file), **parse_sets(a.set)}
-        base = load_scenario("paper")
-        base = base.with_overrides(overrides) if overrides else base
-        a.out.mkdir(parents=True, exist_ok=True)
-    except (CliError, ParamError, tomllib.TOMLDecodeError, OSError) as e:
-        print(f"claims: error: {e}", file=sys.stderr)
-        return 2
+    overrides = study.overrides_from(a.params_file, a.set)
+    if a.duration is not None:
+        overrides["duration_s"] = a.duration
+    base = study.load_base(a, overrides, scenario="paper")
+    out = study.out_dir(a)
     t0 = time.perf_counter()
-    runs = run_all(base, a.replicates, a.seed, a.workers, a.quiet)
+    runs = run_all(base, a)
     t = table(runs)
     wall = time.perf_counter() - t0
-    t.to_csv(a.out / "claims.csv", index=False)
+    t.to_csv(out / "claims.csv", index=False)
     counts = t.verdict.value_counts().to_dict()
     header = (
         f"# The paper's claims against the model\n\n{a.replicates} replicates per configuration and policy, "
@@ -808,26 +710,19 @@ def main(argv: list[str] | None = None) -> int:
         + ", ".join(f"{k} {v}" for k, v in counts.items())
         + ". `fitted` marks what the calibration fitted (docs/calibration.md); everything else is a prediction.\n\n"
     )
-    (a.out / "claims.md").write_text(header + markdown(t))
-    doc = provenance.record(
-        "study:claims",
-        params=base,
-        seed=a.seed,
-        seed_rule="SeedSequence(root_seed, spawn_key=(configuration row, replicate)); every policy shares it",
-        command=["studies/claims.py", *(argv if argv is not None else sys.argv[1:])],
-        details={
-            "replicates": a.replicates,
-            "overrides": overrides,
-            "configurations": configurations(base),
-            "policies": sorted(runs.summary),
-            "anova_bin_s": stats.PAPER_BIN_S,
-            "wall_s": round(wall, 1),
-        },
-    )
-    provenance.write(a.out / "provenance.json", doc)
-    if not a.quiet:
-        print(markdown(t))
-        print(f"{len(t)} claims in {wall:.0f} s; wrote {a.out}")
+    (out / "claims.md").write_text(header + markdown(t))
+    details = {
+        "replicates": a.replicates,
+        "overrides": overrides,
+        "configurations": configurations(base),
+        "policies": sorted(runs.summary),
+        "anova_bin_s": stats.PAPER_BIN_S,
+        "wall_s": round(wall, 1),
+    }
+    seed_rule = "SeedSequence(root_seed, spawn_key=(configuration row, replicate)); every policy shares it"
+    study.write_provenance(out, STUDY, a, base, details, argv=argv, seed_rule=seed_rule)
+    print(markdown(t))
+    print(f"{len(t)} claims in {wall:.0f} s; wrote {out}")
     return 0
 
 

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from acr_des import load_scenario
+from acr_des.analysis import headline
 from acr_des.params import Params
 
 # importable by name, so the process pool's workers can unpickle its functions
@@ -81,16 +82,16 @@ def test_acr_gain_at_30min_exceeds_the_replicate_noise(held_out):
 
 
 def test_objective_is_zero_at_the_target_and_one_on_the_band_edges():
-    assert calibrate.objective(calibrate.RATIO_TARGET, 0.0) == 0.0
-    assert math.isclose(calibrate.objective(calibrate.RATIO_BAND[1], 0.0), 1.0)
-    assert math.isclose(calibrate.objective(calibrate.RATIO_TARGET, calibrate.EARLY_TOLERANCE), 1.0)
-    assert calibrate.objective(0.0, 0.0) == math.inf
+    assert headline.objective(calibrate.RATIO_TARGET, 0.0) == 0.0
+    assert math.isclose(headline.objective(calibrate.RATIO_BAND[1], 0.0), 1.0)
+    assert math.isclose(headline.objective(calibrate.RATIO_TARGET, calibrate.EARLY_TOLERANCE), 1.0)
+    assert headline.objective(0.0, 0.0) == math.inf
 
 
 def test_early_distance_is_scale_free():
     a, b = np.array([1.0, 2.0, 4.0]), np.array([1.0, 3.0, 4.0])
-    assert math.isclose(calibrate.early_distance(a, b), 1.0 / 7.5)
-    assert math.isclose(calibrate.early_distance(10 * a, 10 * b), calibrate.early_distance(a, b))
+    assert math.isclose(headline.early_distance(a, b), 1.0 / 7.5)
+    assert math.isclose(headline.early_distance(10 * a, 10 * b), headline.early_distance(a, b))
 
 
 def test_calibrated_names_follow_the_source_metadata():

@@ -86,17 +86,13 @@ def test_verdict_rule_edges():
     assert v("ci_above", 0.0, math.nan, math.nan, 1.0, 2.0) == "not testable"
 
 
-def test_bad_input_exits_2(capsys):
-    assert claims.main(["--replicates", "2"]) == 2
-    assert "--replicates" in capsys.readouterr().err
-    assert claims.main(["--set", "fault_physics.nope=1", "--replicates", "4"]) == 2
-
-
-def test_wilson_and_ratio_interval():
-    p, lo, hi = claims.wilson(0, 10)
-    assert p == 0 and lo == 0 and 0.25 < hi < 0.35  # Wilson upper bound for 0/10 is 0.2775
-    assert math.isclose(hi, 0.27753, abs_tol=1e-4)
-    import numpy as np
-
-    r, lo, hi = claims.ratio_interval(np.full(5, 4.0), np.full(5, 2.0), np.random.default_rng(0))
-    assert r == lo == hi == 2.0
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [(["--replicates", "2"], "--replicates"), (["--replicates", "4", "--set", "fault_physics.nope=1"], "nope")],
+)
+def test_bad_input_exits_2(capsys, tmp_path, argv, needle):
+    with pytest.raises(SystemExit) as e:
+        claims.main([*argv, "--quiet", "--out", str(tmp_path)])
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert needle in err and err.count("\n") == 1, err

@@ -5,6 +5,7 @@ it): the tables come from ``Result`` / ``sweep.run`` with the labels added by th
 
 Modules
 -------
+intervals    the 95% intervals every study reads: t, Welch, Wilson, bootstrap ratio
 stats        the paper's ANOVA, bins of pellets, Welch, bootstrap, power (independent samples)
 paired       paired comparisons of policies run under the same seeds (t and Fieller intervals)
 means        group means with t intervals; where a curve of means peaks
@@ -14,12 +15,26 @@ recovery     recovery time after a failure, Kaplan-Meier and log-rank
 
 from __future__ import annotations
 
+from acr_des.analysis.intervals import (
+    bootstrap_ratio_draws,
+    percentile_interval,
+    ratio_interval,
+    t_interval,
+    welch_interval,
+    wilson_interval,
+)
 from acr_des.analysis.means import group_means, mean_ci, peaks
 from acr_des.analysis.paired import fieller_interval, gains_over_baseline, paired_gain, paired_ratio
 from acr_des.analysis.recovery import kaplan_meier, logrank, moving_rate, recovery_times
 from acr_des.analysis.sensitivity import tornado_table
 
 __all__ = [
+    "bootstrap_ratio_draws",
+    "percentile_interval",
+    "ratio_interval",
+    "t_interval",
+    "welch_interval",
+    "wilson_interval",
     "fieller_interval",
     "gains_over_baseline",
     "group_means",

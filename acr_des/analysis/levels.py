@@ -18,7 +18,8 @@ import pandas as pd
 from scipy import stats
 
 from acr_des.analysis._columns import check_columns
-from acr_des.analysis.paired import _key_dict, fieller_interval, paired_t
+from acr_des.analysis.intervals import t_interval, welch_interval
+from acr_des.analysis.paired import _key_dict, fieller_interval
 
 
 def _groups(df: pd.DataFrame, by: Sequence[str]) -> list[tuple[dict[str, object], pd.DataFrame]]:
@@ -59,12 +60,8 @@ def welch_against(
             v = y.var(ddof=1) if n > 1 else math.nan
             ci = stats.t.ppf(q, n - 1) * math.sqrt(v / n) if n > 1 else math.nan
             lo = hi = math.nan
-            if lev != reference and n > 1 and len(ref) > 1:
-                se2 = v / n + v_r / len(ref)
-                if se2 > 0:
-                    dof = se2**2 / ((v / n) ** 2 / (n - 1) + (v_r / len(ref)) ** 2 / (len(ref) - 1))
-                    half = stats.t.ppf(q, dof) * math.sqrt(se2)
-                    lo, hi = m - m_r - half, m - m_r + half
+            if lev != reference and n > 1 and len(ref) > 1 and v / n + v_r / len(ref) > 0:  # no spread: NaN
+                _, lo, hi = welch_interval(y, ref, level)
             if lev == reference:
                 verdict = "reference"
             else:
@@ -125,7 +122,7 @@ def paired_against(
             both = pd.concat({"ref": ref, "cur": cur}, axis=1).dropna()
             r, c = both.ref.to_numpy(float), both.cur.to_numpy(float)
             n = len(r)
-            diff, lo, hi = paired_t(c - r, level)
+            diff, lo, hi = t_interval(c - r, level)
             lo_r, hi_r = fieller_interval(r, c, level)
             m_r, m_c = float(r.mean()) if n else math.nan, float(c.mean()) if n else math.nan
             ratio = m_c / m_r if n and m_r != 0 else math.nan

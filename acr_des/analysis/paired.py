@@ -15,6 +15,7 @@ import pandas as pd
 from scipy import stats
 
 from acr_des.analysis._columns import check_columns
+from acr_des.analysis.intervals import t_interval
 
 
 def _pairs(
@@ -33,19 +34,6 @@ def _pairs(
 
 def _key_dict(keys: Sequence[str], gkey: object) -> dict[str, object]:
     return dict(zip(keys, gkey if isinstance(gkey, tuple) else (gkey,), strict=True))
-
-
-def paired_t(d: np.ndarray, level: float = 0.95) -> tuple[float, float, float]:
-    """Return (mean, lo, hi) of paired differences ``d``: the mean and its t interval at ``level``.
-
-    The bounds are NaN with fewer than 2 differences, all three with none.
-    """
-    n = len(d)
-    if n == 0:
-        return math.nan, math.nan, math.nan
-    mean = d.mean()
-    half = stats.t.ppf((1 + level) / 2, n - 1) * d.std(ddof=1) / math.sqrt(n) if n > 1 else math.nan
-    return float(mean), float(mean - half), float(mean + half)
 
 
 def paired_gain(
@@ -79,7 +67,7 @@ def paired_gain(
     for gkey, g in both.groupby(keys, sort=True):
         d = (g.pol - g.ref).to_numpy(float)
         n = len(d)
-        mean, lo, hi = paired_t(d)
+        mean, lo, hi = t_interval(d)
         p = stats.ttest_1samp(d, 0.0).pvalue if n > 1 and d.std(ddof=1) > 0 else math.nan
         verdict = "helps" if lo > 0 else "hurts" if hi < 0 else "no detectable difference"
         mref = float(g.ref.mean())

@@ -23,6 +23,7 @@ import pandas as pd
 from scipy import stats as sps
 
 from acr_des.analysis._columns import check_columns
+from acr_des.analysis.intervals import bootstrap_ratio_draws
 
 PAPER_BIN_S = 180.0
 """Bin width (s) that reproduces the paper's degrees of freedom: 10 bins per 30-min trial, F(2, 27)."""
@@ -365,11 +366,9 @@ def bootstrap_ratio(
     xd = df.loc[df[group] == den, dv].dropna().to_numpy(float)
     if len(xn) == 0 or len(xd) == 0:
         raise ValueError(f"bootstrap_ratio: no values for {num!r} or {den!r} in column {group!r}")
-    rng = np.random.default_rng(seed)
-    mn = xn[rng.integers(0, len(xn), size=(n_boot, len(xn)))].mean(axis=1)
-    md = xd[rng.integers(0, len(xd), size=(n_boot, len(xd)))].mean(axis=1)
-    ok = md > 0
-    ratios = mn[ok] / md[ok]
+    draws = bootstrap_ratio_draws(xn, xd, np.random.default_rng(seed), n_boot, paired=False)
+    ok = ~np.isnan(draws)  # NaN: the resample's denominator mean is 0
+    ratios = draws[ok]
     lo, hi = np.quantile(ratios, [(1 - ci) / 2, (1 + ci) / 2]) if len(ratios) else (math.nan, math.nan)
     return pd.DataFrame(
         [
