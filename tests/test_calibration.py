@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from acr_des import load_scenario
@@ -116,3 +117,31 @@ def test_the_defaults_are_the_chosen_values(chosen):
     """The calibrated defaults in params.py are exactly what the search chose (no drift)."""
     flat = load_scenario("paper").flat()
     assert {k: flat[k] for k in chosen} == chosen
+
+
+def test_quiet_evaluation_writes_what_it_computed(tmp_path, capsys):
+    """The common options (README "Studies"): --out always gets the figures, --root-seed is --seed."""
+    argv = ["--quiet", "--replicates", "3", "--duration", "120", "--workers", "1"]
+    assert calibrate.main([*argv, "--seed", "7", "--out", str(tmp_path / "a")]) == 0
+    table = pd.read_csv(tmp_path / "a" / "evaluation.csv")
+    first = ["n", "baseline_30min", "acr_30min", "ratio_30min", "early_distance", "objective"]
+    assert table.figure.tolist()[:6] == first
+    prov = json.loads((tmp_path / "a" / "provenance.json").read_text())
+    assert prov["kind"] == "study:calibration" and prov["seed"] == 7 and prov["details"]["mode"] == "evaluate"
+    assert "| ratio_30min |" in (tmp_path / "a" / "evaluation.md").read_text()
+    # the figures are those of the arrays evaluate() returns on the same seeds
+    d = calibrate.evaluate(load_scenario("paper").with_overrides({"duration_s": 120.0}), 3, 7, workers=1)
+    fig = calibrate.figures_from(**d)
+    got = dict(zip(table.figure, table.value, strict=True))
+    assert got["acr_30min"] == fig["acr_30min"] and got["baseline_30min"] == fig["baseline_30min"]
+    assert calibrate.main([*argv, "--root-seed", "7", "--out", str(tmp_path / "b")]) == 0
+    assert "deprecated" in capsys.readouterr().err
+    assert (tmp_path / "b" / "evaluation.csv").read_bytes() == (tmp_path / "a" / "evaluation.csv").read_bytes()
+
+
+def test_bad_options_exit_2_with_one_line(tmp_path, capsys):
+    for argv in (["--candidates", "-1"], ["--chosen", str(tmp_path / "nope.toml")], ["--seed", "-1"]):
+        with pytest.raises(SystemExit) as e:
+            calibrate.main([*argv, "--quiet", "--out", str(tmp_path)])
+        assert e.value.code == 2
+        assert capsys.readouterr().err.count("\n") == 1

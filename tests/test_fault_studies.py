@@ -313,7 +313,7 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, script, args, needle):
 
 
 @pytest.mark.parametrize("script", ["anova.py", "scaling.py", "fault_position.py", "recovery.py", "sensing.py",
-                                    "crowding.py"])  # fmt: skip
+                                    "crowding.py", "claims.py", "calibrate.py"])  # fmt: skip
 def test_out_as_a_file_is_one_line_and_exit_2(tmp_path, script):
     f = tmp_path / "file"
     f.write_text("x")
@@ -322,8 +322,12 @@ def test_out_as_a_file_is_one_line_and_exit_2(tmp_path, script):
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "is a file" in proc.stderr, proc.stderr
 
 
+# claims and calibrate keep seed ranges of their own (fresh seeds; the fit's seeds), README "Studies"
+SEED_DEFAULT = {"claims.py": 303, "calibrate.py": 101}
+
+
 @pytest.mark.parametrize("script", ["anova.py", "scaling.py", "fault_position.py", "recovery.py", "sensing.py",
-                                    "crowding.py"])  # fmt: skip
+                                    "crowding.py", "claims.py", "calibrate.py"])  # fmt: skip
 def test_one_vocabulary_with_defaults_in_help(script):
     text = subprocess.run([sys.executable, str(STUDIES / script), "--help"], capture_output=True, text=True,
                           timeout=60).stdout  # fmt: skip
@@ -331,4 +335,4 @@ def test_one_vocabulary_with_defaults_in_help(script):
         assert option in text, (script, option)
     for old in ("--reps", "--trials", "--no-progress", "--fresh"):
         assert old not in text, (script, old)
-    assert "(default: 0)" in text and "(default: processes)" in text
+    assert f"(default: {SEED_DEFAULT.get(script, 0)})" in text and "(default: processes)" in text
