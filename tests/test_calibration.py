@@ -12,9 +12,11 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from acr_des import load_scenario
+from acr_des.analysis import headline
 from acr_des.params import Params
 
 # importable by name, so the process pool's workers can unpickle its functions
@@ -81,16 +83,16 @@ def test_acr_gain_at_30min_exceeds_the_replicate_noise(held_out):
 
 
 def test_objective_is_zero_at_the_target_and_one_on_the_band_edges():
-    assert calibrate.objective(calibrate.RATIO_TARGET, 0.0) == 0.0
-    assert math.isclose(calibrate.objective(calibrate.RATIO_BAND[1], 0.0), 1.0)
-    assert math.isclose(calibrate.objective(calibrate.RATIO_TARGET, calibrate.EARLY_TOLERANCE), 1.0)
-    assert calibrate.objective(0.0, 0.0) == math.inf
+    assert headline.objective(calibrate.RATIO_TARGET, 0.0) == 0.0
+    assert math.isclose(headline.objective(calibrate.RATIO_BAND[1], 0.0), 1.0)
+    assert math.isclose(headline.objective(calibrate.RATIO_TARGET, calibrate.EARLY_TOLERANCE), 1.0)
+    assert headline.objective(0.0, 0.0) == math.inf
 
 
 def test_early_distance_is_scale_free():
     a, b = np.array([1.0, 2.0, 4.0]), np.array([1.0, 3.0, 4.0])
-    assert math.isclose(calibrate.early_distance(a, b), 1.0 / 7.5)
-    assert math.isclose(calibrate.early_distance(10 * a, 10 * b), calibrate.early_distance(a, b))
+    assert math.isclose(headline.early_distance(a, b), 1.0 / 7.5)
+    assert math.isclose(headline.early_distance(10 * a, 10 * b), headline.early_distance(a, b))
 
 
 def test_calibrated_names_follow_the_source_metadata():
@@ -115,3 +117,31 @@ def test_the_defaults_are_the_chosen_values(chosen):
     """The calibrated defaults in params.py are exactly what the search chose (no drift)."""
     flat = load_scenario("paper").flat()
     assert {k: flat[k] for k in chosen} == chosen
+
+
+def test_quiet_evaluation_writes_what_it_computed(tmp_path, capsys):
+    """The common options (README "Studies"): --out always gets the figures, --root-seed is --seed."""
+    argv = ["--quiet", "--replicates", "3", "--duration", "120", "--workers", "1"]
+    assert calibrate.main([*argv, "--seed", "7", "--out", str(tmp_path / "a")]) == 0
+    table = pd.read_csv(tmp_path / "a" / "evaluation.csv")
+    first = ["n", "baseline_30min", "acr_30min", "ratio_30min", "early_distance", "objective"]
+    assert table.figure.tolist()[:6] == first
+    prov = json.loads((tmp_path / "a" / "provenance.json").read_text())
+    assert prov["kind"] == "study:calibration" and prov["seed"] == 7 and prov["details"]["mode"] == "evaluate"
+    assert "| ratio_30min |" in (tmp_path / "a" / "evaluation.md").read_text()
+    # the figures are those of the arrays evaluate() returns on the same seeds
+    d = calibrate.evaluate(load_scenario("paper").with_overrides({"duration_s": 120.0}), 3, 7, workers=1)
+    fig = calibrate.figures_from(**d)
+    got = dict(zip(table.figure, table.value, strict=True))
+    assert got["acr_30min"] == fig["acr_30min"] and got["baseline_30min"] == fig["baseline_30min"]
+    assert calibrate.main([*argv, "--root-seed", "7", "--out", str(tmp_path / "b")]) == 0
+    assert "deprecated" in capsys.readouterr().err
+    assert (tmp_path / "b" / "evaluation.csv").read_bytes() == (tmp_path / "a" / "evaluation.csv").read_bytes()
+
+
+def test_bad_options_exit_2_with_one_line(tmp_path, capsys):
+    for argv in (["--candidates", "-1"], ["--chosen", str(tmp_path / "nope.toml")], ["--seed", "-1"]):
+        with pytest.raises(SystemExit) as e:
+            calibrate.main([*argv, "--quiet", "--out", str(tmp_path)])
+        assert e.value.code == 2
+        assert capsys.readouterr().err.count("\n") == 1
