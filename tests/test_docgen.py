@@ -6,15 +6,14 @@ from pathlib import Path
 
 import pytest
 
-from acr_des import docgen
-from acr_des.params import describe_fields
+from acr_des.params import describe_fields, docgen
 
 DOC = Path(__file__).resolve().parent.parent / "docs" / "model.md"
 
 
 def test_committed_table_matches_the_code() -> None:
     text = DOC.read_text()
-    assert docgen.with_table(text) == text, "docs/model.md is out of date: run python -m acr_des.docgen"
+    assert docgen.with_table(text) == text, "docs/model.md is out of date: run python -m acr_des.params.docgen"
 
 
 def test_table_has_one_row_per_parameter_with_its_default() -> None:

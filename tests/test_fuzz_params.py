@@ -16,8 +16,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from acr_des import cli, run_replicate
-from acr_des.limits import _steps
 from acr_des.params import ParamError, Params, load_scenario
+from acr_des.params.limits import _steps
 from acr_des.timeout import ReplicateTimeout, wall_limit
 
 NAMES = sorted(Params().flat()) + ["faults", "nope", "contact_map.nope", "sensing"]

@@ -16,6 +16,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from acr_des.errors import ParamError
+
 MAX_STEPS = 1e9  # about half an hour of simulation at a million events a second
 MAX_CELLS = 2_000_000  # lattice cells per lane (two lists of this many entries)
 MAX_SITE_CELLS = 50_000_000  # lattice cells per lane over all tunnels of a site
@@ -40,8 +42,6 @@ def _steps(p: Any) -> list[tuple[str, float]]:
 
 def check_limits(p: Any) -> None:
     """Raise ParamError unless one replicate of ``p`` is bounded in events and memory."""
-    from acr_des.params import ParamError  # params calls this from Params.__post_init__
-
     for f in p.faults:
         if type(f.lane) is not int:
             raise ParamError(f"faults.lane = {f.lane!r} must be the integer 0 or 1")

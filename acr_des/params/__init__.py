@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from acr_des.errors import ParamError  # noqa: F401  (re-exported: acr_des.params.ParamError)
-from acr_des.limits import check_limits
+from acr_des.params.limits import check_limits
 from acr_des.policies import REGISTRY, PolicyConfig, policy_class
 
 CONTACT_TRIGGERS = ("robot_sensed", "any")
@@ -28,7 +28,7 @@ TUNNEL_CHOICES = ("uniform", "learned")  # acr_des/site.py documents them
 # where a parameter's value comes from: the paper's text, the calibration's fit
 # (docs/calibration.md), or our own judgement (a physical estimate or a modelling choice)
 SOURCES = ("paper", "calibrated", "judgement")
-SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"  # package data: a wheel install has them
+SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"  # package data: a wheel install has them
 
 
 def _p(
@@ -596,7 +596,7 @@ class Params:
                 f"map_snapshots_s = {list(self.map_snapshots_s)}: "
                 f"times must lie in [0, duration_s = {self.duration_s:g}] s"
             )
-        check_limits(self)  # progress and memory bounds on products of fields (acr_des.limits)
+        check_limits(self)  # progress and memory bounds on products of fields (acr_des.params.limits)
         from acr_des.fault import check_initial_placements  # fault.py imports this module
 
         check_initial_placements(self)  # bodies present at t = 0 must fit where they are put

@@ -1,6 +1,6 @@
 """Keep the parameter table in ``docs/model.md`` generated from the code.
 
-``python -m acr_des.docgen`` rewrites the table between the markers ``<!-- params:start -->`` and
+``python -m acr_des.params.docgen`` rewrites the table between the markers ``<!-- params:start -->`` and
 ``<!-- params:end -->`` from :func:`acr_des.params.describe_fields`; ``--check`` only compares
 and exits 1 when the committed table differs (the test suite runs the check).
 """
@@ -14,8 +14,9 @@ from pathlib import Path
 
 from acr_des.params import describe_fields
 
+PROG = "python -m acr_des.params.docgen"
 START, END = "<!-- params:start -->", "<!-- params:end -->"
-DEFAULT_DOC = Path(__file__).resolve().parent.parent / "docs" / "model.md"
+DEFAULT_DOC = Path(__file__).resolve().parents[2] / "docs" / "model.md"
 
 
 def _cell(v: object) -> str:
@@ -46,7 +47,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     Return the exit code: 0 when the table is (now) current, 1 when ``--check`` finds it out of date,
     2 when the file cannot be read or lacks the markers.
     """
-    ap = argparse.ArgumentParser(prog="python -m acr_des.docgen", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
     ap.add_argument("doc", nargs="?", type=Path, default=DEFAULT_DOC, help="Markdown file (default: docs/model.md)")
     ap.add_argument("--check", action="store_true", help="compare only; exit 1 if the table is out of date")
     a = ap.parse_args(argv)
@@ -58,7 +59,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     if a.check:
         if new != text:
-            print(f"docgen: {a.doc} parameter table is out of date: run python -m acr_des.docgen", file=sys.stderr)
+            print(f"docgen: {a.doc} parameter table is out of date: run {PROG}", file=sys.stderr)
             return 1
         return 0
     if new != text:
