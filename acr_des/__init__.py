@@ -14,7 +14,8 @@ try:
 except PackageNotFoundError:  # running from a source tree without installing
     __version__ = "0+unknown"
 
+from acr_des.errors import ParamError  # noqa: E402
 from acr_des.experiment import Result, run_replicate  # noqa: E402
-from acr_des.params import Fault, ParamError, Params, load_scenario, scenario_names  # noqa: E402
+from acr_des.params import Fault, Params, load_scenario, scenario_names  # noqa: E402
 
 __all__ = ["Fault", "ParamError", "Params", "Result", "__version__", "load_scenario", "run_replicate", "scenario_names"]

@@ -38,8 +38,8 @@ from typing import Any
 
 import pandas as pd
 
-from acr_des.errors import CliError
-from acr_des.params import GROUPS, ParamError, Params, load_scenario, scenario_names
+from acr_des.errors import CliError, ParamError
+from acr_des.params import GROUPS, Params, load_scenario, scenario_names
 
 TOML_KEYS = {"scenario", "replicates", "root_seed", "seed_by", "base", "grid", "rows", "tables", "description"}
 

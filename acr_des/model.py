@@ -20,9 +20,10 @@ from typing import Any
 import numpy as np
 import simpy
 
+from acr_des.errors import ParamError
 from acr_des.fault import FaultyRobot, placement_error
 from acr_des.gc_tuning import gc_threshold_for
-from acr_des.params import Fault, ParamError, Params
+from acr_des.params import Fault, Params
 from acr_des.policies import make_policy
 from acr_des.records import Deposit, MapRow, Records, TrajectoryRow
 from acr_des.rng import Streams

@@ -51,11 +51,11 @@ import numpy as np
 import pandas as pd
 
 from acr_des import __version__, jsonio, provenance
-from acr_des.errors import SweepError, Terminated
+from acr_des.errors import ParamError, SweepError, Terminated
 from acr_des.executors import Executor, WorkerDied, check_scheduler, make_executor
 from acr_des.experiment import SUMMARY_DOC, run_replicate
 from acr_des.lock import LOCK_NAME, FolderBusy, FolderLock
-from acr_des.params import Fault, ParamError, Params
+from acr_des.params import Fault, Params
 from acr_des.timeout import ReplicateTimeout, wall_limit
 
 ID_COLUMNS: dict[str, str] = {

@@ -40,7 +40,7 @@ import calibrate  # noqa: E402
 
 from acr_des import Params, load_scenario, provenance, sweep  # noqa: E402
 from acr_des.analysis import stats  # noqa: E402
-from acr_des.params import ParamError  # noqa: E402
+from acr_des.errors import ParamError  # noqa: E402
 from acr_des.policies import REGISTRY as POLICY_NAMES  # noqa: E402  (the one list of policies)
 
 RESULTS = Path(__file__).resolve().parent.parent / "data" / "results" / "claims"

@@ -16,7 +16,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from acr_des import cli, run_replicate
-from acr_des.params import ParamError, Params, load_scenario
+from acr_des.errors import ParamError
+from acr_des.params import Params, load_scenario
 from acr_des.params.limits import _steps
 from acr_des.timeout import ReplicateTimeout, wall_limit
 

@@ -15,7 +15,7 @@ import pytest
 
 from acr_des import Fault, cli, load_scenario, run_replicate, sweep
 from acr_des.design import read_design
-from acr_des.params import ParamError
+from acr_des.errors import ParamError
 
 GRID = {"policy": ["baseline", "acr"], "n_robots": [3, 4]}
 

@@ -1,0 +1,153 @@
+"""The nested parameter groups: the contact map, the sensors, the physics of faulty bodies.
+
+Each is a frozen dataclass of fields made with :mod:`acr_des.params.fields`; :data:`GROUPS`
+names them as ``Params`` holds them (``contact_map``, ``sensing``, ``fault_physics``), the
+prefix of their dotted names in overrides, TOML tables and the parameter table. The chosen
+policy's own parameters are a fourth table, ``[policy]`` (:mod:`acr_des.params.policy_table`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from acr_des.params.fields import _choice, _p
+
+DECAY_DURING = ("trips", "always")
+
+
+@dataclass(frozen=True)
+class ContactMapParams:
+    """The per-robot contact map M and its decay (paper Algorithms 1 and 2).
+
+    ``w_robot`` and ``w_wall`` are the sensor's calibrated accuracy (the paper: "obtained
+    through the calibration of a contact sensor's sensitivity"); left unset (none) they are
+    1 - ``sensing.misread_probability``, resolved in one place, :func:`map_weights`.
+    """
+
+    weight: float = _p(1.0, "", 0.0, None, "W, weight of one contact in the map", source="judgement", open_lo=True)
+    w_robot: float | None = _p(
+        None,
+        "",
+        0.0,
+        1.0,
+        "w_r, likelihood that a sensed robot-robot contact is one (none: 1 - misread)",
+        source="judgement",
+    )
+    w_wall: float | None = _p(
+        None,
+        "",
+        0.0,
+        1.0,
+        "w_w, likelihood that a sensed robot-wall contact is one (none: 1 - misread)",
+        source="judgement",
+    )
+    decay: float = _p(0.05, "", 0.0, None, "beta, amount every map entry loses each decay interval", source="judgement")
+    decay_interval_s: float = _p(
+        10.0, "s", 0.0, None, "dC, time between two decays of the map", source="judgement", open_lo=True
+    )
+    decay_during: str = _choice(
+        "trips",
+        DECAY_DURING,
+        "when the map decays: trips (Algorithm 1: only inside the trip loops) | always",
+        source="paper",
+    )
+    bin_cm: float = _p(4.0, "cm", 0.0, None, "width of one map bin along the tunnel", source="judgement", open_lo=True)
+    floor_at_zero: bool = _p(
+        True, "", None, None, "floor map entries at 0 when decaying (a frequency is >= 0)", source="judgement"
+    )
+
+
+@dataclass(frozen=True)
+class SensingParams:
+    """Noise of the contact sensors and of odometry."""
+
+    misread_probability: float = _p(
+        0.1, "", 0.0, 1.0, "probability that a contact's type is misread", source="judgement"
+    )
+    position_noise_cm: float = _p(
+        8.0, "cm", 0.0, None, "standard deviation of the estimated contact position", source="judgement"
+    )
+
+
+def map_weights(cm: ContactMapParams, sensing: SensingParams) -> tuple[float, float]:
+    """(w_r, w_w): the map's weights, each defaulting to the sensor's accuracy 1 - misread.
+
+    The one place where the unset (none) weights are resolved; :attr:`Params.map_weights`
+    and :class:`acr_des.core.contact_map.ContactMap` both call it.
+    """
+    accuracy = 1.0 - sensing.misread_probability
+    w_r = accuracy if cm.w_robot is None else float(cm.w_robot)
+    w_w = accuracy if cm.w_wall is None else float(cm.w_wall)
+    return w_r, w_w
+
+
+def one_contact_r_c(w_robot: float, weight: float = 1.0) -> float:
+    """R_c after one robot-robot contact on an empty map (Algorithm 2, then the R_c formula).
+
+    The contact adds w_r W to c_r and (1 - w_r) W to c_w of one bin; every other bin of the
+    window is 0, so R_c = e^{w_r W} / (e^{w_r W} + e^{(1 - w_r) W}) = 1 / (1 + e^{-(2 w_r - 1) W}).
+    With the default weights (w_r = 1 - 0.1) this is 0.68997..., the default
+    ``policy.probability`` of ``push_fixed``; tests/test_contact_map_paper.py checks it against the map.
+    """
+    return 1.0 / (1.0 + math.exp(-(2.0 * w_robot - 1.0) * weight))
+
+
+@dataclass(frozen=True)
+class FaultPhysicsParams:
+    """How a faulty robot obstructs, and how contacts move it (acr_des/core/fault.py, docs/model.md).
+
+    One geometric rule for every contact (push or nudge): the body is pushed along x where
+    the contacting robot's lane meets it and turns by the torque of that force about its
+    centre (a quasi-static slider with friction radius ``friction_radius_cm``). Whether a
+    contact moves it at all is a draw: ``nudge_*`` for a passive contact, ``push_success``
+    per attempt of an active push.
+    """
+
+    # the four calibrated values: studies/calibrate.py --search (data/results/calibration/chosen.toml)
+    squeeze_no_gap: float = _p(
+        0.09,
+        "",
+        0.0,
+        1.0,
+        "probability per maneuver of squeezing past a body that leaves no gap; rises linearly to 1 at a robot width",
+        source="calibrated",
+    )
+    nudge_going_to_dig: float = _p(
+        0.102,
+        "",
+        0.0,
+        1.0,
+        "probability that a contact by a robot going to dig (pressing forward) moves the body",
+        source="calibrated",
+    )
+    nudge_going_home: float = _p(
+        0.077,
+        "",
+        0.0,
+        1.0,
+        "probability that a passive contact by a robot going home (backing off) moves the body",
+        source="calibrated",
+    )
+    push_s: float = _p(2.0, "s", 0.0, None, "duration of one active push attempt", source="judgement", open_lo=True)
+    push_success: float = _p(
+        0.686, "", 0.0, 1.0, "probability that one push attempt moves the body", source="calibrated"
+    )
+    friction_radius_cm: float | None = _p(
+        None,
+        "cm",
+        0.0,
+        None,
+        "c, torque per unit force at which the body turns (none: mean distance of its footprint from its centre)",
+        source="judgement",
+        open_lo=True,
+    )
+
+
+# the nested parameter groups, one table: Params' fields of these names hold these types and
+# are addressed with dotted names ("contact_map.decay") in overrides, TOML and describe_fields()
+GROUPS: dict[str, type] = {
+    "contact_map": ContactMapParams,
+    "sensing": SensingParams,
+    "fault_physics": FaultPhysicsParams,
+}

@@ -1,0 +1,342 @@
+"""``Params``: everything one replicate needs, frozen and validated on construction.
+
+Its fields are made with :mod:`acr_des.params.fields` (unit, range, meaning, source); the
+groups are :mod:`acr_des.params.groups`, the policy's table :mod:`acr_des.params.policy_table`,
+the faults :mod:`acr_des.params.faults`; the rules between fields are
+:mod:`acr_des.params.checks`. Variants are made with :meth:`Params.with_overrides` (a new
+object), never by mutation.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+from typing import Any
+
+from acr_des.errors import ParamError
+from acr_des.params.checks import check_combinations
+from acr_des.params.faults import Fault, _to_fault
+from acr_des.params.fields import _check_fields, _choice, _is_number, _opaque, _p, _reject_unknown, field_row
+from acr_des.params.groups import GROUPS, ContactMapParams, FaultPhysicsParams, SensingParams, map_weights
+from acr_des.params.policy_table import (
+    DEFAULT_POLICY,
+    _move_legacy_policy_keys,
+    _override_policy,
+    _reject_legacy_policy_key,
+    resolve_policy,
+)
+from acr_des.policies import REGISTRY, PolicyConfig
+
+CONTACT_TRIGGERS = ("robot_sensed", "any")
+TUNNEL_CHOICES = ("uniform", "learned")  # acr_des/core/site.py documents them
+
+
+@dataclass(frozen=True)
+class Params:
+    """Everything one replicate needs. Build with :func:`load_scenario` or ``Params()``.
+
+    Nested groups (``contact_map``, ``sensing``, ``fault_physics``) are addressed with dotted
+    names in overrides: ``p.with_overrides({"contact_map.decay": 0.1})``. Every field's
+    metadata names its ``source``: ``paper`` (the paper's number), ``calibrated`` (fitted by
+    studies/calibrate.py, docs/calibration.md) or ``judgement`` (our estimate or choice).
+    """
+
+    policy: str = _choice(DEFAULT_POLICY, tuple(REGISTRY), "controller: " + " | ".join(REGISTRY), source="paper")
+    # the chosen policy's own parameters: the [policy] table's other keys, policy.<name> in
+    # overrides (acr_des.policies: each policy's Config); Params(policy={"name": ..., ...}) works too
+    policy_config: PolicyConfig = _opaque("the chosen policy's parameters", source="judgement", default=None)
+    n_robots: int = _p(
+        3, "", 1, 100_000, "active robots at the start (faults present at t = 0 come on top)", source="paper"
+    )
+    duration_s: float = _p(1800.0, "s", 0.0, None, "simulated time of one replicate", source="paper", open_lo=True)
+    tunnel_length_cm: float = _p(
+        300.0, "cm", 0.0, None, "tunnel length L, home at x = 0, face at x = L", source="paper", open_lo=True
+    )
+    tunnels: int | tuple[float, ...] = _opaque(
+        "the site: a number of tunnels of tunnel_length_cm, or a list of their lengths (cm), sharing one home",
+        source="judgement",
+        allowed="a count in [1, 100000], or a list of lengths > 0 cm",
+        unit="tunnels (count) or cm (lengths)",
+        default=1,
+    )
+    tunnel_choice: str = _choice(
+        "uniform",
+        TUNNEL_CHOICES,
+        "how a robot picks a tunnel per trip: uniform | learned (an entrance probability per tunnel, core/site.py)",
+        source="judgement",
+    )
+    failure_rate_per_h: float = _p(
+        0.0,
+        "1/h",
+        0.0,
+        None,
+        "breakdowns per hour of trip time: each active robot on a trip fails after an exponential time",
+        source="judgement",
+    )
+    tunnel_width_cm: float = _p(
+        40.0,
+        "cm",
+        0.0,
+        None,
+        "tunnel width: two robots side by side (the paper's two lanes)",
+        source="judgement",
+        open_lo=True,
+    )
+    cell_cm: float = _p(4.0, "cm", 0.0, None, "lattice cell size dx", source="judgement", open_lo=True)
+    robot_length_cm: float = _p(32.0, "cm", 0.0, None, "robot body length", source="paper", open_lo=True)
+    robot_width_cm: float = _p(
+        20.0, "cm", 0.0, None, "robot body width (sets a turned body's footprint)", source="judgement", open_lo=True
+    )
+    speed_cm_s: float = _p(
+        10.0, "cm/s", 0.0, None, "cruising speed v; one hop takes dx / v", source="judgement", open_lo=True
+    )
+    hop_jitter: float = _p(
+        0.2, "", 0.0, 0.99, "relative half-width of the uniform jitter of a hop time", source="judgement"
+    )
+    wall_contact_rate: float = _p(
+        0.01, "1/cell", 0.0, 1.0, "wall contacts per cell travelled outside the face zone", source="judgement"
+    )
+    wall_contact_rate_face: float = _p(
+        0.05, "1/cell", 0.0, 1.0, "wall contacts per cell travelled in the face zone", source="judgement"
+    )
+    face_zone_cm: float = _p(
+        40.0, "cm", 0.0, None, "length of the face zone at the end of the tunnel", source="judgement"
+    )
+    face_capacity: int = _p(2, "", 1, 2, "robots that can dig at once (one per lane)", source="judgement")
+    maneuver_min_s: float = _p(2.0, "s", 0.0, None, "shortest default maneuver after a contact", source="judgement")
+    maneuver_max_s: float = _p(
+        5.0, "s", 0.0, None, "longest default maneuver after a contact", source="judgement", open_lo=True
+    )
+    turn_s: float = _p(3.0, "s", 0.0, None, "time to turn around (reversal, or at the face)", source="judgement")
+    dig_mean_s: float = _p(
+        20.0, "s", 0.0, None, "mean of the exponential digging time", source="judgement", open_lo=True
+    )
+    dig_success_probability: float = _p(0.7, "", 0.0, 1.0, "probability that one dig grabs pellets", source="judgement")
+    pellets_per_success: int = _p(
+        1, "pellets", 0, 1000, "pellet clumps carried home after a successful dig", source="judgement"
+    )
+    give_up_s: float = _p(
+        120.0, "s", 0.0, None, "T_g: give up a trip if the face is not reached in this time", source="judgement"
+    )
+    rest_s: float = _p(
+        60.0, "s", 0.0, None, "T_r: time spent resting at home in conservative mode", source="judgement", open_lo=True
+    )
+    entrance_initial: float = _p(1.0, "", 0.0, 1.0, "P_e(1), entrance probability of the first trip", source="paper")
+    entrance_step: float = _p(
+        0.1, "", 0.0, 1.0, "dr, change of P_e after a successful or failed trip", source="judgement"
+    )
+    reversal_probability: float = _p(
+        0.36,
+        "",
+        0.0,
+        1.0,
+        "P_r, probability of giving up on a triggering contact while going to dig",
+        source="paper",
+    )
+    contact_trigger: str = _choice(
+        "robot_sensed",
+        CONTACT_TRIGGERS,
+        "contacts that can trigger reversal and pushing: robot_sensed (sensed as robot-robot) | any (Algorithm 2)",
+        source="judgement",
+    )
+    faults: tuple[Fault, ...] = _opaque(
+        "faulty robots (see Fault; the paper scenario: one, perpendicular at mid-tunnel)",
+        source="judgement",
+        default=(),
+    )
+    trajectory_dt_s: float | None = _p(
+        None,
+        "s",
+        0.0,
+        None,
+        "output: sample robot positions this often (none: off)",
+        source="judgement",
+        open_lo=True,
+    )
+    map_snapshots_s: tuple[float, ...] = _opaque(
+        "output: times at which to copy every map", source="judgement", default=()
+    )
+    record_timeline: bool = _p(
+        False,
+        "",
+        None,
+        None,
+        "output: record the timeline table (one row per change of a robot)",
+        source="judgement",
+    )
+    contact_map: ContactMapParams = _opaque("the contact map", source="paper", default_factory=ContactMapParams)
+    sensing: SensingParams = _opaque("sensor noise", source="judgement", default_factory=SensingParams)
+    fault_physics: FaultPhysicsParams = _opaque(
+        "faulty-body physics", source="judgement", default_factory=FaultPhysicsParams
+    )
+
+    @property
+    def map_weights(self) -> tuple[float, float]:
+        """(w_r, w_w) the contact map uses: set values, else the sensor's accuracy."""
+        return map_weights(self.contact_map, self.sensing)
+
+    @property
+    def n_tunnels(self) -> int:
+        """The number of tunnels of the site (``tunnels`` as a count or a list of lengths)."""
+        return self.tunnels if isinstance(self.tunnels, int) else len(self.tunnels)
+
+    @property
+    def tunnel_lengths_cm(self) -> tuple[float, ...]:
+        """Length of each tunnel of the site (a count means all of tunnel_length_cm)."""
+        if isinstance(self.tunnels, int):
+            return (self.tunnel_length_cm,) * self.tunnels
+        return self.tunnels
+
+    @property
+    def lane_change_s(self) -> float:
+        """Time of a lane change: sideways travel over one lane width at cruising speed."""
+        return self.tunnel_width_cm / 2.0 / self.speed_cm_s
+
+    def __post_init__(self) -> None:
+        """Turn tables into parameter groups and Faults, then validate every field and their combinations.
+
+        Raise a one-line ParamError naming the field and what is allowed.
+        """
+        for name, kind in GROUPS.items():
+            group = getattr(self, name)
+            if isinstance(group, Mapping):  # Params(sensing={...}) as well as from_dict
+                _reject_unknown(group, {f.name for f in fields(kind)}, name + ".")
+                object.__setattr__(self, name, kind(**group))
+            elif not isinstance(group, kind):
+                raise ParamError(f"{name} must be a table of parameters, got {group!r}")
+        policy, config = resolve_policy(self.policy, self.policy_config)
+        object.__setattr__(self, "policy", policy)
+        object.__setattr__(self, "policy_config", config)
+        if not isinstance(self.faults, (list, tuple)):
+            raise ParamError(f"faults = {self.faults!r} must be a list of faulty robots (Fault or tables)")
+        faults = tuple(_to_fault(f) for f in self.faults)
+        object.__setattr__(self, "faults", faults)
+        snaps = self.map_snapshots_s
+        if not isinstance(snaps, (list, tuple)) or not all(_is_number(t) for t in snaps):
+            raise ParamError(f"map_snapshots_s = {snaps!r} must be a list of times in s, e.g. [300, 900]")
+        object.__setattr__(self, "map_snapshots_s", tuple(float(t) for t in snaps))
+        object.__setattr__(self, "tunnels", _check_tunnels(self.tunnels))
+        _check_fields(self)
+        for group in GROUPS:
+            _check_fields(getattr(self, group), prefix=group + ".")
+        check_combinations(self)  # ranges that depend on other fields, limits, placements
+
+    # --- conversions -------------------------------------------------------------------
+
+    def to_dict(self) -> dict[str, Any]:
+        """Nested plain dict (faults as a list of dicts), the form of a scenario TOML file."""
+        d = dataclasses.asdict(self)
+        d["policy"] = {"name": self.policy, **d.pop("policy_config")}  # the [policy] table
+        d["faults"] = [f.to_dict() for f in self.faults]
+        d["map_snapshots_s"] = list(self.map_snapshots_s)
+        if not isinstance(self.tunnels, int):
+            d["tunnels"] = list(self.tunnels)
+        return d
+
+    def flat(self) -> dict[str, Any]:
+        """Dotted names to values; faults as a compact string. Used for result columns."""
+        out: dict[str, Any] = {}
+        for k, v in self.to_dict().items():
+            if k == "policy":  # the name as "policy", its parameters as "policy.<name>"
+                out[k] = v["name"]
+                out.update({f"policy.{kk}": vv for kk, vv in v.items() if kk != "name"})
+            elif isinstance(v, dict):
+                out.update({f"{k}.{kk}": vv for kk, vv in v.items()})
+            elif k == "faults":
+                out[k] = ";".join(",".join(f"{a}={b}" for a, b in f.items()) for f in v)
+            elif k == "map_snapshots_s":
+                out[k] = ",".join(f"{t:g}" for t in v)
+            elif k == "tunnels" and isinstance(v, list):
+                out[k] = ",".join(f"{t:g}" for t in v)
+            else:
+                out[k] = v
+        return out
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Params:
+        """Build from a nested dict as written by :meth:`to_dict` or read from TOML."""
+        d = dict(d)
+        _move_legacy_policy_keys(d)
+        _reject_unknown(d, {f.name for f in fields(cls)}, "")
+        for name, kind in GROUPS.items():
+            if name in d:
+                sub = d[name]
+                if isinstance(sub, kind):
+                    continue
+                if not isinstance(sub, Mapping):
+                    raise ParamError(f"{name} must be a table of parameters, got {sub!r}")
+                _reject_unknown(sub, {f.name for f in fields(kind)}, name + ".")
+                d[name] = kind(**sub)
+        if "faults" in d:
+            if not isinstance(d["faults"], (list, tuple)):
+                raise ParamError(f"faults = {d['faults']!r} must be a list of faulty robots (Fault or tables)")
+            d["faults"] = tuple(_to_fault(f) for f in d["faults"])
+        try:
+            return cls(**d)
+        except TypeError as e:  # wrong shape of a value, e.g. a table where a number belongs
+            raise ParamError(str(e)) from None
+
+    def with_overrides(self, overrides: Mapping[str, Any]) -> Params:
+        """Return a new Params with ``overrides`` (dotted names for nested groups) applied and validated."""
+        d = self.to_dict()
+        # a policy's name before its parameters: {"policy.probability": x, "policy": "push_fixed"} works
+        for key, value in sorted(overrides.items(), key=lambda kv: kv[0] not in ("policy", "policy.name")):
+            head, _, tail = key.partition(".")
+            if head == "policy":
+                _override_policy(d, tail, value)
+                continue
+            _reject_legacy_policy_key(head)
+            if tail:
+                if head not in d or not isinstance(d[head], dict):
+                    _reject_unknown({key: 0}, set(self.flat()), "")
+                if not isinstance(d[head], dict):  # the group itself was set to a plain value
+                    raise ParamError(f"{head} must be a table of parameters, got {d[head]!r}")
+                _reject_unknown({tail: 0}, set(d[head]), head + ".")
+                d[head][tail] = value
+            else:
+                _reject_unknown({head: 0}, set(d), "")
+                if head in GROUPS and not isinstance(value, Mapping):
+                    raise ParamError(f"{head} must be a table of parameters, got {value!r}")
+                if isinstance(d[head], dict) and isinstance(value, Mapping):
+                    d[head].update(value)
+                else:
+                    d[head] = value
+        return Params.from_dict(d)
+
+
+MAX_TUNNELS = 100_000
+
+
+def _check_tunnels(v: Any) -> int | tuple[float, ...]:
+    """Return ``tunnels`` checked: a count in [1, MAX_TUNNELS], or a non-empty list of lengths > 0 cm as a tuple."""
+    if isinstance(v, (list, tuple)):
+        if not 1 <= len(v) <= MAX_TUNNELS or not all(_is_number(x) and math.isfinite(x) and x > 0 for x in v):
+            raise ParamError(f"tunnels = {v!r} must be a count in [1, {MAX_TUNNELS}] or a list of lengths > 0 cm")
+        return tuple(float(x) for x in v)
+    if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= MAX_TUNNELS:
+        raise ParamError(f"tunnels = {v!r} must be a count in [1, {MAX_TUNNELS}] or a list of lengths > 0 cm")
+    return v
+
+
+def describe_fields() -> list[tuple[str, Any, str, str, str, str]]:
+    """(dotted name, default, unit, allowed range, meaning, source) for every parameter.
+
+    ``source`` is one of :data:`SOURCES`: ``paper``, ``calibrated`` or ``judgement``.
+    """
+    rows: list[tuple[str, Any, str, str, str, str]] = []
+
+    def walk(cls: type, prefix: str) -> None:
+        for f in fields(cls):
+            if f.name == "policy_config":  # every policy's parameters, named policy.<parameter>
+                for pol in REGISTRY.values():
+                    walk(pol.Config, "policy.")
+                continue
+            if f.name in GROUPS:
+                walk(GROUPS[f.name], f.name + ".")
+                continue
+            rows.append(field_row(f, prefix))
+
+    walk(Params, "")
+    return rows
