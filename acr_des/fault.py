@@ -48,7 +48,7 @@ from __future__ import annotations
 import math
 
 from acr_des.errors import ParamError
-from acr_des.params import FaultPhysicsParams, Params
+from acr_des.params import FaultPhysicsParams, Params, PlacedFault
 from acr_des.tunnel import LANES, Tunnel, body_cells, fault_code, lattice_cells
 
 _EPS = 1e-9  # cm: overlaps thinner than this are touching, not overlapping
@@ -358,7 +358,7 @@ def check_initial_placements(p: Params) -> None:
     Places them, in order, on empty lattices of their tunnels (only the tunnels that hold one
     are built), exactly as the model will: a scenario that validates also runs.
     """
-    present = [f for f in p.faults if f.present_at_start]
+    present = [f for f in p.faults if isinstance(f, PlacedFault)]
     if not present:
         return
     cells = body_cells(p.robot_length_cm, p.cell_cm)
@@ -368,7 +368,7 @@ def check_initial_placements(p: Params) -> None:
         k = spec.tunnel
         if k not in tunnels:
             tunnels[k] = Tunnel(lattice_cells(lengths[k], p.cell_cm, cells))
-        f = FaultyRobot.for_params(i, float(spec.x_cm), float(spec.theta_deg or 0.0), spec.lane, tunnels[k], p, k)  # type: ignore[arg-type]
-        why = placement_error(f, float(spec.x_cm))  # type: ignore[arg-type]
+        f = FaultyRobot.for_params(i, float(spec.x_cm), float(spec.theta_deg or 0.0), spec.lane, tunnels[k], p, k)
+        why = placement_error(f, float(spec.x_cm))
         if why:
             raise ParamError(why)

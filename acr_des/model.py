@@ -23,7 +23,7 @@ import simpy
 from acr_des.errors import ParamError
 from acr_des.fault import FaultyRobot, placement_error
 from acr_des.gc_tuning import gc_threshold_for
-from acr_des.params import Fault, Params
+from acr_des.params import Params, PlacedFault, RobotFailure, StretchFailure
 from acr_des.policies import make_policy
 from acr_des.records import Deposit, MapRow, Records, TrajectoryRow
 from acr_des.rng import Streams
@@ -66,11 +66,11 @@ class Model:
         self.robots = [Robot(i, self) for i in range(p.n_robots)]
         # failures still to strike, earliest first; each robot hops with the earliest time that
         # could apply to it as its fail_at, so the hot path compares one float
-        self.pending: list[Fault] = sorted(
-            (f for f in p.faults if not f.present_at_start), key=lambda f: float(f.at_s or 0.0)
+        self.pending: list[RobotFailure | StretchFailure] = sorted(
+            (f for f in p.faults if isinstance(f, (RobotFailure, StretchFailure))), key=lambda f: float(f.at_s)
         )
         for f in p.faults:
-            if f.present_at_start:
+            if isinstance(f, PlacedFault):
                 self._place_initial(f)
         if self.pending:
             self._update_fail_times()
@@ -122,10 +122,10 @@ class Model:
         self.bores[f.tunnel_index].faults.append(f)
         self.records.fault_moved(self.env.now, f)
 
-    def _place_initial(self, spec: Fault) -> None:
+    def _place_initial(self, spec: PlacedFault) -> None:
         bore = self.bores[spec.tunnel]
-        f = self._new_fault(float(spec.x_cm), float(spec.theta_deg or 0.0), spec.lane, bore)  # type: ignore[arg-type]
-        why = placement_error(f, float(spec.x_cm))  # type: ignore[arg-type]
+        f = self._new_fault(float(spec.x_cm), float(spec.theta_deg or 0.0), spec.lane, bore)
+        why = placement_error(f, float(spec.x_cm))
         if why:  # Params checks the same (fault.check_initial_placements), so this is a guard
             raise ParamError(why)
         self._add_fault(f)
@@ -133,7 +133,7 @@ class Model:
     def _update_fail_times(self) -> None:
         """Scheduled failures changed (at the start, and when one strikes): each robot's earliest."""
         for r in self.robots:
-            times = [float(f.at_s or 0.0) for f in self.pending if f.robot in (None, r.id)]
+            times = [float(f.at_s) for f in self.pending if not isinstance(f, RobotFailure) or f.robot == r.id]
             r.sched_fail_at = min(times) if times and not r.failed else math.inf
             r.fail_at = min(r.sched_fail_at, r.rate_fail_at) if not r.failed else math.inf
 
@@ -146,16 +146,17 @@ class Model:
         p, now = self.params, self.env.now
         x = (robot.lo + robot.len / 2) * p.cell_cm
         k = robot.bore.index
-        spec: Fault | None = None
+        spec: RobotFailure | StretchFailure | None = None
         if now < robot.rate_fail_at:
             spec = next(
                 (
                     f
                     for f in self.pending
-                    if f.at_s <= now  # type: ignore[operator]
+                    if f.at_s <= now
                     and (
-                        f.robot == robot.id
-                        or (f.x_range_cm is not None and f.tunnel == k and f.x_range_cm[0] <= x < f.x_range_cm[1])
+                        (f.robot == robot.id)
+                        if isinstance(f, RobotFailure)
+                        else (f.tunnel == k and f.x_range_cm[0] <= x < f.x_range_cm[1])
                     )
                 ),
                 None,

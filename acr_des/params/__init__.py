@@ -14,7 +14,7 @@ read it. Its modules import each other directly, never through this ``__init__``
 
 from __future__ import annotations
 
-from acr_des.params.faults import Fault
+from acr_des.params.faults import Fault, PlacedFault, RobotFailure, StretchFailure
 from acr_des.params.fields import SOURCES
 from acr_des.params.groups import (
     GROUPS,
@@ -34,7 +34,10 @@ __all__ = [
     "Fault",
     "FaultPhysicsParams",
     "Params",
+    "PlacedFault",
+    "RobotFailure",
     "SensingParams",
+    "StretchFailure",
     "describe_fields",
     "load_scenario",
     "map_weights",

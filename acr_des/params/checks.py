@@ -13,7 +13,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from acr_des.errors import ParamError
-from acr_des.params.faults import Fault, body_across_cm
+from acr_des.params.faults import Fault, PlacedFault, RobotFailure, StretchFailure, body_across_cm
 from acr_des.params.limits import check_limits
 
 if TYPE_CHECKING:
@@ -53,17 +53,20 @@ def check_combinations(p: Params) -> None:
                 f"faults.theta_deg = {f.theta_deg:g}: the body would need {across:.1f} cm across a tunnel "
                 f"of tunnel_width_cm = {p.tunnel_width_cm:g} (allowed: angles at which it fits)"
             )
+        if isinstance(f, RobotFailure):  # a named robot fails in whichever tunnel it is in
+            if f.robot >= p.n_robots:
+                raise ParamError(f"faults.robot = {f.robot} is not an active robot: allowed 0 to {p.n_robots - 1}")
+            continue
+        assert isinstance(f, (PlacedFault, StretchFailure))
         if f.tunnel >= p.n_tunnels:
             raise ParamError(f"faults.tunnel = {f.tunnel} is not a tunnel: allowed 0 to {p.n_tunnels - 1}")
         length = p.tunnel_lengths_cm[f.tunnel]
-        if f.present_at_start and not 0.0 < f.x_cm < length:  # type: ignore[operator]
+        if isinstance(f, PlacedFault) and not 0.0 < f.x_cm < length:
             raise ParamError(f"faults.x_cm = {f.x_cm!r} is outside the tunnel: allowed (0, {length:g}) cm")
-        if f.x_range_cm is not None and (f.x_range_cm[1] <= 0.0 or f.x_range_cm[0] >= length):
+        if isinstance(f, StretchFailure) and (f.x_range_cm[1] <= 0.0 or f.x_range_cm[0] >= length):
             raise ParamError(
                 f"faults.x_range_cm = {list(f.x_range_cm)} misses the tunnel: allowed within (0, {length:g}) cm"
             )
-        if f.robot is not None and f.robot >= p.n_robots:
-            raise ParamError(f"faults.robot = {f.robot} is not an active robot: allowed 0 to {p.n_robots - 1}")
     if any(not 0 <= t <= p.duration_s for t in p.map_snapshots_s):
         raise ParamError(
             f"map_snapshots_s = {list(p.map_snapshots_s)}: times must lie in [0, duration_s = {p.duration_s:g}] s"

@@ -6,14 +6,13 @@ fields of ``Params`` (:mod:`acr_des.params.checks`), the mechanics live in the c
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, fields
-from typing import Any
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, ClassVar
 
 from acr_des.errors import ParamError
-from acr_des.params.fields import _is_number, _reject_unknown
+from acr_des.params.fields import _is_number, _reject_unknown, _short
 
 
 def body_across_cm(length_cm: float, width_cm: float, theta_deg: float) -> float:
@@ -22,87 +21,214 @@ def body_across_cm(length_cm: float, width_cm: float, theta_deg: float) -> float
     return length_cm * abs(math.sin(t)) + width_cm * abs(math.cos(t))
 
 
-@dataclass(frozen=True)
-class Fault:
-    """One faulty (stopped, powered-off) robot.
+# the keywords of Fault(...), in the order of its positional arguments (the one type of before)
+FAULT_KEYS = ("x_cm", "theta_deg", "robot", "at_s", "lane", "x_range_cm", "tunnel")
+_NEED_ONE = (
+    "faults: give exactly one of x_cm (present from t = 0), robot and at_s (a named robot fails), "
+    "or x_range_cm and at_s (the first robot in that stretch fails)"
+)
 
-    Three kinds, one mechanism:
 
-    - ``Fault(x_cm=150.0, theta_deg=90.0)``: present from t = 0, centre at ``x_cm``.
-    - ``Fault(robot=0, at_s=600.0)``: active robot 0 fails at the first moment at or after
-      ``at_s`` when it is wholly inside the tunnel.
-    - ``Fault(at_s=600.0, x_range_cm=(100.0, 200.0))``: the first active robot to hop with its
-      centre in [lo, hi) at or after ``at_s`` fails there (a failure at a chosen place; give
-      several for several failures).
+class _MakeFault(type):
+    """Metaclass of :class:`Fault`: calling ``Fault(...)`` builds the one of its three kinds the keywords name."""
 
-    ``tunnel`` (default 0) is the tunnel of a site of several (``Params.tunnels``) where a body
-    present from t = 0 lies, or where a stretch ``x_range_cm`` is watched; a named robot
-    (``robot=``) fails in whichever tunnel it is in.
+    def __call__(cls, *args: Any, **kwargs: Any) -> Any:
+        if cls is Fault:
+            return make_fault(*args, **kwargs)
+        return super().__call__(*args, **kwargs)
 
-    A robot that fails stops where it is, in its lane, parallel (``theta_deg=None``) or at
-    ``theta_deg`` (a failure mid-turn). Angles are in [0, 90] degrees, 0 = parallel to the axis.
+
+class Fault(metaclass=_MakeFault):
+    """One faulty (stopped, powered-off) robot: the base of three small frozen types.
+
+    ``Fault(...)`` is the public constructor; its keywords say which kind it returns:
+
+    - ``Fault(x_cm=150.0, theta_deg=90.0)``: a :class:`PlacedFault`, present from t = 0, centre
+      at ``x_cm``, against the wall of ``lane`` (0 or 1) of ``tunnel``.
+    - ``Fault(robot=0, at_s=600.0)``: a :class:`RobotFailure`; active robot 0 fails at the first
+      moment at or after ``at_s`` when it is wholly inside the tunnel (whichever tunnel it is in).
+    - ``Fault(at_s=600.0, x_range_cm=(100.0, 200.0))``: a :class:`StretchFailure`; the first
+      active robot to hop with its centre in [lo, hi) of ``tunnel`` at or after ``at_s`` fails
+      there (a failure at a chosen place; give several for several failures).
+
+    ``tunnel`` (default 0) is the tunnel of a site of several (``Params.tunnels``). A robot that
+    fails stops where it is, in its lane, parallel (``theta_deg=None``) or at ``theta_deg`` (a
+    failure mid-turn). Angles are in [0, 90] degrees, 0 = parallel to the axis. Each kind takes
+    only its own keywords: ``at_s`` for a placed body, or ``lane = 1`` or another ``tunnel`` for
+    a named robot, is a one-line ParamError (those values used to be kept and ignored).
     """
 
-    x_cm: float | None = None
-    theta_deg: float | None = None
-    robot: int | None = None
-    at_s: float | None = None
-    lane: int = 0
-    x_range_cm: tuple[float, float] | None = None
-    tunnel: int = 0
+    __slots__ = ()
+    present_at_start: ClassVar[bool] = False  # True for a body present from t = 0 (given by x_cm)
+    theta_deg: float | None
 
-    def __post_init__(self) -> None:
-        """Check the fault's kind and fields; raise a one-line ParamError naming the field."""
-        kinds = (self.x_cm is not None) + (self.robot is not None) + (self.x_range_cm is not None)
-        if kinds != 1:
-            raise ParamError(
-                "faults: give exactly one of x_cm (present from t = 0), robot and at_s (a named robot fails), "
-                "or x_range_cm and at_s (the first robot in that stretch fails)"
-            )
-        if self.x_range_cm is not None:
-            rng = self.x_range_cm
-            if (
-                not isinstance(rng, (list, tuple))
-                or len(rng) != 2
-                or not all(_is_number(v) and math.isfinite(v) for v in rng)
-                or not rng[0] < rng[1]
-            ):
-                raise ParamError(f"faults.x_range_cm = {rng!r} must be [lo, hi] in cm with lo < hi")
-            object.__setattr__(self, "x_range_cm", (float(rng[0]), float(rng[1])))
-        if self.robot is not None or self.x_range_cm is not None:
-            if not _is_number(self.at_s) or not 0 <= self.at_s < math.inf:  # type: ignore[operator]
-                raise ParamError(f"faults.at_s = {self.at_s!r} must be a time >= 0 s for a mid-run failure")
-        if self.robot is not None:
-            if isinstance(self.robot, bool) or not isinstance(self.robot, int) or self.robot < 0:
-                raise ParamError(f"faults.robot = {self.robot!r} must be an active robot's index (an integer >= 0)")
-        elif self.x_cm is not None and (not _is_number(self.x_cm) or not math.isfinite(self.x_cm)):
-            raise ParamError(f"faults.x_cm = {self.x_cm!r} must be a number in (0, tunnel_length_cm) cm")
-        if self.theta_deg is not None and (not _is_number(self.theta_deg) or not 0.0 <= self.theta_deg <= 90.0):
-            raise ParamError(f"faults.theta_deg = {self.theta_deg!r} is out of range: allowed [0, 90] deg or none")
-        if isinstance(self.tunnel, bool) or not isinstance(self.tunnel, int) or self.tunnel < 0:
-            raise ParamError(f"faults.tunnel = {self.tunnel!r} must be a tunnel's index (an integer >= 0)")
-        if isinstance(self.lane, bool) or self.lane not in (0, 1):
-            raise ParamError(f"faults.lane = {self.lane!r} must be 0 or 1 (the lane a near-parallel body blocks)")
+    if TYPE_CHECKING:  # the signature of Fault(...) for type checkers; _MakeFault.__call__ does the work
 
-    @property
-    def present_at_start(self) -> bool:
-        """True for a body present from t = 0 (given by ``x_cm``), False for a mid-run failure."""
-        return self.x_cm is not None
+        def __init__(
+            self,
+            x_cm: float | None = None,
+            theta_deg: float | None = None,
+            robot: int | None = None,
+            at_s: float | None = None,
+            lane: int = 0,
+            x_range_cm: tuple[float, float] | list[float] | None = None,
+            tunnel: int = 0,
+        ) -> None: ...
 
     def to_dict(self) -> dict[str, Any]:
-        """Return the fault as a TOML table: unset fields and the default ``tunnel = 0`` left out."""
-        d = {k: v for k, v in dataclasses.asdict(self).items() if v is not None}
-        if d.get("tunnel") == 0:  # the default: left out, so one-tunnel scenarios read as before
-            del d["tunnel"]
-        if "x_range_cm" in d:
-            d["x_range_cm"] = list(d["x_range_cm"])
+        """Return the fault as a ``[[faults]]`` TOML table, as ``Fault(**table)`` reads it back.
+
+        Unset fields and the default ``tunnel = 0`` are left out; the keys and their order are
+        those of the one type of before (a mid-run failure keeps ``lane = 0``), so a scenario's
+        parameter hash is what it was.
+        """
+        d: dict[str, Any] = {}
+        for key in FAULT_KEYS:
+            v = getattr(self, key, 0 if key == "lane" else None)
+            if v is None or (key == "tunnel" and v == 0):
+                continue
+            d[key] = list(v) if isinstance(v, tuple) else v  # x_range_cm as a TOML array
         return d
 
 
+@dataclass(frozen=True)
+class PlacedFault(Fault):
+    """A faulty body present from t = 0: centre at ``x_cm`` of ``tunnel``, against the wall of ``lane``."""
+
+    x_cm: float
+    theta_deg: float | None = None
+    lane: int = 0
+    tunnel: int = 0
+    present_at_start: ClassVar[bool] = True
+
+    def __post_init__(self) -> None:
+        """Check the fields; raise a one-line ParamError naming the field."""
+        if not _is_number(self.x_cm) or not math.isfinite(self.x_cm):
+            raise ParamError(f"faults.x_cm = {_short(self.x_cm)} must be a number in (0, tunnel_length_cm) cm")
+        _check_theta(self.theta_deg)
+        _check_tunnel(self.tunnel)
+        _check_lane(self.lane)
+
+
+@dataclass(frozen=True)
+class RobotFailure(Fault):
+    """Active robot ``robot`` fails at the first moment at or after ``at_s`` when it is wholly in a tunnel."""
+
+    robot: int
+    at_s: float
+    theta_deg: float | None = None
+
+    def __post_init__(self) -> None:
+        """Check the fields; raise a one-line ParamError naming the field."""
+        _check_at(self.at_s)
+        if isinstance(self.robot, bool) or not isinstance(self.robot, int) or self.robot < 0:
+            raise ParamError(f"faults.robot = {_short(self.robot)} must be an active robot's index (an integer >= 0)")
+        _check_theta(self.theta_deg)
+
+
+@dataclass(frozen=True)
+class StretchFailure(Fault):
+    """The first active robot to hop with its centre in [lo, hi) of ``tunnel`` at or after ``at_s`` fails there."""
+
+    at_s: float
+    x_range_cm: tuple[float, float]
+    theta_deg: float | None = None
+    tunnel: int = 0
+
+    def __post_init__(self) -> None:
+        """Check the fields (``x_range_cm`` stored as a tuple of floats); raise a one-line ParamError."""
+        rng = self.x_range_cm
+        if (
+            not isinstance(rng, (list, tuple))
+            or len(rng) != 2
+            or not all(_is_number(v) and math.isfinite(v) for v in rng)
+            or not rng[0] < rng[1]
+        ):
+            raise ParamError(f"faults.x_range_cm = {_short(rng)} must be [lo, hi] in cm with lo < hi")
+        object.__setattr__(self, "x_range_cm", (float(rng[0]), float(rng[1])))
+        _check_at(self.at_s)
+        _check_theta(self.theta_deg)
+        _check_tunnel(self.tunnel)
+
+
+def make_fault(*args: Any, **kwargs: Any) -> PlacedFault | RobotFailure | StretchFailure:
+    """Return the fault the keywords describe (what ``Fault(...)`` calls); a one-line ParamError if none.
+
+    Positional arguments are read in the order of :data:`FAULT_KEYS`. The checks run in the
+    order of the one type of before (kind, range, time, robot or place, angle, tunnel, lane),
+    so a bad fault gets the message it got then; a keyword its kind does not take comes last.
+    """
+    if len(args) > len(FAULT_KEYS):
+        raise ParamError(f"faults: Fault takes at most {len(FAULT_KEYS)} positional arguments: {', '.join(FAULT_KEYS)}")
+    for key, v in zip(FAULT_KEYS, args, strict=False):
+        if key in kwargs:
+            raise ParamError(f"faults.{key} is given twice (positionally and by name)")
+        kwargs[key] = v
+    _reject_unknown(kwargs, FAULT_KEYS, "faults.")
+    k: dict[str, Any] = {**dict.fromkeys(FAULT_KEYS), "lane": 0, "tunnel": 0, **kwargs}
+    if (k["x_cm"] is not None) + (k["robot"] is not None) + (k["x_range_cm"] is not None) != 1:
+        raise ParamError(_NEED_ONE)
+    if k["x_cm"] is not None:
+        placed = PlacedFault(k["x_cm"], k["theta_deg"], k["lane"], k["tunnel"])
+        if k["at_s"] is not None:
+            raise ParamError(
+                f"faults.at_s = {_short(k['at_s'])}: a body present from t = 0 (x_cm) takes no time "
+                "(a mid-run failure is robot and at_s, or x_range_cm and at_s)"
+            )
+        return placed
+    failure: RobotFailure | StretchFailure
+    if k["robot"] is not None:
+        failure = RobotFailure(k["robot"], k["at_s"], k["theta_deg"])
+        _check_tunnel(k["tunnel"])
+    else:
+        failure = StretchFailure(k["at_s"], k["x_range_cm"], k["theta_deg"], k["tunnel"])
+    _check_lane(k["lane"])
+    if isinstance(failure, RobotFailure) and k["tunnel"] != 0:
+        raise ParamError(
+            f"faults.tunnel = {k['tunnel']!r}: a named robot fails in whichever tunnel it is in "
+            "(tunnel is for x_cm or x_range_cm)"
+        )
+    if k["lane"] != 0:
+        raise ParamError(
+            f"faults.lane = {k['lane']!r}: a robot that fails stays in the lane it is in "
+            "(lane is for a body present from t = 0, given by x_cm)"
+        )
+    return failure
+
+
+def _check_at(at_s: Any) -> None:
+    if not _is_number(at_s) or not 0 <= at_s < math.inf:
+        raise ParamError(f"faults.at_s = {_short(at_s)} must be a time >= 0 s for a mid-run failure")
+
+
+def _check_theta(theta_deg: Any) -> None:
+    if theta_deg is not None and (not _is_number(theta_deg) or not 0.0 <= theta_deg <= 90.0):
+        raise ParamError(f"faults.theta_deg = {_short(theta_deg)} is out of range: allowed [0, 90] deg or none")
+
+
+def _check_tunnel(tunnel: Any) -> None:
+    if isinstance(tunnel, bool) or not isinstance(tunnel, int) or tunnel < 0:
+        raise ParamError(f"faults.tunnel = {_short(tunnel)} must be a tunnel's index (an integer >= 0)")
+
+
+def _check_lane(lane: Any) -> None:
+    if not _is_number(lane) or lane not in (0, 1):
+        raise ParamError(f"faults.lane = {_short(lane)} must be 0 or 1 (the lane a near-parallel body blocks)")
+
+
 def _to_fault(f: Any) -> Fault:
+    """Return ``f`` as a fault: a Fault as it is, a ``[[faults]]`` table through ``Fault(**table)``."""
     if isinstance(f, Fault):
         return f
     if isinstance(f, Mapping):
-        _reject_unknown(f, {x.name for x in fields(Fault)}, "faults.")
-        return Fault(**f)
-    raise ParamError(f"faults: {f!r} is neither a Fault nor a table")
+        return make_fault(**_string_keys(f))
+    raise ParamError(f"faults: {_short(f)} is neither a Fault nor a table")
+
+
+def _string_keys(table: Mapping[Any, Any]) -> dict[str, Any]:
+    """``table`` as a dict, after checking that its keys are names (strings)."""
+    for key in table:
+        if not isinstance(key, str):
+            keys = ", ".join(FAULT_KEYS)
+            raise ParamError(f"faults: {_short(key)} is not a parameter name (a fault's keys are {keys})")
+    return dict(table)

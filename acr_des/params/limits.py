@@ -17,6 +17,7 @@ import math
 from typing import Any
 
 from acr_des.errors import ParamError
+from acr_des.params.faults import PlacedFault
 
 MAX_STEPS = 1e9  # about half an hour of simulation at a million events a second
 MAX_CELLS = 2_000_000  # lattice cells per lane (two lists of this many entries)
@@ -43,7 +44,7 @@ def _steps(p: Any) -> list[tuple[str, float]]:
 def check_limits(p: Any) -> None:
     """Raise ParamError unless one replicate of ``p`` is bounded in events and memory."""
     for f in p.faults:
-        if type(f.lane) is not int:
+        if isinstance(f, PlacedFault) and type(f.lane) is not int:
             raise ParamError(f"faults.lane = {f.lane!r} must be the integer 0 or 1")
     longest = max(p.tunnel_lengths_cm)  # a site of several tunnels: each is its own lattice
     cells = longest / p.cell_cm
