@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 from acr_des.errors import ParamError
 from acr_des.params.faults import Fault, PlacedFault, RobotFailure, StretchFailure, body_across_cm
 from acr_des.params.limits import check_limits
+from acr_des.params.placement import check_initial_placements
 
 if TYPE_CHECKING:
     from acr_des.params.params import Params
@@ -72,6 +73,4 @@ def check_combinations(p: Params) -> None:
             f"map_snapshots_s = {list(p.map_snapshots_s)}: times must lie in [0, duration_s = {p.duration_s:g}] s"
         )
     check_limits(p)  # progress and memory bounds on products of fields (acr_des.params.limits)
-    from acr_des.fault import check_initial_placements  # fault.py imports this module
-
     check_initial_placements(p)  # bodies present at t = 0 must fit where they are put
