@@ -15,6 +15,14 @@ class ParamError(AcrError):
     """A parameter or scenario is invalid; the message is one line naming the field."""
 
 
+class ParamTypeError(ParamError, TypeError):
+    """An argument of the Python API has the wrong type (``run_replicate({})``, ``with_overrides([...])``).
+
+    A :class:`ParamError` (so the command line and ``except ParamError`` treat it alike) and a
+    :class:`TypeError`; the message is one line naming the function and the argument.
+    """
+
+
 class CliError(AcrError):
     """A command-line option or design file is invalid."""
 

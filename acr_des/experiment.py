@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import time
 from collections import Counter
+from collections.abc import Mapping
 from functools import cached_property
 from typing import Any
 
@@ -12,8 +13,10 @@ import numpy as np
 import pandas as pd
 
 from acr_des import provenance as _provenance
+from acr_des.errors import ParamError, ParamTypeError
 from acr_des.model import Model
 from acr_des.params import Params
+from acr_des.params.fields import _short
 from acr_des.provenance import source_revision  # noqa: F401  (kept importable from here)
 from acr_des.records import Records, RobotRow, TunnelRow, frame
 from acr_des.rng import as_seed_sequence
@@ -162,8 +165,27 @@ def seed_label(seed: int | np.random.SeedSequence) -> Any:
 
 
 def run_replicate(params: Params, seed: int | np.random.SeedSequence = 0) -> Result:
-    """Run one replicate. Same (params, seed) gives identical tables in any process."""
-    ss = as_seed_sequence(seed)
+    """Run one replicate. Same (params, seed) gives identical tables in any process.
+
+    ``params`` must be a :class:`~acr_des.params.Params` and ``seed`` an integer >= 0 or a NumPy
+    ``SeedSequence``; anything else is a one-line :class:`~acr_des.errors.ParamTypeError` (or a
+    ParamError for a negative seed) before any work.
+    """
+    if not isinstance(params, Params):
+        hint = " (Params.from_dict(table) builds one from a dict)" if isinstance(params, Mapping) else ""
+        raise ParamTypeError(
+            f"run_replicate: params = {_short(params)} must be a Params, e.g. load_scenario('paper'){hint}, "
+            f"got {type(params).__name__}"
+        )
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer, np.random.SeedSequence)):
+        raise ParamTypeError(
+            f"run_replicate: seed = {_short(seed)} must be an integer >= 0 or a numpy SeedSequence, "
+            f"got {type(seed).__name__}"
+        )
+    try:
+        ss = as_seed_sequence(seed)
+    except ValueError as e:  # a negative integer
+        raise ParamError(f"run_replicate: {e}") from None
     wall0 = time.perf_counter()
     model = Model(params, ss)
     model.run()

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from acr_des.errors import ParamError
+from acr_des.errors import ParamError, ParamTypeError
 
 # where a parameter's value comes from: the paper's text, the calibration's fit
 # (docs/calibration.md), or our own judgement (a physical estimate or a modelling choice)
@@ -79,10 +79,16 @@ def _plain_number(v: Any) -> Any:
     return v.item() if isinstance(v, (np.integer, np.floating, np.bool_)) else v
 
 
-def _short(value: Any) -> str:
-    """``repr(value)``, cut to one short line (a 400-digit integer or a long table must not flood)."""
-    text = " ".join(repr(value).split())
-    return text if len(text) <= 60 else text[:57] + "..."
+def _short(value: Any, limit: int = 60) -> str:
+    """``repr(value)``, cut to one short line (a 400-digit integer or a long table must not flood).
+
+    A value whose repr fails (an integer past Python's 4300-digit limit) is named by its type.
+    """
+    try:
+        text = " ".join(repr(value).split())
+    except Exception:  # noqa: BLE001 - whatever the value, the message stays one line
+        return f"<a {type(value).__name__} too long to print>"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _unit(meta: Mapping[str, Any]) -> str:
@@ -97,7 +103,7 @@ def _check_fields(obj: Any, prefix: str = "") -> None:
             value = getattr(obj, f.name)
             if value not in meta["choices"]:
                 allowed = ", ".join(meta["choices"])
-                raise ParamError(f"{prefix}{f.name} = {value!r} is unknown: allowed {allowed} ({meta['doc']})")
+                raise ParamError(f"{prefix}{f.name} = {_short(value)} is unknown: allowed {allowed} ({meta['doc']})")
             continue
         if "lo" not in meta:
             continue
@@ -134,13 +140,19 @@ def _check_fields(obj: Any, prefix: str = "") -> None:
             )
 
 
-def _reject_unknown(d: Mapping[str, Any], known: Iterable[str], prefix: str) -> None:
+def _reject_unknown(d: Mapping[Any, Any], known: Iterable[str], prefix: str) -> None:
+    """Raise a one-line ParamError for the first key of ``d`` not in ``known`` (with the closest name)."""
     known = set(known)
     for key in d:
+        if not isinstance(key, str):
+            raise ParamTypeError(
+                f"{prefix.rstrip('.') or 'parameters'}: {_short(key)} is not a parameter name "
+                "(names are strings, dotted for groups: 'contact_map.decay'; acr-des params lists them all)"
+            )
         if key not in known:
             close = difflib.get_close_matches(key, known, n=1)
             hint = f"; did you mean {prefix}{close[0]}?" if close else ""
-            raise ParamError(f"unknown parameter '{prefix}{key}'{hint} (acr-des params lists them all)")
+            raise ParamError(f"unknown parameter {_short(prefix + key)}{hint} (acr-des params lists them all)")
 
 
 def field_row(f: dataclasses.Field[Any], prefix: str = "") -> tuple[str, Any, str, str, str, str]:

@@ -13,7 +13,7 @@ from dataclasses import fields
 from typing import Any
 
 from acr_des.errors import ParamError
-from acr_des.params.fields import _check_fields, _reject_unknown
+from acr_des.params.fields import _check_fields, _reject_unknown, _short
 from acr_des.policies import REGISTRY, PolicyConfig, policy_class
 
 DEFAULT_POLICY = "acr"
@@ -32,6 +32,8 @@ def resolve_policy(name: Any, config: Any) -> tuple[str, PolicyConfig]:
         if config is not None:
             raise ParamError("policy: give a policy's parameters in its [policy] table or as policy_config, not both")
         name, config = table.pop("name"), table
+    if not isinstance(name, str):
+        raise ParamError(f"policy = {_short(name)} is unknown: allowed {', '.join(REGISTRY)}")
     try:
         cls = policy_class(name)
     except KeyError as e:
@@ -50,7 +52,9 @@ def resolve_policy(name: Any, config: Any) -> tuple[str, PolicyConfig]:
         _reject_unknown(config, known, "policy.")
         config = cls.Config(**config)
     elif type(config) is not cls.Config:
-        raise ParamError(f"policy_config = {config!r} is not the parameters of policy {name} ({cls.Config.__name__})")
+        raise ParamError(
+            f"policy_config = {_short(config)} is not the parameters of policy {name} ({cls.Config.__name__})"
+        )
     _check_fields(config, prefix="policy.")
     return name, config
 
@@ -66,7 +70,7 @@ def _override_policy(d: dict[str, Any], tail: str, value: Any) -> None:
     elif tail:
         table[tail] = value  # Params checks the name against the chosen policy's parameters
     else:
-        raise ParamError(f"policy = {value!r} must be a policy name or a [policy] table")
+        raise ParamError(f"policy = {_short(value)} must be a policy name or a [policy] table")
 
 
 def _legacy_policy_keys() -> dict[str, tuple[str, str]]:

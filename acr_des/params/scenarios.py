@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import os
 import tomllib
 from pathlib import Path
 
-from acr_des.errors import ParamError
+from acr_des.errors import ParamError, ParamTypeError
+from acr_des.params.fields import _short
 from acr_des.params.params import Params
 
 SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"  # package data: a wheel install has them
@@ -16,28 +18,48 @@ def scenario_names() -> list[str]:
     return sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
 
 
-def load_scenario(name_or_path: str | Path) -> Params:
-    """Return the Params of a built-in scenario by name, or of a TOML file of the same form by path."""
-    path = Path(name_or_path)
-    if not path.suffix and not path.exists():
-        path = SCENARIO_DIR / f"{name_or_path}.toml"
-        if not path.exists():
-            raise ParamError(
-                f"scenario {str(name_or_path)!r} is unknown: built-in {', '.join(scenario_names())}, or a .toml path"
-            )
+def load_scenario(name_or_path: str | os.PathLike[str]) -> Params:
+    """Return the Params of a built-in scenario by name, or of a TOML file of the same form by path.
+
+    The file is read as UTF-8, a byte-order mark at its start allowed (editors on Windows write
+    one). Anything that is not a name or a readable TOML file of parameters is a one-line
+    ParamError (a ParamTypeError for an argument that is neither a string nor a path).
+    """
+    if not isinstance(name_or_path, (str, os.PathLike)):
+        raise ParamTypeError(
+            f"load_scenario: name_or_path = {_short(name_or_path)} must be a scenario name "
+            f"({', '.join(scenario_names())}) or the path of a .toml file, got {type(name_or_path).__name__}"
+        )
+    if isinstance(name_or_path, str) and not name_or_path.strip():
+        raise ParamError(
+            f"load_scenario: name_or_path = {name_or_path!r} is empty: give a scenario name "
+            f"({', '.join(scenario_names())}) or the path of a .toml file"
+        )
     try:
-        data = tomllib.loads(path.read_text())
+        path = Path(name_or_path)
+        if not path.suffix and not path.exists():
+            path = SCENARIO_DIR / f"{name_or_path}.toml"
+            if not path.exists():
+                raise ParamError(
+                    f"scenario {_short(str(name_or_path))} is unknown: built-in {', '.join(scenario_names())}, "
+                    "or a .toml path"
+                )
+        text = path.read_text(encoding="utf-8-sig")  # -sig: a leading BOM is not part of the TOML
+        data = tomllib.loads(text)
     except FileNotFoundError:
-        raise ParamError(f"scenario file {str(path)!r} does not exist") from None
-    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as e:
-        raise ParamError(f"scenario {str(path)!r} cannot be read as a TOML file ({type(e).__name__})") from None
-    except tomllib.TOMLDecodeError as e:
-        raise ParamError(f"scenario {path.name}: malformed TOML: {e}") from None
+        raise ParamError(f"scenario file {_short(str(path), 240)} does not exist") from None
+    except (OSError, UnicodeDecodeError, ValueError) as e:  # a folder, no permission, not UTF-8, a NUL byte
+        if isinstance(e, tomllib.TOMLDecodeError):
+            raise ParamError(f"scenario {path.name}: malformed TOML: {e}") from None
+        if isinstance(e, ParamError):
+            raise
+        where = _short(str(name_or_path), 240)
+        raise ParamError(f"scenario {where} cannot be read as a TOML file ({type(e).__name__})") from None
     data.pop("description", None)
     return Params.from_dict(data)
 
 
 def scenario_description(name: str) -> str:
     """Return the description line of the built-in scenario ``name`` (empty if it has none)."""
-    data = tomllib.loads((SCENARIO_DIR / f"{name}.toml").read_text())
+    data = tomllib.loads((SCENARIO_DIR / f"{name}.toml").read_text(encoding="utf-8-sig"))
     return str(data.get("description", ""))
