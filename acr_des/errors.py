@@ -31,10 +31,6 @@ class SweepError(AcrError):
     """A sweep cannot start or go on as asked (bad design, an output folder that does not match)."""
 
 
-class StudyError(AcrError):
-    """A study's option is invalid (for example ``--theta 100``) or its output folder is unusable."""
-
-
 class Terminated(KeyboardInterrupt):
     """The process was asked to stop (SIGTERM) during a sweep.
 

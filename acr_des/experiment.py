@@ -17,7 +17,6 @@ from acr_des.errors import ParamError, ParamTypeError
 from acr_des.model import Model
 from acr_des.params import Params
 from acr_des.params.fields import _short
-from acr_des.provenance import source_revision  # noqa: F401  (kept importable from here)
 from acr_des.records import Records, RobotRow, TunnelRow, frame
 from acr_des.rng import as_seed_sequence
 

@@ -51,7 +51,7 @@ from scipy.stats import qmc
 
 from acr_des import Params, __version__, load_scenario, sweep
 from acr_des.errors import ParamError
-from acr_des.experiment import source_revision
+from acr_des.provenance import source_revision
 
 RESULTS = Path(__file__).resolve().parent.parent / "data" / "results" / "calibration"
 CHOSEN = RESULTS / "chosen.toml"

@@ -267,14 +267,6 @@ def m_paired(policy: str, ref: str, config: str, column: str, what: str) -> Call
     return m
 
 
-def m_mean(policy: str, config: str, column: str, what: str) -> Callable[[Runs], Measure]:
-    def m(r: Runs) -> Measure:
-        v = t_interval(r.col(policy, config, column))
-        return (*v, what)
-
-    return m
-
-
 def m_displacement(policy: str) -> Callable[[Runs], Measure]:
     def m(r: Runs) -> Measure:
         d = r.col(policy, "paper", "fault_x_cm") - r.col(policy, "paper", "fault_x0_cm")
