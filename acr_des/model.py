@@ -126,7 +126,7 @@ class Model:
         bore = self.bores[spec.tunnel]
         f = self._new_fault(float(spec.x_cm), float(spec.theta_deg or 0.0), spec.lane, bore)
         why = placement_error(f, float(spec.x_cm))
-        if why:  # Params checks the same (fault.check_initial_placements), so this is a guard
+        if why:  # Params checks the same (acr_des.params.placement), so this is a guard
             raise ParamError(why)
         self._add_fault(f)
 
