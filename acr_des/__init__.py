@@ -16,7 +16,8 @@ except PackageNotFoundError:  # running from a source tree without installing
 
 from typing import TYPE_CHECKING, Any  # noqa: E402
 
-from acr_des.params import Fault, ParamError, Params, load_scenario, scenario_names  # noqa: E402
+from acr_des.errors import ParamError  # noqa: E402
+from acr_des.params import Fault, Params, load_scenario, scenario_names  # noqa: E402
 
 if TYPE_CHECKING:
     from acr_des.experiment import Result, run_replicate

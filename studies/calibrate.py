@@ -63,7 +63,7 @@ from acr_des.analysis.headline import (
     bootstrap_figures,
     figures_from,
 )
-from acr_des.experiment import source_revision
+from acr_des.provenance import source_revision
 
 STUDY = "calibration"
 RESULTS = study.RESULTS / STUDY

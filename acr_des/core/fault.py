@@ -47,8 +47,7 @@ from __future__ import annotations
 
 import math
 
-from acr_des.core.tunnel import LANES, Tunnel, body_cells, fault_code, lattice_cells
-from acr_des.errors import ParamError
+from acr_des.core.tunnel import LANES, Tunnel, fault_code
 from acr_des.params import FaultPhysicsParams, Params
 
 _EPS = 1e-9  # cm: overlaps thinner than this are touching, not overlapping
@@ -341,7 +340,8 @@ class FaultyRobot:
         return self.try_set(self.x_cm + shift, self.phi_deg + turn, self.y_cm)
 
 
-# --- placing the bodies present at t = 0 (Params validates with it, the engine places with it) ---
+# --- placing the bodies present at t = 0 (the engine checks with it; Params checks the same numbers in
+# acr_des/params/placement.py, without building a lattice) ---
 
 
 def placement_error(f: FaultyRobot, x_cm: float) -> str | None:
@@ -354,26 +354,3 @@ def placement_error(f: FaultyRobot, x_cm: float) -> str | None:
     if not f.can_place():
         return f"faults.x_cm = {x_cm:g}: overlaps another faulty robot (allowed: disjoint footprints)"
     return None
-
-
-def check_initial_placements(p: Params) -> None:
-    """Raise ParamError if the faulty bodies present at t = 0 cannot all stand where ``p`` puts them.
-
-    Places them, in order, on empty lattices of their tunnels (only the tunnels that hold one
-    are built), exactly as the model will: a scenario that validates also runs.
-    """
-    present = [f for f in p.faults if f.present_at_start]
-    if not present:
-        return
-    cells = body_cells(p.robot_length_cm, p.cell_cm)
-    lengths = p.tunnel_lengths_cm
-    tunnels: dict[int, Tunnel] = {}
-    for i, spec in enumerate(present):
-        k = spec.tunnel
-        if k not in tunnels:
-            tunnels[k] = Tunnel(lattice_cells(lengths[k], p.cell_cm, cells))
-        f = FaultyRobot.for_params(i, float(spec.x_cm), float(spec.theta_deg or 0.0), spec.lane, tunnels[k], p, k)  # type: ignore[arg-type]
-        why = placement_error(f, float(spec.x_cm))  # type: ignore[arg-type]
-        if why:
-            raise ParamError(why)
-        f.place()  # the next body must not overlap this one

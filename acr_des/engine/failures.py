@@ -19,7 +19,8 @@ from typing import TYPE_CHECKING
 from acr_des.core.fault import placement_error
 from acr_des.core.states import State
 from acr_des.engine import physics
-from acr_des.params import Fault, ParamError
+from acr_des.errors import ParamError
+from acr_des.params import PlacedFault, RobotFailure, StretchFailure
 
 if TYPE_CHECKING:
     from acr_des.engine.robot import Robot
@@ -34,8 +35,8 @@ class Failures:
         self.world = world
         self.mean_s = 3600.0 / p.failure_rate_per_h if p.failure_rate_per_h > 0 else math.inf
         # scheduled failures still to strike, earliest first
-        self.scheduled: list[Fault] = sorted(
-            (f for f in p.faults if not f.present_at_start), key=lambda f: float(f.at_s or 0.0)
+        self.scheduled: list[RobotFailure | StretchFailure] = sorted(
+            (f for f in p.faults if isinstance(f, (RobotFailure, StretchFailure))), key=lambda f: float(f.at_s)
         )
         self.times: list[float] = []  # when active robots broke down
         n = p.n_robots
@@ -46,11 +47,11 @@ class Failures:
         """Place the bodies present at t = 0 and give every robot its first failure time."""
         w = self.world
         for spec in w.params.faults:
-            if spec.present_at_start:
+            if isinstance(spec, PlacedFault):
                 bore = w.bores[spec.tunnel]
-                f = w.new_fault(float(spec.x_cm), float(spec.theta_deg or 0.0), spec.lane, bore)  # type: ignore[arg-type]
-                why = placement_error(f, float(spec.x_cm))  # type: ignore[arg-type]
-                if why:  # Params checks the same (fault.check_initial_placements), so this is a guard
+                f = w.new_fault(float(spec.x_cm), float(spec.theta_deg or 0.0), spec.lane, bore)
+                why = placement_error(f, float(spec.x_cm))
+                if why:  # Params checks the same (acr_des.params.placement), so this is a guard
                     raise ParamError(why)
                 f.place()
                 w.add_fault(f)
@@ -60,7 +61,7 @@ class Failures:
     def _spread(self) -> None:
         """Scheduled failures changed (at the start, and when one strikes): each robot's earliest."""
         for r in self.world.robots:
-            times = [float(f.at_s or 0.0) for f in self.scheduled if f.robot in (None, r.id)]
+            times = [float(f.at_s) for f in self.scheduled if not isinstance(f, RobotFailure) or f.robot == r.id]
             at = min(times) if times and not r.failed else math.inf
             self._scheduled_at[r.id] = at
             r.fail_at = min(at, self._rate_at[r.id]) if not r.failed else math.inf
@@ -82,16 +83,17 @@ class Failures:
         now = w.env.now
         x = (robot.lo + robot.len / 2) * w.config.cell_cm
         k = robot.bore.index
-        spec: Fault | None = None
+        spec: RobotFailure | StretchFailure | None = None
         if now < self._rate_at[robot.id]:
             spec = next(
                 (
                     f
                     for f in self.scheduled
-                    if f.at_s <= now  # type: ignore[operator]
+                    if f.at_s <= now
                     and (
-                        f.robot == robot.id
-                        or (f.x_range_cm is not None and f.tunnel == k and f.x_range_cm[0] <= x < f.x_range_cm[1])
+                        (f.robot == robot.id)
+                        if isinstance(f, RobotFailure)
+                        else (f.tunnel == k and f.x_range_cm[0] <= x < f.x_range_cm[1])
                     )
                 ),
                 None,

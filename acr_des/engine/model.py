@@ -29,7 +29,7 @@ from acr_des.engine.gc_tuning import gc_threshold_for
 from acr_des.engine.records import Records
 from acr_des.engine.robot import Robot
 from acr_des.engine.world import World
-from acr_des.params import Fault, Params
+from acr_des.params import Params, RobotFailure, StretchFailure
 from acr_des.policies import Policy, make_policy
 
 
@@ -106,7 +106,7 @@ class Model:
         return self.failures.times
 
     @property
-    def scheduled_failures(self) -> list[Fault]:
+    def scheduled_failures(self) -> list[RobotFailure | StretchFailure]:
         """Scheduled failures that have not struck (yet)."""
         return self.failures.scheduled
 

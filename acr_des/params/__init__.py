@@ -1,0 +1,47 @@
+"""Parameters: frozen, validated dataclasses, the fault specs, and the TOML scenarios that hold them.
+
+Every field carries its unit, its allowed range, a one-line meaning and its source in its
+metadata (:mod:`~acr_des.params.fields`); validation and the generated parameter table in
+docs/model.md (:mod:`~acr_des.params.docgen`) read the same metadata. The groups
+(:mod:`~acr_des.params.groups`), the ``[policy]`` table (:mod:`~acr_des.params.policy_table`),
+the fault specs (:mod:`~acr_des.params.faults`), the rules between fields and the bounds on
+their products (:mod:`~acr_des.params.checks`, :mod:`~acr_des.params.limits`), ``Params``
+itself (:mod:`~acr_des.params.params`) and scenario loading (:mod:`~acr_des.params.scenarios`)
+are modules of their own. Layer rule: this package imports only :mod:`acr_des.errors` and
+:mod:`acr_des.policies` (for their registry); never SimPy, the core or the engine, which
+read it. Its modules import each other directly, never through this ``__init__``.
+"""
+
+from __future__ import annotations
+
+from acr_des.params.faults import Fault, PlacedFault, RobotFailure, StretchFailure
+from acr_des.params.fields import SOURCES
+from acr_des.params.groups import (
+    GROUPS,
+    ContactMapParams,
+    FaultPhysicsParams,
+    SensingParams,
+    map_weights,
+    one_contact_r_c,
+)
+from acr_des.params.params import Params, describe_fields
+from acr_des.params.scenarios import load_scenario, scenario_description, scenario_names
+
+__all__ = [
+    "GROUPS",
+    "SOURCES",
+    "ContactMapParams",
+    "Fault",
+    "FaultPhysicsParams",
+    "Params",
+    "PlacedFault",
+    "RobotFailure",
+    "SensingParams",
+    "StretchFailure",
+    "describe_fields",
+    "load_scenario",
+    "map_weights",
+    "one_contact_r_c",
+    "scenario_description",
+    "scenario_names",
+]
