@@ -241,6 +241,20 @@ def test_loaded_pushing_counts_only_the_loaded_leg_and_names_the_target():
     assert row.pushing_s == 20.0 and row.pushing_fault_s == 20.0 and row.pushing_robot_s == 0.0
 
 
+@pytest.mark.slow
+def test_early_phase_writes_its_tables(tmp_path):
+    import early_phase
+
+    out = tmp_path / "ep"
+    assert early_phase.main(["--replicates", "2", "--workers", "1", "--quiet", "--out", str(out)]) == 0
+    ratios = pd.read_csv(out / "ratios.csv")
+    push = pd.read_csv(out / "pushing.csv")
+    assert set(ratios.config) == {"fault", "no_fault"} and set(ratios.time_min) == {3.0, 5.0, 10.0}
+    assert "baseline" not in set(ratios.policy)
+    assert (push[push.policy == "baseline"].mean_pushing_s == 0).all()  # the Baseline never pushes
+    assert (out / "early_phase.md").exists() and (out / "provenance.json").exists()
+
+
 # --- end to end (a shortened run) ---------------------------------------------------------------
 
 

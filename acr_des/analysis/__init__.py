@@ -11,6 +11,7 @@ paired       paired comparisons of policies run under the same seeds (t and Fiel
 means        group means with t intervals; where a curve of means peaks
 sensitivity  one-at-a-time sensitivity (the tornado table)
 recovery     recovery time after a failure, Kaplan-Meier and log-rank
+pushing      time loaded robots spend pushing before they deposit, by what they push
 """
 
 from __future__ import annotations
