@@ -35,8 +35,8 @@ import pandas as pd  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from acr_des import Params, load_scenario, provenance, sweep  # noqa: E402
+from acr_des.cli.help_format import RawDefaultsHelpFormatter  # noqa: E402
 from acr_des.errors import AcrError  # noqa: E402
-from acr_des.help_format import RawDefaultsHelpFormatter  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent.parent / "data" / "results"
 SUMMARY_KEYS = (

@@ -382,7 +382,8 @@ def search(a: argparse.Namespace, base: Params) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from acr_des.cli import CliError, parse_sets
+    from acr_des.design import parse_sets
+    from acr_des.errors import CliError
 
     try:
         a = parse_args(argv)

@@ -777,7 +777,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from acr_des.cli import CliError, parse_sets
+    from acr_des.design import parse_sets
+    from acr_des.errors import CliError
 
     a = parse_args(argv)
     try:

@@ -16,6 +16,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from acr_des import cli, run_replicate
+from acr_des.errors import CliError
 from acr_des.limits import _steps
 from acr_des.params import ParamError, Params, load_scenario
 from acr_des.timeout import ReplicateTimeout, wall_limit
@@ -110,7 +111,7 @@ def test_set_values_validate_or_raise_one_line(pairs: list[tuple[str, Any]]) -> 
     except ParamError as e:
         one_line(e)
         return
-    except cli.CliError as e:
+    except CliError as e:
         assert "\n" not in str(e)
         return
     bounded_run(p)
@@ -121,7 +122,7 @@ def test_set_values_validate_or_raise_one_line(pairs: list[tuple[str, Any]]) -> 
 def test_any_set_text_is_a_value_or_a_one_line_error(text: str) -> None:
     try:
         p = cli.build_params("paper", None, [f"reversal_probability={text}"])
-    except (ParamError, cli.CliError) as e:
+    except (ParamError, CliError) as e:
         assert "\n" not in str(e)
         return
     assert 0.0 <= p.reversal_probability <= 1.0

@@ -17,7 +17,7 @@ from PIL import Image
 from acr_des import load_scenario, run_replicate
 from acr_des.cli import main
 from acr_des.view import STATE_COLORS, TrialView, animate, view_params
-from acr_des.view_frames import Tables, frame_times, scene, timeline_from_trajectory
+from acr_des.view.frames import Tables, frame_times, scene, timeline_from_trajectory
 
 W = 50.0  # tunnel width (cm) of the hand-made trial
 ROBOT_L, ROBOT_W = 32.0, 20.0

@@ -29,8 +29,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Polygon, Rectangle
 
-from acr_des.view_frames import Scene, Tables, frame_times, scene
-from acr_des.view_html import player_html
+from acr_des.view.frames import Scene, Tables, frame_times, scene
+from acr_des.view.html import player_html
 
 STATE_COLORS = {
     "at_home": "#dcdcdc",

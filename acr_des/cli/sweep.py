@@ -12,9 +12,9 @@ import argparse
 import sys
 from typing import TYPE_CHECKING
 
+from acr_des.cli.help_format import DefaultsHelpFormatter
 from acr_des.design import parse_sets, read_design
 from acr_des.errors import CliError
-from acr_des.help_format import DefaultsHelpFormatter
 
 if TYPE_CHECKING:
     from acr_des.sweep import Plan

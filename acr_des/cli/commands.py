@@ -15,10 +15,11 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from acr_des import __version__, jsonio, provenance, sweep_cli
+from acr_des import __version__, jsonio, provenance
+from acr_des.cli import sweep as sweep_cli
+from acr_des.cli.help_format import DefaultsHelpFormatter
 from acr_des.design import parse_sets, parse_value, resolve_scenario  # noqa: F401  (parse_* used by callers)
 from acr_des.errors import AcrError, CliError, Terminated
-from acr_des.help_format import DefaultsHelpFormatter
 from acr_des.params import POLICY_NAMES, Params, describe_fields, scenario_description, scenario_names
 
 
@@ -279,7 +280,3 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("acr-des: interrupted", file=sys.stderr)
         return 130
-
-
-if __name__ == "__main__":
-    sys.exit(main())

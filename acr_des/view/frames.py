@@ -3,7 +3,7 @@
 ``scene(tables, t)`` turns the event tables of one replicate into a :class:`Scene` at time
 ``t``: every active robot's body (corners in cm, its nose, its state), every faulty body at
 its true angle, the contacts of the last moments, the pellet count. The drawing in
-:mod:`acr_des.view` only paints these shapes, so the tests can check positions here in cm
+:mod:`acr_des.view.figure` only paints these shapes, so the tests can check positions here in cm
 and on the rendered image in pixels.
 
 Coordinates: x along the tunnel (0 = home end, L = face), y across it (0 = wall of lane 0,

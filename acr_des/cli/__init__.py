@@ -1,0 +1,26 @@
+"""The ``acr-des`` command line: argument parsing, one-line errors and exit codes, nothing else.
+
+The top layer: it may import every other layer of the package (params, engine, sweep,
+analysis, view), and none of them imports it. Studies may use its help formatter
+(``acr_des.cli.help_format``, which imports only argparse); the package itself is loaded
+lazily, so that import does not pull in the commands. ``commands`` holds ``run``,
+``scenarios``, ``params``, ``animate`` and the parser, ``sweep`` the ``sweep`` subcommand.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from acr_des.cli.commands import build_params, main, make_parser
+
+__all__ = ["build_params", "main", "make_parser"]
+
+
+def __getattr__(name: str) -> Any:
+    # `acr_des.cli:main` (the entry point) and the names above, loaded on first use
+    if name in __all__:
+        from acr_des.cli import commands
+
+        return getattr(commands, name)
+    raise AttributeError(f"module 'acr_des.cli' has no attribute {name!r}")

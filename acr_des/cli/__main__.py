@@ -1,0 +1,7 @@
+"""``python -m acr_des.cli``: the ``acr-des`` command."""
+
+import sys
+
+from acr_des.cli.commands import main
+
+sys.exit(main())
