@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import io
+import json
 import re
-import shutil
-import subprocess
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -18,6 +17,7 @@ from acr_des import load_scenario, run_replicate
 from acr_des.cli import main
 from acr_des.view import STATE_COLORS, TrialView, animate, view_params
 from acr_des.view.frames import Tables, frame_times, scene, timeline_from_trajectory
+from acr_des.view.player import data_json, player_data
 
 W = 50.0  # tunnel width (cm) of the hand-made trial
 ROBOT_L, ROBOT_W = 32.0, 20.0
@@ -175,13 +175,65 @@ def test_robots_are_drawn_at_their_pixels() -> None:
 # --- the page ---------------------------------------------------------------------------------
 
 
+def _page_data(text: str) -> dict:
+    m = re.search(r'<script id="data" type="application/json">(.*?)</script>', text, re.S)
+    assert m, "the page holds its data"
+    return json.loads(m.group(1))
+
+
 def test_html_is_self_contained(tmp_path: Path) -> None:
     out = animate(fake_result(), tmp_path / "trial.html", fps=1.0, speed=10.0)
     text = out.read_text()
-    assert "http" not in " ".join(re.findall(r'(?:src|href)\s*=\s*"([^"]*)"', text))
-    assert "<link" not in text and "<script src" not in text
-    assert text.count("iVBORw0KGgo") == 8  # PNG signature: the first frame's img, then 7 (t = 0, 10, .. 60 s)
-    assert '<button id="play"' in text
+    refs = re.findall(r'(?:src|href)\s*=\s*"([^"]*)"', text)
+    assert all(r.startswith("data:") for r in refs), refs  # nothing to fetch
+    assert "<script src" not in text and "stylesheet" not in text and "@import" not in text
+    assert '<button id="play"' in text and '<input id="slider"' in text and '<canvas id="tunnel"' in text
+    data = _page_data(text)
+    assert data["duration"] == 60.0 and data["speed"] == 10.0
+    assert data["robots"]["0"]["x"] == [100.0, 120.0, 120.0] and data["robots"]["0"]["lane"] == [1, 1, 0]
+    assert data["contacts"]["t"] == [9.0] and data["faults"]["0"]["th"] == [90.0, 85.0]
+    assert data["series"][0]["cum"] == [1, 3]
+    # the two identical map snapshots (t = 0 and 30 s) are kept once
+    assert data["maps"]["robots"]["0"]["t"] == [0.0] and data["maps"]["robots"]["0"]["rc"][0][:2] == [500, 500]
+    assert not list(tmp_path.glob(".*tmp*")), "no temporary file left"
+
+
+def test_a_push_is_linked_to_the_pushing_stretch_that_follows_its_contact() -> None:
+    tl = pd.DataFrame(
+        [
+            (0.0, 0, 100.0, 0, 1, "going_to_dig"),
+            (10.0, 0, 100.0, 0, 1, "going_to_dig"),
+            (11.5, 0, 100.0, 0, 1, "pushing"),  # the push begins after the contact, at the next decision
+            (13.5, 0, 100.0, 0, 1, "going_to_dig"),
+            (20.0, 0, 104.0, 0, 1, "turning"),
+            (23.0, 0, 104.0, 0, -1, "going_home"),
+        ],
+        columns=["time_s", "robot", "x_cm", "lane", "heading", "state"],
+    )
+    contacts = pd.DataFrame(
+        [
+            (10.0, 0, "going_to_dig", "fault", "robot", 116.0, 116.0, 0.8, "acr"),
+            (20.0, 0, "going_to_dig", "robot", "robot", 120.0, 120.0, 0.3, "reversal"),
+            (25.0, 0, "going_home", "wall", "wall", 88.0, 88.0, 0.3, "passive"),
+        ],
+        columns=["time_s", "robot", "state", "true_type", "sensed_type", "x_cm", "est_x_cm", "r_c", "response"],
+    )
+    data = player_data(fake_result(timeline=tl, contacts=contacts))
+    c = data["contacts"]
+    assert c["rs"] == [11.5, 20.0, 25.0] and c["re"] == [13.5, 23.0, 25.0]
+    assert [data["responses"][k] for k in c["resp"]] == ["acr", "reversal", "passive"]
+
+
+def test_page_data_cannot_close_its_script_element() -> None:
+    assert "</script>" not in data_json({"title": "</script><script>alert(1)</script>"})
+
+
+def test_the_paper_trial_page_is_small(tmp_path: Path) -> None:
+    out = tmp_path / "trial.html"
+    assert main(["animate", "--out", str(out)]) == 0
+    assert out.stat().st_size <= 1_000_000, out.stat().st_size
+    data = _page_data(out.read_text())
+    assert data["duration"] == 1800.0 and len(data["robots"]) == 3 and data["maps"]["robots"]
 
 
 def test_gif(tmp_path: Path) -> None:
@@ -193,50 +245,6 @@ def test_gif(tmp_path: Path) -> None:
 def test_bad_suffix(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="suffixes"):
         animate(fake_result(), tmp_path / "trial.avi")
-
-
-def _chromium() -> str | None:
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        if path := shutil.which(name):
-            return path
-    return None
-
-
-def _chromium_run(binary: str, tmp_path: Path, *args: str) -> subprocess.CompletedProcess[str]:
-    flags = [
-        "--headless",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--disable-quic",
-        "--no-first-run",
-        "--disable-background-networking",
-        "--disable-component-update",
-        "--disable-sync",
-        f"--user-data-dir={tmp_path / 'profile'}",
-        "--window-size=1100,900",
-    ]
-    return subprocess.run([binary, *flags, *args], capture_output=True, text=True, timeout=120)
-
-
-def test_html_plays_in_headless_chromium(tmp_path: Path) -> None:
-    binary = _chromium()
-    if binary is None:
-        pytest.skip("no Chromium on this machine (.ci/run installs it from the system packages)")
-    page = animate(fake_result(), tmp_path / "trial.html", fps=1.0, speed=10.0)
-    shot = tmp_path / "shot.png"
-    _chromium_run(binary, tmp_path, f"--screenshot={shot}", page.as_uri())
-    assert shot.exists(), "Chromium wrote no screenshot"
-    img = np.asarray(Image.open(shot).convert("RGB"))
-    assert img.std() > 10 and len(np.unique(img.reshape(-1, 3), axis=0)) > 50, "blank screenshot"
-    # the first frame is shown: its tunnel floor colour fills a good part of the page
-    floor = np.all(np.abs(img.astype(int) - _rgb("#f4f1ea")) <= 2, axis=-1).sum()
-    assert floor > 20_000, floor
-    # the play button is visible: its own colour, found nowhere in the frames
-    button = np.all(img == _rgb("#123456"), axis=-1)
-    assert button.sum() > 500, button.sum()
-    dom = _chromium_run(binary, tmp_path, "--dump-dom", page.as_uri()).stdout
-    assert re.search(r'<button id="play"[^>]*>\s*▶ Play</button>', dom), dom[:500]
-    assert 'id="frame"' in dom and 'src="data:image/png;base64,' in dom
 
 
 def test_robots_queued_at_the_entrance_are_both_visible() -> None:
@@ -276,7 +284,8 @@ def test_animate_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> 
     args = ["animate", "--seed", "2", "--set", "duration_s=40", "--fps", "1", "--speed", "20", "--out", str(out)]
     assert main(args) == 0
     assert capsys.readouterr().out.strip() == f"wrote {out}"
-    assert out.read_text().count("iVBORw0KGgo") == 4  # t = 0, 20, 40 s, and the first frame's img
+    data = _page_data(out.read_text())
+    assert data["duration"] == 40.0 and data["speed"] == 20.0 and data["title"] == "acr, 3 robots, seed 2"
 
 
 @pytest.mark.parametrize(
@@ -286,7 +295,9 @@ def test_animate_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> 
         (["--speed", "-1"], "--speed -1: must be a number > 0"),
         (["--robot", "7"], "--robot 7: allowed 0 to 2"),
         (["--out", "trial.avi"], "allowed suffixes .html, .gif, .mp4"),
-        (["--set", "duration_s=1800", "--speed", "1", "--fps", "30"], "allowed at most"),
+        (["--set", "duration_s=1800", "--speed", "1", "--fps", "30", "--out", "t.gif"], "allowed at most"),
+        (["--out", "."], "is a folder"),
+        (["--fault", "x_cm=30,theta=90"], "unknown field 'theta'; allowed: x_cm, theta_deg"),
     ],
 )
 def test_animate_bad_input(args: list[str], message: str, capsys: pytest.CaptureFixture[str]) -> None:
@@ -304,3 +315,31 @@ def test_recording_for_the_view_does_not_change_the_trial(policy: str) -> None:
     assert {k: v for k, v in plain.summary.items() if k != "wall_s"} == {
         k: v for k, v in viewed.summary.items() if k != "wall_s"
     }
+
+
+def test_animate_refuses_an_out_under_a_file_before_the_run(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "notes.txt").write_text("x")
+    out = tmp_path / "notes.txt" / "trial.html"
+    assert main(["animate", "--set", "duration_s=20", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "notes.txt' is a file, not a folder" in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_a_failed_write_leaves_no_file_under_the_final_name(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from acr_des.view import output
+
+    out = tmp_path / "trial.html"
+
+    real = output.write_atomic
+
+    def dying(path: Path, write: object) -> Path:
+        def inner(tmp: Path) -> None:
+            tmp.write_text("<!DOCTYPE html><html><body>half")
+            raise KeyboardInterrupt
+
+        return real(path, inner)
+
+    monkeypatch.setattr(output, "write_atomic", dying)
+    with pytest.raises(KeyboardInterrupt):
+        animate(fake_result(), out, speed=10.0)
+    assert not out.exists() and list(tmp_path.iterdir()) == []

@@ -17,16 +17,27 @@ from typing import Any, NoReturn
 
 from acr_des import __version__, jsonio, provenance
 from acr_des.cli import sweep as sweep_cli
+from acr_des.cli.faults import EXAMPLE as FAULT_EXAMPLE
+from acr_des.cli.faults import fault_overrides
 from acr_des.cli.help_format import DefaultsHelpFormatter
+from acr_des.cli.registry import policy_names
 from acr_des.design import parse_sets, parse_value, resolve_scenario  # noqa: F401  (parse_* used by callers)
 from acr_des.errors import AcrError, CliError, Terminated
-from acr_des.params import POLICY_NAMES, Params, describe_fields, scenario_description, scenario_names
+from acr_des.params import Params, describe_fields, scenario_description, scenario_names
 
 
-def build_params(scenario: str, policy: str | None, sets: Sequence[str]) -> Params:
-    """Return the scenario's Params with ``policy`` (when given) and the ``--set KEY=VALUE`` overrides applied."""
+def build_params(scenario: str, policy: str | None, sets: Sequence[str], faults: Sequence[str] = ()) -> Params:
+    """Return the scenario's Params with ``policy`` (when given), ``--set KEY=VALUE`` and ``--fault`` applied.
+
+    ``--fault`` (see :mod:`acr_des.cli.faults`) replaces the scenario's faults; a ``--set faults=...``
+    given too is refused, as the two would say different things.
+    """
     p = resolve_scenario(scenario)
     overrides = parse_sets(sets)
+    placed = fault_overrides(faults)
+    if placed and "faults" in overrides:
+        raise CliError("--fault and --set faults=...: give the faults one way")
+    overrides.update(placed)
     if policy is not None:
         overrides["policy"] = policy
     return p.with_overrides(overrides) if overrides else p
@@ -140,7 +151,7 @@ def cmd_run(a: argparse.Namespace) -> int:
     """
     from acr_des.experiment import run_replicate
 
-    p = build_params(a.scenario, a.policy, a.set)
+    p = build_params(a.scenario, a.policy, a.set, a.fault)
     if a.out:
         check_run_out(Path(a.out))
     res = run_replicate(p, seed=a.seed)
@@ -173,14 +184,25 @@ def cmd_params(a: argparse.Namespace) -> int:
 # --- acr-des animate (the trial view, acr_des.view) ---------------------------------------
 
 
-def _configure_animate(sp: argparse.ArgumentParser) -> None:
-    from acr_des.params import POLICY_NAMES
+def add_fault_option(sp: argparse.ArgumentParser) -> None:
+    """Add the repeatable ``--fault FIELD=VALUE,...`` option (a faulty robot, as :class:`acr_des.Fault`)."""
+    sp.add_argument(
+        "--fault",
+        action="append",
+        default=[],
+        metavar="FIELD=VALUE,...",
+        help=f"a faulty robot, fields as acr_des.Fault (e.g. {FAULT_EXAMPLE}); repeatable; replaces the "
+        "scenario's faults; 'none' for no fault",
+    )
 
+
+def _configure_animate(sp: argparse.ArgumentParser) -> None:
     sp.description = "Run one replicate and write its animated top view (self-contained HTML, GIF or MP4)."
     sp.add_argument("--scenario", default="paper", help="built-in name or a TOML path (default: %(default)s)")
-    sp.add_argument("--policy", default=None, help=f"{' | '.join(POLICY_NAMES)} (default: the scenario's)")
+    sp.add_argument("--policy", default=None, help=f"{' | '.join(policy_names())} (default: the scenario's)")
     sp.add_argument("--seed", type=int, default=0, help="replicate seed, an integer >= 0 (default: %(default)s)")
     sp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter (repeatable)")
+    add_fault_option(sp)
     sp.add_argument("--out", default="trial.html", help=".html (plays offline), .gif or .mp4 (default: %(default)s)")
     sp.add_argument("--fps", type=float, default=5.0, help="frames per second of playback (default: %(default)s)")
     sp.add_argument(
@@ -190,12 +212,13 @@ def _configure_animate(sp: argparse.ArgumentParser) -> None:
 
 
 def cmd_animate(a: argparse.Namespace) -> int:
-    """Run ``acr-des animate``: one replicate recorded at the frame times, animated to ``--out``.
+    """Run ``acr-des animate``: one replicate recorded for the view, written to ``--out``.
 
-    The options are checked before the run (and ``--robot`` against the scenario's robot count). Return 0.
+    Every option is checked before the run: ``--out`` (suffix, folder), ``--fps`` and ``--speed``
+    (the frame count of a GIF or MP4), ``--robot`` against the scenario's robot count. Return 0.
     """
     from acr_des.experiment import run_replicate
-    from acr_des.view import animate, check_out, view_params
+    from acr_des.view.output import PLAYER_MAP_EVERY_S, animate, check_options, view_params
 
     if a.seed < 0:
         raise CliError(f"--seed {a.seed}: must be an integer >= 0")
@@ -203,12 +226,14 @@ def cmd_animate(a: argparse.Namespace) -> int:
         value = getattr(a, name)
         if not (math.isfinite(value) and value > 0):
             raise CliError(f"--{name} {value:g}: must be a number > 0")
-    check_out(a.out)  # before the run, not after it
-    p = build_params(a.scenario, a.policy, a.set)
+    p = build_params(a.scenario, a.policy, a.set, a.fault)
+    out = check_options(a.out, fps=a.fps, speed=a.speed, duration_s=p.duration_s)  # ValueError: one line, exit 2
     if a.robot is not None and not 0 <= a.robot < p.n_robots:
         raise CliError(f"--robot {a.robot}: allowed 0 to {p.n_robots - 1}")
-    res = run_replicate(view_params(p, fps=a.fps, speed=a.speed), seed=a.seed)
-    out = animate(res, a.out, fps=a.fps, speed=a.speed, robot=a.robot)
+    html = out.suffix.lower() == ".html"
+    vp = view_params(p, map_every_s=PLAYER_MAP_EVERY_S) if html else view_params(p, fps=a.fps, speed=a.speed)
+    res = run_replicate(vp, seed=a.seed)
+    animate(res, out, fps=a.fps, speed=a.speed, robot=a.robot)
     print(f"wrote {out}")
     return 0
 
@@ -227,11 +252,12 @@ def make_parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run one replicate and print its summary", formatter_class=DefaultsHelpFormatter)
     run.add_argument("--scenario", default="paper", help="built-in name (see `acr-des scenarios`) or a TOML path")
-    run.add_argument("--policy", default=None, help=" | ".join(POLICY_NAMES) + " (default: the scenario's)")
+    run.add_argument("--policy", default=None, help=" | ".join(policy_names()) + " (default: the scenario's)")
     run.add_argument("--seed", type=int, default=0, help="replicate seed (integer >= 0)")
     run.add_argument(
         "--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter (repeatable)"
     )
+    add_fault_option(run)
     run.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     run.add_argument(
         "--out", default=None, help="write tables (parquet), summary and provenance.json to this new folder"

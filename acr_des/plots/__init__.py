@@ -13,10 +13,24 @@ scaling  the scaling study (crowding in one tunnel, swarm size, failures at a ra
 
 from __future__ import annotations
 
-from acr_des.plots.faults import crowding, heatmaps, km_curves, oat_curves, rate_traces, sobol_bars, tornado
+from importlib import import_module
+from typing import TYPE_CHECKING, Any
+
 from acr_des.plots.palette import POLICY_COLORS, POLICY_LABELS, STATE_COLORS, policy_color, policy_label
-from acr_des.plots.scaling import crowding_vs_n, failures_over_time, failures_vs_rate, size_vs_n
-from acr_des.plots.trials import contact_map, cumulative_pellets, fault_final, p_value_hist, space_time
+
+if TYPE_CHECKING:
+    from acr_des.plots.faults import crowding, heatmaps, km_curves, oat_curves, rate_traces, sobol_bars, tornado
+    from acr_des.plots.scaling import crowding_vs_n, failures_over_time, failures_vs_rate, size_vs_n
+    from acr_des.plots.trials import contact_map, cumulative_pellets, fault_final, p_value_hist, space_time
+
+# the figure modules load matplotlib and seaborn: imported on first use, so that the palette
+# (read by the trial player and the command line) costs no plotting import
+_LAZY = {
+    "faults": ("crowding", "heatmaps", "km_curves", "oat_curves", "rate_traces", "sobol_bars", "tornado"),
+    "scaling": ("crowding_vs_n", "failures_over_time", "failures_vs_rate", "size_vs_n"),
+    "trials": ("contact_map", "cumulative_pellets", "fault_final", "p_value_hist", "space_time"),
+}
+_WHERE = {name: module for module, names in _LAZY.items() for name in names}
 
 __all__ = [
     "POLICY_COLORS",
@@ -41,3 +55,9 @@ __all__ = [
     "space_time",
     "tornado",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name in _WHERE:
+        return getattr(import_module(f"acr_des.plots.{_WHERE[name]}"), name)
+    raise AttributeError(f"module 'acr_des.plots' has no attribute {name!r}")

@@ -1,6 +1,6 @@
-"""The trial view: a top view of the tunnel to scale, animated, as a self-contained HTML page.
+"""The trial view drawn by matplotlib, for a GIF or an MP4 (the HTML page is drawn by the browser).
 
-``animate(result, out="trial.html")`` draws one replicate: both lanes, the home area and the
+:class:`TrialView` draws one replicate: both lanes, the home area and the
 face zone; the active robots as rectangles coloured by state with a nose where they head;
 every faulty body at its true angle and footprint; each contact flashing with its sensed
 type (ACR pushes in red); a clock and a pellet counter; and below, one robot's R_c profile
@@ -29,20 +29,9 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Polygon, Rectangle
 
-from acr_des.view.frames import Scene, Tables, frame_times, scene
-from acr_des.view.html import player_html
+from acr_des.view.colors import FAULT_COLOR, SENSED_COLORS, STATE_COLORS
+from acr_des.view.frames import Scene, Tables, default_robot, frame_times, scene
 
-STATE_COLORS = {
-    "at_home": "#dcdcdc",
-    "resting": "#9e9e9e",
-    "going_to_dig": "#1f78b4",
-    "digging": "#6a3d9a",
-    "going_home": "#33a02c",
-    "turning": "#ff7f00",
-    "pushing": "#e31a1c",
-}
-FAULT_COLOR = "#3b3b3b"
-SENSED_COLORS = {"robot": "#e7298a", "wall": "#a6761d"}
 _EXTRA = ["#b15928", "#fb9a99", "#cab2d6", "#fdbf6f", "#b2df8a", "#a6cee3"]
 FIG_WIDTH_IN = 12.0
 _LEFT, _WIDTH = 0.06, 0.9
@@ -53,19 +42,6 @@ def state_color(state: str) -> str:
     if state in STATE_COLORS:
         return STATE_COLORS[state]
     return _EXTRA[sum(map(ord, state)) % len(_EXTRA)]
-
-
-def view_params(params: Any, *, fps: float = 5.0, speed: float = 60.0) -> Any:
-    """``params`` with what the view needs recorded: the timeline and map snapshots at the frame times."""
-    times = frame_times(params.duration_s, fps, speed)
-    return params.with_overrides({"record_timeline": True, "map_snapshots_s": [float(t) for t in times]})
-
-
-def default_robot(result: Any) -> int:
-    """Return the robot that touched a faulty body most (its map has the most to show), else robot 0."""
-    c = result.contacts
-    touched = c[c.true_type == "fault"]
-    return int(touched.robot.value_counts().idxmax()) if len(touched) else 0
 
 
 class TrialView:
@@ -280,54 +256,27 @@ def render_frames(view: TrialView, times: Sequence[float], *, flash_s: float) ->
     return [view.png(float(t), flash_s=flash_s) for t in times]
 
 
-def check_out(out: str | Path) -> Path:
-    """``out`` as a Path if the view can write that kind of file, else a one-line ValueError."""
-    out = Path(out)
-    if out.suffix.lower() not in (".html", ".gif", ".mp4"):
-        raise ValueError(f"out = {str(out)!r}: allowed suffixes .html, .gif, .mp4")
-    return out
-
-
-def animate(
-    result: Any,
-    out: str | Path = "trial.html",
-    *,
-    fps: float = 5.0,
-    speed: float = 60.0,
-    robot: int | None = None,
-    dpi: float = 80.0,
-) -> Path:
-    """Write the animated view of ``result`` to ``out`` (.html, .gif, or .mp4) and return its path.
+def write_movie(result: Any, out: Path, *, fps: float, speed: float, robot: int | None, dpi: float) -> None:
+    """Write ``result`` as a GIF or an MP4 (by ``out``'s suffix) to the path ``out`` (the caller renames it).
 
     ``speed`` is simulated seconds per second of playback; a contact stays visible for at least
     one frame and at least half a second of playback.
     """
-    out = check_out(out)
-    suffix = out.suffix.lower()
     times = [float(t) for t in frame_times(result.params.duration_s, fps, speed)]
     flash_s = max(speed / fps, 0.5 * speed)
     view = TrialView(result, robot=robot, dpi=dpi)
-    if suffix == ".mp4":
+    if out.suffix.lower() == ".mp4":
         _write_mp4(view, times, out, fps=fps, flash_s=flash_s)
-        return out
-    pngs = render_frames(view, times, flash_s=flash_s)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    if suffix == ".gif":
-        _write_gif(pngs, out, fps=fps)
     else:
-        caption = (
-            f"{len(pngs)} frames, {speed:g} simulated seconds per second at {fps:g} frames per second. "
-            f"R_c of robot {view.robot} from its map snapshots at the frame times."
-        )
-        out.write_text(player_html(pngs, fps=fps, title=f"acr-des trial: {view.title}", caption=caption))
-    return out
+        _write_gif(render_frames(view, times, flash_s=flash_s), out, fps=fps)
 
 
 def _write_gif(pngs: Sequence[bytes], out: Path, *, fps: float) -> None:
     from PIL import Image
 
     images = [Image.open(io.BytesIO(p)).convert("RGB") for p in pngs]
-    images[0].save(out, save_all=True, append_images=images[1:], duration=int(round(1000 / fps)), loop=0)
+    kw = {"save_all": True, "append_images": images[1:], "duration": int(round(1000 / fps)), "loop": 0}
+    images[0].save(out, format="GIF", **kw)
 
 
 def _write_mp4(view: TrialView, times: Sequence[float], out: Path, *, fps: float, flash_s: float) -> None:
@@ -335,7 +284,6 @@ def _write_mp4(view: TrialView, times: Sequence[float], out: Path, *, fps: float
 
     if not FFMpegWriter.isAvailable():
         raise ValueError(f"out = {str(out)!r}: writing MP4 needs ffmpeg, which is not installed (use .html or .gif)")
-    out.parent.mkdir(parents=True, exist_ok=True)
     writer = FFMpegWriter(fps=max(1, round(fps)))
     with writer.saving(view.figure, str(out), dpi=view.dpi):
         for t in times:

@@ -124,6 +124,13 @@ def nose(cx: float, cy: float, length: float, width: float, heading: int) -> np.
     return np.array([[base, cy - width / 3.0], [tip, cy], [base, cy + width / 3.0]])
 
 
+def default_robot(result: Any) -> int:
+    """Return the robot that touched a faulty body most (its map has the most to show), else robot 0."""
+    c = result.contacts
+    touched = c[c.true_type == "fault"]
+    return int(touched.robot.value_counts().idxmax()) if len(touched) else 0
+
+
 # --- the tables the view reads ---------------------------------------------------------------
 
 
