@@ -1,0 +1,243 @@
+"""The trial player in a real browser: the system Chromium driven by Playwright (no browser download).
+
+One paper trial's page is opened at 1400 x 1000 px. Checked: it loads with no console error;
+Play advances the clock and moves a robot; Step lands on the next event; a click on the
+slider seeks; the screenshot's pixels show the floor, each robot in its state colour and the
+faulty body; text is at least 12 px; no label lies over a robot; the event text and the state
+colours agree; every contact stays on screen at least the hold time of playback at any speed.
+Skipped only when no Chromium binary is installed (.ci/run installs one).
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import re
+import shutil
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from acr_des import load_scenario, run_replicate
+from acr_des.view import animate, view_params
+from acr_des.view.colors import FAULT_COLOR, STATE_COLORS
+
+pytestmark = pytest.mark.slow
+
+WIDTH = 1400
+
+
+def chromium_binary() -> str | None:
+    """The system Chromium, if one is installed."""
+    for name in ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable"):
+        if path := shutil.which(name):
+            return path
+    return None
+
+
+def _rgb(hex_color: str) -> np.ndarray:
+    return np.array([int(hex_color[i : i + 2], 16) for i in (1, 3, 5)])
+
+
+@pytest.fixture(scope="module")
+def trial(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Any]:
+    p = view_params(load_scenario("paper"), map_every_s=5.0)
+    res = run_replicate(p, seed=0)
+    out = animate(res, tmp_path_factory.mktemp("player") / "trial.html", speed=60.0)
+    return out, res
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Any]:
+    binary = chromium_binary()
+    if binary is None:
+        pytest.skip("no Chromium on this machine (.ci/run installs it from the system packages)")
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=binary, args=["--no-sandbox", "--disable-gpu"])
+        yield b
+        b.close()
+
+
+@pytest.fixture()
+def page(browser: Any, trial: tuple[Path, Any]) -> Iterator[Any]:
+    pg = browser.new_page(viewport={"width": WIDTH, "height": 1000})
+    problems: list[str] = []
+    pg.on(
+        "console", lambda m: problems.append(f"console {m.type}: {m.text}") if m.type in ("error", "warning") else None
+    )
+    pg.on("pageerror", lambda e: problems.append(f"page error: {e}"))
+    pg.on(
+        "request", lambda r: problems.append(f"request {r.url}") if not r.url.startswith(("file:", "data:")) else None
+    )
+    pg.goto(trial[0].as_uri())
+    pg.wait_for_function("window.acrPlayer !== undefined")
+    pg.problems = problems
+    yield pg
+    pg.close()
+
+
+def state(pg: Any) -> dict[str, Any]:
+    return pg.evaluate("acrPlayer.state()")
+
+
+def test_the_page_loads_with_no_console_error_and_no_request(page: Any) -> None:
+    assert page.locator("#clock").inner_text() == "t = 00:00 / 30:00"
+    assert page.locator("#time").inner_text() == "00:00 / 30:00"
+    assert page.problems == []
+    ticks = page.locator("#ticks span").all_inner_texts()
+    assert ticks[0] == "00:00" and ticks[-1] == "30:00" and all(re.fullmatch(r"\d\d:\d\d", t) for t in ticks)
+
+
+def test_play_advances_the_clock_and_a_robot_moves(page: Any) -> None:
+    page.evaluate("acrPlayer.seek(30)")
+    before = {r["id"]: r["px"] for r in state(page)["robots"]}
+    page.click("#play")
+    assert "Pause" in page.locator("#play").inner_text()
+    page.wait_for_timeout(1200)
+    page.click("#play")
+    s = state(page)
+    assert 30 + 20 < s["time"] < 30 + 60 * 3, s["time"]  # 60 simulated s per s for about a second
+    m, sec = divmod(round(s["time"]), 60)
+    assert page.locator("#clock").inner_text() == f"t = {m:02d}:{sec:02d} / 30:00"
+    after = {r["id"]: r["px"] for r in s["robots"]}
+    moved = [k for k in before if k in after and abs(after[k][0] - before[k][0]) > 5]
+    assert moved, (before, after)
+    assert page.problems == []
+
+
+def page_data(path: Path) -> dict[str, Any]:
+    text = path.read_text()
+    return json.loads(re.search(r'<script id="data" type="application/json">(.*?)</script>', text, re.S)[1])
+
+
+def next_event(data: dict[str, Any], t: float) -> float:
+    """The next step target after t, computed here from the page's tables (not by the page's script)."""
+    c = data["contacts"]
+    times = set(c["t"]) | {s for s, t0 in zip(c["rs"], c["t"], strict=True) if s > t0}
+    times |= {x for f in data["faults"].values() for x in f["t"] if x > 0}
+    return min(x for x in times if x > t + 1e-6)
+
+
+def test_step_lands_on_the_next_event(page: Any, trial: tuple[Path, Any]) -> None:
+    path, res = trial
+    data = page_data(path)
+    contacts = res.contacts.sort_values("time_s")
+    page.evaluate("acrPlayer.seek(100)")
+    page.click("#next")
+    s = state(page)
+    expected = next_event(data, 100.0)
+    assert s["time"] == pytest.approx(expected, abs=1e-3)
+    at = contacts[(contacts.time_s - expected).abs() < 1e-3]
+    if len(at):  # a contact: it is on screen and in the event text
+        assert any(abs(e["t0"] - expected) < 1e-3 for e in s["events"])
+        m, sec = divmod(round(expected), 60)
+        shown = page.locator("#events").inner_text()
+        assert re.search(rf"{m:02d}:{sec:02d}\s+robot {int(at.robot.iloc[0])} sensed", shown), shown
+    page.click("#next")
+    assert state(page)["time"] == pytest.approx(next_event(data, expected), abs=1e-3)
+    page.click("#prev")
+    assert state(page)["time"] == pytest.approx(expected, abs=1e-3)
+
+
+def test_a_click_on_the_slider_seeks(page: Any) -> None:
+    box = page.locator("#slider").bounding_box()
+    page.mouse.click(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+    t = state(page)["time"]
+    assert 900 - 60 < t < 900 + 60, t
+    m, sec = divmod(round(t), 60)
+    assert page.locator("#time").inner_text() == f"{m:02d}:{sec:02d} / 30:00"
+    assert page.locator("#slider").get_attribute("aria-valuetext") == f"{m:02d}:{sec:02d}"
+
+
+def _busy_time(res: Any) -> float:
+    """A time with the faulty body in the tunnel and at least two robots inside it."""
+    tl = res.timeline
+    for t in np.arange(60.0, 600.0, 7.0):
+        last = tl[tl.time_s <= t].groupby("robot").tail(1)
+        inside = last[(last.x_cm > 40) & ~last.state.isin(["at_home", "resting"])]
+        if len(inside) >= 2:
+            return float(t)
+    raise AssertionError("no busy moment in the trial")
+
+
+def test_the_screenshot_shows_the_floor_the_robots_and_the_body(page: Any, trial: tuple[Path, Any]) -> None:
+    t = _busy_time(trial[1])
+    page.evaluate(f"acrPlayer.seek({t})")
+    s = state(page)
+    img = np.asarray(Image.open(io.BytesIO(page.locator("#tunnel").screenshot())).convert("RGB")).astype(int)
+    fx, fy = s["floor"]
+    assert np.abs(img[int(fy), int(fx)] - _rgb("#f4f1ea")).max() <= 3, "tunnel floor"
+    floor = np.all(np.abs(img - _rgb("#f4f1ea")) <= 3, axis=-1).sum()
+    assert floor > 30_000, floor
+    inside = [r for r in s["robots"] if not r["home"]]
+    assert len(inside) >= 2
+    for r in inside:
+        b = r["box"]
+        # a strip just inside the body's top edge, away from the nose and the number
+        patch = img[int(b["y0"]) + 4 : int(b["y0"]) + 7, int(b["x0"]) + 6 : int(b["x1"]) - 6]
+        share = np.all(np.abs(patch - _rgb(STATE_COLORS[r["s"]])) <= 3, axis=-1).mean()
+        assert share > 0.5, (r, share)
+    (f,) = [f for f in s["faults"] if not f["out"]]
+    fx, fy = (int(v) for v in f["px"])
+    near = img[fy - 25 : fy + 25, fx - 25 : fx + 25]
+    assert np.all(np.abs(near - _rgb(FAULT_COLOR)) <= 3, axis=-1).sum() > 300, "the faulty body"
+
+
+def test_text_is_at_least_12px_and_no_label_covers_a_robot(page: Any, trial: tuple[Path, Any]) -> None:
+    sizes = page.evaluate(
+        """() => Array.from(document.querySelectorAll('body *')).filter(e => Array.from(e.childNodes)
+             .some(n => n.nodeType === 3 && n.textContent.trim())).map(e => parseFloat(getComputedStyle(e).fontSize))"""
+    )
+    assert sizes and min(sizes) >= 12, sorted(sizes)[:5]
+    js = (Path(__file__).parents[1] / "acr_des" / "view" / "player.js").read_text()
+    canvas_px = [int(v) for v in re.findall(r'"(?:bold )?(\d+)px', js)]
+    assert canvas_px and min(canvas_px) >= 12, canvas_px
+    for t in np.linspace(0, 1800, 41):
+        page.evaluate(f"acrPlayer.seek({t})")
+        s = state(page)
+        for lab in s["labels"]:
+            for r in s["robots"]:
+                b = r["box"]
+                overlap = lab["x0"] < b["x1"] and b["x0"] < lab["x1"] and lab["y0"] < b["y1"] and b["y0"] < lab["y1"]
+                assert not overlap, (t, lab, r)
+
+
+def test_event_text_and_state_colours_agree(page: Any, trial: tuple[Path, Any]) -> None:
+    res = trial[1]
+    acr = res.contacts[res.contacts.response == "acr"].time_s.to_numpy()
+    checked = 0
+    for t in sorted({*np.round(acr[:40] + 0.9, 3), *np.round(acr[:40] + 1.9, 3)}):
+        page.evaluate(f"acrPlayer.seek({t})")
+        s = state(page)
+        drawn = {r["id"]: r["s"] for r in s["robots"]}
+        for e in s["events"]:
+            if e["phase"] == "now":
+                want = {"acr": "pushing", "reversal": "turning"}[e["response"]]
+                assert drawn.get(e["robot"]) == want, (t, e, drawn)
+                assert ("pushing now" in e["text"]) == (e["response"] == "acr")
+                checked += 1
+        for row in page.locator("#events .ev").all():
+            robot = int(re.search(r"robot (\d+) now", row.inner_text())[1])
+            assert row.get_attribute("data-state") == drawn.get(robot, "faulty")
+            swatch = row.locator(".sw").evaluate("e => getComputedStyle(e).backgroundColor")
+            rgb = [int(v) for v in re.findall(r"\d+", swatch)[:3]]
+            assert rgb == list(_rgb(STATE_COLORS.get(drawn.get(robot, ""), FAULT_COLOR))), (row.inner_text(), swatch)
+    assert checked >= 10, checked
+
+
+@pytest.mark.parametrize("speed", [1, 60, 300])
+def test_every_contact_stays_on_screen_at_any_speed(page: Any, trial: tuple[Path, Any], speed: int) -> None:
+    page.evaluate(f"acrPlayer.setSpeed({speed})")
+    hold = page.evaluate("acrPlayer.data.hold_wall_s") * speed
+    c = page.evaluate("acrPlayer.data.contacts")
+    for i in range(0, len(c["t"]), 23):
+        end = max(c["t"][i], c["re"][i])
+        for t in (c["t"][i], end + 0.9 * hold):
+            page.evaluate(f"acrPlayer.seek({t})")
+            assert i in [e["i"] for e in state(page)["events"]], (speed, i, t)
