@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from acr_des import __version__, jsonio, provenance
+from acr_des.cli import compare as compare_cli
 from acr_des.cli import sweep as sweep_cli
 from acr_des.cli.faults import EXAMPLE as FAULT_EXAMPLE
 from acr_des.cli.faults import fault_overrides
@@ -246,7 +247,7 @@ class _OneLineParser(argparse.ArgumentParser):
 
 
 def make_parser() -> argparse.ArgumentParser:
-    """Return the ``acr-des`` parser with its subcommands: run, scenarios, params, sweep and animate."""
+    """Return the ``acr-des`` parser with its subcommands: run, scenarios, params, sweep, compare and animate."""
     ap = _OneLineParser(prog="acr-des", description="Fault-tolerant robot swarms in confined tunnels (ACR).")
     ap.add_argument("--version", action="version", version=f"acr-des {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -270,6 +271,9 @@ def make_parser() -> argparse.ArgumentParser:
     sw = sub.add_parser("sweep", help=sweep_cli.HELP)
     sweep_cli.configure(sw)
     sw.set_defaults(func=sweep_cli.handle)
+    cp = sub.add_parser("compare", help=compare_cli.HELP)
+    compare_cli.configure(cp)
+    cp.set_defaults(func=compare_cli.handle)
     an = sub.add_parser("animate", help="run one replicate and write its animated top view (HTML, GIF or MP4)")
     _configure_animate(an)
     an.set_defaults(func=cmd_animate)
