@@ -177,7 +177,8 @@ def _figures(cells: pd.DataFrame, gain: pd.DataFrame, duration_s: float) -> dict
         figs["ratio_heatmap"] = heatmaps(
             gain, value="ratio", ratio=True, fmt="{:.2f}", cbar_label=f"mean pellets ratio to Baseline at {minutes}",
             titles={"acr": "ACR / Baseline", "acr_share": "ACR + map sharing / Baseline"},
-            suptitle="Gain over Baseline (blue > 1: better than Baseline)", interval=("diff_lo", "diff_hi"), **kw,
+            suptitle="Gain over Baseline (blue > 1: better than Baseline)", interval=("diff_lo", "diff_hi"),
+            interval_of="the paired difference in pellets (policy - Baseline)", **kw,
         )  # fmt: skip
     return figs
 

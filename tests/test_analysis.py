@@ -160,6 +160,9 @@ def test_tornado_table_by_hand() -> None:
             "max": [12.0, 10.5],
             "span": [3.0, 0.5],
             "ci_typical": [2.0, 0.6],
+            "low_ci": [2.0, 0.7],
+            "high_ci": [3.0, 0.5],
+            "at_default_ci": [1.0, 0.7],
         }
     )
     pd.testing.assert_frame_equal(out, want)

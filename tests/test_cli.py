@@ -182,3 +182,26 @@ def test_run_out_refuses_a_file_or_a_used_folder_and_writes_whole_folders(tmp_pa
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary folder left
     (tmp_path / "empty").mkdir()
     assert main(["run", *FAST, "--out", str(tmp_path / "empty")]) == 0
+
+
+@pytest.mark.parametrize("width", [60, 100, 160, 240])
+def test_params_columns_line_up_at_any_width(width: int) -> None:
+    from acr_des.cli.commands import params_table
+    from acr_des.params import describe_fields
+
+    lines = params_table(width)
+    head = lines[0]
+    starts = [head.index(w) for w in ("unit", "range", "source", "meaning")]
+    end = head.index("default") + len("default")  # the default column is right-aligned
+    names = {row[0] for row in describe_fields()}
+    rows = 0
+    for line in lines[1:]:
+        first = line.split(" ", 1)[0]
+        if first in names:
+            rows += 1
+            assert line[end - 1] != " " and line[end : end + 2] == "  ", (width, line)
+        for s in starts:  # every left-aligned column starts where its heading does
+            assert len(line) <= s or line[s - 2 : s] == "  ", (width, line)
+    assert rows == len(names)
+    meaning = starts[-1]
+    assert all(len(line) <= max(width, meaning + 24) for line in lines), width

@@ -109,6 +109,9 @@ def _tornado() -> pd.DataFrame:
             "at_default": [11.0, 11.6, 11.3],
             "min": [9.9, 9.1, 10.7],
             "max": [12.9, 11.9, 11.7],
+            "low_ci": [0.4, 0.5, 0.6],
+            "high_ci": [0.3, 0.2, 0.1],
+            "at_default_ci": [0.2, 0.2, 0.2],
         }
     )
 
@@ -174,6 +177,7 @@ FIGURES: dict[str, Callable[[], Figure]] = {
         fmt="{:.2f}",
         suptitle="Gain",
         interval=("diff_lo", "diff_hi"),
+        interval_of="the paired difference",
     ),  # fmt: skip
     "km_curves": lambda: plots.km_curves(_km(), row="k", col="zone"),
     "tornado": lambda: plots.tornado(_tornado(), value_label="pellets at 30 min", title=LONG),
@@ -309,4 +313,103 @@ def test_heatmap_annotates_n_and_marks_intervals_that_exclude_the_null() -> None
     # ratios 0.8 + 0.1 (i + j): the interval (r - 1.05, r - 0.95) excludes 0 unless r = 1.0
     assert starred == ["0.80*", "0.90*", "0.90*", "1.10*", "1.10*", "1.20*"]
     assert len(ax.patches) == 6, "one frame per marked cell"
-    assert any("interval excludes 0" in t.get_text() for t in fig.texts)
+    notes = [t.get_text() for t in fig.texts]
+    assert any("interval of the paired difference excludes 0 (so the ratio differs from 1)" in t for t in notes), notes
+    with pytest.raises(ValueError, match="interval_of"):  # a ratio scale cannot be marked by "excludes 0" alone
+        plots.heatmaps(_cells(), x="x_cm", y="theta_deg", value="ratio", facet="policy", xlabel="x", ylabel="y",
+                       cbar_label="r", ratio=True, interval=("diff_lo", "diff_hi"))  # fmt: skip
+
+
+# --- every figure: labels and legends; the defects of issue 19 -------------------------------
+
+
+def _legend_entries(fig: Figure) -> list[tuple[str, object]]:
+    legends = list(fig.legends) + [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
+    return [(t.get_text(), h) for lg in legends for t, h in zip(lg.get_texts(), lg.legend_handles, strict=True)]
+
+
+NO_LEGEND = {"heatmaps", "contact_map", "p_value_hist", "space_time", "fault_final"}  # one series, or a colour bar
+
+
+@pytest.mark.parametrize("name", list(FIGURES))
+def test_every_figure_labels_its_axes_and_legends(name: str) -> None:
+    fig = FIGURES[name]()
+    fig.canvas.draw()
+    axes = [ax for ax in fig.axes if ax.get_visible() and ax.get_label() != "<colorbar>"]
+    assert any(ax.get_xlabel().strip() for ax in axes), f"{name}: no x label"
+
+    def named_rows(ax: object) -> bool:  # a categorical y axis: its tick labels name the rows
+        return any(not t.get_text().replace(".", "").replace("-", "").replace("\u2212", "").isdigit()
+                   and t.get_text().strip() for t in ax.get_yticklabels())  # type: ignore[attr-defined]  # fmt: skip
+
+    assert any(ax.get_ylabel().strip() or named_rows(ax) for ax in axes), f"{name}: no y label"
+    for ax in axes:  # a panel without its own x label shares the one of the panel below it
+        if not ax.get_xlabel().strip():
+            below = [b for b in axes if b is not ax and b.get_position().x0 == pytest.approx(ax.get_position().x0)
+                     and b.get_position().y0 < ax.get_position().y0 and b.get_xlabel().strip()]  # fmt: skip
+            assert below or ax.get_xticklabels() == [] or not ax.get_xaxis().get_visible() or name in NO_LEGEND, (
+                name,
+                ax.get_title(),
+            )
+    legends = list(fig.legends) + [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
+    if name not in NO_LEGEND:
+        assert legends, f"{name}: no legend"
+    for lg in legends:  # each legend: every entry named, once
+        labels = [t.get_text() for t in lg.get_texts()]
+        assert labels and all(t.strip() for t in labels) and len(labels) == len(set(labels)), (name, labels)
+
+
+def test_crowding_legend_shows_the_line_styles() -> None:
+    fig = FIGURES["crowding"]()
+    (legend,) = fig.legends
+    styles = {t.get_text(): h.get_linestyle() for t, h in zip(legend.get_texts(), legend.legend_handles, strict=True)}
+    assert styles["faulty robot"] == "-" and styles["no fault"] == "--"
+    assert legend.handlelength >= 3.5, "long enough to show the dashes"
+    assert {"Baseline", "ACR", "ACR + map sharing"} <= set(styles)
+
+
+def test_policies_of_one_hue_differ_in_marker_and_line_style() -> None:
+    fig = FIGURES["crowding_vs_n"]()
+    handles = {t: h for t, h in _legend_entries(fig)}
+    kin = [plots.policy_label(p) for p in ("acr", "push_always", "push_fixed") if plots.policy_label(p) in handles]
+    assert len(kin) == 3, handles
+    looks = {(handles[k].get_marker(), handles[k].get_linestyle()) for k in kin}
+    assert len(looks) == 3, looks
+    drawn = {(c.lines[0].get_marker(), c.lines[0].get_linestyle()) for ax in fig.axes for c in ax.containers}
+    assert looks <= drawn
+
+
+def test_tornado_draws_the_intervals_of_its_means() -> None:
+    t = _tornado()
+    fig = plots.tornado(t, value_label="pellets at 30 min")
+    bars = [c for c in fig.axes[0].containers if type(c).__name__ == "ErrorbarContainer"]
+    assert len(bars) == 3
+    segs = bars[0].lines[2][0].get_segments()  # the low end's bars, sorted like the rows (by span)
+    order = (t["max"] - t["min"]).sort_values().index
+    assert [s[1][0] - s[0][0] for s in segs] == pytest.approx(list(2 * t.low_ci[order]))
+    assert "95% interval of each mean" in [x for x, _ in _legend_entries(fig)]
+    bare = _tornado().drop(columns=["low_ci", "high_ci", "at_default_ci"])
+    assert not [c for c in plots.tornado(bare, value_label="v").axes[0].containers
+                if type(c).__name__ == "ErrorbarContainer"], "no interval columns, no bars"  # fmt: skip
+
+
+def test_failures_axis_says_it_is_log_and_no_point_sits_left_of_0() -> None:
+    fig = FIGURES["failures_vs_rate"]()
+    for ax in fig.axes:
+        if not ax.get_xlabel():
+            continue
+        assert ax.get_xscale() == "symlog" and "log axis, linear below 0.5" in ax.get_xlabel()
+        for c in ax.containers:
+            assert c.lines[0].get_xdata().min() >= 0.0
+        zero = [c.lines[0].get_xdata().min() for c in ax.containers if len(c.lines[0].get_xdata())]
+        assert min(zero) == 0.0 or ax.get_title().startswith("loss"), "the rate-0 points sit at 0"
+
+
+def test_km_curves_start_at_1_and_say_why_they_drop_at_0() -> None:
+    km = _km()
+    km.loc[km.time_s == 0.0, ["survival", "ci_lower"]] = [0.7, 0.5]  # 30% recovered at once
+    fig = plots.km_curves(km, row="k", col="zone")
+    line = fig.axes[0].get_lines()[0]
+    assert (line.get_xdata()[0], line.get_ydata()[0]) == (0.0, 1.0) and line.get_ydata()[1] == pytest.approx(0.7)
+    assert any("drops at t = 0" in t.get_text() for t in fig.texts)
+    assert not any("drops at t = 0" in t.get_text() for t in FIGURES["km_curves"]().texts), "no drop, no note"

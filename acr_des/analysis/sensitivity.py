@@ -24,7 +24,8 @@ def tornado_table(oat: pd.DataFrame, *, by: str = "parameter") -> pd.DataFrame:
     DataFrame, one row per parameter, largest ``span`` first (ties in order of appearance):
     ``parameter``, ``low_level``, ``low``, ``high_level``, ``high`` (level and output at either
     end), ``at_default`` (output at the default level; NaN if it was not run), ``min``, ``max``,
-    ``span`` (max - min over all levels) and ``ci_typical`` (median half-width).
+    ``span`` (max - min over all levels), ``ci_typical`` (median half-width) and ``low_ci``,
+    ``high_ci``, ``at_default_ci`` (the 95% half-widths at either end and at the default).
     """
     check_columns(oat, [by, "level", "default", "mean", "ci"], "tornado_table")
     rows = []
@@ -43,6 +44,9 @@ def tornado_table(oat: pd.DataFrame, *, by: str = "parameter") -> pd.DataFrame:
                 "max": g["mean"].max(),
                 "span": g["mean"].max() - g["mean"].min(),
                 "ci_typical": g.ci.median(),
+                "low_ci": g.ci.iloc[0],
+                "high_ci": g.ci.iloc[-1],
+                "at_default_ci": float(g.loc[g.level == g.default, "ci"].iloc[0]) if len(at_default) else math.nan,
             }
         )
     return pd.DataFrame(rows).sort_values("span", ascending=False, kind="stable").reset_index(drop=True)

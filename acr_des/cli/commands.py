@@ -174,11 +174,39 @@ def cmd_scenarios(a: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_params(a: argparse.Namespace) -> int:
-    """Run ``acr-des params``: print every parameter's name, default, unit, range, source and meaning; return 0."""
+def params_table(width: int | None = None) -> list[str]:
+    """Return the lines of ``acr-des params``: one table whose columns line up at any width.
+
+    Name and source are as wide as their longest entry; default, unit and range at most 12, 10
+    and 24 characters, wrapping inside their column; the meaning fills the rest of the line
+    (at least 24 characters) and wraps under itself. ``width`` defaults to the terminal's.
+    """
+    import textwrap
+
+    rows = [("name", "default", "unit", "range", "source", "meaning")]
     for name, default, unit, rng, doc, source in describe_fields():
         shown = f"{default:.4g}" if isinstance(default, float) else str(default)
-        print(f"{name:38s} {shown:>12s} {unit:7s} {rng:14s} {source:10s} {doc}")
+        rows.append((name, shown, unit, rng, source, doc))
+    caps = (None, 12, 10, 24, None)
+    cols = [min(max(len(r[k]) for r in rows), cap or 10**6) for k, cap in enumerate(caps)]
+    width = width or shutil.get_terminal_size((120, 24)).columns
+    cols.append(max(24, width - sum(cols) - 2 * len(cols)))
+    right = {1}  # the default, right-aligned
+    lines = []
+    for r in rows:
+        cells = [textwrap.wrap(text, w, break_on_hyphens=False) or [""] for text, w in zip(r, cols, strict=True)]
+        for i in range(max(len(c) for c in cells)):
+            parts = []
+            for k, (c, w) in enumerate(zip(cells, cols, strict=True)):
+                text = c[i] if i < len(c) else ""
+                parts.append(f"{text:>{w}}" if k in right else f"{text:<{w}}")
+            lines.append("  ".join(parts).rstrip())
+    return lines
+
+
+def cmd_params(a: argparse.Namespace) -> int:
+    """Run ``acr-des params``: print every parameter's name, default, unit, range, source and meaning; return 0."""
+    print("\n".join(params_table()))
     return 0
 
 

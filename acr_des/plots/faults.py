@@ -39,6 +39,7 @@ def heatmaps(
     n: str | None = "n",
     interval: tuple[str, str] | None = None,
     null: float = 0.0,
+    interval_of: str | None = None,
 ) -> Figure:
     """One annotated heatmap of ``value`` over (``x``, ``y``) per level of ``facet``.
 
@@ -49,8 +50,14 @@ def heatmaps(
     Each cell shows its value and, when the column ``n`` exists, its number of replicates.
     With ``interval = (lo, hi)`` (columns of a 95% interval), the cells whose interval excludes
     ``null`` are framed in black and their value starred: e.g. the interval of a paired
-    difference against 0 for a ratio heatmap.
+    difference against 0 for a ratio heatmap. ``interval_of`` names what the interval is of, for
+    the footnote; it is required when the interval is not of the value drawn on that value's
+    scale (a ratio heatmap whose interval is of a difference, ``null`` = 0).
     """
+    if interval and interval_of is None and ratio and null != 1.0:
+        raise ValueError(
+            "heatmaps: a ratio heatmap marked by an interval against 0 must say what it is of (interval_of)"
+        )
     levels = list(dict.fromkeys(df[facet]))
     fig, axes = plt.subplots(
         1, len(levels), figsize=(4.6 * len(levels) + 0.8, 4.4), squeeze=False, layout="constrained"
@@ -105,7 +112,11 @@ def heatmaps(
     if has_n:
         notes.append("n = replicates per cell")
     if interval:
-        notes.append(f"* and framed: the 95% interval excludes {null:g}")
+        of = interval_of or ("the ratio" if ratio else "the value")
+        note = f"* and framed: the 95% interval of {of} excludes {null:g}"
+        if ratio and null == 0.0:
+            note += " (so the ratio differs from 1)"
+        notes.append(note)
     if notes:
         fig.text(0.5, 0.005, "; ".join(notes), ha="center", va="bottom", fontsize=8)
         engine = fig.get_layout_engine()
@@ -114,6 +125,12 @@ def heatmaps(
     if suptitle:
         fig.suptitle(suptitle)
     return fig
+
+
+KM_START_NOTE = (
+    "A curve drops at t = 0 by the share of runs recovered at once: their first full window after the "
+    "failure was already back at the recovery threshold (recovery time 0)."
+)
 
 
 def km_curves(
@@ -158,8 +175,12 @@ def km_curves(
                     continue
                 c = policy_color(str(g))
                 t = part.time_s.to_numpy(float) / 60.0
-                ax.step(t, part.survival, where="post", color=c, label=policy_label(str(g)))
-                ax.fill_between(t, part.ci_lower, part.ci_upper, step="post", color=c, alpha=0.15, lw=0)
+                surv, lo, hi = (part[k].to_numpy(float) for k in ("survival", "ci_lower", "ci_upper"))
+                if len(t) and t[0] == 0.0 and surv[0] < 1.0:  # runs recovered at once: the drop at t = 0, drawn
+                    t, surv = np.r_[0.0, t], np.r_[1.0, surv]
+                    lo, hi = np.r_[1.0, lo], np.r_[1.0, hi]
+                ax.step(t, surv, where="post", color=c, label=policy_label(str(g)))
+                ax.fill_between(t, lo, hi, step="post", color=c, alpha=0.15, lw=0)
                 ns.append(int(part.n.iloc[0]))
             facets = [s for s in (f"{row} = {rv}" if row else "", f"{col} = {cv}" if col else "") if s]
             if ns:  # the runs behind each curve, in the legend's order
@@ -178,6 +199,12 @@ def km_curves(
             handles.setdefault(lab, h)
     fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncol=len(handles), fontsize=8,
                frameon=False)  # fmt: skip
+    starts = km[km.time_s == 0.0].survival
+    if len(starts) and (starts < 1.0).any():
+        fig.text(0.01, 0.995, KM_START_NOTE, fontsize=7.5, ha="left", va="top", color="0.25")
+        engine = fig.get_layout_engine()
+        if isinstance(engine, ConstrainedLayoutEngine):
+            engine.set(rect=(0, 0, 1, 1 - 0.32 / fig.get_figheight()))  # room for the note above the panels
     return fig
 
 
@@ -186,7 +213,9 @@ def tornado(oat: pd.DataFrame, *, value_label: str, title: str = "One-at-a-time 
 
     ``oat`` has one row per parameter: ``parameter`` (label), ``min``, ``max`` (the output's range
     over all levels, sorts the bars), ``low``, ``high`` (the output at the lowest and highest level
-    tried), ``low_level``, ``high_level`` (those levels) and ``at_default`` (output at the default).
+    tried), ``low_level``, ``high_level`` (those levels) and ``at_default`` (output at the default);
+    optionally ``low_ci``, ``high_ci``, ``at_default_ci`` (95% half-widths of those three means),
+    drawn as interval bars, so a bar shorter than its end points' intervals reads as noise.
     """
     from matplotlib.lines import Line2D
 
@@ -194,6 +223,11 @@ def tornado(oat: pd.DataFrame, *, value_label: str, title: str = "One-at-a-time 
     fig, ax = plt.subplots(figsize=(8, 0.55 * len(d) + 1.8), layout="constrained")
     y = np.arange(len(d))
     ax.barh(y, d["max"] - d["min"], left=d["min"], height=0.5, color="0.8")
+    has_ci = all(c in d.columns for c in ("low_ci", "high_ci", "at_default_ci"))
+    if has_ci:  # the 95% interval of each mean, slightly off the bar so the three never hide each other
+        ax.errorbar(d.low, y + 0.14, xerr=d.low_ci, fmt="none", ecolor="tab:red", elinewidth=1.4, capsize=3)
+        ax.errorbar(d.high, y - 0.14, xerr=d.high_ci, fmt="none", ecolor="tab:green", elinewidth=1.4, capsize=3)
+        ax.errorbar(d.at_default, y, xerr=d.at_default_ci, fmt="none", ecolor="k", elinewidth=1.0, capsize=3)
     ax.plot(d.low, y, "o", color="tab:red", ms=7)
     ax.plot(d.high, y, "o", color="tab:green", ms=7)
     ax.plot(d.at_default, y, "|", color="k", ms=16, mew=2)
@@ -210,11 +244,18 @@ def tornado(oat: pd.DataFrame, *, value_label: str, title: str = "One-at-a-time 
         Line2D([], [], color="tab:green", marker="o", ls="", label="at the highest level (value shown)"),
         Line2D([], [], color="k", marker="|", ms=12, mew=2, ls="", label="at the default"),
     ]
-    fig.legend(handles=handles, fontsize=7, loc="outside lower center", ncol=2)
+    if has_ci:
+        handles.append(Line2D([], [], color="0.3", marker="|", ms=8, lw=1.4, label="95% interval of each mean"))
+    fig.legend(handles=handles, fontsize=7, loc="outside lower center", ncol=2 if not has_ci else 3)
     # bars are sticky at their left end, so margins would not widen the view: set it, with room
     # on both sides for the end points and their level labels
     ends = d[["min", "max", "low", "high", "at_default"]].to_numpy(float)
     lo, hi = np.nanmin(ends), np.nanmax(ends)
+    if has_ci:
+        lo = min(lo, np.nanmin(d[["low", "high", "at_default"]].to_numpy(float) - d[["low_ci", "high_ci",
+                 "at_default_ci"]].to_numpy(float)))  # fmt: skip
+        hi = max(hi, np.nanmax(d[["low", "high", "at_default"]].to_numpy(float) + d[["low_ci", "high_ci",
+                 "at_default_ci"]].to_numpy(float)))  # fmt: skip
     pad = 0.08 * (hi - lo) if hi > lo else max(abs(hi), 1.0) * 0.1
     ax.set_xlim(lo - pad, hi + pad)
     ax.set_ylim(-0.75, len(d) - 0.25)
@@ -286,7 +327,6 @@ def crowding(means: pd.DataFrame, gains: pd.DataFrame) -> Figure:
                     color=policy_color(pol), label=f"{policy_label(pol)}, {fault}")  # fmt: skip
     a1.set_xlabel("active robots")
     a1.set_ylabel("pellets deposited at 30 min (mean, 95% CI)")
-    a1.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
     a1.grid(alpha=0.3)
     for (pol, fault), g in gains.groupby(["policy", "fault"], sort=False):
         ls = "-" if fault == "faulty robot" else "--"
@@ -296,10 +336,23 @@ def crowding(means: pd.DataFrame, gains: pd.DataFrame) -> Figure:
     a2.axhline(1.0, color="k", lw=0.8)
     a2.set_xlabel("active robots")
     a2.set_ylabel("pellet ratio to Baseline at 30 min")
-    a2.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
     a2.grid(alpha=0.3)
     for ax in (a1, a2):
         ax.set_xticks(sorted(means.n_robots.unique()))
+    # one legend: a colour per policy, a line style per fault condition, with lines long enough
+    # to show the dashes
+    from matplotlib.lines import Line2D
+
+    faults = list(dict.fromkeys(means.fault))
+    handles = [
+        Line2D([], [], color=policy_color(p), lw=2.5, label=policy_label(p)) for p in ordered_policies(means.policy)
+    ]
+    handles += [
+        Line2D([], [], color="0.25", lw=1.8, ls="-" if f == "faulty robot" else "--", marker="o", ms=3, label=str(f))
+        for f in faults
+    ]
+    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8, handlelength=4.0,
+               frameon=False)  # fmt: skip
     return fig
 
 

@@ -29,6 +29,9 @@ POLICY_COLORS = {
     "push_always": "#08513c",
     "push_fixed": "#66c2a5",
 }
+# ACR's kin share its hue, so where they meet in one panel they differ in marker and line style too
+POLICY_MARKERS = {"baseline": "o", "acr": "s", "acr_share": "D", "push_always": "^", "push_fixed": "v"}
+POLICY_LINESTYLES = {"baseline": "-", "acr": "-", "acr_share": "-.", "push_always": "--", "push_fixed": ":"}
 POLICY_ORDER = tuple(POLICY_LABELS)
 _SPARE_COLORS = ("#e7298a", "#a6761d", "#e6ab02", "#666666", "#1f78b4", "#b15928")
 
@@ -43,6 +46,16 @@ def policy_color(policy: Any) -> str:
     if name in POLICY_COLORS:
         return POLICY_COLORS[name]
     return _SPARE_COLORS[zlib.crc32(name.encode()) % len(_SPARE_COLORS)]
+
+
+def policy_marker(policy: Any) -> str:
+    """Return the marker of ``policy`` (a matplotlib marker), the same in every figure that uses one."""
+    return POLICY_MARKERS.get(str(policy), "o")
+
+
+def policy_linestyle(policy: Any) -> str:
+    """Return the line style of ``policy`` (a matplotlib line style), the same in every figure that uses one."""
+    return POLICY_LINESTYLES.get(str(policy), "-")
 
 
 def policy_label(policy: Any) -> str:

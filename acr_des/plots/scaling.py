@@ -18,6 +18,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import matplotlib.pyplot as plt
+import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
@@ -29,6 +30,8 @@ from acr_des.plots.palette import (
     ordered_policies,
     policy_color,
     policy_label,
+    policy_linestyle,
+    policy_marker,
 )
 
 CROWDING_FAULTS = {"faulty robot": "with the paper's faulty robot", "no fault": "no faulty robot"}
@@ -46,8 +49,11 @@ def _n_axis(ax: plt.Axes, ns: Sequence[int]) -> None:
 
 
 def _policy_legend(fig: Figure, policies: Sequence[str]) -> None:
-    handles = [Line2D([], [], color=policy_color(p), marker="o", label=policy_label(p)) for p in policies]
-    fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False)
+    handles = [
+        Line2D([], [], color=policy_color(p), marker=policy_marker(p), ls=policy_linestyle(p), label=policy_label(p))
+        for p in policies
+    ]
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False, handlelength=3.5)
 
 
 def _dodge(k: int, n: int, width: float) -> float:
@@ -77,7 +83,8 @@ def crowding_vs_n(means: pd.DataFrame) -> Figure:
             for k, pol in enumerate(policies):
                 d = means[(means.fault == fault) & (means.policy == pol)].sort_values("n_robots")
                 ax.errorbar(d.n_robots + _dodge(k, len(policies), 0.08), d[col], yerr=d[ci], color=policy_color(pol),
-                            marker="o", ms=3.5, capsize=2, lw=1.3)  # fmt: skip
+                            marker=policy_marker(pol), ls=policy_linestyle(pol), ms=4, capsize=2, lw=1.3,
+                            label=policy_label(pol))  # fmt: skip
             ax.set_ylabel(ylabel)
             ax.grid(True, alpha=0.3)
             ax.set_xticks(sorted(int(n) for n in means.n_robots.unique()))
@@ -143,19 +150,25 @@ def failures_vs_rate(means: pd.DataFrame, loss: pd.DataFrame) -> Figure:
     need_columns(loss, ["policy", "failure_rate_per_h", "ratio", "ratio_lo", "ratio_hi"], "failures_vs_rate")
     policies = ordered_policies(means.policy)
     rates = sorted(means.failure_rate_per_h.unique())
-    width = 0.012 * (max(rates) - min(rates) or 1.0)
+    positive = [r for r in rates if r > 0]
+    linthresh = min(positive) if positive else 1.0
     fig, axes = plt.subplots(1, 3, figsize=(14.0, 4.6))
     for k, pol in enumerate(policies):
-        c, dx = policy_color(pol), _dodge(k, len(policies), width)
+        c, m = policy_color(pol), policy_marker(pol)
+        kw = {"color": c, "marker": m, "ms": 4, "capsize": 2, "label": policy_label(pol)}
         d = means[means.policy == pol].sort_values("failure_rate_per_h")
-        axes[0].errorbar(d.failure_rate_per_h + dx, d.pellets_at_30min_mean, yerr=d.pellets_at_30min_ci, color=c,
-                         marker="o", ms=3.5, capsize=2)  # fmt: skip
-        axes[2].errorbar(d.failure_rate_per_h + dx, d.share_failed_mean, yerr=d.share_failed_ci, color=c,
-                         marker="o", ms=3.5, capsize=2)  # fmt: skip
         g = loss[loss.policy == pol].sort_values("failure_rate_per_h")
         lo = (g.ratio - g.ratio_lo).clip(lower=0)
         hi = (g.ratio_hi - g.ratio).clip(lower=0)
-        axes[1].errorbar(g.failure_rate_per_h + dx, g.ratio, yerr=[lo, hi], color=c, marker="o", ms=3.5, capsize=2)
+        for ax, x, y, err in (
+            (axes[0], d.failure_rate_per_h, d.pellets_at_30min_mean, d.pellets_at_30min_ci),
+            (axes[1], g.failure_rate_per_h, g.ratio, [lo, hi]),
+            (axes[2], d.failure_rate_per_h, d.share_failed_mean, d.share_failed_ci),
+        ):
+            # policies side by side, all at or right of their true rate (none left of 0): a step of
+            # 4% on the log part of the axis, of 4% of the linear part at rate 0
+            xs = x.to_numpy(float)
+            ax.errorbar(np.where(xs > 0, xs * (1 + 0.04 * k), 0.04 * k * linthresh), y, yerr=err, **kw)
     axes[1].axhline(1.0, color="0.4", lw=1)
     axes[2].axhline(0.5, color="0.6", lw=1, ls=":")
     axes[0].set_ylabel("pellets at 30 min (mean, 95% interval)")
@@ -164,9 +177,13 @@ def failures_vs_rate(means: pd.DataFrame, loss: pd.DataFrame) -> Figure:
     axes[0].set_ylim(bottom=0)
     axes[2].set_ylim(0, 1)
     for ax, title in zip(axes, ("output", "loss (paired Fieller 95%)", "robots broken in the run"), strict=True):
-        ax.set_xlabel("failure rate (per hour of trip time)")
+        # the rates double from one level to the next: a symmetric-log axis spaces them evenly and keeps 0
+        ax.set_xscale("symlog", linthresh=linthresh, linscale=1.0)
+        ax.set_xlim(-0.1 * linthresh, max(rates) * 1.6 if positive else 1.0)
+        ax.set_xlabel(f"failure rate (per hour of trip time; log axis, linear below {linthresh:g})")
         ax.set_xticks(rates)
         ax.set_xticklabels([f"{r:g}" for r in rates])
+        ax.minorticks_off()
         ax.set_title(title, fontsize=10)
         ax.grid(True, alpha=0.3)
     fig.suptitle("Failures at a rate", fontsize=12)
