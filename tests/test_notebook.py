@@ -7,6 +7,8 @@ from pathlib import Path
 import nbformat
 from nbclient import NotebookClient
 
+from acr_des.cli.registry import policy_names
+
 NOTEBOOK = Path(__file__).resolve().parent.parent / "notebooks" / "explore.ipynb"
 
 
@@ -24,10 +26,18 @@ def test_notebook_executes(tmp_path: Path) -> None:
     code = [c for c in nb.cells if c.cell_type == "code"]
     assert all(not any(o.output_type == "error" for o in c.outputs) for c in code)
     images = sum("image/png" in o.get("data", {}) for c in code for o in c.outputs)
-    assert images >= 6, "the four figures, a frame of the trial view and the parameter plot"
+    assert images >= 5, "the four figures and the parameter plot"
+    printed = "".join(o.get("text", "") for o in code[0].outputs if o.output_type == "stream")
+    assert all(name in printed for name in policy_names()), printed
     (view_cell,) = [c for c in code if "interactive_output" in c.source]
+    html = [o["data"]["text/html"] for o in view_cell.outputs if "text/html" in o.get("data", {})]
+    assert html and "<iframe srcdoc=" in html[0] and "acrPlayer" in html[0], "the player, inline"
     kinds = [k for o in view_cell.outputs for k in o.get("data", {})]
-    assert "image/png" in kinds, "the view draws one frame without a widget frontend"
-    assert "application/vnd.jupyter.widget-view+json" in kinds, "and shows its controls"
+    assert "application/vnd.jupyter.widget-view+json" in kinds, "and the controls of a new run"
+    (dropdown,) = [c for c in code if "widgets.Dropdown(options=list(policy_names())" in c.source]
+    (trials,) = [c for c in code if "TRIALS = " in c.source]
+    assert int(trials.source.split("TRIALS = ")[1].split()[0]) >= 100, "enough trials for the headline"
+    table = "".join(o.get("data", {}).get("text/plain", "") for o in trials.outputs)
+    assert "helps" in table, table  # the paired interval of ACR - Baseline excludes 0, as in the headline
     (sweep_cell,) = [c for c in code if "sweep.run(" in c.source]
     assert "for seed in" not in sweep_cell.source

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 from acr_des.view.colors import STATE_COLORS
 from acr_des.view.frames import default_robot
 from acr_des.view.output import animate, check_options, check_out, view_params
-from acr_des.view.player import player_data, player_div, player_page
+from acr_des.view.player import pellet_series, player_data, player_div, player_page
 
 if TYPE_CHECKING:
     from acr_des.view.figure import TrialView, state_color
@@ -28,6 +28,7 @@ __all__ = [
     "check_options",
     "check_out",
     "default_robot",
+    "pellet_series",
     "player_data",
     "player_div",
     "player_page",
