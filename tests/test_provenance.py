@@ -80,4 +80,4 @@ def test_cli_has_the_sweep_subcommand_without_a_registry() -> None:
 
     assert not hasattr(cli, "SUBCOMMANDS")
     sub = next(a for a in cli.make_parser()._actions if a.dest == "command")
-    assert set(sub.choices) == {"run", "scenarios", "params", "sweep", "compare", "animate"}  # type: ignore[union-attr]
+    assert set(sub.choices) == {"run", "scenarios", "params", "sweep", "compare", "animate", "app"}  # type: ignore[union-attr]

@@ -267,6 +267,21 @@ def cmd_animate(a: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_app(a: argparse.Namespace) -> int:
+    """Run ``acr-des app``: serve the live app until Ctrl-C; return 0."""
+    if not 0 < a.port < 65536:
+        raise CliError(f"--port {a.port}: allowed 1 to 65535")
+    try:
+        import panel  # noqa: F401
+    except ImportError:
+        raise CliError("acr-des app needs Panel, the [app] extra: pip install -e '.[app]'") from None
+    from acr_des.app.live import serve
+
+    print(f"acr-des app on http://{a.address}:{a.port}/ (Ctrl-C to stop)", flush=True)
+    serve(port=a.port, address=a.address, show=not a.no_browser)
+    return 0
+
+
 class _OneLineParser(argparse.ArgumentParser):
     """argparse, but a usage error is one line (the CLI's promise), still with exit code 2."""
 
@@ -275,7 +290,7 @@ class _OneLineParser(argparse.ArgumentParser):
 
 
 def make_parser() -> argparse.ArgumentParser:
-    """Return the ``acr-des`` parser with its subcommands: run, scenarios, params, sweep, compare and animate."""
+    """Return the ``acr-des`` parser with its subcommands: run, scenarios, params, sweep, compare, animate and app."""
     ap = _OneLineParser(prog="acr-des", description="Fault-tolerant robot swarms in confined tunnels (ACR).")
     ap.add_argument("--version", action="version", version=f"acr-des {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -302,6 +317,16 @@ def make_parser() -> argparse.ArgumentParser:
     cp = sub.add_parser("compare", help=compare_cli.HELP)
     compare_cli.configure(cp)
     cp.set_defaults(func=compare_cli.handle)
+    ap_app = sub.add_parser("app", help="serve the live app on this machine (needs the [app] extra: Panel)")
+    ap_app.description = (
+        "Serve the live app: run a trial and watch it in the player, or compare two policies as replicates finish."
+    )
+    ap_app.add_argument("--port", type=int, default=5006, help="port (default: %(default)s)")
+    ap_app.add_argument(
+        "--address", default="127.0.0.1", help="address to listen on (default: %(default)s, local only)"
+    )
+    ap_app.add_argument("--no-browser", action="store_true", help="do not open a browser window")
+    ap_app.set_defaults(func=cmd_app)
     an = sub.add_parser("animate", help="run one replicate and write its animated top view (HTML, GIF or MP4)")
     _configure_animate(an)
     an.set_defaults(func=cmd_animate)

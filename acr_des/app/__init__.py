@@ -1,0 +1,10 @@
+"""The live app (``acr-des app``): pick a trial, run it, watch it; compare two policies as replicates finish.
+
+A top layer like the command line: it may import the parameters, the engine's
+``run_replicate``, the analysis and the view, and nothing imports it but ``acr_des.cli``. It
+needs the optional ``[app]`` extra (Panel), imported only when the app is built. ``live``
+holds the page: tab 1 runs one trial and shows the browser player of ``acr-des animate``
+(with Baseline's cumulative pellets for the same seed and the R_c strip), tab 2 runs N
+replicates of two policies under common random numbers and shows the paired difference with
+its 95% interval after every pair.
+"""
