@@ -123,3 +123,17 @@ def test_compare_bad_input(args: list[str], message: str, capsys: pytest.Capture
     assert main(["compare", *FAST, *args]) == 2
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1, err
+
+
+@pytest.mark.parametrize("command", [[], ["compare"], ["app"], ["animate"], ["run"]])
+def test_help_of_every_new_option_prints(command: list[str], capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as e:
+        main([*command, "--help"])
+    assert e.value.code == 0
+    text = " ".join(capsys.readouterr().out.split())
+    if command == ["compare"]:
+        assert "95% CIs" in text and "--policies" in text and "--replicates" in text and "(default: 100)" in text
+    if command in (["run"], ["animate"], ["compare"]):
+        assert "--fault FIELD=VALUE,..." in text and "x_cm=30,theta_deg=90" in text
+    if command == []:
+        assert "compare two policies" in text and "serve the live app" in text

@@ -19,7 +19,7 @@ import numpy as np
 from acr_des import jsonio
 from acr_des.errors import CliError
 
-HELP = "compare two policies over N replicates (common random numbers): means, paired difference, ratio, 95% CIs"
+HELP = "compare two policies over N replicates (common random numbers): means, paired difference, ratio, 95%% CIs"
 DEFAULT_METRIC = "total_pellets"
 
 
@@ -29,7 +29,7 @@ def configure(sp: argparse.ArgumentParser) -> None:
     from acr_des.cli.help_format import DefaultsHelpFormatter
     from acr_des.cli.registry import policy_names
 
-    sp.description = HELP[0].upper() + HELP[1:] + "."
+    sp.description = HELP[0].upper() + HELP[1:].replace("%%", "%") + "."
     sp.formatter_class = DefaultsHelpFormatter
     sp.add_argument("--scenario", default="paper", help="built-in name or a TOML path")
     sp.add_argument("--policies", default="baseline,acr", help=f"two of {', '.join(policy_names())}: reference,policy")

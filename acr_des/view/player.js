@@ -422,7 +422,7 @@
   }
 
   function setup() {
-    $("note").textContent = D.fallback ? "[fallback: sampled trajectory, lanes unknown]" : "";
+    $("note").textContent = (D.fallback ? "[fallback: sampled trajectory, lanes unknown] " : "") + (D.note || "");
     const sl = $("slider");
     sl.max = String(DUR);
     const ticks = $("ticks"), steps = [10, 30, 60, 120, 300, 600, 900, 1800, 3600, 7200];

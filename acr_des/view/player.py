@@ -161,7 +161,11 @@ def player_data(
     tl, fallback = timeline_of(result)
     contacts = result.contacts.sort_values("time_s", kind="stable").reset_index(drop=True)
     faults = result.fault_track.sort_values("time_s", kind="stable").reset_index(drop=True)
+    note = ""
     if tunnel is not None and "tunnel" in tl.columns and tl.tunnel.nunique() > 1:
+        site = getattr(result, "tunnels", None)
+        count = len(site) if isinstance(site, pd.DataFrame) else tl.tunnel.nunique()
+        note = f"tunnel {tunnel} of {count} shown (home is shared)"
         # a robot in another tunnel is not drawn in this one (at home it is: home is shared)
         away = (tl.tunnel != tunnel) & ~tl.state.isin(list(HOME_STATES))
         tl = tl.assign(state=tl.state.where(~away, "elsewhere"))
@@ -214,6 +218,7 @@ def player_data(
         "speed": float(speed),
         "hold_wall_s": HOLD_WALL_S,
         "fallback": bool(fallback),
+        "note": note,
         "geo": {
             "L": geo.length_cm,
             "W": geo.width_cm,
