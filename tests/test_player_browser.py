@@ -184,6 +184,9 @@ def test_the_screenshot_shows_the_floor_the_robots_and_the_body(page: Any, trial
         share = np.all(np.abs(patch - _rgb(STATE_COLORS[r["s"]])) <= 3, axis=-1).mean()
         assert share > 0.5, (r, share)
     (f,) = [f for f in s["faults"] if not f["out"]]
+    ft = trial[1].fault_track
+    row = ft[ft.time_s <= t].iloc[-1]  # the body at its true pose: the track's last row
+    assert (f["x"], f["y"], f["th"]) == pytest.approx((row.x_cm, row.y_cm, row.theta_deg), abs=0.051)
     fx, fy = (int(v) for v in f["px"])
     near = img[fy - 25 : fy + 25, fx - 25 : fx + 25]
     assert np.all(np.abs(near - _rgb(FAULT_COLOR)) <= 3, axis=-1).sum() > 300, "the faulty body"
