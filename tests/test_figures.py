@@ -411,5 +411,6 @@ def test_km_curves_start_at_1_and_say_why_they_drop_at_0() -> None:
     fig = plots.km_curves(km, row="k", col="zone")
     line = fig.axes[0].get_lines()[0]
     assert (line.get_xdata()[0], line.get_ydata()[0]) == (0.0, 1.0) and line.get_ydata()[1] == pytest.approx(0.7)
-    assert any("drops at t = 0" in t.get_text() for t in fig.texts)
-    assert not any("drops at t = 0" in t.get_text() for t in FIGURES["km_curves"]().texts), "no drop, no note"
+    (legend,) = fig.legends
+    assert "drops at t = 0" in legend.get_title().get_text()
+    assert "drops at t = 0" not in FIGURES["km_curves"]().legends[0].get_title().get_text(), "no drop, no note"

@@ -197,14 +197,11 @@ def km_curves(
     for ax in axes.flat:
         for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
             handles.setdefault(lab, h)
-    fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncol=len(handles), fontsize=8,
-               frameon=False)  # fmt: skip
     starts = km[km.time_s == 0.0].survival
-    if len(starts) and (starts < 1.0).any():
-        fig.text(0.01, 0.995, KM_START_NOTE, fontsize=7.5, ha="left", va="top", color="0.25")
-        engine = fig.get_layout_engine()
-        if isinstance(engine, ConstrainedLayoutEngine):
-            engine.set(rect=(0, 0, 1, 1 - 0.32 / fig.get_figheight()))  # room for the note above the panels
+    # a curve that starts below 1 says why, in the legend's title (laid out with the legend, off the panels)
+    note = wrap_to_width(KM_START_NOTE, 0.95 * fig.get_figwidth(), 7.5) if (starts < 1.0).any() else None
+    fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncol=len(handles), fontsize=8,
+               frameon=False, title=note, title_fontsize=7.5)  # fmt: skip
     return fig
 
 
