@@ -15,18 +15,30 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from acr_des import __version__, jsonio, provenance, sweep_cli
+from acr_des import __version__, jsonio, provenance
+from acr_des.cli import compare as compare_cli
+from acr_des.cli import sweep as sweep_cli
+from acr_des.cli.faults import EXAMPLE as FAULT_EXAMPLE
+from acr_des.cli.faults import fault_overrides
 from acr_des.design import parse_sets, parse_value, resolve_scenario  # noqa: F401  (parse_* used by callers)
 from acr_des.errors import AcrError, CliError, Terminated
 from acr_des.help_format import DefaultsHelpFormatter
 from acr_des.params import Params, describe_fields, scenario_description, scenario_names
-from acr_des.policies import REGISTRY as POLICIES
+from acr_des.policies import REGISTRY
 
 
-def build_params(scenario: str, policy: str | None, sets: Sequence[str]) -> Params:
-    """Return the scenario's Params with ``policy`` (when given) and the ``--set KEY=VALUE`` overrides applied."""
+def build_params(scenario: str, policy: str | None, sets: Sequence[str], faults: Sequence[str] = ()) -> Params:
+    """Return the scenario's Params with ``policy`` (when given), ``--set KEY=VALUE`` and ``--fault`` applied.
+
+    ``--fault`` (see :mod:`acr_des.cli.faults`) replaces the scenario's faults; a ``--set faults=...``
+    given too is refused, as the two would say different things.
+    """
     p = resolve_scenario(scenario)
     overrides = parse_sets(sets)
+    placed = fault_overrides(faults)
+    if placed and "faults" in overrides:
+        raise CliError("--fault and --set faults=...: give the faults one way")
+    overrides.update(placed)
     if policy is not None:
         overrides["policy"] = policy
     return p.with_overrides(overrides) if overrides else p
@@ -140,7 +152,7 @@ def cmd_run(a: argparse.Namespace) -> int:
     """
     from acr_des.experiment import run_replicate
 
-    p = build_params(a.scenario, a.policy, a.set)
+    p = build_params(a.scenario, a.policy, a.set, a.fault)
     if a.out:
         check_run_out(Path(a.out))
     res = run_replicate(p, seed=a.seed)
@@ -162,23 +174,64 @@ def cmd_scenarios(a: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_params(a: argparse.Namespace) -> int:
-    """Run ``acr-des params``: print every parameter's name, default, unit, range, source and meaning; return 0."""
+def params_table(width: int | None = None) -> list[str]:
+    """Return the lines of ``acr-des params``: one table whose columns line up at any width.
+
+    Name and source are as wide as their longest entry; default, unit and range at most 12, 10
+    and 24 characters, wrapping inside their column; the meaning fills the rest of the line
+    (at least 24 characters) and wraps under itself. ``width`` defaults to the terminal's.
+    """
+    import textwrap
+
+    rows = [("name", "default", "unit", "range", "source", "meaning")]
     for name, default, unit, rng, doc, source in describe_fields():
         shown = f"{default:.4g}" if isinstance(default, float) else str(default)
-        print(f"{name:38s} {shown:>12s} {unit:7s} {rng:14s} {source:10s} {doc}")
+        rows.append((name, shown, unit, rng, source, doc))
+    caps = (None, 12, 10, 24, None)
+    cols = [min(max(len(r[k]) for r in rows), cap or 10**6) for k, cap in enumerate(caps)]
+    width = width or shutil.get_terminal_size((120, 24)).columns
+    cols.append(max(24, width - sum(cols) - 2 * len(cols)))
+    right = {1}  # the default, right-aligned
+    lines = []
+    for r in rows:
+        cells = [textwrap.wrap(text, w, break_on_hyphens=False) or [""] for text, w in zip(r, cols, strict=True)]
+        for i in range(max(len(c) for c in cells)):
+            parts = []
+            for k, (c, w) in enumerate(zip(cells, cols, strict=True)):
+                text = c[i] if i < len(c) else ""
+                parts.append(f"{text:>{w}}" if k in right else f"{text:<{w}}")
+            lines.append("  ".join(parts).rstrip())
+    return lines
+
+
+def cmd_params(a: argparse.Namespace) -> int:
+    """Run ``acr-des params``: print every parameter's name, default, unit, range, source and meaning; return 0."""
+    print("\n".join(params_table()))
     return 0
 
 
 # --- acr-des animate (the trial view, acr_des.view) ---------------------------------------
 
 
+def add_fault_option(sp: argparse.ArgumentParser) -> None:
+    """Add the repeatable ``--fault FIELD=VALUE,...`` option (a faulty robot, as :class:`acr_des.Fault`)."""
+    sp.add_argument(
+        "--fault",
+        action="append",
+        default=[],
+        metavar="FIELD=VALUE,...",
+        help=f"a faulty robot, fields as acr_des.Fault (e.g. {FAULT_EXAMPLE}); repeatable; replaces the "
+        "scenario's faults; 'none' for no fault",
+    )
+
+
 def _configure_animate(sp: argparse.ArgumentParser) -> None:
     sp.description = "Run one replicate and write its animated top view (self-contained HTML, GIF or MP4)."
     sp.add_argument("--scenario", default="paper", help="built-in name or a TOML path (default: %(default)s)")
-    sp.add_argument("--policy", default=None, help=f"{' | '.join(POLICIES)} (default: the scenario's)")
+    sp.add_argument("--policy", default=None, help=f"{' | '.join(tuple(REGISTRY))} (default: the scenario's)")
     sp.add_argument("--seed", type=int, default=0, help="replicate seed, an integer >= 0 (default: %(default)s)")
     sp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter (repeatable)")
+    add_fault_option(sp)
     sp.add_argument("--out", default="trial.html", help=".html (plays offline), .gif or .mp4 (default: %(default)s)")
     sp.add_argument("--fps", type=float, default=5.0, help="frames per second of playback (default: %(default)s)")
     sp.add_argument(
@@ -188,12 +241,13 @@ def _configure_animate(sp: argparse.ArgumentParser) -> None:
 
 
 def cmd_animate(a: argparse.Namespace) -> int:
-    """Run ``acr-des animate``: one replicate recorded at the frame times, animated to ``--out``.
+    """Run ``acr-des animate``: one replicate recorded for the view, written to ``--out``.
 
-    The options are checked before the run (and ``--robot`` against the scenario's robot count). Return 0.
+    Every option is checked before the run: ``--out`` (suffix, folder), ``--fps`` and ``--speed``
+    (the frame count of a GIF or MP4), ``--robot`` against the scenario's robot count. Return 0.
     """
     from acr_des.experiment import run_replicate
-    from acr_des.view import animate, check_out, view_params
+    from acr_des.view.output import PLAYER_MAP_EVERY_S, animate, check_options, view_params
 
     if a.seed < 0:
         raise CliError(f"--seed {a.seed}: must be an integer >= 0")
@@ -201,13 +255,30 @@ def cmd_animate(a: argparse.Namespace) -> int:
         value = getattr(a, name)
         if not (math.isfinite(value) and value > 0):
             raise CliError(f"--{name} {value:g}: must be a number > 0")
-    check_out(a.out)  # before the run, not after it
-    p = build_params(a.scenario, a.policy, a.set)
+    p = build_params(a.scenario, a.policy, a.set, a.fault)
+    out = check_options(a.out, fps=a.fps, speed=a.speed, duration_s=p.duration_s)  # ValueError: one line, exit 2
     if a.robot is not None and not 0 <= a.robot < p.n_robots:
         raise CliError(f"--robot {a.robot}: allowed 0 to {p.n_robots - 1}")
-    res = run_replicate(view_params(p, fps=a.fps, speed=a.speed), seed=a.seed)
-    out = animate(res, a.out, fps=a.fps, speed=a.speed, robot=a.robot)
+    html = out.suffix.lower() == ".html"
+    vp = view_params(p, map_every_s=PLAYER_MAP_EVERY_S) if html else view_params(p, fps=a.fps, speed=a.speed)
+    res = run_replicate(vp, seed=a.seed)
+    animate(res, out, fps=a.fps, speed=a.speed, robot=a.robot)
     print(f"wrote {out}")
+    return 0
+
+
+def cmd_app(a: argparse.Namespace) -> int:
+    """Run ``acr-des app``: serve the live app until Ctrl-C; return 0."""
+    if not 0 < a.port < 65536:
+        raise CliError(f"--port {a.port}: allowed 1 to 65535")
+    try:
+        import panel  # noqa: F401
+    except ImportError:
+        raise CliError("acr-des app needs Panel, the [app] extra: pip install -e '.[app]'") from None
+    from acr_des.app.live import serve
+
+    print(f"acr-des app on http://{a.address}:{a.port}/ (Ctrl-C to stop)", flush=True)
+    serve(port=a.port, address=a.address, show=not a.no_browser)
     return 0
 
 
@@ -219,17 +290,18 @@ class _OneLineParser(argparse.ArgumentParser):
 
 
 def make_parser() -> argparse.ArgumentParser:
-    """Return the ``acr-des`` parser with its subcommands: run, scenarios, params, sweep and animate."""
+    """Return the ``acr-des`` parser with its subcommands: run, scenarios, params, sweep, compare, animate and app."""
     ap = _OneLineParser(prog="acr-des", description="Fault-tolerant robot swarms in confined tunnels (ACR).")
     ap.add_argument("--version", action="version", version=f"acr-des {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run one replicate and print its summary", formatter_class=DefaultsHelpFormatter)
     run.add_argument("--scenario", default="paper", help="built-in name (see `acr-des scenarios`) or a TOML path")
-    run.add_argument("--policy", default=None, help=" | ".join(POLICIES) + " (default: the scenario's)")
+    run.add_argument("--policy", default=None, help=" | ".join(tuple(REGISTRY)) + " (default: the scenario's)")
     run.add_argument("--seed", type=int, default=0, help="replicate seed (integer >= 0)")
     run.add_argument(
         "--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter (repeatable)"
     )
+    add_fault_option(run)
     run.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     run.add_argument(
         "--out", default=None, help="write tables (parquet), summary and provenance.json to this new folder"
@@ -242,6 +314,19 @@ def make_parser() -> argparse.ArgumentParser:
     sw = sub.add_parser("sweep", help=sweep_cli.HELP)
     sweep_cli.configure(sw)
     sw.set_defaults(func=sweep_cli.handle)
+    cp = sub.add_parser("compare", help=compare_cli.HELP)
+    compare_cli.configure(cp)
+    cp.set_defaults(func=compare_cli.handle)
+    ap_app = sub.add_parser("app", help="serve the live app on this machine (needs the [app] extra: Panel)")
+    ap_app.description = (
+        "Serve the live app: run a trial and watch it in the player, or compare two policies as replicates finish."
+    )
+    ap_app.add_argument("--port", type=int, default=5006, help="port (default: %(default)s)")
+    ap_app.add_argument(
+        "--address", default="127.0.0.1", help="address to listen on (default: %(default)s, local only)"
+    )
+    ap_app.add_argument("--no-browser", action="store_true", help="do not open a browser window")
+    ap_app.set_defaults(func=cmd_app)
     an = sub.add_parser("animate", help="run one replicate and write its animated top view (HTML, GIF or MP4)")
     _configure_animate(an)
     an.set_defaults(func=cmd_animate)
@@ -278,7 +363,3 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("acr-des: interrupted", file=sys.stderr)
         return 130
-
-
-if __name__ == "__main__":
-    sys.exit(main())

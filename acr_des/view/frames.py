@@ -3,7 +3,7 @@
 ``scene(tables, t)`` turns the event tables of one replicate into a :class:`Scene` at time
 ``t``: every active robot's body (corners in cm, its nose, its state), every faulty body at
 its true angle, the contacts of the last moments, the pellet count. The drawing in
-:mod:`acr_des.view` only paints these shapes, so the tests can check positions here in cm
+:mod:`acr_des.view.figure` only paints these shapes, so the tests can check positions here in cm
 and on the rendered image in pixels.
 
 Coordinates: x along the tunnel (0 = home end, L = face), y across it (0 = wall of lane 0,
@@ -122,6 +122,13 @@ def nose(cx: float, cy: float, length: float, width: float, heading: int) -> np.
     tip = cx + heading * length / 2.0
     base = tip - heading * length / 3.0
     return np.array([[base, cy - width / 3.0], [tip, cy], [base, cy + width / 3.0]])
+
+
+def default_robot(result: Any) -> int:
+    """Return the robot that touched a faulty body most (its map has the most to show), else robot 0."""
+    c = result.contacts
+    touched = c[c.true_type == "fault"]
+    return int(touched.robot.value_counts().idxmax()) if len(touched) else 0
 
 
 # --- the tables the view reads ---------------------------------------------------------------
