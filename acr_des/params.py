@@ -359,6 +359,15 @@ GROUPS: dict[str, type] = {
 }
 
 
+def _policy_doc() -> str:
+    """Return the ``policy`` field's meaning: the registered names, and which of them no robot could run."""
+    doc = "controller: " + " | ".join(REGISTRY)
+    truth = [n for n, cls in REGISTRY.items() if cls.needs_truth]
+    if truth:
+        doc += f" ({', '.join(truth)}: reads the true contact type, an upper bound NOT implementable on a robot)"
+    return doc
+
+
 @dataclass(frozen=True)
 class Params:
     """Everything one replicate needs. Build with :func:`load_scenario` or ``Params()``.
@@ -369,7 +378,7 @@ class Params:
     studies/calibrate.py, docs/calibration.md) or ``judgement`` (our estimate or choice).
     """
 
-    policy: str = _choice("acr", tuple(REGISTRY), "controller: " + " | ".join(REGISTRY), source="paper")
+    policy: str = _choice("acr", tuple(REGISTRY), _policy_doc(), source="paper")
     # the chosen policy's own parameters: the [policy] table's other keys, policy.<name> in
     # overrides (acr_des.policies: each policy's Config); Params(policy={"name": ..., ...}) works too
     policy_config: PolicyConfig = _opaque("the chosen policy's parameters", source="judgement", default=None)

@@ -11,6 +11,7 @@ from acr_des import Params, run_replicate
 from acr_des.core.states import State
 from acr_des.policies import REGISTRY, Policy, Response, Sensed, make_policy
 from acr_des.policies.acr import ACR
+from acr_des.policies.acr_trips import ACRTrips
 from acr_des.policies.baseline import Baseline
 from acr_des.policies.push_always import PushAlways
 from acr_des.policies.push_fixed import PushFixed, PushFixedConfig
@@ -35,6 +36,8 @@ def _pol(cls: type[Policy], **config: float) -> Policy:
         (_pol(PushAlways), math.nan, 0.999, A),
         (_pol(PushFixed, probability=0.69), math.nan, 0.68, A),
         (_pol(PushFixed, probability=0.69), math.nan, 0.70, P),
+        (_pol(ACRTrips), 0.9, 0.1, A),  # acr_trips differs from ACR in its map, not in its response
+        (_pol(ACRTrips), 0.9, 0.95, P),
     ],
 )
 def test_respond_table(policy, r_c: float, u: float, home_robot: Response) -> None:  # type: ignore[no-untyped-def]
@@ -55,8 +58,9 @@ def test_trigger_any_lets_wall_contacts_reverse_and_push() -> None:
         base = make_policy(Params(policy=name))
         for state in (State.GOING_TO_DIG, State.GOING_HOME):
             for u in (0.01, 0.5, 0.99):
-                want = base.respond(base.new_memory(), 0.0, state, ROBOT, 1.0, u)
-                assert pol.respond(pol.new_memory(), 0.0, state, WALL, 1.0, u) == want
+                truth = "fault" if pol.needs_truth else None  # oracle: a body, whatever was sensed
+                want = base.respond(base.new_memory(), 0.0, state, ROBOT, 1.0, u, truth)
+                assert pol.respond(pol.new_memory(), 0.0, state, WALL, 1.0, u, truth) == want
 
 
 def test_make_policy_reads_its_parameters() -> None:
@@ -64,13 +68,13 @@ def test_make_policy_reads_its_parameters() -> None:
     pol = make_policy(p)
     assert isinstance(pol, PushFixed) and pol.config == PushFixedConfig(0.25) and pol.reversal_probability == 0.5
     uses_map = {n: make_policy(Params(policy=n)).uses_map for n in NAMES}
-    assert {n for n, used in uses_map.items() if used} == {"acr", "acr_share"}
+    assert {n for n, used in uses_map.items() if used} == {"acr", "acr_share", "acr_trips"}
 
 
 def test_registry_is_the_classes() -> None:
     """Every policy class with a name is registered once, under its name; the base is not."""
     assert all(REGISTRY[n].name == n for n in NAMES) and "policy" not in REGISTRY
-    assert {"baseline", "acr", "acr_share", "push_always", "push_fixed"} <= set(NAMES)
+    assert {"baseline", "acr", "acr_share", "acr_trips", "oracle", "push_always", "push_fixed"} <= set(NAMES)
     with pytest.raises(TypeError, match="defined twice"):
         type("Again", (Baseline,), {"name": "baseline"})
 

@@ -458,12 +458,19 @@ class Robot:
         if sensing.uniform() < cfg.misread_probability:
             sensed_robot = not sensed_robot
         est_x = x_true + cfg.position_noise_cm * sensing.normal()
-        r_c = math.nan
-        if self.map is not None:
-            r_c = self.map.update(now, est_x, sensed_robot)
         sensed = Sensed.ROBOT if sensed_robot else Sensed.WALL
         policy = m.policy
-        response = policy.respond(self.memory, now, self.state, sensed, r_c, m.rng.decisions.uniform())
+        r_c = math.nan
+        if self.map is not None:
+            if policy.filters_map and not policy.admit(self.memory, self.trips, est_x, sensed):
+                r_c = self.map.r_c(now, est_x)  # left out of the map: R_c read at its place
+            else:
+                r_c = self.map.update(now, est_x, sensed_robot)
+        u = m.rng.decisions.uniform()
+        if policy.needs_truth:  # oracle only: no implementable policy sees what a contact really was
+            response = policy.respond(self.memory, now, self.state, sensed, r_c, u, true_type)
+        else:
+            response = policy.respond(self.memory, now, self.state, sensed, r_c, u)
         policy.observe(self.memory, now, sensed, response)
         self.n_contacts += 1
         bore = self.bore

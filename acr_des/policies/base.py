@@ -14,6 +14,16 @@ parameters are a frozen dataclass ``Config`` whose fields carry the same metadat
 ``acr_des.params`` as ``policy.<field>``. Which contacts trigger reversal and pushing
 (``Params.contact_trigger``) and P_r (``Params.reversal_probability``) are shared by every policy.
 
+Two hooks exist for the policies beyond the paper, each behind a class flag the engine reads:
+
+- ``filters_map``: the policy decides, per contact, whether it enters the robot's contact map
+  (:meth:`Policy.admit`, given the robot's trip number and the estimated position, both known
+  to the robot); a contact left out still gets R_c read at its place. ``acr_trips`` uses it.
+- ``needs_truth``: the policy's :meth:`Policy.respond` receives ``truth``, what the contact
+  really was (``"wall"``, ``"robot"`` or ``"fault"``). **No implementable policy may read it**:
+  a robot cannot know it. Only ``oracle`` (an upper bound on what discrimination is worth)
+  sets the flag; every other policy gets ``truth = None`` (tests/test_discrimination_policies.py).
+
 This module imports only :mod:`acr_des.core.states`: ``acr_des.params`` reads the registry.
 """
 
@@ -87,6 +97,9 @@ class Policy:
     Config: ClassVar[type[PolicyConfig]] = PolicyConfig
     uses_map: ClassVar[bool] = False  # robots keep a contact map (R_c is finite)
     shares_maps: ClassVar[bool] = False  # robots that touch blend their maps (weight: blend_weight)
+    filters_map: ClassVar[bool] = False  # admit() decides which contacts enter the map
+    # respond() receives the contact's true type: not implementable on a robot (oracle only)
+    needs_truth: ClassVar[bool] = False
     # old flat Params keys (before the [policy] table) -> the Config field they became
     legacy_keys: ClassVar[dict[str, str]] = {}
 
@@ -117,6 +130,13 @@ class Policy:
     def observe(self, memory: Any, now: float, sensed: Sensed, response: Response) -> None:
         """Learn from one sensed contact after responding to it (here: nothing)."""
 
+    def admit(self, memory: Any, trip: int, x_cm: float, sensed: Sensed) -> bool:
+        """Return True if a contact sensed at estimated ``x_cm`` on trip ``trip`` enters the map (here: always).
+
+        Read only for a policy with ``filters_map``; it may remember the contact in ``memory``.
+        """
+        return True
+
     def reversal_probability_now(self, memory: Any, now: float) -> float:
         """Return P_r for a robot with ``memory`` at ``now`` (here: the fixed P_r)."""
         return self.reversal_probability
@@ -125,8 +145,14 @@ class Policy:
         """Return True if a robot going home pushes, given R_c and a U(0, 1) draw ``u`` (here: never)."""
         return False
 
-    def respond(self, memory: Any, now: float, state: State, sensed: Sensed, r_c: float, u: float) -> Response:
-        """Algorithm 2's choice for one sensed contact. Pure: the same inputs, the same answer."""
+    def respond(
+        self, memory: Any, now: float, state: State, sensed: Sensed, r_c: float, u: float, truth: str | None = None
+    ) -> Response:
+        """Algorithm 2's choice for one sensed contact. Pure: the same inputs, the same answer.
+
+        ``truth`` (the contact's true type) is given only to a policy with ``needs_truth`` and
+        is ignored here: no implementable policy may read it.
+        """
         if sensed is Sensed.ROBOT or self.trigger_any:
             if state == State.GOING_TO_DIG:
                 p_r = self.reversal_probability_now(memory, now)
