@@ -11,10 +11,12 @@ paired       paired comparisons of policies run under the same seeds (t and Fiel
 means        group means with t intervals; where a curve of means peaks
 sensitivity  one-at-a-time sensitivity (the tornado table)
 recovery     recovery time after a failure, Kaplan-Meier and log-rank
+discrimination  the AUC of a score between two kinds of contact, bootstrap over replicates
 """
 
 from __future__ import annotations
 
+from acr_des.analysis.discrimination import auc, discrimination
 from acr_des.analysis.intervals import (
     bootstrap_ratio_draws,
     percentile_interval,
@@ -29,6 +31,8 @@ from acr_des.analysis.recovery import kaplan_meier, logrank, moving_rate, recove
 from acr_des.analysis.sensitivity import tornado_table
 
 __all__ = [
+    "auc",
+    "discrimination",
     "bootstrap_ratio_draws",
     "percentile_interval",
     "ratio_interval",
