@@ -9,12 +9,15 @@
 3. What three trials could not show: the distribution of the within-policy p-value over many
    random 3-trial draws (near uniform: trials differ only by seed) and the trials per policy a
    t-test needs to detect the observed effect.
-4. ACR against its ablations (push_always: no map; push_fixed: a fixed push probability), run
-   as policies 2 and 3 beside the paper's two: Welch t and a bootstrap ratio, whatever the answer.
+4. ACR against its ablations (push_always: no map; push_fixed: a fixed push probability) and
+   against the two policies that ask what discriminates (oracle: pushes only the true faulty
+   body, an upper bound not implementable on a robot; acr_trips: a map of trips, not contacts),
+   run as policies 2-5 beside the paper's two: Welch t and a bootstrap ratio, whatever the answer.
 
-Seeds: trial ``i`` of policy ``m`` (0 Baseline, 1 ACR, 2 push_always, 3 push_fixed) runs under ``SeedSequence(--seed,
-spawn_key=(m, i))`` (the child ``SeedSequence(--seed).spawn(2)[m].spawn(trials)[i]``), so the two
-policies' trials are independent, as physical trials are. The paper's design is trials 0-2 of each
+Seeds: trial ``i`` of policy ``m`` (0 Baseline, 1 ACR, 2 push_always, 3 push_fixed, 4 oracle, 5 acr_trips)
+runs under ``SeedSequence(--seed, spawn_key=(m, i))`` (the child
+``SeedSequence(--seed).spawn(2)[m].spawn(trials)[i]``), so the policies' trials are independent,
+as physical trials are. The paper's design is trials 0-2 of each
 policy. Outputs go to ``--out`` (default ``data/results/anova``).
 """
 
@@ -37,7 +40,9 @@ from acr_des.experiment import SUMMARY_DOC
 POLICIES = ("baseline", "acr")
 # ablations of ACR (issue 8): the same pushes without the map (push_always) or at a fixed
 # probability (push_fixed); run beside the paper's two, compared with ACR in part 4
-CONTROLS = ("push_always", "push_fixed")
+# and (issue 17) what discriminates: oracle (pushes only the true body: an upper bound, NOT
+# implementable on a robot) and acr_trips (a map of trips); rows 4 and 5, so rows 0-3 keep their seeds
+CONTROLS = ("push_always", "push_fixed", "oracle", "acr_trips")
 PAPER_TRIALS = 3
 MAP_TIMES_S = (30.0, 60.0, 120.0, 180.0)
 CUM_STEP_S = 10.0
@@ -425,7 +430,8 @@ def main(argv: list[str] | None = None) -> int:
             "outputs": sorted(p.name for p in out_dir.iterdir() if p.suffix in (".csv", ".md", ".png")),
         },
         argv=argv,
-        seed_rule="SeedSequence(root_seed, spawn_key=(policy index in [baseline, acr, push_always, push_fixed], "
+        seed_rule="SeedSequence(root_seed, spawn_key=(policy index in [baseline, acr, push_always, push_fixed, "
+        "oracle, acr_trips], "
         "trial)); no common random numbers: the policies' trials are independent",
     )
     print_table(out["results"])

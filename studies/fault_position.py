@@ -26,8 +26,11 @@ from acr_des.errors import AcrError
 from acr_des.plots import heatmaps
 
 STUDY = "fault_position"
-POLICIES = ("baseline", "acr", "acr_share", "push_always", "push_fixed")
-ABLATIONS = ("push_always", "push_fixed")  # ACR without its map, and at a fixed push probability (issue 8)
+POLICIES = ("baseline", "acr", "acr_share", "push_always", "push_fixed", "oracle", "acr_trips")
+# ACR without its map, and at a fixed push probability (issue 8); what discriminates (issue 17):
+# oracle pushes only the true faulty body (an upper bound, NOT implementable on a robot), acr_trips
+# maps trips instead of contacts
+ABLATIONS = ("push_always", "push_fixed", "oracle", "acr_trips")
 
 
 def parse(argv: list[str] | None) -> argparse.Namespace:
@@ -129,7 +132,9 @@ def _ablation_summary(ab: pd.DataFrame) -> str:
         "## ACR against its ablations",
         "",
         "push_always pushes on every robot contact on the way home (no map); push_fixed pushes with a fixed",
-        "probability. Paired on seeds; the verdict reads the 95% t interval of ACR - ablation.",
+        "probability; oracle pushes only the true faulty body (an upper bound on what discrimination is worth,",
+        "NOT implementable on a robot); acr_trips is ACR whose map counts trips, not contacts.",
+        "Paired on seeds; the verdict reads the 95% t interval of ACR - ablation.",
         "",
     ]
     for ctl, g in ab.groupby("reference", sort=False):

@@ -57,6 +57,11 @@ def test_discrimination_pools_each_group() -> None:
         assert r.auc == pytest.approx(want, abs=1e-12)
         assert (r.n_pos, r.n_neg, r.n_units) == (6 * 15, 6 * 25, 6)
         assert r.auc_lo <= r.auc <= r.auc_hi
+        per = [(len(x), len(y), auc(x, y)) for _, h in g.groupby("replicate")
+               for x, y in [(h.r_c[h.true_type == "fault"], h.r_c[h.true_type == "robot"])]]  # fmt: skip
+        within = sum(a * b * v for a, b, v in per) / sum(a * b for a, b, _ in per)
+        assert r.auc_within == pytest.approx(within, abs=1e-12)
+        assert r.auc_within_lo <= r.auc_within <= r.auc_within_hi
     a, b = out.set_index("policy").auc
     assert a > 0.65 and abs(b - 0.5) < 0.1  # a real shift discriminates, none does not
 

@@ -7,7 +7,11 @@ Mann-Whitney statistic of the positives. 0.5 is no discrimination, 1 perfect, be
 wrong way round. Contacts of one replicate are not independent (one map makes them), so the
 interval resamples whole replicates (percentile bootstrap, no DeLong): the pooled AUC of a
 resample is computed exactly from a matrix of per-replicate-pair counts, so a draw costs
-O(replicates^2), not a re-ranking of every contact. DataFrames in, DataFrames out.
+O(replicates^2), not a re-ranking of every contact. Beside the pooled AUC, the within-replicate
+AUC compares only pairs from the same replicate (sum of the per-replicate U over the sum of
+the per-replicate n_pos n_neg): it is what a robot's decisions face inside one run, free of
+differences between runs (a run with many body contacts and low R_c everywhere, say).
+DataFrames in, DataFrames out.
 """
 
 from __future__ import annotations
@@ -22,7 +26,19 @@ from numpy.typing import ArrayLike
 from acr_des.analysis._columns import check_columns
 from acr_des.analysis.intervals import percentile_interval
 
-COLUMNS = ("n_pos", "n_neg", "n_units", "mean_pos", "mean_neg", "auc", "auc_lo", "auc_hi")
+COLUMNS = (
+    "n_pos",
+    "n_neg",
+    "n_units",
+    "mean_pos",
+    "mean_neg",
+    "auc",
+    "auc_lo",
+    "auc_hi",
+    "auc_within",
+    "auc_within_lo",
+    "auc_within_hi",
+)
 
 
 def auc(positives: ArrayLike, negatives: ArrayLike) -> float:
@@ -67,6 +83,14 @@ def _pair_counts(pos: Sequence[np.ndarray], neg: Sequence[np.ndarray]) -> np.nda
     return u
 
 
+def _ratio(num: np.ndarray, den: np.ndarray) -> np.ndarray:
+    """Return num / den per draw; NaN where a draw has no pair (den = 0)."""
+    out = np.full(len(num), np.nan)
+    ok = den > 0
+    out[ok] = num[ok] / den[ok]
+    return out
+
+
 def discrimination(
     df: pd.DataFrame,
     by: Sequence[str] = (),
@@ -105,7 +129,8 @@ def discrimination(
     pandas.DataFrame
         ``by`` plus ``n_pos``, ``n_neg`` (rows of each class), ``n_units``, ``mean_pos``,
         ``mean_neg`` (mean score per class), ``auc`` (pooled over every unit of the group) and
-        ``auc_lo``, ``auc_hi`` (percentile bootstrap interval over units; NaN with one unit).
+        ``auc_lo``, ``auc_hi`` (percentile bootstrap interval over units; NaN with one unit),
+        ``auc_within`` (pairs from the same unit only) and its ``auc_within_lo``, ``auc_within_hi``.
     """
     keys = list(by)
     check_columns(df, [*keys, unit, label, score], "discrimination")
@@ -128,13 +153,13 @@ def discrimination(
         u = _pair_counts(pos, neg)
         tot = n_pos.sum() * n_neg.sum()
         point = float(u.sum() / tot) if tot else math.nan
-        lo = hi = math.nan
+        diag, pairs_within = np.diag(u), n_pos * n_neg
+        within = float(diag.sum() / pairs_within.sum()) if pairs_within.sum() else math.nan
+        lo = hi = w_lo = w_hi = math.nan
         if len(units) > 1 and tot:
             w = rng.multinomial(len(units), np.full(len(units), 1.0 / len(units)), size=n_boot).astype(float)
-            den = (w @ n_pos) * (w @ n_neg)
-            num = np.einsum("ka,ab,kb->k", w, u, w)
-            with np.errstate(invalid="ignore", divide="ignore"):
-                lo, hi = percentile_interval(np.where(den > 0, num / np.where(den > 0, den, 1.0), np.nan), level)
+            lo, hi = percentile_interval(_ratio(np.einsum("ka,ab,kb->k", w, u, w), (w @ n_pos) * (w @ n_neg)), level)
+            w_lo, w_hi = percentile_interval(_ratio(w @ diag, w @ pairs_within), level)
         key = gkey if isinstance(gkey, tuple) else (gkey,)
         rows.append(
             {
@@ -147,6 +172,9 @@ def discrimination(
                 "auc": point,
                 "auc_lo": lo,
                 "auc_hi": hi,
+                "auc_within": within,
+                "auc_within_lo": w_lo,
+                "auc_within_hi": w_hi,
             }
         )
     return pd.DataFrame(rows, columns=[*keys, *COLUMNS])

@@ -9,10 +9,12 @@ palette  the colour and label of every policy, the same in every figure
 trials   single trials and the paper's experiment (cumulative pellets, final configuration, ...)
 faults   the fault-tolerance studies (heatmaps, Kaplan-Meier, tornado, Sobol, crowding, ...)
 scaling  the scaling study (crowding in one tunnel, swarm size, failures at a rate)
+discrimination  the discrimination study (a value with its interval against two parameters)
 """
 
 from __future__ import annotations
 
+from acr_des.plots.discrimination import sensitivity_curves
 from acr_des.plots.faults import crowding, heatmaps, km_curves, oat_curves, rate_traces, sobol_bars, tornado
 from acr_des.plots.palette import POLICY_COLORS, POLICY_LABELS, STATE_COLORS, policy_color, policy_label
 from acr_des.plots.scaling import crowding_vs_n, failures_over_time, failures_vs_rate, size_vs_n
@@ -36,6 +38,7 @@ __all__ = [
     "policy_color",
     "policy_label",
     "rate_traces",
+    "sensitivity_curves",
     "size_vs_n",
     "sobol_bars",
     "space_time",

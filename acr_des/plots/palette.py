@@ -3,6 +3,7 @@
 Baseline is orange and ACR teal; ACR with map sharing is purple. The two push ablations of
 ACR get colours next to ACR's: a dark teal (push at every contact) and a light teal (push
 with a fixed probability), so a reader sees them as ACR's kin and can still tell them apart.
+ACR with a map of trips is an olive green, and the oracle (an upper bound, not a robot) black.
 A policy not listed gets a colour from a fixed list chosen by a hash of its name, so it too
 keeps its colour from figure to figure.
 """
@@ -21,6 +22,8 @@ POLICY_LABELS = {
     "acr_share": "ACR + map sharing",
     "push_always": "ACR, always push",
     "push_fixed": "ACR, fixed push probability",
+    "oracle": "oracle (upper bound)",
+    "acr_trips": "ACR, map of trips",
 }
 POLICY_COLORS = {
     "baseline": "#d95f02",
@@ -28,6 +31,8 @@ POLICY_COLORS = {
     "acr_share": "#7570b3",
     "push_always": "#08513c",
     "push_fixed": "#66c2a5",
+    "oracle": "#000000",
+    "acr_trips": "#6a9f3a",
 }
 POLICY_ORDER = tuple(POLICY_LABELS)
 # spares for a policy without a colour of its own, each at least 0.25 (RGB distance) from every

@@ -1,0 +1,77 @@
+"""Figures of the discrimination study: a value with its interval against one parameter, a line per level of another.
+
+Nothing here imports the simulator; DataFrames in, a matplotlib Figure out.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from matplotlib import colormaps
+from matplotlib.figure import Figure
+
+from acr_des.plots.palette import SEQUENCE_CMAP, need_columns
+
+
+def sensitivity_curves(
+    df: pd.DataFrame,
+    *,
+    x: str,
+    hue: str,
+    panels: Sequence[tuple[str, str, float | None]],
+    xlabel: str,
+    hue_label: str,
+    suptitle: str | None = None,
+    logx: bool = False,
+) -> Figure:
+    """One panel per entry of ``panels``: ``value`` with its interval [``lo``, ``hi``] against ``x``, a line per hue.
+
+    Parameters
+    ----------
+    df
+        Long table with columns ``panel``, ``x``, ``hue``, ``value``, ``lo`` and ``hi``.
+    x, hue
+        The column on the horizontal axis and the column whose levels are the lines.
+    panels
+        (panel name as in ``df.panel``, y-axis label, a reference level drawn dotted or None), in order.
+    xlabel, hue_label
+        Axis label and legend title.
+    suptitle
+        The figure's title.
+    logx
+        A logarithmic horizontal axis.
+    """
+    need_columns(df, ["panel", x, hue, "value", "lo", "hi"], "sensitivity_curves")
+    levels = sorted(df[hue].unique())
+    cmap = colormaps[SEQUENCE_CMAP]
+    colours = {lv: cmap(0.85 * k / max(len(levels) - 1, 1)) for k, lv in enumerate(levels)}
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.9 * len(panels), 3.4), squeeze=False, layout="constrained")
+    xs = np.sort(df[x].unique())
+    span = (np.log(xs[-1]) - np.log(xs[0])) if logx and len(xs) > 1 and xs[0] > 0 else 0.0
+    for ax, (name, ylabel, ref) in zip(axes[0], panels, strict=True):
+        part = df[df.panel == name]
+        for k, lv in enumerate(levels):
+            g = part[part[hue] == lv].sort_values(x)
+            # dodge the lines a little so the intervals do not hide each other
+            shift = (k - (len(levels) - 1) / 2) * 0.015
+            gx = g[x] * np.exp(shift * span) if span else g[x] + shift * (xs[-1] - xs[0] if len(xs) > 1 else 1.0)
+            err = np.vstack([g.value - g.lo, g.hi - g.value])
+            ax.errorbar(gx, g.value, yerr=err, marker="o", ms=3.5, capsize=2, lw=1.2, color=colours[lv],
+                        label=f"{lv:g}")  # fmt: skip
+        if ref is not None:
+            ax.axhline(ref, color="k", ls=":", lw=1)
+        if logx:
+            ax.set_xscale("log")
+            ax.set_xticks(xs, [f"{v:g}" for v in xs])
+            ax.minorticks_off()
+        ax.set_title(name, fontsize=10)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+    axes[0, -1].legend(title=hue_label, fontsize=7, title_fontsize=8)
+    if suptitle:
+        fig.suptitle(suptitle, fontsize=10)
+    return fig
