@@ -93,9 +93,9 @@ def test_outputs_and_their_provenance(study: Path) -> None:
 
 def test_trials_rerun_alone_from_their_seed(study: Path) -> None:
     trials = pd.read_csv(study / "trials.csv")
-    # 6 trials of the paper's two policies and of the two ablations
-    assert len(trials) == 24 and "wall_s" not in trials  # wall time never reaches a committed table
-    for m, policy in enumerate(("baseline", "acr", "push_always", "push_fixed")):
+    # 6 trials of the paper's two policies, of the two ablations, of oracle and acr_trips
+    assert len(trials) == 36 and "wall_s" not in trials  # wall time never reaches a committed table
+    for m, policy in enumerate(("baseline", "acr", "push_always", "push_fixed", "oracle", "acr_trips")):
         t = trials[trials.policy == policy].sort_values("trial")
         assert t.seed_spawn_key.tolist() == [f"{m}/{i}" for i in range(6)]
     row = trials[(trials.policy == "acr") & (trials.trial == 4)].iloc[0]

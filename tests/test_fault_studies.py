@@ -62,8 +62,8 @@ def test_fault_position_end_to_end(tmp_path):
     argv = ["--replicates", "2", "--x", "60,280", "--theta", "0,90", "--duration", "300", "--out", str(out), *TINY]
     assert fault_position.main(argv) == 0
     runs = pd.read_parquet(out / "runs.parquet")
-    # 1 no-fault + 4 placements, 5 policies (baseline, acr, acr_share and the two ablations), 2 replicates
-    assert len(runs) == 5 * 5 * 2
+    # 1 no-fault + 4 placements, 7 policies (baseline, acr, acr_share, 2 ablations, oracle, acr_trips), 2 replicates
+    assert len(runs) == 5 * 7 * 2
     faulty = runs[runs.fault == "faulty"]
     assert sorted(set(zip(faulty.fault_x0_cm, faulty.fault_theta0_deg, strict=True))) == sorted(
         set(zip(faulty.x_cm, faulty.theta_deg, strict=True))
@@ -79,8 +79,8 @@ def test_fault_position_end_to_end(tmp_path):
     assert one.pellets_at_30min == alone["pellets_at_30min"] and one.fault_x_cm == alone["fault_x_cm"]
     # gain.csv: the paired differences and their verdicts, recomputed from runs.parquet
     gain = pd.read_csv(out / "gain.csv")
-    pols = ("acr", "acr_share", "push_always", "push_fixed")
-    assert len(gain) == 4 * 4 and set(gain.policy) == set(pols)
+    pols = ("acr", "acr_share", "push_always", "push_fixed", "oracle", "acr_trips")
+    assert len(gain) == 4 * 6 and set(gain.policy) == set(pols)
     for pol in pols:
         ref = _paired(faulty, ["x_cm", "theta_deg"], pol).sort_values(["x_cm", "theta_deg"]).reset_index(drop=True)
         got = gain[gain.policy == pol].sort_values(["x_cm", "theta_deg"]).reset_index(drop=True)
@@ -90,7 +90,7 @@ def test_fault_position_end_to_end(tmp_path):
         assert list(got.verdict) == list(want)
     # ablation.csv: ACR - ablation per placement, paired on seeds, recomputed by hand
     ab = pd.read_csv(out / "ablation.csv")
-    for ctl in ("push_always", "push_fixed"):
+    for ctl in ("push_always", "push_fixed", "oracle", "acr_trips"):
         ref = _paired(faulty, ["x_cm", "theta_deg"], "acr", reference=ctl).sort_values(["x_cm", "theta_deg"])
         got = ab[(ab.reference == ctl) & (ab.scope == "placement")].sort_values(["x_cm", "theta_deg"])
         np.testing.assert_allclose(got["diff"], ref["diff"], rtol=0, atol=1e-12)
@@ -317,6 +317,8 @@ def _study_main(script: str, argv: list[str], monkeypatch, capsys) -> tuple[int,
         ("crowding.py", ["--replicates", "x"], "--replicates"),
         ("scaling.py", ["--duration", "inf"], "--duration"),
         ("anova.py", ["--scheduler", "nope"], "--scheduler"),
+        ("discrimination.py", ["--wall-rates", "2"], "--wall-rates"),
+        ("discrimination.py", ["--boot", "0"], "--boot"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(tmp_path, script, args, needle, monkeypatch, capsys):
@@ -327,7 +329,7 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, script, args, needle, monkey
 
 
 @pytest.mark.parametrize("script", ["anova.py", "scaling.py", "fault_position.py", "recovery.py", "sensing.py",
-                                    "crowding.py", "claims.py", "calibrate.py"])  # fmt: skip
+                                    "crowding.py", "claims.py", "calibrate.py", "discrimination.py"])  # fmt: skip
 def test_out_as_a_file_is_one_line_and_exit_2(tmp_path, script, monkeypatch, capsys):
     f = tmp_path / "file"
     f.write_text("x")
@@ -340,7 +342,7 @@ SEED_DEFAULT = {"claims.py": 303, "calibrate.py": 101}
 
 
 @pytest.mark.parametrize("script", ["anova.py", "scaling.py", "fault_position.py", "recovery.py", "sensing.py",
-                                    "crowding.py", "claims.py", "calibrate.py"])  # fmt: skip
+                                    "crowding.py", "claims.py", "calibrate.py", "discrimination.py"])  # fmt: skip
 def test_one_vocabulary_with_defaults_in_help(script, monkeypatch, capsys):
     code, text, _ = _study_main(script, ["--help"], monkeypatch, capsys)
     assert code == 0

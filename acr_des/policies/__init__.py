@@ -17,6 +17,10 @@ physics of contacts are the same engine code for all of them.
 | acr_share         | yes | u < R_c, and robots that touch blend their maps           |
 | push_always       | no  | always (ACR without a map: R_c = 1)                       |
 | push_fixed        | no  | u < ``policy.probability``                                |
+| acr_trips         | yes | u < R_c, the map admitting one contact per type, place    |
+|                   |     | and trip (``policy.radius_cm``)                           |
+| oracle            | no  | the contact truly was the faulty body (reads ``truth``:   |
+|                   |     | an upper bound, NOT implementable on a robot)             |
 
 Which contacts trigger reversal and pushing is ``Params.contact_trigger``: ``"robot_sensed"``
 (contacts sensed as robot-robot, the paper's figure caption) or ``"any"`` (the pseudo-code's
