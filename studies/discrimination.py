@@ -1,6 +1,6 @@
 """Does the map tell the faulty body from active robots, and is that worth pushes? ``python studies/discrimination.py``.
 
-    python studies/discrimination.py                  # default grid, about 2-3 min on 2 cores
+    python studies/discrimination.py                  # default grid, 80 replicates: about 3 min on 2 cores
     python studies/discrimination.py --replicates 4 --wall-rates 0.005,0.02 --misread 0,0.2 --duration 600
 
 A grid of ``wall_contact_rate`` (wall contacts per cell outside the face zone, a judgement
@@ -60,7 +60,7 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--misread", default="0,0.05,0.1,0.2", help="sensing.misread_probability levels")
     ap.add_argument("--boot", type=int, default=2000, help="bootstrap draws of each AUC interval")
     ap.add_argument("--scenario", default="paper", help="base scenario")
-    args = study.parse(ap, argv, study=STUDY, replicates=40, min_replicates=2, why="intervals need 2")
+    args = study.parse(ap, argv, study=STUDY, replicates=80, min_replicates=2, why="intervals need 2")
     if args.boot < 1:
         study.fail(f"--boot = {args.boot} must be >= 1")
     return args
@@ -105,8 +105,8 @@ def main(argv: list[str] | None = None) -> int:
         panels=[
             ("ACR: AUC of R_c", "AUC (body vs active robot)", 0.5),
             ("acr_trips: AUC of R_c", "AUC (body vs active robot)", 0.5),
-            ("ACR - push_always", f"paired difference, {VALUE}", 0.0),
-            ("oracle - push_always", f"paired difference, {VALUE}", 0.0),
+            ("ACR - push_always", "pellets at 30 min, paired difference", 0.0),
+            ("oracle - push_always", "pellets at 30 min, paired difference", 0.0),
         ],
         xlabel="wall_contact_rate (1/cell)",
         hue_label="misread probability",
@@ -242,8 +242,8 @@ def _summary(
     if len(here):
         cell = f"wall_contact_rate = {default['wall_contact_rate']:g}, misread = {default['misread_probability']:g}"
         lines += [f"## At the defaults ({cell})", ""]
-        tab = here.assign(interval=[f"{m:.2f} +/- {c:.2f}" for m, c in zip(here["mean"], here.ci, strict=True)])
-        lines += [study.markdown_table(tab[["policy", "mean", "ci", "n", "interval"]]), ""]
+        lines += ["Pellets at 30 min: mean and the half-width `ci` of its 95% t interval.", ""]
+        lines += [study.markdown_table(here[["policy", "mean", "ci", "sd", "n"]]), ""]
         for r in _at(paired, default).itertuples(index=False):
             lines.append(
                 f"- {r.policy} - {r.reference}: {_interval(r.diff, r.diff_lo, r.diff_hi)} pellets "
