@@ -9,6 +9,7 @@ palette  the colour and label of every policy, the same in every figure
 trials   single trials and the paper's experiment (cumulative pellets, final configuration, ...)
 faults   the fault-tolerance studies (heatmaps, Kaplan-Meier, tornado, Sobol, crowding, ...)
 scaling  the scaling study (crowding in one tunnel, swarm size, failures at a rate)
+discrimination  the discrimination study (a value with its interval against two parameters)
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from typing import TYPE_CHECKING, Any
 from acr_des.plots.palette import POLICY_COLORS, POLICY_LABELS, STATE_COLORS, policy_color, policy_label
 
 if TYPE_CHECKING:
+    from acr_des.plots.discrimination import sensitivity_curves
     from acr_des.plots.faults import crowding, heatmaps, km_curves, oat_curves, rate_traces, sobol_bars, tornado
     from acr_des.plots.scaling import crowding_vs_n, failures_over_time, failures_vs_rate, size_vs_n
     from acr_des.plots.trials import contact_map, cumulative_pellets, fault_final, p_value_hist, space_time
@@ -26,6 +28,7 @@ if TYPE_CHECKING:
 # the figure modules load matplotlib and seaborn: imported on first use, so that the palette
 # (read by the trial player and the command line) costs no plotting import
 _LAZY = {
+    "discrimination": ("sensitivity_curves",),
     "faults": ("crowding", "heatmaps", "km_curves", "oat_curves", "rate_traces", "sobol_bars", "tornado"),
     "scaling": ("crowding_vs_n", "failures_over_time", "failures_vs_rate", "size_vs_n"),
     "trials": ("contact_map", "cumulative_pellets", "fault_final", "p_value_hist", "space_time"),
@@ -50,6 +53,7 @@ __all__ = [
     "policy_color",
     "policy_label",
     "rate_traces",
+    "sensitivity_curves",
     "size_vs_n",
     "sobol_bars",
     "space_time",
