@@ -24,6 +24,7 @@ from acr_des.policies import REGISTRY, PolicyConfig, policy_class
 
 CONTACT_TRIGGERS = ("robot_sensed", "any")
 DECAY_DURING = ("trips", "always")
+PUSH_CONTACTS = ("per_attempt", "episode")  # how a push acts on the pushed robot (docs/model.md)
 TUNNEL_CHOICES = ("uniform", "learned")  # acr_des/core/site.py documents them
 # where a parameter's value comes from: the paper's text, the calibration's fit
 # (docs/calibration.md), or our own judgement (a physical estimate or a modelling choice)
@@ -339,6 +340,21 @@ class FaultPhysicsParams:
     push_success: float = _p(
         0.686, "", 0.0, 1.0, "probability that one push attempt moves the body", source="calibrated"
     )
+    push_contacts: str = _choice(
+        "per_attempt",
+        PUSH_CONTACTS,
+        "how a push is felt: per_attempt (the pushed robot senses every attempt; a push into nothing costs push_s) "
+        "| episode (it senses the contact once; a push into nothing costs the wall contact's maneuver)",
+        source="judgement",
+    )
+    friction: float = _p(
+        0.0,
+        "",
+        0.0,
+        None,
+        "mu, friction coefficient at a robot's contact with the body: lateral push toward the free side (0: none)",
+        source="judgement",
+    )
     friction_radius_cm: float | None = _p(
         None,
         "cm",
@@ -448,6 +464,14 @@ class Params:
     )
     rest_s: float = _p(
         60.0, "s", 0.0, None, "T_r: time spent resting at home in conservative mode", source="judgement", open_lo=True
+    )
+    wait_limit_s: float | None = _p(
+        None,
+        "s",
+        0.0,
+        None,
+        "bound on waiting for turning room: after it a robot drives home in reverse (none: no bound, as before)",
+        source="judgement",
     )
     entrance_initial: float = _p(1.0, "", 0.0, 1.0, "P_e(1), entrance probability of the first trip", source="paper")
     entrance_step: float = _p(

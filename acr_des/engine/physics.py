@@ -61,10 +61,12 @@ def push_fault(world: World, robot: Robot, code: int) -> None:
 def push_robot(world: World, robot: Robot, other: Robot) -> None:
     """Make one push attempt by ``robot`` on the active robot ``other``.
 
-    ``other`` senses a robot-robot contact, and after a push_success draw moves one cell along
-    the pusher's heading if that cell is free (see :func:`shift`).
+    ``other`` senses a robot-robot contact at every attempt (``push_contacts = "per_attempt"``)
+    or not at all (``"episode"``: it sensed the contact that began the push, once), and after a
+    push_success draw moves one cell along the pusher's heading if that cell is free (see :func:`shift`).
     """
-    other.hit(robot, robot.front_x_cm())
+    if not robot.cfg.push_episodes:  # per attempt: every attempt is a new contact for ``other``
+        other.hit(robot, robot.front_x_cm())
     if world.rng.faults.uniform() < world.params.fault_physics.push_success:
         shift(other, robot.heading)
 
@@ -101,7 +103,10 @@ def get_around(robot: Robot) -> ProcessGen:
     if is_fault_code(code):
         fault = w.fault_by_code[code]
         if fault.blocks_both_lanes:
-            if w.rng.faults.uniform() < fault.squeeze_probability(robot.lane):
+            chance = fault.squeeze_probability(robot.lane)
+            if robot.state == State.GOING_HOME and robot.env.now - robot.since >= cfg.wait_limit_s:
+                chance = 1.0  # bounded waits: after the bound it forces its way past (docs/model.md)
+            if w.rng.faults.uniform() < chance:
                 cells = squeeze_past(robot, *fault.span(robot.lane))
                 if cells:
                     robot.hops += cells
@@ -180,7 +185,10 @@ def push(robot: Robot) -> ProcessGen:
     """Active Contact Response: push what is in front, one attempt per push_s.
 
     Stops when the way is clear, when the body pushed has moved away (something else is
-    in front, or nothing), or after T_g without that (then the default maneuver).
+    in front, or nothing), or after T_g without that (then the default maneuver). With
+    ``push_contacts = "episode"`` a push with nothing in front (a wall contact sensed as a
+    robot) costs the default maneuver, the motion that frees a robot from a wall whatever it
+    decided, instead of one push_s attempt.
     """
     w, cfg, env = robot.world, robot.cfg, robot.env
     start = env.now
@@ -189,6 +197,9 @@ def push(robot: Robot) -> ProcessGen:
     push_s, tunnel = cfg.push_s, robot.bore.tunnel
     target = tunnel.occupant(robot.lane, robot.next_cell())
     try:
+        if target == FREE and cfg.push_episodes:  # a push into nothing: the wall contact's own maneuver
+            yield from robot.wait(robot.maneuver_s())
+            return
         while True:
             yield from robot.wait(push_s)
             code = tunnel.occupant(robot.lane, robot.next_cell())

@@ -8,7 +8,7 @@ number or touches the lattice, so switching them on or off changes no other tabl
 
 from __future__ import annotations
 
-from collections.abc import Generator
+from collections.abc import Generator, Iterable
 from typing import TYPE_CHECKING, Any
 
 from acr_des.engine.records import Deposit, MapRow, TrajectoryRow
@@ -52,3 +52,23 @@ def snapshot(world: World, t: float) -> None:
             for b in range(cmap.n_bins):
                 x = (b + 0.5) * bin_cm
                 world.records.maps.append(MapRow(t, r.id, b, x, float(c_r[b]), float(c_w[b]), cmap.r_c(t, x), k))
+
+
+def longest_stays(rows: Iterable[tuple[float, int, str]], end_s: float) -> dict[str, float]:
+    """Longest continuous stay (s) in each state over every robot, from timeline (time_s, robot, state) rows.
+
+    The rows must be in time order. A robot's stay in a state lasts from the row that entered
+    it to the robot's next row in another state, or to ``end_s`` (the end of the run); its
+    position may change meanwhile (a robot waiting for turning room backs up in ``turning``).
+    """
+    since: dict[int, tuple[str, float]] = {}
+    best: dict[str, float] = {}
+    for t, robot, state in rows:
+        cur = since.get(robot)
+        if cur is None or cur[0] != state:
+            if cur is not None:
+                best[cur[0]] = max(best.get(cur[0], 0.0), t - cur[1])
+            since[robot] = (state, t)
+    for state, t0 in since.values():
+        best[state] = max(best.get(state, 0.0), end_s - t0)
+    return best

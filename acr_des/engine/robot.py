@@ -123,6 +123,7 @@ class Robot:
         "q",
         "side",
         "side_hit",
+        "since",
         "state",
         "successes",
         "trips",
@@ -143,6 +144,7 @@ class Robot:
         self.lo = -self.len  # wholly at home
         self.heading = 1
         self.state = State.AT_HOME
+        self.since = 0.0  # when the robot entered its state (bounded waits read it)
         self.p_e = cfg.entrance_initial
         self.bore = world.bores[0]
         # one tunnel: the map exists from t = 0; several: one is made on the first trip to each
@@ -327,6 +329,7 @@ class Robot:
     def set_state(self, state: State) -> None:
         """Set the robot's state, writing a timeline row if it is recorded."""
         self.state = state
+        self.since = self.env.now
         if self._timeline is not None:
             self.note()
 
@@ -547,6 +550,7 @@ class Robot:
         self.turn_request = start
         occ, n, me = tunnel.occ, tunnel.n_cells, self.id
         both = cfg.turn_both_lanes
+        limit = cfg.wait_limit_s  # inf unless bounded waits are on
         while True:
             a, b = self.turn_room()
             lo_c, hi_c = max(a, 0), min(b, n)
@@ -556,10 +560,15 @@ class Robot:
             blockers = {o for ln in lanes for o in occ[ln][lo_c:hi_c] if o != FREE and o != me}
             if not blockers:
                 break
+            if env.now - start >= limit:  # no room within the bound: drive home in reverse, unturned
+                yield from self._reverse_out(start)
+                return
             stuck = env.now - start >= cfg.maneuver_max_s  # what it waits for is stuck as well
-            if (stuck or any(self._should_back_up(o) for o in blockers)) and physics.shift(self, -self.heading):
-                yield from self.wait(cfg.cell_cm / cfg.speed_cm_s)
-                continue
+            if stuck or any(self._should_back_up(o) for o in blockers):
+                # back up; with bounded waits, drive forward when the way back is held (either free way)
+                if physics.shift(self, -self.heading) or (limit < math.inf and physics.shift(self, self.heading)):
+                    yield from self.wait(cfg.cell_cm / cfg.speed_cm_s)
+                    continue
             yield from self.wait(self.maneuver_s())
         self.turn_request = math.inf
         lanes = range(LANES) if both else (self.lane,)
@@ -577,6 +586,20 @@ class Robot:
             self.turn_span = None
         self.heading = -self.heading
         self.note()
+
+    def _reverse_out(self, start: float) -> ProcessGen:
+        """Give up the turn (bounded waits): drive the way back in reverse gear, without turning room.
+
+        On the lattice a robot's facing plays no part (moves, contacts, speed and sensing are
+        the same either way), so driving home backward is the heading flipped without a turn.
+        It takes no time by itself; the robot leaves at once.
+        """
+        self.turn_request = math.inf
+        self.blocked_s += self.env.now - start
+        self.world.reversed_out += 1
+        self.heading = -self.heading
+        self.note(force=True)
+        yield from ()
 
     def _should_back_up(self, blocker: int) -> bool:
         """Back away from a body that will stay put; wait for one that is passing by.

@@ -40,6 +40,7 @@ class RobotConfig:
     wall_contact_rate: float
     wall_contact_rate_face: float
     give_up_s: float
+    wait_limit_s: float  # inf: waits without a bound (the default, as before)
     rest_s: float
     maneuver_min_s: float
     maneuver_max_s: float
@@ -51,6 +52,7 @@ class RobotConfig:
     entrance_step: float
     face_capacity: int
     push_s: float
+    push_episodes: bool  # fault_physics.push_contacts == "episode"
     misread_probability: float
     position_noise_cm: float
     record_timeline: bool
@@ -81,6 +83,7 @@ class RobotConfig:
             wall_contact_rate=p.wall_contact_rate,
             wall_contact_rate_face=p.wall_contact_rate_face,
             give_up_s=p.give_up_s,
+            wait_limit_s=math.inf if p.wait_limit_s is None else p.wait_limit_s,
             rest_s=p.rest_s,
             maneuver_min_s=p.maneuver_min_s,
             maneuver_max_s=p.maneuver_max_s,
@@ -92,6 +95,7 @@ class RobotConfig:
             entrance_step=p.entrance_step,
             face_capacity=p.face_capacity,
             push_s=p.fault_physics.push_s,
+            push_episodes=p.fault_physics.push_contacts == "episode",
             misread_probability=p.sensing.misread_probability,
             position_noise_cm=p.sensing.position_noise_cm,
             record_timeline=p.record_timeline,
@@ -137,6 +141,7 @@ class World:
         # counters
         self.pellets_dug = 0
         self.acr_activations = 0
+        self.reversed_out = 0  # turns given up for reverse gear (bounded waits, Robot.turn)
 
     # --- faulty bodies -------------------------------------------------------------------
 

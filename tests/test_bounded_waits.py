@@ -1,0 +1,61 @@
+"""Bounded waits (``wait_limit_s``): no robot waits in one state without bound (issue 17, item 1).
+
+Off (the default) the model is today's: a robot that reverses just on the face side of a
+faulty body may wait in ``turning`` for the rest of the run (it may only back up toward the
+body, and its turning room overlaps the body). On, it drives forward when the way back is
+held, and after ``wait_limit_s`` drives home in reverse; a robot going home blocked by a body
+for ``wait_limit_s`` forces its way past. docs/model.md states the rules.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from acr_des import load_scenario, run_replicate
+from acr_des.engine.recorders import longest_stays
+
+WAITING = ("going_to_dig", "going_home", "turning", "pushing")
+POLICIES = ("baseline", "acr", "push_always", "push_fixed")
+LIMIT_S = 120.0
+# A stay can chain two bounded waits: a robot going home queues behind one waiting out its
+# own bound to turn (measured worst over 4 x 500 paper runs: 187 s). One more bound covers it.
+MARGIN_S = LIMIT_S
+
+
+def longest_wait(p, seed: int) -> tuple[float, str]:
+    res = run_replicate(p.with_overrides({"record_timeline": True}), seed)
+    tl = res.timeline
+    best = longest_stays(zip(tl["time_s"], tl["robot"], tl["state"], strict=True), p.duration_s)
+    waits = {s: v for s, v in best.items() if s in WAITING}
+    state = max(waits, key=waits.__getitem__)
+    return waits[state], state
+
+
+def test_longest_stays_exact() -> None:
+    rows = [(0.0, 0, "a"), (1.0, 1, "b"), (2.0, 0, "a"), (5.0, 0, "c"), (6.0, 1, "a"), (7.0, 0, "a")]
+    assert longest_stays(rows, 10.0) == {"a": 5.0, "b": 5.0, "c": 2.0}
+
+
+def test_turning_deadlock_without_the_bound_and_its_end_with_it() -> None:
+    """Paper seed 12 (Baseline): a robot waits in turning for ~1,769 s; with the bound no wait tops 240 s."""
+    p = load_scenario("paper").with_overrides({"policy": "baseline"})
+    wait, state = longest_wait(p, 12)
+    assert state == "turning" and wait > 1500.0
+    wait, state = longest_wait(p.with_overrides({"wait_limit_s": LIMIT_S}), 12)
+    assert wait <= p.give_up_s + MARGIN_S
+
+
+def test_bound_reverses_out_after_the_limit() -> None:
+    """With a short bound the deadlocked robot gives the turn up: turning lasts at most limit + a maneuver + a hop."""
+    p = load_scenario("paper").with_overrides({"policy": "baseline", "wait_limit_s": 20.0, "record_timeline": True})
+    tl = run_replicate(p, 12).timeline
+    best = longest_stays(zip(tl["time_s"], tl["robot"], tl["state"], strict=True), p.duration_s)
+    assert best["turning"] <= 20.0 + p.maneuver_max_s + p.turn_s + 1.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("policy", POLICIES)
+def test_no_wait_beyond_the_bound_over_500_fault_runs(policy: str) -> None:
+    p = load_scenario("paper").with_overrides({"policy": policy, "wait_limit_s": LIMIT_S})
+    worst = max(longest_wait(p, seed) for seed in range(500))
+    assert worst[0] <= p.give_up_s + MARGIN_S, worst
