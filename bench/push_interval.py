@@ -3,7 +3,7 @@
 Runs ``--runs`` replicates (seeds 0..) of the paper scenario under a pushing policy with
 (push_s, push_success) = (2 s, p) and (1 s, p / 2): the same expected push speed, one attempt
 twice as often. Prints, for each rule of ``fault_physics.push_contacts``, the means of pellets
-at 30 min and of pushes (ACR activations), the difference with a Welch 99% interval.
+at 30 min, of pushes (ACR activations) and of robot contacts sensed, the difference with a Welch 99% interval.
 
     python bench/push_interval.py --runs 200 --policy push_always
 """
@@ -25,6 +25,7 @@ def outcomes(p: Params, runs: int) -> dict[str, np.ndarray]:
     return {
         "pellets_at_30min": np.array([r["pellets_at_30min"] for r in rows], float),
         "acr_activations": np.array([r["acr_activations"] for r in rows], float),
+        "contacts_robot": np.array([r["contacts_robot"] for r in rows], float),
     }
 
 

@@ -59,3 +59,58 @@ def test_no_wait_beyond_the_bound_over_500_fault_runs(policy: str) -> None:
     p = load_scenario("paper").with_overrides({"policy": policy, "wait_limit_s": LIMIT_S})
     worst = max(longest_wait(p, seed) for seed in range(500))
     assert worst[0] <= p.give_up_s + MARGIN_S, worst
+
+
+def deadlock(limit: float | None, blocked_ahead: bool) -> list[tuple[float, str, int, float]]:
+    """Robot 0 (lane 0, cells 40-47, facing the face) must turn; a perpendicular body holds cells 35-39.
+
+    Its turning room (cells 39-48, both lanes) overlaps the body; the cell behind it is the body's.
+    With ``blocked_ahead`` robot 1 stands digging at cells 48-55 of lane 0.
+    """
+    from conftest import HandModel, quiet_params
+
+    from acr_des import Fault
+    from acr_des.core.states import State
+
+    p = quiet_params(
+        n_robots=2,
+        policy="baseline",
+        record_timeline=True,
+        wait_limit_s=limit,
+        faults=[Fault(x_cm=150.0, theta_deg=90.0)],
+    )
+    h = HandModel(p)
+    m = h.model
+    assert m.faults[0].spans == ((35, 40), (35, 40))
+    h.place(0, lo=40, lane=0, heading=1, state=State.GOING_TO_DIG)
+    if blocked_ahead:
+        h.place(1, lo=48, lane=0, heading=1, state=State.DIGGING)
+
+    def turner():
+        yield from m.robots[0].turn()
+
+    h.env.process(turner())
+    h.env.run(until=60.0)
+    return [(r.time_s, r.state, r.heading, r.x_cm) for r in m.records.timeline if r.robot == 0][1:]
+
+
+def test_exact_deadlock_without_the_bound() -> None:
+    rows = deadlock(None, blocked_ahead=False)
+    assert rows == [(0.0, "turning", 1, 176.0)]  # still waiting at 60 s, never turned
+
+
+def test_exact_forward_way_out_with_the_bound() -> None:
+    """The way back is the body's: it drives one cell forward (a hop, 0.4 s), claims its room, turns (3 s)."""
+    rows = deadlock(120.0, blocked_ahead=False)
+    assert rows == [
+        (0.0, "turning", 1, 176.0),
+        (pytest.approx(0.0), "turning", 1, 180.0),  # moved forward a cell
+        (pytest.approx(0.4), "turning", 1, 180.0),  # claims its room
+        (pytest.approx(3.4), "turning", -1, 180.0),  # turned
+    ]
+
+
+def test_exact_reverse_out_after_the_bound() -> None:
+    """Both ways held: it waits maneuvers of 2 s (t = 0, 2, 4) and at 6 s >= the 5 s bound drives off in reverse."""
+    rows = deadlock(5.0, blocked_ahead=True)
+    assert rows == [(0.0, "turning", 1, 176.0), (pytest.approx(6.0), "turning", -1, 176.0)]
