@@ -292,3 +292,59 @@ def test_placement_error_checks_and_places_nothing() -> None:
     g = FaultyRobot.for_params(1, 150.0, 90.0, 0, t, p)
     after = [list(row) for row in t.occ]
     assert "overlaps" in (placement_error(g, 150.0) or "") and [list(row) for row in t.occ] == after
+
+
+# --- friction at the contact point (fault_physics.friction; issue 17, item 3) ---------------
+
+MU = FaultPhysicsParams(friction=0.5)
+
+
+def test_friction_slides_the_body_away_from_the_pushing_lane_exactly() -> None:
+    """Perpendicular, centred (y = 20): lane 0 meets it at y = (4 + 20) / 2 = 12, e = -8."""
+    f = body(theta=90.0, y=20.0, physics=MU)
+    c2 = mean_radius(L, W) ** 2
+    shift, turn = f.contact_motion(0, -1)
+    assert shift == pytest.approx(-DX * c2 / (c2 + 64.0))
+    assert f.contact_lateral(0, shift) == pytest.approx(0.5 * DX * c2 / (c2 + 64.0))
+    assert f.contact(0, -1, push=True)
+    assert f.x_cm == pytest.approx(150.0 + shift) and f.phi_deg == pytest.approx(90.0 + turn)
+    assert f.y_cm == pytest.approx(20.0 + 0.5 * abs(shift))  # toward the wall of lane 1
+    f.tunnel.check([(f.code, f.cells())])
+
+
+def test_friction_is_symmetric_between_the_lanes() -> None:
+    f = body(theta=90.0, y=20.0, physics=MU)
+    for d in (-1, 1):
+        s0, s1 = f.contact_motion(0, d)[0], f.contact_motion(1, d)[0]
+        assert f.contact_lateral(0, s0) == pytest.approx(-f.contact_lateral(1, s1)) != 0.0
+    tilted = body(theta=30.0, y=20.0, physics=MU)
+    s0, s1 = tilted.contact_motion(0, -1)[0], tilted.contact_motion(1, -1)[0]
+    assert tilted.contact_lateral(0, s0) == pytest.approx(-tilted.contact_lateral(1, s1))
+
+
+def test_friction_off_or_a_central_contact_moves_nothing_sideways() -> None:
+    f = body(theta=0.0, lane=0, physics=MU)  # y = 10: lane 0 meets it at its centre line
+    assert f.contact_lateral(0, -DX) == 0.0
+    assert f.contact(0, -1, push=True) and f.y_cm == 10.0
+    g = body(theta=90.0, y=20.0)  # mu = 0 (the default)
+    assert g.contact_lateral(0, -DX) == 0.0
+    assert g.contact(0, -1, push=True) and g.y_cm == 20.0
+
+
+def test_the_wall_stops_the_slide() -> None:
+    """Against the wall of lane 1 (y = T - h), a push from lane 0 slides it no further: y = T - h(new angle)."""
+    f = body(theta=90.0, y=24.0, physics=MU)
+    assert f.contact(0, -1, push=True)
+    assert f.y_cm == pytest.approx(T - half_across(L, W, f.phi_deg))
+
+
+def test_friction_widens_the_gap_on_the_pushing_side() -> None:
+    """A parallel body across the middle (y = 20) leaves 10 cm each side; a push from lane 0 with
+    friction widens lane 0's gap more than the same push without (it also turns the body)."""
+    gaps = []
+    for mu in (0.0, 1.0):
+        f = body(x=200.0, theta=0.0, y=20.0, physics=FaultPhysicsParams(friction=mu))
+        assert f.gap_cm(0) == pytest.approx(10.0)
+        assert f.contact(0, -1, push=True)
+        gaps.append(f.gap_cm(0))
+    assert gaps[1] > gaps[0]

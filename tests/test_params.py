@@ -108,6 +108,7 @@ _UNITLESS = {
     "policy.probability",
     "fault_physics.nudge_going_to_dig",
     "fault_physics.nudge_going_home",
+    "fault_physics.friction",  # a coefficient of friction
     "fault_physics.push_success",
 }
 

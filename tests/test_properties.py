@@ -99,6 +99,10 @@ def configs(draw: st.DrawFn) -> tuple[Params, int]:
         "fault_physics.push_s": draw(st.floats(0.1, 5.0)),
         "fault_physics.push_success": draw(prob),
         "contact_map.decay_during": draw(st.sampled_from(["trips", "always"])),
+        # the settled physics of issue 17 (off by default), each switched on or off
+        "wait_limit_s": draw(st.one_of(st.none(), st.floats(1.0, 200.0))),
+        "fault_physics.push_contacts": draw(st.sampled_from(["per_attempt", "episode"])),
+        "fault_physics.friction": draw(st.one_of(st.just(0.0), st.floats(0.0, 2.0))),
     }
     try:
         p = Params().with_overrides(over)
@@ -181,6 +185,19 @@ def test_invariants_after_every_event(cfg: tuple[Params, int]) -> None:
     track = [row[0] for row in m.records.fault_track]
     assert track == sorted(track)
     assert all(0.0 <= row[3] <= 90.0 for row in m.records.fault_track)
+
+
+@pytest.mark.parametrize("policy", ["baseline", "acr", "push_always"])
+def test_invariants_of_the_settled_scenario(policy: str) -> None:
+    """The paper_settled scenario (every issue-17 mechanism on), 600 s, checked after every event."""
+    from acr_des import load_scenario
+
+    p = load_scenario("paper_settled").with_overrides({"policy": policy, "duration_s": 600.0})
+    m = build(p, 3)
+    while m.env.peek() <= p.duration_s:
+        m.env.step()
+        m.check_invariants()
+        check_bodies(m)
 
 
 # --- the contact map on its own ------------------------------------------------------------

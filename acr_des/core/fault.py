@@ -29,7 +29,11 @@ from its centre, uniform floor pressure): advancing the contact point by one cel
 translates the centre by ``dx c^2 / (c^2 + e^2)`` along d and turns it by
 ``dphi = -d dx e / (c^2 + e^2)`` radians. A central contact (e = 0) only translates it; an
 off-centre contact turns it the way a lever would (the pressed end goes along d); contacts
-at e and -e turn it by opposite angles. The walls keep it inside: y is moved into
+at e and -e turn it by opposite angles. With friction at the contact point (coefficient mu,
+``fault_physics.friction``, default 0) the force also has a lateral component mu |F| from the
+contact point toward the body's centre line, so the centre slides ``mu |dx_centre|`` sideways,
+away from the pushing robot's lane: a body can be pushed against a wall, freeing the other
+lane. The walls keep it inside: y is moved into
 [h, T - h] after the turn, and a turn at which the body would not fit across the tunnel
 does not happen. Every move is all-or-nothing against the lattice: the new footprint must
 be free of other bodies, or nothing changes. The face is a dead end (a footprint past it
@@ -328,17 +332,41 @@ class FaultyRobot:
         turn = -direction * dx * e / (c2 + e * e)
         return shift, math.degrees(turn)
 
+    def contact_lateral(self, lane: int, shift_cm: float) -> float:
+        """Sideways move (cm, + toward the wall of lane 1) of a contact whose along-x move is ``shift_cm``.
+
+        Friction at the contact point (coefficient mu, ``fault_physics.friction``) lets the
+        force carry a lateral component of up to mu times its push along x. It points from
+        the contact point toward the body's centre line (the body slides off the side of the
+        robot's nose it is mostly on, away from the robot's lane): a quasi-static slider moves
+        along the force, so the centre moves ``mu |shift|`` sideways. A central contact (e = 0)
+        has no side to slide off: none. Contacts at e and -e move it by opposite amounts.
+        """
+        mu = self.physics.friction
+        e = self.contact_point_y(lane) - self.y_cm
+        if mu == 0.0 or abs(e) < _EPS:
+            return 0.0
+        return -math.copysign(mu * abs(shift_cm), e)
+
     def contact(self, lane: int, direction: int, push: bool = False) -> bool:
         """One contact that moves the body: by a robot in ``lane`` moving in ``direction``.
 
         The contact point advances one cell along ``direction``; the body translates and turns
-        as the quasi-static slider above (the same rule for a push and a nudge; ``push`` only
-        says which it was and changes nothing here). All or nothing; True if anything changed.
+        as the quasi-static slider above, and with friction at the contact point slides
+        sideways (:meth:`contact_lateral`; the walls stop it). The same rule for a push and a
+        nudge (``push`` only says which it was and changes nothing here). All or nothing; True
+        if anything changed.
         """
         if self.exited:
             return False
         shift, turn = self.contact_motion(lane, direction)
-        return self.try_set(self.x_cm + shift, self.phi_deg + turn, self.y_cm)
+        x, phi = self.x_cm + shift, self.phi_deg + turn
+        if self.physics.friction != 0.0:  # off (the default): y is left exactly as it was
+            dy = self.contact_lateral(lane, shift)
+            # a body in the way stops the slide as a wall does: the move without it
+            if dy != 0.0 and self.try_set(x, phi, self.y_cm + dy):
+                return True
+        return self.try_set(x, phi, self.y_cm)
 
 
 # --- placing the bodies present at t = 0 (Params validates with it, the engine places with it) ---

@@ -1,0 +1,51 @@
+"""Which angle of the faulty body obstructs most? Baseline pellets at 30 min over angles.
+
+Runs ``--runs`` replicates (seeds 0..) of the paper scenario with the body at mid-tunnel at
+angles 0, 15, .., 90 degrees, under ``--policy`` (Baseline by default), and prints the mean
+pellets at 30 min with a 95% t interval per angle, and the angle of the lowest mean.
+
+    python bench/obstruction_angle.py --runs 100 --set fault_physics.friction=0.5
+    python bench/obstruction_angle.py --runs 100 --scenario paper_settled
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+
+import numpy as np
+from scipy import stats
+
+from acr_des import Fault, load_scenario, run_replicate
+
+ANGLES = (0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0)
+
+
+def main() -> None:
+    """Print one line per angle."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=100)
+    ap.add_argument("--scenario", default="paper")
+    ap.add_argument("--policy", default="baseline")
+    ap.add_argument("--set", action="append", default=[], help="override NAME=VALUE (a Python literal)")
+    args = ap.parse_args()
+    over: dict[str, object] = {"policy": args.policy}
+    for item in args.set:
+        k, _, v = item.partition("=")
+        over[k] = ast.literal_eval(v)
+    base = load_scenario(args.scenario).with_overrides(over)
+    x = base.faults[0].x_cm
+    means = {}
+    print(f"scenario {args.scenario} {over}, {args.runs} runs per angle")
+    for theta in ANGLES:
+        p = base.with_overrides({"faults": [Fault(x_cm=x, theta_deg=theta)]})
+        v = np.array([run_replicate(p, s).summary["pellets_at_30min"] for s in range(args.runs)], float)
+        half = stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / np.sqrt(len(v))
+        means[theta] = v.mean()
+        m = v.mean()
+        print(f"theta {theta:4.0f}  pellets_at_30min {m:6.2f}  95% [{m - half:6.2f}, {m + half:6.2f}]")
+    print(f"most obstructive: {min(means, key=means.__getitem__):g} deg")
+
+
+if __name__ == "__main__":
+    main()
