@@ -216,42 +216,56 @@ def bare_simpy(n_robots: int, moves_per_robot: int, hop_s: float) -> float:
 _PER_MOVE = """
 import sys, time
 from acr_des import load_scenario, run_replicate
-p = load_scenario("paper")
+p = load_scenario(sys.argv[3] if len(sys.argv) > 3 else "paper")
 for pol in sys.argv[2].split(","):
     q = p.with_overrides({"policy": pol})
     run_replicate(q, seed=0)  # warm up imports and caches
-    wall = moves = 0.0
+    wall = moves = sim = 0.0
     for s in range(int(sys.argv[1])):
         r = run_replicate(q, seed=s)
         wall += r.summary["wall_s"]
         moves += r.summary["cell_moves"]
-    print(pol, wall / moves)
+        sim += q.duration_s
+    print(pol, wall / moves, wall / sim)
 """
 
 
-def per_move_in(src: str, seeds: int, policies: str) -> dict[str, float]:
-    """Wall s per cell-move of paper replicates, running the package found under ``src``."""
+def per_move_in(src: str, seeds: int, policies: str, scenario: str = "paper") -> dict[str, tuple[float, float]]:
+    """(wall s per cell-move, wall s per simulated s) of replicates of ``scenario``, package under ``src``."""
     env = {**os.environ, "PYTHONPATH": src}
     out = subprocess.run(
-        [sys.executable, "-c", _PER_MOVE, str(seeds), policies], env=env, capture_output=True, text=True, check=True
+        [sys.executable, "-c", _PER_MOVE, str(seeds), policies, scenario],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
     )
-    return {line.split()[0]: float(line.split()[1]) for line in out.stdout.splitlines()}
+    return {line.split()[0]: (float(line.split()[1]), float(line.split()[2])) for line in out.stdout.splitlines()}
 
 
 def compare(old_src: str, repeats: int, seeds: int) -> None:
     here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     policies = "baseline,acr"
-    new: dict[str, list[float]] = {}
-    old: dict[str, list[float]] = {}
+    new: dict[str, list[tuple[float, float]]] = {}
+    old: dict[str, list[tuple[float, float]]] = {}
+    settled: dict[str, list[tuple[float, float]]] = {}
     for _ in range(repeats):  # alternate, so drifts of a shared machine hit both alike
         for k, v in per_move_in(here, seeds, policies).items():
             new.setdefault(k, []).append(v)
         for k, v in per_move_in(old_src, seeds, policies).items():
             old.setdefault(k, []).append(v)
-    print(f"\n[cell-move cost against {old_src}] paper scenario, seeds 0..{seeds - 1}, median of {repeats}")
+        for k, v in per_move_in(here, seeds, policies, "paper_settled").items():
+            settled.setdefault(k, []).append(v)
+    print(f"\n[cost against {old_src}] paper scenario, seeds 0..{seeds - 1}, median of {repeats}")
     for pol in policies.split(","):
-        n, o = statistics.median(new[pol]), statistics.median(old[pol])
-        print(f"{pol:>10}: this tree {1e6 * n:.2f} us, other {1e6 * o:.2f} us per cell-move: ratio {n / o:.2f}")
+        for i, unit in ((0, "cell-move"), (1, "simulated s")):
+            n = statistics.median(v[i] for v in new[pol])
+            o = statistics.median(v[i] for v in old[pol])
+            st = statistics.median(v[i] for v in settled[pol])
+            print(
+                f"{pol:>10}: this tree {1e6 * n:.2f} us, other {1e6 * o:.2f} us per {unit}: ratio {n / o:.2f}; "
+                f"paper_settled here {1e6 * st:.2f} us: ratio {st / o:.2f}"
+            )
 
 
 def median_time(fn, repeats: int) -> float:
