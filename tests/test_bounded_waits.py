@@ -114,3 +114,37 @@ def test_exact_reverse_out_after_the_bound() -> None:
     """Both ways held: it waits maneuvers of 2 s (t = 0, 2, 4) and at 6 s >= the 5 s bound drives off in reverse."""
     rows = deadlock(5.0, blocked_ahead=True)
     assert rows == [(0.0, "turning", 1, 176.0), (pytest.approx(6.0), "turning", -1, 176.0)]
+
+
+def blocked_going_home(limit: float | None):
+    """Robot 0 goes home in lane 0 (cells 40-47) behind a perpendicular body against wall 0 (cells 35-39)
+    that leaves no gap on its side, with a squeeze chance of 0 there."""
+    from conftest import HandModel, quiet_params
+
+    from acr_des import Fault
+    from acr_des.core.states import State
+
+    p = quiet_params(
+        n_robots=1,
+        policy="baseline",
+        wait_limit_s=limit,
+        faults=[Fault(x_cm=150.0, theta_deg=90.0)],
+        **{"fault_physics.squeeze_no_gap": 0.0},
+    )
+    h = HandModel(p)
+    assert h.model.faults[0].gap_cm(0) == 0.0
+    h.place(0, lo=40, lane=0, heading=-1, state=State.GOING_HOME)
+    h.start_leg(0)
+    h.env.run(until=60.0)
+    return h
+
+
+def test_exact_forced_squeeze_after_the_bound() -> None:
+    """Maneuvers of 2 s after contacts at 0, 2, 4, 6, 8 s; at 10 s (the bound) it squeezes 13 cells
+    (5.2 s) and hops 35 cells home (14 s): home at 29.2 s. Without the bound it is still there at 60 s."""
+    h = blocked_going_home(10.0)
+    times = [c.time_s for c in h.model.records.contacts]
+    assert times == pytest.approx([0.0, 2.0, 4.0, 6.0, 8.0])
+    assert h.legs[(0, "t")] == pytest.approx(10.0 + 13 * 0.4 + 35 * 0.4)
+    h = blocked_going_home(None)
+    assert 0 not in h.legs and h.model.robots[0].lo == 40
