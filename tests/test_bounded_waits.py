@@ -54,9 +54,11 @@ def test_bound_reverses_out_after_the_limit() -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("scenario", ["paper", "paper_settled"])
 @pytest.mark.parametrize("policy", POLICIES)
-def test_no_wait_beyond_the_bound_over_500_fault_runs(policy: str) -> None:
-    p = load_scenario("paper").with_overrides({"policy": policy, "wait_limit_s": LIMIT_S})
+def test_no_wait_beyond_the_bound_over_500_fault_runs(policy: str, scenario: str) -> None:
+    """500 paper fault runs per policy, the bound on alone and with all of paper_settled."""
+    p = load_scenario(scenario).with_overrides({"policy": policy, "wait_limit_s": LIMIT_S})
     worst = max(longest_wait(p, seed) for seed in range(500))
     assert worst[0] <= p.give_up_s + MARGIN_S, worst
 
