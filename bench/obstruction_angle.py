@@ -2,7 +2,8 @@
 
 Runs ``--runs`` replicates (seeds 0..) of the paper scenario with the body at mid-tunnel at
 angles 0, 15, .., 90 degrees, under ``--policy`` (Baseline by default), and prints the mean
-pellets at 30 min with a 95% t interval per angle, and the angle of the lowest mean.
+pellets at 30 min with a 95% t interval per angle, the angle of the lowest mean, and each
+angle's paired difference from it (the same seeds: common random numbers).
 
     python bench/obstruction_angle.py --runs 100 --set fault_physics.friction=0.5
     python bench/obstruction_angle.py --runs 100 --scenario paper_settled
@@ -35,16 +36,21 @@ def main() -> None:
         over[k] = ast.literal_eval(v)
     base = load_scenario(args.scenario).with_overrides(over)
     x = base.faults[0].x_cm
-    means = {}
+    means, values = {}, {}
     print(f"scenario {args.scenario} {over}, {args.runs} runs per angle")
     for theta in ANGLES:
         p = base.with_overrides({"faults": [Fault(x_cm=x, theta_deg=theta)]})
         v = np.array([run_replicate(p, s).summary["pellets_at_30min"] for s in range(args.runs)], float)
         half = stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / np.sqrt(len(v))
-        means[theta] = v.mean()
+        means[theta], values[theta] = v.mean(), v
         m = v.mean()
         print(f"theta {theta:4.0f}  pellets_at_30min {m:6.2f}  95% [{m - half:6.2f}, {m + half:6.2f}]")
-    print(f"most obstructive: {min(means, key=means.__getitem__):g} deg")
+    worst = min(means, key=means.__getitem__)
+    print(f"most obstructive: {worst:g} deg; paired differences from it (same seeds), 95% t intervals:")
+    for theta in ANGLES:
+        d = values[theta] - values[worst]
+        half = stats.t.ppf(0.975, len(d) - 1) * d.std(ddof=1) / np.sqrt(len(d)) if d.any() else 0.0
+        print(f"  {theta:4.0f} - {worst:g}: {d.mean():+6.2f} [{d.mean() - half:+6.2f}, {d.mean() + half:+6.2f}]")
 
 
 if __name__ == "__main__":
