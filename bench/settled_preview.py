@@ -6,7 +6,7 @@ every policy. Prints mean pellets at 10 and 30 min with 95% t intervals, and ACR
 push_always/Baseline ratios of means with 95% paired-bootstrap intervals. A preview for the
 refit, not a fit: the calibrated values were fitted with the old physics.
 
-    python bench/settled_preview.py --runs 100
+    python bench/settled_preview.py --runs 100          # --each: also each mechanism alone
 """
 
 from __future__ import annotations
@@ -42,16 +42,24 @@ def main() -> None:
     """Print the comparison."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=100)
+    ap.add_argument("--each", action="store_true", help="also the paper scenario with each mechanism alone")
     args = ap.parse_args()
     seeds = [np.random.SeedSequence(ROOT, spawn_key=(k,)) for k in range(args.runs)]
-    for scen in ("paper", "paper_settled"):
-        base = load_scenario(scen)
+    variants: list[tuple[str, dict[str, object]]] = [("paper", {}), ("paper_settled", {})]
+    if args.each:
+        variants += [
+            ("paper", {"wait_limit_s": 120.0}),
+            ("paper", {"fault_physics.push_contacts": "episode"}),
+            ("paper", {"fault_physics.friction": 0.5}),
+        ]
+    for scen, over in variants:
+        base = load_scenario(scen).with_overrides(over)
         out: dict[str, dict[str, np.ndarray]] = {}
         for pol in POLICIES:
             p = base.with_overrides({"policy": pol})
             rows = [run_replicate(p, s).summary for s in seeds]
             out[pol] = {k: np.array([r[k] for r in rows], float) for k in KEYS}
-        print(f"{scen}, {args.runs} replicates, root seed {ROOT}")
+        print(f"{scen} {over or ''}, {args.runs} replicates, root seed {ROOT}")
         for pol in POLICIES:
             print(
                 f"  {pol:12s} "
