@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from acr_des.params.fields import _choice, _p
 
 DECAY_DURING = ("trips", "always")
+PUSH_CONTACTS = ("per_attempt", "episode")  # how a push acts on the pushed robot (docs/model.md)
 
 
 @dataclass(frozen=True)
@@ -132,6 +133,21 @@ class FaultPhysicsParams:
     push_s: float = _p(2.0, "s", 0.0, None, "duration of one active push attempt", source="judgement", open_lo=True)
     push_success: float = _p(
         0.686, "", 0.0, 1.0, "probability that one push attempt moves the body", source="calibrated"
+    )
+    push_contacts: str = _choice(
+        "per_attempt",
+        PUSH_CONTACTS,
+        "how a push is felt: per_attempt (the pushed robot senses every attempt; a push into nothing costs push_s) "
+        "| episode (it senses the contact once; a push into nothing costs the wall contact's maneuver)",
+        source="judgement",
+    )
+    friction: float = _p(
+        0.0,
+        "",
+        0.0,
+        None,
+        "mu, friction coefficient at a robot's contact with the body: lateral push toward the free side (0: none)",
+        source="judgement",
     )
     friction_radius_cm: float | None = _p(
         None,

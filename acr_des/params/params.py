@@ -132,6 +132,14 @@ class Params:
     rest_s: float = _p(
         60.0, "s", 0.0, None, "T_r: time spent resting at home in conservative mode", source="judgement", open_lo=True
     )
+    wait_limit_s: float | None = _p(
+        None,
+        "s",
+        0.0,
+        None,
+        "bound on waiting for turning room: after it a robot drives home in reverse (none: no bound, as before)",
+        source="judgement",
+    )
     entrance_initial: float = _p(1.0, "", 0.0, 1.0, "P_e(1), entrance probability of the first trip", source="paper")
     entrance_step: float = _p(
         0.1, "", 0.0, 1.0, "dr, change of P_e after a successful or failed trip", source="judgement"
