@@ -16,10 +16,10 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from acr_des import __version__, jsonio, provenance, sweep_cli
-from acr_des.design import parse_sets, parse_value, resolve_scenario  # noqa: F401  (parse_* used by callers)
 from acr_des.errors import AcrError, CliError, Terminated
 from acr_des.help_format import DefaultsHelpFormatter
 from acr_des.params import POLICY_NAMES, Params, describe_fields, scenario_description, scenario_names
+from acr_des.sweep.design import parse_sets, parse_value, resolve_scenario  # noqa: F401  (parse_* used by callers)
 
 
 def build_params(scenario: str, policy: str | None, sets: Sequence[str]) -> Params:

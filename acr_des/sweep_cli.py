@@ -1,6 +1,6 @@
 """``acr-des sweep DESIGN --out DIR``: a sweep from a design file (TOML grid, TOML [[rows]] or CSV).
 
-See :mod:`acr_des.design` for the file formats. The sweep streams to ``--out`` and keeps
+See :mod:`acr_des.sweep.design` for the file formats. The sweep streams to ``--out`` and keeps
 nothing in memory (``collect=False``); the closing report is read back from disk.
 
 ``acr_des.cli`` adds the subcommand from :func:`configure` and :func:`handle`.
@@ -12,9 +12,9 @@ import argparse
 import sys
 from typing import TYPE_CHECKING
 
-from acr_des.design import parse_sets, read_design
 from acr_des.errors import CliError
 from acr_des.help_format import DefaultsHelpFormatter
+from acr_des.sweep.design import parse_sets, read_design
 
 if TYPE_CHECKING:
     from acr_des.sweep import Plan

@@ -35,7 +35,7 @@ prediction of the model: nothing here is fitted.
    runs' deposits). Cost: about 18 core-minutes (120 replicates of about 9 s; 18.4 min on one worker,
    measured: robots that break stop moving, so the higher rates cost less).
 
-Seeds (``SeedSequence(root_seed, spawn_key=(group, rep))``; see acr_des/sweep.py):
+Seeds (``SeedSequence(root_seed, spawn_key=(group, rep))``; see acr_des/sweep/plan.py):
 - crowding, runs/crowding: group = configuration (robot count, fault), numbered in the order
   n = 1 with the faulty robot, n = 1 without, n = 2 with, ...; all policies of a configuration share it.
 - size, runs/size_n<N>: one sweep per N, group 0: Baseline and ACR share the seed of replicate rep.

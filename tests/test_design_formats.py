@@ -10,8 +10,8 @@ import pandas as pd
 import pytest
 
 from acr_des import Fault, cli, load_scenario, sweep
-from acr_des.design import read_design
 from acr_des.jsonio import dumps, loads_strict
+from acr_des.sweep.design import read_design
 
 BASE = 'scenario = "paper"\nreplicates = 2\nroot_seed = 4\n[base]\nduration_s = 60.0\n'
 

@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from acr_des import cli, run_replicate
 from acr_des.limits import _steps
 from acr_des.params import ParamError, Params, load_scenario
-from acr_des.timeout import ReplicateTimeout, wall_limit
+from acr_des.sweep.timeout import ReplicateTimeout, wall_limit
 
 NAMES = sorted(Params().flat()) + ["faults", "nope", "contact_map.nope", "sensing"]
 FAULT_KEYS = ["x_cm", "theta_deg", "robot", "at_s", "lane", "x_range_cm", "bogus"]

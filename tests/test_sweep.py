@@ -14,8 +14,8 @@ import pandas as pd
 import pytest
 
 from acr_des import Fault, cli, load_scenario, run_replicate, sweep
-from acr_des.design import read_design
 from acr_des.params import ParamError
+from acr_des.sweep.design import read_design
 
 GRID = {"policy": ["baseline", "acr"], "n_robots": [3, 4]}
 
@@ -146,14 +146,14 @@ def test_process_pool_and_dask_local_cluster_equal_sequential(base, reference):
 
 
 def test_a_replicate_that_raises_is_recorded_and_the_sweep_goes_on(base, reference, monkeypatch, tmp_path):
-    real = sweep.run_replicate
+    real = sweep.runner.run_replicate
 
     def flaky(p, seed):
         if tuple(seed.spawn_key) == (2, 1):
             raise RuntimeError("motor on fire")
         return real(p, seed)
 
-    monkeypatch.setattr(sweep, "run_replicate", flaky)
+    monkeypatch.setattr(sweep.runner, "run_replicate", flaky)
     df = sweep.run(base, GRID, 3, root_seed=11, scheduler="sequential", out=tmp_path / "o", progress=False)
     bad = df[df.status == "error"]
     assert bad[["row", "replicate"]].values.tolist() == [[2, 1]]
@@ -196,8 +196,8 @@ def test_resume_refills_lost_parts_and_refuses_another_design(base, reference, t
     with pytest.raises(sweep.SweepError, match="design rows"):
         sweep.run(base, {"n_robots": [3]}, 3, root_seed=11, scheduler="sequential", out=out, resume=True)
     calls = []
-    real = sweep.run_replicate
-    import acr_des.sweep as mod
+    real = sweep.runner.run_replicate
+    import acr_des.sweep.runner as mod
 
     def counting(p, seed):
         calls.append(tuple(seed.spawn_key))
@@ -289,20 +289,20 @@ def test_cli_sweep_runs_a_toml_design_and_rejects_bad_ones(tmp_path, capsys, ref
 
 
 def test_finished_work_reaches_disk_when_the_sweep_is_interrupted(base, reference, monkeypatch, tmp_path):
-    real = sweep.run_replicate
+    real = sweep.runner.run_replicate
 
     def interrupted(p, seed):
         if tuple(seed.spawn_key) == (2, 0):
             raise KeyboardInterrupt  # not an Exception: it stops the sweep, as Ctrl-C would
         return real(p, seed)
 
-    monkeypatch.setattr(sweep, "run_replicate", interrupted)
+    monkeypatch.setattr(sweep.runner, "run_replicate", interrupted)
     out = tmp_path / "o"
     kw = {"root_seed": 11, "scheduler": "sequential", "out": out, "batch_size": 1, "progress": False}
     with pytest.raises(KeyboardInterrupt):
         sweep.run(base, GRID, 3, **kw)
     assert len(sweep.load(out)) == 6  # rows 0 and 1 were kept although no part was due yet
-    monkeypatch.setattr(sweep, "run_replicate", real)
+    monkeypatch.setattr(sweep.runner, "run_replicate", real)
     same(reference, sweep.run(base, GRID, 3, resume=True, **kw))
 
 

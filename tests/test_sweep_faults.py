@@ -18,7 +18,7 @@ import pandas as pd
 import pytest
 
 from acr_des import cli, load_scenario, sweep
-from acr_des.lock import FolderLock
+from acr_des.sweep.lock import FolderLock
 
 GRID = {"policy": ["baseline", "acr"], "n_robots": [2, 3]}
 REPS = 5
@@ -144,14 +144,14 @@ def test_pool_workers_exit_when_the_parent_is_killed(base, tmp_path):
 
 
 def test_a_killed_worker_is_one_error_and_resume_completes(base, reference, tmp_path, monkeypatch, capsys):
-    real = sweep.run_replicate
+    real = sweep.runner.run_replicate
 
     def oom(p, seed):
         if tuple(seed.spawn_key) == (2, 1):
             os.kill(os.getpid(), signal.SIGKILL)  # as the out-of-memory killer would
         return real(p, seed)
 
-    monkeypatch.setattr(sweep, "run_replicate", oom)  # forked pool workers inherit it
+    monkeypatch.setattr(sweep.runner, "run_replicate", oom)  # forked pool workers inherit it
     out = tmp_path / "o"
     with pytest.raises(sweep.SweepError, match="worker process died.*--resume"):
         sweep.run(base, GRID, REPS, **_kw(out, scheduler="processes", workers=2))
@@ -165,7 +165,7 @@ def test_a_killed_worker_is_one_error_and_resume_completes(base, reference, tmp_
     assert cli.main(cmd) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "worker process died" in err and "Traceback" not in err, err
-    monkeypatch.setattr(sweep, "run_replicate", real)
+    monkeypatch.setattr(sweep.runner, "run_replicate", real)
     assert cli.main(cmd) == 0
     resume_and_compare(base, reference, out)
 
@@ -232,14 +232,14 @@ def test_a_failed_table_write_keeps_no_rows_and_resume_writes_them(base, referen
     (out / "tables" / "deposits").write_text("a file where a folder belongs")
     with pytest.raises(sweep.SweepError, match=r"tables/deposits/part-.*cannot write this part"):
         sweep.run(base, GRID, REPS, **_kw(out))
-    assert not sweep._parts(out / "summary")  # the summary part was not committed without its table
+    assert not sweep.store._parts(out / "summary")  # the summary part was not committed without its table
     (out / "tables" / "deposits").unlink()
     resume_and_compare(base, reference, out)
 
 
 def test_ctrl_c_during_a_table_write_never_writes_rows_twice(base, reference, tmp_path, monkeypatch):
     out = tmp_path / "o"
-    real = sweep._write_file
+    real = sweep.store._write_file
     calls = {"n": 0}
 
     def interrupted(path, df):
@@ -248,10 +248,10 @@ def test_ctrl_c_during_a_table_write_never_writes_rows_twice(base, reference, tm
             raise KeyboardInterrupt
         return real(path, df)
 
-    monkeypatch.setattr(sweep, "_write_file", interrupted)
+    monkeypatch.setattr(sweep.store, "_write_file", interrupted)
     with pytest.raises(KeyboardInterrupt):
         sweep.run(base, GRID, REPS, **_kw(out))
-    monkeypatch.setattr(sweep, "_write_file", real)
+    monkeypatch.setattr(sweep.store, "_write_file", real)
     assert consistent(out) == 4  # two whole parts; the third's rows were dropped, not written twice
     resume_and_compare(base, reference, out)
 
@@ -300,7 +300,7 @@ def _finished(base, tmp_path) -> Path:
 
 def test_a_corrupt_part_is_named_and_resume_reruns_its_rows(base, reference, tmp_path, capsys):
     out = _finished(base, tmp_path)
-    part = sweep._parts(out / "summary")[1]
+    part = sweep.store._parts(out / "summary")[1]
     part.write_bytes(part.read_bytes()[:100])  # truncated, as a bad copy would leave it
     with pytest.raises(sweep.SweepError, match=f"{part.name}: not a readable sweep part") as e:
         sweep.load(out)
@@ -320,7 +320,7 @@ def test_a_part_of_another_schema_is_one_line(base, tmp_path):
 
 def test_a_copied_part_is_refused_by_load_and_set_aside_by_resume(base, reference, tmp_path):
     out = _finished(base, tmp_path)
-    part = sweep._parts(out / "summary")[0]
+    part = sweep.store._parts(out / "summary")[0]
     shutil.copy(part, out / "summary" / "part-zz-copy.parquet")
     with pytest.raises(sweep.SweepError, match=r"part-zz-copy.parquet: \(row 0, replicate 0\) is also in"):
         sweep.load(out)
@@ -330,7 +330,7 @@ def test_a_copied_part_is_refused_by_load_and_set_aside_by_resume(base, referenc
 
 def test_a_part_that_overlaps_another_only_partly_stops_resume(base, tmp_path):
     out = _finished(base, tmp_path)
-    first, second = sweep._parts(out / "summary")[:2]
+    first, second = sweep.store._parts(out / "summary")[:2]
     both = pd.concat([pd.read_parquet(first).iloc[:1], pd.read_parquet(second).iloc[:1]])
     second.unlink()  # so the mixed part holds one pair on disk and one that is not
     both.to_parquet(out / "summary" / "part-zz-mixed.parquet", index=False)
@@ -373,7 +373,7 @@ def test_an_unreachable_scheduler_leaves_no_folder_behind(base, tmp_path, monkey
     def unreachable(scheduler, workers=None):
         raise OSError("Timed out trying to connect to tcp://10.255.255.1:8786 after 1 s")
 
-    monkeypatch.setattr(sweep, "make_executor", unreachable)
+    monkeypatch.setattr(sweep.api, "make_executor", unreachable)
     out = tmp_path / "o"
     with pytest.raises(sweep.SweepError, match="scheduler tcp://10.255.255.1:8786: cannot start or reach it"):
         sweep.run(base, GRID, 1, scheduler="tcp://10.255.255.1:8786", out=out, progress=False)
@@ -387,7 +387,7 @@ def test_an_unreachable_scheduler_leaves_no_folder_behind(base, tmp_path, monkey
 
 @pytest.mark.parametrize("scheduler", ["sequential", "processes"])
 def test_a_replicate_past_the_wall_limit_becomes_an_error_row(base, tmp_path, monkeypatch, scheduler):
-    real = sweep.run_replicate
+    real = sweep.runner.run_replicate
 
     def hangs(p, seed):
         if tuple(seed.spawn_key) == (1, 0):
@@ -395,7 +395,7 @@ def test_a_replicate_past_the_wall_limit_becomes_an_error_row(base, tmp_path, mo
                 pass
         return real(p, seed)
 
-    monkeypatch.setattr(sweep, "run_replicate", hangs)
+    monkeypatch.setattr(sweep.runner, "run_replicate", hangs)
     t0 = time.monotonic()
     df = sweep.run(base, GRID, 2, time_limit_s=0.5, scheduler=scheduler, workers=2, progress=False)
     assert time.monotonic() - t0 < 20
@@ -408,7 +408,7 @@ def test_a_replicate_past_the_wall_limit_becomes_an_error_row(base, tmp_path, mo
 def test_the_wall_limit_works_in_a_worker_thread_too():
     import threading
 
-    from acr_des.timeout import ReplicateTimeout, wall_limit
+    from acr_des.sweep.timeout import ReplicateTimeout, wall_limit
 
     got = []
 
@@ -427,7 +427,7 @@ def test_the_wall_limit_works_in_a_worker_thread_too():
 
 
 def test_sigterm_commits_what_finished_and_resume_completes(base, reference, tmp_path, monkeypatch):
-    real = sweep.run_replicate
+    real = sweep.runner.run_replicate
     order: list[tuple[int, int]] = []
 
     def stop_at(p, seed):
@@ -438,7 +438,7 @@ def test_sigterm_commits_what_finished_and_resume_completes(base, reference, tmp
         order.append(key)
         return result
 
-    monkeypatch.setattr(sweep, "run_replicate", stop_at)
+    monkeypatch.setattr(sweep.runner, "run_replicate", stop_at)
     out = tmp_path / "o"
     before = signal.getsignal(signal.SIGTERM)
     # parts of 1000 rows: nothing would reach the disk before the end but for the unwinding
@@ -448,7 +448,7 @@ def test_sigterm_commits_what_finished_and_resume_completes(base, reference, tmp
     df = sweep.load(out)
     assert sorted(zip(df.row, df.replicate, strict=True)) == sorted(order)  # every finished one, once
     assert len(df) == 2 * REPS + 3
-    monkeypatch.setattr(sweep, "run_replicate", real)
+    monkeypatch.setattr(sweep.runner, "run_replicate", real)
     resume_and_compare(base, reference, out)
 
 
@@ -461,12 +461,12 @@ def test_the_command_exits_143_with_one_line_on_sigterm(tmp_path):
     code = (
         "import os, signal, sys\n"
         "from acr_des import cli, sweep\n"
-        "real = sweep.run_replicate\n"
+        "real = sweep.runner.run_replicate\n"
         "def stop(p, seed):\n"
         "    if tuple(seed.spawn_key) == (0, 2):\n"
         "        os.kill(os.getpid(), signal.SIGTERM)\n"
         "    return real(p, seed)\n"
-        "sweep.run_replicate = stop\n"
+        "sweep.runner.run_replicate = stop\n"
         "sys.exit(cli.main(sys.argv[1:]))\n"
     )
     cmd = [sys.executable, "-c", code, "sweep", str(design), "--out", str(out), "--quiet", "--scheduler", "sequential"]

@@ -1,0 +1,86 @@
+"""Sweeps: a design of parameter rows times replicates, mapped over an executor, streamed to parquet.
+
+A design is a grid (a dict of parameter name to list of values; its Cartesian product, last
+name fastest) or any DataFrame of parameter rows (a Latin hypercube, a Sobol design, ...).
+Values may be anything ``Params`` accepts, ``Fault`` objects (or lists or tables of them) for
+``faults`` included.
+
+Seeds: replicate ``rep`` of design row ``row`` runs with
+``SeedSequence(root_seed, spawn_key=(seed_group, rep))``. By default ``seed_group`` is the
+row. With ``seed_by=(columns...)`` it is the index of the row's configuration (its values in
+those columns, numbered in order of first appearance), so rows that differ only elsewhere (the
+policy, say) share their seeds: common random numbers. Every result row can be rerun alone
+(:func:`rerun`) and gives the same numbers.
+
+On disk (``out``)::
+
+    .lock                            held (flock) while a sweep writes here: one writer at a time
+    sweep.json                       manifest: version, root seed, replicates, seeding, tables, base, design
+    summary/part-<id>.parquet        one row per replicate (columns: see :func:`run`)
+    tables/<name>/part-<id>.parquet  per-replicate tables when asked (``tables=("deposits", ...)``)
+
+A part commits as a unit: its tables are written first, each under a temporary name renamed
+into place, and its summary last, under the same ``<id>``. A table part without its summary
+(a flush that failed half way) is ignored by :func:`load` and removed on resume, and the
+buffer of a failed flush is never written again. ``resume=True`` skips every (row, replicate)
+already on disk, so a sweep killed at any moment and resumed ends with every replicate
+exactly once. A replicate that raises, or runs past ``time_limit_s``, becomes a row with
+``status = "error"`` and its message; the sweep goes on.
+
+The package, in the order imports flow (nothing here imports the command line or a study)::
+
+    plan.py       designs expanded into rows, each row's Params, hash and seed group; validate()
+    design.py     design files (TOML grid, TOML [[rows]], CSV) read into a plan's inputs
+    lock.py       one writer per folder (flock)
+    store.py      the output folder: manifest, parts, resume, quarantine
+    executors.py  sequential, process pool, Dask behind one seam
+    timeout.py    a wall-clock limit on one replicate
+    runner.py     tasks run in workers, the streaming loop, SIGTERM
+    api.py        run, load, report, rerun, manifest
+"""
+
+from __future__ import annotations
+
+from acr_des.errors import SweepError, Terminated
+from acr_des.sweep.api import load, manifest, report, rerun, run
+from acr_des.sweep.executors import check_scheduler, make_executor
+from acr_des.sweep.plan import (
+    ID_COLUMNS,
+    TABLE_NAMES,
+    Plan,
+    expand_design,
+    params_hash,
+    row_params,
+    seed_for,
+    seed_groups,
+    validate,
+)
+from acr_des.sweep.runner import stream
+from acr_des.sweep.store import MANIFEST, QUARANTINE, Folder, open_folder, read_manifest
+
+__all__ = [
+    "ID_COLUMNS",
+    "MANIFEST",
+    "QUARANTINE",
+    "TABLE_NAMES",
+    "Folder",
+    "Plan",
+    "SweepError",
+    "Terminated",
+    "check_scheduler",
+    "expand_design",
+    "load",
+    "make_executor",
+    "manifest",
+    "open_folder",
+    "params_hash",
+    "read_manifest",
+    "report",
+    "rerun",
+    "row_params",
+    "run",
+    "seed_for",
+    "seed_groups",
+    "stream",
+    "validate",
+]

@@ -1,0 +1,230 @@
+"""The public entry points of a sweep: :func:`run`, :func:`load`, :func:`report`, :func:`rerun`.
+
+They tie a plan (:mod:`acr_des.sweep.plan`), an output folder (:mod:`acr_des.sweep.store`) and
+the streaming loop (:mod:`acr_des.sweep.runner`) together; see :mod:`acr_des.sweep`.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from acr_des.errors import SweepError
+from acr_des.experiment import run_replicate
+from acr_des.params import Params
+from acr_des.sweep.executors import check_scheduler, make_executor
+from acr_des.sweep.plan import TABLE_NAMES, _int_at_least, params_hash, row_params, seed_for, validate
+from acr_des.sweep.runner import stream
+from acr_des.sweep.store import MANIFEST, _frame, _parts, _read_part, _sort, open_folder, read_manifest
+
+# --- the entry points ----------------------------------------------------------------------------
+
+
+def run(
+    base: Params,
+    design: Mapping[str, Sequence[Any]] | pd.DataFrame,
+    replicates: int,
+    *,
+    root_seed: int = 0,
+    seed_by: Sequence[str] | None = None,
+    tables: Sequence[str] = (),
+    scheduler: str = "processes",
+    out: str | Path | None = None,
+    resume: bool = False,
+    progress: bool = True,
+    workers: int | None = None,
+    batch_size: int | None = None,
+    part_rows: int = 2000,
+    part_seconds: float = 30.0,
+    time_limit_s: float | None = None,
+    collect: bool = True,
+) -> pd.DataFrame:
+    """Run every design row ``replicates`` times and return one summary row per replicate.
+
+    ``run(base, design, replicates, *, root_seed=0, seed_by=None, tables=(), scheduler="processes",
+    out=None, resume=False, progress=True, workers=None, batch_size=None, part_rows=2000,
+    part_seconds=30.0, time_limit_s=None, collect=True) -> DataFrame``
+
+    Parameters
+    ----------
+    base : Params
+        Parameters every row starts from.
+    design : dict or DataFrame
+        A grid ``{name: [values]}`` (dotted names for nested groups) or a DataFrame of rows.
+        ``faults`` values may be ``Fault`` objects, lists of them, or tables (dicts).
+    replicates : int
+        Replicates per design row (>= 1).
+    root_seed : int
+        Root of every replicate's seed: ``SeedSequence(root_seed, spawn_key=(seed_group, replicate))``.
+    seed_by : column names, optional
+        Common random numbers. ``None`` (default): each row is its own seed group (seed group =
+        row). Else the design columns that define the seed: rows with equal values in them
+        share seeds, so every policy of one configuration sees the same randomness. Groups are
+        numbered in order of first appearance; ``()`` puts every row in group 0.
+    tables : names
+        Per-replicate tables to keep as well (``deposits``, ``contacts``, ``fault_track``,
+        ``robots``, ``trajectory``, ``maps``, ``timeline``), each with ``row`` and ``replicate``
+        columns added, written per part beside the summary; read them with
+        ``load(out, table=name)``. Needs ``out``.
+    scheduler : str
+        ``"sequential"``, ``"processes"`` (a local pool, all cores), ``"local"`` (a Dask
+        LocalCluster) or the address of a Dask scheduler (``"tcp://host:port"``).
+    out : path, optional
+        Folder to stream parquet parts to (one writer at a time: a second gets a SweepError).
+        Without it results are only returned.
+    resume : bool
+        Continue the sweep in ``out``, skipping every replicate already on disk. The design,
+        seeds, tables and package version must match the folder's.
+    progress : bool
+        Show a tqdm progress bar (replicates done out of the total, rate, time left).
+    workers : int, optional
+        Worker processes for ``processes`` and ``local`` (default: all cores).
+    batch_size : int, optional
+        Replicates per task (default: enough tasks for about 8 per worker, at most 64 each).
+    part_rows, part_seconds : int, float
+        A part is committed every ``part_rows`` replicates or ``part_seconds`` seconds.
+    time_limit_s : float, optional
+        Wall-clock limit of one replicate; a replicate past it becomes an error row.
+    collect : bool
+        Return the results. With ``collect=False`` (and ``out``) nothing is kept in memory and
+        an empty frame is returned; read the results with :func:`load`.
+
+    Returns
+    -------
+    DataFrame
+        One row per replicate, sorted by ``row`` then ``replicate``, with columns ``row``,
+        ``replicate``, ``root_seed``, ``seed_group``, ``params_hash``, ``status``, ``error`` (see
+        ``ID_COLUMNS``), then every parameter under its dotted name (``Params.flat()``), then
+        every summary key (``experiment.SUMMARY_DOC``; NaN on error rows). With ``out`` and
+        ``resume`` it holds everything on disk, including replicates run before.
+    """
+    plan = validate(
+        base, design, replicates, root_seed=root_seed, seed_by=seed_by, tables=tables, time_limit_s=time_limit_s
+    )
+    if plan.tables and out is None:
+        raise SweepError("tables need an output folder (out=...)")
+    if not collect and out is None:
+        raise SweepError("collect=False needs an output folder (out=...)")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise SweepError(f"workers = {workers!r} must be an integer >= 1")
+    for name, v in (("batch_size", batch_size), ("part_rows", part_rows)):
+        if v is not None:
+            _int_at_least(name, v, 1)
+    check_scheduler(scheduler)
+
+    folder = open_folder(out, plan, resume) if out is not None else None
+    try:
+        for note in folder.notes if folder is not None else []:
+            print(f"sweep: {note}", file=sys.stderr)
+        n_todo = plan.n_total - (len(folder.done) if folder is not None else 0)
+        try:
+            executor = make_executor(scheduler, workers) if n_todo else None
+        except BaseException as e:  # e.g. a Dask scheduler that does not answer: leave no half-made folder
+            if folder is not None:
+                folder.discard_if_new()
+                folder = None
+            if isinstance(e, OSError):
+                raise SweepError(f"scheduler {scheduler}: cannot start or reach it ({e})") from None
+            raise
+        try:
+            kw = {"batch_size": batch_size, "part_rows": part_rows, "part_seconds": part_seconds}
+            kept = stream(plan, executor, folder, progress=progress, collect=collect, **kw)  # type: ignore[arg-type]
+        finally:
+            if executor is not None:
+                executor.close()
+    finally:
+        if folder is not None:
+            folder.close()
+
+    if not collect:
+        return _frame([])
+    if out is not None:
+        return load(out)
+    return _sort(_frame(kept))
+
+
+def load(folder: str | Path, table: str | None = None) -> pd.DataFrame:
+    """Return everything a sweep committed to ``folder`` as one DataFrame.
+
+    Without ``table``: the summary rows, with the columns :func:`run` returns (``row``,
+    ``replicate``, the other ``ID_COLUMNS``, the parameters, the summary keys). With ``table``:
+    that per-replicate table with its ``row`` and ``replicate`` columns added.
+
+    Temporary files and table parts whose summary part was never written (an interrupted
+    commit) are ignored. A (row, replicate) pair in two summary parts is an error naming both.
+    """
+    folder = Path(folder)
+    read_manifest(folder)
+    if table is not None and table not in TABLE_NAMES:
+        raise SweepError(f"table {table!r} is unknown: allowed {', '.join(TABLE_NAMES)}")
+    summary = _parts(folder / "summary")
+    if table is None:
+        frames = [_read_part(p) for p in summary]
+        _check_unique(frames, summary)
+    else:
+        committed = {p.name for p in summary}
+        tparts = [p for p in _parts(folder / "tables" / table) if p.name in committed]
+        frames = [_read_part(p) for p in tparts]
+    if not frames:
+        return _frame([])
+    frames = [f for f in frames if not f.empty] or frames[:1]  # all empty: keep the columns
+    df = pd.concat(frames, ignore_index=True) if len(frames) > 1 else frames[0]
+    return _sort(df)
+
+
+def report(folder: str | Path) -> dict[str, int]:
+    """Return counts of what ``folder`` holds: ``replicates``, ``errors`` (error rows) and design ``rows``.
+
+    The parts are read column by column (the memory of one part at a time, whatever the sweep's
+    size).
+    """
+    folder = Path(folder)
+    read_manifest(folder)
+    parts = _parts(folder / "summary")
+    n = errors = 0
+    rows: set[int] = set()
+    seen: dict[tuple[int, int], Path] = {}
+    for part in parts:
+        df = _read_part(part, ["row", "replicate", "status"])
+        _check_unique([df], [part], seen)
+        n += len(df)
+        errors += int((df["status"] == "error").sum())
+        rows.update(df["row"].tolist())
+    return {"replicates": n, "errors": errors, "rows": len(rows)}
+
+
+def _check_unique(
+    frames: list[pd.DataFrame], paths: list[Path], seen: dict[tuple[int, int], Path] | None = None
+) -> None:
+    seen = {} if seen is None else seen
+    for df, path in zip(frames, paths, strict=True):
+        if not {"row", "replicate"} <= set(df.columns):
+            raise SweepError(f"{path}: not a sweep summary part (no row and replicate columns)")
+        for pair in zip(df["row"].tolist(), df["replicate"].tolist(), strict=True):
+            if pair in seen:
+                raise SweepError(
+                    f"{path}: (row {pair[0]}, replicate {pair[1]}) is also in {seen[pair].name}: the folder "
+                    "holds duplicated replicates (resume=True moves a copied part aside)"
+                )
+            seen[pair] = path
+
+
+def manifest(folder: str | Path) -> dict[str, Any]:
+    """Return the sweep's manifest (version, root seed, replicates, seeding, base parameters, design)."""
+    return read_manifest(Path(folder))
+
+
+def rerun(folder: str | Path, row: int, replicate: int) -> Any:
+    """Run one replicate of the sweep in ``folder`` again, alone: same parameters, same seed."""
+    m = manifest(folder)
+    base = Params.from_dict(m["base_params"])
+    design = pd.DataFrame.from_records(m["design"]) if m["design"] else pd.DataFrame(index=range(1))
+    p = row_params(base, design.iloc[row].to_dict())
+    if params_hash(p) != m["row_hashes"][row]:
+        raise SweepError(f"row {row}: the parameters rebuilt from {MANIFEST} do not match the recorded hash")
+    group = m.get("seed_groups", list(range(len(m["row_hashes"]))))[row]
+    return run_replicate(p, seed_for(m["root_seed"], group, replicate))
