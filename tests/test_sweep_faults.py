@@ -226,15 +226,41 @@ def test_two_concurrent_cli_sweeps_write_every_replicate_once(base, tmp_path):
 # --- failed and interrupted writes -------------------------------------------------------------------
 
 
-def test_a_failed_table_write_keeps_no_rows_and_resume_writes_them(base, reference, tmp_path):
+def test_a_failed_table_write_keeps_no_rows_and_resume_writes_them(base, reference, tmp_path, monkeypatch):
+    out = tmp_path / "o"
+    real = sweep.store._write_file
+
+    def fails(path, df):
+        if path.parent.name == "deposits":
+            raise OSError(28, "No space left on device")
+        return real(path, df)
+
+    monkeypatch.setattr(sweep.store, "_write_file", fails)
+    with pytest.raises(sweep.SweepError, match=r"tables/deposits/part-.*cannot write this part"):
+        sweep.run(base, GRID, REPS, **_kw(out))
+    monkeypatch.setattr(sweep.store, "_write_file", real)
+    assert not sweep.store._parts(out / "summary")  # the summary part was not committed without its table
+    assert sweep.store.read_ledger(out) == {}
+    resume_and_compare(base, reference, out)
+
+
+def test_a_folder_not_laid_out_as_a_sweep_is_refused_before_anything_is_touched(base, tmp_path):
     out = tmp_path / "o"
     (out / "tables").mkdir(parents=True)
     (out / "tables" / "deposits").write_text("a file where a folder belongs")
-    with pytest.raises(sweep.SweepError, match=r"tables/deposits/part-.*cannot write this part"):
+    with pytest.raises(sweep.SweepError, match="holds files but no sweep.json") as e:
         sweep.run(base, GRID, REPS, **_kw(out))
-    assert not sweep.store._parts(out / "summary")  # the summary part was not committed without its table
-    (out / "tables" / "deposits").unlink()
-    resume_and_compare(base, reference, out)
+    assert "\n" not in str(e.value) and (out / "tables" / "deposits").read_text().startswith("a file")
+    done = _finished(base, tmp_path / "done")
+    table_parts = sorted((done / "tables" / "deposits").iterdir())
+    shutil.rmtree(done / "summary")
+    (done / "summary").write_text("a file where the summary folder belongs")
+    for resume in (True, False):
+        with pytest.raises(sweep.SweepError, match="summary is not a folder as in a sweep's folder"):
+            sweep.run(base, GRID, REPS, resume=resume, **_kw(done))
+    with pytest.raises(sweep.SweepError, match="summary is not a folder"):
+        sweep.load(done)
+    assert sorted((done / "tables" / "deposits").iterdir()) == table_parts  # nothing deleted
 
 
 def test_ctrl_c_during_a_table_write_never_writes_rows_twice(base, reference, tmp_path, monkeypatch):
@@ -302,40 +328,42 @@ def test_a_corrupt_part_is_named_and_resume_reruns_its_rows(base, reference, tmp
     out = _finished(base, tmp_path)
     part = sweep.store._parts(out / "summary")[1]
     part.write_bytes(part.read_bytes()[:100])  # truncated, as a bad copy would leave it
-    with pytest.raises(sweep.SweepError, match=f"{part.name}: not a readable sweep part") as e:
+    with pytest.raises(sweep.SweepError, match=f"{part.name}: its content differs from the SHA-256") as e:
         sweep.load(out)
-    assert "\n" not in str(e.value)
+    assert "\n" not in str(e.value) and "resume=True" in str(e.value)
     resume_and_compare(base, reference, out)
-    assert "not a readable sweep part" in capsys.readouterr().err
+    assert "content differs" in capsys.readouterr().err
     assert (out / "quarantine" / f"summary-{part.name}").exists()
 
 
-def test_a_part_of_another_schema_is_one_line(base, tmp_path):
+def test_a_part_of_another_schema_is_left_out_with_one_line(base, reference, tmp_path, capsys):
     out = _finished(base, tmp_path)
     pd.DataFrame({"x": [1]}).to_parquet(out / "summary" / "part-9.parquet")
-    with pytest.raises(sweep.SweepError, match="part-9.parquet: not a sweep summary part") as e:
-        sweep.load(out)
-    assert "\n" not in str(e.value)
+    same(reference[0], sweep.load(out))
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "part-9.parquet: not listed in parts.json" in err
 
 
-def test_a_copied_part_is_refused_by_load_and_set_aside_by_resume(base, reference, tmp_path):
+def test_a_copied_part_is_left_out_by_load_and_set_aside_by_resume(base, reference, tmp_path, capsys):
     out = _finished(base, tmp_path)
     part = sweep.store._parts(out / "summary")[0]
     shutil.copy(part, out / "summary" / "part-zz-copy.parquet")
-    with pytest.raises(sweep.SweepError, match=r"part-zz-copy.parquet: \(row 0, replicate 0\) is also in"):
-        sweep.load(out)
+    same(reference[0], sweep.load(out))
+    assert "part-zz-copy.parquet: not listed" in capsys.readouterr().err
     resume_and_compare(base, reference, out)
     assert (out / "quarantine" / "summary-part-zz-copy.parquet").exists()
 
 
-def test_a_part_that_overlaps_another_only_partly_stops_resume(base, tmp_path):
+def test_a_missing_part_and_a_part_that_overlaps_it_are_set_aside_and_rerun(base, reference, tmp_path):
     out = _finished(base, tmp_path)
     first, second = sweep.store._parts(out / "summary")[:2]
     both = pd.concat([pd.read_parquet(first).iloc[:1], pd.read_parquet(second).iloc[:1]])
     second.unlink()  # so the mixed part holds one pair on disk and one that is not
     both.to_parquet(out / "summary" / "part-zz-mixed.parquet", index=False)
-    with pytest.raises(sweep.SweepError, match="is also in .*remove one of the two parts"):
-        sweep.run(base, GRID, REPS, resume=True, **_kw(out))
+    with pytest.raises(sweep.SweepError, match=f"{second.name}: listed in parts.json but missing"):
+        sweep.load(out)
+    resume_and_compare(base, reference, out)
+    assert (out / "quarantine" / "summary-part-zz-mixed.parquet").exists()
 
 
 def test_half_written_parts_are_ignored_and_cleaned(base, reference, tmp_path):

@@ -16,16 +16,20 @@ On disk (``out``)::
 
     .lock                            held (flock) while a sweep writes here: one writer at a time
     sweep.json                       manifest: version, root seed, replicates, seeding, tables, base, design
+    parts.json                       the committed parts: SHA-256 and row count of each file, root seed,
+                                     parameter hashes (the commit record; see acr_des.sweep.store)
     summary/part-<id>.parquet        one row per replicate (columns: see :func:`run`)
     tables/<name>/part-<id>.parquet  per-replicate tables when asked (``tables=("deposits", ...)``)
+    quarantine/                      parts resume set aside (unlisted, changed, outside the design)
 
-A part commits as a unit: its tables are written first, each under a temporary name renamed
-into place, and its summary last, under the same ``<id>``. A table part without its summary
-(a flush that failed half way) is ignored by :func:`load` and removed on resume, and the
-buffer of a failed flush is never written again. ``resume=True`` skips every (row, replicate)
-already on disk, so a sweep killed at any moment and resumed ends with every replicate
-exactly once. A replicate that raises, or runs past ``time_limit_s``, becomes a row with
-``status = "error"`` and its message; the sweep goes on.
+A part commits as a unit: its tables and its summary are written (each under a temporary name,
+fsynced, renamed into place), then ``parts.json`` is replaced by a copy that lists them; until
+that rename the part does not count. :func:`load` and :func:`report` read only listed parts
+whose bytes match their hashes; ``resume=True`` moves anything else to ``quarantine/`` and
+skips every (row, replicate) a verified part holds, so a sweep killed at any moment and
+resumed ends with every replicate exactly once. A part being written when the sweep is
+stopped is dropped and run again on resume. A replicate that raises, or runs past
+``time_limit_s``, becomes a row with ``status = "error"`` and its message; the sweep goes on.
 
 The package, in the order imports flow (nothing here imports the command line or a study)::
 

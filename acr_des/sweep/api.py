@@ -6,6 +6,7 @@ the streaming loop (:mod:`acr_des.sweep.runner`) together; see :mod:`acr_des.swe
 
 from __future__ import annotations
 
+import os
 import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -19,7 +20,7 @@ from acr_des.params import Params
 from acr_des.sweep.executors import check_scheduler, make_executor
 from acr_des.sweep.plan import TABLE_NAMES, _int_at_least, params_hash, row_params, seed_for, validate
 from acr_des.sweep.runner import stream
-from acr_des.sweep.store import MANIFEST, _frame, _parts, _read_part, _sort, open_folder, read_manifest
+from acr_des.sweep.store import MANIFEST, _frame, _sort, committed, open_folder, read_manifest, read_summary, read_table
 
 # --- the entry points ----------------------------------------------------------------------------
 
@@ -102,6 +103,7 @@ def run(
         every summary key (``experiment.SUMMARY_DOC``; NaN on error rows). With ``out`` and
         ``resume`` it holds everything on disk, including replicates run before.
     """
+    out = folder_arg("out", out) if out is not None else None
     plan = validate(
         base, design, replicates, root_seed=root_seed, seed_by=seed_by, tables=tables, time_limit_s=time_limit_s
     )
@@ -143,8 +145,19 @@ def run(
     if not collect:
         return _frame([])
     if out is not None:
-        return load(out)
+        return load(folder.out if folder is not None else out)
     return _sort(_frame(kept))
+
+
+def folder_arg(name: str, v: Any) -> Path:
+    """Return ``v`` (a folder argument) as a Path; a one-line SweepError unless it is a non-empty str or path."""
+    if isinstance(v, os.PathLike):
+        v = os.fspath(v)
+    if not isinstance(v, str):
+        raise SweepError(f"{name} = {v!r} must be a folder path (a str or Path), got {type(v).__name__}")
+    if not v.strip() or "\0" in v:
+        raise SweepError(f"{name} = {v!r} is not a folder path: give a folder name (. for the current folder)")
+    return Path(v)
 
 
 def load(folder: str | Path, table: str | None = None) -> pd.DataFrame:
@@ -154,21 +167,26 @@ def load(folder: str | Path, table: str | None = None) -> pd.DataFrame:
     ``replicate``, the other ``ID_COLUMNS``, the parameters, the summary keys). With ``table``:
     that per-replicate table with its ``row`` and ``replicate`` columns added.
 
-    Temporary files and table parts whose summary part was never written (an interrupted
-    commit) are ignored. A (row, replicate) pair in two summary parts is an error naming both.
+    Only committed parts count: those ``parts.json`` lists, each verified (the SHA-256 and row
+    count of its files, its rows inside the design, its root seed and parameter hashes). A part
+    not listed (an interrupted commit, a file from elsewhere) is left out with a one-line note on
+    stderr; a listed part that fails its check, or a (row, replicate) pair in two parts, is a
+    one-line SweepError (``resume=True`` sets such parts aside and runs their replicates again).
     """
-    folder = Path(folder)
-    read_manifest(folder)
+    out = folder_arg("folder", folder)
     if table is not None and table not in TABLE_NAMES:
         raise SweepError(f"table {table!r} is unknown: allowed {', '.join(TABLE_NAMES)}")
-    summary = _parts(folder / "summary")
+    m = read_manifest(out)
+    parts = committed(out, m)
+    frames: list[pd.DataFrame] = []
     if table is None:
-        frames = [_read_part(p) for p in summary]
-        _check_unique(frames, summary)
+        frames = [read_summary(out, m, name, entry) for name, entry in parts]
+        _check_unique(frames, [out / "summary" / name for name, _ in parts])
     else:
-        committed = {p.name for p in summary}
-        tparts = [p for p in _parts(folder / "tables" / table) if p.name in committed]
-        frames = [_read_part(p) for p in tparts]
+        for name, entry in parts:
+            df = read_table(out, table, name, entry)
+            if df is not None:
+                frames.append(df)
     if not frames:
         return _frame([])
     frames = [f for f in frames if not f.empty] or frames[:1]  # all empty: keep the columns
@@ -179,18 +197,17 @@ def load(folder: str | Path, table: str | None = None) -> pd.DataFrame:
 def report(folder: str | Path) -> dict[str, int]:
     """Return counts of what ``folder`` holds: ``replicates``, ``errors`` (error rows) and design ``rows``.
 
-    The parts are read column by column (the memory of one part at a time, whatever the sweep's
-    size).
+    The parts are verified as :func:`load` verifies them and read one at a time (the memory of
+    one part, whatever the sweep's size).
     """
-    folder = Path(folder)
-    read_manifest(folder)
-    parts = _parts(folder / "summary")
+    out = folder_arg("folder", folder)
+    m = read_manifest(out)
     n = errors = 0
     rows: set[int] = set()
     seen: dict[tuple[int, int], Path] = {}
-    for part in parts:
-        df = _read_part(part, ["row", "replicate", "status"])
-        _check_unique([df], [part], seen)
+    for name, entry in committed(out, m):
+        df = read_summary(out, m, name, entry, ["row", "replicate", "status"])
+        _check_unique([df], [out / "summary" / name], seen)
         n += len(df)
         errors += int((df["status"] == "error").sum())
         rows.update(df["row"].tolist())
