@@ -6,6 +6,8 @@ what is allowed; the command line and the studies print it and exit with status 
 
 from __future__ import annotations
 
+from typing import Any
+
 
 class AcrError(ValueError):
     """Base of the user-input errors: print the message as one line, exit 2."""
@@ -33,3 +35,17 @@ class Terminated(KeyboardInterrupt):
     Like Ctrl-C, it unwinds the sweep so that the replicates that finished are committed first;
     the command line exits 143.
     """
+
+
+def brief(v: Any, limit: int = 40) -> str:
+    """Return ``repr(v)`` cut to about ``limit`` characters on one line, for a one-line error message.
+
+    A repr that fails (an integer past Python's 4300-digit limit, a broken ``__repr__``) is named
+    by its type instead.
+    """
+    try:
+        text = repr(v)
+    except Exception:  # noqa: BLE001 - whatever the value, the message stays one line
+        return f"<a {type(v).__name__} too long to print>"
+    text = " ".join(text.split())
+    return text if len(text) <= limit else f"{text[: limit - 12]}...({len(text)} chars)"

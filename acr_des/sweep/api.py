@@ -12,12 +12,13 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
-from acr_des.errors import SweepError
+from acr_des.errors import SweepError, brief
 from acr_des.experiment import run_replicate
 from acr_des.params import Params
-from acr_des.sweep.executors import check_scheduler, make_executor
+from acr_des.sweep.executors import check_scheduler, check_workers, make_executor
 from acr_des.sweep.plan import TABLE_NAMES, _int_at_least, params_hash, row_params, seed_for, validate
 from acr_des.sweep.runner import stream
 from acr_des.sweep.store import MANIFEST, _frame, _sort, committed, open_folder, read_manifest, read_summary, read_table
@@ -104,6 +105,9 @@ def run(
         ``resume`` it holds everything on disk, including replicates run before.
     """
     out = folder_arg("out", out) if out is not None else None
+    for name, flag in (("resume", resume), ("progress", progress), ("collect", collect)):
+        if not isinstance(flag, (bool, np.bool_)):
+            raise SweepError(f"{name} = {brief(flag)} must be True or False")
     plan = validate(
         base, design, replicates, root_seed=root_seed, seed_by=seed_by, tables=tables, time_limit_s=time_limit_s
     )
@@ -111,11 +115,17 @@ def run(
         raise SweepError("tables need an output folder (out=...)")
     if not collect and out is None:
         raise SweepError("collect=False needs an output folder (out=...)")
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise SweepError(f"workers = {workers!r} must be an integer >= 1")
-    for name, v in (("batch_size", batch_size), ("part_rows", part_rows)):
-        if v is not None:
-            _int_at_least(name, v, 1)
+    if workers is not None:
+        check_workers(_int_at_least("workers", workers, 1))
+    if batch_size is not None:
+        _int_at_least("batch_size", batch_size, 1)
+    _int_at_least("part_rows", part_rows, 1)
+    if (
+        isinstance(part_seconds, (bool, np.bool_))
+        or not isinstance(part_seconds, (int, float, np.integer, np.floating))
+        or not part_seconds > 0
+    ):
+        raise SweepError(f"part_seconds = {brief(part_seconds)} must be a number of seconds > 0")
     check_scheduler(scheduler)
 
     folder = open_folder(out, plan, resume) if out is not None else None
@@ -154,9 +164,11 @@ def folder_arg(name: str, v: Any) -> Path:
     if isinstance(v, os.PathLike):
         v = os.fspath(v)
     if not isinstance(v, str):
-        raise SweepError(f"{name} = {v!r} must be a folder path (a str or Path), got {type(v).__name__}")
-    if not v.strip() or "\0" in v:
-        raise SweepError(f"{name} = {v!r} is not a folder path: give a folder name (. for the current folder)")
+        raise SweepError(f"{name} = {brief(v)} must be a folder path (a str or Path), got {type(v).__name__}")
+    if not v.strip():
+        raise SweepError(f"{name} = {brief(v)} is not a folder path: give a folder name (. for the current folder)")
+    if any(ord(c) < 32 or ord(c) == 127 for c in v):  # NUL, newlines: no message could name the folder on one line
+        raise SweepError(f"{name} = {brief(v)} holds a control character: give a folder name without one")
     return Path(v)
 
 
@@ -174,8 +186,8 @@ def load(folder: str | Path, table: str | None = None) -> pd.DataFrame:
     one-line SweepError (``resume=True`` sets such parts aside and runs their replicates again).
     """
     out = folder_arg("folder", folder)
-    if table is not None and table not in TABLE_NAMES:
-        raise SweepError(f"table {table!r} is unknown: allowed {', '.join(TABLE_NAMES)}")
+    if table is not None and (not isinstance(table, str) or table not in TABLE_NAMES):
+        raise SweepError(f"table {brief(table)} is unknown: allowed {', '.join(TABLE_NAMES)}")
     m = read_manifest(out)
     parts = committed(out, m)
     frames: list[pd.DataFrame] = []
@@ -232,16 +244,25 @@ def _check_unique(
 
 def manifest(folder: str | Path) -> dict[str, Any]:
     """Return the sweep's manifest (version, root seed, replicates, seeding, base parameters, design)."""
-    return read_manifest(Path(folder))
+    return read_manifest(folder_arg("folder", folder))
 
 
 def rerun(folder: str | Path, row: int, replicate: int) -> Any:
-    """Run one replicate of the sweep in ``folder`` again, alone: same parameters, same seed."""
+    """Run one replicate of the sweep in ``folder`` again, alone: same parameters, same seed.
+
+    ``row`` and ``replicate`` must be inside the sweep (0-based; negative indices are refused).
+    """
     m = manifest(folder)
+    n_rows = len(m["row_hashes"])
+    for name, v, n in (("row", row, n_rows), ("replicate", replicate, m["replicates"])):
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)) or not 0 <= v < n:
+            raise SweepError(f"{name} = {brief(v)} is not in the sweep: give an integer in 0..{n - 1}")
+    records = m["design"]
+    if records and (len(records) != n_rows or not all(isinstance(r, dict) for r in records)):
+        raise SweepError(f"{MANIFEST}: not a sweep manifest (its design does not hold {n_rows} rows)")
     base = Params.from_dict(m["base_params"])
-    design = pd.DataFrame.from_records(m["design"]) if m["design"] else pd.DataFrame(index=range(1))
-    p = row_params(base, design.iloc[row].to_dict())
+    p = row_params(base, records[int(row)] if records else {})
     if params_hash(p) != m["row_hashes"][row]:
         raise SweepError(f"row {row}: the parameters rebuilt from {MANIFEST} do not match the recorded hash")
-    group = m.get("seed_groups", list(range(len(m["row_hashes"]))))[row]
-    return run_replicate(p, seed_for(m["root_seed"], group, replicate))
+    group = m.get("seed_groups", list(range(n_rows)))[row]
+    return run_replicate(p, seed_for(m["root_seed"], group, int(replicate)))

@@ -21,6 +21,8 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Protocol
 
+from acr_des.errors import SweepError, brief
+
 
 class WorkerDied(RuntimeError):
     """A worker process died mid-task (killed by a signal, the out-of-memory killer, ...)."""
@@ -180,11 +182,28 @@ class DaskExecutor:
 
 
 def check_scheduler(scheduler: str) -> None:
-    """Raise ValueError unless ``scheduler`` names an executor (cheap: starts nothing)."""
+    """Raise SweepError (a ValueError) unless ``scheduler`` names an executor (cheap: starts nothing)."""
     if not isinstance(scheduler, str) or not (scheduler in ("sequential", "processes", "local") or "://" in scheduler):
-        raise ValueError(
-            f"scheduler = {scheduler!r} is unknown: allowed sequential, processes, local or a Dask address tcp://host:port"
+        raise SweepError(
+            f"scheduler = {brief(scheduler)} is unknown: allowed sequential, processes, local or a Dask address "
+            "tcp://host:port"
         )
+
+
+def max_workers() -> int:
+    """Return the most worker processes a sweep may start here: 4 per core (more only share the same cores)."""
+    return 4 * (os.cpu_count() or 1)
+
+
+def check_workers(workers: int) -> int:
+    """Return ``workers`` if at most :func:`max_workers`, else raise a one-line SweepError."""
+    cap = max_workers()
+    if workers > cap:
+        raise SweepError(
+            f"workers = {workers} is more than {cap} (4 x the {os.cpu_count() or 1} cores here): more processes "
+            f"only share the same cores; give at most {cap}"
+        )
+    return workers
 
 
 def make_executor(scheduler: str, workers: int | None = None) -> Executor:

@@ -19,9 +19,10 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from acr_des.errors import SweepError
+from acr_des.errors import SweepError, brief
 from acr_des.experiment import SUMMARY_DOC
 from acr_des.params import Fault, ParamError, Params
+from acr_des.seeds import check_seed
 
 ID_COLUMNS: dict[str, str] = {
     "row": "design row (0-based)",
@@ -91,34 +92,111 @@ def _is_nan(v: Any) -> bool:
     return isinstance(v, (float, np.floating)) and math.isnan(v)
 
 
-def expand_design(design: Mapping[str, Sequence[Any]] | pd.DataFrame) -> pd.DataFrame:
-    """Return the design as a DataFrame with one row per parameter combination (index 0..n-1).
+MAX_DESIGN_ROWS = 10_000_000  # rows a design may have; a bigger one is split into several sweeps
 
-    A dict is a grid: the Cartesian product of its lists, the last name varying fastest. A
-    DataFrame is taken as it is (its columns are parameter names; NaN or None in a cell keeps
-    the base's value). An empty dict is one row of the base parameters. A grid value of NaN
-    is an error (it would silently mean "the base's value").
+
+def _check_names(names: Sequence[Any]) -> None:
+    seen: set[str] = set()
+    for name in names:
+        if not isinstance(name, str):
+            raise SweepError(
+                f"design: column names must be parameter names (str), got {brief(name)} ({type(name).__name__})"
+            )
+        if name in seen:
+            raise SweepError(f"design: the column {name!r} appears twice: give each parameter once")
+        seen.add(name)
+
+
+def _grid_values(design: Mapping[Any, Any]) -> dict[str, Sequence[Any]]:
+    """Check a grid (names, non-empty lists without NaN) and return it; build nothing."""
+    names = list(design)
+    _check_names(names)
+    for name in names:
+        values = design[name]
+        if isinstance(values, (str, bytes)) or not isinstance(values, Sequence) or len(values) == 0:
+            raise SweepError(f"design[{name!r}] must be a non-empty list of values, got {brief(values)}")
+        if any(_is_nan(v) for v in values):
+            raise SweepError(f"design[{name!r}] holds nan: give a number (leave the name out to keep the base's)")
+    return {n: design[n] for n in names}
+
+
+def count_design(design: Mapping[str, Sequence[Any]] | pd.DataFrame) -> int:
+    """Return the number of rows of a design without building it (a grid: the product of its lengths).
+
+    Raise SweepError when the design is malformed or has more than ``MAX_DESIGN_ROWS`` rows,
+    saying how to split it.
     """
     if isinstance(design, pd.DataFrame):
-        if design.empty and len(design.columns) == 0 and len(design.index) == 0:
-            raise SweepError("design: the DataFrame has no rows (give at least one, or a dict grid)")
-        return design.reset_index(drop=True)
+        _check_names(list(design.columns))
+        n = len(design)
+        if n > MAX_DESIGN_ROWS:
+            raise SweepError(
+                f"design: {n:,} rows exceeds the limit of {MAX_DESIGN_ROWS:,}: split the frame into several "
+                "sweeps (each into its own output folder)"
+            )
+        return n
     if not isinstance(design, Mapping):
         raise SweepError(
             f"design must be a dict of parameter -> list of values or a DataFrame, got {type(design).__name__}"
         )
-    names = list(design)
-    for name in names:
-        values = design[name]
-        if isinstance(values, (str, bytes)) or not isinstance(values, Sequence) or len(values) == 0:
-            raise SweepError(f"design[{name!r}] must be a non-empty list of values, got {values!r}")
-        if any(_is_nan(v) for v in values):
-            raise SweepError(f"design[{name!r}] holds nan: give a number (leave the name out to keep the base's)")
-    rows = list(itertools.product(*(design[n] for n in names)))
-    df = pd.DataFrame({n: pd.Series([r[i] for r in rows], dtype=object) for i, n in enumerate(names)})
+    grid = _grid_values(design)
+    n = math.prod(len(v) for v in grid.values())
+    if n > MAX_DESIGN_ROWS:
+        widest = max(grid, key=lambda k: len(grid[k]))
+        sizes = " x ".join(str(len(v)) for v in grid.values())
+        raise SweepError(
+            f"design: the grid has {sizes} = {n:.3g} rows, more than the limit of {MAX_DESIGN_ROWS:,}: split it "
+            f"into several sweeps, e.g. one per value of {widest!r} (each into its own output folder)"
+        )
+    return n
+
+
+def _column(values: Sequence[Any]) -> np.ndarray:
+    arr = np.empty(len(values), dtype=object)
+    for i, v in enumerate(values):  # item by item: a list value stays one cell
+        arr[i] = v
+    return arr
+
+
+def head_design(design: Mapping[str, Sequence[Any]] | pd.DataFrame, n: int) -> pd.DataFrame:
+    """Return the first ``n`` rows of a design, building only those (memory flat in the design's size)."""
+    count_design(design)
+    if isinstance(design, pd.DataFrame):
+        return expand_design(design.iloc[:n])
+    grid = _grid_values(design)
+    names = list(grid)
     if not names:
-        df = pd.DataFrame(index=range(1))
+        return pd.DataFrame(index=range(1))
+    rows = list(itertools.islice(itertools.product(*grid.values()), n))
+    df = pd.DataFrame({k: pd.Series([r[i] for r in rows], dtype=object) for i, k in enumerate(names)})
     return df.infer_objects()
+
+
+def expand_design(design: Mapping[str, Sequence[Any]] | pd.DataFrame) -> pd.DataFrame:
+    """Return the design as a DataFrame with one row per parameter combination (index 0..n-1).
+
+    A dict is a grid: the Cartesian product of its lists, the last name varying fastest. A
+    DataFrame is taken as it is (its columns are parameter names, each once; NaN or None in a
+    cell keeps the base's value). An empty dict is one row of the base parameters. A grid value
+    of NaN is an error (it would silently mean "the base's value"). The design is counted first
+    (:func:`count_design`): more than ``MAX_DESIGN_ROWS`` rows is an error.
+    """
+    n = count_design(design)
+    if isinstance(design, pd.DataFrame):
+        if design.empty and len(design.columns) == 0 and len(design.index) == 0:
+            raise SweepError("design: the DataFrame has no rows (give at least one, or a dict grid)")
+        return design.reset_index(drop=True)
+    grid = _grid_values(design)
+    if not grid:
+        return pd.DataFrame(index=range(1))
+    # each column of the product as repeat-then-tile of its values (the last name fastest), not n tuples
+    cols: dict[str, pd.Series] = {}
+    inner = n
+    for name, values in grid.items():
+        inner //= len(values)
+        col = np.tile(np.repeat(_column(values), inner), n // (inner * len(values)))
+        cols[name] = pd.Series(col, dtype=object)
+    return pd.DataFrame(cols).infer_objects()
 
 
 def _design_value(key: str, v: Any, like: Any) -> Any:
@@ -201,9 +279,19 @@ class Plan:
 
 
 def _int_at_least(name: str, v: Any, lo: int) -> int:
-    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
-        raise SweepError(f"{name} = {v!r} must be an integer >= {lo}")
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)) or v < lo:
+        raise SweepError(f"{name} = {brief(v)} must be an integer >= {lo}")
     return int(v)
+
+
+def _names(name: str, v: Any) -> tuple[str, ...]:
+    """Return a str, or a list or tuple of str, as a tuple of names; else raise a one-line SweepError."""
+    if isinstance(v, str):
+        return (v,)
+    if not isinstance(v, (list, tuple)) or not all(isinstance(x, str) for x in v):
+        example = '("deposits",)' if name == "tables" else '("n_robots",)'
+        raise SweepError(f"{name} = {brief(v)} must be a list of names (str), e.g. {name}={example}")
+    return tuple(v)
 
 
 def validate(
@@ -220,9 +308,8 @@ def validate(
     if not isinstance(base, Params):
         raise SweepError(f"base must be a Params, got {type(base).__name__}")
     replicates = _int_at_least("replicates", replicates, 1)
-    root_seed = _int_at_least("root_seed", root_seed, 0)
-    if isinstance(tables, str):
-        tables = (tables,)
+    root_seed = check_seed(root_seed, "root_seed", SweepError)
+    tables = _names("tables", tables)
     bad = [t for t in tables if t not in TABLE_NAMES]
     if bad:
         raise SweepError(f"tables: {bad[0]!r} is unknown: allowed {', '.join(TABLE_NAMES)}")
@@ -231,10 +318,10 @@ def validate(
         or not isinstance(time_limit_s, (int, float, np.integer, np.floating))
         or not 0 < time_limit_s < math.inf
     ):
-        raise SweepError(f"time_limit_s = {time_limit_s!r} must be a number of seconds > 0 (or None: no limit)")
+        raise SweepError(f"time_limit_s = {brief(time_limit_s)} must be a number of seconds > 0 (or None: no limit)")
+    if seed_by is not None:
+        seed_by = _names("seed_by", seed_by)
     frame = expand_design(design)
-    if isinstance(seed_by, str):
-        seed_by = (seed_by,)
     if seed_by is not None:
         missing = [c for c in seed_by if c not in frame.columns]
         if missing:
