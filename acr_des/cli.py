@@ -19,6 +19,7 @@ from acr_des import __version__, jsonio, provenance, sweep_cli
 from acr_des.errors import AcrError, CliError, Terminated
 from acr_des.help_format import DefaultsHelpFormatter
 from acr_des.params import POLICY_NAMES, Params, describe_fields, scenario_description, scenario_names
+from acr_des.seeds import check_seed
 from acr_des.sweep.design import parse_sets, parse_value, resolve_scenario  # noqa: F401  (parse_* used by callers)
 
 
@@ -139,6 +140,7 @@ def cmd_run(a: argparse.Namespace) -> int:
     """
     from acr_des.experiment import run_replicate
 
+    check_seed(a.seed, "--seed", CliError)
     p = build_params(a.scenario, a.policy, a.set)
     if a.out:
         check_run_out(Path(a.out))

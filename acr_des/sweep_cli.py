@@ -14,10 +14,12 @@ from typing import TYPE_CHECKING
 
 from acr_des.errors import CliError
 from acr_des.help_format import DefaultsHelpFormatter
+from acr_des.seeds import check_seed
 from acr_des.sweep.design import parse_sets, read_design
+from acr_des.sweep.executors import max_workers
 
 if TYPE_CHECKING:
-    from acr_des.sweep import Plan
+    from acr_des.sweep.design import Design
 
 HELP = "run a parameter sweep from a design file (TOML grid or [[rows]], or CSV), streamed to parquet"
 DESCRIPTION = (
@@ -66,16 +68,18 @@ def handle(a: argparse.Namespace) -> int:
         v = getattr(a, name)
         if v is not None and v < 1:
             raise CliError(f"--{name.replace('_', '-')} = {v} must be >= 1")
-    if a.seed is not None and a.seed < 0:
-        raise CliError(f"--seed = {a.seed} must be >= 0")
+    if a.workers is not None and a.workers > max_workers():
+        raise CliError(f"--workers = {a.workers} is more than {max_workers()} (4 per core here): give at most that")
+    if a.seed is not None:
+        check_seed(a.seed, "--seed", CliError)
     if a.out is None and not a.dry_run:
         raise CliError("--out is required: the folder the sweep writes to")
+    if a.out is not None and not a.out.strip():
+        raise CliError("--out '' is not a folder: give a folder name (. for the current folder)")
     sets = parse_sets(a.set)
     d = read_design(a.design, scenario=a.scenario, replicates=a.replicates, root_seed=a.seed, sets=sets)
     if a.dry_run:
-        kw = {"root_seed": d.root_seed, "seed_by": d.seed_by, "tables": d.tables}
-        plan = sweep.validate(d.base, d.design, d.replicates, **kw)  # type: ignore[arg-type]
-        return _dry_run(plan)
+        return _dry_run(d)
     try:
         sweep.run(
             d.base,
@@ -101,17 +105,25 @@ def handle(a: argparse.Namespace) -> int:
     return 0
 
 
-def _dry_run(plan: Plan) -> int:
+DRY_ROWS = 50  # design rows a dry run prints (and builds)
+
+
+def _dry_run(d: Design) -> int:
+    """Print the first design rows and the count; build and check only those rows (memory flat)."""
+    from acr_des import sweep
+
+    n_rows = sweep.count_design(d.design)
+    kw = {"root_seed": d.root_seed, "seed_by": d.seed_by, "tables": d.tables}
+    plan = sweep.validate(d.base, sweep.head_design(d.design, DRY_ROWS), d.replicates, **kw)  # type: ignore[arg-type]
     frame = plan.frame
-    n_rows, reps = len(plan.rows), plan.replicates
-    shown = frame.head(50)
     if len(frame.columns):
-        text = shown.to_string(index=True, max_colwidth=40)
+        text = frame.to_string(index=True, max_colwidth=40)
     else:
         text = "   (one row: the base parameters)"
     print(text)
-    if n_rows > len(shown):
-        print(f"   ... {n_rows - len(shown)} more rows")
+    if n_rows > len(frame):
+        print(f"   ... {n_rows - len(frame)} more rows (the sweep checks every row before it runs)")
+    reps = plan.replicates
     print(f"{n_rows} design rows x {reps} replicates = {n_rows * reps} replicates (dry run: nothing was run)")
     sys.stdout.flush()
     return 0

@@ -37,6 +37,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from acr_des import Params, load_scenario, provenance, sweep  # noqa: E402
 from acr_des.errors import AcrError  # noqa: E402
 from acr_des.help_format import RawDefaultsHelpFormatter  # noqa: E402
+from acr_des.seeds import check_seed  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent.parent / "data" / "results"
 SUMMARY_KEYS = (
@@ -107,8 +108,10 @@ def check_common(args: argparse.Namespace, *, min_replicates: int = 1) -> None:
         fail(f"--replicates = {args.replicates} must be >= {min_replicates}")
     if args.workers < 1:
         fail(f"--workers = {args.workers} must be >= 1")
-    if args.seed < 0:
-        fail(f"--seed = {args.seed} must be >= 0")
+    try:
+        check_seed(args.seed, "--seed")
+    except ValueError as e:
+        fail(str(e))
     duration = getattr(args, "duration", None)
     if duration is not None and not (math.isfinite(duration) and duration > 0):
         fail(f"--duration = {duration} must be a finite number of seconds > 0")

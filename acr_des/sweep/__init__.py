@@ -50,9 +50,12 @@ from acr_des.sweep.api import load, manifest, report, rerun, run
 from acr_des.sweep.executors import check_scheduler, make_executor
 from acr_des.sweep.plan import (
     ID_COLUMNS,
+    MAX_DESIGN_ROWS,
     TABLE_NAMES,
     Plan,
+    count_design,
     expand_design,
+    head_design,
     params_hash,
     row_params,
     seed_for,
@@ -63,6 +66,9 @@ from acr_des.sweep.runner import stream
 from acr_des.sweep.store import MANIFEST, QUARANTINE, Folder, open_folder, read_manifest
 
 __all__ = [
+    "MAX_DESIGN_ROWS",
+    "count_design",
+    "head_design",
     "ID_COLUMNS",
     "MANIFEST",
     "QUARANTINE",
