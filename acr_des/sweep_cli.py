@@ -10,16 +10,12 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import TYPE_CHECKING
 
-from acr_des.errors import CliError
+from acr_des.errors import CliError, ParamError
 from acr_des.help_format import DefaultsHelpFormatter
 from acr_des.seeds import check_seed
-from acr_des.sweep.design import parse_sets, read_design
+from acr_des.sweep.design import Design, parse_sets, read_design
 from acr_des.sweep.executors import max_workers
-
-if TYPE_CHECKING:
-    from acr_des.sweep.design import Design
 
 HELP = "run a parameter sweep from a design file (TOML grid or [[rows]], or CSV), streamed to parquet"
 DESCRIPTION = (
@@ -81,6 +77,18 @@ def handle(a: argparse.Namespace) -> int:
     if a.dry_run:
         return _dry_run(d)
     try:
+        _run(a, d)
+    except ImportError as e:  # the dask extra is missing
+        raise CliError(str(e)) from None
+    r = sweep.report(a.out)
+    print(f"{r['replicates']} replicates ({r['errors']} errors) over {r['rows']} design rows in {a.out}")
+    return 0
+
+
+def _run(a: argparse.Namespace, d: Design) -> None:
+    from acr_des import sweep
+
+    try:
         sweep.run(
             d.base,
             d.design,
@@ -98,11 +106,8 @@ def handle(a: argparse.Namespace) -> int:
             time_limit_s=a.time_limit,
             collect=False,
         )
-    except ImportError as e:  # the dask extra is missing
-        raise CliError(str(e)) from None
-    r = sweep.report(a.out)
-    print(f"{r['replicates']} replicates ({r['errors']} errors) over {r['rows']} design rows in {a.out}")
-    return 0
+    except ParamError as e:  # name the design file and, for a CSV, the line
+        raise d.locate(e) from None
 
 
 DRY_ROWS = 50  # design rows a dry run prints (and builds)
@@ -114,7 +119,10 @@ def _dry_run(d: Design) -> int:
 
     n_rows = sweep.count_design(d.design)
     kw = {"root_seed": d.root_seed, "seed_by": d.seed_by, "tables": d.tables}
-    plan = sweep.validate(d.base, sweep.head_design(d.design, DRY_ROWS), d.replicates, **kw)  # type: ignore[arg-type]
+    try:
+        plan = sweep.validate(d.base, sweep.head_design(d.design, DRY_ROWS), d.replicates, **kw)  # type: ignore[arg-type]
+    except ParamError as e:
+        raise d.locate(e) from None
     frame = plan.frame
     if len(frame.columns):
         text = frame.to_string(index=True, max_colwidth=40)

@@ -59,6 +59,18 @@ class Design:
     tables: list[str] = field(default_factory=list)
     seed_by: list[str] | None = None
     description: str = ""
+    where: str = ""  # "design <file name>", for messages
+    lines: list[int] | None = None  # a CSV design: the file line of each design row
+
+    def locate(self, e: ParamError) -> ParamError:
+        """Return ``e`` ("design row i: ...") naming the file and, for a CSV, the line of row i."""
+        head, sep, rest = str(e).partition(": ")
+        if not sep or not head.startswith("design row ") or not head[11:].isdigit():
+            return e
+        i = int(head[11:])
+        if self.lines is not None and i < len(self.lines):
+            return ParamError(f"{self.where}: line {self.lines[i]} (design row {i}): {rest}")
+        return ParamError(f"{self.where}: design row {i}: {rest}")
 
 
 def parse_value(text: str) -> Any:
@@ -133,7 +145,7 @@ def parse_cell(text: str) -> Any:
 
 def _read_text(path: Path) -> str:
     try:
-        return path.read_text(encoding="utf-8")
+        return path.read_text(encoding="utf-8-sig")  # a byte-order mark (from some editors) is not text
     except FileNotFoundError:
         raise DesignError(f"design file {str(path)!r} does not exist") from None
     except IsADirectoryError:
@@ -170,41 +182,58 @@ def _grid(data: Any, where: str) -> dict[str, list[Any]]:
     return grid
 
 
-def _rows_frame(rows: Sequence[Mapping[str, Any]], where: str, what: str) -> pd.DataFrame:
+def _rows_frame(
+    rows: Sequence[Mapping[str, Any]], where: str, what: str, labels: Sequence[int] | None = None
+) -> pd.DataFrame:
+    """Return design rows as a frame; ``labels`` name each row in messages (a CSV's line numbers)."""
     if not rows:
         raise DesignError(f"{where}: {what} holds no rows")
     flat = []
     for i, r in enumerate(rows):
+        label = labels[i] if labels is not None else i
         if not isinstance(r, Mapping):
-            raise DesignError(f"{where}: {what} {i} must be a table of parameter values")
+            raise DesignError(f"{where}: {what} {label} must be a table of parameter values")
         r = _flatten(r)
         for k, v in r.items():
             if _has_nan(v):
-                raise DesignError(f"{where}: {what} {i}: {k} = nan: give a number (leave it out to keep the base's)")
+                raise DesignError(
+                    f"{where}: {what} {label}: {k} = nan: give a number (leave it out to keep the base's)"
+                )
         flat.append(r)
     cols = list(dict.fromkeys(k for r in flat for k in r))
     return pd.DataFrame({c: pd.Series([r.get(c) for r in flat], dtype=object) for c in cols})
 
 
-def _csv_frame(text: str, where: str) -> pd.DataFrame:
+def _csv_frame(text: str, where: str) -> tuple[pd.DataFrame, list[int]]:
+    """Return a CSV design's rows and the file line each starts on (for messages)."""
     reader = csv.reader(io.StringIO(text))
     try:
         header = next(reader)
     except StopIteration:
         raise DesignError(f"{where}: the CSV is empty (expected a header of parameter names)") from None
+    except csv.Error as e:
+        raise DesignError(f"{where}: line {reader.line_num}: not CSV ({e})") from None
     header = [h.strip() for h in header]
     if not all(header) or len(set(header)) != len(header):
         raise DesignError(f"{where}: the CSV header must name each column once, got {header}")
-    rows = []
-    for n, line in enumerate(reader, start=2):
+    rows, lines = [], []
+    while True:
+        start = reader.line_num + 1
+        try:
+            line = next(reader)
+        except StopIteration:
+            break
+        except csv.Error as e:
+            raise DesignError(f"{where}: line {start}: not CSV ({e})") from None
         if not any(c.strip() for c in line):
             continue
         if len(line) != len(header):
-            raise DesignError(f"{where}: line {n} has {len(line)} cells, the header {len(header)}")
+            raise DesignError(f"{where}: line {start} has {len(line)} cells, the header {len(header)}")
         rows.append({h: v for h, c in zip(header, line, strict=True) if (v := parse_cell(c)) is not None})
+        lines.append(start)
     if not rows:
         raise DesignError(f"{where}: the CSV has a header but no design rows")
-    return _rows_frame(rows, where, "line")
+    return _rows_frame(rows, where, "line", lines), lines
 
 
 def read_design(
@@ -223,9 +252,11 @@ def read_design(
     path = Path(path)
     where = f"design {path.name}"
     text = _read_text(path)
+    lines: list[int] | None = None
     if path.suffix.lower() == ".csv":
         data: dict[str, Any] = {}
-        frame: dict[str, list[Any]] | pd.DataFrame = _csv_frame(text, where)
+        frame: dict[str, list[Any]] | pd.DataFrame
+        frame, lines = _csv_frame(text, where)
     else:
         try:
             data = tomllib.loads(text)
@@ -260,4 +291,4 @@ def read_design(
     if overrides:
         base = base.with_overrides(overrides)
     desc = data.get("description", "")
-    return Design(base, frame, reps, seed, tables, seed_by, desc if isinstance(desc, str) else "")
+    return Design(base, frame, reps, seed, tables, seed_by, desc if isinstance(desc, str) else "", where, lines)
