@@ -25,7 +25,14 @@ from acr_des.errors import SweepError, brief
 
 
 class WorkerDied(RuntimeError):
-    """A worker process died mid-task (killed by a signal, the out-of-memory killer, ...)."""
+    """A worker process died mid-task, or the executor can go on no more.
+
+    Killed by a signal or the out-of-memory killer; a Dask scheduler lost; no Dask worker for
+    ``NO_WORKERS_S`` seconds.
+    """
+
+
+NO_WORKERS_S = 60.0  # a Dask sweep with no worker (or no scheduler) for this long stops with one line
 
 
 def _exit_with_parent(parent: int) -> None:
@@ -138,7 +145,15 @@ class DaskExecutor:
     Python, so threads would only contend for the GIL).
     """
 
-    def __init__(self, address: str = "local", workers: int | None = None, in_flight_per_worker: int = 4) -> None:
+    def __init__(
+        self,
+        address: str = "local",
+        workers: int | None = None,
+        in_flight_per_worker: int = 4,
+        no_workers_s: float | None = None,
+    ) -> None:
+        self._address = address
+        self.no_workers_s = no_workers_s if no_workers_s is not None else NO_WORKERS_S
         try:
             from distributed import Client, LocalCluster
         except ImportError:  # the optional extra is missing
@@ -158,25 +173,61 @@ class DaskExecutor:
     def imap_unordered(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
         """Yield ``fn(task)`` from the Dask workers as tasks complete (workers x in_flight_per_worker in flight).
 
-        Raise WorkerDied if Dask reports a killed worker.
+        Raise WorkerDied if Dask reports a killed worker, if the scheduler is lost, or if the
+        cluster has had no worker (or the client no scheduler) for ``no_workers_s`` seconds.
         """
         from distributed import wait as dwait
 
+        limit = self.no_workers_s
+        poll = min(1.0, limit / 4)
+        alone_since: list[float | None] = [None]
+
         def wait_any(pending: set[Any]) -> tuple[set[Any], set[Any]]:
-            done, rest = dwait(list(pending), return_when="FIRST_COMPLETED")
-            return set(done), set(rest)
+            while True:
+                try:
+                    done, rest = dwait(list(pending), timeout=poll, return_when="FIRST_COMPLETED")
+                except TimeoutError:
+                    self._check_alive(alone_since, limit)
+                    continue
+                if done:
+                    return set(done), set(rest)
 
         # pure=False: two equal tasks are still two tasks (they never are here, but be explicit)
         try:
             yield from _bounded(lambda t: self._client.submit(fn, t, pure=False), tasks, self._limit, wait_any)
+        except WorkerDied:
+            raise
         except Exception as e:
-            if type(e).__name__ == "KilledWorker":
+            name = type(e).__name__
+            if name == "KilledWorker":
                 raise WorkerDied(f"a Dask worker died running a task ({e})") from None
+            if name in ("FuturesCancelledError", "CancelledError", "CommClosedError") or isinstance(e, OSError):
+                raise WorkerDied(f"the Dask scheduler {self._address} was lost ({name})") from None
             raise
 
+    def _check_alive(self, alone_since: list[float | None], limit: float) -> None:
+        """Raise WorkerDied once the scheduler or every worker has been gone for ``limit`` seconds."""
+        now = time.monotonic()
+        status = getattr(self._client, "status", "running")
+        try:
+            n = len(self._client.scheduler_info()["workers"]) if status == "running" else 0
+        except Exception:  # noqa: BLE001 - a scheduler that does not answer counts as none
+            n = 0
+        if n:
+            alone_since[0] = None
+            return
+        if alone_since[0] is None:
+            alone_since[0] = now
+        elif now - alone_since[0] >= limit:
+            what = "no scheduler" if status != "running" else "no worker"
+            raise WorkerDied(f"the Dask cluster {self._address} has had {what} for {limit:g} s")
+
     def close(self) -> None:
-        """Close the client, and the LocalCluster if this executor started one."""
-        self._client.close()
+        """Close the client, and the LocalCluster if this executor started one (a lost scheduler: give up soon)."""
+        try:
+            self._client.close(timeout=10)
+        except Exception:  # noqa: BLE001 - closing a client whose scheduler is gone must not hide the cause
+            pass
         if self._cluster is not None:
             self._cluster.close()
 

@@ -192,4 +192,7 @@ def _record(plan: Plan, row: int, rep: int, summary: dict | None, error: str) ->
 def _bar(total: int, initial: int, enabled: bool) -> Any:
     from tqdm.auto import tqdm
 
-    return tqdm(total=total, initial=initial, unit="rep", desc="sweep", disable=not enabled, smoothing=0.1)
+    class Bar(tqdm):  # type: ignore[misc, valid-type]
+        monitor_interval = 0  # no monitor thread left running at interpreter exit (the bar refreshes itself)
+
+    return Bar(total=total, initial=initial, unit="rep", desc="sweep", disable=not enabled, smoothing=0.1)

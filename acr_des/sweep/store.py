@@ -21,7 +21,6 @@ from then on.
 from __future__ import annotations
 
 import hashlib
-import io
 import json
 import os
 import sys
@@ -33,6 +32,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+import pyarrow as pa
 
 from acr_des import __version__, jsonio, provenance
 from acr_des.errors import SweepError
@@ -65,8 +65,8 @@ def _fsync_dir(folder: Path) -> None:
         os.close(fd)
 
 
-def _write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` atomically: a hidden temporary file, fsynced, then renamed into place."""
+def _write_bytes(path: Path, data: Any) -> None:
+    """Write ``data`` (bytes or an Arrow buffer) atomically: a hidden temporary file, fsynced, then renamed."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp")
     try:
@@ -81,11 +81,18 @@ def _write_bytes(path: Path, data: bytes) -> None:
     _fsync_dir(path.parent)
 
 
+# Parquet goes through Arrow-native buffers only, never a Python file object. pandas wraps a path
+# in a Python file, and Arrow then holds Python buffers that its own threads may release later:
+# at interpreter exit such a release takes the GIL, the finalizing interpreter ends the thread
+# with pthread_exit, the forced unwind meets Arrow's C++ frames and the process aborts
+# ("terminate called without an active exception", exit 134). Native buffers need no GIL.
+
+
 def _write_file(path: Path, df: pd.DataFrame) -> dict[str, Any]:
     """Write ``df`` as parquet atomically; return its ledger entry (SHA-256 of the bytes, row count)."""
-    buf = io.BytesIO()
-    df.to_parquet(buf, index=False)
-    data = buf.getvalue()
+    sink = pa.BufferOutputStream()
+    df.to_parquet(sink, index=False)
+    data = sink.getvalue()
     _write_bytes(path, data)
     return {"sha256": hashlib.sha256(data).hexdigest(), "rows": len(df)}
 
@@ -99,19 +106,30 @@ def _first_line(e: BaseException) -> str:
     return (text.splitlines()[0] if text else type(e).__name__)[:160]
 
 
-def _read_part(path: Path, columns: list[str] | None = None, data: bytes | None = None) -> pd.DataFrame:
+def _read_bytes(path: Path) -> Any:
+    """Return the bytes of ``path`` as an Arrow buffer (raise OSError as ``open`` would)."""
     try:
-        return pd.read_parquet(io.BytesIO(data) if data is not None else path, columns=columns)
+        with pa.OSFile(str(path), "rb") as f:
+            return f.read_buffer()
+    except pa.ArrowException as e:  # Arrow's IOError is an OSError; anything else: unreadable
+        raise OSError(str(e)) from None
+
+
+def _read_part(path: Path, columns: list[str] | None = None, data: Any = None) -> pd.DataFrame:
+    try:
+        if data is None:
+            data = _read_bytes(path)
+        return pd.read_parquet(pa.BufferReader(data), columns=columns)
     except Exception as e:  # noqa: BLE001 - any unreadable part gets the same one-line report
         raise SweepError(f"{path}: not a readable sweep part ({_first_line(e)})") from None
 
 
-def _problem(path: Path, entry: dict[str, Any] | None) -> tuple[str | None, bytes]:
+def _problem(path: Path, entry: dict[str, Any] | None) -> tuple[str | None, Any]:
     """Return (what is wrong with the file at ``path`` against its ledger entry, or None; its bytes)."""
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
+    if not path.exists():
         return "listed in parts.json but missing", b""
+    try:
+        data = _read_bytes(path)
     except OSError as e:
         return f"cannot be read ({e.strerror or e})", b""
     if entry is not None and hashlib.sha256(data).hexdigest() != entry.get("sha256"):
@@ -506,7 +524,7 @@ def _scan(out: Path, m: dict[str, Any], notes: list[str]) -> tuple[set[tuple[int
             for tdir in _table_dirs(out):
                 tpath = tdir / name
                 if tpath.exists():
-                    tdata = tpath.read_bytes()
+                    tdata = _read_bytes(tpath)
                     try:
                         n = len(_read_part(tpath, data=tdata))
                     except SweepError as e:
