@@ -87,8 +87,14 @@ class SequentialExecutor:
         pass
 
 
-def _bounded(submit: Callable[[Any], Any], tasks: Iterable[Any], limit: int, wait_any: Callable) -> Iterator[Any]:
-    """Keep at most ``limit`` futures pending; yield each future's result as it completes."""
+def _bounded(
+    submit: Callable[[Any], Any],
+    tasks: Iterable[Any],
+    limit: int,
+    wait_any: Callable,
+    result: Callable[[Any], Any] = lambda fut: fut.result(),
+) -> Iterator[Any]:
+    """Keep at most ``limit`` futures pending; yield each future's result (``result(fut)``) as it completes."""
     it = iter(tasks)
     pending: set[Any] = set()
     exhausted = False
@@ -102,7 +108,7 @@ def _bounded(submit: Callable[[Any], Any], tasks: Iterable[Any], limit: int, wai
             return
         done, pending = wait_any(pending)
         for fut in done:
-            yield fut.result()
+            yield result(fut)
 
 
 class ProcessExecutor:
@@ -192,9 +198,18 @@ class DaskExecutor:
                 if done:
                     return set(done), set(rest)
 
+        def result(fut: Any) -> Any:
+            # a finished task whose worker then died is recomputed: its result may never come
+            while True:
+                try:
+                    return fut.result(timeout=poll)
+                except TimeoutError:
+                    self._check_alive(alone_since, limit)
+
         # pure=False: two equal tasks are still two tasks (they never are here, but be explicit)
         try:
-            yield from _bounded(lambda t: self._client.submit(fn, t, pure=False), tasks, self._limit, wait_any)
+            submit = lambda t: self._client.submit(fn, t, pure=False)  # noqa: E731
+            yield from _bounded(submit, tasks, self._limit, wait_any, result)
         except WorkerDied:
             raise
         except Exception as e:
