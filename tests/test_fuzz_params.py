@@ -19,7 +19,7 @@ from acr_des import cli, run_replicate
 from acr_des.errors import CliError, ParamError
 from acr_des.params import Params, load_scenario
 from acr_des.params.limits import _steps
-from acr_des.timeout import ReplicateTimeout, wall_limit
+from acr_des.sweep.timeout import ReplicateTimeout, wall_limit
 
 NAMES = sorted(Params().flat()) + ["faults", "nope", "contact_map.nope", "sensing"]
 FAULT_KEYS = ["x_cm", "theta_deg", "robot", "at_s", "lane", "x_range_cm", "bogus"]

@@ -20,11 +20,12 @@ from acr_des.cli import compare as compare_cli
 from acr_des.cli import sweep as sweep_cli
 from acr_des.cli.faults import EXAMPLE as FAULT_EXAMPLE
 from acr_des.cli.faults import fault_overrides
-from acr_des.design import parse_sets, parse_value, resolve_scenario  # noqa: F401  (parse_* used by callers)
 from acr_des.errors import AcrError, CliError, Terminated
 from acr_des.help_format import DefaultsHelpFormatter
 from acr_des.params import Params, describe_fields, scenario_description, scenario_names
 from acr_des.policies import REGISTRY
+from acr_des.seeds import check_seed
+from acr_des.sweep.design import parse_sets, parse_value, resolve_scenario  # noqa: F401  (parse_* used by callers)
 
 
 def build_params(scenario: str, policy: str | None, sets: Sequence[str], faults: Sequence[str] = ()) -> Params:
@@ -152,6 +153,7 @@ def cmd_run(a: argparse.Namespace) -> int:
     """
     from acr_des.experiment import run_replicate
 
+    check_seed(a.seed, "--seed", CliError)
     p = build_params(a.scenario, a.policy, a.set, a.fault)
     if a.out:
         check_run_out(Path(a.out))

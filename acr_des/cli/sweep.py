@@ -1,6 +1,6 @@
 """``acr-des sweep DESIGN --out DIR``: a sweep from a design file (TOML grid, TOML [[rows]] or CSV).
 
-See :mod:`acr_des.design` for the file formats. The sweep streams to ``--out`` and keeps
+See :mod:`acr_des.sweep.design` for the file formats. The sweep streams to ``--out`` and keeps
 nothing in memory (``collect=False``); the closing report is read back from disk.
 
 ``acr_des.cli`` adds the subcommand from :func:`configure` and :func:`handle`.
@@ -10,14 +10,12 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import TYPE_CHECKING
 
-from acr_des.design import parse_sets, read_design
-from acr_des.errors import CliError
+from acr_des.errors import CliError, ParamError
 from acr_des.help_format import DefaultsHelpFormatter
-
-if TYPE_CHECKING:
-    from acr_des.sweep import Plan
+from acr_des.seeds import check_seed
+from acr_des.sweep.design import Design, parse_sets, read_design
+from acr_des.sweep.executors import max_workers
 
 HELP = "run a parameter sweep from a design file (TOML grid or [[rows]], or CSV), streamed to parquet"
 DESCRIPTION = (
@@ -66,16 +64,30 @@ def handle(a: argparse.Namespace) -> int:
         v = getattr(a, name)
         if v is not None and v < 1:
             raise CliError(f"--{name.replace('_', '-')} = {v} must be >= 1")
-    if a.seed is not None and a.seed < 0:
-        raise CliError(f"--seed = {a.seed} must be >= 0")
+    if a.workers is not None and a.workers > max_workers():
+        raise CliError(f"--workers = {a.workers} is more than {max_workers()} (4 per core here): give at most that")
+    if a.seed is not None:
+        check_seed(a.seed, "--seed", CliError)
     if a.out is None and not a.dry_run:
         raise CliError("--out is required: the folder the sweep writes to")
+    if a.out is not None and not a.out.strip():
+        raise CliError("--out '' is not a folder: give a folder name (. for the current folder)")
     sets = parse_sets(a.set)
     d = read_design(a.design, scenario=a.scenario, replicates=a.replicates, root_seed=a.seed, sets=sets)
     if a.dry_run:
-        kw = {"root_seed": d.root_seed, "seed_by": d.seed_by, "tables": d.tables}
-        plan = sweep.validate(d.base, d.design, d.replicates, **kw)  # type: ignore[arg-type]
-        return _dry_run(plan)
+        return _dry_run(d)
+    try:
+        _run(a, d)
+    except ImportError as e:  # the dask extra is missing
+        raise CliError(str(e)) from None
+    r = sweep.report(a.out)
+    print(f"{r['replicates']} replicates ({r['errors']} errors) over {r['rows']} design rows in {a.out}")
+    return 0
+
+
+def _run(a: argparse.Namespace, d: Design) -> None:
+    from acr_des import sweep
+
     try:
         sweep.run(
             d.base,
@@ -94,24 +106,32 @@ def handle(a: argparse.Namespace) -> int:
             time_limit_s=a.time_limit,
             collect=False,
         )
-    except ImportError as e:  # the dask extra is missing
-        raise CliError(str(e)) from None
-    r = sweep.report(a.out)
-    print(f"{r['replicates']} replicates ({r['errors']} errors) over {r['rows']} design rows in {a.out}")
-    return 0
+    except ParamError as e:  # name the design file and, for a CSV, the line
+        raise d.locate(e) from None
 
 
-def _dry_run(plan: Plan) -> int:
+DRY_ROWS = 50  # design rows a dry run prints (and builds)
+
+
+def _dry_run(d: Design) -> int:
+    """Print the first design rows and the count; build and check only those rows (memory flat)."""
+    from acr_des import sweep
+
+    n_rows = sweep.count_design(d.design)
+    kw = {"root_seed": d.root_seed, "seed_by": d.seed_by, "tables": d.tables}
+    try:
+        plan = sweep.validate(d.base, sweep.head_design(d.design, DRY_ROWS), d.replicates, **kw)  # type: ignore[arg-type]
+    except ParamError as e:
+        raise d.locate(e) from None
     frame = plan.frame
-    n_rows, reps = len(plan.rows), plan.replicates
-    shown = frame.head(50)
     if len(frame.columns):
-        text = shown.to_string(index=True, max_colwidth=40)
+        text = frame.to_string(index=True, max_colwidth=40)
     else:
         text = "   (one row: the base parameters)"
     print(text)
-    if n_rows > len(shown):
-        print(f"   ... {n_rows - len(shown)} more rows")
+    if n_rows > len(frame):
+        print(f"   ... {n_rows - len(frame)} more rows (the sweep checks every row before it runs)")
+    reps = plan.replicates
     print(f"{n_rows} design rows x {reps} replicates = {n_rows * reps} replicates (dry run: nothing was run)")
     sys.stdout.flush()
     return 0

@@ -17,9 +17,10 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from acr_des import Params, load_scenario, sweep
-from acr_des.design import parse_sets
 from acr_des.errors import AcrError
 from acr_des.help_format import RawDefaultsHelpFormatter
+from acr_des.seeds import check_seed
+from acr_des.sweep.design import parse_sets
 
 RESULTS = Path(__file__).resolve().parents[2] / "data" / "results"
 
@@ -106,8 +107,10 @@ def check_common(args: argparse.Namespace, *, min_replicates: int = 1, why: str 
         fail(f"--replicates = {args.replicates} must be >= {min_replicates}{why}")
     if args.workers < 1:
         fail(f"--workers = {args.workers} must be >= 1")
-    if args.seed < 0:
-        fail(f"--seed = {args.seed} must be >= 0")
+    try:
+        check_seed(args.seed, "--seed")
+    except AcrError as e:
+        fail(str(e))
     duration = getattr(args, "duration", None)
     if duration is not None and not (math.isfinite(duration) and duration > 0):
         fail(f"--duration = {duration} must be a finite number of seconds > 0")

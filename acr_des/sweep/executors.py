@@ -21,9 +21,18 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Protocol
 
+from acr_des.errors import SweepError, brief
+
 
 class WorkerDied(RuntimeError):
-    """A worker process died mid-task (killed by a signal, the out-of-memory killer, ...)."""
+    """A worker process died mid-task, or the executor can go on no more.
+
+    Killed by a signal or the out-of-memory killer; a Dask scheduler lost; no Dask worker for
+    ``NO_WORKERS_S`` seconds.
+    """
+
+
+NO_WORKERS_S = 60.0  # a Dask sweep with no worker (or no scheduler) for this long stops with one line
 
 
 def _exit_with_parent(parent: int) -> None:
@@ -78,8 +87,14 @@ class SequentialExecutor:
         pass
 
 
-def _bounded(submit: Callable[[Any], Any], tasks: Iterable[Any], limit: int, wait_any: Callable) -> Iterator[Any]:
-    """Keep at most ``limit`` futures pending; yield each future's result as it completes."""
+def _bounded(
+    submit: Callable[[Any], Any],
+    tasks: Iterable[Any],
+    limit: int,
+    wait_any: Callable,
+    result: Callable[[Any], Any] = lambda fut: fut.result(),
+) -> Iterator[Any]:
+    """Keep at most ``limit`` futures pending; yield each future's result (``result(fut)``) as it completes."""
     it = iter(tasks)
     pending: set[Any] = set()
     exhausted = False
@@ -93,7 +108,7 @@ def _bounded(submit: Callable[[Any], Any], tasks: Iterable[Any], limit: int, wai
             return
         done, pending = wait_any(pending)
         for fut in done:
-            yield fut.result()
+            yield result(fut)
 
 
 class ProcessExecutor:
@@ -136,7 +151,15 @@ class DaskExecutor:
     Python, so threads would only contend for the GIL).
     """
 
-    def __init__(self, address: str = "local", workers: int | None = None, in_flight_per_worker: int = 4) -> None:
+    def __init__(
+        self,
+        address: str = "local",
+        workers: int | None = None,
+        in_flight_per_worker: int = 4,
+        no_workers_s: float | None = None,
+    ) -> None:
+        self._address = address
+        self.no_workers_s = no_workers_s if no_workers_s is not None else NO_WORKERS_S
         try:
             from distributed import Client, LocalCluster
         except ImportError:  # the optional extra is missing
@@ -156,35 +179,97 @@ class DaskExecutor:
     def imap_unordered(self, fn: Callable[[Any], Any], tasks: Iterable[Any]) -> Iterator[Any]:
         """Yield ``fn(task)`` from the Dask workers as tasks complete (workers x in_flight_per_worker in flight).
 
-        Raise WorkerDied if Dask reports a killed worker.
+        Raise WorkerDied if Dask reports a killed worker, if the scheduler is lost, or if the
+        cluster has had no worker (or the client no scheduler) for ``no_workers_s`` seconds.
         """
         from distributed import wait as dwait
 
+        limit = self.no_workers_s
+        poll = min(1.0, limit / 4)
+        alone_since: list[float | None] = [None]
+
         def wait_any(pending: set[Any]) -> tuple[set[Any], set[Any]]:
-            done, rest = dwait(list(pending), return_when="FIRST_COMPLETED")
-            return set(done), set(rest)
+            while True:
+                try:
+                    done, rest = dwait(list(pending), timeout=poll, return_when="FIRST_COMPLETED")
+                except TimeoutError:
+                    self._check_alive(alone_since, limit)
+                    continue
+                if done:
+                    return set(done), set(rest)
+
+        def result(fut: Any) -> Any:
+            # a finished task whose worker then died is recomputed: its result may never come
+            while True:
+                try:
+                    return fut.result(timeout=poll)
+                except TimeoutError:
+                    self._check_alive(alone_since, limit)
 
         # pure=False: two equal tasks are still two tasks (they never are here, but be explicit)
         try:
-            yield from _bounded(lambda t: self._client.submit(fn, t, pure=False), tasks, self._limit, wait_any)
+            submit = lambda t: self._client.submit(fn, t, pure=False)  # noqa: E731
+            yield from _bounded(submit, tasks, self._limit, wait_any, result)
+        except WorkerDied:
+            raise
         except Exception as e:
-            if type(e).__name__ == "KilledWorker":
+            name = type(e).__name__
+            if name == "KilledWorker":
                 raise WorkerDied(f"a Dask worker died running a task ({e})") from None
+            if name in ("FuturesCancelledError", "CancelledError", "CommClosedError") or isinstance(e, OSError):
+                raise WorkerDied(f"the Dask scheduler {self._address} was lost ({name})") from None
             raise
 
+    def _check_alive(self, alone_since: list[float | None], limit: float) -> None:
+        """Raise WorkerDied once the scheduler or every worker has been gone for ``limit`` seconds."""
+        now = time.monotonic()
+        status = getattr(self._client, "status", "running")
+        try:
+            n = len(self._client.scheduler_info()["workers"]) if status == "running" else 0
+        except Exception:  # noqa: BLE001 - a scheduler that does not answer counts as none
+            n = 0
+        if n:
+            alone_since[0] = None
+            return
+        if alone_since[0] is None:
+            alone_since[0] = now
+        elif now - alone_since[0] >= limit:
+            what = "no scheduler" if status != "running" else "no worker"
+            raise WorkerDied(f"the Dask cluster {self._address} has had {what} for {limit:g} s")
+
     def close(self) -> None:
-        """Close the client, and the LocalCluster if this executor started one."""
-        self._client.close()
+        """Close the client, and the LocalCluster if this executor started one (a lost scheduler: give up soon)."""
+        try:
+            self._client.close(timeout=10)
+        except Exception:  # noqa: BLE001 - closing a client whose scheduler is gone must not hide the cause
+            pass
         if self._cluster is not None:
             self._cluster.close()
 
 
 def check_scheduler(scheduler: str) -> None:
-    """Raise ValueError unless ``scheduler`` names an executor (cheap: starts nothing)."""
+    """Raise SweepError (a ValueError) unless ``scheduler`` names an executor (cheap: starts nothing)."""
     if not isinstance(scheduler, str) or not (scheduler in ("sequential", "processes", "local") or "://" in scheduler):
-        raise ValueError(
-            f"scheduler = {scheduler!r} is unknown: allowed sequential, processes, local or a Dask address tcp://host:port"
+        raise SweepError(
+            f"scheduler = {brief(scheduler)} is unknown: allowed sequential, processes, local or a Dask address "
+            "tcp://host:port"
         )
+
+
+def max_workers() -> int:
+    """Return the most worker processes a sweep may start here: 4 per core (more only share the same cores)."""
+    return 4 * (os.cpu_count() or 1)
+
+
+def check_workers(workers: int) -> int:
+    """Return ``workers`` if at most :func:`max_workers`, else raise a one-line SweepError."""
+    cap = max_workers()
+    if workers > cap:
+        raise SweepError(
+            f"workers = {workers} is more than {cap} (4 x the {os.cpu_count() or 1} cores here): more processes "
+            f"only share the same cores; give at most {cap}"
+        )
+    return workers
 
 
 def make_executor(scheduler: str, workers: int | None = None) -> Executor:
