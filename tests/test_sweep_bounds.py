@@ -103,6 +103,16 @@ def test_the_commands_refuse_the_same_seeds_in_one_line(seed, tmp_path, capsys):
     assert not (tmp_path / "o").exists()
 
 
+@pytest.mark.parametrize("seed", [str(2**64), "-1"])
+def test_animate_and_compare_follow_the_same_seed_rule(seed, tmp_path, capsys):
+    out = tmp_path / "t.html"
+    assert cli.main(["animate", "--seed", seed, "--set", "duration_s=30", "--out", str(out)]) == 2
+    assert cli.main(["compare", "--seed", seed, "--replicates", "2", "--set", "duration_s=30", "--quiet"]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 2 and all("--seed = " in line and "[0, 2**64)" in line for line in err), err
+    assert not out.exists()
+
+
 def test_the_largest_seed_runs_resumes_and_reruns(tmp_path):
     base = load_scenario("paper").with_overrides({"duration_s": 30.0})
     out = tmp_path / "o"

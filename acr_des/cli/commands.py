@@ -25,7 +25,7 @@ from acr_des.help_format import DefaultsHelpFormatter
 from acr_des.params import Params, describe_fields, scenario_description, scenario_names
 from acr_des.policies import REGISTRY
 from acr_des.seeds import check_seed
-from acr_des.sweep.design import parse_sets, parse_value, resolve_scenario  # noqa: F401  (parse_* used by callers)
+from acr_des.sweep.design import parse_sets, resolve_scenario
 
 
 def build_params(scenario: str, policy: str | None, sets: Sequence[str], faults: Sequence[str] = ()) -> Params:
@@ -231,7 +231,9 @@ def _configure_animate(sp: argparse.ArgumentParser) -> None:
     sp.description = "Run one replicate and write its animated top view (self-contained HTML, GIF or MP4)."
     sp.add_argument("--scenario", default="paper", help="built-in name or a TOML path (default: %(default)s)")
     sp.add_argument("--policy", default=None, help=f"{' | '.join(tuple(REGISTRY))} (default: the scenario's)")
-    sp.add_argument("--seed", type=int, default=0, help="replicate seed, an integer >= 0 (default: %(default)s)")
+    sp.add_argument(
+        "--seed", type=int, default=0, help="replicate seed, an integer in [0, 2**64) (default: %(default)s)"
+    )
     sp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter (repeatable)")
     add_fault_option(sp)
     sp.add_argument("--out", default="trial.html", help=".html (plays offline), .gif or .mp4 (default: %(default)s)")
@@ -251,8 +253,7 @@ def cmd_animate(a: argparse.Namespace) -> int:
     from acr_des.experiment import run_replicate
     from acr_des.view.output import PLAYER_MAP_EVERY_S, animate, check_options, view_params
 
-    if a.seed < 0:
-        raise CliError(f"--seed {a.seed}: must be an integer >= 0")
+    check_seed(a.seed, "--seed", CliError)
     for name in ("fps", "speed"):
         value = getattr(a, name)
         if not (math.isfinite(value) and value > 0):
@@ -299,7 +300,7 @@ def make_parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", help="run one replicate and print its summary", formatter_class=DefaultsHelpFormatter)
     run.add_argument("--scenario", default="paper", help="built-in name (see `acr-des scenarios`) or a TOML path")
     run.add_argument("--policy", default=None, help=" | ".join(tuple(REGISTRY)) + " (default: the scenario's)")
-    run.add_argument("--seed", type=int, default=0, help="replicate seed (integer >= 0)")
+    run.add_argument("--seed", type=int, default=0, help="replicate seed, an integer in [0, 2**64)")
     run.add_argument(
         "--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter (repeatable)"
     )

@@ -18,6 +18,7 @@ import numpy as np
 
 from acr_des import jsonio
 from acr_des.errors import CliError
+from acr_des.seeds import check_seed
 
 HELP = "compare two policies over N replicates (common random numbers): means, paired difference, ratio, 95%% CIs"
 DEFAULT_METRIC = "total_pellets"
@@ -34,7 +35,7 @@ def configure(sp: argparse.ArgumentParser) -> None:
     sp.add_argument("--scenario", default="paper", help="built-in name or a TOML path")
     sp.add_argument("--policies", default="baseline,acr", help=f"two of {', '.join(tuple(REGISTRY))}: reference,policy")
     sp.add_argument("--replicates", type=int, default=100, help="replicates per policy (>= 2)")
-    sp.add_argument("--seed", type=int, default=0, help="root seed (>= 0)")
+    sp.add_argument("--seed", type=int, default=0, help="root seed, an integer in [0, 2**64)")
     sp.add_argument("--metric", default=DEFAULT_METRIC, help="the summary key compared (see acr-des run --json)")
     sp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter (repeatable)")
     add_fault_option(sp)
@@ -167,8 +168,7 @@ def handle(a: argparse.Namespace) -> int:
     reference, policy = parse_policies(a.policies)
     if a.replicates < 2:
         raise CliError(f"--replicates {a.replicates}: must be >= 2 (an interval needs two pairs)")
-    if a.seed < 0:
-        raise CliError(f"--seed {a.seed}: must be an integer >= 0")
+    check_seed(a.seed, "--seed", CliError)
     if a.workers is not None and a.workers < 1:
         raise CliError(f"--workers {a.workers}: must be >= 1")
     from acr_des.experiment import SUMMARY_DOC
