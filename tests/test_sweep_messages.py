@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import json
 import os
 
 import pytest
 
-from acr_des import cli, sweep
+from acr_des import cli, load_scenario, sweep
 from acr_des.sweep.design import read_design
 
 BOM = "\ufeff"
@@ -67,3 +68,18 @@ def test_an_empty_out_is_refused(tmp_path, capsys, monkeypatch):
     assert cli.main(["sweep", str(design), "--out", "", "--quiet"]) == 2
     assert "--out '' is not a folder" in _err(capsys)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["d.toml"]
+
+
+def test_rerun_of_a_folder_from_before_the_policy_table_says_so(tmp_path):
+    """A manifest with a flat policy name and flat policy keys: its hashes covered every policy's knobs."""
+    out = tmp_path / "old"
+    base = load_scenario("paper").with_overrides({"duration_s": 20.0})
+    sweep.run(base, {"n_robots": [2]}, 1, scheduler="sequential", out=out, progress=False)
+    m = json.loads((out / "sweep.json").read_text())
+    m["base_params"]["policy"] = "acr"
+    m["base_params"]["fixed_push_probability"] = 0.69  # the old flat key of push_fixed
+    m["row_hashes"] = ["0" * len(h) for h in m["row_hashes"]]  # hashed over the flat Params
+    (out / "sweep.json").write_text(json.dumps(m))
+    with pytest.raises(sweep.SweepError, match=r"predates the \[policy\] table") as e:
+        sweep.rerun(out, 0, 0)
+    assert "\n" not in str(e.value)

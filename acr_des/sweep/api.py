@@ -263,6 +263,11 @@ def rerun(folder: str | Path, row: int, replicate: int) -> Any:
     base = Params.from_dict(m["base_params"])
     p = row_params(base, records[int(row)] if records else {})
     if params_hash(p) != m["row_hashes"][row]:
+        if not isinstance(m["base_params"].get("policy", {}), Mapping):  # a flat policy name: before [policy]
+            raise SweepError(
+                f"row {row}: {MANIFEST} predates the [policy] table (its hashes cover every policy's "
+                "parameters, today's only the chosen policy's); run its design again to rerun it"
+            )
         raise SweepError(f"row {row}: the parameters rebuilt from {MANIFEST} do not match the recorded hash")
     group = m.get("seed_groups", list(range(n_rows)))[row]
     return run_replicate(p, seed_for(m["root_seed"], group, int(replicate)))
