@@ -116,7 +116,7 @@ def test_type_checking_imports_are_reported_and_stay_out_of_the_lower_layers() -
     typing_only = {m: imports(m)[1] for m in MODULES}
     report = sorted(f"{m} -> {t}" for m, ts in typing_only.items() for t in ts)
     print(f"{len(report)} TYPE_CHECKING-only imports:", *report, sep="\n  ")
-    lower = ("acr_des.core", "acr_des.policies", "acr_des.params", "acr_des.errors", "acr_des.limits")
+    lower = ("acr_des.core", "acr_des.policies", "acr_des.params", "acr_des.errors")
     bad = [f"{m} -> {t}" for m, ts in typing_only.items() if m.startswith(lower) for t in ts if not t.startswith(lower)]
     assert not bad, bad
 
@@ -125,7 +125,7 @@ CORE = sorted(m for m in MODULES if m.startswith("acr_des.core."))
 
 
 def test_the_core_imports_no_simpy_and_nothing_above_it() -> None:
-    below = ("acr_des.core", "acr_des.params", "acr_des.errors", "acr_des.limits")
+    below = ("acr_des.core", "acr_des.params", "acr_des.errors")
     bad = []
     for m in CORE:
         runtime, typing_only = imports(m)

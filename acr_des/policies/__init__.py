@@ -2,7 +2,8 @@
 
 Layer rule: a policy module imports only :mod:`acr_des.policies.base` (and through it
 :mod:`acr_des.core.states`) and other policy modules; never SimPy, the engine or the parameters
-(``acr_des.params`` reads :data:`REGISTRY` to validate ``policy`` and its ``[policy]`` table).
+(``acr_des.params`` reads :data:`REGISTRY` to validate ``policy`` and its ``[policy]`` table;
+:func:`make_policy` names ``Params`` in its annotation only, under ``TYPE_CHECKING``).
 
 Every module of this package except ``base`` is imported here, in alphabetical order, and each
 class that defines ``name`` registers itself: adding a policy is adding one module. The
@@ -21,6 +22,8 @@ physics of contacts are the same engine code for all of them.
 |                   |     | and trip (``policy.radius_cm``)                           |
 | oracle            | no  | the contact truly was the faulty body (reads ``truth``:   |
 |                   |     | an upper bound, NOT implementable on a robot)             |
+| adaptive_reversal | no  | never (P_r rises by ``policy.step`` after each robot      |
+|                   |     | contact and relaxes back, per robot)                      |
 
 Which contacts trigger reversal and pushing is ``Params.contact_trigger``: ``"robot_sensed"``
 (contacts sensed as robot-robot, the paper's figure caption) or ``"any"`` (the pseudo-code's

@@ -4,7 +4,7 @@ Seeds: a study's design lists configurations (its rows, policy aside); replicate
 configuration ``config`` runs under ``SeedSequence(root_seed, spawn_key=(config, rep))`` and every
 policy of a configuration runs under the *same* seed (``sweep.run(..., seed_by=<the configuration's
 columns>)``): Baseline, ACR and acr_share see the same environment noise (common random numbers,
-see acr_des/rng.py), so policy differences can be paired.
+see acr_des/core/rng.py), so policy differences can be paired.
 
 The raw sweeps live under ``<out>/runs/<name>/`` (not committed). Without ``--resume`` a study
 starts them afresh; with it, it continues what is on disk and runs only what is missing.
