@@ -54,6 +54,9 @@ import math
 from acr_des.core.tunnel import LANES, Tunnel, fault_code
 from acr_des.params import FaultPhysicsParams, Params
 
+# the footprint arithmetic Params checks placements with (acr_des.params may not import the core)
+from acr_des.params.placement import clip_x_range, fold_phi, half_across
+
 _EPS = 1e-9  # cm: overlaps thinner than this are touching, not overlapping
 
 
@@ -61,18 +64,6 @@ def reflect_angle(theta: float) -> float:
     """Fold any angle into [0, 90]: a body's obstruction depends only on |sin| and |cos|."""
     theta = abs(theta) % 180.0
     return 180.0 - theta if theta > 90.0 else theta
-
-
-def fold_phi(phi_deg: float) -> float:
-    """Return a signed axis angle (deg) folded into (-90, 90] (an axis has no head or tail)."""
-    phi = (phi_deg + 90.0) % 180.0 - 90.0
-    return 90.0 if phi == -90.0 else phi
-
-
-def half_across(length_cm: float, width_cm: float, phi_deg: float) -> float:
-    """h(phi): half the body's span across the tunnel."""
-    t = math.radians(phi_deg)
-    return 0.5 * (length_cm * abs(math.sin(t)) + width_cm * abs(math.cos(t)))
 
 
 def mean_radius(length_cm: float, width_cm: float) -> float:
@@ -92,22 +83,6 @@ def squeeze_law(gap_cm: float, robot_width_cm: float, p_no_gap: float) -> float:
     """p(gap) = p0 + (1 - p0) min(gap / w, 1): chance per maneuver of squeezing past."""
     frac = min(max(gap_cm / robot_width_cm, 0.0), 1.0)
     return p_no_gap + (1.0 - p_no_gap) * frac
-
-
-def _clip_x_range(corners: list[tuple[float, float]], y0: float, y1: float) -> tuple[float, float] | None:
-    """x-range of the convex polygon ``corners`` clipped to the band y0 <= y <= y1 (None: no overlap)."""
-    xs: list[float] = []
-    n = len(corners)
-    for i in range(n):
-        (xa, ya), (xb, yb) = corners[i], corners[(i + 1) % n]
-        if y0 <= ya <= y1:
-            xs.append(xa)
-        for yc in (y0, y1):  # where the edge crosses a band boundary
-            if (ya - yc) * (yb - yc) < 0.0:
-                xs.append(xa + (xb - xa) * (yc - ya) / (yb - ya))
-    if not xs:
-        return None
-    return min(xs), max(xs)
 
 
 class FaultyRobot:
@@ -199,7 +174,7 @@ class FaultyRobot:
         half = self.tunnel_width_cm / 2.0
         spans = []
         for lane in range(LANES):
-            run = _clip_x_range(corners, lane * half + _EPS, (lane + 1) * half - _EPS)
+            run = clip_x_range(corners, lane * half + _EPS, (lane + 1) * half - _EPS)
             if run is None:
                 spans.append((0, 0))
                 continue

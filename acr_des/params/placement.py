@@ -4,7 +4,8 @@
 tunnel (not reaching into the home area nor past the face) and that no two overlap, before
 anything is built: no lattice, no body object, only the footprint arithmetic. It is the same
 arithmetic as the core's ``FaultyRobot.footprint`` (acr_des/core/fault.py, whose docstring
-gives the geometry) and the same decisions as placing the bodies in order on empty lattices,
+gives the geometry; it imports the angle fold, half span and clipping from here, since this
+package may not import the core) and the same decisions as placing the bodies in order on empty lattices,
 which is what the model does; tests/test_placement_check.py compares both on random scenes.
 
 The body is an L x W rectangle at signed axis angle phi, against the wall of its lane
@@ -42,7 +43,7 @@ def half_across(length_cm: float, width_cm: float, phi_deg: float) -> float:
     return 0.5 * (length_cm * abs(math.sin(t)) + width_cm * abs(math.cos(t)))
 
 
-def _clip_x_range(corners: list[tuple[float, float]], y0: float, y1: float) -> tuple[float, float] | None:
+def clip_x_range(corners: list[tuple[float, float]], y0: float, y1: float) -> tuple[float, float] | None:
     """x-range of the convex polygon ``corners`` clipped to the band y0 <= y <= y1 (None: no overlap)."""
     xs: list[float] = []
     n = len(corners)
@@ -78,7 +79,7 @@ def footprint(
     half = tunnel_width_cm / 2.0
     spans = []
     for k in range(LANES):
-        run = _clip_x_range(corners, k * half + _EPS, (k + 1) * half - _EPS)
+        run = clip_x_range(corners, k * half + _EPS, (k + 1) * half - _EPS)
         if run is None:
             spans.append((0, 0))
             continue
