@@ -117,6 +117,7 @@ def test_compare_prints_means_difference_and_ratio(capsys: pytest.CaptureFixture
         (["--replicates", "1"], "--replicates 1: must be >= 2"),
         (["--metric", "nope"], "--metric 'nope': not a summary key"),
         (["--seed", "-2"], "--seed = -2 must be an integer in [0, 2**64)"),
+        (["--workers", "100000000"], "--workers = 100000000 is more than"),
     ],
 )
 def test_compare_bad_input(args: list[str], message: str, capsys: pytest.CaptureFixture[str]) -> None:

@@ -171,6 +171,10 @@ def handle(a: argparse.Namespace) -> int:
     check_seed(a.seed, "--seed", CliError)
     if a.workers is not None and a.workers < 1:
         raise CliError(f"--workers {a.workers}: must be >= 1")
+    from acr_des.sweep.executors import max_workers
+
+    if a.workers is not None and a.workers > max_workers():
+        raise CliError(f"--workers = {a.workers} is more than {max_workers()} (4 per core here): give at most that")
     from acr_des.experiment import SUMMARY_DOC
 
     if a.metric not in SUMMARY_DOC:
