@@ -296,6 +296,8 @@ def test_animate_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> 
         (["--robot", "7"], "--robot 7: allowed 0 to 2"),
         (["--out", "trial.avi"], "allowed suffixes .html, .gif, .mp4"),
         (["--set", "duration_s=1800", "--speed", "1", "--fps", "30", "--out", "t.gif"], "allowed at most"),
+        (["--fps", "1e308", "--out", "t.gif"], "makes about 3.33e+307 frames"),
+        (["--fps", "1e308", "--set", "duration_s=1800", "--out", "t.gif"], "makes over 1e308 frames"),
         (["--out", "."], "is a folder"),
         (["--fault", "x_cm=30,theta=90"], "unknown field 'theta'; allowed: x_cm, theta_deg"),
     ],

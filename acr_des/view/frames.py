@@ -318,10 +318,14 @@ def frame_times(duration_s: float, fps: float, speed: float, *, max_frames: int 
     if not speed > 0:
         raise ValueError(f"speed = {speed!r} must be > 0 simulated seconds per second of playback")
     dt = speed / fps
-    n = int(math.floor(duration_s / dt + 1e-9)) + 1
-    if n > max_frames:
+    steps = duration_s / dt + 1e-9  # a float: infinite for fps = 1e308, so compared before int()
+    if not steps < max_frames:  # floor(steps) + 1 > max_frames
+        count = (
+            f"{math.floor(steps) + 1}" if steps < 1e15 else f"about {steps:.3g}" if steps < math.inf else "over 1e308"
+        )
         raise ValueError(
-            f"fps = {fps:g} at speed = {speed:g} makes {n} frames of a {duration_s:g} s run: "
+            f"fps = {fps:g} at speed = {speed:g} makes {count} frames of a {duration_s:g} s run: "
             f"allowed at most {max_frames} (raise speed or lower fps)"
         )
+    n = int(math.floor(steps)) + 1
     return np.arange(n) * dt
