@@ -35,7 +35,7 @@ TUNNEL_CHOICES = ("uniform", "learned")  # acr_des/core/site.py documents them
 
 def _policy_doc() -> str:
     """Return the ``policy`` field's meaning: the registered names, and which of them no robot could run."""
-    doc = "controller: " + " | ".join(REGISTRY)
+    doc = "the contact-response policy; its parameters are policy.* (the [policy] table)"
     truth = [n for n, cls in REGISTRY.items() if cls.needs_truth]
     if truth:
         doc += f" ({', '.join(truth)}: reads the true contact type, an upper bound NOT implementable on a robot)"
