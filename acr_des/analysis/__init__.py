@@ -1,7 +1,9 @@
 """Statistics of replicate tables: DataFrames in, DataFrames out (in the manner of pingouin).
 
-Nothing in this subpackage imports the simulator (a test parses every module and enforces
-it): the tables come from ``Result`` / ``sweep.run`` with the labels added by the caller.
+Layer rule: an analysis module imports NumPy, pandas, SciPy, statsmodels, lifelines and other
+analysis modules, nothing else of acr_des, so nothing here imports the simulator
+(tests/test_analysis_layering.py parses every module and enforces it): the tables come from
+``Result`` / ``sweep.run`` with the labels added by the caller.
 
 Modules
 -------

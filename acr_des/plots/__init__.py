@@ -1,7 +1,9 @@
 """Figures: DataFrames in, matplotlib Figures out, with one palette (:mod:`acr_des.plots.palette`).
 
-Nothing here runs the simulator. The caller saves or shows a figure; use the Agg backend for
-files (``matplotlib.use("Agg")``).
+Layer rule: a plots module imports NumPy, pandas, matplotlib, seaborn and other plots modules,
+nothing else of acr_des (tests/test_analysis_layering.py checks it): nothing here runs the
+simulator. The caller saves or shows a figure; use the Agg backend for files
+(``matplotlib.use("Agg")``).
 
 Modules
 -------
