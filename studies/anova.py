@@ -16,7 +16,7 @@
 
 Seeds: trial ``i`` of policy ``m`` (0 Baseline, 1 ACR, 2 push_always, 3 push_fixed, 4 oracle, 5 acr_trips)
 runs under ``SeedSequence(--seed, spawn_key=(m, i))`` (the child
-``SeedSequence(--seed).spawn(2)[m].spawn(trials)[i]``), so the policies' trials are independent,
+``SeedSequence(--seed).spawn(6)[m].spawn(trials)[i]``), so the policies' trials are independent,
 as physical trials are. The paper's design is trials 0-2 of each
 policy. Outputs go to ``--out`` (default ``data/results/anova``).
 """
