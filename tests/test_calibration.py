@@ -114,7 +114,7 @@ def test_candidates_start_at_the_defaults_and_stay_in_the_box():
 
 
 def test_the_defaults_are_the_chosen_values(chosen):
-    """The calibrated defaults in params.py are exactly what the search chose (no drift)."""
+    """The calibrated defaults (acr_des/params/groups.py) are exactly what the search chose (no drift)."""
     flat = load_scenario("paper").flat()
     assert {k: flat[k] for k in chosen} == chosen
 

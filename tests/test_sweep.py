@@ -220,7 +220,7 @@ def test_sweep_killed_with_sigkill_then_resumed_has_every_replicate_once(tmp_pat
         '[grid]\npolicy = ["baseline", "acr"]\n'
     )
     out = tmp_path / "o"
-    # not `python -m acr_des.cli`: run as __main__, cli.py is a second module and misses registered subcommands
+    # the entry point itself (acr_des.cli:main), as the installed acr-des script calls it
     main = "import sys; from acr_des.cli import main; sys.exit(main())"
     cmd = [sys.executable, "-c", main, "sweep", str(design), "--out", str(out), "--quiet"]
     cmd += ["--part-rows", "10", "--batch-size", "2", "--workers", "2"]
