@@ -48,6 +48,7 @@ BAD_RUNS = [
     (["--set", "trajectory_dt_s=1e-6"], "trajectory_dt_s"),
     (["--set", "duration_s=1e12"], "duration_s = 1e+12"),
     (["--scenario", "../../../etc/hostname"], "../../../etc/hostname"),
+    (["--out", ""], "--out ''"),  # not a silent run that writes nothing
 ]
 
 

@@ -155,6 +155,8 @@ def cmd_run(a: argparse.Namespace) -> int:
 
     check_seed(a.seed, "--seed", CliError)
     p = build_params(a.scenario, a.policy, a.set, a.fault)
+    if a.out == "":
+        raise CliError("--out '': give a folder name (a new or empty folder)")
     if a.out:
         check_run_out(Path(a.out))
     res = run_replicate(p, seed=a.seed)
