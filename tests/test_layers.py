@@ -141,7 +141,15 @@ def test_loading_the_core_loads_no_simpy() -> None:
     assert out.stdout.strip() == "False", out.stdout + out.stderr
 
 
-@pytest.mark.parametrize("layer", ["core", "engine", "policies"])
+LAYERS = sorted(p.parent.name for p in PACKAGE.glob("*/__init__.py"))
+
+
+def test_the_layer_folders_are_the_ones_the_readme_names() -> None:
+    layout = (ROOT / "README.md").read_text().split("## Layout", 1)[1]
+    assert all(f"acr_des/{layer}/" in layout for layer in LAYERS), LAYERS
+
+
+@pytest.mark.parametrize("layer", LAYERS)
 def test_every_layer_folder_says_what_it_may_import(layer: str) -> None:
     doc = ast.get_docstring(ast.parse((PACKAGE / layer / "__init__.py").read_text()))
     assert doc and "import" in doc, layer
