@@ -2,9 +2,8 @@
 
 A top layer like the command line: it may import the parameters and the policies' registry,
 ``run_replicate``, the analysis, the palette of the plots and the view, and nothing imports it
-but ``acr_des.cli``. It
-needs the optional ``[app]`` extra (Panel), imported only when the app is built. ``live``
-holds the page: tab 1 runs one trial and shows the browser player of ``acr-des animate``
+but ``acr_des.cli``. It needs the optional ``[app]`` extra (Panel), imported only when the
+app is built. ``live`` holds the page: tab 1 runs one trial and shows the browser player of ``acr-des animate``
 (with Baseline's cumulative pellets for the same seed and the R_c strip), tab 2 runs N
 replicates of two policies under common random numbers and shows the paired difference with
 its 95% interval after every pair.
