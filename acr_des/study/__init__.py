@@ -7,9 +7,10 @@ scheduler (``--scheduler``: processes, local, or a Dask address). Importing this
 selects matplotlib's Agg backend: studies only write files.
 
 Layering: this package may import ``acr_des.analysis``, ``acr_des.plots``, the sweep layer
-(``acr_des.sweep``, ``acr_des.sweep.design``), the parameters and scenarios, ``acr_des.provenance``
-and ``acr_des.errors``; never ``acr_des.cli`` (the command line sits above it), and no study
-imports another study (tests/test_study_layer.py checks both).
+(``acr_des.sweep``, ``acr_des.sweep.design``), the parameters and scenarios, ``acr_des.provenance``,
+``acr_des.seeds``, ``acr_des.help_format`` and ``acr_des.errors``; never ``acr_des.cli`` (the
+command line sits above it), and no study imports another study (tests/test_study_layer.py
+checks both).
 
 Modules
 -------
