@@ -298,6 +298,7 @@ def test_animate_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> 
         (["--set", "duration_s=1800", "--speed", "1", "--fps", "30", "--out", "t.gif"], "allowed at most"),
         (["--fps", "1e308", "--out", "t.gif"], "makes about 3.33e+307 frames"),
         (["--fps", "1e308", "--set", "duration_s=1800", "--out", "t.gif"], "makes over 1e308 frames"),
+        (["--fps", "1e-308", "--out", "t.gif"], "the time between frames is infinite"),
         (["--out", "."], "is a folder"),
         (["--fault", "x_cm=30,theta=90"], "unknown field 'theta'; allowed: x_cm, theta_deg"),
     ],

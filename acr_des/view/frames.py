@@ -318,6 +318,8 @@ def frame_times(duration_s: float, fps: float, speed: float, *, max_frames: int 
     if not speed > 0:
         raise ValueError(f"speed = {speed!r} must be > 0 simulated seconds per second of playback")
     dt = speed / fps
+    if not math.isfinite(dt):  # fps = 1e-308: one frame at 0 times an infinite step is nan
+        raise ValueError(f"fps = {fps:g} at speed = {speed:g}: the time between frames is infinite (raise fps)")
     steps = duration_s / dt + 1e-9  # a float: infinite for fps = 1e308, so compared before int()
     if not steps < max_frames:  # floor(steps) + 1 > max_frames
         count = (
