@@ -116,7 +116,7 @@ def test_type_checking_imports_are_reported_and_stay_out_of_the_lower_layers() -
     typing_only = {m: imports(m)[1] for m in MODULES}
     report = sorted(f"{m} -> {t}" for m, ts in typing_only.items() for t in ts)
     print(f"{len(report)} TYPE_CHECKING-only imports:", *report, sep="\n  ")
-    lower = ("acr_des.core", "acr_des.policies", "acr_des.params", "acr_des.errors", "acr_des.limits")
+    lower = ("acr_des.core", "acr_des.policies", "acr_des.params", "acr_des.errors")
     bad = [f"{m} -> {t}" for m, ts in typing_only.items() if m.startswith(lower) for t in ts if not t.startswith(lower)]
     assert not bad, bad
 
@@ -125,7 +125,7 @@ CORE = sorted(m for m in MODULES if m.startswith("acr_des.core."))
 
 
 def test_the_core_imports_no_simpy_and_nothing_above_it() -> None:
-    below = ("acr_des.core", "acr_des.params", "acr_des.errors", "acr_des.limits")
+    below = ("acr_des.core", "acr_des.params", "acr_des.errors")
     bad = []
     for m in CORE:
         runtime, typing_only = imports(m)
@@ -141,7 +141,24 @@ def test_loading_the_core_loads_no_simpy() -> None:
     assert out.stdout.strip() == "False", out.stdout + out.stderr
 
 
-@pytest.mark.parametrize("layer", ["core", "engine", "policies"])
+LAYERS = sorted(p.parent.name for p in PACKAGE.glob("*/__init__.py"))
+
+
+def test_the_layer_folders_are_the_ones_the_readme_names() -> None:
+    layout = (ROOT / "README.md").read_text().split("## Layout", 1)[1]
+    assert all(f"acr_des/{layer}/" in layout for layer in LAYERS), LAYERS
+
+
+@pytest.mark.parametrize("layer", LAYERS)
 def test_every_layer_folder_says_what_it_may_import(layer: str) -> None:
     doc = ast.get_docstring(ast.parse((PACKAGE / layer / "__init__.py").read_text()))
     assert doc and "import" in doc, layer
+
+
+def test_the_policies_table_lists_every_registered_policy() -> None:
+    """The table in acr_des/policies/__init__.py is prose about the registry: it may not fall behind it."""
+    from acr_des.policies import REGISTRY
+
+    doc = ast.get_docstring(ast.parse((PACKAGE / "policies" / "__init__.py").read_text())) or ""
+    rows = {line.split("|")[1].strip() for line in doc.splitlines() if line.startswith("| ")}
+    assert set(REGISTRY) <= rows, sorted(set(REGISTRY) - rows)

@@ -66,11 +66,9 @@ from acr_des.sweep.runner import stream
 from acr_des.sweep.store import MANIFEST, QUARANTINE, Folder, open_folder, read_manifest
 
 __all__ = [
-    "MAX_DESIGN_ROWS",
-    "count_design",
-    "head_design",
     "ID_COLUMNS",
     "MANIFEST",
+    "MAX_DESIGN_ROWS",
     "QUARANTINE",
     "TABLE_NAMES",
     "Folder",
@@ -78,7 +76,9 @@ __all__ = [
     "SweepError",
     "Terminated",
     "check_scheduler",
+    "count_design",
     "expand_design",
+    "head_design",
     "load",
     "make_executor",
     "manifest",
