@@ -216,7 +216,10 @@ def bare_simpy(n_robots: int, moves_per_robot: int, hop_s: float) -> float:
 _PER_MOVE = """
 import sys, time
 from acr_des import load_scenario, run_replicate
-p = load_scenario(sys.argv[3] if len(sys.argv) > 3 else "paper")
+p = load_scenario("paper")
+if len(sys.argv) > 3 and sys.argv[3] == "legacy":  # this tree with the physics before issue 17
+    from acr_des.params import LEGACY_PHYSICS
+    p = p.with_overrides(LEGACY_PHYSICS)
 for pol in sys.argv[2].split(","):
     q = p.with_overrides({"policy": pol})
     run_replicate(q, seed=0)  # warm up imports and caches
@@ -230,11 +233,14 @@ for pol in sys.argv[2].split(","):
 """
 
 
-def per_move_in(src: str, seeds: int, policies: str, scenario: str = "paper") -> dict[str, tuple[float, float]]:
-    """(wall s per cell-move, wall s per simulated s) of replicates of ``scenario``, package under ``src``."""
+def per_move_in(src: str, seeds: int, policies: str, physics: str = "default") -> dict[str, tuple[float, float]]:
+    """(wall s per cell-move, wall s per simulated s) of paper replicates, package under ``src``.
+
+    ``physics = "legacy"`` runs them with ``acr_des.params.LEGACY_PHYSICS`` (the rules before issue 17).
+    """
     env = {**os.environ, "PYTHONPATH": src}
     out = subprocess.run(
-        [sys.executable, "-c", _PER_MOVE, str(seeds), policies, scenario],
+        [sys.executable, "-c", _PER_MOVE, str(seeds), policies, physics],
         env=env,
         capture_output=True,
         text=True,
@@ -254,7 +260,7 @@ def compare(old_src: str, repeats: int, seeds: int) -> None:
             new.setdefault(k, []).append(v)
         for k, v in per_move_in(old_src, seeds, policies).items():
             old.setdefault(k, []).append(v)
-        for k, v in per_move_in(here, seeds, policies, "paper_settled").items():
+        for k, v in per_move_in(here, seeds, policies, "legacy").items():
             settled.setdefault(k, []).append(v)
     print(f"\n[cost against {old_src}] paper scenario, seeds 0..{seeds - 1}, median of {repeats}")
     for pol in policies.split(","):
@@ -264,7 +270,7 @@ def compare(old_src: str, repeats: int, seeds: int) -> None:
             st = statistics.median(v[i] for v in settled[pol])
             print(
                 f"{pol:>10}: this tree {1e6 * n:.2f} us, other {1e6 * o:.2f} us per {unit}: ratio {n / o:.2f}; "
-                f"paper_settled here {1e6 * st:.2f} us: ratio {st / o:.2f}"
+                f"legacy physics here {1e6 * st:.2f} us: ratio {st / o:.2f}"
             )
 
 

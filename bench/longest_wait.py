@@ -6,7 +6,7 @@ the longest stay over its robots in the waiting states (going_to_dig, going_home
 pushing); digging (an exponential work time), resting (T_r), at_home and faulty are left out.
 
     python bench/longest_wait.py                      # 500 runs per policy, defaults
-    python bench/longest_wait.py --scenario paper_settled
+    python bench/longest_wait.py --legacy             # the physics before issue 17 (no bound)
     python bench/longest_wait.py --runs 100 --set fault_physics.give_up_wait_s=120
 
 It prints, per policy, the percentiles of the per-run longest stay, the counts of runs above
@@ -24,7 +24,7 @@ import numpy as np
 
 from acr_des import load_scenario, run_replicate
 from acr_des.engine.recorders import longest_stays
-from acr_des.params import Params
+from acr_des.params import LEGACY_PHYSICS, Params
 
 WAITING = ("going_to_dig", "going_home", "turning", "pushing")
 POLICIES = ("baseline", "acr", "push_always", "push_fixed")
@@ -58,6 +58,7 @@ def main(argv: list[str] | None = None) -> None:
     """Run the measurement and print one line per policy."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenario", default="paper")
+    ap.add_argument("--legacy", action="store_true", help="the physics before issue 17 (LEGACY_PHYSICS)")
     ap.add_argument("--runs", type=int, default=500)
     ap.add_argument("--seed0", type=int, default=0)
     ap.add_argument("--policies", default=",".join(POLICIES))
@@ -71,7 +72,7 @@ def main(argv: list[str] | None = None) -> None:
             overrides[k] = ast.literal_eval(v)
         except (ValueError, SyntaxError):
             overrides[k] = v
-    base = base.with_overrides(overrides)
+    base = base.with_overrides({**(LEGACY_PHYSICS if args.legacy else {}), **overrides})
     cut = base.give_up_s + 60.0
     print(f"scenario {args.scenario} {overrides or ''}, {args.runs} runs per policy, seeds {args.seed0}..")
     for pol in args.policies.split(","):

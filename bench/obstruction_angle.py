@@ -6,7 +6,7 @@ pellets at 30 min with a 95% t interval per angle, the angle of the lowest mean,
 angle's paired difference from it (the same seeds: common random numbers).
 
     python bench/obstruction_angle.py --runs 100 --set fault_physics.friction=0.5
-    python bench/obstruction_angle.py --runs 100 --scenario paper_settled
+    python bench/obstruction_angle.py --runs 100 --legacy   # the physics before issue 17
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ import numpy as np
 from scipy import stats
 
 from acr_des import Fault, load_scenario, run_replicate
+from acr_des.params import LEGACY_PHYSICS
 
 ANGLES = (0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0)
 
@@ -27,10 +28,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=100)
     ap.add_argument("--scenario", default="paper")
+    ap.add_argument("--legacy", action="store_true", help="the physics before issue 17 (LEGACY_PHYSICS)")
     ap.add_argument("--policy", default="baseline")
     ap.add_argument("--set", action="append", default=[], help="override NAME=VALUE (a Python literal)")
     args = ap.parse_args()
-    over: dict[str, object] = {"policy": args.policy}
+    over: dict[str, object] = {"policy": args.policy, **(LEGACY_PHYSICS if args.legacy else {})}
     for item in args.set:
         k, _, v = item.partition("=")
         over[k] = ast.literal_eval(v)

@@ -1,4 +1,4 @@
-"""Preview of the settled physics (issue 17, item 4): the paper scenario against paper_settled.
+"""The settled physics (issue 17) against the physics before it (LEGACY_PHYSICS), on the paper scenario.
 
 For each scenario, ``--runs`` replicates on fresh seeds (``SeedSequence(ROOT, spawn_key=(k,))``,
 a root no study or calibration uses) of Baseline, ACR and push_always, the same seeds for
@@ -17,6 +17,7 @@ import numpy as np
 from scipy import stats
 
 from acr_des import load_scenario, run_replicate
+from acr_des.params import LEGACY_PHYSICS
 
 ROOT = 17_004  # fresh: issue 17, item 4
 POLICIES = ("baseline", "acr", "push_always")
@@ -45,12 +46,13 @@ def main() -> None:
     ap.add_argument("--each", action="store_true", help="also the paper scenario with each mechanism alone")
     args = ap.parse_args()
     seeds = [np.random.SeedSequence(ROOT, spawn_key=(k,)) for k in range(args.runs)]
-    variants: list[tuple[str, dict[str, object]]] = [("paper", {}), ("paper_settled", {})]
-    if args.each:
+    legacy = dict(LEGACY_PHYSICS)
+    variants: list[tuple[str, dict[str, object]]] = [("paper", legacy), ("paper", {})]
+    if args.each:  # each mechanism alone on top of the legacy physics
         variants += [
-            ("paper", {"wait_limit_s": 120.0}),
-            ("paper", {"fault_physics.push_contacts": "episode"}),
-            ("paper", {"fault_physics.friction": 0.5}),
+            ("paper", {**legacy, "wait_limit_s": 120.0}),
+            ("paper", {**legacy, "fault_physics.push_contacts": "episode"}),
+            ("paper", {**legacy, "fault_physics.friction": 0.5}),
         ]
     for scen, over in variants:
         base = load_scenario(scen).with_overrides(over)

@@ -13,6 +13,7 @@ import pytest
 
 from acr_des import load_scenario, run_replicate
 from acr_des.engine.recorders import longest_stays
+from acr_des.params import LEGACY_PHYSICS
 
 WAITING = ("going_to_dig", "going_home", "turning", "pushing")
 POLICIES = ("baseline", "acr", "push_always", "push_fixed")
@@ -54,11 +55,12 @@ def test_bound_reverses_out_after_the_limit() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("scenario", ["paper", "paper_settled"])
+@pytest.mark.parametrize("physics", ["bound_alone", "settled"])
 @pytest.mark.parametrize("policy", POLICIES)
-def test_no_wait_beyond_the_bound_over_500_fault_runs(policy: str, scenario: str) -> None:
-    """500 paper fault runs per policy, the bound on alone and with all of paper_settled."""
-    p = load_scenario(scenario).with_overrides({"policy": policy, "wait_limit_s": LIMIT_S})
+def test_no_wait_beyond_the_bound_over_500_fault_runs(policy: str, physics: str) -> None:
+    """500 paper fault runs per policy, the bound alone (on the legacy physics) and with all the settled physics."""
+    alone = {**LEGACY_PHYSICS} if physics == "bound_alone" else {}
+    p = load_scenario("paper").with_overrides({**alone, "policy": policy, "wait_limit_s": LIMIT_S})
     worst = max(longest_wait(p, seed) for seed in range(500))
     assert worst[0] <= p.give_up_s + MARGIN_S, worst
 

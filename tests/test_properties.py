@@ -188,11 +188,12 @@ def test_invariants_after_every_event(cfg: tuple[Params, int]) -> None:
 
 
 @pytest.mark.parametrize("policy", ["baseline", "acr", "push_always"])
-def test_invariants_of_the_settled_scenario(policy: str) -> None:
-    """The paper_settled scenario (every issue-17 mechanism on), 600 s, checked after every event."""
+def test_invariants_under_the_legacy_physics(policy: str) -> None:
+    """The paper scenario with the legacy physics (before issue 17), 600 s, checked after every event."""
     from acr_des import load_scenario
+    from acr_des.params import LEGACY_PHYSICS
 
-    p = load_scenario("paper_settled").with_overrides({"policy": policy, "duration_s": 600.0})
+    p = load_scenario("paper").with_overrides({**LEGACY_PHYSICS, "policy": policy, "duration_s": 600.0})
     m = build(p, 3)
     while m.env.peek() <= p.duration_s:
         m.env.step()

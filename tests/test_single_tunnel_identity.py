@@ -20,6 +20,7 @@ from typing import Any
 import pytest
 
 from acr_des import load_scenario, run_replicate
+from acr_des.params import LEGACY_PHYSICS
 
 POLICIES = ("baseline", "acr", "acr_share", "push_always", "push_fixed")
 SCENARIOS = ("paper", "no_fault", "midrun_failure")
@@ -33,6 +34,7 @@ FIXED = {
     "trajectory_dt_s": 30.0,
     "record_timeline": True,
     "map_snapshots_s": [600.0, 1800.0],
+    **LEGACY_PHYSICS,  # the physics the hashes were computed with (before issue 17)
 }
 # the columns of each table before the site was built
 COLUMNS = {

@@ -27,11 +27,24 @@ SOURCES = ("paper", "calibrated", "judgement")
 
 
 def _p(
-    default: Any, unit: str, lo: float | None, hi: float | None, doc: str, *, source: str, open_lo: bool = False
+    default: Any,
+    unit: str,
+    lo: float | None,
+    hi: float | None,
+    doc: str,
+    *,
+    source: str,
+    open_lo: bool = False,
+    optional: bool = False,
 ) -> Any:
-    """Return a dataclass field with its unit, allowed range [lo, hi] (or (lo, hi] if open_lo), meaning, source."""
+    """Return a dataclass field with its unit, allowed range [lo, hi] (or (lo, hi] if open_lo), meaning, source.
+
+    A field whose default is None, or that is ``optional``, also takes None (its meaning says what None is).
+    """
     assert source in SOURCES, source
     meta = {"unit": unit, "lo": lo, "hi": hi, "open_lo": open_lo, "doc": doc, "source": source}
+    if optional:
+        meta["optional"] = True
     return field(default=default, metadata=meta)
 
 
@@ -108,7 +121,7 @@ def _check_fields(obj: Any, prefix: str = "") -> None:
         if "lo" not in meta:
             continue
         name, value = prefix + f.name, _plain_number(getattr(obj, f.name))
-        if value is None and f.default is None:
+        if value is None and (f.default is None or meta.get("optional")):
             continue
         object.__setattr__(obj, f.name, value)  # np.int64(5) is stored as 5
         want_int = isinstance(f.default, int) and not isinstance(f.default, bool)

@@ -135,18 +135,19 @@ class FaultPhysicsParams:
         0.686, "", 0.0, 1.0, "probability that one push attempt moves the body", source="calibrated"
     )
     push_contacts: str = _choice(
-        "per_attempt",
+        "episode",
         PUSH_CONTACTS,
         "how a push is felt: per_attempt (the pushed robot senses every attempt; a push into nothing costs push_s) "
         "| episode (it senses the contact once; a push into nothing costs the wall contact's maneuver)",
         source="judgement",
     )
     friction: float = _p(
-        0.0,
+        0.5,
         "",
         0.0,
         None,
-        "mu, friction coefficient at a robot's contact with the body: lateral push toward the free side (0: none)",
+        "mu, friction coefficient at a robot's contact with the body: lateral push toward the free side "
+        "(0: none; 0.5, plastic on plastic, is a judgement value)",
         source="judgement",
     )
     friction_radius_cm: float | None = _p(

@@ -133,12 +133,14 @@ class Params:
         60.0, "s", 0.0, None, "T_r: time spent resting at home in conservative mode", source="judgement", open_lo=True
     )
     wait_limit_s: float | None = _p(
-        None,
+        120.0,
         "s",
         0.0,
         None,
-        "bound on waiting for turning room: after it a robot drives home in reverse (none: no bound, as before)",
+        "bound on waiting for turning room (then a robot drives home in reverse) and on being held by a body "
+        "going home (then it squeezes past); none: no bound (the rule before issue 17)",
         source="judgement",
+        optional=True,
     )
     entrance_initial: float = _p(1.0, "", 0.0, 1.0, "P_e(1), entrance probability of the first trip", source="paper")
     entrance_step: float = _p(
@@ -369,3 +371,13 @@ def describe_fields() -> list[tuple[str, Any, str, str, str, str]]:
 
     walk(Params, "")
     return rows
+
+
+# The physics before issue 17 (no bound on waits, a push felt at every attempt, no friction at the
+# body): the single-tunnel identity test and the golden corpus pin it, so they keep checking the
+# engine bit for bit against the tables computed before; bench scripts compare against it.
+LEGACY_PHYSICS: dict[str, object] = {
+    "wait_limit_s": None,
+    "fault_physics.push_contacts": "per_attempt",
+    "fault_physics.friction": 0.0,
+}

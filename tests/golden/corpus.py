@@ -1,8 +1,10 @@
 """The identity corpus: replicates whose every table and summary must not change under a refactor.
 
 ``python tests/golden/corpus.py`` rewrites ``tables.json`` (only on purpose, for a deliberate
-change of the model). Each case stores one sha256 per table column and one per summary key,
-so a failing case names the table and the first column that differs.
+change of the model); ``--add`` computes only the cases not stored yet. Each case stores one
+sha256 per table column and one per summary key, so a failing case names the table and the
+first column that differs. The legacy cases pin the physics before issue 17 (LEGACY_PHYSICS);
+the ``settled:`` cases pin the settled physics.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from acr_des import Fault, load_scenario, run_replicate
+from acr_des.params import LEGACY_PHYSICS
 
 HERE = Path(__file__).parent
 GOLDEN = HERE / "tables.json"
@@ -29,6 +32,15 @@ FIXED: dict[str, Any] = {
     "trajectory_dt_s": 30.0,
     "record_timeline": True,
     "map_snapshots_s": [600.0, 1800.0],
+    **LEGACY_PHYSICS,  # the physics the hashes were computed with (before issue 17)
+}
+# the settled physics of issue 17 written out (the defaults since its refit), for the cases named
+# "settled:<scenario>"
+SETTLED: dict[str, Any] = {
+    **{k: v for k, v in FIXED.items() if k not in LEGACY_PHYSICS},
+    "wait_limit_s": 120.0,
+    "fault_physics.push_contacts": "episode",
+    "fault_physics.friction": 0.5,
 }
 # a site with every kind of fault: placed bodies in two tunnels, a named robot failing, a failure
 # in a stretch, and failures at a rate
@@ -52,6 +64,7 @@ def cases() -> list[tuple[str, str, int]]:
     out = [(s, pol, seed) for s in ("paper", "no_fault", "midrun_failure") for pol in POLICIES for seed in (0, 7)]
     out += [("network_all_faults", pol, seed) for pol in POLICIES for seed in (3,)]
     out += [("network", pol, 5) for pol in ("baseline", "acr")]
+    out += [(f"settled:{s}", pol, 0) for s in ("paper", "midrun_failure", "network_all_faults") for pol in POLICIES]
     return out
 
 
@@ -61,10 +74,13 @@ def _digest(text: str) -> str:
 
 def fingerprint(scenario: str, policy: str, seed: int) -> dict[str, dict[str, str]]:
     """Return {table: {column: hash}} and {"summary": {key: hash}} of one replicate."""
+    fixed = FIXED
+    if scenario.startswith("settled:"):
+        scenario, fixed = scenario.removeprefix("settled:"), SETTLED
     if scenario == "network_all_faults":
-        p = load_scenario("network").with_overrides({**FIXED, **NETWORK, "policy": policy})
+        p = load_scenario("network").with_overrides({**fixed, **NETWORK, "policy": policy})
     else:
-        p = load_scenario(scenario).with_overrides({**FIXED, "policy": policy})
+        p = load_scenario(scenario).with_overrides({**fixed, "policy": policy})
     r = run_replicate(p, seed)
     out: dict[str, dict[str, str]] = {}
     for name, df in sorted(r.tables().items()):
@@ -87,7 +103,11 @@ def key(case: tuple[str, str, int]) -> str:
 
 
 if __name__ == "__main__":
-    data = {key(c): fingerprint(*c) for c in cases()}
+    old = json.loads(GOLDEN.read_text()) if GOLDEN.exists() else {}
+    if "--add" in sys.argv:  # compute only the cases not stored yet, keep the stored ones as they are
+        data = {key(c): old[key(c)] if key(c) in old else fingerprint(*c) for c in cases()}
+    else:
+        data = {key(c): fingerprint(*c) for c in cases()}
     GOLDEN.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
     print(f"wrote {len(data)} cases to {GOLDEN}")
     sys.exit(0)
