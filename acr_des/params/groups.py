@@ -107,7 +107,7 @@ class FaultPhysicsParams:
 
     # the four calibrated values: studies/calibrate.py --search (data/results/calibration/chosen.toml)
     squeeze_no_gap: float = _p(
-        0.09,
+        0.157,
         "",
         0.0,
         1.0,
@@ -115,7 +115,7 @@ class FaultPhysicsParams:
         source="calibrated",
     )
     nudge_going_to_dig: float = _p(
-        0.102,
+        0.117,
         "",
         0.0,
         1.0,
@@ -123,7 +123,7 @@ class FaultPhysicsParams:
         source="calibrated",
     )
     nudge_going_home: float = _p(
-        0.077,
+        0.265,
         "",
         0.0,
         1.0,
@@ -132,7 +132,7 @@ class FaultPhysicsParams:
     )
     push_s: float = _p(2.0, "s", 0.0, None, "duration of one active push attempt", source="judgement", open_lo=True)
     push_success: float = _p(
-        0.686, "", 0.0, 1.0, "probability that one push attempt moves the body", source="calibrated"
+        0.523, "", 0.0, 1.0, "probability that one push attempt moves the body", source="calibrated"
     )
     push_contacts: str = _choice(
         "episode",
