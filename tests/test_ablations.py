@@ -93,16 +93,23 @@ def test_same_seed_same_environment_when_no_contact_triggers() -> None:
         assert r.summary["acr_activations"] == 0
 
 
-def test_a_push_costs_time_whatever_is_in_front() -> None:
+@pytest.mark.parametrize("push_contacts", ["per_attempt", "episode"])
+def test_a_push_costs_time_whatever_is_in_front(push_contacts: str) -> None:
     """Every wall contact misread as a robot on the way home: push_always pushes (nothing in
-    front: one attempt, push_s), Baseline maneuvers. The same contacts, the same draws: with
-    push_s longer than any maneuver, push_always is slower, never faster."""
+    front), Baseline maneuvers. The same contacts, the same draws. Per attempt (the rule before
+    issue 17) a push into nothing costs push_s, here longer than any maneuver: push_always is
+    slower. As an episode it costs the motion it made, the wall contact's maneuver: push_always
+    is never faster than the Baseline (a push into nothing is not cheaper than what it replaces)."""
     p = quiet_params(
         n_robots=1,
         wall_contact_rate=0.05,
         wall_contact_rate_face=0.05,
         duration_s=600.0,
-        **{"sensing.misread_probability": 1.0, "fault_physics.push_s": 6.0},
+        **{
+            "sensing.misread_probability": 1.0,
+            "fault_physics.push_s": 6.0,
+            "fault_physics.push_contacts": push_contacts,
+        },
     )
     base = run_replicate(p.with_overrides({"policy": "baseline"}), 5)
     push = run_replicate(p.with_overrides({"policy": "push_always"}), 5)
@@ -111,4 +118,4 @@ def test_a_push_costs_time_whatever_is_in_front() -> None:
     first = min(len(base.deposits), len(push.deposits))
     assert first >= 1
     delays = push.deposits.time_s.iloc[:first].to_numpy() - base.deposits.time_s.iloc[:first].to_numpy()
-    assert (delays > 0).all()
+    assert (delays > 0).all() if push_contacts == "per_attempt" else (delays >= 0).all()

@@ -37,9 +37,20 @@ def test_longest_stays_exact() -> None:
     assert longest_stays(rows, 10.0) == {"a": 5.0, "b": 5.0, "c": 2.0}
 
 
+# the physics and calibrated values under which paper seed 12 deadlocks (before issue 17's refit)
+BEFORE = {
+    **LEGACY_PHYSICS,
+    "fault_physics.squeeze_no_gap": 0.09,
+    "fault_physics.nudge_going_to_dig": 0.102,
+    "fault_physics.nudge_going_home": 0.077,
+    "fault_physics.push_success": 0.686,
+}
+
+
 def test_turning_deadlock_without_the_bound_and_its_end_with_it() -> None:
-    """Paper seed 12 (Baseline): a robot waits in turning for ~1,769 s; with the bound no wait tops 240 s."""
-    p = load_scenario("paper").with_overrides({"policy": "baseline"})
+    """Paper seed 12 (Baseline), the rules before issue 17: a robot waits in turning for ~1,769 s;
+    with the bound no wait tops 240 s."""
+    p = load_scenario("paper").with_overrides({**BEFORE, "policy": "baseline"})
     wait, state = longest_wait(p, 12)
     assert state == "turning" and wait > 1500.0
     wait, state = longest_wait(p.with_overrides({"wait_limit_s": LIMIT_S}), 12)
@@ -48,7 +59,9 @@ def test_turning_deadlock_without_the_bound_and_its_end_with_it() -> None:
 
 def test_bound_reverses_out_after_the_limit() -> None:
     """With a short bound the deadlocked robot gives the turn up: turning lasts at most limit + a maneuver + a hop."""
-    p = load_scenario("paper").with_overrides({"policy": "baseline", "wait_limit_s": 20.0, "record_timeline": True})
+    p = load_scenario("paper").with_overrides(
+        {**BEFORE, "policy": "baseline", "wait_limit_s": 20.0, "record_timeline": True}
+    )
     tl = run_replicate(p, 12).timeline
     best = longest_stays(zip(tl["time_s"], tl["robot"], tl["state"], strict=True), p.duration_s)
     assert best["turning"] <= 20.0 + p.maneuver_max_s + p.turn_s + 1.0

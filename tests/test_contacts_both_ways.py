@@ -65,15 +65,16 @@ def test_head_on_contact_is_sensed_by_both_and_a_lane_change_fails() -> None:
 
 
 def test_push_moves_an_active_robot_back_a_cell_per_attempt() -> None:
-    """push_always, every attempt succeeds: robot 0 going home meets robot 1 (standing, going to
-    dig), pushes (push_s), robot 1 senses the attempt and moves back a cell, the way is clear,
-    robot 0 hops after it and meets it again: one cycle per push_s + hop."""
+    """push_always, every attempt succeeds, pushes felt per attempt (the rule before issue 17; the
+    episode rule has its own timelines in tests/test_push_episodes.py): robot 0 going home meets
+    robot 1 (standing, going to dig), pushes (push_s), robot 1 senses the attempt and moves back a
+    cell, the way is clear, robot 0 hops after it and meets it again: one cycle per push_s + hop."""
     p = quiet_params(
         n_robots=2,
         policy="push_always",
         reversal_probability=0.0,
         record_timeline=True,
-        **{"fault_physics.push_success": 1.0},
+        **{"fault_physics.push_success": 1.0, "fault_physics.push_contacts": "per_attempt"},
     )
     hop, push = p.cell_cm / p.speed_cm_s, p.fault_physics.push_s
     h = HandModel(p)

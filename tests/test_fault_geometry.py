@@ -24,7 +24,8 @@ def body(
     physics: FaultPhysicsParams | None = None,
     tunnel: Tunnel | None = None,
 ) -> FaultyRobot:
-    f = FaultyRobot(0, x, theta, lane, tunnel or Tunnel(N), physics or FaultPhysicsParams(), DX, L, W, tunnel_width, y)
+    physics = physics or FaultPhysicsParams(friction=0.0)  # no lateral force unless a test gives one
+    f = FaultyRobot(0, x, theta, lane, tunnel or Tunnel(N), physics, DX, L, W, tunnel_width, y)
     assert f.place()
     return f
 
@@ -326,7 +327,7 @@ def test_friction_off_or_a_central_contact_moves_nothing_sideways() -> None:
     f = body(theta=0.0, lane=0, physics=MU)  # y = 10: lane 0 meets it at its centre line
     assert f.contact_lateral(0, -DX) == 0.0
     assert f.contact(0, -1, push=True) and f.y_cm == 10.0
-    g = body(theta=90.0, y=20.0)  # mu = 0 (the default)
+    g = body(theta=90.0, y=20.0)  # mu = 0 (body()'s default)
     assert g.contact_lateral(0, -DX) == 0.0
     assert g.contact(0, -1, push=True) and g.y_cm == 20.0
 

@@ -74,11 +74,11 @@ def test_parameter_hashes_of_scenarios_with_every_kind_are_unchanged() -> None:
     # The three fault types left these hashes as they were with one Fault type (1c2670fdd19e67a2,
     # 47b873aaefefa63c, 82cff008d8456bc7 at the branch point); the values below are those after
     # three physics parameters were added (wait_limit_s, fault_physics.push_contacts and .friction,
-    # issue 17), which every Params now carries.
-    assert params_hash(load_scenario("paper")) == "ce7d567792963585"
-    assert params_hash(load_scenario("midrun_failure")) == "e2c154208cafae0d"
+    # issue 17) and the four calibrated values refitted under them.
+    assert params_hash(load_scenario("paper")) == "b3aad6a490e61352"
+    assert params_hash(load_scenario("midrun_failure")) == "ee91a9041924bb25"
     p = Params(tunnels=4, faults=[Fault(x_cm=80.0, theta_deg=30.0, tunnel=3), Fault(at_s=3.0, x_range_cm=(1, 90))])
-    assert params_hash(p) == "c3e200a42b20b2a0"
+    assert params_hash(p) == "50527397cbacff4c"
 
 
 def test_toml_fault_tables_load_to_the_three_kinds(tmp_path: Path) -> None:
