@@ -92,7 +92,7 @@ def test_outputs_and_their_provenance(study: Path) -> None:
 
 
 def test_trials_rerun_alone_from_their_seed(study: Path) -> None:
-    trials = pd.read_csv(study / "trials.csv")
+    trials = pd.read_csv(study / "trials.csv", float_precision="round_trip")  # the floats exactly as written
     # 6 trials of the paper's two policies, of the two ablations, of oracle and acr_trips
     assert len(trials) == 36 and "wall_s" not in trials  # wall time never reaches a committed table
     for m, policy in enumerate(("baseline", "acr", "push_always", "push_fixed", "oracle", "acr_trips")):
@@ -135,7 +135,7 @@ def test_paper_anova_agrees_with_scipy_on_the_written_bins(study: Path) -> None:
 
 def test_results_table_is_consistent_with_trials(study: Path) -> None:
     res = pd.read_csv(study / "results.csv")
-    trials = pd.read_csv(study / "trials.csv")
+    trials = pd.read_csv(study / "trials.csv", float_precision="round_trip")  # the floats exactly as written
     assert list(res.columns) == [
         "part",
         "quantity",

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from acr_des.params import describe_fields, docgen
+from acr_des.params import FaultPhysicsParams, describe_fields, docgen
 
 DOC = Path(__file__).resolve().parent.parent / "docs" / "model.md"
 
@@ -21,8 +21,10 @@ def test_table_has_one_row_per_parameter_with_its_default() -> None:
     fields = describe_fields()
     assert len(rows) == len(fields)
     by_name = {r.split(" | ")[0].strip("| `"): r.split(" | ")[1] for r in rows}
-    assert by_name["fault_physics.squeeze_no_gap"] == "0.09"
-    assert by_name["fault_physics.push_success"] == "0.686"
+    fp = FaultPhysicsParams()
+    assert by_name["fault_physics.squeeze_no_gap"] == f"{fp.squeeze_no_gap:g}"
+    assert by_name["fault_physics.push_success"] == f"{fp.push_success:g}"
+    assert by_name["fault_physics.push_contacts"] == "episode"
     assert by_name["n_robots"] == "3"
 
 

@@ -166,7 +166,9 @@ def test_network_scenario_breaks_a_few_robots_per_run() -> None:
     p = load_scenario("network")
     assert p.n_tunnels == 10 and p.n_robots == 30 and p.failure_rate_per_h > 0
     faults = [run_replicate(p, s).summary["n_faults"] for s in range(3)]
-    assert all(1 <= f <= 10 for f in faults), faults
+    # a few per run (about 4 expected: 0.3 per hour of trip time, 30 robots, 30 min), none in one
+    # run is a legitimate draw; three runs together break some
+    assert all(0 <= f <= 10 for f in faults) and sum(faults) >= 3, faults
     swarm = load_scenario("swarm")
     assert swarm.n_robots >= 10_000 and 2_500 <= swarm.n_tunnels <= 3_500
 
