@@ -13,6 +13,7 @@ import pytest
 
 from acr_des import load_scenario, run_replicate
 from acr_des.engine.recorders import longest_stays
+from acr_des.params import LEGACY_PHYSICS
 
 WAITING = ("going_to_dig", "going_home", "turning", "pushing")
 POLICIES = ("baseline", "acr", "push_always", "push_fixed")
@@ -36,9 +37,20 @@ def test_longest_stays_exact() -> None:
     assert longest_stays(rows, 10.0) == {"a": 5.0, "b": 5.0, "c": 2.0}
 
 
+# the physics and calibrated values under which paper seed 12 deadlocks (before issue 17's refit)
+BEFORE = {
+    **LEGACY_PHYSICS,
+    "fault_physics.squeeze_no_gap": 0.09,
+    "fault_physics.nudge_going_to_dig": 0.102,
+    "fault_physics.nudge_going_home": 0.077,
+    "fault_physics.push_success": 0.686,
+}
+
+
 def test_turning_deadlock_without_the_bound_and_its_end_with_it() -> None:
-    """Paper seed 12 (Baseline): a robot waits in turning for ~1,769 s; with the bound no wait tops 240 s."""
-    p = load_scenario("paper").with_overrides({"policy": "baseline"})
+    """Paper seed 12 (Baseline), the rules before issue 17: a robot waits in turning for ~1,769 s;
+    with the bound no wait tops 240 s."""
+    p = load_scenario("paper").with_overrides({**BEFORE, "policy": "baseline"})
     wait, state = longest_wait(p, 12)
     assert state == "turning" and wait > 1500.0
     wait, state = longest_wait(p.with_overrides({"wait_limit_s": LIMIT_S}), 12)
@@ -47,18 +59,21 @@ def test_turning_deadlock_without_the_bound_and_its_end_with_it() -> None:
 
 def test_bound_reverses_out_after_the_limit() -> None:
     """With a short bound the deadlocked robot gives the turn up: turning lasts at most limit + a maneuver + a hop."""
-    p = load_scenario("paper").with_overrides({"policy": "baseline", "wait_limit_s": 20.0, "record_timeline": True})
+    p = load_scenario("paper").with_overrides(
+        {**BEFORE, "policy": "baseline", "wait_limit_s": 20.0, "record_timeline": True}
+    )
     tl = run_replicate(p, 12).timeline
     best = longest_stays(zip(tl["time_s"], tl["robot"], tl["state"], strict=True), p.duration_s)
     assert best["turning"] <= 20.0 + p.maneuver_max_s + p.turn_s + 1.0
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("scenario", ["paper", "paper_settled"])
+@pytest.mark.parametrize("physics", ["bound_alone", "settled"])
 @pytest.mark.parametrize("policy", POLICIES)
-def test_no_wait_beyond_the_bound_over_500_fault_runs(policy: str, scenario: str) -> None:
-    """500 paper fault runs per policy, the bound on alone and with all of paper_settled."""
-    p = load_scenario(scenario).with_overrides({"policy": policy, "wait_limit_s": LIMIT_S})
+def test_no_wait_beyond_the_bound_over_500_fault_runs(policy: str, physics: str) -> None:
+    """500 paper fault runs per policy, the bound alone (on the legacy physics) and with all the settled physics."""
+    alone = {**LEGACY_PHYSICS} if physics == "bound_alone" else {}
+    p = load_scenario("paper").with_overrides({**alone, "policy": policy, "wait_limit_s": LIMIT_S})
     worst = max(longest_wait(p, seed) for seed in range(500))
     assert worst[0] <= p.give_up_s + MARGIN_S, worst
 
