@@ -1,10 +1,11 @@
 """Bounded waits (``wait_limit_s``): no robot waits in one state without bound (issue 17, item 1).
 
-Off (the default) the model is today's: a robot that reverses just on the face side of a
-faulty body may wait in ``turning`` for the rest of the run (it may only back up toward the
-body, and its turning room overlaps the body). On, it drives forward when the way back is
-held, and after ``wait_limit_s`` drives home in reverse; a robot going home blocked by a body
-for ``wait_limit_s`` forces its way past. docs/model.md states the rules.
+Without a bound (``wait_limit_s = None``, the rule before issue 17) a robot that reverses just
+on the face side of a faulty body may wait in ``turning`` for the rest of the run (it may only
+back up toward the body, and its turning room overlaps the body). With it (the default, 120 s)
+it drives forward when the way back is held, and after ``wait_limit_s`` drives home in reverse;
+a robot going home blocked by a body for ``wait_limit_s`` forces its way past. docs/model.md
+states the rules.
 """
 
 from __future__ import annotations

@@ -99,7 +99,7 @@ def configs(draw: st.DrawFn) -> tuple[Params, int]:
         "fault_physics.push_s": draw(st.floats(0.1, 5.0)),
         "fault_physics.push_success": draw(prob),
         "contact_map.decay_during": draw(st.sampled_from(["trips", "always"])),
-        # the settled physics of issue 17 (off by default), each switched on or off
+        # the settled physics of issue 17 (on by default), each switched on or off
         "wait_limit_s": draw(st.one_of(st.none(), st.floats(1.0, 200.0))),
         "fault_physics.push_contacts": draw(st.sampled_from(["per_attempt", "episode"])),
         "fault_physics.friction": draw(st.one_of(st.just(0.0), st.floats(0.0, 2.0))),
