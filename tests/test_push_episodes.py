@@ -98,6 +98,7 @@ def test_outcomes_do_not_depend_on_the_attempt_interval() -> None:
     for key, bound in bounds.items():
         _, lo, hi = welch(a[key], b[key])
         assert lo <= 0.0 <= hi and -bound <= lo and hi <= bound, (key, lo, hi)
-    a, b = outcomes(base, 200), outcomes(halved(base), 200)
+    per = base.with_overrides({"fault_physics.push_contacts": "per_attempt"})  # the rule before issue 17
+    a, b = outcomes(per, 200), outcomes(halved(per), 200)
     _, lo, _ = welch(a["contacts_robot"], b["contacts_robot"])
     assert lo > 0.0

@@ -12,6 +12,7 @@ or every result, so its memory stays flat in the number of tasks.
 
 from __future__ import annotations
 
+import concurrent.futures
 import os
 import sys
 import threading
@@ -216,7 +217,9 @@ class DaskExecutor:
             name = type(e).__name__
             if name == "KilledWorker":
                 raise WorkerDied(f"a Dask worker died running a task ({e})") from None
-            if name in ("FuturesCancelledError", "CancelledError", "CommClosedError") or isinstance(e, OSError):
+            # distributed's FutureCancelledError and FuturesCancelledError are concurrent.futures.CancelledError
+            lost = isinstance(e, (concurrent.futures.CancelledError, OSError))
+            if lost or name in ("FuturesCancelledError", "FutureCancelledError", "CancelledError", "CommClosedError"):
                 raise WorkerDied(f"the Dask scheduler {self._address} was lost ({name})") from None
             raise
 
