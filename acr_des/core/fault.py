@@ -55,9 +55,7 @@ from acr_des.core.tunnel import LANES, Tunnel, fault_code
 from acr_des.params import FaultPhysicsParams, Params
 
 # the footprint arithmetic Params checks placements with (acr_des.params may not import the core)
-from acr_des.params.placement import clip_x_range, fold_phi, half_across
-
-_EPS = 1e-9  # cm: overlaps thinner than this are touching, not overlapping
+from acr_des.params.placement import EPS_CM, body_corners, fold_phi, half_across, lane_spans
 
 
 def reflect_angle(theta: float) -> float:
@@ -160,28 +158,11 @@ class FaultyRobot:
 
     def corners(self, x_cm: float, y_cm: float, phi_deg: float) -> list[tuple[float, float]]:
         """Return the body's four corners (x, y) in cm at pose (``x_cm``, ``y_cm``, ``phi_deg``), going round it."""
-        t = math.radians(phi_deg)
-        ux, uy = math.cos(t), math.sin(t)
-        a, b = self.length_cm / 2.0, self.width_cm / 2.0
-        return [
-            (x_cm + sa * a * ux - sb * b * uy, y_cm + sa * a * uy + sb * b * ux)
-            for sa, sb in ((1, 1), (-1, 1), (-1, -1), (1, -1))
-        ]
+        return body_corners(x_cm, y_cm, phi_deg, self.length_cm, self.width_cm)
 
     def footprint(self, x_cm: float, y_cm: float, phi_deg: float) -> tuple[tuple[int, int], ...]:
         """(lo, hi) per lane: the cells whose centres the body's run in that lane covers."""
-        corners = self.corners(x_cm, y_cm, phi_deg)
-        half = self.tunnel_width_cm / 2.0
-        spans = []
-        for lane in range(LANES):
-            run = clip_x_range(corners, lane * half + _EPS, (lane + 1) * half - _EPS)
-            if run is None:
-                spans.append((0, 0))
-                continue
-            lo = math.floor(run[0] / self.cell_cm + 0.5)
-            hi = max(math.floor(run[1] / self.cell_cm + 0.5), lo)
-            spans.append((lo, hi) if hi > lo else (0, 0))
-        return tuple(spans)
+        return lane_spans(self.corners(x_cm, y_cm, phi_deg), self.tunnel_width_cm, self.cell_cm)
 
     @property
     def lanes(self) -> tuple[int, ...]:
@@ -253,7 +234,7 @@ class FaultyRobot:
 
     def fits(self, phi_deg: float) -> bool:
         """Whether the body at this angle fits across the tunnel."""
-        return 2.0 * half_across(self.length_cm, self.width_cm, phi_deg) <= self.tunnel_width_cm + _EPS
+        return 2.0 * half_across(self.length_cm, self.width_cm, phi_deg) <= self.tunnel_width_cm + EPS_CM
 
     def try_set(self, x_cm: float, phi_deg: float, y_cm: float) -> bool:
         """Move to (x, phi, y) if it fits and its footprint is free; True if anything changed."""
@@ -318,7 +299,7 @@ class FaultyRobot:
         """
         mu = self.physics.friction
         e = self.contact_point_y(lane) - self.y_cm
-        if mu == 0.0 or abs(e) < _EPS:
+        if mu == 0.0 or abs(e) < EPS_CM:
             return 0.0
         return -math.copysign(mu * abs(shift_cm), e)
 

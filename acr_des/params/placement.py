@@ -26,7 +26,7 @@ if TYPE_CHECKING:
     from acr_des.params.params import Params
 
 LANES = 2
-_EPS = 1e-9  # cm: overlaps thinner than this are touching, not overlapping
+EPS_CM = 1e-9  # cm: overlaps thinner than this are touching, not overlapping
 
 Spans = tuple[tuple[int, int], ...]
 
@@ -59,6 +59,34 @@ def clip_x_range(corners: list[tuple[float, float]], y0: float, y1: float) -> tu
     return min(xs), max(xs)
 
 
+def body_corners(
+    x_cm: float, y_cm: float, phi_deg: float, length_cm: float, width_cm: float
+) -> list[tuple[float, float]]:
+    """Return the four corners (x, y) in cm of a body at pose (``x_cm``, ``y_cm``, ``phi_deg``), going round it."""
+    t = math.radians(phi_deg)
+    ux, uy = math.cos(t), math.sin(t)
+    a, b = length_cm / 2.0, width_cm / 2.0
+    return [
+        (x_cm + sa * a * ux - sb * b * uy, y_cm + sa * a * uy + sb * b * ux)
+        for sa, sb in ((1, 1), (-1, 1), (-1, -1), (1, -1))
+    ]
+
+
+def lane_spans(corners: list[tuple[float, float]], tunnel_width_cm: float, cell_cm: float) -> Spans:
+    """(lo, hi) per lane: the cells whose centres the body's run in that lane covers ((0, 0): no cell)."""
+    half = tunnel_width_cm / 2.0
+    spans = []
+    for k in range(LANES):
+        run = clip_x_range(corners, k * half + EPS_CM, (k + 1) * half - EPS_CM)
+        if run is None:
+            spans.append((0, 0))
+            continue
+        lo = math.floor(run[0] / cell_cm + 0.5)
+        hi = max(math.floor(run[1] / cell_cm + 0.5), lo)
+        spans.append((lo, hi) if hi > lo else (0, 0))
+    return tuple(spans)
+
+
 def footprint(
     x_cm: float, theta_deg: float, lane: int, cell_cm: float, length_cm: float, width_cm: float, tunnel_width_cm: float
 ) -> Spans:
@@ -69,24 +97,7 @@ def footprint(
     phi = fold_phi(theta_deg)
     h = half_across(length_cm, width_cm, phi)
     y_cm = h if lane == 0 else tunnel_width_cm - h
-    t = math.radians(phi)
-    ux, uy = math.cos(t), math.sin(t)
-    a, b = length_cm / 2.0, width_cm / 2.0
-    corners = [
-        (x_cm + sa * a * ux - sb * b * uy, y_cm + sa * a * uy + sb * b * ux)
-        for sa, sb in ((1, 1), (-1, 1), (-1, -1), (1, -1))
-    ]
-    half = tunnel_width_cm / 2.0
-    spans = []
-    for k in range(LANES):
-        run = clip_x_range(corners, k * half + _EPS, (k + 1) * half - _EPS)
-        if run is None:
-            spans.append((0, 0))
-            continue
-        lo = math.floor(run[0] / cell_cm + 0.5)
-        hi = max(math.floor(run[1] / cell_cm + 0.5), lo)
-        spans.append((lo, hi) if hi > lo else (0, 0))
-    return tuple(spans)
+    return lane_spans(body_corners(x_cm, y_cm, phi, length_cm, width_cm), tunnel_width_cm, cell_cm)
 
 
 def n_lattice_cells(length_cm: float, cell_cm: float, robot_length_cm: float) -> int:
