@@ -40,7 +40,7 @@ class RobotConfig:
     wall_contact_rate: float
     wall_contact_rate_face: float
     give_up_s: float
-    wait_limit_s: float  # inf: waits without a bound (the default, as before)
+    wait_limit_s: float  # inf: waits without a bound (wait_limit_s = None, the rule before issue 17)
     rest_s: float
     maneuver_min_s: float
     maneuver_max_s: float
