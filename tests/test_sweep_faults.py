@@ -188,6 +188,25 @@ def test_a_second_writer_gets_one_line_and_exit_2(base, reference, tmp_path, cap
     resume_and_compare(base, reference, out)
 
 
+def test_a_folder_being_set_up_by_a_live_sweep_is_in_use_not_foreign(tmp_path, capsys):
+    # a live writer between its lock and its sweep.json: the folder holds only a temporary file
+    out = tmp_path / "o"
+    design = tmp_path / "d.toml"
+    design.write_text("replicates = 2\n[base]\nduration_s = 60.0\n[grid]\nn_robots = [2]\n")
+    out.mkdir()
+    (out / ".sweep.json.tmp").write_text("{}")
+    with FolderLock(out):
+        assert cli.main(["sweep", str(design), "--out", str(out), "--resume", "--quiet"]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "in use by another sweep" in err, err
+    # with nobody holding it the same folder is foreign, and it gets no lock file of ours
+    (out / ".lock").unlink()
+    assert cli.main(["sweep", str(design), "--out", str(out), "--resume", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "holds files but no sweep.json" in err, err
+    assert sorted(e.name for e in out.iterdir()) == [".sweep.json.tmp"]
+
+
 def _cli_child(args: list[str], err_path: Path) -> None:
     with open(err_path, "w") as fh:
         os.dup2(fh.fileno(), 2)

@@ -568,6 +568,33 @@ def _scan(out: Path, m: dict[str, Any], notes: list[str]) -> tuple[set[tuple[int
     return done, kept
 
 
+def _precheck_layout(out: Path) -> None:
+    """Check the layout before the lock file is made (so a foreign folder gets no ``.lock``).
+
+    A live sweep may be setting the folder up while we look (its ``sweep.json`` still a temporary
+    file), so a failed look is settled under the lock: a held lock means "in use by another
+    sweep"; a free one means the folder is stable, and the check is repeated on it.
+    """
+    try:
+        check_layout(out)
+        return
+    except SweepError as first:
+        error = first
+    had_lock_file = (out / LOCK_NAME).exists()
+    try:
+        lock = FolderLock(out).acquire()
+    except FolderBusy as e:
+        raise SweepError(str(e)) from None
+    except OSError:  # a folder we cannot lock (read-only, say): the layout error is the answer
+        raise error from None
+    try:
+        check_layout(out)
+    finally:
+        lock.release()
+        if not had_lock_file:
+            (out / LOCK_NAME).unlink(missing_ok=True)
+
+
 def open_folder(out: str | Path, plan: Plan, resume: bool) -> Folder:
     """Take the folder's lock, check it holds this sweep (or nothing), and find what is done."""
     out = Path(out)
@@ -577,7 +604,7 @@ def open_folder(out: str | Path, plan: Plan, resume: bool) -> Folder:
         raise SweepError(f"{out} is a file, not a folder: choose another output folder")
     created = not out.exists()
     if not created:
-        check_layout(out)  # before the lock file is made; checked again under the lock
+        _precheck_layout(out)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
