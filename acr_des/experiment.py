@@ -14,7 +14,7 @@ import pandas as pd
 
 from acr_des import provenance as _provenance
 from acr_des.core.rng import as_seed_sequence
-from acr_des.engine.model import Model
+from acr_des.engine.model import Model, check_engine
 from acr_des.engine.records import Records, RobotRow, TunnelRow, frame
 from acr_des.errors import ParamError, ParamTypeError
 from acr_des.params import Params
@@ -163,8 +163,11 @@ def seed_label(seed: int | np.random.SeedSequence) -> Any:
     return int(seed)
 
 
-def run_replicate(params: Params, seed: int | np.random.SeedSequence = 0) -> Result:
-    """Run one replicate. Same (params, seed) gives identical tables in any process.
+def run_replicate(params: Params, seed: int | np.random.SeedSequence = 0, *, engine: str = "runs") -> Result:
+    """Run one replicate. Same (params, seed) gives identical tables in any process, with either engine.
+
+    ``engine``: ``"runs"`` (default, one event per free run) or ``"hops"`` (one event per cell,
+    the reference); they give the same tables (acr_des/engine/freerun.py).
 
     ``params`` must be a :class:`~acr_des.params.Params` and ``seed`` an integer >= 0 or a NumPy
     ``SeedSequence``; anything else is a one-line :class:`~acr_des.errors.ParamTypeError` (or a
@@ -186,7 +189,7 @@ def run_replicate(params: Params, seed: int | np.random.SeedSequence = 0) -> Res
     except ValueError as e:  # a negative integer
         raise ParamError(f"run_replicate: {e}") from None
     wall0 = time.perf_counter()
-    model = Model(params, ss)
+    model = Model(params, ss, engine=check_engine(engine, "run_replicate: engine"))
     model.run()
     wall = time.perf_counter() - wall0
     return _result(model, seed, wall)

@@ -29,16 +29,36 @@ from acr_des.engine.gc_tuning import gc_threshold_for
 from acr_des.engine.records import Records
 from acr_des.engine.robot import Robot
 from acr_des.engine.world import World
+from acr_des.errors import ParamError
 from acr_des.params import Params, RobotFailure, StretchFailure
 from acr_des.policies import Policy, make_policy
 
+ENGINES = ("runs", "hops")  # the default first; both give the same sample paths (engine/freerun.py)
+
+
+def check_engine(engine: object, where: str = "engine") -> str:
+    """Return ``engine`` if it names an engine, else raise a one-line ParamError."""
+    if not isinstance(engine, str) or engine not in ENGINES:
+        raise ParamError(
+            f"{where} = {engine!r} is not an engine: choose one of {', '.join(map(repr, ENGINES))} "
+            "('runs': one event per free run, the default; 'hops': one event per cell, the reference)"
+        )
+    return engine
+
 
 class Model:
-    """One replicate, ready to :meth:`start` and :meth:`run`. Deterministic given (params, seed)."""
+    """One replicate, ready to :meth:`start` and :meth:`run`. Deterministic given (params, seed).
 
-    def __init__(self, params: Params, seed: int | np.random.SeedSequence) -> None:
+    ``engine`` chooses how robots move, not what happens: ``"runs"`` (the default) spends one
+    event on a whole free run of cells, ``"hops"`` one event per cell (the reference); both give
+    the same tables bit for bit (tests/test_engines.py), so the engine is not a parameter of the
+    model and is not in its hash.
+    """
+
+    def __init__(self, params: Params, seed: int | np.random.SeedSequence, engine: str = "runs") -> None:
         p = params
         self.params = p
+        self.engine = check_engine(engine)
         self.env = simpy.Environment()
         self.rng = Streams(seed)
         self.policy: Policy = make_policy(p)
