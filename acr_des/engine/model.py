@@ -24,9 +24,9 @@ from acr_des.core.fault import FaultyRobot
 from acr_des.core.rng import Streams
 from acr_des.core.site import Bore
 from acr_des.core.tunnel import Tunnel
-from acr_des.engine import recorders
+from acr_des.engine import freerun, recorders
 from acr_des.engine.gc_tuning import gc_threshold_for
-from acr_des.engine.records import Records
+from acr_des.engine.records import Records, TimelineRow
 from acr_des.engine.robot import Robot
 from acr_des.engine.world import World
 from acr_des.errors import ParamError
@@ -44,6 +44,10 @@ def check_engine(engine: object, where: str = "engine") -> str:
             "('runs': one event per free run, the default; 'hops': one event per cell, the reference)"
         )
     return engine
+
+
+def _row_time(row: TimelineRow) -> float:
+    return row.time_s
 
 
 class Model:
@@ -64,6 +68,9 @@ class Model:
         self.policy: Policy = make_policy(p)
         self.records = Records()
         self.world = w = World(p, self.env, self.rng, self.policy, self.records)
+        # free runs need continuous hop times: with hop_jitter = 0 robots' hops can coincide, and
+        # SimPy's order of simultaneous events would then depend on when each was scheduled
+        w.free_runs = self.engine == "runs" and p.hop_jitter > 0
         w.robots.extend(Robot(i, w) for i in range(p.n_robots))
         self.failures = w.failures
         self.failures.place_initial()
@@ -142,6 +149,11 @@ class Model:
             self.start()
         with gc_threshold_for(len(self.robots)):
             self.env.run(until=p.duration_s if until is None else until)
+        # robots asleep in a free run are put where they are now (no event at the stop time is
+        # processed, hence strict), and the timeline rows of their runs into time order
+        freerun.wake_all(self.world, strict=True)
+        if self.world.free_runs and self.records.timeline:
+            self.records.timeline.sort(key=_row_time)
         if until is None and self.policy.uses_map:
             for t in sorted(t for t in p.map_snapshots_s if t == p.duration_s):
                 recorders.snapshot(self.world, t)
@@ -153,6 +165,7 @@ class Model:
 
     def check_invariants(self) -> None:
         """Raise AssertionError if any invariant of the model is broken (tests call this)."""
+        freerun.wake_all(self.world)  # a sleeping robot's reservation is not its body
         for bore in self.bores:
             bodies = [(r.id, r.cells()) for r in self.robots if r.bore is bore]
             bodies += [(f.code, f.cells()) for f in bore.faults]

@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Any
 from acr_des.core.fault import FaultyRobot
 from acr_des.core.states import State
 from acr_des.core.tunnel import FREE, is_fault_code
+from acr_des.engine import freerun
 
 if TYPE_CHECKING:
     from acr_des.engine.robot import Robot
@@ -45,6 +46,7 @@ def passive_nudge(world: World, robot: Robot, code: int) -> None:
     prob = fp.nudge_going_to_dig if robot.state == State.GOING_TO_DIG else fp.nudge_going_home
     if world.rng.faults.uniform() < prob:
         f = world.fault_by_code[code]
+        freerun.wake_bore(world, robot.bore)  # the body may move into cells a free run holds
         if f.contact(robot.lane, robot.heading, push=False):
             world.records.fault_moved(world.env.now, f)
 
@@ -52,10 +54,10 @@ def passive_nudge(world: World, robot: Robot, code: int) -> None:
 def push_fault(world: World, robot: Robot, code: int) -> None:
     """One push attempt on a faulty body: the same geometric rule, after a push_success draw."""
     f = world.fault_by_code[code]
-    if world.rng.faults.uniform() < world.params.fault_physics.push_success and f.contact(
-        robot.lane, robot.heading, push=True
-    ):
-        world.records.fault_moved(world.env.now, f)
+    if world.rng.faults.uniform() < world.params.fault_physics.push_success:
+        freerun.wake_bore(world, robot.bore)  # the body may move into cells a free run holds
+        if f.contact(robot.lane, robot.heading, push=True):
+            world.records.fault_moved(world.env.now, f)
 
 
 def push_robot(world: World, robot: Robot, other: Robot) -> None:
@@ -78,6 +80,7 @@ def strike_body(world: World, robot: Robot, x_cm: float, theta: float) -> Faulty
     untouched, if its footprint is not free (a mid-turn footprint must be clear).
     """
     tunnel = robot.bore.tunnel
+    freerun.wake_bore(world, robot.bore)  # the body may take cells a free run holds
     f = world.new_fault(x_cm, theta, robot.lane, robot.bore)
     hi = robot.lo + robot.len
     tunnel.clear(robot.lane, robot.lo, hi, robot.id)
@@ -97,7 +100,7 @@ def get_around(robot: Robot) -> ProcessGen:
     one can slip in), then takes the time those cells would take at cruising speed.
     """
     w, cfg = robot.world, robot.cfg
-    code = robot.bore.tunnel.occupant(robot.lane, robot.next_cell())
+    code = freerun.look(w, robot.bore, robot.lane, robot.next_cell())
     if code == FREE:
         return
     if is_fault_code(code):
@@ -124,6 +127,7 @@ def change_lane(robot: Robot) -> Generator[Any, Any, bool]:
     """
     t, other = robot.bore.tunnel, 1 - robot.lane
     lo, hi = robot.lo, robot.lo + robot.len
+    freerun.wake_span(robot.world, robot.bore, other, lo, hi)
     if not t.span_free(other, lo, hi):
         return False
     t.fill(other, lo, hi, robot.id)
@@ -145,6 +149,7 @@ def squeeze_past(robot: Robot, f_lo: int, f_hi: int) -> int:
     t = robot.bore.tunnel
     # past a body that reaches into the home area, a robot going home is simply home
     new_lo = f_hi if robot.heading > 0 else max(f_lo - robot.len, -robot.len)
+    freerun.wake_span(robot.world, robot.bore, robot.lane, new_lo, new_lo + robot.len)
     if not t.span_free(robot.lane, new_lo, new_lo + robot.len):
         return 0
     t.clear(robot.lane, robot.lo, robot.lo + robot.len, robot.id)
@@ -164,13 +169,13 @@ def shift(robot: Robot, direction: int) -> bool:
     if direction < 0:
         new = robot.lo - 1
         if new >= 0:
-            if row[new] != FREE:
+            if freerun.look(robot.world, robot.bore, robot.lane, new) != FREE:
                 return False
             row[new] = robot.id
         row[robot.lo + robot.len - 1] = FREE
     else:
         new = robot.lo + robot.len
-        if new >= t.n_cells or row[new] != FREE:
+        if new >= t.n_cells or freerun.look(robot.world, robot.bore, robot.lane, new) != FREE:
             return False
         row[new] = robot.id
         if robot.lo >= 0:
@@ -194,22 +199,22 @@ def push(robot: Robot) -> ProcessGen:
     start = env.now
     resume = robot.state
     robot.set_state(State.PUSHING)
-    push_s, tunnel = cfg.push_s, robot.bore.tunnel
-    target = tunnel.occupant(robot.lane, robot.next_cell())
+    push_s, bore = cfg.push_s, robot.bore
+    target = freerun.look(w, bore, robot.lane, robot.next_cell())
     try:
         if target == FREE and cfg.push_episodes:  # a push into nothing: the wall contact's own maneuver
             yield from robot.wait(robot.maneuver_s())
             return
         while True:
             yield from robot.wait(push_s)
-            code = tunnel.occupant(robot.lane, robot.next_cell())
+            code = freerun.look(w, bore, robot.lane, robot.next_cell())
             if code == FREE or code != target:
                 return
             if is_fault_code(code):
                 push_fault(w, robot, code)
             else:
                 push_robot(w, robot, w.robots[code])
-            if tunnel.occupant(robot.lane, robot.next_cell()) != target:
+            if freerun.look(w, bore, robot.lane, robot.next_cell()) != target:
                 return
             if env.now - start >= cfg.give_up_s:  # no progress: fall back to the default maneuver
                 robot.set_state(resume)

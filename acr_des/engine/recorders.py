@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Generator, Iterable
 from typing import TYPE_CHECKING, Any
 
+from acr_des.engine import freerun
 from acr_des.engine.records import Deposit, MapRow, TrajectoryRow
 
 if TYPE_CHECKING:
@@ -29,6 +30,7 @@ def sample_trajectory(world: World, dt: float) -> Generator[Any, Any, None]:
     rows, env = world.records.trajectory, world.env
     while True:
         now = env.now
+        freerun.wake_all(world)  # a robot in a free run is put where it is now
         for r in world.robots:
             rows.append(TrajectoryRow(now, r.id, r.x_cm(), r.state.label, r.bore.index))
         yield env.timeout(dt)

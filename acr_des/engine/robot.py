@@ -57,7 +57,8 @@ from acr_des.core.contact_map import ContactMap, share_maps
 from acr_des.core.site import stepped
 from acr_des.core.states import LABELS, State
 from acr_des.core.tunnel import FREE, LANES, is_fault_code
-from acr_des.engine import physics, recorders
+from acr_des.engine import freerun, physics, recorders
+from acr_des.engine.freerun import FreeRun
 from acr_des.engine.records import Contact, TimelineRow
 from acr_des.policies import Response, Sensed
 
@@ -83,7 +84,7 @@ class Leg(IntEnum):
 
 AT_FACE, REACHED_HOME, GAVE_UP, BROKE_DOWN = Leg.AT_FACE, Leg.REACHED_HOME, Leg.GAVE_UP, Leg.BROKE_DOWN
 PASSIVE, REVERSAL, ACTIVE = Response.PASSIVE, Response.REVERSAL, Response.ACTIVE
-HOP_BATCH = 256  # hop times drawn at once per robot
+HOP_BATCH = freerun.HOP_BATCH  # hop times drawn at once per robot
 # travel's markers for what ended a free run; no body has these codes
 WALL_CONTACT = FREE - 10**9
 PENDING = FREE - 10**9 - 1
@@ -106,6 +107,7 @@ class Robot:
         "env",
         "fail_at",
         "failed",
+        "free_run",
         "hazard",
         "heading",
         "hops",
@@ -161,6 +163,7 @@ class Robot:
         self.turn_span: tuple[int, int] | None = None
         self.turn_request = math.inf  # when it began to wait for turning room (priority)
         self.pending: Response | None = None  # a response to a contact sensed while busy
+        self.free_run: FreeRun | None = None  # the run it sleeps through (engine/freerun.py), if any
         # counters for the robots table
         self.trips = self.successes = self.pellets = 0
         self.hops = self.waits = self.n_contacts = 0
@@ -370,6 +373,9 @@ class Robot:
         limit = min(deadline, fail_at)  # before this time no clock check can end the leg
         timeout = env.timeout
         timeline = self._timeline is not None
+        robots = m.robots
+        free = m.free_runs
+        plan = freerun.plan
         hazard, hops, ih = self.hazard, self._hop_times, self._ih
         try:
             while True:
@@ -402,7 +408,11 @@ class Robot:
                     if h > 0:
                         code = row[nxt]
                         if code != FREE:
-                            break
+                            if code >= 0 and robots[code].free_run is not None:  # asleep: make it real
+                                freerun.wake(robots[code], env.now)
+                                code = row[nxt]
+                            if code != FREE:
+                                break
                         row[nxt] = me
                         if lo >= 0:
                             row[lo] = FREE
@@ -411,7 +421,11 @@ class Robot:
                         if nxt >= 0:  # a negative index would wrap to the face end of the list
                             code = row[nxt]
                             if code != FREE:
-                                break
+                                if code >= 0 and robots[code].free_run is not None:
+                                    freerun.wake(robots[code], env.now)
+                                    code = row[nxt]
+                                if code != FREE:
+                                    break
                             row[nxt] = me
                         row[lo + length - 1] = FREE
                         lo -= 1
@@ -421,8 +435,13 @@ class Robot:
                         self.note()
                     if ih == HOP_BATCH:
                         hops, ih = self._draw_hop_times(), 0
-                    yield timeout(hops[ih])
-                    ih += 1
+                    run = plan(self, lo, nxt, h, hazard, hops, ih, limit, deadline, fail_at) if free else None
+                    if run is None:
+                        yield timeout(hops[ih])
+                        ih += 1
+                    else:  # one event for the whole run, then on as after its last hop's timeout
+                        yield run.event
+                        lo, ih, hazard, nxt = freerun.resume(self, run)
                     if nxt >= 0:  # walls are inside the tunnel; the home area has room
                         hazard -= rate_face if nxt >= face_cell else rate
                     if hazard <= 0.0:
@@ -565,6 +584,10 @@ class Robot:
                 hi_c = lo_c
             lanes = range(LANES) if both else (self.lane,)
             blockers = {o for ln in lanes for o in occ[ln][lo_c:hi_c] if o != FREE and o != me}
+            if any(o >= 0 and self.world.robots[o].free_run is not None for o in blockers):
+                for ln in lanes:  # a free run's reservation is not its body: make the sleepers real
+                    freerun.wake_span(self.world, self.bore, ln, lo_c, hi_c)
+                blockers = {o for ln in lanes for o in occ[ln][lo_c:hi_c] if o != FREE and o != me}
             if not blockers:
                 break
             if env.now - start >= limit:  # no room within the bound: drive home in reverse, unturned

@@ -138,6 +138,9 @@ class World:
         self.faults: list[FaultyRobot] = []  # by index, in the order they appeared
         self.fault_by_code: dict[int, FaultyRobot] = {}
         self.failures = Failures(self)  # engine/failures.py: reads the robots once they are in
+        # free runs (engine/freerun.py): on for engine "runs" with jittered hop times; ids asleep per tunnel
+        self.free_runs = False
+        self.sleeping: list[set[int]] = [set() for _ in self.bores]
         # counters
         self.pellets_dug = 0
         self.acr_activations = 0

@@ -1,0 +1,268 @@
+"""Free runs: a robot on a free stretch spends one SimPy event on a whole run of cells.
+
+The hop engine (``engine = "hops"``, the reference) spends a timeout on every cell. Here a
+robot that has just made a hop plans ahead from its own drawn hop times: it keeps going while
+the cell in front is free now, its wall-contact hazard stays positive, no clock check (give-up
+deadline, a failure) falls due, it does not arrive and its batch of hop times lasts. It then
+sleeps until the first hop where one of those could change (one event), holding in the
+lattice every cell it will pass through: its **reservation**.
+
+Nothing else can act on it unseen, because every move of another body reads the lattice first
+(a hop's look at the cell in front, a lane change's look at the other lane, a turn's room, a
+push, a squeeze, a fault placed or moved). A look that meets a sleeping robot's code **wakes**
+it: the robot is put where the hop engine has it at that moment (the hops that began by now
+made, the rest of the reservation freed) and will resume at the end of the hop it is in, by
+moving its pending callback to a new event at that time (not a SimPy interrupt, which costs
+about ten timeouts). From there it goes on hop by hop, exactly as the hop engine would, and
+may plan again. So a free run changes when events happen, never what happens: same draws from
+the same streams at the same simulated times, same tables (tests/test_engines.py).
+
+Hop times are continuous (hop_jitter > 0), so no two robots' hops fall at the same instant
+and the order of simultaneous events (SimPy's insertion order) never decides anything a free
+run could change. With hop_jitter = 0 they would, so robots then move hop by hop.
+"""
+
+from __future__ import annotations
+
+from bisect import bisect_left, bisect_right
+from heapq import heappush
+from typing import TYPE_CHECKING, Any
+
+from simpy.events import NORMAL, Event
+
+from acr_des.core.states import LABELS
+from acr_des.core.tunnel import FREE
+from acr_des.engine.records import TimelineRow
+
+if TYPE_CHECKING:
+    import simpy
+
+    from acr_des.core.site import Bore
+    from acr_des.engine.robot import Robot
+    from acr_des.engine.world import World
+
+HOP_BATCH = 256  # hop times drawn at once per robot (robot.py draws them)
+
+
+class WakeUp(Event):
+    """An event that fires at an absolute time ``at`` (a Timeout would add ``at - now`` to now and round)."""
+
+    def __init__(self, env: simpy.Environment, at: float) -> None:
+        # as Timeout.__init__ does, without its float arithmetic; SimPy's queue holds
+        # (time, priority, event id, event)
+        self.env = env
+        self.callbacks: list[Any] = []
+        self._value = None
+        self._ok = True
+        heappush(env._queue, (at, NORMAL, next(env._eid), self))  # type: ignore[attr-defined]
+
+
+class FreeRun:
+    """A planned run: hop 0 made at ``times[0] - dt``; hops 1..k-1 reserved; the robot wakes at ``times[k-1]``.
+
+    ``times[j - 1]`` is when hop j begins (hop j - 1 ends), computed by the same sums the hop
+    engine's timeouts make. ``lo1`` is the body's ``lo`` after hop 0, ``ua..ub`` the cells held
+    (body and reservation), ``r`` the hop after whose end the robot resumes (k, or fewer if woken).
+    """
+
+    __slots__ = ("event", "hazard0", "hazard_last", "heading", "ih0", "k", "lo1", "proc", "r", "times", "ua", "ub")
+    event: Event
+    hazard0: float
+    hazard_last: float
+    heading: int
+    ih0: int
+    k: int
+    lo1: int
+    proc: Any
+    r: int
+    times: list[float]
+    ua: int
+    ub: int
+
+    def __init__(self) -> None:
+        self.r = 0
+
+
+def plan(
+    robot: Robot,
+    lo: int,
+    nxt: int,
+    h: int,
+    hazard: float,
+    hops: object,
+    ih: int,
+    limit: float,
+    deadline: float,
+    fail_at: float,
+) -> FreeRun | None:
+    """Plan a free run from the hop the robot has just begun (into ``nxt``, its body now at ``lo``).
+
+    Mirrors the hop loop of ``Robot.travel`` without yielding: return the run (its wake-up
+    scheduled, its cells reserved), or None if the run would be this one hop.
+    """
+    cfg = robot.cfg
+    env = robot.env
+    bore = robot.bore
+    row = bore.tunnel.occ[robot.lane]
+    n, length = bore.tunnel.n_cells, robot.len
+    face_cell = bore.face_cell
+    rate, rate_face = cfg.wall_contact_rate, cfg.wall_contact_rate_face
+    t = env.now
+    times: list[float] = []
+    append = times.append
+    c, L, haz, i = nxt, lo, hazard, ih
+    while True:
+        t = t + hops[i]  # type: ignore[index]
+        i += 1
+        append(t)
+        before = haz
+        if c >= 0:
+            haz -= rate_face if c >= face_cell else rate
+        if haz <= 0.0:  # a wall contact as this hop ends
+            break
+        if h > 0:
+            c = L + length
+            if c >= n:  # at the face
+                break
+        else:
+            if L + length <= 0:  # home
+                break
+            c = L - 1
+        if t >= limit and (t > deadline or (t >= fail_at and L >= 0)):  # a clock check falls due
+            break
+        if i == HOP_BATCH:  # the next hop time is drawn then
+            break
+        if c >= 0 and row[c] != FREE:  # something in front now: look again then
+            break
+        L += h
+    k = len(times)
+    if k < 2:
+        return None
+    run = FreeRun()
+    run.times, run.k, run.lo1, run.heading, run.ih0 = times, k, lo, h, ih
+    run.hazard0, run.hazard_last = hazard, before
+    me = robot.id
+    if h > 0:  # reserve x_1 .. x_{k-1}
+        a, b = lo + length, lo + length + k - 1
+        run.ua, run.ub = lo, b
+    else:
+        a, b = max(lo - k + 1, 0), max(lo, 0)
+        run.ua, run.ub = lo - k + 1, lo + length
+    if b > a:
+        row[a:b] = [me] * (b - a)
+    run.proc = env.active_process
+    run.event = WakeUp(env, times[-1])
+    robot.free_run = run
+    robot.world.sleeping[bore.index].add(me)
+    return run
+
+
+def _settle(robot: Robot, run: FreeRun, r: int) -> None:
+    """Put the robot where it is once hop r - 1 has begun: its body there, the rest of its cells freed."""
+    h, length = run.heading, robot.len
+    lo_r = run.lo1 + h * (r - 1)
+    bore = robot.bore
+    row = bore.tunnel.occ[robot.lane]
+    n = bore.tunnel.n_cells
+    for a, b in ((run.ua, lo_r), (lo_r + length, run.ub)):
+        a, b = max(a, 0), min(b, n)
+        if b > a:
+            row[a:b] = [FREE] * (b - a)
+    robot.lo = lo_r
+    robot.hops += r - 1
+    timeline = robot._timeline
+    if timeline is not None and r > 1:
+        cell, lane, label, k = robot.cfg.cell_cm, robot.lane, LABELS[robot.state], bore.index
+        half, me = length / 2, robot.id
+        lo = run.lo1
+        for j in range(1, r):
+            lo += h
+            timeline.append(TimelineRow(run.times[j - 1], me, max((lo + half) * cell, 0.0), lane, h, label, k))
+        robot._last_row = (lo + length - 1 if h > 0 else lo, lane, h, int(robot.state))
+    run.r = r
+    robot.free_run = None
+    robot.world.sleeping[bore.index].discard(robot.id)
+
+
+def wake(robot: Robot, now: float, strict: bool = False) -> None:
+    """Make a sleeping robot real at ``now``; it resumes at the end of the hop it is in.
+
+    The hops that began at or before ``now`` are made (before it, if ``strict``: the end of a run,
+    where SimPy processes no event at the stop time).
+    """
+    run = robot.free_run
+    if run is None:
+        return
+    last = run.k - 1  # hops 1..k-1 are the reserved ones
+    m = bisect_left(run.times, now, 0, last) if strict else bisect_right(run.times, now, 0, last)
+    r = m + 1
+    _settle(robot, run, r)
+    if r < run.k:  # resume earlier: move the process's callback to an event at the end of hop r - 1
+        proc = run.proc
+        run.event.callbacks.remove(proc._resume)
+        ev = WakeUp(robot.env, run.times[r - 1])
+        ev.callbacks.append(proc._resume)
+        proc._target = ev
+        run.event = ev
+
+
+def resume(robot: Robot, run: FreeRun) -> tuple[int, int, float, int]:
+    """At the wake-up: return the hop loop's (lo, ih, hazard, nxt) right after hop r - 1 ended.
+
+    ``hazard`` is before that hop's decrement, which the hop loop makes next, as after a timeout.
+    """
+    if robot.free_run is run:  # not woken: the whole run was made
+        _settle(robot, run, run.k)
+    r, h = run.r, run.heading
+    nxt = run.lo1 + (r - 2 + robot.len if h > 0 else -(r - 1))
+    if r == run.k:
+        hazard = run.hazard_last
+    else:  # woken early: the same decrements as the hop loop's, in the same order
+        cfg, face_cell = robot.cfg, robot.bore.face_cell
+        hazard = run.hazard0
+        for j in range(r - 1):
+            c = run.lo1 + (j - 1 + robot.len if h > 0 else -j)
+            if c >= 0:
+                hazard -= cfg.wall_contact_rate_face if c >= face_cell else cfg.wall_contact_rate
+    # the hop loop's own lo: a push may have shifted the body since it was woken, which the hop
+    # engine's loop sees only when it next reads the robot (after a contact or a queued response)
+    return run.lo1 + h * (r - 1), run.ih0 + r, hazard, nxt
+
+
+# --- looks at the lattice: a look that meets a sleeping robot wakes it first --------------
+
+
+def look(world: World, bore: Bore, lane: int, cell: int) -> int:
+    """Return who holds (lane, cell), as the hop engine has it now."""
+    code = bore.tunnel.occupant(lane, cell)
+    if code >= 0 and world.robots[code].free_run is not None:
+        wake(world.robots[code], world.env.now)
+        code = bore.tunnel.occupant(lane, cell)
+    return code
+
+
+def wake_span(world: World, bore: Bore, lane: int, lo: int, hi: int) -> None:
+    """Wake every sleeping robot holding one of the cells lo..hi-1 of ``lane``."""
+    if not world.sleeping[bore.index]:
+        return
+    robots, now = world.robots, world.env.now
+    for code in set(bore.tunnel.occ[lane][max(lo, 0) : max(hi, 0)]):
+        if code >= 0 and robots[code].free_run is not None:
+            wake(robots[code], now)
+
+
+def wake_bore(world: World, bore: Bore) -> None:
+    """Wake every sleeping robot in ``bore`` (before a faulty body moves or appears there)."""
+    ids = world.sleeping[bore.index]
+    if ids:
+        now = world.env.now
+        for i in sorted(ids):
+            wake(world.robots[i], now)
+
+
+def wake_all(world: World, strict: bool = False) -> None:
+    """Wake every sleeping robot (before positions are read from outside, and at the end of a run)."""
+    now = world.env.now
+    for ids in world.sleeping:
+        for i in sorted(ids):
+            wake(world.robots[i], now, strict)
