@@ -123,6 +123,9 @@ class FaultyRobot:
         if y_cm is None:  # lying against the wall of its lane (a failed robot: in its lane)
             y_cm = h if lane == 0 else self.tunnel_width_cm - h
         self.x_cm, self.y_cm, self.phi_deg = x_cm, y_cm, phi
+        # footprints by pose: a push or nudge that fails tries the same pose again (about two
+        # thirds of the lookups in a paper run), and the geometry is most of a push's cost
+        self._footprints: dict[tuple[float, float, float], tuple[tuple[int, int], ...]] = {}
         self.spans = self.footprint(x_cm, y_cm, phi)
 
     @classmethod
@@ -162,7 +165,15 @@ class FaultyRobot:
 
     def footprint(self, x_cm: float, y_cm: float, phi_deg: float) -> tuple[tuple[int, int], ...]:
         """(lo, hi) per lane: the cells whose centres the body's run in that lane covers."""
-        return lane_spans(self.corners(x_cm, y_cm, phi_deg), self.tunnel_width_cm, self.cell_cm)
+        key = (x_cm, y_cm, phi_deg)
+        spans = self._footprints.get(key)
+        if spans is None:
+            if len(self._footprints) >= 4096:  # a bound on memory for very long runs
+                self._footprints.clear()
+            spans = self._footprints[key] = lane_spans(
+                self.corners(x_cm, y_cm, phi_deg), self.tunnel_width_cm, self.cell_cm
+            )
+        return spans
 
     @property
     def lanes(self) -> tuple[int, ...]:

@@ -107,6 +107,7 @@ def plan(
     n, length = bore.tunnel.n_cells, robot.len
     face_cell = bore.face_cell
     rate, rate_face = cfg.wall_contact_rate, cfg.wall_contact_rate_face
+    robots = robot.world.robots
     t = env.now
     times: list[float] = []
     append = times.append
@@ -133,7 +134,12 @@ def plan(
         if i == HOP_BATCH:  # the next hop time is drawn then
             break
         if c >= 0 and row[c] != FREE:  # something in front now: look again then
-            break
+            code = row[c]
+            if code < 0 or robots[code].free_run is None:
+                break
+            sync(robots[code], env.now)  # a sleeper ahead may have left it
+            if row[c] != FREE:
+                break
         L += h
     k = len(times)
     if k < 2:
@@ -182,6 +188,49 @@ def _settle(robot: Robot, run: FreeRun, r: int) -> None:
     run.r = r
     robot.free_run = None
     robot.world.sleeping[bore.index].discard(robot.id)
+
+
+def sync(robot: Robot, now: float) -> None:
+    """Free the cells a sleeping robot has left behind by ``now`` (its run goes on undisturbed).
+
+    A look that meets only such a cell needs no wake-up: in the hop engine the cell is free.
+    """
+    run = robot.free_run
+    if run is None:
+        return
+    m = bisect_right(run.times, now, 0, run.k - 1)  # hops 1..m have begun
+    lo_m = run.lo1 + run.heading * m
+    row = robot.bore.tunnel.occ[robot.lane]
+    if run.heading > 0:
+        a, b = max(run.ua, 0), max(lo_m, 0)
+        run.ua = max(run.ua, lo_m)
+    else:
+        a, b = max(lo_m + robot.len, 0), max(run.ub, 0)
+        run.ub = min(run.ub, lo_m + robot.len)
+    if b > a:
+        row[a:b] = [FREE] * (b - a)
+
+
+def body_lo(robot: Robot, now: float) -> int:
+    """Where a robot's body is (its ``lo``) at ``now``, asleep or not."""
+    run = robot.free_run
+    if run is None:
+        return robot.lo
+    return run.lo1 + run.heading * bisect_right(run.times, now, 0, run.k - 1)
+
+
+def settle_look(world: World, code: int, row: list[int], cell: int) -> int:
+    """Return who holds ``cell`` of ``row`` as the hop engine has it, after a look there met ``code``, a sleeper.
+
+    A cell it has left is freed; a cell of its body or of the run still ahead of it wakes it
+    (whoever looks may act on it or take the cell).
+    """
+    robot = world.robots[code]
+    now = world.env.now
+    sync(robot, now)
+    if row[cell] == code:
+        wake(robot, now)
+    return row[cell]
 
 
 def wake(robot: Robot, now: float, strict: bool = False) -> None:
@@ -236,8 +285,7 @@ def look(world: World, bore: Bore, lane: int, cell: int) -> int:
     """Return who holds (lane, cell), as the hop engine has it now."""
     code = bore.tunnel.occupant(lane, cell)
     if code >= 0 and world.robots[code].free_run is not None:
-        wake(world.robots[code], world.env.now)
-        code = bore.tunnel.occupant(lane, cell)
+        code = settle_look(world, code, bore.tunnel.occ[lane], cell)
     return code
 
 
@@ -246,9 +294,13 @@ def wake_span(world: World, bore: Bore, lane: int, lo: int, hi: int) -> None:
     if not world.sleeping[bore.index]:
         return
     robots, now = world.robots, world.env.now
-    for code in set(bore.tunnel.occ[lane][max(lo, 0) : max(hi, 0)]):
+    row = bore.tunnel.occ[lane]
+    a, b = max(lo, 0), max(hi, 0)
+    for code in set(row[a:b]):
         if code >= 0 and robots[code].free_run is not None:
-            wake(robots[code], now)
+            sync(robots[code], now)
+            if code in row[a:b]:
+                wake(robots[code], now)
 
 
 def wake_bore(world: World, bore: Bore) -> None:

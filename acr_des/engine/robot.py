@@ -408,9 +408,8 @@ class Robot:
                     if h > 0:
                         code = row[nxt]
                         if code != FREE:
-                            if code >= 0 and robots[code].free_run is not None:  # asleep: make it real
-                                freerun.wake(robots[code], env.now)
-                                code = row[nxt]
+                            if code >= 0 and robots[code].free_run is not None:  # asleep: as it is now
+                                code = freerun.settle_look(m, code, row, nxt)
                             if code != FREE:
                                 break
                         row[nxt] = me
@@ -422,8 +421,7 @@ class Robot:
                             code = row[nxt]
                             if code != FREE:
                                 if code >= 0 and robots[code].free_run is not None:
-                                    freerun.wake(robots[code], env.now)
-                                    code = row[nxt]
+                                    code = freerun.settle_look(m, code, row, nxt)
                                 if code != FREE:
                                     break
                             row[nxt] = me
@@ -575,6 +573,7 @@ class Robot:
         self.set_state(State.TURNING)
         self.turn_request = start
         occ, n, me = tunnel.occ, tunnel.n_cells, self.id
+        robots = self.world.robots
         both = cfg.turn_both_lanes
         limit = cfg.wait_limit_s  # inf unless bounded waits are on
         while True:
@@ -583,11 +582,22 @@ class Robot:
             if self.lo + self.len <= 0:  # wholly at home: room for everyone
                 hi_c = lo_c
             lanes = range(LANES) if both else (self.lane,)
-            blockers = {o for ln in lanes for o in occ[ln][lo_c:hi_c] if o != FREE and o != me}
-            if any(o >= 0 and self.world.robots[o].free_run is not None for o in blockers):
-                for ln in lanes:  # a free run's reservation is not its body: make the sleepers real
-                    freerun.wake_span(self.world, self.bore, ln, lo_c, hi_c)
-                blockers = {o for ln in lanes for o in occ[ln][lo_c:hi_c] if o != FREE and o != me}
+            blockers = set(occ[self.lane][lo_c:hi_c])  # sets and slices run in C: this is polled
+            if both:
+                blockers.update(occ[1 - self.lane][lo_c:hi_c])
+            blockers.discard(FREE)
+            blockers.discard(me)
+            asleep = [o for o in blockers if o >= 0 and robots[o].free_run is not None]
+            if asleep:  # a sleeper blocks with its body only, not with the cells its run holds
+                now = env.now
+                for o in asleep:
+                    other = robots[o]
+                    lo_o = freerun.body_lo(other, now)
+                    if other.lane not in lanes or lo_o >= hi_c or lo_o + other.len <= lo_c:
+                        blockers.discard(o)
+                if not blockers:  # the room is taken now: the runs through it end where they are
+                    for ln in lanes:
+                        freerun.wake_span(self.world, self.bore, ln, lo_c, hi_c)
             if not blockers:
                 break
             if env.now - start >= limit:  # no room within the bound: drive home in reverse, unturned
