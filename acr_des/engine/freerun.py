@@ -24,6 +24,7 @@ run could change. With hop_jitter = 0 they would, so robots then move hop by hop
 
 from __future__ import annotations
 
+import math
 from bisect import bisect_left, bisect_right
 from heapq import heappush
 from typing import TYPE_CHECKING, Any
@@ -108,39 +109,44 @@ def plan(
     face_cell = bore.face_cell
     rate, rate_face = cfg.wall_contact_rate, cfg.wall_contact_rate_face
     robots = robot.world.robots
-    t = env.now
+    clock = limit != math.inf
+    now = t = env.now
     times: list[float] = []
     append = times.append
-    c, L, haz, i = nxt, lo, hazard, ih
-    while True:
-        t = t + hops[i]  # type: ignore[index]
-        i += 1
-        append(t)
-        before = haz
-        if c >= 0:
+    haz = before = hazard
+    # Hop j ends (hop j + 1 begins) at times[j]; every check that ends the run at hop j
+    # ends it at the same moment, so their order here is free. The run ends by hop jmax at
+    # the latest: the face or home is reached, or the batch of hop times runs out.
+    c = nxt  # the cell of the hop under way
+    if h > 0:
+        last = ih + min(n - nxt, HOP_BATCH - ih) - 1
+        for i in range(ih, last + 1):
+            t = t + hops[i]  # type: ignore[index]
+            append(t)
+            before = haz
             haz -= rate_face if c >= face_cell else rate
-        if haz <= 0.0:  # a wall contact as this hop ends
-            break
-        if h > 0:
-            c = L + length
-            if c >= n:  # at the face
+            if haz <= 0.0 or i == last:
                 break
-        else:
-            if L + length <= 0:  # home
+            c += 1
+            if clock and t >= limit and (t > deadline or (t >= fail_at and c >= length)):
                 break
-            c = L - 1
-        if t >= limit and (t > deadline or (t >= fail_at and L >= 0)):  # a clock check falls due
-            break
-        if i == HOP_BATCH:  # the next hop time is drawn then
-            break
-        if c >= 0 and row[c] != FREE:  # something in front now: look again then
-            code = row[c]
-            if code < 0 or robots[code].free_run is None:
+            if row[c] != FREE and not _left(robots, row, c, now):
                 break
-            sync(robots[code], env.now)  # a sleeper ahead may have left it
-            if row[c] != FREE:
+    else:
+        last = ih + min(lo + length + 1, HOP_BATCH - ih) - 1
+        for i in range(ih, last + 1):
+            t = t + hops[i]  # type: ignore[index]
+            append(t)
+            before = haz
+            if c >= 0:
+                haz -= rate_face if c >= face_cell else rate
+            if haz <= 0.0 or i == last:
                 break
-        L += h
+            c -= 1
+            if clock and t >= limit and (t > deadline or (t >= fail_at and c >= -1)):
+                break
+            if c >= 0 and row[c] != FREE and not _left(robots, row, c, now):
+                break
     k = len(times)
     if k < 2:
         return None
@@ -161,6 +167,15 @@ def plan(
     robot.free_run = run
     robot.world.sleeping[bore.index].add(me)
     return run
+
+
+def _left(robots: list[Robot], row: list[int], c: int, now: float) -> bool:
+    """Whether cell ``c``, held now, is one a sleeper has left (then it is freed)."""
+    code = row[c]
+    if code < 0 or robots[code].free_run is None:
+        return False
+    sync(robots[code], now)
+    return row[c] == FREE
 
 
 def _settle(robot: Robot, run: FreeRun, r: int) -> None:
