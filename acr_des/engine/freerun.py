@@ -19,7 +19,11 @@ the same streams at the same simulated times, same tables (tests/test_engines.py
 
 Hop times are continuous (hop_jitter > 0), so no two robots' hops fall at the same instant
 and the order of simultaneous events (SimPy's insertion order) never decides anything a free
-run could change. With hop_jitter = 0 they would, so robots then move hop by hop.
+run could change. With hop_jitter = 0 (or below ``MIN_FREE_RUN_JITTER``, engine/model.py,
+where hop times could still coincide) they would, so robots then move hop by hop.
+
+A caller that steps ``model.env`` itself and reads positions between steps must call
+:func:`wake_all` first (``Model.run`` and ``Model.check_invariants`` do).
 """
 
 from __future__ import annotations

@@ -33,6 +33,7 @@ from acr_des.errors import ParamError
 from acr_des.params import Params, RobotFailure, StretchFailure
 from acr_des.policies import Policy, make_policy
 
+MIN_FREE_RUN_JITTER = 1e-6  # below it robots hop one cell per event whatever the engine
 ENGINES = ("runs", "hops")  # the default first; both give the same sample paths (engine/freerun.py)
 
 
@@ -68,9 +69,10 @@ class Model:
         self.policy: Policy = make_policy(p)
         self.records = Records()
         self.world = w = World(p, self.env, self.rng, self.policy, self.records)
-        # free runs need continuous hop times: with hop_jitter = 0 robots' hops can coincide, and
-        # SimPy's order of simultaneous events would then depend on when each was scheduled
-        w.free_runs = self.engine == "runs" and p.hop_jitter > 0
+        # free runs need continuous hop times: with no jitter (or one too small to tell hop times
+        # apart) robots' hops coincide, and SimPy's order of simultaneous events would then
+        # depend on when each was scheduled, which a free run changes
+        w.free_runs = self.engine == "runs" and p.hop_jitter >= MIN_FREE_RUN_JITTER
         w.robots.extend(Robot(i, w) for i in range(p.n_robots))
         self.failures = w.failures
         self.failures.place_initial()
