@@ -574,6 +574,7 @@ class Robot:
         self.turn_request = start
         occ, n, me = tunnel.occ, tunnel.n_cells, self.id
         robots = self.world.robots
+        back_s = cfg.cell_cm / cfg.speed_cm_s
         both = cfg.turn_both_lanes
         limit = cfg.wait_limit_s  # inf unless bounded waits are on
         while True:
@@ -607,7 +608,8 @@ class Robot:
             if stuck or any(self._should_back_up(o) for o in blockers):
                 # back up; with bounded waits, drive forward when the way back is held (either free way)
                 if physics.shift(self, -self.heading) or (limit < math.inf and physics.shift(self, self.heading)):
-                    yield from self.wait(cfg.cell_cm / cfg.speed_cm_s)
+                    self.waits += 1  # self.wait inlined: backing up is most of a turn's events
+                    yield env.timeout(back_s)
                     continue
             yield from self.wait(self.maneuver_s())
         self.turn_request = math.inf
