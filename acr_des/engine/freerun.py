@@ -29,6 +29,7 @@ A caller that steps ``model.env`` itself and reads positions between steps must 
 from __future__ import annotations
 
 import math
+from array import array
 from bisect import bisect_left, bisect_right
 from heapq import heappush
 from typing import TYPE_CHECKING, Any
@@ -80,7 +81,7 @@ class FreeRun:
     lo1: int
     proc: Any
     r: int
-    times: list[float]
+    times: array[float]
     ua: int
     ub: int
 
@@ -115,7 +116,7 @@ def plan(
     robots = robot.world.robots
     clock = limit != math.inf
     now = t = env.now
-    times: list[float] = []
+    times = array("d")  # 8 bytes a hop, not a float object's 32: thousands of robots sleep at once
     append = times.append
     haz = before = hazard
     # Hop j ends (hop j + 1 begins) at times[j]; every check that ends the run at hop j
