@@ -37,7 +37,7 @@ from typing import TYPE_CHECKING, Any
 from simpy.events import NORMAL, Event
 
 from acr_des.core.states import LABELS
-from acr_des.core.tunnel import FREE
+from acr_des.core.tunnel import FREE, LANES
 from acr_des.engine.records import TimelineRow
 
 if TYPE_CHECKING:
@@ -330,6 +330,13 @@ def wake_bore(world: World, bore: Bore) -> None:
         now = world.env.now
         for i in sorted(ids):
             wake(world.robots[i], now)
+
+
+def wake_near(world: World, bore: Bore, lo: int, hi: int, margin: int) -> None:
+    """Wake the sleepers in ``bore`` holding a cell of lo - margin .. hi + margin - 1 in either lane."""
+    if world.sleeping[bore.index]:
+        for lane in range(LANES):
+            wake_span(world, bore, lane, lo - margin, hi + margin)
 
 
 def wake_all(world: World, strict: bool = False) -> None:

@@ -18,6 +18,7 @@ waits, so their time counts as the robot's.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Generator
 from typing import TYPE_CHECKING, Any
 
@@ -46,7 +47,7 @@ def passive_nudge(world: World, robot: Robot, code: int) -> None:
     prob = fp.nudge_going_to_dig if robot.state == State.GOING_TO_DIG else fp.nudge_going_home
     if world.rng.faults.uniform() < prob:
         f = world.fault_by_code[code]
-        freerun.wake_bore(world, robot.bore)  # the body may move into cells a free run holds
+        _wake_near_body(world, robot, f)
         if f.contact(robot.lane, robot.heading, push=False):
             world.records.fault_moved(world.env.now, f)
 
@@ -55,9 +56,20 @@ def push_fault(world: World, robot: Robot, code: int) -> None:
     """One push attempt on a faulty body: the same geometric rule, after a push_success draw."""
     f = world.fault_by_code[code]
     if world.rng.faults.uniform() < world.params.fault_physics.push_success:
-        freerun.wake_bore(world, robot.bore)  # the body may move into cells a free run holds
+        _wake_near_body(world, robot, f)
         if f.contact(robot.lane, robot.heading, push=True):
             world.records.fault_moved(world.env.now, f)
+
+
+def _wake_near_body(world: World, robot: Robot, f: FaultyRobot) -> None:
+    """Wake the free runs holding cells the body could move into (engine/freerun.py).
+
+    One contact moves the body's centre by at most a cell along the tunnel and turns it a
+    little; its new cells lie within its length plus its width (in cells) of the old ones.
+    """
+    cfg = robot.cfg
+    margin = math.ceil((f.length_cm + f.width_cm) / cfg.cell_cm) + 2
+    freerun.wake_near(world, robot.bore, f.lo, f.hi, margin)
 
 
 def push_robot(world: World, robot: Robot, other: Robot) -> None:
