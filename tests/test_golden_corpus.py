@@ -1,7 +1,9 @@
 """Every table and summary of the identity corpus (tests/golden/corpus.py), column by column.
 
-A refactor changes no result: each case's per-column hashes must equal the stored ones. A
-failure names the case, the table and the first column that differs.
+A refactor changes no result: each case's per-column hashes must equal the stored ones, under
+both engines (``engine="hops"``, the reference the hashes were written with, and the free-run
+engine ``"runs"``). A failure names the case, the engine, the table and the first column that
+differs.
 """
 
 from __future__ import annotations
@@ -11,6 +13,8 @@ import sys
 from pathlib import Path
 
 import pytest
+
+from acr_des.engine.model import ENGINES
 
 sys.path.insert(0, str(Path(__file__).parent / "golden"))
 import corpus  # noqa: E402
@@ -37,7 +41,8 @@ def test_first_difference_names_table_and_column() -> None:
     assert first_difference({}, want) == "deposits (table missing)"
 
 
+@pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize("case", corpus.cases(), ids=corpus.key)
-def test_corpus_case_unchanged(case: tuple[str, str, int]) -> None:
-    diff = first_difference(corpus.fingerprint(*case), STORED[corpus.key(case)])
-    assert diff is None, f"{corpus.key(case)}: first difference in {diff}"
+def test_corpus_case_unchanged(case: tuple[str, str, int], engine: str) -> None:
+    diff = first_difference(corpus.fingerprint(*case, engine=engine), STORED[corpus.key(case)])
+    assert diff is None, f"{corpus.key(case)} (engine {engine!r}): first difference in {diff}"

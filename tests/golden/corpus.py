@@ -72,8 +72,12 @@ def _digest(text: str) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:20]
 
 
-def fingerprint(scenario: str, policy: str, seed: int) -> dict[str, dict[str, str]]:
-    """Return {table: {column: hash}} and {"summary": {key: hash}} of one replicate."""
+def fingerprint(scenario: str, policy: str, seed: int, engine: str = "hops") -> dict[str, dict[str, str]]:
+    """Return {table: {column: hash}} and {"summary": {key: hash}} of one replicate.
+
+    ``engine`` is the engine that runs it (run_replicate's ``engine``); the stored hashes are
+    written with the reference, ``"hops"``, and both engines must reproduce them.
+    """
     fixed = FIXED
     if scenario.startswith("settled:"):
         scenario, fixed = scenario.removeprefix("settled:"), SETTLED
@@ -81,7 +85,7 @@ def fingerprint(scenario: str, policy: str, seed: int) -> dict[str, dict[str, st
         p = load_scenario("network").with_overrides({**fixed, **NETWORK, "policy": policy})
     else:
         p = load_scenario(scenario).with_overrides({**fixed, "policy": policy})
-    r = run_replicate(p, seed)
+    r = run_replicate(p, seed, engine=engine)
     out: dict[str, dict[str, str]] = {}
     for name, df in sorted(r.tables().items()):
         cols = {"__rows__": str(len(df))}
