@@ -114,7 +114,7 @@ def assert_same(ref: Result, new: Result, label: str) -> None:
     assert diff is None, f"{label}: first difference ({REFERENCE} != {NEW}) in {diff}"
 
 
-def compare_engines(p: Params, seed: int, label: str) -> Result:
+def compare_engines(p: Params, seed: int | np.random.SeedSequence, label: str) -> Result:
     """Run (p, seed) under both engines, assert the Results identical; return the reference's."""
     ref = run_replicate(p, seed, engine=REFERENCE)
     assert_same(ref, run_replicate(p, seed, engine=NEW), label)
@@ -213,6 +213,19 @@ def test_network_more_seeds(policy: str, physics: str) -> None:
     )
     for seed in (4, 5, 6):
         compare_engines(p, seed, f"network/{policy}/{physics}/{seed}")
+
+
+def test_a_slice_of_the_swarm() -> None:
+    """Many robots in many tunnels sharing one home (the swarm scenario cut down), failing at a rate."""
+    over = {"n_robots": 300, "tunnels": 90, "duration_s": 120.0, "failure_rate_per_h": 3.0}
+    p = load_scenario("swarm").with_overrides({**over, "trajectory_dt_s": 20.0, "record_timeline": True})
+    assert compare_engines(p, 2, "swarm slice").summary["n_faults"] > 0
+
+
+def test_seed_sequences_as_sweeps_pass_them() -> None:
+    """A sweep's seed is a spawned SeedSequence, not an int."""
+    seed = np.random.SeedSequence(20).spawn(3)[2]
+    compare_engines(one_tunnel("paper", "acr", "settled", 600.0), seed, "paper, a spawned SeedSequence")
 
 
 # --- runs stopped and resumed --------------------------------------------------------------
