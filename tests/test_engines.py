@@ -319,9 +319,8 @@ def test_free_runs_stopped_anywhere(scenario: str, physics: str, policy: str) ->
     run_in_steps(p, 11, stops_for(p.duration_s, 11), f"{scenario}/{policy}/{physics}")
 
 
-@pytest.mark.xfail(strict=True, reason="Model.run resumed at s stops at s + (duration_s - s), not duration_s")
 def test_resumed_run_ends_at_duration() -> None:
-    """A run stopped once and resumed ends at duration_s, as one run does (one ulp off today)."""
+    """A run stopped once and resumed ends at duration_s, as one run does (it was one ulp off before)."""
     p = Params(duration_s=205.48439406456507, n_robots=1)
     m = Model(p, 0, engine=REFERENCE)
     m.run(until=64.72040317500752)

@@ -34,7 +34,7 @@ from bisect import bisect_left, bisect_right
 from heapq import heappush
 from typing import TYPE_CHECKING, Any
 
-from simpy.events import NORMAL, Event
+from simpy.events import NORMAL, URGENT, Event
 
 from acr_des.core.states import LABELS
 from acr_des.core.tunnel import FREE, LANES
@@ -61,6 +61,18 @@ class WakeUp(Event):
         self._value = None
         self._ok = True
         heappush(env._queue, (at, NORMAL, next(env._eid), self))  # type: ignore[attr-defined]
+
+
+def stop_at(env: simpy.Environment, at: float) -> Event:
+    """Return an event at the absolute time ``at``, before any other event then, for ``env.run(until=...)``.
+
+    As SimPy's own stop for a time (urgent priority, so no other event at ``at`` runs), but at
+    ``at`` exactly.
+    """
+    ev = Event(env)
+    ev._ok, ev._value = True, None
+    heappush(env._queue, (at, URGENT, next(env._eid), ev))  # type: ignore[attr-defined]
+    return ev
 
 
 class FreeRun:

@@ -149,8 +149,13 @@ class Model:
         p = self.params
         if not self.started:
             self.start()
+        end = float(p.duration_s if until is None else until)
+        if end <= self.env.now:  # as SimPy's own run(until=...)
+            raise ValueError(f"until ({end}) must be greater than the current simulation time")
         with gc_threshold_for(len(self.robots)):
-            self.env.run(until=p.duration_s if until is None else until)
+            # the stop at the absolute time ``end``: SimPy's own ``until`` adds ``end - now`` to
+            # now, which after a stop can land one ulp off the run's end
+            self.env.run(until=freerun.stop_at(self.env, end))
         # robots asleep in a free run are put where they are now (no event at the stop time is
         # processed, hence strict), and the timeline rows of their runs into time order
         freerun.wake_all(self.world, strict=True)
