@@ -42,7 +42,8 @@ SUMMARY_DOC: dict[str, str] = {
     "blocked_fraction": "share of all robot-time (resting included) spent handling contacts",
     "blocked_fraction_active": "share of the time robots spent on trips (in Active mode) that went to contacts",
     "mean_p_e_final": "mean entrance probability at the end",
-    "n_events": "SimPy timeouts the robots scheduled (hops plus waits)",
+    "n_events": "cell moves plus waits: the timeouts the hop engine schedules (the free-run engine needs fewer; "
+    "the same count under either engine, so summaries match)",
     "cell_moves": "cells travelled by all robots (hops, and the cells a squeeze past a faulty robot covers)",
     "tunnels_with_pellets": "tunnels of the site that brought home at least one pellet clump",
     "tunnels_blocked": "tunnels a faulty body holds both lanes of at the end (tunnels table, blocked_at_end)",
