@@ -11,6 +11,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -18,6 +19,7 @@ import pandas as pd
 import pytest
 
 from acr_des import cli, load_scenario, sweep
+from acr_des.sweep import runner
 from acr_des.sweep.lock import FolderLock
 
 GRID = {"policy": ["baseline", "acr"], "n_robots": [2, 3]}
@@ -102,6 +104,25 @@ def test_sigkill_at_twelve_random_moments_then_resume_is_exact(base, reference, 
     total = len(GRID["policy"]) * len(GRID["n_robots"]) * REPS
     assert any(0 < c < total for c in counts), counts  # some kills landed mid-sweep
     resume_and_compare(base, reference, out)
+
+
+def _hold_bar_lock_and_wait() -> None:
+    bar = runner._bar(1, 0, False)
+    type(bar).get_lock().acquire()  # as a child killed while it makes or closes a bar
+    time.sleep(60)
+
+
+def test_a_child_killed_holding_the_bar_lock_does_not_block_the_parent():
+    runner._bar(1, 0, False).close()  # the parent has made a bar before it forks
+    child = FORK.Process(target=_hold_bar_lock_and_wait)
+    child.start()
+    time.sleep(0.5)
+    os.kill(child.pid, signal.SIGKILL)
+    child.join()
+    done = threading.Event()
+    worker = threading.Thread(target=lambda: (runner._bar(1, 0, False).close(), done.set()), daemon=True)
+    worker.start()
+    assert done.wait(10), "a bar in the parent waits for a lock a killed child held"
 
 
 def _children(pid: int) -> list[int]:

@@ -195,4 +195,8 @@ def _bar(total: int, initial: int, enabled: bool) -> Any:
     class Bar(tqdm):  # type: ignore[misc, valid-type]
         monitor_interval = 0  # no monitor thread left running at interpreter exit (the bar refreshes itself)
 
+    # tqdm's default lock includes a multiprocessing lock that forked children share: a child
+    # killed while it holds it (making or closing any bar, even a disabled one) leaves every
+    # later bar of the parent waiting for ever. Only this process draws sweep bars: a lock of its own.
+    Bar.set_lock(threading.RLock())
     return Bar(total=total, initial=initial, unit="rep", desc="sweep", disable=not enabled, smoothing=0.1)
