@@ -16,6 +16,10 @@ command wrote it:
     the command line as a list (``sys.argv`` unless given).
 ``seed``, ``seed_rule``
     the root seed and how each replicate's seed derives from it.
+``engine``
+    the engine that ran the replicates (``"runs"`` or ``"hops"``, see
+    :data:`acr_des.engine.model.ENGINES`): an execution option, not a parameter (both engines give
+    the same tables), so it is in no parameter hash; ``None`` when the writer did not say.
 ``params``
     the (base) parameters, ``Params.to_dict()``.
 ``details``
@@ -51,6 +55,7 @@ KEYS = (
     "command",
     "seed",
     "seed_rule",
+    "engine",
     "params",
     "details",
 )
@@ -108,11 +113,12 @@ def record(
     seed_rule: str,
     command: Sequence[str] | None = None,
     details: Mapping[str, Any] | None = None,
+    engine: str | None = None,
 ) -> dict[str, Any]:
     """Return the provenance record (keys :data:`KEYS`, in that order) as plain JSON-ready values.
 
     ``params`` is a ``Params`` (or anything with ``to_dict()``) or a mapping; ``command`` defaults
-    to ``sys.argv`` with the script's path as given.
+    to ``sys.argv`` with the script's path as given; ``engine`` names the engine that ran it.
     """
     if hasattr(params, "to_dict"):
         params = params.to_dict()
@@ -127,6 +133,7 @@ def record(
         "command": list(sys.argv if command is None else command),
         "seed": seed,
         "seed_rule": seed_rule,
+        "engine": engine,
         "params": params,
         "details": dict(details or {}),
     }

@@ -33,6 +33,8 @@ def test_record_has_every_key_in_order_and_is_strict_json(tmp_path: Path) -> Non
     )
     assert tuple(rec) == provenance.KEYS
     assert rec["command"] == ["studies/x.py", "--seed", "3"] and rec["seed"] == 3 and rec["kind"] == "study:x"
+    assert rec["engine"] is None  # not said
+    assert provenance.record("run", params=p, seed=3, seed_rule="rule", engine="hops")["engine"] == "hops"
     assert rec["params"] == json.loads(json.dumps(p.to_dict(), default=list))
     assert rec["details"] == {"nan": None, "inf": None, "np": 2.5, "arr": [0, 1, 2], "t": [1, 2]}
     assert set(rec["libraries"]) == {"simpy", "numpy", "pandas", "scipy", "statsmodels"}
@@ -50,6 +52,7 @@ def test_run_out_writes_the_record_and_strict_summary(tmp_path: Path) -> None:
     prov = _strict((out / "provenance.json").read_text())
     assert isinstance(prov, dict) and tuple(prov) == provenance.KEYS
     assert prov["kind"] == "run" and prov["command"] == ["acr-des", *argv] and prov["seed"] == 2
+    assert prov["engine"] == "runs"  # the default
     assert prov["params"]["duration_s"] == 60.0
     summary = _strict((out / "summary.json").read_text())
     assert isinstance(summary, dict) and summary["fault_x_cm"] is None  # NaN (no fault) as null
@@ -72,7 +75,7 @@ def test_sweep_manifest_carries_the_record(tmp_path: Path) -> None:
     m = _strict((tmp_path / "s" / "sweep.json").read_text())
     assert isinstance(m, dict) and set(provenance.KEYS) <= set(m)
     assert m["kind"] == "sweep" and m["seed"] == 4 and m["params"]["duration_s"] == 30.0
-    assert m["details"] == {"rows": 2, "seed_by": []}
+    assert m["details"] == {"rows": 2, "seed_by": [], "engines": ["runs"]} and m["engine"] == "runs"
 
 
 def test_cli_has_the_sweep_subcommand_without_a_registry() -> None:

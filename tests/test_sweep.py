@@ -148,10 +148,10 @@ def test_process_pool_and_dask_local_cluster_equal_sequential(base, reference):
 def test_a_replicate_that_raises_is_recorded_and_the_sweep_goes_on(base, reference, monkeypatch, tmp_path):
     real = sweep.runner.run_replicate
 
-    def flaky(p, seed):
+    def flaky(p, seed, **kw):
         if tuple(seed.spawn_key) == (2, 1):
             raise RuntimeError("motor on fire")
-        return real(p, seed)
+        return real(p, seed, **kw)
 
     monkeypatch.setattr(sweep.runner, "run_replicate", flaky)
     df = sweep.run(base, GRID, 3, root_seed=11, scheduler="sequential", out=tmp_path / "o", progress=False)
@@ -161,6 +161,31 @@ def test_a_replicate_that_raises_is_recorded_and_the_sweep_goes_on(base, referen
     assert np.isnan(bad.total_pellets.iloc[0]) and bad.policy.iloc[0] == "acr"
     ok = df.status == "ok"
     same(df[ok].drop(columns="error"), reference[reference.index.isin(df.index[ok])].drop(columns="error"))
+
+
+@pytest.mark.parametrize("scheduler", ["sequential", "processes", "local"])
+def test_the_engine_reaches_run_replicate_in_every_scheduler(base, scheduler):
+    # an engine name that run_replicate refuses, handed to the tasks past sweep.run's own check: every
+    # replicate's error row then quotes run_replicate's message, so the name crossed into the worker
+    if scheduler == "local":
+        pytest.importorskip("distributed")
+    plan = sweep.validate(base.with_overrides({"duration_s": 5.0}), {"n_robots": [2]}, 2)
+    executor = sweep.make_executor(scheduler, 1)
+    try:
+        got = sweep.stream(plan, executor, None, progress=False, engine="warp")
+    finally:
+        executor.close()
+    assert len(got) == 2 and all(r["status"] == "error" for r in got)
+    assert all("run_replicate: engine = 'warp' is not an engine" in r["error"] for r in got), got[0]["error"]
+
+
+def test_both_engines_give_the_same_rows_and_hashes(base, reference):
+    hops = sweep.run(base, GRID, 3, root_seed=11, scheduler="processes", workers=2, progress=False, engine="hops")
+    runs = sweep.run(base, GRID, 3, root_seed=11, scheduler="sequential", progress=False, engine="runs")
+    same(reference, hops)  # the default engine is "runs": the reference ran on it
+    same(reference, runs)
+    assert (hops.params_hash == reference.params_hash).all()  # the engine is in no parameter hash
+    assert not {"engine", "engines"} & set(hops.columns)
 
 
 # --- output folder, resume -------------------------------------------------------------------------
@@ -199,9 +224,9 @@ def test_resume_refills_lost_parts_and_refuses_another_design(base, reference, t
     real = sweep.runner.run_replicate
     import acr_des.sweep.runner as mod
 
-    def counting(p, seed):
+    def counting(p, seed, **kw):
         calls.append(tuple(seed.spawn_key))
-        return real(p, seed)
+        return real(p, seed, **kw)
 
     mod.run_replicate = counting
     try:
@@ -253,6 +278,25 @@ def test_tables_are_kept_when_asked(base, reference, tmp_path):
         sweep.run(base, GRID, 1, tables=["nope"], out=tmp_path / "p")
 
 
+def test_the_manifest_records_the_engine_and_resume_may_change_it(base, reference, tmp_path):
+    out = tmp_path / "o"
+    kw = {"root_seed": 11, "scheduler": "sequential", "out": out, "progress": False, "part_rows": 4, "batch_size": 1}
+    sweep.run(base, GRID, 3, engine="hops", **kw)
+    m = json.loads((out / "sweep.json").read_text())
+    assert m["engine"] == "hops" and m["details"]["engines"] == ["hops"]
+    sorted((out / "summary").glob("part-*.parquet"))[1].unlink()  # as if lost: resume runs it again
+    df = sweep.run(base, GRID, 3, resume=True, engine="runs", **kw)  # another engine: not a mismatch
+    same(reference, df)
+    m = json.loads((out / "sweep.json").read_text())
+    assert m["engine"] == "hops" and m["details"]["engines"] == ["hops", "runs"]
+    before = (out / "sweep.json").read_bytes()
+    sweep.run(base, GRID, 3, resume=True, engine="hops", **kw)  # nothing new: the manifest is left alone
+    assert (out / "sweep.json").read_bytes() == before
+    assert sweep.rerun(out, 3, 2, engine="hops").summary["total_pellets"] == reference.iloc[-1].total_pellets
+    with pytest.raises(sweep.SweepError, match="engine = 'fast' is not an engine"):
+        sweep.rerun(out, 3, 2, engine="fast")
+
+
 # --- the command -----------------------------------------------------------------------------------
 
 
@@ -291,10 +335,10 @@ def test_cli_sweep_runs_a_toml_design_and_rejects_bad_ones(tmp_path, capsys, ref
 def test_finished_work_reaches_disk_when_the_sweep_is_interrupted(base, reference, monkeypatch, tmp_path):
     real = sweep.runner.run_replicate
 
-    def interrupted(p, seed):
+    def interrupted(p, seed, **kw):
         if tuple(seed.spawn_key) == (2, 0):
             raise KeyboardInterrupt  # not an Exception: it stops the sweep, as Ctrl-C would
-        return real(p, seed)
+        return real(p, seed, **kw)
 
     monkeypatch.setattr(sweep.runner, "run_replicate", interrupted)
     out = tmp_path / "o"

@@ -55,6 +55,8 @@ RUN_MISUSE = [
     ({"scheduler": None}, "scheduler = None"),
     ({"workers": 0}, "workers = 0"),
     ({"root_seed": 2**64}, "root_seed = 18446744073709551616"),
+    ({"engine": "fast"}, "engine = 'fast' is not an engine"),
+    ({"engine": None}, "engine = None"),
 ]
 
 

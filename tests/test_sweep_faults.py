@@ -146,10 +146,10 @@ def test_pool_workers_exit_when_the_parent_is_killed(base, tmp_path):
 def test_a_killed_worker_is_one_error_and_resume_completes(base, reference, tmp_path, monkeypatch, capsys):
     real = sweep.runner.run_replicate
 
-    def oom(p, seed):
+    def oom(p, seed, **kw):
         if tuple(seed.spawn_key) == (2, 1):
             os.kill(os.getpid(), signal.SIGKILL)  # as the out-of-memory killer would
-        return real(p, seed)
+        return real(p, seed, **kw)
 
     monkeypatch.setattr(sweep.runner, "run_replicate", oom)  # forked pool workers inherit it
     out = tmp_path / "o"
@@ -436,11 +436,11 @@ def test_an_unreachable_scheduler_leaves_no_folder_behind(base, tmp_path, monkey
 def test_a_replicate_past_the_wall_limit_becomes_an_error_row(base, tmp_path, monkeypatch, scheduler):
     real = sweep.runner.run_replicate
 
-    def hangs(p, seed):
+    def hangs(p, seed, **kw):
         if tuple(seed.spawn_key) == (1, 0):
             while True:
                 pass
-        return real(p, seed)
+        return real(p, seed, **kw)
 
     monkeypatch.setattr(sweep.runner, "run_replicate", hangs)
     t0 = time.monotonic()
@@ -477,11 +477,11 @@ def test_sigterm_commits_what_finished_and_resume_completes(base, reference, tmp
     real = sweep.runner.run_replicate
     order: list[tuple[int, int]] = []
 
-    def stop_at(p, seed):
+    def stop_at(p, seed, **kw):
         key = tuple(seed.spawn_key)
         if key == (2, 3):  # as a batch scheduler's or `kill`'s SIGTERM would, mid-sweep
             os.kill(os.getpid(), signal.SIGTERM)  # the handler raises here: this one never finishes
-        result = real(p, seed)
+        result = real(p, seed, **kw)
         order.append(key)
         return result
 
@@ -509,10 +509,10 @@ def test_the_command_exits_143_with_one_line_on_sigterm(tmp_path):
         "import os, signal, sys\n"
         "from acr_des import cli, sweep\n"
         "real = sweep.runner.run_replicate\n"
-        "def stop(p, seed):\n"
+        "def stop(p, seed, **kw):\n"
         "    if tuple(seed.spawn_key) == (0, 2):\n"
         "        os.kill(os.getpid(), signal.SIGTERM)\n"
-        "    return real(p, seed)\n"
+        "    return real(p, seed, **kw)\n"
         "sweep.runner.run_replicate = stop\n"
         "sys.exit(cli.main(sys.argv[1:]))\n"
     )

@@ -15,7 +15,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from acr_des.errors import SweepError, brief
+from acr_des.engine.model import check_engine
+from acr_des.errors import ParamError, SweepError, brief
 from acr_des.experiment import run_replicate
 from acr_des.params import Params
 from acr_des.sweep.executors import check_scheduler, check_workers, make_executor
@@ -44,12 +45,13 @@ def run(
     part_seconds: float = 30.0,
     time_limit_s: float | None = None,
     collect: bool = True,
+    engine: str = "runs",
 ) -> pd.DataFrame:
     """Run every design row ``replicates`` times and return one summary row per replicate.
 
     ``run(base, design, replicates, *, root_seed=0, seed_by=None, tables=(), scheduler="processes",
     out=None, resume=False, progress=True, workers=None, batch_size=None, part_rows=2000,
-    part_seconds=30.0, time_limit_s=None, collect=True) -> DataFrame``
+    part_seconds=30.0, time_limit_s=None, collect=True, engine="runs") -> DataFrame``
 
     Parameters
     ----------
@@ -94,6 +96,11 @@ def run(
     collect : bool
         Return the results. With ``collect=False`` (and ``out``) nothing is kept in memory and
         an empty frame is returned; read the results with :func:`load`.
+    engine : str
+        How every replicate runs: ``"runs"`` (default, one event per free run) or ``"hops"`` (one
+        event per cell, the reference); both give the same tables. An execution option, not part
+        of the design: it is recorded in the manifest (``engine``, ``details.engines``), never in a
+        parameter hash, and resume does not compare it (a resumed sweep may use another engine).
 
     Returns
     -------
@@ -127,8 +134,9 @@ def run(
     ):
         raise SweepError(f"part_seconds = {brief(part_seconds)} must be a number of seconds > 0")
     check_scheduler(scheduler)
+    engine = _engine_arg(engine)
 
-    folder = open_folder(out, plan, resume) if out is not None else None
+    folder = open_folder(out, plan, resume, engine) if out is not None else None
     try:
         for note in folder.notes if folder is not None else []:
             print(f"sweep: {note}", file=sys.stderr)
@@ -143,7 +151,7 @@ def run(
                 raise SweepError(f"scheduler {scheduler}: cannot start or reach it ({e})") from None
             raise
         try:
-            kw = {"batch_size": batch_size, "part_rows": part_rows, "part_seconds": part_seconds}
+            kw = {"batch_size": batch_size, "part_rows": part_rows, "part_seconds": part_seconds, "engine": engine}
             kept = stream(plan, executor, folder, progress=progress, collect=collect, **kw)  # type: ignore[arg-type]
         finally:
             if executor is not None:
@@ -157,6 +165,14 @@ def run(
     if out is not None:
         return load(folder.out if folder is not None else out)
     return _sort(_frame(kept))
+
+
+def _engine_arg(engine: Any) -> str:
+    """Return ``engine`` if it names an engine, else raise the one-line error of ``check_engine`` as a SweepError."""
+    try:
+        return check_engine(engine)
+    except ParamError as e:
+        raise SweepError(str(e)) from None
 
 
 def folder_arg(name: str, v: Any) -> Path:
@@ -247,11 +263,13 @@ def manifest(folder: str | Path) -> dict[str, Any]:
     return read_manifest(folder_arg("folder", folder))
 
 
-def rerun(folder: str | Path, row: int, replicate: int) -> Any:
+def rerun(folder: str | Path, row: int, replicate: int, *, engine: str = "runs") -> Any:
     """Run one replicate of the sweep in ``folder`` again, alone: same parameters, same seed.
 
-    ``row`` and ``replicate`` must be inside the sweep (0-based; negative indices are refused).
+    ``row`` and ``replicate`` must be inside the sweep (0-based; negative indices are refused);
+    ``engine`` as in :func:`run` (either gives the same numbers).
     """
+    engine = _engine_arg(engine)
     m = manifest(folder)
     n_rows = len(m["row_hashes"])
     for name, v, n in (("row", row, n_rows), ("replicate", replicate, m["replicates"])):
@@ -270,4 +288,4 @@ def rerun(folder: str | Path, row: int, replicate: int) -> Any:
             )
         raise SweepError(f"row {row}: the parameters rebuilt from {MANIFEST} do not match the recorded hash")
     group = m.get("seed_groups", list(range(n_rows)))[row]
-    return run_replicate(p, seed_for(m["root_seed"], group, int(replicate)))
+    return run_replicate(p, seed_for(m["root_seed"], group, int(replicate)), engine=engine)

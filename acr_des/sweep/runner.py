@@ -39,6 +39,7 @@ class _Task:
     items: tuple[tuple[int, int, int, Params], ...]  # (row, replicate, seed group, params)
     tables: tuple[str, ...]
     time_limit_s: float | None = None
+    engine: str = "runs"  # an execution option (both engines give the same tables), not part of the plan
 
 
 _Outcome = tuple[int, int, "dict[str, Any] | None", str, "dict[str, pd.DataFrame]"]
@@ -55,7 +56,7 @@ def _run_task(task: _Task) -> list[_Outcome]:
     for row, rep, group, p in task.items:
         try:
             with wall_limit(task.time_limit_s):
-                res = run_replicate(p, seed_for(task.root_seed, group, rep))
+                res = run_replicate(p, seed_for(task.root_seed, group, rep), engine=task.engine)
                 tabs = {}
                 for name in task.tables:
                     df = getattr(res, name, None)
@@ -74,13 +75,13 @@ def _run_task(task: _Task) -> list[_Outcome]:
 # --- the streaming loop ------------------------------------------------------------------------
 
 
-def _batches(todo: Iterator[tuple[int, int]], size: int, plan: Plan) -> Iterator[_Task]:
+def _batches(todo: Iterator[tuple[int, int]], size: int, plan: Plan, engine: str) -> Iterator[_Task]:
     while True:
         chunk = list(itertools.islice(todo, size))
         if not chunk:
             return
         items = tuple((r, k, plan.groups[r], plan.rows[r].params) for r, k in chunk)
-        yield _Task(plan.root_seed, items, plan.tables, plan.time_limit_s)
+        yield _Task(plan.root_seed, items, plan.tables, plan.time_limit_s, engine)
 
 
 def _raise_terminated(signum: int, frame: object) -> None:
@@ -115,17 +116,19 @@ def stream(
     part_rows: int = 2000,
     part_seconds: float = 30.0,
     collect: bool = True,
+    engine: str = "runs",
 ) -> list[dict[str, Any]]:
     """Run every (row, replicate) not yet in ``folder`` and commit parts as they fill.
 
-    Return the summary records (dicts) when ``collect``, else an empty list.
+    ``engine`` is passed to every ``run_replicate`` (checked by the caller). Return the summary
+    records (dicts) when ``collect``, else an empty list.
     """
     done = folder.done if folder is not None else set()
     n_todo = plan.n_total - len(done)
     todo = ((r, k) for r in range(len(plan.rows)) for k in range(plan.replicates) if (r, k) not in done)
     n_workers = executor.workers if executor else 1
     size = batch_size or max(1, min(64, math.ceil(n_todo / (8 * n_workers)))) if n_todo else 1
-    tasks = _batches(todo, size, plan)
+    tasks = _batches(todo, size, plan, engine)
 
     kept: list[dict[str, Any]] = []
     buffer: list[dict[str, Any]] = []

@@ -174,14 +174,21 @@ def _table_dirs(out: Path) -> list[Path]:
     return sorted(d for d in tables.iterdir() if d.is_dir()) if tables.is_dir() else []
 
 
-def _manifest_dict(plan: Plan) -> dict[str, Any]:
-    # the provenance record's keys (acr_des.provenance.KEYS), then what resume and rerun read
+def _manifest_dict(plan: Plan, engine: str) -> dict[str, Any]:
+    # the provenance record's keys (acr_des.provenance.KEYS), then what resume and rerun read; the
+    # engine is recorded (``engine``: the one that started the sweep; details.engines: every engine
+    # a sweep into the folder ran with) but is no part of the plan: resume never compares it
     prov = provenance.record(
         "sweep",
         params=plan.base,
         seed=plan.root_seed,
         seed_rule="SeedSequence(root_seed, spawn_key=(seed_group, replicate))",
-        details={"rows": len(plan.rows), "seed_by": list(plan.seed_by) if plan.seed_by is not None else None},
+        engine=engine,
+        details={
+            "rows": len(plan.rows),
+            "seed_by": list(plan.seed_by) if plan.seed_by is not None else None,
+            "engines": [engine],
+        },
     )
     return prov | {
         "package": "acr_des",
@@ -595,8 +602,26 @@ def _precheck_layout(out: Path) -> None:
             (out / LOCK_NAME).unlink(missing_ok=True)
 
 
-def open_folder(out: str | Path, plan: Plan, resume: bool) -> Folder:
-    """Take the folder's lock, check it holds this sweep (or nothing), and find what is done."""
+def _with_engine(m: dict[str, Any], engine: str) -> dict[str, Any]:
+    """Return manifest ``m`` with ``engine`` added to ``details.engines`` (the engines sweeps into it ran with).
+
+    A manifest from before the engine choice ran on the hop engine, the only one there was.
+    """
+    found = m.get("details")
+    details: dict[str, Any] = found if isinstance(found, dict) else {}
+    engines = details.get("engines")
+    engines = list(engines) if isinstance(engines, list) else [m.get("engine") or "hops"]
+    if engine in engines:
+        return m
+    return m | {"details": {**details, "engines": [*engines, engine]}}
+
+
+def open_folder(out: str | Path, plan: Plan, resume: bool, engine: str = "runs") -> Folder:
+    """Take the folder's lock, check it holds this sweep (or nothing), and find what is done.
+
+    ``engine`` runs this sweep's replicates: it is recorded in the manifest (a resumed sweep may
+    use another; it is added to ``details.engines``) and never compared.
+    """
     out = Path(out)
     if out.is_symlink():  # write where the link points (a dangling link: create its target)
         out = Path(os.path.realpath(out))
@@ -615,7 +640,7 @@ def open_folder(out: str | Path, plan: Plan, resume: bool) -> Folder:
         raise SweepError(str(e)) from None
     folder = Folder(out, plan.tables, lock, created)
     try:
-        manifest = _manifest_dict(plan)
+        manifest = _manifest_dict(plan, engine)
         old = _check_resume(out, manifest, resume)
         try:
             if old is None:
@@ -623,8 +648,9 @@ def open_folder(out: str | Path, plan: Plan, resume: bool) -> Folder:
                 _write_ledger(out, {})
                 return folder
             folder.done, folder.ledger = _scan(out, old, folder.notes)
-            if not _verified(old):  # from now on this folder's parts are verified
-                jsonio.write(out / MANIFEST, old | {"parts_file": PARTS})
+            updated = _with_engine(old, engine) | {"parts_file": PARTS}  # from now on its parts are verified
+            if updated != old:
+                jsonio.write(out / MANIFEST, updated)
         except OSError as e:
             where = e.filename or out
             raise SweepError(f"{where}: cannot set up the sweep folder ({e.strerror or e})") from None
