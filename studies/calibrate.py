@@ -143,6 +143,7 @@ def run_pair(
     scheduler: str = "processes",
     resume: bool = False,
     quiet: bool = True,
+    engine: str = "runs",
 ) -> dict[str, tuple[pd.DataFrame, pd.DataFrame]]:
     """policy -> (summary rows, deposits) of ``design`` x ``replicates`` through ``sweep.run``.
 
@@ -165,6 +166,7 @@ def run_pair(
                 scheduler=scheduler,
                 resume=resume,
                 quiet=quiet,
+                engine=engine,
             )
             out[pol] = (summ, tabs["deposits"])
     return out
@@ -172,7 +174,13 @@ def run_pair(
 
 def _sweep_options(a: argparse.Namespace, name: str) -> dict[str, Any]:
     """run_pair's keywords from the common options: the sweeps go to ``<out>/runs/<name>/<policy>``."""
-    return {"folder": Path(a.out) / "runs" / name, "scheduler": a.scheduler, "resume": a.resume, "quiet": a.quiet}
+    return {
+        "folder": Path(a.out) / "runs" / name,
+        "scheduler": a.scheduler,
+        "resume": a.resume,
+        "quiet": a.quiet,
+        "engine": a.engine,
+    }
 
 
 def cumulative(summ: pd.DataFrame, deposits: pd.DataFrame, times_s: Sequence[float]) -> pd.DataFrame:
@@ -212,7 +220,7 @@ def per_row_arrays(runs: Mapping[str, tuple[pd.DataFrame, pd.DataFrame]]) -> dic
 def evaluate(base: Params, replicates: int, root_seed: int, workers: int = 2, **sweep: Any) -> dict[str, np.ndarray]:
     """Per-replicate arrays of ``base`` (one design row) for both policies on ``root_seed``.
 
-    ``sweep``: run_pair's keywords (folder, scheduler, resume, quiet).
+    ``sweep``: run_pair's keywords (folder, scheduler, resume, quiet, engine).
     """
     # one explicit row: sweep.run turns a design without columns into zero rows
     one = pd.DataFrame({"n_robots": [base.n_robots]})

@@ -11,7 +11,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from acr_des import load_scenario, run_replicate
+from acr_des import jsonio, load_scenario, run_replicate
 from acr_des.cli import main
 from acr_des.jsonio import loads_strict
 
@@ -49,6 +49,8 @@ BAD_RUNS = [
     (["--set", "duration_s=1e12"], "duration_s = 1e+12"),
     (["--scenario", "../../../etc/hostname"], "../../../etc/hostname"),
     (["--out", ""], "--out ''"),  # not a silent run that writes nothing
+    (["--engine", "fast"], "--engine = 'fast' is not an engine"),
+    (["--engine", "HOPS"], "--engine = 'HOPS'"),
 ]
 
 
@@ -211,3 +213,33 @@ def test_params_columns_line_up_at_any_width(width: int) -> None:
     assert rows == len(names)
     meaning = starts[-1]
     assert all(len(line) <= max(width, meaning + 24) for line in lines), width
+
+
+def test_engine_option_reaches_the_run_and_its_provenance(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``--engine hops`` and ``--engine runs`` give the same summary (an execution option), recorded in provenance."""
+    got = {}
+    for engine in ("hops", "runs"):
+        out = tmp_path / engine
+        assert main(["run", "--seed", "3", "--json", "--engine", engine, "--out", str(out), *FAST]) == 0
+        got[engine] = {k: v for k, v in loads_strict(capsys.readouterr().out).items() if k != "wall_s"}
+        prov = loads_strict((out / "provenance.json").read_text())
+        assert prov["engine"] == engine and "engine" not in prov["params"]
+    want = run_replicate(load_scenario("paper").with_overrides({"duration_s": 120.0}), 3, engine="hops").summary
+    assert got["hops"] == got["runs"] == {k: v for k, v in loads_strict(jsonio.dumps(want)).items() if k != "wall_s"}
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["sweep", "design.toml", "--out", "o"],  # refused before the design file is read
+        ["compare", "--replicates", "2"],
+        ["animate", "--out", "x.html"],
+    ],
+    ids=["sweep", "compare", "animate"],
+)
+def test_a_bad_engine_is_one_line_at_every_command(args: list[str], tmp_path: Path, capsys, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert main([*args, "--engine", "warp"]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.count("\n") == 1 and "--engine = 'warp' is not an engine" in err, err
+    assert list(tmp_path.iterdir()) == []

@@ -127,6 +127,24 @@ def test_policies_of_a_configuration_share_seeds(tmp_path):
     pd.testing.assert_frame_equal(df[cols], again[cols])
 
 
+def test_the_engine_option_reaches_the_sweeps_and_the_provenance(tmp_path):
+    base = load_scenario("paper").with_overrides({"duration_s": 30.0})
+    rows, _, seed_by = study.design([({"c": 0}, {"n_robots": 2})], ["baseline"])
+    argv = ["--replicates", "1", "--out", str(tmp_path), "--quiet", "--workers", "1"]
+    assert study.parse(study.parser("x"), argv, study="x", replicates=1).engine == "runs"  # the default
+    ns = study.parse(study.parser("x"), [*argv, "--engine", "hops"], study="x", replicates=1)
+    study.run("t", base, rows, ns, seed_by=seed_by)
+    manifest = json.loads((tmp_path / "runs" / "t" / "sweep.json").read_text())
+    assert manifest["engine"] == "hops" and manifest["details"]["engines"] == ["hops"]
+    study.write_provenance(tmp_path, "x", ns, base, {})
+    prov = json.loads((tmp_path / "provenance.json").read_text())
+    assert prov["engine"] == "hops" and prov["details"]["options"]["engine"] == "hops"
+    ns.engine, ns.resume = "runs", True  # a resumed study may run on another engine
+    study.run("t", base, rows, ns, seed_by=seed_by)
+    manifest = json.loads((tmp_path / "runs" / "t" / "sweep.json").read_text())
+    assert manifest["details"]["engines"] == ["hops", "runs"]
+
+
 def _km(durations: np.ndarray, events: np.ndarray) -> dict[float, float]:
     """Product-limit estimate S(t) at each distinct time, by hand."""
     s, out = 1.0, {}
@@ -317,6 +335,9 @@ def _study_main(script: str, argv: list[str], monkeypatch, capsys) -> tuple[int,
         ("crowding.py", ["--replicates", "x"], "--replicates"),
         ("scaling.py", ["--duration", "inf"], "--duration"),
         ("anova.py", ["--scheduler", "nope"], "--scheduler"),
+        ("anova.py", ["--engine", "warp"], "--engine = 'warp' is not an engine"),
+        ("scaling.py", ["--engine", "hop"], "--engine = 'hop' is not an engine"),
+        ("calibrate.py", ["--engine", ""], "--engine = '' is not an engine"),
         ("discrimination.py", ["--wall-rates", "2"], "--wall-rates"),
         ("discrimination.py", ["--boot", "0"], "--boot"),
     ],
@@ -348,8 +369,9 @@ SEED_DEFAULT = {"claims.py": 303, "calibrate.py": 101, "early_phase.py": 404}
 def test_one_vocabulary_with_defaults_in_help(script, monkeypatch, capsys):
     code, text, _ = _study_main(script, ["--help"], monkeypatch, capsys)
     assert code == 0
-    for option in ("--replicates", "--seed", "--out", "--workers", "--quiet", "--resume", "--scheduler"):
+    for option in ("--replicates", "--seed", "--out", "--workers", "--quiet", "--resume", "--scheduler", "--engine"):
         assert option in text, (script, option)
     for old in ("--reps", "--trials", "--no-progress", "--fresh"):
         assert old not in text, (script, old)
     assert f"(default: {SEED_DEFAULT.get(script, 0)})" in text and "(default: processes)" in text
+    assert "{runs,hops}" in text and "(default: runs)" in text

@@ -20,6 +20,7 @@ from acr_des.cli import compare as compare_cli
 from acr_des.cli import sweep as sweep_cli
 from acr_des.cli.faults import EXAMPLE as FAULT_EXAMPLE
 from acr_des.cli.faults import fault_overrides
+from acr_des.engine.model import ENGINES, check_engine
 from acr_des.errors import AcrError, CliError, Terminated
 from acr_des.help_format import DefaultsHelpFormatter
 from acr_des.params import Params, describe_fields, scenario_description, scenario_names
@@ -43,6 +44,22 @@ def build_params(scenario: str, policy: str | None, sets: Sequence[str], faults:
     if policy is not None:
         overrides["policy"] = policy
     return p.with_overrides(overrides) if overrides else p
+
+
+def add_engine_option(sp: argparse.ArgumentParser) -> None:
+    """Add ``--engine {runs,hops}``: how replicates run (an execution option; both give the same tables)."""
+    sp.add_argument(
+        "--engine",
+        default=ENGINES[0],
+        metavar="{" + ",".join(ENGINES) + "}",
+        help="runs: one event per free run of cells (fast); hops: one event per cell (the reference); "
+        "same tables either way",
+    )
+
+
+def engine_option(a: argparse.Namespace) -> str:
+    """Return ``--engine`` checked (a one-line ParamError naming ``--engine`` otherwise)."""
+    return check_engine(a.engine, "--engine")
 
 
 def _fmt(v: Any) -> str:
@@ -114,7 +131,7 @@ def check_run_out(out: Path) -> None:
         raise CliError(f"--out {out}: the folder is not empty (it would mix two runs): choose a new or empty folder")
 
 
-def write_run(res: Any, out: Path, command: Sequence[str]) -> None:
+def write_run(res: Any, out: Path, command: Sequence[str], engine: str | None = None) -> None:
     """Write a run's tables (parquet), summary.json and provenance.json to the new folder ``out``.
 
     They go into a temporary folder that is then renamed to ``out``, so ``out`` holds one whole run
@@ -136,6 +153,7 @@ def write_run(res: Any, out: Path, command: Sequence[str]) -> None:
             seed_rule=res.provenance["seed_rule"],
             command=command,
             details={"wall_s": res.summary["wall_s"]},
+            engine=engine,
         )
         provenance.write(tmp / "provenance.json", prov)
         if out.is_dir():
@@ -154,14 +172,15 @@ def cmd_run(a: argparse.Namespace) -> int:
     from acr_des.experiment import run_replicate
 
     check_seed(a.seed, "--seed", CliError)
+    engine = engine_option(a)
     p = build_params(a.scenario, a.policy, a.set, a.fault)
     if a.out == "":
         raise CliError("--out '': give a folder name (a new or empty folder)")
     if a.out:
         check_run_out(Path(a.out))
-    res = run_replicate(p, seed=a.seed)
+    res = run_replicate(p, seed=a.seed, engine=engine)
     if a.out:
-        write_run(res, Path(a.out), a.command)
+        write_run(res, Path(a.out), a.command, engine)
     if a.json:
         print(jsonio.dumps(res.summary))
     else:
@@ -244,6 +263,7 @@ def _configure_animate(sp: argparse.ArgumentParser) -> None:
         "--speed", type=float, default=60.0, help="simulated seconds per second of playback (default: %(default)s)"
     )
     sp.add_argument("--robot", type=int, default=None, help="whose R_c to draw (default: the most fault contacts)")
+    add_engine_option(sp)
 
 
 def cmd_animate(a: argparse.Namespace) -> int:
@@ -256,6 +276,7 @@ def cmd_animate(a: argparse.Namespace) -> int:
     from acr_des.view.output import PLAYER_MAP_EVERY_S, animate, check_options, view_params
 
     check_seed(a.seed, "--seed", CliError)
+    engine = engine_option(a)
     for name in ("fps", "speed"):
         value = getattr(a, name)
         if not (math.isfinite(value) and value > 0):
@@ -266,7 +287,7 @@ def cmd_animate(a: argparse.Namespace) -> int:
         raise CliError(f"--robot {a.robot}: allowed 0 to {p.n_robots - 1}")
     html = out.suffix.lower() == ".html"
     vp = view_params(p, map_every_s=PLAYER_MAP_EVERY_S) if html else view_params(p, fps=a.fps, speed=a.speed)
-    res = run_replicate(vp, seed=a.seed)
+    res = run_replicate(vp, seed=a.seed, engine=engine)
     animate(res, out, fps=a.fps, speed=a.speed, robot=a.robot)
     print(f"wrote {out}")
     return 0
@@ -311,6 +332,7 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument(
         "--out", default=None, help="write tables (parquet), summary and provenance.json to this new folder"
     )
+    add_engine_option(run)
     run.set_defaults(func=cmd_run)
     sub.add_parser("scenarios", help="list the built-in scenarios").set_defaults(func=cmd_scenarios)
     sub.add_parser("params", help="list every parameter with unit, range, source and meaning").set_defaults(

@@ -26,7 +26,7 @@ DEFAULT_METRIC = "total_pellets"
 
 def configure(sp: argparse.ArgumentParser) -> None:
     """Add the compare subcommand's options to ``sp``."""
-    from acr_des.cli.commands import add_fault_option
+    from acr_des.cli.commands import add_engine_option, add_fault_option
     from acr_des.help_format import DefaultsHelpFormatter
     from acr_des.policies import REGISTRY
 
@@ -42,6 +42,7 @@ def configure(sp: argparse.ArgumentParser) -> None:
     sp.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
     sp.add_argument("--json", action="store_true", help="print the result as one JSON object")
     sp.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_engine_option(sp)
 
 
 def parse_policies(text: str) -> tuple[str, str]:
@@ -76,8 +77,11 @@ def compare(
     workers: int | None = None,
     progress: bool = True,
     scheduler: str = "processes",
+    engine: str = "runs",
 ) -> dict[str, Any]:
     """Run ``replicates`` of ``reference`` and ``policy`` from ``base`` under common random numbers; return the result.
+
+    ``engine`` runs the replicates (``sweep.run``'s; either engine gives the same result).
 
     Returns
     -------
@@ -99,6 +103,7 @@ def compare(
         progress=progress,
         workers=workers,
         scheduler=scheduler,
+        engine=engine,
     )
     bad = df.status != "ok"
     ok = df[~bad].assign(group=0)
@@ -163,9 +168,10 @@ def format_result(res: dict[str, Any], scenario: str) -> str:
 
 def handle(a: argparse.Namespace) -> int:
     """Run ``acr-des compare``: check the options, run both policies, print the comparison (or JSON); return 0."""
-    from acr_des.cli.commands import build_params
+    from acr_des.cli.commands import build_params, engine_option
 
     reference, policy = parse_policies(a.policies)
+    engine = engine_option(a)
     if a.replicates < 2:
         raise CliError(f"--replicates {a.replicates}: must be >= 2 (an interval needs two pairs)")
     check_seed(a.seed, "--seed", CliError)
@@ -190,6 +196,7 @@ def handle(a: argparse.Namespace) -> int:
         metric=a.metric,
         workers=a.workers,
         progress=not a.quiet,
+        engine=engine,
     )
     if a.json:
         print(jsonio.dumps({"scenario": a.scenario, **res}))

@@ -50,6 +50,9 @@ def configure(sp: argparse.ArgumentParser) -> None:
         "--time-limit", type=float, default=None, help="wall seconds one replicate may take before it is an error row"
     )
     sp.add_argument("--quiet", action="store_true", help="no progress bar")
+    from acr_des.cli.commands import add_engine_option
+
+    add_engine_option(sp)
 
 
 def handle(a: argparse.Namespace) -> int:
@@ -59,7 +62,9 @@ def handle(a: argparse.Namespace) -> int:
     (replicates, error rows, design rows) read back from disk; return 0.
     """
     from acr_des import sweep
+    from acr_des.cli.commands import engine_option
 
+    engine_option(a)  # before the design is read: a bad --engine is not the design file's error
     for name in ("workers", "batch_size", "part_rows", "replicates"):
         v = getattr(a, name)
         if v is not None and v < 1:
@@ -105,6 +110,7 @@ def _run(a: argparse.Namespace, d: Design) -> None:
             part_rows=a.part_rows,
             time_limit_s=a.time_limit,
             collect=False,
+            engine=a.engine,
         )
     except ParamError as e:  # name the design file and, for a CSV, the line
         raise d.locate(e) from None

@@ -1,8 +1,8 @@
 """The options every study shares, and the one-line exit-2 error for bad input.
 
 One vocabulary for every script in ``studies/``: ``--replicates``, ``--seed``, ``--out``,
-``--workers``, ``--scheduler``, ``--resume``, ``--quiet`` (and ``--duration`` where the study
-takes it), with the same meaning everywhere (README, "Studies").
+``--workers``, ``--scheduler``, ``--engine``, ``--resume``, ``--quiet`` (and ``--duration`` where
+the study takes it), with the same meaning everywhere (README, "Studies").
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from acr_des import Params, load_scenario, sweep
+from acr_des.engine.model import ENGINES, check_engine
 from acr_des.errors import AcrError
 from acr_des.help_format import RawDefaultsHelpFormatter
 from acr_des.seeds import check_seed
@@ -82,6 +83,12 @@ def add_common(
     ap.add_argument(
         "--scheduler", default="processes", help="processes | sequential | local (Dask LocalCluster) | tcp://host:port"
     )
+    ap.add_argument(
+        "--engine",
+        default=ENGINES[0],
+        metavar="{" + ",".join(ENGINES) + "}",
+        help="runs: one event per free run of cells (fast); hops: one event per cell (the reference); same tables",
+    )
     ap.add_argument("--resume", action="store_true", help="continue the sweeps in OUT/runs instead of starting afresh")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     if duration:
@@ -118,6 +125,10 @@ def check_common(args: argparse.Namespace, *, min_replicates: int = 1, why: str 
         sweep.check_scheduler(args.scheduler)
     except ValueError as e:
         fail(f"--scheduler: {e}")
+    try:
+        check_engine(args.engine, "--engine")
+    except AcrError as e:
+        fail(str(e))
     if args.out.exists() and not args.out.is_dir():
         fail(f"--out {str(args.out)!r} is a file: give a folder")
 

@@ -72,5 +72,6 @@ def write_provenance(
         seed_rule=seed_rule,
         command=command(argv),
         details={"options": options, **details},
+        engine=getattr(args, "engine", None),
     )
     provenance.write(out / "provenance.json", doc)

@@ -84,6 +84,7 @@ def sweep_into(
     scheduler: str = "processes",
     resume: bool = False,
     quiet: bool = True,
+    engine: str = "runs",
 ) -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]:
     """Run ``rows`` x ``replicates`` through ``sweep.run`` into ``folder``; any failure exits 2 with one line.
 
@@ -105,6 +106,9 @@ def sweep_into(
         Continue the sweep on disk instead of starting afresh.
     quiet
         No progress bar.
+    engine
+        The engine every replicate runs on (``sweep.run``'s; both give the same tables, and a
+        resumed sweep may use another).
 
     Returns
     -------
@@ -127,6 +131,7 @@ def sweep_into(
             out=folder,
             resume=resume,
             progress=not quiet,
+            engine=engine,
         )
         tabs = {t: sweep.load(folder, table=t) for t in tables}
     except AcrError as e:
@@ -161,7 +166,7 @@ def run(
         As in :func:`sweep_into`.
     args
         The common options (``out``, ``replicates``, ``seed``, ``workers``, ``scheduler``,
-        ``resume``, ``quiet``).
+        ``engine``, ``resume``, ``quiet``).
     replicates
         Replicates per row instead of ``--replicates``.
 
@@ -182,6 +187,7 @@ def run(
         scheduler=args.scheduler,
         resume=args.resume,
         quiet=args.quiet,
+        engine=getattr(args, "engine", "runs"),
     )
 
 
