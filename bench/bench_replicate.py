@@ -198,19 +198,28 @@ def gc_ab(duration_s: float) -> None:
         gc.callbacks.remove(clock)
 
 
-def bare_simpy(n_robots: int, moves_per_robot: int, hop_s: float) -> float:
-    """Wall time of the engine alone: each robot a process doing one timeout per cell-move."""
+def bare_moves(moves: list[int], hop_s: float) -> tuple[float, int]:
+    """(wall s, events scheduled) of the engine alone: one process per robot, robot i doing ``moves[i]``
+    timeouts of ``hop_s``, one per cell-move. The events are ``next(env._eid)`` at the end: every event
+    SimPy scheduled (the timeouts, each process's start and end)."""
 
     def mover(env: simpy.Environment, n: int):
         for _ in range(n):
             yield env.timeout(hop_s)
 
     env = simpy.Environment()
-    for _ in range(n_robots):
-        env.process(mover(env, moves_per_robot))
+    for n in moves:
+        env.process(mover(env, n))
+    gc.collect()
     t0 = time.perf_counter()
     env.run()
-    return time.perf_counter() - t0
+    wall = time.perf_counter() - t0
+    return wall, next(env._eid)
+
+
+def bare_simpy(n_robots: int, moves_per_robot: int, hop_s: float) -> float:
+    """Wall time of the engine alone: each robot a process doing one timeout per cell-move."""
+    return bare_moves([moves_per_robot] * n_robots, hop_s)[0]
 
 
 _PER_MOVE = """
