@@ -57,6 +57,7 @@ RUN_MISUSE = [
     ({"root_seed": 2**64}, "root_seed = 18446744073709551616"),
     ({"engine": "fast"}, "engine = 'fast' is not an engine"),
     ({"engine": None}, "engine = None"),
+    ({"engine": pd.DataFrame({"e": ["runs"]})}, "engine = "),  # a repr of several lines, named on one
 ]
 
 
@@ -137,7 +138,7 @@ def _ok_or_acr_error(call) -> None:
 @given(
     which=st.sampled_from(["design", "replicates", "root_seed", "seed_by", "tables", "scheduler", "out", "resume",
                            "progress", "workers", "batch_size", "part_rows", "part_seconds", "time_limit_s",
-                           "collect"]),
+                           "collect", "engine"]),
     value=junk,
 )  # fmt: skip
 def test_sweep_run_takes_random_values_and_gives_a_result_or_an_acr_error(base, tmp_path, which, value):

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from acr_des.engine.model import check_engine
+from acr_des.engine.model import ENGINES, check_engine
 from acr_des.errors import ParamError, SweepError, brief
 from acr_des.experiment import run_replicate
 from acr_des.params import Params
@@ -169,6 +169,8 @@ def run(
 
 def _engine_arg(engine: Any) -> str:
     """Return ``engine`` if it names an engine, else raise the one-line error of ``check_engine`` as a SweepError."""
+    if not isinstance(engine, str):  # its repr may span lines (a DataFrame): name it briefly
+        raise SweepError(f"engine = {brief(engine)} is not an engine: choose one of {', '.join(map(repr, ENGINES))}")
     try:
         return check_engine(engine)
     except ParamError as e:
