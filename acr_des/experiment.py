@@ -66,8 +66,10 @@ class Result:
         records: Records,
         robot_rows: list[RobotRow],
         tunnel_rows: list[TunnelRow] | None = None,
+        engine: str | None = None,
     ):
         self.params = params
+        self.engine = engine  # the engine that ran it (results do not depend on it)
         self.seed = seed
         self.summary = summary
         self._records = records
@@ -77,7 +79,7 @@ class Result:
     @cached_property
     def provenance(self) -> dict[str, Any]:
         """Version, source revision, libraries, seed and full parameters: enough to rerun it exactly."""
-        return provenance(self.params, self.seed)
+        return provenance(self.params, self.seed, self.engine)
 
     @cached_property
     def deposits(self) -> pd.DataFrame:
@@ -260,14 +262,15 @@ def _result(model: Model, seed: Any, wall_s: float) -> Result:
         "tunnels_blocked": sum(t.blocked_at_end for t in tunnel_rows),
         "wall_s": float(wall_s),
     }
-    return Result(p, seed_label(seed), summary, rec, robot_rows, tunnel_rows)
+    return Result(p, seed_label(seed), summary, rec, robot_rows, tunnel_rows, model.engine)
 
 
-def provenance(params: Params, seed: Any) -> dict[str, Any]:
+def provenance(params: Params, seed: Any, engine: str | None = None) -> dict[str, Any]:
     """Return the provenance record of one replicate (:func:`acr_des.provenance.record`, kind ``run``)."""
     return _provenance.record(
         "run",
         params=params,
         seed=seed_label(seed) if not isinstance(seed, dict) else seed,
         seed_rule="run_replicate(params, seed): numpy SeedSequence(seed), one named stream per stochastic element",
+        engine=engine,
     )
