@@ -23,7 +23,8 @@ run could change. With hop_jitter = 0 (or below ``MIN_FREE_RUN_JITTER``, engine/
 where hop times could still coincide) they would, so robots then move hop by hop.
 
 A caller that steps ``model.env`` itself and reads positions between steps must call
-:func:`wake_all` first (``Model.run`` and ``Model.check_invariants`` do).
+:func:`wake_all` first (``Model.run`` and ``Model.check_invariants`` do), or read them with
+:func:`body_lo` and :func:`x_cm`, which do not wake anyone (the trajectory sampler does).
 """
 
 from __future__ import annotations
@@ -237,6 +238,16 @@ def body_lo(robot: Robot, now: float) -> int:
     if run is None:
         return robot.lo
     return run.lo1 + run.heading * bisect_right(run.times, now, 0, run.k - 1)
+
+
+def x_cm(robot: Robot, now: float) -> float:
+    """Where a robot's centre is at ``now``, asleep or not, as :meth:`Robot.x_cm` reads once it is woken.
+
+    A reader that only looks (the trajectory sampler) need not wake a sleeper: a wake-up ends its
+    run and leaves the run's event in SimPy's queue until its time, so a sampler that woke every
+    robot each ``trajectory_dt_s`` would cut every run to that length and fill the queue.
+    """
+    return max((body_lo(robot, now) + robot.len / 2) * robot.cfg.cell_cm, 0.0)
 
 
 def settle_look(world: World, code: int, row: list[int], cell: int) -> int:

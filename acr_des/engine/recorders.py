@@ -28,11 +28,13 @@ def record_deposit(world: World, robot: Robot, pellets: int) -> None:
 def sample_trajectory(world: World, dt: float) -> Generator[Any, Any, None]:
     """Process: a trajectory row per robot every ``dt`` seconds from t = 0."""
     rows, env = world.records.trajectory, world.env
+    x_asleep = freerun.x_cm
     while True:
         now = env.now
-        freerun.wake_all(world)  # a robot in a free run is put where it is now
         for r in world.robots:
-            rows.append(TrajectoryRow(now, r.id, r.x_cm(), r.state.label, r.bore.index))
+            # a robot in a free run is read where it is now, without waking it (freerun.x_cm)
+            x = r.x_cm() if r.free_run is None else x_asleep(r, now)
+            rows.append(TrajectoryRow(now, r.id, x, r.state.label, r.bore.index))
         yield env.timeout(dt)
 
 

@@ -1,0 +1,165 @@
+"""A hostile review of the free-run engine (issue 20): both engines, every record, exactly.
+
+Each case runs engine "hops" (one event per cell, the reference) and engine "runs" (free runs)
+and compares every record by ``repr`` (floats round-trip, so equal text is equal bits): the
+tables, the robots and tunnels rows, the summary, the final lattice and the faulty bodies. The
+free-run side also runs in many ``Model.run(until)`` steps with ``check_invariants`` between.
+The cases are the settings that stress free runs most: crowded short tunnels, high wall-contact
+rates, pushes counted per attempt, every policy, a site with every fault kind, squeezes, bounded
+waits, small trajectory steps, hop_jitter at the free-run threshold. ``bench/freerun_fuzz.py``
+draws random ones.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pytest
+
+from acr_des import Fault, load_scenario
+from acr_des.engine.model import Model
+from acr_des.experiment import _result
+from acr_des.params import Params
+
+POLICIES = ("baseline", "acr", "acr_share", "push_always", "push_fixed", "adaptive_reversal", "oracle", "acr_trips")
+RECORDS = {"record_timeline": True, "trajectory_dt_s": 1.7, "map_snapshots_s": [200.0, 600.0]}
+
+
+def fingerprint(m: Model) -> dict[str, str]:
+    """Every record of a finished model as text (the wall time left out)."""
+    res = _result(m, 0, 0.0)
+    rec = m.records
+    out = {t: repr(getattr(rec, t)) for t in ("deposits", "contacts", "fault_track", "trajectory", "maps", "timeline")}
+    out["robots"] = repr(res._robot_rows)
+    out["tunnels"] = repr(res._tunnel_rows)
+    out["summary"] = repr({k: v for k, v in res.summary.items() if k != "wall_s"})
+    out["lattice"] = repr([b.tunnel.occ for b in m.bores])
+    out["faults"] = repr([(f.x_cm, f.y_cm, f.phi_deg, f.spans, f.exited) for f in m.faults])
+    return out
+
+
+def run(p: Params, seed: int, engine: str, steps: int = 0) -> Model:
+    """Run a replicate; with ``steps``, first in that many equal ``Model.run(until)`` steps, checked between."""
+    m = Model(p, seed, engine=engine)
+    for i in range(1, steps):
+        m.run(until=p.duration_s * i / steps)
+        m.check_invariants()
+    m.run()
+    m.check_invariants()
+    return m
+
+
+def assert_same(p: Params, seed: int, steps: int = 0) -> None:
+    a = fingerprint(run(p, seed, "hops"))
+    b = fingerprint(run(p, seed, "runs", steps))
+    assert [k for k in a if a[k] != b[k]] == []
+
+
+def paper(**over: Any) -> Params:
+    return load_scenario("paper").with_overrides(over)
+
+
+CASES: dict[str, dict[str, Any]] = {
+    # 40 robots in the shortest tunnel: every run is cut short by a body
+    "crowd_short_per_attempt": {
+        **RECORDS,
+        "n_robots": 40,
+        "tunnel_length_cm": 64.0,
+        "faults": [],
+        "policy": "push_always",
+        "fault_physics.push_contacts": "per_attempt",
+        "wall_contact_rate": 0.05,
+        "duration_s": 600.0,
+    },
+    "crowd_fault_episode": {
+        **RECORDS,
+        "n_robots": 30,
+        "tunnel_length_cm": 120.0,
+        "faults": [Fault(x_cm=80.0, theta_deg=90.0)],
+        "policy": "acr",
+        "wall_contact_rate": 0.3,
+        "duration_s": 600.0,
+    },
+    # squeezes and bounded waits, a one-robot face
+    "squeeze_bounded": {
+        **RECORDS,
+        "n_robots": 15,
+        "fault_physics.squeeze_no_gap": 0.9,
+        "wait_limit_s": 3.0,
+        "face_capacity": 1,
+        "faults": [Fault(x_cm=150.0, theta_deg=90.0), Fault(x_cm=60.0, theta_deg=45.0)],
+        "duration_s": 900.0,
+    },
+    # failures of every kind at a high rate, in a site of three tunnels
+    "failures_site": {
+        **RECORDS,
+        "n_robots": 20,
+        "tunnels": 3,
+        "failure_rate_per_h": 200.0,
+        "faults": [
+            Fault(robot=1, at_s=40.0),
+            Fault(at_s=10.0, x_range_cm=(0.0, 300.0)),
+            Fault(at_s=100.0, x_range_cm=(40.0, 80.0)),
+        ],
+        "duration_s": 600.0,
+    },
+    # the smallest jitter that still allows free runs, and the largest
+    "jitter_threshold": {**RECORDS, "hop_jitter": 1e-6, "n_robots": 10, "wall_contact_rate": 0.2, "duration_s": 900.0},
+    "jitter_large": {**RECORDS, "hop_jitter": 0.99, "n_robots": 10, "duration_s": 900.0},
+    # coarse cells (a one-cell body), fast robots, short give-up: the clock checks end runs
+    "coarse_cells": {
+        **RECORDS,
+        "cell_cm": 32.0,
+        "n_robots": 12,
+        "speed_cm_s": 40.0,
+        "give_up_s": 3.0,
+        "policy": "push_fixed",
+        "duration_s": 600.0,
+    },
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_engines_agree_on_hard_settings(name: str) -> None:
+    p = paper(**CASES[name])
+    assert_same(p, 1)
+    assert_same(p, 2, steps=17)
+
+
+@pytest.mark.parametrize("policy", POLICIES)
+def test_engines_agree_for_every_policy(policy: str) -> None:
+    p = paper(**RECORDS, policy=policy, n_robots=12, duration_s=900.0, wall_contact_rate=0.05)
+    assert_same(p, 3, steps=11)
+
+
+def test_engines_agree_on_a_network_with_every_fault_kind() -> None:
+    over: dict[str, Any] = {
+        "tunnels": 6,
+        "n_robots": 18,
+        "duration_s": 900.0,
+        "failure_rate_per_h": 1.0,
+        "map_snapshots_s": [450.0, 900.0],
+        "record_timeline": True,
+        "trajectory_dt_s": 11.0,
+        "faults": [
+            Fault(x_cm=150.0, theta_deg=90.0, tunnel=0),
+            Fault(x_cm=80.0, theta_deg=30.0, tunnel=3),
+            Fault(robot=2, at_s=200.0),
+            Fault(at_s=300.0, x_range_cm=(100.0, 200.0), tunnel=1),
+        ],
+    }
+    for policy in ("acr", "push_always"):
+        assert_same(load_scenario("network").with_overrides({**over, "policy": policy}), 5, steps=7)
+
+
+def test_the_trajectory_sampler_reads_sleepers_without_waking_them() -> None:
+    # a sampler that woke every robot each trajectory_dt_s would cut every run to that length and
+    # leave each cut run's event in SimPy's queue: many more events than the hop engine's queue
+    free = {"faults": [], "tunnel_length_cm": 3000.0, "wall_contact_rate": 0.0, "wall_contact_rate_face": 0.0}
+    p = paper(**free, n_robots=6, trajectory_dt_s=0.25, duration_s=120.0)
+    m = Model(p, 4, engine="runs")
+    m.run(until=100.0)
+    pending = len(m.env._queue)
+    assert pending < 3 * p.n_robots, f"{pending} events pending for {p.n_robots} robots"
+    m.run()
+    assert fingerprint(m) == fingerprint(run(p, 4, "hops"))
