@@ -163,3 +163,55 @@ def test_the_trajectory_sampler_reads_sleepers_without_waking_them() -> None:
     assert pending < 3 * p.n_robots, f"{pending} events pending for {p.n_robots} robots"
     m.run()
     assert fingerprint(m) == fingerprint(run(p, 4, "hops"))
+
+
+# --- found by this review: a robot pushed along while in a hop -----------------------------
+
+# one-cell bodies pushed without a new contact per attempt (push_contacts = "episode"): a robot
+# going to dig is pushed back home mid-hop by one going home, which then takes the cell it left
+PUSHED_MID_HOP: dict[str, Any] = {
+    "n_robots": 17,
+    "policy": "push_always",
+    "duration_s": 60.0,
+    "tunnels": 3,
+    "failure_rate_per_h": 60.0,
+    "cell_cm": 32.0,
+    "tunnel_width_cm": 60.0,
+    "speed_cm_s": 40.0,
+    "face_capacity": 1,
+    "wait_limit_s": None,
+    "wall_contact_rate": 0.0,
+    "fault_physics.push_contacts": "episode",
+    "fault_physics.squeeze_no_gap": 0.0,
+    "fault_physics.push_success": 1.0,
+    "fault_physics.friction": 0.0,
+    "fault_physics.push_s": 0.3,
+    "maneuver_min_s": 0.0,
+    "maneuver_max_s": 2.0,
+    "give_up_s": 3.0,
+    "rest_s": 10.0,
+    "entrance_step": 0.0,
+    "reversal_probability": 1.0,
+    "contact_trigger": "any",
+    "record_timeline": True,
+    "trajectory_dt_s": 3.0,
+    "faults": [],
+}
+
+
+@pytest.mark.parametrize("engine", ["hops", "runs"])
+def test_a_robot_pushed_during_a_hop_goes_on_from_its_body(engine: str) -> None:
+    # its hop loop went on from the cell it held before the push: it jumped back a cell and
+    # freed a cell of the robot that had pushed it (the lattice then lost a body's cell)
+    p = paper(**PUSHED_MID_HOP)
+    m = Model(p, 784497, engine=engine)
+    m.start()
+
+    def check() -> Any:
+        while True:
+            yield m.env.timeout(0.0913)
+            m.check_invariants()
+
+    m.env.process(check())
+    m.run()
+    assert fingerprint(m) == fingerprint(run(p, 784497, "hops"))

@@ -304,8 +304,8 @@ def resume(robot: Robot, run: FreeRun) -> tuple[int, int, float, int]:
             c = run.lo1 + (j - 1 + robot.len if h > 0 else -j)
             if c >= 0:
                 hazard -= cfg.wall_contact_rate_face if c >= face_cell else cfg.wall_contact_rate
-    # the hop loop's own lo: a push may have shifted the body since it was woken, which the hop
-    # engine's loop sees only when it next reads the robot (after a contact or a queued response)
+    # the hop loop's own lo: a push may have shifted the body since it was woken; the hop loop
+    # compares it with robot.lo and goes on from the body, as after a hop's timeout
     return run.lo1 + h * (r - 1), run.ih0 + r, hazard, nxt
 
 

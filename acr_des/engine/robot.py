@@ -445,7 +445,9 @@ class Robot:
                     if hazard <= 0.0:
                         code = WALL_CONTACT
                         break
-                    if self.pending is not None:  # hit during the hop
+                    if self.pending is not None or self.lo != lo:  # hit during the hop, or pushed along
+                        # (a push attempt of fault_physics.push_contacts = "episode" moves a robot without
+                        # a new contact): go on from where the body is, not from the loop's lo
                         code = PENDING
                         break
                 if code == PENDING:
