@@ -86,7 +86,7 @@ def random_case(rng: random.Random, max_robots: int) -> dict[str, Any]:
                 "face_zone_cm": rng.choice([0.0, 40.0, 100.0]),
                 "maneuver_min_s": rng.choice([0.0, 0.5, 2.0]),
                 "maneuver_max_s": rng.choice([0.5, 2.0, 5.0]),
-                "turn_s": rng.choice([0.05, 0.7, 3.0]),
+                "turn_s": rng.choice([0.05, 0.7, 3.0]),  # not 0: a livelock (tests/test_freerun_review.py)
                 "give_up_s": rng.choice([3.0, 20.0, 120.0]),
                 "rest_s": rng.choice([1.0, 10.0, 60.0]),
                 "entrance_initial": rng.choice([0.3, 0.8, 1.0]),

@@ -215,3 +215,23 @@ def test_a_robot_pushed_during_a_hop_goes_on_from_its_body(engine: str) -> None:
     m.env.process(check())
     m.run()
     assert fingerprint(m) == fingerprint(run(p, 784497, "hops"))
+
+
+# --- found by this review: a trip of no time ----------------------------------------------
+
+
+@pytest.mark.xfail(strict=True, reason="turn_s = 0 allows a trip of no time (left to the coordinator)")
+def test_a_zero_turn_time_lets_simulated_time_advance() -> None:
+    # a robot entering meets a body at the tunnel's first cell, reverses, turns at home in
+    # turn_s = 0 and is home again: a trip of no time, then the next (P_e stays 1), forever at
+    # t = 0 in both engines. Fix: reject turn_s = 0 (add it to params/limits.py's _steps; then
+    # tests/test_timelines.py's lone robot needs a turn_s > 0) or make a turn at home take time.
+    over = {"reversal_probability": 1.0, "entrance_step": 0.0, "contact_trigger": "any", "faults": []}
+    p = paper(**over, n_robots=3, turn_s=0.0, duration_s=60.0)
+    m = Model(p, 0)
+    m.start()
+    k = 0
+    while m.env.peek() <= p.duration_s and k < 20_000:
+        m.env.step()
+        k += 1
+    assert k < 20_000, f"{k} events and simulated time stuck at {m.env.now} s"
