@@ -18,6 +18,7 @@ import pytest
 
 from acr_des import Fault, load_scenario
 from acr_des.engine.model import Model
+from acr_des.errors import ParamError
 from acr_des.experiment import _result
 from acr_des.params import Params
 
@@ -220,14 +221,20 @@ def test_a_robot_pushed_during_a_hop_goes_on_from_its_body(engine: str) -> None:
 # --- found by this review: a trip of no time ----------------------------------------------
 
 
-@pytest.mark.xfail(strict=True, reason="turn_s = 0 allows a trip of no time (left to the coordinator)")
-def test_a_zero_turn_time_lets_simulated_time_advance() -> None:
+def test_a_zero_turn_time_is_refused_in_one_line() -> None:
     # a robot entering meets a body at the tunnel's first cell, reverses, turns at home in
     # turn_s = 0 and is home again: a trip of no time, then the next (P_e stays 1), forever at
-    # t = 0 in both engines. Fix: reject turn_s = 0 (add it to params/limits.py's _steps; then
-    # tests/test_timelines.py's lone robot needs a turn_s > 0) or make a turn at home take time.
+    # t = 0 in both engines. turn_s is now one of the steps params/limits.py bounds
     over = {"reversal_probability": 1.0, "entrance_step": 0.0, "contact_trigger": "any", "faults": []}
-    p = paper(**over, n_robots=3, turn_s=0.0, duration_s=60.0)
+    with pytest.raises(ParamError, match=r"^turn_s = 0 s is too short") as e:
+        paper(**over, n_robots=3, turn_s=0.0, duration_s=60.0)
+    assert "\n" not in str(e.value)
+
+
+def test_a_short_turn_time_lets_simulated_time_advance() -> None:
+    # the same trips with the shortest turn_s allowed for this run: time moves on
+    over = {"reversal_probability": 1.0, "entrance_step": 0.0, "contact_trigger": "any", "faults": []}
+    p = paper(**over, n_robots=3, turn_s=1e-3, duration_s=60.0)
     m = Model(p, 0)
     m.start()
     k = 0
@@ -235,3 +242,19 @@ def test_a_zero_turn_time_lets_simulated_time_advance() -> None:
         m.env.step()
         k += 1
     assert k < 20_000, f"{k} events and simulated time stuck at {m.env.now} s"
+
+
+def test_the_simpy_internals_free_runs_rely_on_are_there() -> None:
+    # engine/freerun.py schedules at absolute times on SimPy's queue and moves a process's
+    # callback between events; pyproject pins simpy < 5 for it, and this names what broke
+    import simpy
+
+    env = simpy.Environment()
+    assert isinstance(env._queue, list) and isinstance(next(env._eid), int)
+
+    def proc():
+        yield env.timeout(1.0)
+
+    p = env.process(proc())
+    env.step()  # the process starts and waits on its timeout
+    assert p._resume in p._target.callbacks

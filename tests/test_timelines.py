@@ -25,7 +25,7 @@ def lattice(p) -> tuple[int, int, float]:  # type: ignore[no-untyped-def]
 
 @pytest.mark.parametrize(
     ("cell_cm", "speed", "length", "body", "turn"),
-    [(4.0, 10.0, 300.0, 32.0, 3.0), (5.0, 20.0, 200.0, 30.0, 0.0), (2.0, 7.5, 150.0, 32.0, 4.5)],
+    [(4.0, 10.0, 300.0, 32.0, 3.0), (5.0, 20.0, 200.0, 30.0, 0.01), (2.0, 7.5, 150.0, 32.0, 4.5)],
 )
 def test_lone_robot_free_trips(cell_cm: float, speed: float, length: float, body: float, turn: float) -> None:
     """A lone robot's trip: n hops in, dig, turn, n hops out; P_e stays 1 so trips follow back to back."""

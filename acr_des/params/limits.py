@@ -38,6 +38,9 @@ def _steps(p: Any) -> list[tuple[str, float]]:
         ("rest_s", p.rest_s),
         ("the mean maneuver (maneuver_min_s + maneuver_max_s) / 2", (p.maneuver_min_s + p.maneuver_max_s) / 2),
         ("dig_mean_s", p.dig_mean_s),
+        # a robot that reverses on the tunnel's first cell turns at home and starts again: a trip of
+        # only turn_s (with turn_s = 0, simulated time stood still)
+        ("turn_s", p.turn_s),
     ]
 
 
