@@ -1,4 +1,4 @@
-"""One --help style for the command line and the studies.
+"""One --help style for the command line and the studies, and the options they share.
 
 Every option's default is shown, except a None default (the option's own help says what it
 means), a flag's False and an empty list (a repeatable option given no times).
@@ -7,6 +7,7 @@ means), a flag's False and an empty list (a repeatable option given no times).
 from __future__ import annotations
 
 import argparse
+from collections.abc import Sequence
 
 
 class DefaultsHelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
@@ -20,3 +21,14 @@ class DefaultsHelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
 
 class RawDefaultsHelpFormatter(argparse.RawDescriptionHelpFormatter, DefaultsHelpFormatter):
     """The same, with the description printed as written (a study's docstring)."""
+
+
+def add_engine_option(parser: argparse.ArgumentParser, engines: Sequence[str]) -> None:
+    """Add ``--engine`` with ``engines`` (the default first): how replicates run, not what they give."""
+    parser.add_argument(
+        "--engine",
+        default=engines[0],
+        metavar="{" + ",".join(engines) + "}",
+        help="runs: one event per free run of cells (fast); hops: one event per cell (the reference); "
+        "same tables either way",
+    )

@@ -6,8 +6,10 @@ that differ (none: ``ok``) and the wall time of each engine.
 
 from __future__ import annotations
 
+import importlib.util
 import sys
 import time
+from pathlib import Path
 from typing import Any
 
 from freerun_fuzz import POLICIES, diff
@@ -15,19 +17,19 @@ from freerun_fuzz import POLICIES, diff
 from acr_des import Fault, load_scenario
 from acr_des.params import LEGACY_PHYSICS
 
-NETWORK: dict[str, Any] = {
-    "tunnels": 6,
-    "n_robots": 18,
-    "duration_s": 900.0,
-    "failure_rate_per_h": 1.0,
-    "map_snapshots_s": [450.0, 900.0],
-    "faults": [
-        Fault(x_cm=150.0, theta_deg=90.0, tunnel=0),
-        Fault(x_cm=80.0, theta_deg=30.0, tunnel=3),
-        Fault(robot=2, at_s=200.0),
-        Fault(at_s=300.0, x_range_cm=(100.0, 200.0), tunnel=1),
-    ],
-}
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _corpus_network() -> dict[str, Any]:
+    """The identity corpus's network of every fault kind (tests/golden/corpus.py NETWORK)."""
+    spec = importlib.util.spec_from_file_location("golden_corpus", ROOT / "tests" / "golden" / "corpus.py")
+    assert spec is not None and spec.loader is not None
+    corpus = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(corpus)
+    return dict(corpus.NETWORK)
+
+
+NETWORK = _corpus_network()
 
 
 def groups() -> dict[str, list[tuple[str, str, dict[str, Any]]]]:

@@ -22,7 +22,7 @@ from acr_des.cli.faults import EXAMPLE as FAULT_EXAMPLE
 from acr_des.cli.faults import fault_overrides
 from acr_des.engine.model import ENGINES, check_engine
 from acr_des.errors import AcrError, CliError, Terminated
-from acr_des.help_format import DefaultsHelpFormatter
+from acr_des.help_format import DefaultsHelpFormatter, add_engine_option
 from acr_des.params import Params, describe_fields, scenario_description, scenario_names
 from acr_des.policies import REGISTRY
 from acr_des.seeds import check_seed
@@ -44,17 +44,6 @@ def build_params(scenario: str, policy: str | None, sets: Sequence[str], faults:
     if policy is not None:
         overrides["policy"] = policy
     return p.with_overrides(overrides) if overrides else p
-
-
-def add_engine_option(sp: argparse.ArgumentParser) -> None:
-    """Add ``--engine {runs,hops}``: how replicates run (an execution option; both give the same tables)."""
-    sp.add_argument(
-        "--engine",
-        default=ENGINES[0],
-        metavar="{" + ",".join(ENGINES) + "}",
-        help="runs: one event per free run of cells (fast); hops: one event per cell (the reference); "
-        "same tables either way",
-    )
 
 
 def engine_option(a: argparse.Namespace) -> str:
@@ -263,7 +252,7 @@ def _configure_animate(sp: argparse.ArgumentParser) -> None:
         "--speed", type=float, default=60.0, help="simulated seconds per second of playback (default: %(default)s)"
     )
     sp.add_argument("--robot", type=int, default=None, help="whose R_c to draw (default: the most fault contacts)")
-    add_engine_option(sp)
+    add_engine_option(sp, ENGINES)
 
 
 def cmd_animate(a: argparse.Namespace) -> int:
@@ -332,7 +321,7 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument(
         "--out", default=None, help="write tables (parquet), summary and provenance.json to this new folder"
     )
-    add_engine_option(run)
+    add_engine_option(run, ENGINES)
     run.set_defaults(func=cmd_run)
     sub.add_parser("scenarios", help="list the built-in scenarios").set_defaults(func=cmd_scenarios)
     sub.add_parser("params", help="list every parameter with unit, range, source and meaning").set_defaults(

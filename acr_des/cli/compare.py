@@ -26,8 +26,9 @@ DEFAULT_METRIC = "total_pellets"
 
 def configure(sp: argparse.ArgumentParser) -> None:
     """Add the compare subcommand's options to ``sp``."""
-    from acr_des.cli.commands import add_engine_option, add_fault_option
-    from acr_des.help_format import DefaultsHelpFormatter
+    from acr_des.cli.commands import add_fault_option
+    from acr_des.engine.model import ENGINES
+    from acr_des.help_format import DefaultsHelpFormatter, add_engine_option
     from acr_des.policies import REGISTRY
 
     sp.description = HELP[0].upper() + HELP[1:].replace("%%", "%") + "."
@@ -42,7 +43,7 @@ def configure(sp: argparse.ArgumentParser) -> None:
     sp.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
     sp.add_argument("--json", action="store_true", help="print the result as one JSON object")
     sp.add_argument("--quiet", action="store_true", help="no progress bar")
-    add_engine_option(sp)
+    add_engine_option(sp, ENGINES)
 
 
 def parse_policies(text: str) -> tuple[str, str]:

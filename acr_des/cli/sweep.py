@@ -11,8 +11,9 @@ from __future__ import annotations
 import argparse
 import sys
 
+from acr_des.engine.model import ENGINES
 from acr_des.errors import CliError, ParamError
-from acr_des.help_format import DefaultsHelpFormatter
+from acr_des.help_format import DefaultsHelpFormatter, add_engine_option
 from acr_des.seeds import check_seed
 from acr_des.sweep.design import Design, parse_sets, read_design
 from acr_des.sweep.executors import max_workers
@@ -50,9 +51,7 @@ def configure(sp: argparse.ArgumentParser) -> None:
         "--time-limit", type=float, default=None, help="wall seconds one replicate may take before it is an error row"
     )
     sp.add_argument("--quiet", action="store_true", help="no progress bar")
-    from acr_des.cli.commands import add_engine_option
-
-    add_engine_option(sp)
+    add_engine_option(sp, ENGINES)
 
 
 def handle(a: argparse.Namespace) -> int:

@@ -187,6 +187,16 @@ def plan(
     return run
 
 
+def _begun(run: FreeRun, now: float) -> int:
+    """How many of the run's reserved hops (1..k-1) have begun by ``now``."""
+    return bisect_right(run.times, now, 0, run.k - 1)
+
+
+def _centre_cm(lo: int, length: int, cell_cm: float) -> float:
+    """Return a body's centre along the tunnel (0 at home), as ``Robot.x_cm`` has it."""
+    return max((lo + length / 2) * cell_cm, 0.0)
+
+
 def _left(robots: list[Robot], row: list[int], c: int, now: float) -> bool:
     """Whether cell ``c``, held now, is one a sleeper has left (then it is freed)."""
     code = row[c]
@@ -211,12 +221,11 @@ def _settle(robot: Robot, run: FreeRun, r: int) -> None:
     robot.hops += r - 1
     timeline = robot._timeline
     if timeline is not None and r > 1:
-        cell, lane, label, k = robot.cfg.cell_cm, robot.lane, LABELS[robot.state], bore.index
-        half, me = length / 2, robot.id
+        cell, lane, label, k, me = robot.cfg.cell_cm, robot.lane, LABELS[robot.state], bore.index, robot.id
         lo = run.lo1
         for j in range(1, r):
             lo += h
-            timeline.append(TimelineRow(run.times[j - 1], me, max((lo + half) * cell, 0.0), lane, h, label, k))
+            timeline.append(TimelineRow(run.times[j - 1], me, _centre_cm(lo, length, cell), lane, h, label, k))
         robot._last_row = (lo + length - 1 if h > 0 else lo, lane, h, int(robot.state))
     run.r = r
     robot.free_run = None
@@ -231,8 +240,7 @@ def sync(robot: Robot, now: float) -> None:
     run = robot.free_run
     if run is None:
         return
-    m = bisect_right(run.times, now, 0, run.k - 1)  # hops 1..m have begun
-    lo_m = run.lo1 + run.heading * m
+    lo_m = run.lo1 + run.heading * _begun(run, now)
     row = robot.bore.tunnel.occ[robot.lane]
     if run.heading > 0:
         a, b = max(run.ua, 0), max(lo_m, 0)
@@ -249,7 +257,7 @@ def body_lo(robot: Robot, now: float) -> int:
     run = robot.free_run
     if run is None:
         return robot.lo
-    return run.lo1 + run.heading * bisect_right(run.times, now, 0, run.k - 1)
+    return run.lo1 + run.heading * _begun(run, now)
 
 
 def x_cm(robot: Robot, now: float) -> float:
@@ -259,7 +267,7 @@ def x_cm(robot: Robot, now: float) -> float:
     run and leaves the run's event in SimPy's queue until its time, so a sampler that woke every
     robot each ``trajectory_dt_s`` would cut every run to that length and fill the queue.
     """
-    return max((body_lo(robot, now) + robot.len / 2) * robot.cfg.cell_cm, 0.0)
+    return _centre_cm(body_lo(robot, now), robot.len, robot.cfg.cell_cm)
 
 
 def settle_look(world: World, code: int, row: list[int], cell: int) -> int:
@@ -285,9 +293,7 @@ def wake(robot: Robot, now: float, strict: bool = False) -> None:
     run = robot.free_run
     if run is None:
         return
-    last = run.k - 1  # hops 1..k-1 are the reserved ones
-    m = bisect_left(run.times, now, 0, last) if strict else bisect_right(run.times, now, 0, last)
-    r = m + 1
+    r = 1 + (bisect_left(run.times, now, 0, run.k - 1) if strict else _begun(run, now))
     _settle(robot, run, r)
     if r < run.k:  # resume earlier: move the process's callback to an event at the end of hop r - 1
         proc = run.proc

@@ -16,6 +16,7 @@ robots or all tunnels per event.
 from __future__ import annotations
 
 import math
+from operator import attrgetter
 
 import numpy as np
 import simpy
@@ -26,7 +27,7 @@ from acr_des.core.site import Bore
 from acr_des.core.tunnel import Tunnel
 from acr_des.engine import freerun, recorders
 from acr_des.engine.gc_tuning import gc_threshold_for
-from acr_des.engine.records import Records, TimelineRow
+from acr_des.engine.records import Records
 from acr_des.engine.robot import Robot
 from acr_des.engine.world import World
 from acr_des.errors import ParamError
@@ -45,10 +46,6 @@ def check_engine(engine: object, where: str = "engine") -> str:
             "('runs': one event per free run, the default; 'hops': one event per cell, the reference)"
         )
     return engine
-
-
-def _row_time(row: TimelineRow) -> float:
-    return row.time_s
 
 
 class Model:
@@ -160,7 +157,7 @@ class Model:
         # processed, hence strict), and the timeline rows of their runs into time order
         freerun.wake_all(self.world, strict=True)
         if self.world.free_runs and self.records.timeline:
-            self.records.timeline.sort(key=_row_time)
+            self.records.timeline.sort(key=attrgetter("time_s"))
         if until is None and self.policy.uses_map:
             for t in sorted(t for t in p.map_snapshots_s if t == p.duration_s):
                 recorders.snapshot(self.world, t)

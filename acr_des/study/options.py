@@ -19,7 +19,7 @@ from typing import Any, NoReturn
 from acr_des import Params, load_scenario, sweep
 from acr_des.engine.model import ENGINES, check_engine
 from acr_des.errors import AcrError
-from acr_des.help_format import RawDefaultsHelpFormatter
+from acr_des.help_format import RawDefaultsHelpFormatter, add_engine_option
 from acr_des.seeds import check_seed
 from acr_des.sweep.design import parse_sets
 
@@ -83,12 +83,7 @@ def add_common(
     ap.add_argument(
         "--scheduler", default="processes", help="processes | sequential | local (Dask LocalCluster) | tcp://host:port"
     )
-    ap.add_argument(
-        "--engine",
-        default=ENGINES[0],
-        metavar="{" + ",".join(ENGINES) + "}",
-        help="runs: one event per free run of cells (fast); hops: one event per cell (the reference); same tables",
-    )
+    add_engine_option(ap, ENGINES)
     ap.add_argument("--resume", action="store_true", help="continue the sweeps in OUT/runs instead of starting afresh")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     if duration:
