@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from acr_des import ParamError, Params
-from acr_des.core.fault import FaultyRobot, fold_phi, half_across, mean_radius, squeeze_law
+from acr_des.core.fault import FaultyRobot, mean_radius, squeeze_law
+from acr_des.core.geometry import fold_phi, half_across
 from acr_des.core.tunnel import Tunnel, body_cells, lattice_cells
 from acr_des.params import Fault, FaultPhysicsParams
 
@@ -273,26 +274,26 @@ def test_the_model_gives_the_body_the_tunnels_width() -> None:
     ],
 )
 def test_params_rejects_the_placements_the_model_would(faults, message) -> None:
-    """Footprint checks are one pure function (fault.placement_error): Params and Model agree."""
+    """Footprint checks are one pure function (geometry.placement_error): Params and Model agree."""
     from acr_des import ParamError, load_scenario
 
     with pytest.raises(ParamError, match=message):
         load_scenario("paper").with_overrides({"faults": faults})
 
 
-def test_placement_error_checks_and_places_nothing() -> None:
-    """Checking a footprint must not claim it: the lattice is the same after the check, either way."""
-    from acr_des.core.fault import placement_error
+def test_placement_error_checks_and_takes_nothing() -> None:
+    """Checking a footprint must not claim it: the runs held are the same after the check, either way."""
+    from acr_des.core.geometry import footprint, placement_error, take
 
     p = Params()
-    t = Tunnel(lattice_cells(p.tunnel_length_cm, p.cell_cm, body_cells(p.robot_length_cm, p.cell_cm)))
-    f = FaultyRobot.for_params(0, 150.0, 90.0, 0, t, p)
-    before = [list(row) for row in t.occ]
-    assert placement_error(f, 150.0) is None and [list(row) for row in t.occ] == before
-    assert f.place() and placement_error(FaultyRobot.for_params(1, 150.0, 90.0, 0, t, p), 150.0)
-    g = FaultyRobot.for_params(1, 150.0, 90.0, 0, t, p)
-    after = [list(row) for row in t.occ]
-    assert "overlaps" in (placement_error(g, 150.0) or "") and [list(row) for row in t.occ] == after
+    n = lattice_cells(p.tunnel_length_cm, p.cell_cm, body_cells(p.robot_length_cm, p.cell_cm))
+    spans = footprint(150.0, 90.0, 0, p.cell_cm, p.robot_length_cm, p.robot_width_cm, p.tunnel_width_cm)
+    taken: dict[int, list[tuple[int, int]]] = {}
+    assert placement_error(spans, n, taken, 150.0) is None and taken == {}
+    take(spans, taken)
+    held = {k: list(v) for k, v in taken.items()}
+    assert len(held) == 2  # a perpendicular body holds both lanes
+    assert "overlaps" in (placement_error(spans, n, taken, 150.0) or "") and taken == held
 
 
 # --- friction at the contact point (fault_physics.friction; issue 17, item 3) ---------------

@@ -15,7 +15,9 @@ import acr_des.params
 
 ROOT = Path(__file__).resolve().parent.parent
 PARAMS = Path(acr_des.params.__file__).resolve().parent
-ALLOWED = ("acr_des.errors", "acr_des.policies", "acr_des.params")  # its own modules, the registry, the errors
+# its own modules, the registry, the errors, and the core's pure footprint arithmetic and lattice
+# size (the one placement check, shared with the model)
+ALLOWED = ("acr_des.errors", "acr_des.policies", "acr_des.params", "acr_des.core.geometry", "acr_des.core.tunnel")
 
 
 def _imports(path: Path) -> list[tuple[int, str, list[str]]]:
@@ -29,7 +31,7 @@ def _imports(path: Path) -> list[tuple[int, str, list[str]]]:
     return out
 
 
-def test_the_params_package_imports_only_errors_policies_and_itself() -> None:
+def test_the_params_package_imports_only_what_its_docstring_allows() -> None:
     bad = [
         f"{path.name}:{line} imports {module}"
         for path in sorted(PARAMS.glob("*.py"))

@@ -1,9 +1,12 @@
 """The check of bodies present at t = 0 is arithmetic on numbers, and decides as placing them on lattices does.
 
-The reference below is the check of before: build each tunnel's lattice, make the bodies with
-the core's ``FaultyRobot`` and place them in order, as the model does. The new check
-(acr_des.params.placement) builds neither; both must give the same decision and message on
-random scenes, and the same footprints on random poses.
+The reference below does not re-state the check: it builds each tunnel's lattice, makes the
+bodies with the core's ``FaultyRobot`` and places them in order (``FaultyRobot.place``, which
+reads the lattice), and reads off which body fails first and why (reaching out of the tunnel
+is where its cells are; an overlap is the lattice refusing it). The check
+(acr_des.params.placement, with the one ``placement_error`` of acr_des.core.geometry) builds
+neither; both must name the same body for the same reason on random scenes, and give the same
+footprints on random poses. The wording of each message is pinned separately on fixed cases.
 """
 
 from __future__ import annotations
@@ -16,13 +19,17 @@ import pytest
 
 from acr_des import Fault, ParamError, Params
 from acr_des.core.fault import FaultyRobot
+from acr_des.core.geometry import footprint
 from acr_des.core.tunnel import Tunnel, body_cells, lattice_cells
 from acr_des.params import FaultPhysicsParams, PlacedFault
-from acr_des.params.placement import check_initial_placements, footprint, n_lattice_cells
+from acr_des.params.placement import check_initial_placements
+
+# the reason a message gives, by the words that name it
+REASONS = {"home area": "home", "past the face": "face", "overlaps another": "overlap"}
 
 
-def lattice_decision(p: SimpleNamespace) -> str | None:
-    """The check of before: place the bodies in order on empty lattices of their tunnels; the first failure."""
+def lattice_decision(p: SimpleNamespace) -> tuple[str, str] | None:
+    """Place the bodies in order on empty lattices of their tunnels: (x_cm as printed, reason) of the first failure."""
     tunnels: dict[int, Tunnel] = {}
     present = [f for f in p.faults if f.present_at_start]
     for i, spec in enumerate(present):
@@ -32,21 +39,25 @@ def lattice_decision(p: SimpleNamespace) -> str | None:
             tunnels[k] = Tunnel(n)
         x = float(spec.x_cm)
         f = FaultyRobot.for_params(i, x, float(spec.theta_deg or 0.0), spec.lane, tunnels[k], p, k)
-        inside = "(allowed: its footprint inside the tunnel)"
-        if f.lo < 0:
-            return f"faults.x_cm = {x:g}: the body would reach into the home area {inside}"
-        if f.hi > f.tunnel.n_cells:
-            return f"faults.x_cm = {x:g}: the body would reach past the face {inside}"
+        if f.lo < 0:  # the union of its runs starts in the home area
+            return f"{x:g}", "home"
+        if f.hi > f.tunnel.n_cells:  # ... or ends past the face
+            return f"{x:g}", "face"
         if not f.place():
-            return f"faults.x_cm = {x:g}: overlaps another faulty robot (allowed: disjoint footprints)"
+            return f"{x:g}", "overlap"
     return None
 
 
-def pure_decision(p: SimpleNamespace) -> str | None:
+def pure_decision(p: SimpleNamespace) -> tuple[str, str] | None:
+    """The check under test: (x_cm as its message prints it, the reason its message names), or None."""
     try:
         check_initial_placements(p)  # type: ignore[arg-type]
     except ParamError as e:
-        return str(e)
+        head, why = str(e).split(": ", 1)
+        assert head.startswith("faults.x_cm = "), str(e)
+        reasons = [r for words, r in REASONS.items() if words in why]
+        assert len(reasons) == 1, str(e)
+        return head.removeprefix("faults.x_cm = "), reasons[0]
     return None
 
 
@@ -76,17 +87,40 @@ def random_scene(rng: np.random.Generator) -> SimpleNamespace:
     )
 
 
-def test_same_decisions_and_messages_as_placing_on_lattices() -> None:
+def test_same_decisions_as_placing_on_lattices() -> None:
     rng = np.random.default_rng(20261217)
     outcomes: dict[str, int] = {}
     for _ in range(3000):
         scene = random_scene(rng)
-        old, new = lattice_decision(scene), pure_decision(scene)
-        assert new == old, (scene, old, new)
-        kind = "ok" if old is None else old.split(": ", 1)[1][:36]
+        truth, check = lattice_decision(scene), pure_decision(scene)
+        assert check == truth, (scene, truth, check)
+        kind = "ok" if truth is None else truth[1]
         outcomes[kind] = outcomes.get(kind, 0) + 1
     # every decision occurs often enough that a difference in any of them would show
     assert len(outcomes) == 4 and min(outcomes.values()) > 100, outcomes
+
+
+@pytest.mark.parametrize(
+    ("faults", "message"),
+    [
+        (
+            [Fault(x_cm=5.0, theta_deg=0.0)],
+            "faults.x_cm = 5: the body would reach into the home area (allowed: its footprint inside the tunnel)",
+        ),
+        (
+            [Fault(x_cm=299.0, theta_deg=0.0)],
+            "faults.x_cm = 299: the body would reach past the face (allowed: its footprint inside the tunnel)",
+        ),
+        (
+            [Fault(x_cm=100.0, theta_deg=90.0), Fault(x_cm=104.5, theta_deg=90.0)],
+            "faults.x_cm = 104.5: overlaps another faulty robot (allowed: disjoint footprints)",
+        ),
+    ],
+)
+def test_each_refusal_is_one_line_naming_the_body_and_what_is_allowed(faults: list[Fault], message: str) -> None:
+    with pytest.raises(ParamError) as err:
+        Params(faults=faults)
+    assert str(err.value) == message
 
 
 def test_same_footprints_as_the_core_body_on_random_poses() -> None:
@@ -100,11 +134,6 @@ def test_same_footprints_as_the_core_body_on_random_poses() -> None:
             x, theta, lane, scene.cell_cm, scene.robot_length_cm, scene.robot_width_cm, scene.tunnel_width_cm
         )
         assert spans == body.spans, (x, theta, lane, scene)
-
-
-def test_lattice_size_is_the_cores() -> None:
-    for length, cell, robot in [(300.0, 4.0, 32.0), (10.0, 4.0, 32.0), (301.9, 0.7, 3.3), (2.5, 1.0, 0.5)]:
-        assert n_lattice_cells(length, cell, robot) == lattice_cells(length, cell, body_cells(robot, cell))
 
 
 def test_params_rejects_what_the_model_could_not_place() -> None:

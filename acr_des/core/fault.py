@@ -51,11 +51,9 @@ from __future__ import annotations
 
 import math
 
+from acr_des.core.geometry import EPS_CM, body_corners, fold_phi, half_across, lane_spans
 from acr_des.core.tunnel import LANES, Tunnel, fault_code
 from acr_des.params import FaultPhysicsParams, Params
-
-# the footprint arithmetic Params checks placements with (acr_des.params may not import the core)
-from acr_des.params.placement import EPS_CM, body_corners, fold_phi, half_across, lane_spans
 
 
 def reflect_angle(theta: float) -> float:
@@ -333,19 +331,3 @@ class FaultyRobot:
             if dy != 0.0 and self.try_set(x, phi, self.y_cm + dy):
                 return True
         return self.try_set(x, phi, self.y_cm)
-
-
-# --- placing the bodies present at t = 0 (the engine checks with it; Params checks the same numbers in
-# acr_des/params/placement.py, without building a lattice) ---
-
-
-def placement_error(f: FaultyRobot, x_cm: float) -> str | None:
-    """Why body ``f`` cannot stand where it was put, or None if it can. A check only: nothing is placed."""
-    inside = "(allowed: its footprint inside the tunnel)"
-    if f.lo < 0:
-        return f"faults.x_cm = {x_cm:g}: the body would reach into the home area {inside}"
-    if f.hi > f.tunnel.n_cells:
-        return f"faults.x_cm = {x_cm:g}: the body would reach past the face {inside}"
-    if not f.can_place():
-        return f"faults.x_cm = {x_cm:g}: overlaps another faulty robot (allowed: disjoint footprints)"
-    return None

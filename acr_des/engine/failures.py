@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
-from acr_des.core.fault import placement_error
+from acr_des.core.geometry import Runs, placement_error, take
 from acr_des.core.states import State
 from acr_des.engine import physics
 from acr_des.errors import ParamError
@@ -46,14 +46,18 @@ class Failures:
     def place_initial(self) -> None:
         """Place the bodies present at t = 0 and give every robot its first failure time."""
         w = self.world
+        taken: dict[int, Runs] = {}  # tunnel -> lane -> runs the bodies placed so far hold
         for spec in w.params.faults:
             if isinstance(spec, PlacedFault):
                 bore = w.bores[spec.tunnel]
                 f = w.new_fault(float(spec.x_cm), float(spec.theta_deg or 0.0), spec.lane, bore)
-                why = placement_error(f, float(spec.x_cm))
-                if why:  # Params checks the same (acr_des.params.placement), so this is a guard
+                runs = taken.setdefault(spec.tunnel, {})
+                why = placement_error(f.spans, bore.tunnel.n_cells, runs, float(spec.x_cm))
+                if why:  # Params made the same check (acr_des.params.placement), so this is a guard
                     raise ParamError(why)
-                f.place()
+                take(f.spans, runs)
+                placed = f.place()  # the robots are at home, so only the bodies above hold cells
+                assert placed, f"body {f.index} could not be placed on a free footprint"
                 w.add_fault(f)
         if self.scheduled:
             self._spread()
