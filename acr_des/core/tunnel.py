@@ -35,6 +35,11 @@ def body_cells(robot_length_cm: float, cell_cm: float) -> int:
     return max(1, round(robot_length_cm / cell_cm))
 
 
+def body_centre_cm(lo: int, length: int, cell_cm: float) -> float:
+    """Return the centre along the tunnel of a robot's body on cells lo..lo+length-1 (0 while at home)."""
+    return max((lo + length / 2) * cell_cm, 0.0)
+
+
 class Tunnel:
     """Lane-cell occupancy. ``occ[lane][cell]`` is FREE or the code of the body there.
 

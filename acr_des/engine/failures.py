@@ -85,7 +85,7 @@ class Failures:
         """
         w = self.world
         now = w.env.now
-        x = (robot.lo + robot.len / 2) * w.config.cell_cm
+        x = robot.x_cm()  # it is in the tunnel (lo >= 0: Robot.travel), so never the 0 of home
         k = robot.bore.index
         spec: RobotFailure | StretchFailure | None = None
         if now < self._rate_at[robot.id]:

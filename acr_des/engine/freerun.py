@@ -38,7 +38,7 @@ from typing import TYPE_CHECKING, Any
 from simpy.events import NORMAL, URGENT, Event
 
 from acr_des.core.states import LABELS
-from acr_des.core.tunnel import FREE, LANES
+from acr_des.core.tunnel import FREE, LANES, body_centre_cm
 from acr_des.engine.records import TimelineRow
 
 if TYPE_CHECKING:
@@ -192,11 +192,6 @@ def _begun(run: FreeRun, now: float) -> int:
     return bisect_right(run.times, now, 0, run.k - 1)
 
 
-def _centre_cm(lo: int, length: int, cell_cm: float) -> float:
-    """Return a body's centre along the tunnel (0 at home), as ``Robot.x_cm`` has it."""
-    return max((lo + length / 2) * cell_cm, 0.0)
-
-
 def _left(robots: list[Robot], row: list[int], c: int, now: float) -> bool:
     """Whether cell ``c``, held now, is one a sleeper has left (then it is freed)."""
     code = row[c]
@@ -225,7 +220,7 @@ def _settle(robot: Robot, run: FreeRun, r: int) -> None:
         lo = run.lo1
         for j in range(1, r):
             lo += h
-            timeline.append(TimelineRow(run.times[j - 1], me, _centre_cm(lo, length, cell), lane, h, label, k))
+            timeline.append(TimelineRow(run.times[j - 1], me, body_centre_cm(lo, length, cell), lane, h, label, k))
         robot._last_row = (lo + length - 1 if h > 0 else lo, lane, h, int(robot.state))
     run.r = r
     robot.free_run = None
@@ -267,7 +262,7 @@ def x_cm(robot: Robot, now: float) -> float:
     run and leaves the run's event in SimPy's queue until its time, so a sampler that woke every
     robot each ``trajectory_dt_s`` would cut every run to that length and fill the queue.
     """
-    return _centre_cm(body_lo(robot, now), robot.len, robot.cfg.cell_cm)
+    return body_centre_cm(body_lo(robot, now), robot.len, robot.cfg.cell_cm)
 
 
 def settle_look(world: World, code: int, row: list[int], cell: int) -> int:

@@ -56,7 +56,7 @@ from typing import TYPE_CHECKING, Any
 from acr_des.core.contact_map import ContactMap, share_maps
 from acr_des.core.site import stepped
 from acr_des.core.states import LABELS, State
-from acr_des.core.tunnel import FREE, LANES, is_fault_code
+from acr_des.core.tunnel import FREE, LANES, body_centre_cm, is_fault_code
 from acr_des.engine import freerun, physics, recorders
 from acr_des.engine.freerun import FreeRun
 from acr_des.engine.records import Contact, TimelineRow
@@ -209,7 +209,7 @@ class Robot:
 
     def x_cm(self) -> float:
         """Centre of the body; 0 while at home."""
-        return max((self.lo + self.len / 2) * self.cfg.cell_cm, 0.0)
+        return body_centre_cm(self.lo, self.len, self.cfg.cell_cm)
 
     def next_cell(self) -> int:
         """Return the cell the body's front moves into on its next hop along its heading."""
