@@ -41,8 +41,11 @@ class Terminated(KeyboardInterrupt):
     """
 
 
-def brief(v: Any, limit: int = 40) -> str:
+def brief(v: Any, limit: int = 60) -> str:
     """Return ``repr(v)`` cut to about ``limit`` characters on one line, for a one-line error message.
+
+    The one short repr of the package: every message that quotes a value the user gave uses it,
+    so a 400-digit integer or a long table cannot flood a line.
 
     A repr that fails (an integer past Python's 4300-digit limit, a broken ``__repr__``) is named
     by its type instead.

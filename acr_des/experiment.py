@@ -16,9 +16,8 @@ from acr_des import provenance as _provenance
 from acr_des.core.rng import as_seed_sequence
 from acr_des.engine.model import Model, check_engine
 from acr_des.engine.records import Records, RobotRow, TunnelRow, frame
-from acr_des.errors import ParamError, ParamTypeError
+from acr_des.errors import ParamError, ParamTypeError, brief
 from acr_des.params import Params
-from acr_des.params.fields import _short
 
 SUMMARY_DOC: dict[str, str] = {
     "total_pellets": "pellet clumps deposited over the whole run",
@@ -179,12 +178,12 @@ def run_replicate(params: Params, seed: int | np.random.SeedSequence = 0, *, eng
     if not isinstance(params, Params):
         hint = " (Params.from_dict(table) builds one from a dict)" if isinstance(params, Mapping) else ""
         raise ParamTypeError(
-            f"run_replicate: params = {_short(params)} must be a Params, e.g. load_scenario('paper'){hint}, "
+            f"run_replicate: params = {brief(params)} must be a Params, e.g. load_scenario('paper'){hint}, "
             f"got {type(params).__name__}"
         )
     if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer, np.random.SeedSequence)):
         raise ParamTypeError(
-            f"run_replicate: seed = {_short(seed)} must be an integer >= 0 or a numpy SeedSequence, "
+            f"run_replicate: seed = {brief(seed)} must be an integer >= 0 or a numpy SeedSequence, "
             f"got {type(seed).__name__}"
         )
     try:

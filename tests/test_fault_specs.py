@@ -100,7 +100,7 @@ def test_toml_fault_tables_load_to_the_three_kinds(tmp_path: Path) -> None:
         ({"x_cm": 150.0, "robot": 0, "at_s": 1.0}, "exactly one of x_cm"),
         ({"x_cm": "a"}, r"faults\.x_cm = 'a' must be a number"),
         ({"x_cm": float("nan")}, r"faults\.x_cm = nan must be a number"),
-        ({"x_cm": 10**400}, r"faults\.x_cm = 1000.*\.\.\. must be a number"),
+        ({"x_cm": 10**400}, r"faults\.x_cm = 1000.*\.\.\.\(401 chars\) must be a number"),
         ({"x_cm": 1.0, "theta_deg": 91.0}, r"faults\.theta_deg = 91\.0 is out of range"),
         ({"x_cm": 1.0, "lane": 2}, r"faults\.lane = 2 must be 0 or 1"),
         ({"x_cm": 1.0, "tunnel": -1}, r"faults\.tunnel = -1 must be a tunnel's index"),

@@ -11,8 +11,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
 
-from acr_des.errors import ParamError
-from acr_des.params.fields import _is_number, _reject_unknown, _short
+from acr_des.errors import ParamError, brief
+from acr_des.params.fields import _is_number, _reject_unknown
 
 
 def body_across_cm(length_cm: float, width_cm: float, theta_deg: float) -> float:
@@ -104,7 +104,7 @@ class PlacedFault(Fault):
     def __post_init__(self) -> None:
         """Check the fields; raise a one-line ParamError naming the field."""
         if not _is_number(self.x_cm) or not math.isfinite(self.x_cm):
-            raise ParamError(f"faults.x_cm = {_short(self.x_cm)} must be a number in (0, tunnel_length_cm) cm")
+            raise ParamError(f"faults.x_cm = {brief(self.x_cm)} must be a number in (0, tunnel_length_cm) cm")
         _check_theta(self.theta_deg)
         _check_tunnel(self.tunnel)
         _check_lane(self.lane)
@@ -122,7 +122,7 @@ class RobotFailure(Fault):
         """Check the fields; raise a one-line ParamError naming the field."""
         _check_at(self.at_s)
         if isinstance(self.robot, bool) or not isinstance(self.robot, int) or self.robot < 0:
-            raise ParamError(f"faults.robot = {_short(self.robot)} must be an active robot's index (an integer >= 0)")
+            raise ParamError(f"faults.robot = {brief(self.robot)} must be an active robot's index (an integer >= 0)")
         _check_theta(self.theta_deg)
 
 
@@ -144,7 +144,7 @@ class StretchFailure(Fault):
             or not all(_is_number(v) and math.isfinite(v) for v in rng)
             or not rng[0] < rng[1]
         ):
-            raise ParamError(f"faults.x_range_cm = {_short(rng)} must be [lo, hi] in cm with lo < hi")
+            raise ParamError(f"faults.x_range_cm = {brief(rng)} must be [lo, hi] in cm with lo < hi")
         object.__setattr__(self, "x_range_cm", (float(rng[0]), float(rng[1])))
         _check_at(self.at_s)
         _check_theta(self.theta_deg)
@@ -172,7 +172,7 @@ def make_fault(*args: Any, **kwargs: Any) -> PlacedFault | RobotFailure | Stretc
         placed = PlacedFault(k["x_cm"], k["theta_deg"], k["lane"], k["tunnel"])
         if k["at_s"] is not None:
             raise ParamError(
-                f"faults.at_s = {_short(k['at_s'])}: a body present from t = 0 (x_cm) takes no time "
+                f"faults.at_s = {brief(k['at_s'])}: a body present from t = 0 (x_cm) takes no time "
                 "(a mid-run failure is robot and at_s, or x_range_cm and at_s)"
             )
         return placed
@@ -198,22 +198,22 @@ def make_fault(*args: Any, **kwargs: Any) -> PlacedFault | RobotFailure | Stretc
 
 def _check_at(at_s: Any) -> None:
     if not _is_number(at_s) or not 0 <= at_s < math.inf:
-        raise ParamError(f"faults.at_s = {_short(at_s)} must be a time >= 0 s for a mid-run failure")
+        raise ParamError(f"faults.at_s = {brief(at_s)} must be a time >= 0 s for a mid-run failure")
 
 
 def _check_theta(theta_deg: Any) -> None:
     if theta_deg is not None and (not _is_number(theta_deg) or not 0.0 <= theta_deg <= 90.0):
-        raise ParamError(f"faults.theta_deg = {_short(theta_deg)} is out of range: allowed [0, 90] deg or none")
+        raise ParamError(f"faults.theta_deg = {brief(theta_deg)} is out of range: allowed [0, 90] deg or none")
 
 
 def _check_tunnel(tunnel: Any) -> None:
     if isinstance(tunnel, bool) or not isinstance(tunnel, int) or tunnel < 0:
-        raise ParamError(f"faults.tunnel = {_short(tunnel)} must be a tunnel's index (an integer >= 0)")
+        raise ParamError(f"faults.tunnel = {brief(tunnel)} must be a tunnel's index (an integer >= 0)")
 
 
 def _check_lane(lane: Any) -> None:
     if not _is_number(lane) or lane not in (0, 1):
-        raise ParamError(f"faults.lane = {_short(lane)} must be 0 or 1 (the lane a near-parallel body blocks)")
+        raise ParamError(f"faults.lane = {brief(lane)} must be 0 or 1 (the lane a near-parallel body blocks)")
 
 
 def _to_fault(f: Any) -> Fault:
@@ -222,7 +222,7 @@ def _to_fault(f: Any) -> Fault:
         return f
     if isinstance(f, Mapping):
         return make_fault(**_string_keys(f))
-    raise ParamError(f"faults: {_short(f)} is neither a Fault nor a table")
+    raise ParamError(f"faults: {brief(f)} is neither a Fault nor a table")
 
 
 def _string_keys(table: Mapping[Any, Any]) -> dict[str, Any]:
@@ -230,5 +230,5 @@ def _string_keys(table: Mapping[Any, Any]) -> dict[str, Any]:
     for key in table:
         if not isinstance(key, str):
             keys = ", ".join(FAULT_KEYS)
-            raise ParamError(f"faults: {_short(key)} is not a parameter name (a fault's keys are {keys})")
+            raise ParamError(f"faults: {brief(key)} is not a parameter name (a fault's keys are {keys})")
     return dict(table)

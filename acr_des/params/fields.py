@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from acr_des.errors import ParamError, ParamTypeError
+from acr_des.errors import ParamError, ParamTypeError, brief
 
 # where a parameter's value comes from: the paper's text, the calibration's fit
 # (docs/calibration.md), or our own judgement (a physical estimate or a modelling choice)
@@ -92,18 +92,6 @@ def _plain_number(v: Any) -> Any:
     return v.item() if isinstance(v, (np.integer, np.floating, np.bool_)) else v
 
 
-def _short(value: Any, limit: int = 60) -> str:
-    """``repr(value)``, cut to one short line (a 400-digit integer or a long table must not flood).
-
-    A value whose repr fails (an integer past Python's 4300-digit limit) is named by its type.
-    """
-    try:
-        text = " ".join(repr(value).split())
-    except Exception:  # noqa: BLE001 - whatever the value, the message stays one line
-        return f"<a {type(value).__name__} too long to print>"
-    return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
 def _unit(meta: Mapping[str, Any]) -> str:
     return f" {meta['unit']}" if meta["unit"] else ""
 
@@ -116,7 +104,7 @@ def _check_fields(obj: Any, prefix: str = "") -> None:
             value = getattr(obj, f.name)
             if value not in meta["choices"]:
                 allowed = ", ".join(meta["choices"])
-                raise ParamError(f"{prefix}{f.name} = {_short(value)} is unknown: allowed {allowed} ({meta['doc']})")
+                raise ParamError(f"{prefix}{f.name} = {brief(value)} is unknown: allowed {allowed} ({meta['doc']})")
             continue
         if "lo" not in meta:
             continue
@@ -127,18 +115,18 @@ def _check_fields(obj: Any, prefix: str = "") -> None:
         want_int = isinstance(f.default, int) and not isinstance(f.default, bool)
         if isinstance(f.default, bool):
             if not isinstance(value, bool):
-                raise ParamError(f"{name} = {_short(value)} must be true or false ({meta['doc']})")
+                raise ParamError(f"{name} = {brief(value)} must be true or false ({meta['doc']})")
             continue
         ok_type = isinstance(value, int) if want_int else isinstance(value, (int, float))
         if isinstance(value, bool) or not ok_type:
             kind = "an integer" if want_int else "a number"
             raise ParamError(
-                f"{name} = {_short(value)} must be {kind} in {_range_text(meta)}{_unit(meta)} ({meta['doc']})"
+                f"{name} = {brief(value)} must be {kind} in {_range_text(meta)}{_unit(meta)} ({meta['doc']})"
             )
         lo, hi = meta["lo"], meta["hi"]
         if isinstance(value, int) and abs(value) > MAX_EXACT_INT:  # before any float conversion
             raise ParamError(
-                f"{name} = {_short(value)} is out of range: allowed {_range_text(meta)}{_unit(meta)} and at most "
+                f"{name} = {brief(value)} is out of range: allowed {_range_text(meta)}{_unit(meta)} and at most "
                 f"2**53 in magnitude ({meta['doc']})"
             )
         if not want_int and isinstance(value, int):  # 60 and 60.0 are one value: one hash, one JSON form
@@ -159,13 +147,13 @@ def _reject_unknown(d: Mapping[Any, Any], known: Iterable[str], prefix: str) -> 
     for key in d:
         if not isinstance(key, str):
             raise ParamTypeError(
-                f"{prefix.rstrip('.') or 'parameters'}: {_short(key)} is not a parameter name "
+                f"{prefix.rstrip('.') or 'parameters'}: {brief(key)} is not a parameter name "
                 "(names are strings, dotted for groups: 'contact_map.decay'; acr-des params lists them all)"
             )
         if key not in known:
             close = difflib.get_close_matches(key, known, n=1)
             hint = f"; did you mean {prefix}{close[0]}?" if close else ""
-            raise ParamError(f"unknown parameter {_short(prefix + key)}{hint} (acr-des params lists them all)")
+            raise ParamError(f"unknown parameter {brief(prefix + key)}{hint} (acr-des params lists them all)")
 
 
 def field_row(f: dataclasses.Field[Any], prefix: str = "") -> tuple[str, Any, str, str, str, str]:

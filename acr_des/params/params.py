@@ -15,10 +15,10 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any
 
-from acr_des.errors import ParamError, ParamTypeError
+from acr_des.errors import ParamError, ParamTypeError, brief
 from acr_des.params.checks import check_combinations
 from acr_des.params.faults import Fault, _to_fault
-from acr_des.params.fields import _check_fields, _choice, _is_number, _opaque, _p, _reject_unknown, _short, field_row
+from acr_des.params.fields import _check_fields, _choice, _is_number, _opaque, _p, _reject_unknown, field_row
 from acr_des.params.groups import GROUPS, ContactMapParams, FaultPhysicsParams, SensingParams, map_weights
 from acr_des.params.policy_table import (
     DEFAULT_POLICY,
@@ -224,17 +224,17 @@ class Params:
                 _reject_unknown(group, {f.name for f in fields(kind)}, name + ".")
                 object.__setattr__(self, name, kind(**group))
             elif not isinstance(group, kind):
-                raise ParamError(f"{name} must be a table of parameters, got {_short(group)}")
+                raise ParamError(f"{name} must be a table of parameters, got {brief(group)}")
         policy, config = resolve_policy(self.policy, self.policy_config)
         object.__setattr__(self, "policy", policy)
         object.__setattr__(self, "policy_config", config)
         if not isinstance(self.faults, (list, tuple)):
-            raise ParamError(f"faults = {_short(self.faults)} must be a list of faulty robots (Fault or tables)")
+            raise ParamError(f"faults = {brief(self.faults)} must be a list of faulty robots (Fault or tables)")
         faults = tuple(_to_fault(f) for f in self.faults)
         object.__setattr__(self, "faults", faults)
         snaps = self.map_snapshots_s
         if not isinstance(snaps, (list, tuple)) or not all(_is_number(t) for t in snaps):
-            raise ParamError(f"map_snapshots_s = {_short(snaps)} must be a list of times in s, e.g. [300, 900]")
+            raise ParamError(f"map_snapshots_s = {brief(snaps)} must be a list of times in s, e.g. [300, 900]")
         object.__setattr__(self, "map_snapshots_s", tuple(float(t) for t in snaps))
         object.__setattr__(self, "tunnels", _check_tunnels(self.tunnels))
         _check_fields(self)
@@ -278,7 +278,7 @@ class Params:
         """Build from a nested dict as written by :meth:`to_dict` or read from TOML."""
         if not isinstance(d, Mapping):
             raise ParamTypeError(
-                f"Params.from_dict: d = {_short(d)} must be a table of parameters (a dict), got {type(d).__name__}"
+                f"Params.from_dict: d = {brief(d)} must be a table of parameters (a dict), got {type(d).__name__}"
             )
         d = dict(d)
         _move_legacy_policy_keys(d)
@@ -289,12 +289,12 @@ class Params:
                 if isinstance(sub, kind):
                     continue
                 if not isinstance(sub, Mapping):
-                    raise ParamError(f"{name} must be a table of parameters, got {_short(sub)}")
+                    raise ParamError(f"{name} must be a table of parameters, got {brief(sub)}")
                 _reject_unknown(sub, {f.name for f in fields(kind)}, name + ".")
                 d[name] = kind(**sub)
         if "faults" in d:
             if not isinstance(d["faults"], (list, tuple)):
-                raise ParamError(f"faults = {_short(d['faults'])} must be a list of faulty robots (Fault or tables)")
+                raise ParamError(f"faults = {brief(d['faults'])} must be a list of faulty robots (Fault or tables)")
             d["faults"] = tuple(_to_fault(f) for f in d["faults"])
         try:
             return cls(**d)
@@ -307,7 +307,7 @@ class Params:
         """Return a new Params with ``overrides`` (dotted names for nested groups) applied and validated."""
         if not isinstance(overrides, Mapping):
             raise ParamTypeError(
-                f"with_overrides: overrides = {_short(overrides)} must be a mapping of parameter names to values "
+                f"with_overrides: overrides = {brief(overrides)} must be a mapping of parameter names to values "
                 f"(a dict such as {{'n_robots': 3}}), got {type(overrides).__name__}"
             )
         _reject_unknown({k: 0 for k in overrides if not isinstance(k, str)}, (), "with_overrides.")
@@ -323,13 +323,13 @@ class Params:
                 if head not in d or not isinstance(d[head], dict):
                     _reject_unknown({key: 0}, set(self.flat()), "")
                 if not isinstance(d[head], dict):  # the group itself was set to a plain value
-                    raise ParamError(f"{head} must be a table of parameters, got {_short(d[head])}")
+                    raise ParamError(f"{head} must be a table of parameters, got {brief(d[head])}")
                 _reject_unknown({tail: 0}, set(d[head]), head + ".")
                 d[head][tail] = value
             else:
                 _reject_unknown({head: 0}, set(d), "")
                 if head in GROUPS and not isinstance(value, Mapping):
-                    raise ParamError(f"{head} must be a table of parameters, got {_short(value)}")
+                    raise ParamError(f"{head} must be a table of parameters, got {brief(value)}")
                 if isinstance(d[head], dict) and isinstance(value, Mapping):
                     d[head].update(value)
                 else:
@@ -344,10 +344,10 @@ def _check_tunnels(v: Any) -> int | tuple[float, ...]:
     """Return ``tunnels`` checked: a count in [1, MAX_TUNNELS], or a non-empty list of lengths > 0 cm as a tuple."""
     if isinstance(v, (list, tuple)):
         if not 1 <= len(v) <= MAX_TUNNELS or not all(_is_number(x) and math.isfinite(x) and x > 0 for x in v):
-            raise ParamError(f"tunnels = {_short(v)} must be a count in [1, {MAX_TUNNELS}] or a list of lengths > 0 cm")
+            raise ParamError(f"tunnels = {brief(v)} must be a count in [1, {MAX_TUNNELS}] or a list of lengths > 0 cm")
         return tuple(float(x) for x in v)
     if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= MAX_TUNNELS:
-        raise ParamError(f"tunnels = {_short(v)} must be a count in [1, {MAX_TUNNELS}] or a list of lengths > 0 cm")
+        raise ParamError(f"tunnels = {brief(v)} must be a count in [1, {MAX_TUNNELS}] or a list of lengths > 0 cm")
     return v
 
 

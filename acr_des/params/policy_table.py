@@ -12,8 +12,8 @@ from collections.abc import Mapping
 from dataclasses import fields
 from typing import Any
 
-from acr_des.errors import ParamError
-from acr_des.params.fields import _check_fields, _reject_unknown, _short
+from acr_des.errors import ParamError, brief
+from acr_des.params.fields import _check_fields, _reject_unknown
 from acr_des.policies import REGISTRY, PolicyConfig, policy_class
 
 DEFAULT_POLICY = "acr"
@@ -33,7 +33,7 @@ def resolve_policy(name: Any, config: Any) -> tuple[str, PolicyConfig]:
             raise ParamError("policy: give a policy's parameters in its [policy] table or as policy_config, not both")
         name, config = table.pop("name"), table
     if not isinstance(name, str):
-        raise ParamError(f"policy = {_short(name)} is unknown: allowed {', '.join(REGISTRY)}")
+        raise ParamError(f"policy = {brief(name)} is unknown: allowed {', '.join(REGISTRY)}")
     try:
         cls = policy_class(name)
     except KeyError as e:
@@ -53,7 +53,7 @@ def resolve_policy(name: Any, config: Any) -> tuple[str, PolicyConfig]:
         config = cls.Config(**config)
     elif type(config) is not cls.Config:
         raise ParamError(
-            f"policy_config = {_short(config)} is not the parameters of policy {name} ({cls.Config.__name__})"
+            f"policy_config = {brief(config)} is not the parameters of policy {name} ({cls.Config.__name__})"
         )
     _check_fields(config, prefix="policy.")
     return name, config
@@ -70,7 +70,7 @@ def _override_policy(d: dict[str, Any], tail: str, value: Any) -> None:
     elif tail:
         table[tail] = value  # Params checks the name against the chosen policy's parameters
     else:
-        raise ParamError(f"policy = {_short(value)} must be a policy name or a [policy] table")
+        raise ParamError(f"policy = {brief(value)} must be a policy name or a [policy] table")
 
 
 def _legacy_policy_keys() -> dict[str, tuple[str, str]]:

@@ -6,8 +6,7 @@ import os
 import tomllib
 from pathlib import Path
 
-from acr_des.errors import ParamError, ParamTypeError
-from acr_des.params.fields import _short
+from acr_des.errors import ParamError, ParamTypeError, brief
 from acr_des.params.params import Params
 
 SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"  # package data: a wheel install has them
@@ -27,7 +26,7 @@ def load_scenario(name_or_path: str | os.PathLike[str]) -> Params:
     """
     if not isinstance(name_or_path, (str, os.PathLike)):
         raise ParamTypeError(
-            f"load_scenario: name_or_path = {_short(name_or_path)} must be a scenario name "
+            f"load_scenario: name_or_path = {brief(name_or_path)} must be a scenario name "
             f"({', '.join(scenario_names())}) or the path of a .toml file, got {type(name_or_path).__name__}"
         )
     if isinstance(name_or_path, str) and not name_or_path.strip():
@@ -41,19 +40,19 @@ def load_scenario(name_or_path: str | os.PathLike[str]) -> Params:
             path = SCENARIO_DIR / f"{name_or_path}.toml"
             if not path.exists():
                 raise ParamError(
-                    f"scenario {_short(str(name_or_path))} is unknown: built-in {', '.join(scenario_names())}, "
+                    f"scenario {brief(str(name_or_path))} is unknown: built-in {', '.join(scenario_names())}, "
                     "or a .toml path"
                 )
         text = path.read_text(encoding="utf-8-sig")  # -sig: a leading BOM is not part of the TOML
         data = tomllib.loads(text)
     except FileNotFoundError:
-        raise ParamError(f"scenario file {_short(str(path), 240)} does not exist") from None
+        raise ParamError(f"scenario file {brief(str(path), 240)} does not exist") from None
     except (OSError, UnicodeDecodeError, ValueError) as e:  # a folder, no permission, not UTF-8, a NUL byte
         if isinstance(e, tomllib.TOMLDecodeError):
             raise ParamError(f"scenario {path.name}: malformed TOML: {e}") from None
         if isinstance(e, ParamError):
             raise
-        where = _short(str(name_or_path), 240)
+        where = brief(str(name_or_path), 240)
         raise ParamError(f"scenario {where} cannot be read as a TOML file ({type(e).__name__})") from None
     data.pop("description", None)
     return Params.from_dict(data)

@@ -35,7 +35,7 @@ import pandas as pd
 import pyarrow as pa
 
 from acr_des import __version__, jsonio, provenance
-from acr_des.errors import SweepError
+from acr_des.errors import SweepError, brief
 from acr_des.sweep.lock import LOCK_NAME, FolderBusy, FolderLock
 from acr_des.sweep.plan import ID_COLUMNS, Plan, params_hash
 
@@ -382,17 +382,12 @@ def _check_resume(out: Path, new: dict[str, Any], resume: bool) -> dict[str, Any
     old.setdefault("tables", new["tables"] if not new["tables"] else [])
     for key, what in _RESUME_KEYS.items():
         if old.get(key) != new[key]:
-            mine, theirs = _short(new[key]), _short(old.get(key))
+            mine, theirs = brief(new[key]), brief(old.get(key))
             raise SweepError(
                 f"cannot resume {out}: its {what} ({key} = {theirs}) differ from this sweep's ({mine}); "
                 "the same design, seed, tables and package version are needed"
             )
     return found
-
-
-def _short(v: Any) -> str:
-    text = json.dumps(v, default=str)
-    return text if len(text) <= 40 else text[:37] + "..."
 
 
 @dataclass
