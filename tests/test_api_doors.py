@@ -17,7 +17,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from acr_des import Fault, Params, Result, load_scenario, run_replicate
-from acr_des.errors import AcrError, ParamError, ParamTypeError
+from acr_des.errors import AcrError, ParamError, ParamTypeError, brief
 from acr_des.params.faults import FAULT_KEYS
 
 SHORT = Params(duration_s=2.0, n_robots=2)  # a replicate that runs in milliseconds
@@ -148,16 +148,91 @@ def test_random_values_give_a_result_or_an_acr_error(data: st.DataObject) -> Non
     assert r is None or (isinstance(r, Result) and r.params == SHORT)
 
 
+# values a scenario file can set, each with its TOML text
+SETTINGS = st.fixed_dictionaries(
+    {},
+    optional={
+        "n_robots": st.integers(1, 30),
+        "duration_s": st.floats(1.0, 1e5),
+        "reversal_probability": st.floats(0.0, 1.0),
+        "contact_map.decay": st.floats(0.0, 1.0),
+    },
+)
+COMMENT = st.text(st.characters(blacklist_categories=("Cs", "Cc")), max_size=40)  # what a TOML comment may hold
+
+
+def scenario_text(values: dict[str, Any]) -> str:
+    top = [f"{k} = {v!r}" for k, v in values.items() if "." not in k]
+    groups = [f"[{k.split('.')[0]}]\n{k.split('.')[1]} = {v!r}" for k, v in values.items() if "." in k]
+    return "\n".join(top + groups) + "\n"
+
+
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(text=st.text(max_size=40), bom=st.booleans())
-def test_random_scenario_files_give_params_or_an_acr_error(tmp_path: Path, text: str, bom: bool) -> None:
+@given(values=SETTINGS, tail=st.text(max_size=40), commented=st.booleans(), bom=st.booleans())
+def test_random_scenario_files_give_what_they_say_or_an_acr_error(
+    tmp_path: Path, values: dict[str, Any], tail: str, commented: bool, bom: bool
+) -> None:
+    """A file of valid settings and a random tail: the settings it holds, or (a bad tail) a one-line error.
+
+    A tail written as a comment cannot make a file invalid, so then the file must load; whatever
+    loads holds exactly the values written, and with a comment tail every other parameter is the default.
+    """
+    if commented:
+        tail = "# " + "".join(c for c in tail if c.isprintable())
     path = tmp_path / "s.toml"
+    text = scenario_text(values) + tail
     path.write_bytes((b"\xef\xbb\xbf" if bom else b"") + text.encode("utf-8", "surrogatepass"))
     p = answer(lambda: load_scenario(path))
-    assert p is None or isinstance(p, Params)
+    if commented:
+        assert p is not None, text
+    if p is not None:
+        flat, default = p.flat(), Params().flat()
+        assert {k: flat[k] for k in values} == values, text
+        if commented:
+            assert {k: v for k, v in flat.items() if k not in values} == {
+                k: v for k, v in default.items() if k not in values
+            }, text
 
 
 def test_a_valid_override_still_works_and_runs() -> None:
-    p = SHORT.with_overrides({"n_robots": 3, "contact_map.decay": 0.1, "faults": [{"robot": 0, "at_s": 1.0}]})
+    """The override of a named robot's failure arrives: that robot, and only it, breaks down, not before at_s."""
+    p = SHORT.with_overrides(
+        {
+            "n_robots": 3,
+            "contact_map.decay": 0.1,
+            "duration_s": 60.0,
+            "entrance_initial": 1.0,  # every robot enters at once, so robot 0 is in the tunnel after 1 s
+            "faults": [{"robot": 0, "at_s": 1.0}],
+        }
+    )
     assert p.n_robots == 3 and math.isclose(p.contact_map.decay, 0.1)
-    assert run_replicate(p, np.int64(3)).summary["n_faults"] <= 1
+    res = run_replicate(p, np.int64(3))
+    assert res.summary["n_faults"] == 1
+    assert res.robots.failed.tolist() == [True, False, False]
+    struck = res.fault_track.time_s.iloc[0]
+    assert 1.0 <= struck < p.duration_s and math.isclose(struck, res.robots.active_s.iloc[0])
+    # a NumPy integer seed is the same seed as the int
+    assert {k: v for k, v in run_replicate(p, 3).summary.items() if k != "wall_s"} == {
+        k: v for k, v in res.summary.items() if k != "wall_s"
+    }
+
+
+def test_a_value_is_quoted_in_one_short_line() -> None:
+    """errors.brief, the one short repr every message uses: long values cut, with their length, on one line."""
+
+    class Lines:
+        def __repr__(self) -> str:
+            return "a\n   b"
+
+    class Broken:
+        def __repr__(self) -> str:
+            raise RuntimeError
+
+    assert brief("abc") == "'abc'" and brief(Lines()) == "a b"
+    long = repr(list(range(100)))
+    assert brief(list(range(100))) == long[:48] + f"...({len(long)} chars)"
+    assert len(brief(list(range(100)))) <= 62 and brief(10**5000) == "<a int too long to print>"
+    assert brief(Broken()) == "<a Broken too long to print>"
+    with pytest.raises(ParamError) as err:
+        Params(n_robots=10**400)
+    assert str(err.value).startswith(f"n_robots = {brief(10**400)} ")
