@@ -23,7 +23,10 @@ POLICIES = ("baseline", "acr", "acr_share", "push_always", "push_fixed", "adapti
 
 
 def fingerprint(model: Model) -> dict[str, str]:
-    """Every record of a finished model as text: tables, robots, tunnels, summary (wall time left out)."""
+    """Every record of a finished model as text: tables, robots, tunnels, summary (wall time left out).
+
+    The one fingerprint of a model's records: tests/test_freerun_review.py compares the engines with it too.
+    """
     res = _result(model, 0, 0.0)
     rec = model.records
     out = {name: repr(getattr(rec, name)) for name in ("deposits", "contacts", "fault_track", "trajectory", "maps")}

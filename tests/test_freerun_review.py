@@ -12,6 +12,8 @@ draws random ones.
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -19,24 +21,13 @@ import pytest
 from acr_des import Fault, load_scenario
 from acr_des.engine.model import Model
 from acr_des.errors import ParamError
-from acr_des.experiment import _result
 from acr_des.params import Params
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+from freerun_fuzz import fingerprint  # noqa: E402  (the one fingerprint of a model's records; bench draws random cases)
 
 POLICIES = ("baseline", "acr", "acr_share", "push_always", "push_fixed", "adaptive_reversal", "oracle", "acr_trips")
 RECORDS = {"record_timeline": True, "trajectory_dt_s": 1.7, "map_snapshots_s": [200.0, 600.0]}
-
-
-def fingerprint(m: Model) -> dict[str, str]:
-    """Every record of a finished model as text (the wall time left out)."""
-    res = _result(m, 0, 0.0)
-    rec = m.records
-    out = {t: repr(getattr(rec, t)) for t in ("deposits", "contacts", "fault_track", "trajectory", "maps", "timeline")}
-    out["robots"] = repr(res._robot_rows)
-    out["tunnels"] = repr(res._tunnel_rows)
-    out["summary"] = repr({k: v for k, v in res.summary.items() if k != "wall_s"})
-    out["lattice"] = repr([b.tunnel.occ for b in m.bores])
-    out["faults"] = repr([(f.x_cm, f.y_cm, f.phi_deg, f.spans, f.exited) for f in m.faults])
-    return out
 
 
 def run(p: Params, seed: int, engine: str, steps: int = 0) -> Model:
