@@ -283,10 +283,6 @@ def compare(old_src: str, repeats: int, seeds: int) -> None:
             )
 
 
-def median_time(fn, repeats: int) -> float:
-    return statistics.median(fn() for _ in range(repeats))
-
-
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeats", type=int, default=7)

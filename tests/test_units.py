@@ -30,6 +30,16 @@ def test_tunnel_fill_clear_and_span() -> None:
         Tunnel(0)
 
 
+def test_tunnel_fill_refuses_cells_another_body_holds() -> None:
+    t = Tunnel(10)
+    t.fill(0, 2, 5, 3)
+    t.fill(0, 4, 7, 3)  # over its own cells and free ones: fine
+    with pytest.raises(AssertionError, match="hold another body"):
+        t.fill(0, 6, 8, fault_code(0))  # cell 6 is robot 3's
+    assert t.occ[0] == [FREE, FREE, 3, 3, 3, 3, 3, FREE, FREE, FREE]  # nothing written
+    t.fill(1, 6, 8, fault_code(0))  # the other lane is free
+
+
 def test_tunnel_check_catches_double_claims_and_strays() -> None:
     t = Tunnel(6)
     t.fill(1, 2, 4, 0)

@@ -76,7 +76,6 @@ class Streams:
 
     def __init__(self, seed: int | np.random.SeedSequence) -> None:
         ss = as_seed_sequence(seed)
-        self.seed_sequence = ss
         for i, name in enumerate(STREAM_NAMES):
             setattr(self, name, Stream(child(ss, i)))
 

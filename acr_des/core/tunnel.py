@@ -2,8 +2,10 @@
 
 Cell ``c`` spans [c * dx, (c + 1) * dx) along the tunnel; home is x < 0 and the face is at
 x = n_cells * dx. Cells below 0 are the home area, which has room for everyone, so they are
-not stored and always read as free. A lane-cell holds at most one body: every method that
-places a body checks first, and :meth:`Tunnel.check` verifies the whole grid.
+not stored and always read as free. A lane-cell holds at most one body: :meth:`Tunnel.fill`,
+the one method that places a body, refuses cells another body holds (its callers look first,
+with :meth:`Tunnel.span_free`); the hop loop and the free runs, which write ``occ`` themselves
+for speed, read the cells first; and :meth:`Tunnel.check` verifies the whole grid.
 """
 
 from __future__ import annotations
@@ -70,10 +72,18 @@ class Tunnel:
         return free == len(seg)
 
     def fill(self, lane: int, lo: int, hi: int, code: int) -> None:
-        """Mark cells lo..hi-1 of ``lane`` (clipped to the tunnel) as held by ``code``."""
+        """Mark cells lo..hi-1 of ``lane`` (clipped to the tunnel) as held by ``code``.
+
+        Each cell must be free or ``code``'s already: a fill over another body is a bug of its
+        caller, so it raises (two counts over a few cells; fills are not on the hop path).
+        """
         a, b = max(lo, 0), min(hi, self.n_cells)
         if b > a:
-            self.occ[lane][a:b] = [code] * (b - a)
+            row = self.occ[lane]
+            seg = row[a:b]
+            if seg.count(FREE) + seg.count(code) != b - a:
+                raise AssertionError(f"fill by {code}: lane {lane} cells {a}..{b - 1} hold another body ({seg})")
+            row[a:b] = [code] * (b - a)
 
     def clear(self, lane: int, lo: int, hi: int, code: int) -> None:
         """Free the cells lo..hi-1 of ``lane`` that ``code`` holds."""

@@ -1,6 +1,9 @@
 """The physics of bodies: how a contact or a push moves a body, how a robot gets around one.
 
-One place for every move of a body on the lattice, whichever policy asked for it:
+Every move of a body that a contact, a response or a failure causes, whichever policy asked
+for it (a robot's own hops are not here: they are the hop loop's, ``Robot.travel``, and the free
+runs', engine/freerun.py; so are its turning room, ``Robot.turn``, and the bodies placed at t = 0,
+engine/failures.py):
 
 - a faulty body is moved by ``FaultyRobot.contact`` (one geometric rule, acr_des/core/fault.py)
   after a draw on the faults stream: :func:`passive_nudge` (a default-maneuver contact; its

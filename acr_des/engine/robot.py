@@ -1,7 +1,8 @@
 """The robot controller: the paper's two-layer FSM as one SimPy generator process.
 
 A robot's body is the run of cells lo..lo+len-1 in one lane; cells below 0 are home. It
-advances one cell per hop (one SimPy timeout). A hop into a held lane-cell is a contact with
+advances one cell per hop: one SimPy timeout per hop with engine "hops", one event for a whole
+free run of hops with engine "runs" (engine/freerun.py). A hop into a held lane-cell is a contact with
 whoever holds it; wall contacts arrive as a hazard accumulated per cell travelled.
 
 States and the paper's algorithms (Algorithm 1 = the trip loops, Algorithm 2 = the contact):
@@ -357,10 +358,11 @@ class Robot:
         """Hop toward the face (heading +1) or home (-1) until the leg ends. The hot path.
 
         The inner loop hops while nothing happens, with its state in locals and hop times
-        drawn in batches: per hop it does one occupancy read, two writes, one timeout and one
-        read of ``pending``. Anything that stops the free run (a contact, a queued response)
-        is handled outside it, and the run restarts from the robot's attributes, since a
-        push or a lane change may have moved the robot meanwhile.
+        drawn in batches: per hop it does one occupancy read, two writes and one read of
+        ``pending``, and waits one timeout, or (engine "runs", when ``freerun.plan`` finds a free
+        stretch ahead) one event for the whole run of hops. Anything that stops the free run (a
+        contact, a queued response) is handled outside it, and the run restarts from the
+        robot's attributes, since a push or a lane change may have moved the robot meanwhile.
         """
         m, env = self.world, self.env
         bore = self.bore
@@ -640,7 +642,6 @@ class Robot:
         """
         self.turn_request = math.inf
         self.blocked_s += self.env.now - start
-        self.world.reversed_out += 1
         self.heading = -self.heading
         self.note(force=True)
         yield from ()

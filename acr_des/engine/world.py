@@ -144,7 +144,6 @@ class World:
         # counters
         self.pellets_dug = 0
         self.acr_activations = 0
-        self.reversed_out = 0  # turns given up for reverse gear (bounded waits, Robot.turn)
 
     # --- faulty bodies -------------------------------------------------------------------
 
