@@ -7,6 +7,9 @@ import matplotlib
 
 matplotlib.use("Agg")
 
+import os  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
 from collections.abc import Callable  # noqa: E402
 from pathlib import Path  # noqa: E402
 
@@ -295,7 +298,6 @@ def test_palette_is_one_and_tells_the_policies_apart() -> None:
     # the push ablations are ACR's kin: nearer to ACR than to Baseline
     for p in ("push_always", "push_fixed"):
         assert np.linalg.norm(rgb[p] - rgb["acr"]) < np.linalg.norm(rgb[p] - rgb["baseline"])
-    assert policy_color("someone_new") == policy_color("someone_new") not in POLICY_COLORS.values()
     for spare in _SPARE_COLORS:  # a policy without a named colour is still told apart from those with one
         for named in POLICY_COLORS.values():
             assert np.linalg.norm(np.subtract(matplotlib.colors.to_rgb(spare), matplotlib.colors.to_rgb(named))) > 0.25
@@ -305,6 +307,20 @@ def test_palette_is_one_and_tells_the_policies_apart() -> None:
         POLICY_COLORS["baseline"],
         POLICY_COLORS["acr"],
     }
+
+
+NEW_POLICIES = ("someone_new", "push_after_k", "x", "acr_v2", "random_walk", "k_contacts", "map_free", "z9")
+
+
+def test_a_policy_without_a_colour_keeps_its_spare_one_in_every_process() -> None:
+    """A spare colour is fixed by the name itself, not by Python's per-process string hash."""
+    here = [policy_color(p) for p in NEW_POLICIES]
+    assert set(here) <= set(_SPARE_COLORS) and len(set(here)) >= 3, here  # spares, and spread over them
+    code = f"from acr_des.plots.palette import policy_color; print(*(policy_color(p) for p in {NEW_POLICIES!r}))"
+    for seed in ("1", "2"):  # two other hash seeds: a colour from hash(name) would differ in one of them
+        env = {**os.environ, "PYTHONHASHSEED": seed}
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+        assert out.stdout.split() == here, (seed, out.stdout)
 
 
 def test_heatmap_annotates_n_and_marks_intervals_that_exclude_the_null() -> None:
