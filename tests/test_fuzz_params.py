@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from acr_des import cli, run_replicate
@@ -78,9 +78,30 @@ def one_line(e: ParamError) -> None:
     assert text and "\n" not in text, text
 
 
+# settings that validate, so that many generated files load and what they load can be checked
+valid = st.dictionaries(
+    st.sampled_from(["n_robots", "duration_s", "reversal_probability", "contact_map.decay", "policy", "rest_s"]),
+    st.sampled_from([1, 3, 0.25, 0.5, 60.0]),
+    max_size=3,
+).map(lambda d: {k: ("baseline" if k == "policy" else v) for k, v in d.items()})
+
+
+def check_loaded(p: Params, data: dict[str, Any]) -> None:
+    """A scenario that loads holds what its file says: every scalar written, and as the Python API has it."""
+    written = {k: v for k, v in data.items() if k != "sensing"}  # a bare group name is not written
+    flat = p.flat()
+    for k, v in written.items():
+        if k in flat and not isinstance(v, (list, dict)):
+            assert flat[k] == v, (k, v, flat[k])
+    assert p == Params().with_overrides(written), written
+
+
 @settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(overrides)
-def test_scenario_toml_validates_or_raises_one_line(tmp_path: Path, data: dict[str, Any]) -> None:
+@given(st.one_of(st.just({}), overrides), valid)  # random values, or (about one time in three) none
+def test_scenario_toml_validates_or_raises_one_line(
+    tmp_path: Path, random_data: dict[str, Any], valid_data: dict[str, Any]
+) -> None:
+    data = {**valid_data, **random_data}
     lines = []
     groups: dict[str, dict[str, Any]] = {}
     for k, v in data.items():
@@ -98,7 +119,10 @@ def test_scenario_toml_validates_or_raises_one_line(tmp_path: Path, data: dict[s
         p = load_scenario(path)
     except ParamError as e:
         one_line(e)
+        event("refused")
         return
+    event("loaded with settings" if data else "loaded, empty")  # pytest --hypothesis-show-statistics
+    check_loaded(p, data)
     bounded_run(p)
 
 
