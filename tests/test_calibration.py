@@ -44,8 +44,31 @@ def held_out(chosen):
     return d, calibrate.figures_from(**d), calibrate.bootstrap(d, n_boot=1000, seed=0)
 
 
-def test_seed_ranges_are_disjoint():
-    assert calibrate.TEST_ROOT_SEED not in (calibrate.FIT_ROOT_SEED, calibrate.FIT_ROOT_SEED + 1_000_000)
+class _Stop(Exception):
+    """Raised by the stand-in sweep once it has seen the seed it was given."""
+
+
+def test_held_out_runs_use_the_test_seed_which_the_search_never_used(monkeypatch):
+    """The search recorded the root seeds it fitted on (fit.json); the held-out figures run on another.
+
+    Checked where the seed is used, not on the constants: ``evaluate`` must hand its root seed
+    to every sweep it runs (a run on the default or fit seed would not be held out).
+    """
+    record = json.loads((calibrate.RESULTS / "fit.json").read_text())
+    assert record["test_root_seed"] == calibrate.TEST_ROOT_SEED
+    assert calibrate.TEST_ROOT_SEED not in record["fit_root_seeds"], record["fit_root_seeds"]
+    seen = []
+
+    def sweep_into(folder, base, rows, *, seed, **kw):
+        seen.append((base.policy, seed))
+        if len(seen) == len(calibrate.POLICIES):
+            raise _Stop
+        return pd.DataFrame(), {"deposits": pd.DataFrame()}
+
+    monkeypatch.setattr(calibrate.study, "sweep_into", sweep_into)
+    with pytest.raises(_Stop):
+        calibrate.evaluate(load_scenario("paper"), 3, calibrate.TEST_ROOT_SEED)
+    assert sorted(seen) == sorted((pol, calibrate.TEST_ROOT_SEED) for pol in calibrate.POLICIES)
 
 
 def test_chosen_values_move_only_calibrated_parameters(chosen):
