@@ -73,8 +73,30 @@ def test_a_1_mm_move_does_not_count_as_toward_home_or_deeper():
     assert c13.rule.lo == claims.DEEPER_MIN_CM
 
 
-def test_the_body_width_threshold_is_the_scenarios_body_width():
-    assert load_scenario("paper").robot_width_cm == claims.DEEPER_MIN_CM
+def _moved(policy: str, d_cm: np.ndarray) -> claims.Runs:
+    """Runs whose faulty body ended ``d_cm`` from where it started (+ toward the face), one per replicate."""
+    s = pd.DataFrame({"replicate": range(len(d_cm)), "fault_x0_cm": 150.0, "fault_x_cm": 150.0 + d_cm})
+    r = _runs(s, pd.DataFrame(columns=["replicate", "time_s", "pellets"]))
+    r.summary[policy] = r.summary.pop("acr")
+    return r
+
+
+@pytest.mark.parametrize(("claim", "policy", "sign"), [("C13", "baseline", 1.0), ("C14", "acr", -1.0)])
+def test_deeper_or_toward_home_means_more_than_one_body_width_of_the_scenario(
+    claim: str, policy: str, sign: float
+) -> None:
+    """C13 (Baseline pushes the body deeper) and C14 (ACR toward home) need a move past one body width.
+
+    The width is the paper scenario's ``robot_width_cm``: measured precisely, a move of 0.8
+    widths is not reproduced and one of 1.25 widths is, whatever the constant in claims.py says.
+    """
+    c = next(c for c in claims.CLAIMS if c.id == claim)
+    width = load_scenario("paper").robot_width_cm
+    rng = np.random.default_rng(3)
+    for widths, want in ((0.8, "not reproduced"), (1.25, "reproduced")):
+        d = sign * widths * width + rng.normal(0.0, 0.01 * width, 200)
+        value, lo, hi, _ = c.measure(_moved(policy, d))
+        assert claims.verdict(c.rule.kind, c.rule.lo, c.rule.hi, value, lo, hi) == want, (widths, value, lo, hi)
 
 
 def test_difference_claims_never_use_zero_as_threshold():
