@@ -128,3 +128,14 @@ def test_fault_tables_with_keys_that_are_not_names() -> None:
         Params(faults=[{1: 2}])
     with pytest.raises(ParamError, match="neither a Fault nor a table"):
         Params(faults=[3])
+
+
+def test_a_body_that_cannot_fit_across_the_tunnel_is_refused_and_one_that_just_fits_stands() -> None:
+    with pytest.raises(ParamError) as err:
+        Params(robot_length_cm=50.0, faults=[Fault(x_cm=150.0, theta_deg=90.0)])
+    assert str(err.value) == (
+        "faults.theta_deg = 90: the body would need 50.0 cm across a tunnel of tunnel_width_cm = 40 "
+        "(allowed: angles at which it fits)"
+    )
+    # exactly the tunnel's width across (40 cm at 90 degrees): it fits
+    assert Params(robot_length_cm=40.0, faults=[Fault(x_cm=150.0, theta_deg=90.0)]).faults

@@ -12,8 +12,9 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from acr_des.core.geometry import EPS_CM, half_across
 from acr_des.errors import ParamError
-from acr_des.params.faults import Fault, PlacedFault, RobotFailure, StretchFailure, body_across_cm
+from acr_des.params.faults import Fault, PlacedFault, RobotFailure, StretchFailure
 from acr_des.params.limits import check_limits
 from acr_des.params.placement import check_initial_placements
 
@@ -48,8 +49,9 @@ def check_combinations(p: Params) -> None:
     for f in p.faults:
         if not isinstance(f, Fault):
             raise ParamError(f"faults: {f!r} is not a Fault")
-        across = body_across_cm(p.robot_length_cm, p.robot_width_cm, f.theta_deg or 0.0)
-        if across > p.tunnel_width_cm + 1e-9:
+        # the body's span across the tunnel, as FaultyRobot.fits has it
+        across = 2.0 * half_across(p.robot_length_cm, p.robot_width_cm, f.theta_deg or 0.0)
+        if across > p.tunnel_width_cm + EPS_CM:
             raise ParamError(
                 f"faults.theta_deg = {f.theta_deg:g}: the body would need {across:.1f} cm across a tunnel "
                 f"of tunnel_width_cm = {p.tunnel_width_cm:g} (allowed: angles at which it fits)"

@@ -14,13 +14,6 @@ from typing import TYPE_CHECKING, Any, ClassVar
 from acr_des.errors import ParamError, brief
 from acr_des.params.fields import _is_number, _reject_unknown
 
-
-def body_across_cm(length_cm: float, width_cm: float, theta_deg: float) -> float:
-    """Width a length x width rectangle at angle theta (0 = along the axis) takes across the tunnel."""
-    t = math.radians(theta_deg)
-    return length_cm * abs(math.sin(t)) + width_cm * abs(math.cos(t))
-
-
 # the keywords of Fault(...), in the order of its positional arguments (the one type of before)
 FAULT_KEYS = ("x_cm", "theta_deg", "robot", "at_s", "lane", "x_range_cm", "tunnel")
 _NEED_ONE = (
