@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import hashlib
 import json
 import subprocess
 import sys
@@ -12,17 +11,17 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from acr_des import load_scenario, run_replicate
+from acr_des import Result, load_scenario, run_replicate
+
+sys.path.insert(0, str(Path(__file__).parent / "golden"))
+import corpus  # noqa: E402
 
 PARAMS = {"trajectory_dt_s": 5.0, "map_snapshots_s": [600.0, 1800.0]}
 
 
-def digest(res) -> dict[str, str]:  # type: ignore[no-untyped-def]
-    """A hash of every table and of the summary without its wall time."""
-    out = {name: hashlib.sha256(df.to_csv(index=False).encode()).hexdigest() for name, df in res.tables().items()}
-    summary = {k: v for k, v in res.summary.items() if k != "wall_s"}
-    out["summary"] = hashlib.sha256(json.dumps(summary, sort_keys=True, default=str).encode()).hexdigest()
-    return out
+def digest(res: Result) -> dict[str, str]:
+    """Per table (and the summary without its wall time), its column hashes: the golden corpus's one result hash."""
+    return {name: json.dumps(cols, sort_keys=True) for name, cols in corpus.result_hashes(res).items()}
 
 
 @pytest.mark.parametrize("scenario", ["paper", "no_fault", "midrun_failure"])

@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from acr_des import Fault, load_scenario, run_replicate
+from acr_des import Fault, Result, load_scenario, run_replicate
 from acr_des.params import LEGACY_PHYSICS
 
 HERE = Path(__file__).parent
@@ -85,7 +85,15 @@ def fingerprint(scenario: str, policy: str, seed: int, engine: str = "hops") -> 
         p = load_scenario("network").with_overrides({**fixed, **NETWORK, "policy": policy})
     else:
         p = load_scenario(scenario).with_overrides({**fixed, "policy": policy})
-    r = run_replicate(p, seed, engine=engine)
+    return result_hashes(run_replicate(p, seed, engine=engine))
+
+
+def result_hashes(r: Result) -> dict[str, dict[str, str]]:
+    """Return {table: {column: hash}} and {"summary": {key: hash}} of one Result (its wall time left out).
+
+    The one hash of a result's tables: the corpus stores it, tests/test_determinism.py compares
+    runs with it.
+    """
     out: dict[str, dict[str, str]] = {}
     for name, df in sorted(r.tables().items()):
         cols = {"__rows__": str(len(df))}
