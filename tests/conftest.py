@@ -15,7 +15,9 @@ import matplotlib
 import pytest
 
 from acr_des import Params
+from acr_des.core.states import State
 from acr_des.engine.model import Model
+from acr_des.policies import Sensed, SensedContact
 
 matplotlib.use("Agg")
 os.environ.setdefault("MPLBACKEND", "Agg")
@@ -45,6 +47,22 @@ def quiet_params(**overrides: Any) -> Params:
 @pytest.fixture
 def quiet() -> Any:
     return quiet_params
+
+
+def sensed_contact(
+    state: State,
+    sensed: Sensed | str,
+    r_c: float = float("nan"),
+    u: float = 0.5,
+    *,
+    t: float = 0.0,
+    x_cm: float = 0.0,
+    lane: int = 0,
+    trip: int = 1,
+    truth: str | None = None,
+) -> SensedContact:
+    """One contact as a policy sees it, for respond tables: what the test does not set is a neutral value."""
+    return SensedContact(t, state, Sensed(sensed), r_c, u, x_cm, lane, trip, truth)
 
 
 class HandModel:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from conftest import quiet_params
+from conftest import quiet_params, sensed_contact
 
 from acr_des import Params, run_replicate
 from acr_des.core.states import State
@@ -43,13 +43,17 @@ def _pol(cls: type[Policy], **config: float) -> Policy:
 def test_respond_table(policy, r_c: float, u: float, home_robot: Response) -> None:  # type: ignore[no-untyped-def]
     """Going home: push or not by policy; every other state answers as every policy does."""
     mem = policy.new_memory()
-    assert policy.respond(mem, 0.0, State.GOING_HOME, ROBOT, r_c, u) == home_robot
-    assert policy.respond(mem, 0.0, State.GOING_HOME, WALL, r_c, u) == P  # trigger: robot-sensed contacts only
+
+    def respond(state: State, sensed: Sensed) -> Response:
+        return policy.respond(mem, sensed_contact(state, sensed, r_c, u))  # type: ignore[no-any-return]
+
+    assert respond(State.GOING_HOME, ROBOT) == home_robot
+    assert respond(State.GOING_HOME, WALL) == P  # trigger: robot-sensed contacts only
     for state in (State.DIGGING, State.TURNING, State.PUSHING):
-        assert policy.respond(mem, 0.0, state, ROBOT, r_c, u) == P
+        assert respond(state, ROBOT) == P
     rev = R if u < policy.reversal_probability else P
-    assert policy.respond(mem, 0.0, State.GOING_TO_DIG, ROBOT, r_c, u) == rev
-    assert policy.respond(mem, 0.0, State.GOING_TO_DIG, WALL, r_c, u) == P
+    assert respond(State.GOING_TO_DIG, ROBOT) == rev
+    assert respond(State.GOING_TO_DIG, WALL) == P
 
 
 def test_trigger_any_lets_wall_contacts_reverse_and_push() -> None:
@@ -59,8 +63,8 @@ def test_trigger_any_lets_wall_contacts_reverse_and_push() -> None:
         for state in (State.GOING_TO_DIG, State.GOING_HOME):
             for u in (0.01, 0.5, 0.99):
                 truth = "fault" if pol.needs_truth else None  # oracle: a body, whatever was sensed
-                want = base.respond(base.new_memory(), 0.0, state, ROBOT, 1.0, u, truth)
-                assert pol.respond(pol.new_memory(), 0.0, state, WALL, 1.0, u, truth) == want
+                want = base.respond(base.new_memory(), sensed_contact(state, ROBOT, 1.0, u, truth=truth))
+                assert pol.respond(pol.new_memory(), sensed_contact(state, WALL, 1.0, u, truth=truth)) == want
 
 
 def test_make_policy_reads_its_parameters() -> None:

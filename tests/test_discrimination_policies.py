@@ -5,12 +5,13 @@ from __future__ import annotations
 from typing import Any
 
 import pytest
+from conftest import sensed_contact
 
 from acr_des import Params, run_replicate
 from acr_des.core.states import State
 from acr_des.engine import robot as engine_robot
 from acr_des.params import load_scenario
-from acr_des.policies import REGISTRY, Response, Sensed, make_policy
+from acr_des.policies import REGISTRY, Response, Sensed
 from acr_des.policies.acr_trips import ACRTrips, ACRTripsConfig
 from acr_des.policies.oracle import TRUE_FAULT, Oracle
 
@@ -38,13 +39,13 @@ def _oracle() -> Oracle:
 )
 def test_oracle_respond_table(state: State, sensed: Sensed, truth: str, u: float, want: Response) -> None:
     pol = _oracle()
-    assert pol.respond(pol.new_memory(), 0.0, state, sensed, float("nan"), u, truth) is want
+    assert pol.respond(pol.new_memory(), sensed_contact(state, sensed, u=u, truth=truth)) is want
 
 
 def test_oracle_without_truth_is_an_error() -> None:
     pol = _oracle()
     with pytest.raises(ValueError, match="true type"):
-        pol.respond(None, 0.0, State.GOING_HOME, ROBOT, 0.5, 0.1)
+        pol.respond(None, sensed_contact(State.GOING_HOME, ROBOT, 0.5, 0.1))
 
 
 def test_oracle_names_the_engines_fault_type() -> None:
@@ -65,8 +66,7 @@ def test_only_policies_that_need_truth_receive_it(monkeypatch: pytest.MonkeyPatc
         original = cls.respond
 
         def spy(self: Any, *args: Any, _orig: Any = original, _seen: list[Any] = seen, **kw: Any) -> Response:
-            truth = args[6] if len(args) > 6 else kw.get("truth")
-            _seen.append(truth)
+            _seen.append(args[1].truth)  # respond(memory, contact)
             return _orig(self, *args, **kw)  # type: ignore[no-any-return]
 
         monkeypatch.setattr(cls, "respond", spy)
@@ -82,15 +82,19 @@ def test_only_policies_that_need_truth_receive_it(monkeypatch: pytest.MonkeyPatc
 def test_acr_trips_admits_one_contact_per_type_place_and_trip() -> None:
     pol = ACRTrips(ACRTripsConfig(radius_cm=16.0), PR)
     mem = pol.new_memory()
-    assert pol.admit(mem, 1, 100.0, ROBOT)
-    assert not pol.admit(mem, 1, 110.0, ROBOT)  # same trip, same type, within 16 cm
-    assert not pol.admit(mem, 1, 84.5, ROBOT)
-    assert pol.admit(mem, 1, 84.0, ROBOT)  # 16 cm away: another place
-    assert pol.admit(mem, 1, 100.0, WALL)  # the other sensed type has its own places
-    assert not pol.admit(mem, 1, 101.0, WALL)
-    assert pol.admit(mem, 2, 100.0, ROBOT)  # a new trip maps the place again
-    assert pol.admit(mem, 2, 100.0, WALL)
-    assert not pol.admit(mem, 2, 100.0, ROBOT)
+
+    def admit(trip: int, x_cm: float, sensed: Sensed) -> bool:
+        return pol.admit(mem, sensed_contact(State.GOING_HOME, sensed, x_cm=x_cm, trip=trip))
+
+    assert admit(1, 100.0, ROBOT)
+    assert not admit(1, 110.0, ROBOT)  # same trip, same type, within 16 cm
+    assert not admit(1, 84.5, ROBOT)
+    assert admit(1, 84.0, ROBOT)  # 16 cm away: another place
+    assert admit(1, 100.0, WALL)  # the other sensed type has its own places
+    assert not admit(1, 101.0, WALL)
+    assert admit(2, 100.0, ROBOT)  # a new trip maps the place again
+    assert admit(2, 100.0, WALL)
+    assert not admit(2, 100.0, ROBOT)
 
 
 def test_acr_trips_with_zero_radius_is_acr() -> None:
@@ -108,5 +112,4 @@ def test_acr_trips_maps_fewer_contacts_than_acr() -> None:
     base = load_scenario("paper").with_overrides({"duration_s": 900.0})
     trips = run_replicate(base.with_overrides({"policy": "acr_trips"}), 11)
     acr = run_replicate(base.with_overrides({"policy": "acr"}), 11)
-    assert make_policy(trips.params).filters_map and not make_policy(acr.params).filters_map
     assert not trips.contacts.r_c.equals(acr.contacts.r_c)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from conftest import quiet_params
+from conftest import quiet_params, sensed_contact
 
 from acr_des import ParamError, Params, run_replicate
 from acr_des.core.states import State
@@ -44,11 +44,9 @@ def policy(step: float = 0.5, half_life_s: float = 10.0, p_r: float = P0) -> Ada
     ],
 )
 def test_respond_table(excess: float, t_set: float, now: float, state: State, sensed: str, u: float, want: str) -> None:
-    from acr_des.policies import Sensed
-
     pol = policy()
     mem = ReversalMemory(excess, t_set)
-    assert pol.respond(mem, now, state, Sensed(sensed), 0.9, u).value == want
+    assert pol.respond(mem, sensed_contact(state, sensed, 0.9, u, t=now)).value == want
     assert (mem.excess, mem.t) == (excess, t_set)  # respond only reads the memory
 
 
@@ -57,13 +55,14 @@ def test_observe_rises_per_robot_contact_decays_otherwise_and_caps_at_one() -> N
 
     pol = policy(step=0.5, half_life_s=10.0)
     mem = pol.new_memory()
-    pol.observe(mem, 0.0, Sensed.WALL, Response.PASSIVE)
+    pol.observe(mem, sensed_contact(DIG, Sensed.WALL, t=0.0), Response.PASSIVE)
     assert (mem.excess, pol.reversal_probability_now(mem, 0.0)) == (0.0, 0.25)  # a wall contact: no rise
-    pol.observe(mem, 0.0, Sensed.ROBOT, Response.PASSIVE)
+    pol.observe(mem, sensed_contact(DIG, Sensed.ROBOT, t=0.0), Response.PASSIVE)
     assert (mem.excess, mem.t) == (0.5, 0.0)
-    pol.observe(mem, 10.0, Sensed.ROBOT, Response.PASSIVE)  # decayed to 0.25, plus 0.5
+    pol.observe(mem, sensed_contact(DIG, Sensed.ROBOT, t=10.0), Response.PASSIVE)  # decayed to 0.25, plus 0.5
     assert (mem.excess, mem.t, pol.reversal_probability_now(mem, 10.0)) == (0.75, 10.0, 1.0)
-    pol.observe(mem, 10.0, Sensed.ROBOT, Response.REVERSAL)  # P_r at most 1: the excess at most 1 - P_r0
+    # P_r at most 1: the excess at most 1 - P_r0
+    pol.observe(mem, sensed_contact(DIG, Sensed.ROBOT, t=10.0), Response.REVERSAL)
     assert mem.excess == 0.75 and pol.reversal_probability_now(mem, 10.0) == 1.0
     assert pol.reversal_probability_now(mem, 30.0) == 0.25 + 0.75 / 4
     other = pol.new_memory()  # every robot its own memory

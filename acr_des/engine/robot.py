@@ -60,7 +60,7 @@ from acr_des.core.tunnel import FREE, LANES, is_fault_code
 from acr_des.engine import freerun, physics, recorders
 from acr_des.engine.freerun import FreeRun
 from acr_des.engine.records import Contact, TimelineRow
-from acr_des.policies import Response, Sensed
+from acr_des.policies import Response, Sensed, SensedContact
 
 if TYPE_CHECKING:
     from acr_des.engine.world import RobotConfig, World
@@ -472,7 +472,12 @@ class Robot:
     # --- contacts: sense -> respond -> physics -> record ----------------------------------
 
     def sense(self, true_type: str, x_true: float) -> Response:
-        """Sense one contact, update the map, choose the response (Algorithm 2), record it."""
+        """Sense one contact, update the map, choose the response (Algorithm 2), record it.
+
+        The policy sees the contact as one :class:`SensedContact`; its true type only if the
+        policy's class says ``needs_truth``. The draws come in the same order as ever: the
+        sensing stream's two, then the decision (no hook draws anything).
+        """
         m, now = self.world, self.env.now
         sensing = m.rng.sensing
         sensed_robot = true_type != WALL
@@ -482,24 +487,25 @@ class Robot:
         est_x = x_true + cfg.position_noise_cm * sensing.normal()
         sensed = Sensed.ROBOT if sensed_robot else Sensed.WALL
         policy = m.policy
-        r_c = math.nan
-        if self.map is not None:
-            if policy.filters_map and not policy.admit(self.memory, self.trips, est_x, sensed):
-                r_c = self.map.r_c(now, est_x)  # left out of the map: R_c read at its place
-            else:
-                r_c = self.map.update(now, est_x, sensed_robot)
         u = m.rng.decisions.uniform()
-        if policy.needs_truth:  # oracle only: no implementable policy sees what a contact really was
-            response = policy.respond(self.memory, now, self.state, sensed, r_c, u, true_type)
-        else:
-            response = policy.respond(self.memory, now, self.state, sensed, r_c, u)
-        policy.observe(self.memory, now, sensed, response)
+        truth = true_type if policy.needs_truth else None  # oracle only: no robot knows what it touched
+        state, lane, trip = self.state, self.lane, self.trips
+        seen = SensedContact(now, state, sensed, math.nan, u, est_x, lane, trip, truth)
+        cmap = self.map
+        if cmap is not None:  # the map first: the policy answers with R_c after this contact
+            if policy.admit(self.memory, seen):
+                r_c = cmap.update(now, est_x, sensed_robot)
+            else:
+                r_c = cmap.r_c(now, est_x)  # left out of the map: R_c read at its place
+            seen = SensedContact(now, state, sensed, r_c, u, est_x, lane, trip, truth)  # faster than _replace
+        response = policy.respond(self.memory, seen)
+        policy.observe(self.memory, seen, response)
         self.n_contacts += 1
         bore = self.bore
         bore.contacts += 1
-        label = LABELS[self.state]
+        label = LABELS[state]
         m.records.contacts.append(
-            Contact(now, self.id, label, true_type, sensed.value, x_true, est_x, r_c, response.value, bore.index)
+            Contact(now, self.id, label, true_type, sensed.value, x_true, est_x, seen.r_c, response.value, bore.index)
         )
         return response
 

@@ -38,7 +38,7 @@ import importlib
 import pkgutil
 from typing import TYPE_CHECKING
 
-from acr_des.policies.base import REGISTRY, Policy, PolicyConfig, Response, Sensed, knob
+from acr_des.policies.base import REGISTRY, Policy, PolicyConfig, Response, Sensed, SensedContact, knob
 
 if TYPE_CHECKING:
     from acr_des.params import Params
@@ -47,7 +47,18 @@ for _module in sorted(m.name for m in pkgutil.iter_modules(__path__)):
     if _module != "base" and not _module.startswith("_"):
         importlib.import_module(f"{__name__}.{_module}")
 
-__all__ = ["REGISTRY", "Policy", "PolicyConfig", "Response", "Sensed", "knob", "make_policy", "names", "policy_class"]
+__all__ = [
+    "REGISTRY",
+    "Policy",
+    "PolicyConfig",
+    "Response",
+    "Sensed",
+    "SensedContact",
+    "knob",
+    "make_policy",
+    "names",
+    "policy_class",
+]
 
 
 def names() -> tuple[str, ...]:

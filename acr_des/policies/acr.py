@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from acr_des.policies.base import Policy
+from typing import Any
+
+from acr_des.policies.base import Policy, SensedContact
 
 
 class ACR(Policy):
@@ -11,6 +13,6 @@ class ACR(Policy):
     name = "acr"
     uses_map = True
 
-    def pushes(self, r_c: float, u: float) -> bool:
+    def pushes(self, memory: Any, contact: SensedContact) -> bool:
         """Return True (a push) when the draw ``u`` falls below R_c."""
-        return u < r_c
+        return contact.u < contact.r_c

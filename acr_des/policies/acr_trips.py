@@ -22,7 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from acr_des.policies.acr import ACR
-from acr_des.policies.base import PolicyConfig, Sensed, knob
+from acr_des.policies.base import PolicyConfig, Sensed, SensedContact, knob
 
 
 @dataclass(frozen=True)
@@ -55,20 +55,20 @@ class ACRTrips(ACR):
 
     name = "acr_trips"
     Config = ACRTripsConfig
-    filters_map = True
 
     def new_memory(self) -> TripMemory:
         """Return a robot's memory at the start: no trip, nothing mapped."""
         return TripMemory()
 
-    def admit(self, memory: TripMemory, trip: int, x_cm: float, sensed: Sensed) -> bool:
-        """Return True (remembering ``x_cm``) unless one of this sensed type was mapped within radius on ``trip``."""
-        if trip != memory.trip:
-            memory.trip = trip
+    def admit(self, memory: TripMemory, contact: SensedContact) -> bool:
+        """Return True (remembering its position) unless one of its sensed type was mapped within radius on its trip."""
+        if contact.trip != memory.trip:
+            memory.trip = contact.trip
             memory.robot.clear()
             memory.wall.clear()
-        seen = memory.robot if sensed is Sensed.ROBOT else memory.wall
+        seen = memory.robot if contact.sensed is Sensed.ROBOT else memory.wall
         radius: float = self.config.radius_cm  # type: ignore[attr-defined]
+        x_cm = contact.x_cm
         for x in seen:
             if abs(x - x_cm) < radius:
                 return False

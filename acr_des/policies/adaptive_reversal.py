@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from acr_des.policies.base import Policy, PolicyConfig, Response, Sensed, knob
+from acr_des.policies.base import Policy, PolicyConfig, Response, Sensed, SensedContact, knob
 
 
 @dataclass(frozen=True)
@@ -67,10 +67,10 @@ class AdaptiveReversal(Policy):
         """Return P_r0 + the decayed excess, at most 1."""
         return min(1.0, self.reversal_probability + self.excess(memory, now))
 
-    def observe(self, memory: ReversalMemory, now: float, sensed: Sensed, response: Response) -> None:
-        """After a contact sensed as robot-robot: the excess (decayed to now) plus ``step``, P_r at most 1."""
-        if sensed is not Sensed.ROBOT:
+    def observe(self, memory: ReversalMemory, contact: SensedContact, response: Response) -> None:
+        """After a contact sensed as robot-robot: the excess (decayed to its time) plus ``step``, P_r at most 1."""
+        if contact.sensed is not Sensed.ROBOT:
             return
         step: float = self.config.step  # type: ignore[attr-defined]
-        memory.excess = min(self.excess(memory, now) + step, 1.0 - self.reversal_probability)
-        memory.t = now
+        memory.excess = min(self.excess(memory, contact.t) + step, 1.0 - self.reversal_probability)
+        memory.t = contact.t

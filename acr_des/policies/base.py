@@ -1,10 +1,19 @@
 """The policy protocol: what a contact-response strategy is, and the one registry of them.
 
-Every policy answers one question, :meth:`Policy.respond`: given the robot's memory, the time,
-its state, what its sensors said it touched, R_c (NaN without a map) and one U(0, 1) draw,
-which response (Algorithm 2)? After the response the robot tells the policy what happened
-(:meth:`Policy.observe`), so a policy that adapts per robot keeps what it learns in the memory
-it made for that robot (:meth:`Policy.new_memory`), not in a slot of the robot.
+Every sensed contact reaches the policy as one frozen record, :class:`SensedContact`: the time,
+the robot's state, what its sensors said it touched, R_c (NaN without a map), the U(0, 1) draw
+for the decision, the estimated position, the lane and the trip number, all things the robot
+knows. Every hook takes it: :meth:`Policy.admit` (does the contact enter the robot's contact
+map? asked before the map is updated, so ``r_c`` is NaN there), :meth:`Policy.respond` (which
+response, Algorithm 2?) and, after the response, :meth:`Policy.observe` (learn from it). A
+policy that adapts per robot keeps what it learns in the memory it made for that robot
+(:meth:`Policy.new_memory`), not in a slot of the robot. So a policy that needs where or when a
+robot was hit is one module: nothing in the engine changes for it.
+
+``SensedContact.truth``, what the contact really was (``"wall"``, ``"robot"`` or ``"fault"``),
+is filled only for a policy whose class sets ``needs_truth``; every other policy gets ``None``.
+**No implementable policy may read it**: a robot cannot know it. Only ``oracle`` (an upper bound
+on what discrimination is worth) sets it (tests/test_discrimination_policies.py).
 
 A policy class is registered by being defined with a class attribute ``name``
 (``__init_subclass__``): :data:`REGISTRY` maps names to classes in the order the modules of
@@ -14,16 +23,6 @@ parameters are a frozen dataclass ``Config`` whose fields carry the same metadat
 ``acr_des.params`` as ``policy.<field>``. Which contacts trigger reversal and pushing
 (``Params.contact_trigger``) and P_r (``Params.reversal_probability``) are shared by every policy.
 
-Two hooks exist for the policies beyond the paper, each behind a class flag the engine reads:
-
-- ``filters_map``: the policy decides, per contact, whether it enters the robot's contact map
-  (:meth:`Policy.admit`, given the robot's trip number and the estimated position, both known
-  to the robot); a contact left out still gets R_c read at its place. ``acr_trips`` uses it.
-- ``needs_truth``: the policy's :meth:`Policy.respond` receives ``truth``, what the contact
-  really was (``"wall"``, ``"robot"`` or ``"fault"``). **No implementable policy may read it**:
-  a robot cannot know it. Only ``oracle`` (an upper bound on what discrimination is worth)
-  sets the flag; every other policy gets ``truth = None`` (tests/test_discrimination_policies.py).
-
 This module imports only :mod:`acr_des.core.states`: ``acr_des.params`` reads the registry.
 """
 
@@ -31,7 +30,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Any, ClassVar
+from typing import Any, ClassVar, NamedTuple
 
 from acr_des.core.states import State
 
@@ -49,6 +48,23 @@ class Sensed(Enum):
 
     ROBOT = "robot"
     WALL = "wall"
+
+
+class SensedContact(NamedTuple):
+    """One sensed contact as the robot knows it: what every policy hook is given.
+
+    A named tuple: frozen, and made in C on the hot path (one per contact).
+    """
+
+    t: float  # when (s)
+    state: State  # the robot's state when it sensed the contact
+    sensed: Sensed  # what its sensors said it touched
+    r_c: float  # R_c at the estimated position after mapping (NaN without a map, and in admit)
+    u: float  # the U(0, 1) draw of the decision (reversal or push)
+    x_cm: float  # the estimated position along the tunnel (odometry plus position noise)
+    lane: int  # the robot's lane
+    trip: int  # the robot's trip number (1 on its first trip)
+    truth: str | None = None  # what it really was: only for a policy with needs_truth, else None
 
 
 SOURCES = ("paper", "calibrated", "judgement")  # as acr_des.params.SOURCES
@@ -97,8 +113,7 @@ class Policy:
     Config: ClassVar[type[PolicyConfig]] = PolicyConfig
     uses_map: ClassVar[bool] = False  # robots keep a contact map (R_c is finite)
     shares_maps: ClassVar[bool] = False  # robots that touch blend their maps (weight: blend_weight)
-    filters_map: ClassVar[bool] = False  # admit() decides which contacts enter the map
-    # respond() receives the contact's true type: not implementable on a robot (oracle only)
+    # the contacts it is given carry their true type: not implementable on a robot (oracle only)
     needs_truth: ClassVar[bool] = False
     # old flat Params keys (before the [policy] table) -> the Config field they became
     legacy_keys: ClassVar[dict[str, str]] = {}
@@ -127,36 +142,37 @@ class Policy:
         """Return a fresh per-robot memory (None: this policy remembers nothing)."""
         return None
 
-    def observe(self, memory: Any, now: float, sensed: Sensed, response: Response) -> None:
-        """Learn from one sensed contact after responding to it (here: nothing)."""
+    def admit(self, memory: Any, contact: SensedContact) -> bool:
+        """Return True if ``contact`` enters the robot's contact map (here: always).
 
-    def admit(self, memory: Any, trip: int, x_cm: float, sensed: Sensed) -> bool:
-        """Return True if a contact sensed at estimated ``x_cm`` on trip ``trip`` enters the map (here: always).
-
-        Read only for a policy with ``filters_map``; it may remember the contact in ``memory``.
+        Asked only of a policy with ``uses_map``, before the map is updated (``contact.r_c`` is
+        NaN); a contact left out still gets R_c read at its place. It may remember the contact.
         """
         return True
+
+    def observe(self, memory: Any, contact: SensedContact, response: Response) -> None:
+        """Learn from one sensed contact after responding to it (here: nothing)."""
 
     def reversal_probability_now(self, memory: Any, now: float) -> float:
         """Return P_r for a robot with ``memory`` at ``now`` (here: the fixed P_r)."""
         return self.reversal_probability
 
-    def pushes(self, r_c: float, u: float) -> bool:
-        """Return True if a robot going home pushes, given R_c and a U(0, 1) draw ``u`` (here: never)."""
+    def pushes(self, memory: Any, contact: SensedContact) -> bool:
+        """Return True if a robot going home pushes on this triggering contact (here: never)."""
         return False
 
-    def respond(
-        self, memory: Any, now: float, state: State, sensed: Sensed, r_c: float, u: float, truth: str | None = None
-    ) -> Response:
+    def respond(self, memory: Any, contact: SensedContact) -> Response:
         """Algorithm 2's choice for one sensed contact. Pure: the same inputs, the same answer.
 
-        ``truth`` (the contact's true type) is given only to a policy with ``needs_truth`` and
-        is ignored here: no implementable policy may read it.
+        A triggering contact (one sensed as robot-robot, or any with ``trigger_any``) makes a
+        robot going to dig reverse with probability P_r and a robot going home push if
+        :meth:`pushes` says so; everything else is the default maneuver.
         """
-        if sensed is Sensed.ROBOT or self.trigger_any:
+        if contact.sensed is Sensed.ROBOT or self.trigger_any:
+            state = contact.state
             if state == State.GOING_TO_DIG:
-                p_r = self.reversal_probability_now(memory, now)
-                return Response.REVERSAL if u < p_r else Response.PASSIVE
-            if state == State.GOING_HOME and self.pushes(r_c, u):
+                p_r = self.reversal_probability_now(memory, contact.t)
+                return Response.REVERSAL if contact.u < p_r else Response.PASSIVE
+            if state == State.GOING_HOME and self.pushes(memory, contact):
                 return Response.ACTIVE
         return Response.PASSIVE

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from acr_des.policies.base import Policy
+from typing import Any
+
+from acr_des.policies.base import Policy, SensedContact
 
 
 class PushAlways(Policy):
@@ -10,6 +12,6 @@ class PushAlways(Policy):
 
     name = "push_always"
 
-    def pushes(self, r_c: float, u: float) -> bool:
+    def pushes(self, memory: Any, contact: SensedContact) -> bool:
         """Return True: every triggering contact on the way home is a push."""
         return True

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
-from acr_des.policies.base import Policy, PolicyConfig, knob
+from acr_des.policies.base import Policy, PolicyConfig, SensedContact, knob
 
 # R_c after one robot-robot contact on an empty map with the default sensor (w_r = 1 - 0.1, W = 1):
 # acr_des.params.one_contact_r_c(0.9, 1.0), written out so that this layer needs no import of
@@ -33,6 +34,6 @@ class PushFixed(Policy):
     Config = PushFixedConfig
     legacy_keys = {"fixed_push_probability": "probability"}
 
-    def pushes(self, r_c: float, u: float) -> bool:
+    def pushes(self, memory: Any, contact: SensedContact) -> bool:
         """Return True (a push) when the draw ``u`` falls below the fixed probability."""
-        return u < self.config.probability  # type: ignore[attr-defined, no-any-return]
+        return contact.u < self.config.probability  # type: ignore[attr-defined, no-any-return]
