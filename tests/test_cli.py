@@ -201,16 +201,16 @@ def test_params_columns_line_up_at_any_width(width: int) -> None:
     head = lines[0]
     starts = [head.index(w) for w in ("unit", "range", "source", "meaning")]
     end = head.index("default") + len("default")  # the default column is right-aligned
-    names = {row[0] for row in describe_fields()}
-    rows = 0
+    names = [row[0] for row in describe_fields()]
+    printed = []
     for line in lines[1:]:
         first = line.split(" ", 1)[0]
         if first in names:
-            rows += 1
+            printed.append(first)
             assert line[end - 1] != " " and line[end : end + 2] == "  ", (width, line)
         for s in starts:  # every left-aligned column starts where its heading does
             assert len(line) <= s or line[s - 2 : s] == "  ", (width, line)
-    assert rows == len(names)
+    assert printed == names, width  # each parameter on one row of its own, in order
     meaning = starts[-1]
     assert all(len(line) <= max(width, meaning + 24) for line in lines), width
 

@@ -10,7 +10,9 @@ import pytest
 
 from acr_des import Fault, ParamError, Params, load_scenario, scenario_names
 from acr_des.params import describe_fields
-from acr_des.policies import REGISTRY
+from acr_des.params.params import parameter_fields
+from acr_des.policies import KNOBS, REGISTRY, Policy, PolicyConfig, knob
+from acr_des.policies.push_fixed import PushFixed
 
 
 def every_flat_name() -> set[str]:
@@ -80,37 +82,50 @@ def test_toml_file_scenario_equals_builtin(tmp_path: Path) -> None:
 def test_every_parameter_is_documented() -> None:
     rows = describe_fields()
     names = [r[0] for r in rows]
-    assert set(names) == every_flat_name()
-    for name, default, unit, rng, doc, _source in rows:
+    assert sorted(names) == sorted(every_flat_name()), "a parameter listed twice, or one missing"
+    for (name, default, unit, rng, doc, _source), (_, f) in zip(rows, parameter_fields(), strict=True):
         assert doc, f"{name} has no meaning"
-        value = default
-        if isinstance(value, (int, float)) and not isinstance(value, bool):
+        if isinstance(default, (int, float)) and not isinstance(default, bool):
             assert rng, f"{name} has no allowed range"
-            assert unit or rng == "[0, 1]" or name in _UNITLESS, f"{name} has no unit"  # [0, 1]: a fraction
+            # a fraction in [0, 1] needs no unit; a count or weight says so in its field (unitless=True)
+            assert unit or rng == "[0, 1]" or f.metadata.get("unitless"), f"{name} has no unit (or unitless=True)"
 
 
-# counts and weights: no unit is the right unit (fractions in [0, 1] need no entry)
-_UNITLESS = {
-    "n_robots",
-    "face_capacity",
-    "hop_jitter",
-    "dig_success_probability",
-    "entrance_initial",
-    "entrance_step",
-    "reversal_probability",
-    "policy.share_weight",
-    "contact_map.weight",
-    "contact_map.w_robot",
-    "contact_map.w_wall",
-    "contact_map.decay",
-    "sensing.misread_probability",
-    "fault_physics.squeeze_no_gap",
-    "policy.probability",
-    "fault_physics.nudge_going_to_dig",
-    "fault_physics.nudge_going_home",
-    "fault_physics.friction",  # a coefficient of friction
-    "fault_physics.push_success",
-}
+def test_a_knob_name_of_another_policy_is_a_one_line_error_naming_both() -> None:
+    """Two meanings of policy.radius_cm would be two rows of acr-des params: refused where the class is defined."""
+
+    @dataclasses.dataclass(frozen=True)
+    class ReuseConfig(PolicyConfig):
+        radius_cm: float = knob(1.0, "cm", 0.0, None, "a different radius", source="judgement")
+
+    with pytest.raises(TypeError) as err:
+
+        class Reuse(Policy):
+            name = "knob_reuse_test"
+            Config = ReuseConfig
+
+    msg = str(err.value)
+    assert "\n" not in msg and "'knob_reuse_test'" in msg and "'acr_trips'" in msg and "policy.radius_cm" in msg
+    assert "knob_reuse_test" not in REGISTRY and KNOBS["radius_cm"][0] == "acr_trips"  # nothing registered
+
+
+def test_a_policy_that_keeps_its_parents_config_shares_its_knobs() -> None:
+    """The same fields reached through two policies are one knob, one row."""
+    try:
+
+        class Keeps(PushFixed):
+            name = "keeps_config_test"
+
+        assert [name for name, _ in parameter_fields()].count("policy.probability") == 1
+    finally:
+        REGISTRY.pop("keeps_config_test", None)
+
+
+def test_unitless_parameters_are_marked_in_their_fields() -> None:
+    """The mark the unit rule reads: counts and weights outside [0, 1], and nothing with a unit."""
+    marked = {name for name, f in parameter_fields() if f.metadata.get("unitless")}
+    assert {"n_robots", "face_capacity", "contact_map.weight", "fault_physics.friction"} <= marked
+    assert not {name for name, f in parameter_fields() if f.metadata.get("unitless") and f.metadata["unit"]}
 
 
 # (override, the field the message must name, a word of what is allowed)

@@ -36,15 +36,21 @@ def _p(
     source: str,
     open_lo: bool = False,
     optional: bool = False,
+    unitless: bool = False,
 ) -> Any:
     """Return a dataclass field with its unit, allowed range [lo, hi] (or (lo, hi] if open_lo), meaning, source.
 
     A field whose default is None, or that is ``optional``, also takes None (its meaning says what None is).
+    ``unitless`` marks a count or weight outside [0, 1] that has no unit on purpose (tests/test_params.py
+    reads it: every other number has a unit or is a fraction in [0, 1]).
     """
     assert source in SOURCES, source
+    assert not (unitless and unit), "a unitless parameter has no unit"
     meta = {"unit": unit, "lo": lo, "hi": hi, "open_lo": open_lo, "doc": doc, "source": source}
     if optional:
         meta["optional"] = True
+    if unitless:
+        meta["unitless"] = True
     return field(default=default, metadata=meta)
 
 

@@ -26,7 +26,9 @@ class ContactMapParams:
     1 - ``sensing.misread_probability``, resolved in one place, :func:`map_weights`.
     """
 
-    weight: float = _p(1.0, "", 0.0, None, "W, weight of one contact in the map", source="judgement", open_lo=True)
+    weight: float = _p(
+        1.0, "", 0.0, None, "W, weight of one contact in the map", source="judgement", open_lo=True, unitless=True
+    )
     w_robot: float | None = _p(
         None,
         "",
@@ -43,7 +45,9 @@ class ContactMapParams:
         "w_w, likelihood that a sensed robot-wall contact is one (none: 1 - misread)",
         source="judgement",
     )
-    decay: float = _p(0.05, "", 0.0, None, "beta, amount every map entry loses each decay interval", source="judgement")
+    decay: float = _p(
+        0.05, "", 0.0, None, "beta, amount every map entry loses each decay interval", source="judgement", unitless=True
+    )
     decay_interval_s: float = _p(
         10.0, "s", 0.0, None, "dC, time between two decays of the map", source="judgement", open_lo=True
     )
@@ -149,6 +153,7 @@ class FaultPhysicsParams:
         "mu, friction coefficient at a robot's contact with the body: lateral push toward the free side "
         "(0: none; 0.5, plastic on plastic, is a judgement value)",
         source="judgement",
+        unitless=True,
     )
     friction_radius_cm: float | None = _p(
         None,

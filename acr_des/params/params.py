@@ -12,7 +12,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, fields
+from dataclasses import Field, dataclass, fields
 from typing import Any
 
 from acr_des.errors import ParamError, ParamTypeError
@@ -57,7 +57,13 @@ class Params:
     # overrides (acr_des.policies: each policy's Config); Params(policy={"name": ..., ...}) works too
     policy_config: PolicyConfig = _opaque("the chosen policy's parameters", source="judgement", default=None)
     n_robots: int = _p(
-        3, "", 1, 100_000, "active robots at the start (faults present at t = 0 come on top)", source="paper"
+        3,
+        "",
+        1,
+        100_000,
+        "active robots at the start (faults present at t = 0 come on top)",
+        source="paper",
+        unitless=True,
     )
     duration_s: float = _p(1800.0, "s", 0.0, None, "simulated time of one replicate", source="paper", open_lo=True)
     tunnel_length_cm: float = _p(
@@ -102,7 +108,7 @@ class Params:
         10.0, "cm/s", 0.0, None, "cruising speed v; one hop takes dx / v", source="judgement", open_lo=True
     )
     hop_jitter: float = _p(
-        0.2, "", 0.0, 0.99, "relative half-width of the uniform jitter of a hop time", source="judgement"
+        0.2, "", 0.0, 0.99, "relative half-width of the uniform jitter of a hop time", source="judgement", unitless=True
     )
     wall_contact_rate: float = _p(
         0.01, "1/cell", 0.0, 1.0, "wall contacts per cell travelled outside the face zone", source="judgement"
@@ -113,7 +119,9 @@ class Params:
     face_zone_cm: float = _p(
         40.0, "cm", 0.0, None, "length of the face zone at the end of the tunnel", source="judgement"
     )
-    face_capacity: int = _p(2, "", 1, 2, "robots that can dig at once (one per lane)", source="judgement")
+    face_capacity: int = _p(
+        2, "", 1, 2, "robots that can dig at once (one per lane)", source="judgement", unitless=True
+    )
     maneuver_min_s: float = _p(2.0, "s", 0.0, None, "shortest default maneuver after a contact", source="judgement")
     maneuver_max_s: float = _p(
         5.0, "s", 0.0, None, "longest default maneuver after a contact", source="judgement", open_lo=True
@@ -351,12 +359,13 @@ def _check_tunnels(v: Any) -> int | tuple[float, ...]:
     return v
 
 
-def describe_fields() -> list[tuple[str, Any, str, str, str, str]]:
-    """(dotted name, default, unit, allowed range, meaning, source) for every parameter.
+def parameter_fields() -> list[tuple[str, Field[Any]]]:
+    """(dotted name, dataclass field) of every parameter, each policy's knobs as ``policy.<name>``.
 
-    ``source`` is one of :data:`SOURCES`: ``paper``, ``calibrated`` or ``judgement``.
+    A knob name belongs to one policy (``acr_des.policies.base.KNOBS``); a policy that keeps its
+    parent's ``Config`` shares its fields, listed once.
     """
-    rows: list[tuple[str, Any, str, str, str, str]] = []
+    rows: dict[str, Field[Any]] = {}
 
     def walk(cls: type, prefix: str) -> None:
         for f in fields(cls):
@@ -367,10 +376,18 @@ def describe_fields() -> list[tuple[str, Any, str, str, str, str]]:
             if f.name in GROUPS:
                 walk(GROUPS[f.name], f.name + ".")
                 continue
-            rows.append(field_row(f, prefix))
+            rows.setdefault(prefix + f.name, f)
 
     walk(Params, "")
-    return rows
+    return list(rows.items())
+
+
+def describe_fields() -> list[tuple[str, Any, str, str, str, str]]:
+    """(dotted name, default, unit, allowed range, meaning, source) for every parameter.
+
+    ``source`` is one of :data:`SOURCES`: ``paper``, ``calibrated`` or ``judgement``.
+    """
+    return [field_row(f, name.removesuffix(f.name)) for name, f in parameter_fields()]
 
 
 # The physics before issue 17 (no bound on waits, a push felt at every attempt, no friction at the

@@ -38,7 +38,7 @@ import importlib
 import pkgutil
 from typing import TYPE_CHECKING
 
-from acr_des.policies.base import REGISTRY, Policy, PolicyConfig, Response, Sensed, SensedContact, knob
+from acr_des.policies.base import KNOBS, REGISTRY, Policy, PolicyConfig, Response, Sensed, SensedContact, knob
 
 if TYPE_CHECKING:
     from acr_des.params import Params
@@ -48,6 +48,7 @@ for _module in sorted(m.name for m in pkgutil.iter_modules(__path__)):
         importlib.import_module(f"{__name__}.{_module}")
 
 __all__ = [
+    "KNOBS",
     "REGISTRY",
     "Policy",
     "PolicyConfig",

@@ -20,15 +20,17 @@ A policy class is registered by being defined with a class attribute ``name``
 this package are imported (alphabetical), and it is the only list of policies there is. Its
 parameters are a frozen dataclass ``Config`` whose fields carry the same metadata as
 ``Params``' fields (:func:`knob`: unit, range, meaning, source), validated and listed by
-``acr_des.params`` as ``policy.<field>``. Which contacts trigger reversal and pushing
-(``Params.contact_trigger``) and P_r (``Params.reversal_probability``) are shared by every policy.
+``acr_des.params`` as ``policy.<field>``; a field name means one thing, so two policies that
+define the same name are an error at definition (:data:`KNOBS`). Which contacts trigger
+reversal and pushing (``Params.contact_trigger``) and P_r (``Params.reversal_probability``) are
+shared by every policy.
 
 This module imports only :mod:`acr_des.core.states`: ``acr_des.params`` reads the registry.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import Field, dataclass, field, fields
 from enum import Enum
 from typing import Any, ClassVar, NamedTuple
 
@@ -70,15 +72,19 @@ class SensedContact(NamedTuple):
 SOURCES = ("paper", "calibrated", "judgement")  # as acr_des.params.SOURCES
 
 
-def knob(
-    default: float, unit: str, lo: float | None, hi: float | None, doc: str, *, source: str, open_lo: bool = False
-) -> Any:
-    """Return a dataclass field of a policy's ``Config``: unit, range [lo, hi] ((lo, hi] if open_lo), meaning, source.
+def knob(default: float, unit: str, lo: float | None, hi: float | None, doc: str, *, source: str, **flags: bool) -> Any:
+    """Return a dataclass field of a policy's ``Config``: unit, range [lo, hi], meaning, source.
 
-    The metadata is the form ``acr_des.params`` validates and documents every parameter with.
+    The metadata is the form ``acr_des.params`` validates and documents every parameter with
+    (``acr_des.params.fields._p``). ``flags``: ``open_lo`` (the range is (lo, hi]) and
+    ``unitless`` (a count or weight outside [0, 1] that has no unit on purpose).
     """
-    assert source in SOURCES, source
-    meta = {"unit": unit, "lo": lo, "hi": hi, "open_lo": open_lo, "doc": doc, "source": source}
+    assert source in SOURCES and set(flags) <= {"open_lo", "unitless"}, (source, flags)
+    assert not (flags.get("unitless") and unit), "a unitless knob has no unit"
+    meta: dict[str, Any] = {"unit": unit, "lo": lo, "hi": hi, "open_lo": flags.get("open_lo", False)}
+    meta.update(doc=doc, source=source)
+    if flags.get("unitless"):
+        meta["unitless"] = True
     return field(default=default, metadata=meta)
 
 
@@ -88,6 +94,9 @@ class PolicyConfig:
 
 
 REGISTRY: dict[str, type[Policy]] = {}
+# policy.<knob> -> (the policy that defined it, its field): a knob name has one meaning and one
+# row in ``acr-des params``; a subclass that keeps its parent's Config shares the same fields
+KNOBS: dict[str, tuple[str, Field[Any]]] = {}
 
 
 @dataclass(frozen=True)
@@ -119,13 +128,23 @@ class Policy:
     legacy_keys: ClassVar[dict[str, str]] = {}
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
-        """Register a class that defines ``name`` in :data:`REGISTRY` (a name is taken once)."""
+        """Register a class that defines ``name`` in :data:`REGISTRY` (a name is taken once, a knob name too)."""
         super().__init_subclass__(**kwargs)
         name = cls.__dict__.get("name")
         if name is None:
             return
         if name in REGISTRY:
             raise TypeError(f"policy {name!r} is defined twice ({REGISTRY[name].__qualname__}, {cls.__qualname__})")
+        knobs = fields(cls.Config)
+        for f in knobs:  # all checked before anything is registered: a refused class leaves no trace
+            owner, known = KNOBS.get(f.name, (name, f))
+            if known is not f:
+                raise TypeError(
+                    f"policy {name!r}: knob policy.{f.name} is already a knob of policy {owner!r} "
+                    "(a knob name has one meaning and one row in acr-des params: name it differently)"
+                )
+        for f in knobs:
+            KNOBS.setdefault(f.name, (name, f))
         REGISTRY[name] = cls
 
     def __post_init__(self) -> None:
