@@ -21,8 +21,9 @@ from acr_des.engine.model import Model
 from acr_des.errors import ParamError
 from acr_des.experiment import _result
 from acr_des.params import Params
+from acr_des.policies import REGISTRY
 
-POLICIES = ("baseline", "acr", "acr_share", "push_always", "push_fixed", "adaptive_reversal", "oracle", "acr_trips")
+POLICIES = tuple(REGISTRY)  # every policy, a new one included
 RECORDS = {"record_timeline": True, "trajectory_dt_s": 1.7, "map_snapshots_s": [200.0, 600.0]}
 
 

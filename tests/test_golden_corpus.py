@@ -44,5 +44,7 @@ def test_first_difference_names_table_and_column() -> None:
 @pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize("case", corpus.cases(), ids=corpus.key)
 def test_corpus_case_unchanged(case: tuple[str, str, int], engine: str) -> None:
+    if corpus.key(case) not in STORED:  # a new policy: its case exists, its hashes not yet
+        pytest.fail(f"{corpus.key(case)}: no stored hashes; run python tests/golden/corpus.py --add")
     diff = first_difference(corpus.fingerprint(*case, engine=engine), STORED[corpus.key(case)])
     assert diff is None, f"{corpus.key(case)} (engine {engine!r}): first difference in {diff}"

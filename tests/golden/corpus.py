@@ -5,6 +5,12 @@ change of the model); ``--add`` computes only the cases not stored yet. Each cas
 sha256 per table column and one per summary key, so a failing case names the table and the
 first column that differs. The legacy cases pin the physics before issue 17 (LEGACY_PHYSICS);
 the ``settled:`` cases pin the settled physics.
+
+Which policies. The five of ``PINNED`` run the whole matrix, hashes kept since they were made.
+Every other policy of the registry gets one case, the settled paper scenario at seed 0, read from
+the registry: a new policy is in the corpus as soon as it is defined, and
+tests/test_golden_corpus.py fails, naming ``--add``, until its hashes are stored (``python
+tests/golden/corpus.py --add`` writes only the new entries; the stored ones stay as they are).
 """
 
 from __future__ import annotations
@@ -18,10 +24,11 @@ from typing import Any
 
 from acr_des import Fault, load_scenario, run_replicate
 from acr_des.params import LEGACY_PHYSICS
+from acr_des.policies import REGISTRY
 
 HERE = Path(__file__).parent
 GOLDEN = HERE / "tables.json"
-POLICIES = ("baseline", "acr", "acr_share", "push_always", "push_fixed")
+PINNED = ("baseline", "acr", "acr_share", "push_always", "push_fixed")  # the whole matrix
 # the calibrated fault-physics values of the day the corpus was made, written out so a change of
 # default does not change what the corpus runs
 FIXED: dict[str, Any] = {
@@ -61,10 +68,11 @@ NETWORK: dict[str, Any] = {
 
 def cases() -> list[tuple[str, str, int]]:
     """Return every (scenario, policy, seed) of the corpus; scenario ``network*`` is the site above."""
-    out = [(s, pol, seed) for s in ("paper", "no_fault", "midrun_failure") for pol in POLICIES for seed in (0, 7)]
-    out += [("network_all_faults", pol, seed) for pol in POLICIES for seed in (3,)]
+    out = [(s, pol, seed) for s in ("paper", "no_fault", "midrun_failure") for pol in PINNED for seed in (0, 7)]
+    out += [("network_all_faults", pol, seed) for pol in PINNED for seed in (3,)]
     out += [("network", pol, 5) for pol in ("baseline", "acr")]
-    out += [(f"settled:{s}", pol, 0) for s in ("paper", "midrun_failure", "network_all_faults") for pol in POLICIES]
+    out += [(f"settled:{s}", pol, 0) for s in ("paper", "midrun_failure", "network_all_faults") for pol in PINNED]
+    out += [("settled:paper", pol, 0) for pol in REGISTRY if pol not in PINNED]  # every other policy, one case
     return out
 
 
