@@ -28,6 +28,20 @@ def test_table_has_one_row_per_parameter_with_its_default() -> None:
     assert by_name["n_robots"] == "3"
 
 
+def test_policy_table_has_a_row_per_registered_policy_with_its_parameters() -> None:
+    """The table of policies in docs/model.md is generated from the registry: it cannot fall behind it."""
+    from acr_des.policies import REGISTRY
+
+    rows = [r.split(" | ") for r in docgen.policies_table().splitlines()[2:]]
+    assert [r[0].strip("| `") for r in rows] == list(REGISTRY)
+    by_name = {r[0].strip("| `"): r for r in rows}
+    assert by_name["acr"][1] == "yes" and by_name["baseline"][1] == "no"
+    assert by_name["adaptive_reversal"][2] == "`policy.step`, `policy.half_life_s`"
+    assert "not implementable" in by_name["oracle"][3]
+    text = DOC.read_text()
+    assert docgen.POLICIES_START in text and docgen.policies_table() in text
+
+
 def test_check_mode_fails_on_a_stale_table(tmp_path: Path) -> None:
     stale = tmp_path / "m.md"
     stale.write_text(f"intro\n{docgen.START}\n| old |\n{docgen.END}\nrest\n")

@@ -153,12 +153,3 @@ def test_the_layer_folders_are_the_ones_the_readme_names() -> None:
 def test_every_layer_folder_says_what_it_may_import(layer: str) -> None:
     doc = ast.get_docstring(ast.parse((PACKAGE / layer / "__init__.py").read_text()))
     assert doc and "import" in doc, layer
-
-
-def test_the_policies_table_lists_every_registered_policy() -> None:
-    """The table in acr_des/policies/__init__.py is prose about the registry: it may not fall behind it."""
-    from acr_des.policies import REGISTRY
-
-    doc = ast.get_docstring(ast.parse((PACKAGE / "policies" / "__init__.py").read_text())) or ""
-    rows = {line.split("|")[1].strip() for line in doc.splitlines() if line.startswith("| ")}
-    assert set(REGISTRY) <= rows, sorted(set(REGISTRY) - rows)

@@ -1,8 +1,10 @@
-"""Keep the parameter table in ``docs/model.md`` generated from the code.
+"""Keep the parameter table and the policy table in ``docs/model.md`` generated from the code.
 
 ``python -m acr_des.params.docgen`` rewrites the table between the markers ``<!-- params:start -->`` and
-``<!-- params:end -->`` from :func:`acr_des.params.describe_fields`; ``--check`` only compares
-and exits 1 when the committed table differs (the test suite runs the check).
+``<!-- params:end -->`` from :func:`acr_des.params.describe_fields`, and the one between
+``<!-- policies:start -->`` and ``<!-- policies:end -->`` (where the file has them) from the policy
+registry, a row per class; ``--check`` only compares and exits 1 when a committed table differs
+(the test suite runs the check). So adding a policy or a parameter is rerunning this, not editing prose.
 """
 
 from __future__ import annotations
@@ -10,12 +12,15 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
+from dataclasses import fields
 from pathlib import Path
 
 from acr_des.params import describe_fields
+from acr_des.policies import REGISTRY
 
 PROG = "python -m acr_des.params.docgen"
 START, END = "<!-- params:start -->", "<!-- params:end -->"
+POLICIES_START, POLICIES_END = "<!-- policies:start -->", "<!-- policies:end -->"
 DEFAULT_DOC = Path(__file__).resolve().parents[2] / "docs" / "model.md"
 
 
@@ -33,12 +38,29 @@ def params_table() -> str:
     return "\n".join(lines)
 
 
-def with_table(text: str) -> str:
-    """``text`` with the block between the markers replaced by :func:`params_table`."""
-    i, j = text.find(START), text.find(END)
+def policies_table() -> str:
+    """Return the Markdown table of every registered policy: name, map, knobs, its class docstring's first line."""
+    lines = ["| policy | map | parameters | what it does |", "|---|---|---|---|"]
+    for name, cls in REGISTRY.items():
+        knobs = ", ".join(f"`policy.{f.name}`" for f in fields(cls.Config)) or "none"
+        what = (cls.__doc__ or "").strip().splitlines()[0].replace("``", "`")  # reST literals as Markdown
+        lines.append(f"| `{name}` | {'yes' if cls.uses_map else 'no'} | {knobs} | {_cell(what)} |")
+    return "\n".join(lines)
+
+
+def _replace_block(text: str, start: str, end: str, table: str) -> str:
+    i, j = text.find(start), text.find(end)
     if i < 0 or j < i:
-        raise ValueError(f"the markers {START} ... {END} are missing")
-    return text[: i + len(START)] + "\n" + params_table() + "\n" + text[j:]
+        raise ValueError(f"the markers {start} ... {end} are missing")
+    return text[: i + len(start)] + "\n" + table + "\n" + text[j:]
+
+
+def with_table(text: str) -> str:
+    """``text`` with the parameter block replaced by :func:`params_table`, the policy block (if any) too."""
+    text = _replace_block(text, START, END, params_table())
+    if POLICIES_START in text:
+        text = _replace_block(text, POLICIES_START, POLICIES_END, policies_table())
+    return text
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -59,7 +81,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     if a.check:
         if new != text:
-            print(f"docgen: {a.doc} parameter table is out of date: run {PROG}", file=sys.stderr)
+            print(f"docgen: {a.doc} parameter or policy table is out of date: run {PROG}", file=sys.stderr)
             return 1
         return 0
     if new != text:

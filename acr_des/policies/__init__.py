@@ -6,24 +6,14 @@ Layer rule: a policy module imports only :mod:`acr_des.policies.base` (and throu
 :func:`make_policy` names ``Params`` in its annotation only, under ``TYPE_CHECKING``).
 
 Every module of this package except ``base`` is imported here, in alphabetical order, and each
-class that defines ``name`` registers itself: adding a policy is adding one module. The
-policies differ only in whether robots keep a contact map, in when a robot going home pushes,
-and (``adaptive_reversal``) in how P_r moves per robot; motion, sensing, reversal and the
-physics of contacts are the same engine code for all of them.
-
-| policy            | map | a robot going home pushes on a triggering contact when    |
-|-------------------|-----|-----------------------------------------------------------|
-| baseline          | no  | never                                                     |
-| acr               | yes | u < R_c (the paper's ACR)                                 |
-| acr_share         | yes | u < R_c, and robots that touch blend their maps           |
-| push_always       | no  | always (ACR without a map: R_c = 1)                       |
-| push_fixed        | no  | u < ``policy.probability``                                |
-| acr_trips         | yes | u < R_c, the map admitting one contact per type, place    |
-|                   |     | and trip (``policy.radius_cm``)                           |
-| oracle            | no  | the contact truly was the faulty body (reads ``truth``:   |
-|                   |     | an upper bound, NOT implementable on a robot)             |
-| adaptive_reversal | no  | never (P_r rises by ``policy.step`` after each robot      |
-|                   |     | contact and relaxes back, per robot)                      |
+class that defines ``name`` registers itself: adding a policy is adding one module (and its
+test). Policies differ in whether robots keep a contact map, in which contacts enter it
+(``admit``), in when a robot going home pushes (``pushes``) and in how P_r moves (what they
+learn per robot, ``observe``), each from the one contact record (``SensedContact``); motion,
+sensing, reversal and the physics of contacts are the same engine code for all of them. The
+table of every policy (its map, its ``policy.*`` parameters, its class's first docstring line)
+is generated into docs/model.md from :data:`REGISTRY` (``python -m acr_des.params.docgen``), so
+it cannot fall behind; each module's docstring says why the policy exists and what it reads.
 
 Which contacts trigger reversal and pushing is ``Params.contact_trigger``: ``"robot_sensed"``
 (contacts sensed as robot-robot, the paper's figure caption) or ``"any"`` (the pseudo-code's
