@@ -71,8 +71,10 @@ def test_make_policy_reads_its_parameters() -> None:
     p = Params(policy={"name": "push_fixed", "probability": 0.25}, reversal_probability=0.5)
     pol = make_policy(p)
     assert isinstance(pol, PushFixed) and pol.config == PushFixedConfig(0.25) and pol.reversal_probability == 0.5
-    uses_map = {n: make_policy(Params(policy=n)).uses_map for n in NAMES}
-    assert {n for n, used in uses_map.items() if used} == {"acr", "acr_share", "acr_trips"}
+    mapped = {n for n in NAMES if make_policy(Params(policy=n)).uses_map}
+    # the policies of the paper and its ablations, pinned; a policy added later is free to keep a map or not
+    assert {"acr", "acr_share", "acr_trips"} <= mapped
+    assert not mapped & {"baseline", "push_always", "push_fixed", "oracle", "adaptive_reversal"}
 
 
 def test_registry_is_the_classes() -> None:
