@@ -55,7 +55,9 @@ class Sensed(Enum):
 class SensedContact(NamedTuple):
     """One sensed contact as the robot knows it: what every policy hook is given.
 
-    A named tuple: frozen, and made in C on the hot path (one per contact).
+    A named tuple, not a frozen dataclass: one is made per contact (two for a map-keeping policy,
+    before and after the map), and a named tuple of these nine fields costs about 1.2 us to make
+    against 5.7 us for a frozen slotted dataclass (timeit, this machine); its fields read in C.
     """
 
     t: float  # when (s)
