@@ -22,11 +22,12 @@ from acr_des import Fault, load_scenario
 from acr_des.engine.model import Model
 from acr_des.errors import ParamError
 from acr_des.params import Params
+from acr_des.policies import REGISTRY
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 from freerun_fuzz import fingerprint  # noqa: E402  (the one fingerprint of a model's records; bench draws random cases)
 
-POLICIES = ("baseline", "acr", "acr_share", "push_always", "push_fixed", "adaptive_reversal", "oracle", "acr_trips")
+POLICIES = tuple(REGISTRY)  # every policy, a new one included
 RECORDS = {"record_timeline": True, "trajectory_dt_s": 1.7, "map_snapshots_s": [200.0, 600.0]}
 
 
