@@ -39,7 +39,8 @@ SUMMARY_DOC: dict[str, str] = {
     "contacts_wall": "contacts with a wall",
     "acr_activations": "active pushes begun",
     "trips": "trips begun in Active mode, all robots",
-    "blocked_fraction": "share of all robot-time (resting included) spent handling contacts",
+    "blocked_fraction": "share of all robot-time (resting included; a robot that joins counts from then) "
+    "spent handling contacts",
     "blocked_fraction_active": "share of the time robots spent on trips (in Active mode) that went to contacts",
     "mean_p_e_final": "mean entrance probability at the end",
     "n_events": "cell moves plus waits: the timeouts the hop engine schedules (the free-run engine needs fewer; "
@@ -155,6 +156,12 @@ class Result:
         return f"Result(policy={self.params.policy!r}, seed={self.seed!r}, pellets={self.summary['total_pellets']})"
 
 
+def _robot_time(p: Params) -> float:
+    """Robot-seconds in the site: duration_s for each robot there from t = 0, less for those that join later."""
+    # the robots from t = 0 as one product, as before arrivals existed (a sum could differ in the last bit)
+    return p.duration_s * p.n_robots + sum((p.duration_s - a.at_s) * a.robots for a in p.arrivals)
+
+
 def _ratio(a: float, b: float) -> float:
     return a / b if b > 0 else math.nan
 
@@ -213,6 +220,7 @@ def _result(model: Model, seed: Any, wall_s: float) -> Result:
             r.active_time(now),
             r.hops,
             r.failed,
+            r.joined_s,
         )
         for r in model.robots
     ]
@@ -251,7 +259,7 @@ def _result(model: Model, seed: Any, wall_s: float) -> Result:
         "contacts_wall": by_type["wall"],
         "acr_activations": int(model.acr_activations),
         "trips": sum(r.trips for r in model.robots),
-        "blocked_fraction": sum(r.blocked_s for r in model.robots) / (p.duration_s * p.n_robots),
+        "blocked_fraction": sum(r.blocked_s for r in model.robots) / _robot_time(p),
         "blocked_fraction_active": _ratio(
             sum(r.blocked_s for r in model.robots), sum(r.active_time(now) for r in model.robots)
         ),

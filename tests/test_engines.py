@@ -193,6 +193,33 @@ def test_one_tunnel_every_policy(policy: str, scenario: str, physics: str) -> No
     compare_engines(one_tunnel(scenario, policy, physics, 900.0), 0, f"{scenario}/{policy}/{physics}/0")
 
 
+# robots that join at 200 s (two) and 450 s, the last of them failing after 500 s; the map snapshot at
+# 300 s falls between the arrivals, the trajectory samples (every 10 s) on them
+ARRIVALS = {
+    "arrivals": [{"at_s": 200.0, "robots": 2}, {"at_s": 450.0}],
+    "record_timeline": True,
+    "trajectory_dt_s": 10.0,
+}
+
+
+@pytest.mark.parametrize("policy", ["baseline", "acr", "acr_share", "push_always"])
+@pytest.mark.parametrize("where", ["paper", "network"])
+def test_robots_that_join(policy: str, where: str) -> None:
+    """Robots joining mid-run, in the paper's tunnel and in the network: both engines, and the robots do join."""
+    if where == "paper":
+        p = one_tunnel("paper", policy, "settled", 900.0)
+    else:
+        over = {**corpus.SETTLED, "policy": policy, "duration_s": 900.0, "map_snapshots_s": [300.0]}
+        p = load_scenario("network").with_overrides(over)
+    n = p.n_robots
+    p = p.with_overrides({**ARRIVALS, "faults": [*p.faults, Fault(robot=n + 2, at_s=500.0)]})
+    ref = compare_engines(p, 2, f"arrivals/{where}/{policy}/2")
+    assert ref.robots.joined_s.tolist() == [0.0] * n + [200.0, 200.0, 450.0]
+    first = ref.timeline.groupby("robot").time_s.min()
+    assert first.iloc[n:].tolist() == [200.0, 200.0, 450.0]
+    assert (ref.robots.trips.iloc[n:] > 0).all()
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("physics", sorted(PHYSICS))
 @pytest.mark.parametrize("scenario", ["paper", "no_fault", "midrun_failure"])

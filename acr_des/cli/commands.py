@@ -87,11 +87,18 @@ def _fault_lines(res: Any) -> list[str]:
     return lines
 
 
+def _robots_text(p: Params) -> str:
+    """``3``, or ``3+3 joining`` when robots join during the run (Params.arrivals)."""
+    joining = p.total_robots - p.n_robots
+    return f"{p.n_robots}+{joining} joining" if joining else str(p.n_robots)
+
+
 def human_summary(res: Any) -> str:
     """Return the lines ``acr-des run`` prints for a replicate: pellets, faulty robots, failures, contacts, trips."""
     s, p = res.summary, res.params
     lines = [
-        f"acr-des {__version__}  policy={p.policy}  robots={p.n_robots}  seed={res.seed}  duration={p.duration_s:g} s",
+        f"acr-des {__version__}  policy={p.policy}  robots={_robots_text(p)}  seed={res.seed}  "
+        f"duration={p.duration_s:g} s",
         _pellet_line(s, p.duration_s),
     ]
     lines += _fault_lines(res)

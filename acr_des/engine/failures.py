@@ -39,7 +39,7 @@ class Failures:
             (f for f in p.faults if isinstance(f, (RobotFailure, StretchFailure))), key=lambda f: float(f.at_s)
         )
         self.times: list[float] = []  # when active robots broke down
-        n = p.n_robots
+        n = p.total_robots  # robots that join later can fail too
         self._scheduled_at = [math.inf] * n  # per robot: the earliest scheduled failure that could apply
         self._rate_at = [math.inf] * n  # per robot: its breakdown at the rate on this trip
 

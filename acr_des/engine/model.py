@@ -70,7 +70,9 @@ class Model:
         # apart) robots' hops coincide, and SimPy's order of simultaneous events would then
         # depend on when each was scheduled, which a free run changes
         w.free_runs = self.engine == "runs" and p.hop_jitter >= MIN_FREE_RUN_JITTER
-        w.robots.extend(Robot(i, w) for i in range(p.n_robots))
+        # every robot, those that join later too (Params.arrivals), is made now: its first draws
+        # come after those of the robots there from t = 0, so those draw what they drew before
+        w.robots.extend(Robot(i, w, t) for i, t in enumerate(p.joined_s))
         self.failures = w.failures
         self.failures.place_initial()
         self.started = False
@@ -82,12 +84,16 @@ class Model:
         self.started = True
         p, w, env = self.params, self.world, self.env
         for r in w.robots:
-            r.note()  # the timeline's row at t = 0 (nothing when it is off)
-            env.process(r.run())
+            if r.joined_s == 0.0:
+                r.note()  # the timeline's row at t = 0 (nothing when it is off)
+                env.process(r.run())
         if p.trajectory_dt_s:
             env.process(recorders.sample_trajectory(w, p.trajectory_dt_s))
         if p.map_snapshots_s and self.policy.uses_map:
             env.process(recorders.snapshot_maps(w, sorted(p.map_snapshots_s)))
+        for r in w.robots:  # robots that join later: a process each, idle until its time
+            if r.joined_s > 0.0:
+                env.process(r.arrive())
 
     # --- what the world holds, as the results and tests read it ------------------------
 

@@ -26,12 +26,14 @@ def record_deposit(world: World, robot: Robot, pellets: int) -> None:
 
 
 def sample_trajectory(world: World, dt: float) -> Generator[Any, Any, None]:
-    """Process: a trajectory row per robot every ``dt`` seconds from t = 0."""
+    """Process: a trajectory row per robot in the site every ``dt`` seconds from t = 0."""
     rows, env = world.records.trajectory, world.env
     x_asleep = freerun.x_cm
     while True:
         now = env.now
         for r in world.robots:
+            if r.joined_s > now:  # not in the site yet (Params.arrivals)
+                continue
             # a robot in a free run is read where it is now, without waking it (freerun.x_cm)
             x = r.x_cm() if r.free_run is None else x_asleep(r, now)
             rows.append(TrajectoryRow(now, r.id, x, r.state.label, r.bore.index))
@@ -50,6 +52,8 @@ def snapshot(world: World, t: float) -> None:
     """Append a maps row per bin of every map of every robot at time ``t``."""
     bin_cm = world.params.contact_map.bin_cm
     for r in world.robots:
+        if r.joined_s > t:  # not in the site yet: no map to show
+            continue
         for k in sorted(r.maps):  # one map per tunnel the robot has worked in
             cmap = r.maps[k]
             c_r, c_w = cmap.dense(t)

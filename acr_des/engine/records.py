@@ -66,6 +66,7 @@ class RobotRow(NamedTuple):
     active_s: float
     hops: int
     failed: bool
+    joined_s: float
 
 
 class TrajectoryRow(NamedTuple):
@@ -166,6 +167,8 @@ DOCS: dict[str, dict[str, str]] = {
         "active_s": "time spent on trips, from entering to coming home or breaking down (s)",
         "hops": "cells travelled (hops, cells backed up or pushed back, and the cells a squeeze covers)",
         "failed": "it became a faulty robot during the run",
+        "joined_s": "when it joined the site (s): 0 for the n_robots there from t = 0, else its arrivals.at_s; "
+        "a rate per robot divides by duration_s - joined_s, the time it was there",
     },
     "trajectory": {
         "time_s": "sample time (s)",
@@ -218,7 +221,7 @@ def _columns() -> dict[str, dict[str, str]]:
 
 COLUMNS: dict[str, dict[str, str]] = _columns()
 FLOAT_COLUMNS: tuple[str, ...] = ("time_s", "x_cm", "est_x_cm", "r_c", "theta_deg", "y_cm", "blocked_s", "active_s")
-FLOAT_COLUMNS += ("p_e_final", "c_r", "c_w", "length_cm")
+FLOAT_COLUMNS += ("p_e_final", "c_r", "c_w", "length_cm", "joined_s")
 
 
 class Records:

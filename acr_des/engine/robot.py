@@ -112,6 +112,7 @@ class Robot:
         "heading",
         "hops",
         "id",
+        "joined_s",
         "lane",
         "len",
         "lo",
@@ -135,9 +136,10 @@ class Robot:
         "world",
     )
 
-    def __init__(self, index: int, world: World) -> None:
+    def __init__(self, index: int, world: World, joined_s: float = 0.0) -> None:
         cfg: RobotConfig = world.config
         self.id = index
+        self.joined_s = joined_s  # when it joins the site (Params.arrivals); 0.0 for those there from t = 0
         self.world = world
         self.env = world.env
         self.cfg = cfg
@@ -149,8 +151,11 @@ class Robot:
         self.since = 0.0  # when the robot entered its state (bounded waits read it)
         self.p_e = cfg.entrance_initial
         self.bore = world.bores[0]
-        # one tunnel: the map exists from t = 0; several: one is made on the first trip to each
-        self.map: ContactMap | None = cfg.new_map() if world.policy.uses_map and world.n_tunnels == 1 else None
+        # one tunnel: the map exists from when the robot joins, empty; several: one is made on the
+        # first trip to each. A robot that joins learns the body from its own contacts, as the
+        # first ones did (a copy of another's map would be sharing, a policy's business: acr_share)
+        one = world.policy.uses_map and world.n_tunnels == 1
+        self.map: ContactMap | None = cfg.new_map(start_s=joined_s) if one else None
         self.maps: dict[int, ContactMap] = {0: self.map} if self.map is not None else {}
         self.q: dict[int, float] = {}  # learned tunnel choice: entrance probability per visited tunnel
         self.memory = world.policy.new_memory()  # what the policy keeps for this robot (None: nothing)
@@ -220,6 +225,13 @@ class Robot:
         return (self.lo + self.len if self.heading > 0 else self.lo) * self.cfg.cell_cm
 
     # --- process -------------------------------------------------------------------------
+
+    def arrive(self) -> ProcessGen:
+        """Process of a robot that joins later: nothing until ``joined_s``, then its timeline row and :meth:`run`."""
+        yield self.env.timeout(self.joined_s)
+        self.since = self.env.now
+        self.note()
+        yield from self.run()
 
     def run(self) -> ProcessGen:
         """Run the robot's life as a SimPy process: enter with probability P_e, else rest; end if it breaks down.

@@ -4,7 +4,8 @@ Every field carries its unit, its allowed range, a one-line meaning and its sour
 metadata (:mod:`~acr_des.params.fields`); validation and the generated parameter table in
 docs/model.md (:mod:`~acr_des.params.docgen`) read the same metadata. The groups
 (:mod:`~acr_des.params.groups`), the ``[policy]`` table (:mod:`~acr_des.params.policy_table`),
-the fault specs (:mod:`~acr_des.params.faults`), the rules between fields and the bounds on
+the fault specs (:mod:`~acr_des.params.faults`), the robots that join
+(:mod:`~acr_des.params.arrivals`), the rules between fields and the bounds on
 their products (:mod:`~acr_des.params.checks`, :mod:`~acr_des.params.limits`), ``Params``
 itself (:mod:`~acr_des.params.params`) and scenario loading (:mod:`~acr_des.params.scenarios`)
 are modules of their own. Layer rule: this package imports only :mod:`acr_des.errors` and

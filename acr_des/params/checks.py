@@ -3,7 +3,7 @@
 Each field's own range is checked from its metadata (:mod:`acr_des.params.fields`); here are
 the rules between fields, run by ``Params.__post_init__`` after those: a cell no longer than a
 robot, a tunnel of at least two robots and its face zone, room for two robots side by side,
-faulty bodies that fit across the tunnel and lie in it, snapshot times within the run, the
+faulty bodies that fit across the tunnel and lie in it, snapshot times within the run, robots that join in time, the
 bounds on products of fields (:mod:`acr_des.params.limits`), and bodies present at t = 0 that
 can all stand where they are put. Each failure is a one-line ParamError.
 """
@@ -13,6 +13,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from acr_des.errors import ParamError
+from acr_des.params.arrivals import check_arrivals
 from acr_des.params.faults import Fault, PlacedFault, RobotFailure, StretchFailure, body_across_cm
 from acr_des.params.limits import check_limits
 from acr_des.params.placement import check_initial_placements
@@ -55,8 +56,8 @@ def check_combinations(p: Params) -> None:
                 f"of tunnel_width_cm = {p.tunnel_width_cm:g} (allowed: angles at which it fits)"
             )
         if isinstance(f, RobotFailure):  # a named robot fails in whichever tunnel it is in
-            if f.robot >= p.n_robots:
-                raise ParamError(f"faults.robot = {f.robot} is not an active robot: allowed 0 to {p.n_robots - 1}")
+            if f.robot >= p.total_robots:  # a robot that joins later can fail too
+                raise ParamError(f"faults.robot = {f.robot} is not an active robot: allowed 0 to {p.total_robots - 1}")
             continue
         assert isinstance(f, (PlacedFault, StretchFailure))
         if f.tunnel >= p.n_tunnels:
@@ -72,5 +73,6 @@ def check_combinations(p: Params) -> None:
         raise ParamError(
             f"map_snapshots_s = {list(p.map_snapshots_s)}: times must lie in [0, duration_s = {p.duration_s:g}] s"
         )
+    check_arrivals(p)  # robots that join: before the end, in time order, room for all
     check_limits(p)  # progress and memory bounds on products of fields (acr_des.params.limits)
     check_initial_placements(p)  # bodies present at t = 0 must fit where they are put

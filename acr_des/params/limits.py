@@ -4,7 +4,7 @@ The field ranges in :mod:`acr_des.params` check each value alone. Here are the c
 products, made before anything is allocated or scheduled:
 
 - progress: each robot's shortest recurring step (a hop, a push attempt, a rest, a maneuver,
-  a dig) is bounded below, and ``duration_s * n_robots / shortest step`` (an upper bound on
+  a dig) is bounded below, and ``duration_s * robots / shortest step`` (an upper bound on
   the events one replicate can schedule) must stay under ``MAX_STEPS``;
 - memory: lattice cells, map bins, map snapshot rows and trajectory samples are bounded.
 
@@ -75,18 +75,18 @@ def check_limits(p: Any) -> None:
             f"contact_map.bin_cm = {cm.bin_cm:g} makes R_c sum {window:.3g} bins per contact, more than "
             f"{MAX_WINDOW_BINS:,} (allowed >= {p.robot_length_cm / MAX_WINDOW_BINS:.3g} cm)"
         )
-    snapshot_rows = len(p.map_snapshots_s) * p.n_robots * math.ceil(bins)
+    snapshot_rows = len(p.map_snapshots_s) * p.total_robots * math.ceil(bins)
     if snapshot_rows > MAX_TABLE_ROWS:
         raise ParamError(
-            f"map_snapshots_s: {len(p.map_snapshots_s)} snapshots x {p.n_robots} robots x {math.ceil(bins)} bins "
+            f"map_snapshots_s: {len(p.map_snapshots_s)} snapshots x {p.total_robots} robots x {math.ceil(bins)} bins "
             f"= {snapshot_rows:.3g} rows exceeds {MAX_TABLE_ROWS:,}"
         )
     if p.trajectory_dt_s is not None:
-        samples = (p.duration_s / p.trajectory_dt_s + 1) * p.n_robots
+        samples = (p.duration_s / p.trajectory_dt_s + 1) * p.total_robots
         if samples > MAX_TABLE_ROWS:
             raise ParamError(
                 f"trajectory_dt_s = {p.trajectory_dt_s:g} gives {samples:.3g} samples over duration_s x n_robots, "
-                f"more than {MAX_TABLE_ROWS:,} (allowed >= {p.duration_s * p.n_robots / MAX_TABLE_ROWS:.3g} s)"
+                f"more than {MAX_TABLE_ROWS:,} (allowed >= {p.duration_s * p.total_robots / MAX_TABLE_ROWS:.3g} s)"
             )
     noise = p.sensing.position_noise_cm
     if noise > MAX_NOISE_RATIO * p.tunnel_length_cm:
@@ -95,10 +95,10 @@ def check_limits(p: Any) -> None:
             f"(allowed <= {MAX_NOISE_RATIO * p.tunnel_length_cm:g} cm)"
         )
     for what, step in _steps(p):
-        events = p.duration_s * p.n_robots / step if step > 0 else math.inf
+        events = p.duration_s * p.total_robots / step if step > 0 else math.inf
         if events > MAX_STEPS:
             raise ParamError(
-                f"{what} = {step:.3g} s is too short for duration_s = {p.duration_s:g} s with {p.n_robots} robots: "
+                f"{what} = {step:.3g} s is too short for duration_s = {p.duration_s:g} s with {p.total_robots} robots: "
                 f"up to {events:.3g} events, more than {MAX_STEPS:.0e}; simulated time would barely advance "
-                f"(allowed >= {p.duration_s * p.n_robots / MAX_STEPS:.3g} s, or a shorter duration_s)"
+                f"(allowed >= {p.duration_s * p.total_robots / MAX_STEPS:.3g} s, or a shorter duration_s)"
             )

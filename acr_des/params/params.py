@@ -16,6 +16,7 @@ from dataclasses import Field, dataclass, fields
 from typing import Any
 
 from acr_des.errors import ParamError, ParamTypeError
+from acr_des.params.arrivals import Arrival, joined_at, to_arrivals
 from acr_des.params.checks import check_combinations
 from acr_des.params.faults import Fault, _to_fault
 from acr_des.params.fields import _check_fields, _choice, _is_number, _opaque, _p, _reject_unknown, _short, field_row
@@ -173,6 +174,15 @@ class Params:
         source="judgement",
         default=(),
     )
+    arrivals: tuple[Arrival, ...] = _opaque(
+        "active robots that join during the run ([[arrivals]] at_s, robots): each starts at home with "
+        "P_e = entrance_initial and an empty map; ids after the n_robots there from t = 0",
+        source="judgement",
+        allowed="a list of {at_s in (0, duration_s), increasing by >= 0.001; robots: an integer >= 1}; "
+        "at most 100000 robots in all",
+        unit="s (at_s), robots (count)",
+        default=(),
+    )
     trajectory_dt_s: float | None = _p(
         None,
         "s",
@@ -217,6 +227,16 @@ class Params:
         return self.tunnels
 
     @property
+    def total_robots(self) -> int:
+        """Active robots over the whole run: n_robots from t = 0 and every robot that joins."""
+        return self.n_robots + sum(a.robots for a in self.arrivals)
+
+    @property
+    def joined_s(self) -> list[float]:
+        """When each robot joins, by id (0.0 for those there from t = 0)."""
+        return joined_at(self.n_robots, self.arrivals)
+
+    @property
     def lane_change_s(self) -> float:
         """Time of a lane change: sideways travel over one lane width at cruising speed."""
         return self.tunnel_width_cm / 2.0 / self.speed_cm_s
@@ -240,6 +260,7 @@ class Params:
             raise ParamError(f"faults = {_short(self.faults)} must be a list of faulty robots (Fault or tables)")
         faults = tuple(_to_fault(f) for f in self.faults)
         object.__setattr__(self, "faults", faults)
+        object.__setattr__(self, "arrivals", to_arrivals(self.arrivals))
         snaps = self.map_snapshots_s
         if not isinstance(snaps, (list, tuple)) or not all(_is_number(t) for t in snaps):
             raise ParamError(f"map_snapshots_s = {_short(snaps)} must be a list of times in s, e.g. [300, 900]")
@@ -257,6 +278,11 @@ class Params:
         d = dataclasses.asdict(self)
         d["policy"] = {"name": self.policy, **d.pop("policy_config")}  # the [policy] table
         d["faults"] = [f.to_dict() for f in self.faults]
+        # no arrivals: no key, so the parameter hash of every scenario of before stays what it was
+        if self.arrivals:
+            d["arrivals"] = [a.to_dict() for a in self.arrivals]
+        else:
+            del d["arrivals"]
         d["map_snapshots_s"] = list(self.map_snapshots_s)
         if not isinstance(self.tunnels, int):
             d["tunnels"] = list(self.tunnels)
@@ -265,13 +291,15 @@ class Params:
     def flat(self) -> dict[str, Any]:
         """Dotted names to values; faults as a compact string. Used for result columns."""
         out: dict[str, Any] = {}
-        for k, v in self.to_dict().items():
+        d = self.to_dict()
+        d.setdefault("arrivals", [])  # a column like any parameter's ("" for none), though not in the hash
+        for k, v in d.items():
             if k == "policy":  # the name as "policy", its parameters as "policy.<name>"
                 out[k] = v["name"]
                 out.update({f"policy.{kk}": vv for kk, vv in v.items() if kk != "name"})
             elif isinstance(v, dict):
                 out.update({f"{k}.{kk}": vv for kk, vv in v.items()})
-            elif k == "faults":
+            elif k in ("faults", "arrivals"):
                 out[k] = ";".join(",".join(f"{a}={b}" for a, b in f.items()) for f in v)
             elif k == "map_snapshots_s":
                 out[k] = ",".join(f"{t:g}" for t in v)
@@ -320,6 +348,7 @@ class Params:
             )
         _reject_unknown({k: 0 for k in overrides if not isinstance(k, str)}, (), "with_overrides.")
         d = self.to_dict()
+        d.setdefault("arrivals", [])  # left out of to_dict when empty (the hash), yet a parameter
         # a policy's name before its parameters: {"policy.probability": x, "policy": "push_fixed"} works
         for key, value in sorted(overrides.items(), key=lambda kv: kv[0] not in ("policy", "policy.name")):
             head, _, tail = key.partition(".")

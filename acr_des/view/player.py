@@ -128,6 +128,12 @@ def _maps(result: Any, tunnel: int | None) -> dict[str, Any] | None:
     return {"x": [round(float(x), 2) for x in xs], "robots": robots}
 
 
+def _joining(p: Any) -> str:
+    """`` + 3 joining`` when robots join during the run (they appear in the frames from their arrival on)."""
+    k = sum(a.robots for a in getattr(p, "arrivals", ()))
+    return f" + {k} joining" if k else ""
+
+
 def pellet_series(result: Any, label: str, color: str) -> dict[str, Any]:
     """One run's cumulative pellets as a series for the player's chart: times (s) and running totals."""
     dep = result.deposits.sort_values("time_s", kind="stable")
@@ -212,7 +218,7 @@ def player_data(
     series = [pellet_series(result, f"this run ({policy_label(p.policy)})", policy_color(p.policy))]
     return {
         "version": 1,
-        "title": f"{p.policy}, {p.n_robots} robots, seed {result.seed}",
+        "title": f"{p.policy}, {p.n_robots} robots{_joining(p)}, seed {result.seed}",
         "policy": str(p.policy),
         "duration": duration,
         "speed": float(speed),

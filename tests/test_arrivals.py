@@ -1,0 +1,155 @@
+"""Robots that join during the run (``Params.arrivals``): the schedule's checks, hashes, inputs, tables, frames.
+
+Both engines on an arrivals scenario: tests/test_engines.py (test_robots_that_join).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from acr_des import ParamError, Params, load_scenario, run_replicate
+from acr_des.cli import main
+from acr_des.params.arrivals import every
+from acr_des.sweep.design import read_design
+from acr_des.sweep.plan import expand_design, params_hash, row_params
+from acr_des.view.frames import Tables, scene
+from acr_des.view.player import player_data
+
+SHORT = {"duration_s": 600.0, "record_timeline": True}
+BIG = str(10**400)
+
+
+@pytest.mark.parametrize(
+    ("arrivals", "named"),
+    [
+        ([{"at_s": -1.0}], "arrivals.at_s = -1.0"),
+        ([{"at_s": 0.0}], "arrivals.at_s = 0.0"),
+        ([{"at_s": 600.0}], "arrivals.at_s = 600 is at or after the end: allowed (0, duration_s = 600) s"),
+        ([{"at_s": 900.0}], "arrivals.at_s = 900"),
+        ([{"at_s": 100.0, "robots": 99_998}], "n_robots = 3 plus 99998 joining robots = 100001 exceeds 100000"),
+        ([{"at_s": 100.0, "robots": 2.0}], "arrivals.robots = 2.0 must be an integer"),
+        ([{"at_s": 100.0, "robots": 0}], "arrivals.robots = 0 must be an integer in [1, 100000]"),
+        ([{"at_s": 100.0, "robots": True}], "arrivals.robots = True"),
+        ([{"at_s": 10**400}], "arrivals.at_s = 1000000"),
+        ([{"at_s": 100.0, "robots": 10**400}], "arrivals.robots = 1000000"),
+        ([{"at_s": 100.0}, {"at_s": 100.0 + 1e-20}], "arrivals.at_s = 100.0 is less than 0.001 s after the arrival"),
+        ([{"at_s": 1e-20}], "arrivals.at_s = 1e-20 is less than 0.001 s after t = 0"),
+        ([{"at_s": 200.0}, {"at_s": 100.0}], "arrivals.at_s = 100.0 is less than 0.001 s after the arrival at 200.0"),
+        ([{"robots": 2}], "has no at_s"),
+        ([{"at_s": 100.0, "robot": 2}], "unknown parameter 'arrivals.robot'; did you mean arrivals.robots?"),
+        ({"at_s": 100.0}, "arrivals = {'at_s': 100.0} must be a list of tables"),
+        ([3], "arrivals: 3 is not a table"),
+    ],
+)
+def test_a_bad_schedule_is_one_line_naming_the_field(arrivals: object, named: str) -> None:
+    with pytest.raises(ParamError) as e:
+        load_scenario("paper").with_overrides({**SHORT, "arrivals": arrivals})
+    msg = str(e.value)
+    assert named in msg and "\n" not in msg and len(msg) < 240, msg
+
+
+def test_a_bad_schedule_on_the_command_line_exits_2(capsys: pytest.CaptureFixture[str]) -> None:
+    for bad in ("arrivals=[{at_s=-5}]", f"arrivals=[{{at_s={BIG}}}]", "arrivals=[{at_s=300, robots=1.5}]"):
+        assert main(["run", "--set", "duration_s=600", "--set", bad]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "arrivals." in err and "Traceback" not in err, err
+
+
+def test_no_arrivals_keeps_every_scenario_hash() -> None:
+    # the hashes of the built-in scenarios before the arrivals field existed
+    before = {
+        "midrun_failure": "ee91a9041924bb25",
+        "network": "bafe3f5c7dc2c14a",
+        "no_fault": "819b73203c51d9f1",
+        "paper": "b3aad6a490e61352",
+        "swarm": "03c62c88dbe96c17",
+    }
+    assert {name: params_hash(load_scenario(name)) for name in before} == before
+    p = load_scenario("paper")
+    assert "arrivals" not in p.to_dict() and p.flat()["arrivals"] == ""
+    with_them = p.with_overrides({"arrivals": [{"at_s": 300.0, "robots": 2}]})
+    assert params_hash(with_them) != params_hash(p)
+    assert Params.from_dict(with_them.to_dict()) == with_them
+    assert with_them.flat()["arrivals"] == "at_s=300.0,robots=2"
+    assert with_them.with_overrides({"arrivals": []}) == p
+
+
+def test_from_a_scenario_file_and_from_set(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "joining.toml"
+    path.write_text(
+        'policy = "acr"\nn_robots = 3\nduration_s = 600.0\n'
+        "[[faults]]\nx_cm = 150.0\ntheta_deg = 90.0\n"
+        "[[arrivals]]\nat_s = 300\nrobots = 2\n[[arrivals]]\nat_s = 400.5\n"
+    )
+    from_file = load_scenario(path)
+    assert [(a.at_s, a.robots) for a in from_file.arrivals] == [(300.0, 2), (400.5, 1)]
+    assert from_file.total_robots == 6 and from_file.joined_s == [0.0, 0.0, 0.0, 300.0, 300.0, 400.5]
+    assert main(["run", "--scenario", str(path), "--json"]) == 0
+    assert main(["run", "--set", "duration_s=600", "--set", "arrivals=[{at_s=300, robots=2}]"]) == 0
+    out = capsys.readouterr().out
+    assert "robots=3+2 joining" in out
+
+
+def test_a_design_grids_over_schedules_or_sets_one_in_base(tmp_path: Path) -> None:
+    grid = tmp_path / "grid.toml"
+    grid.write_text(
+        "replicates = 1\n[base]\nduration_s = 600.0\n"
+        "[grid]\narrivals = [[], [{at_s = 100, robots = 3}], [{at_s = 100}, {at_s = 200}, {at_s = 300}]]\n"
+    )
+    d = read_design(grid)
+    rows = [row_params(d.base, r) for r in expand_design(d.design).to_dict("records")]
+    assert [p.total_robots for p in rows] == [3, 6, 6]
+    assert len({params_hash(p) for p in rows}) == 3
+    base = tmp_path / "base.toml"
+    base.write_text("replicates = 1\n[base]\narrivals = [{at_s = 100, robots = 2}]\n[grid]\npolicy = ['acr']\n")
+    assert read_design(base).base.total_robots == 5
+
+
+def test_every_writes_the_rule_out_as_a_schedule() -> None:
+    assert every(300.0, 3) == [{"at_s": 300.0, "robots": 1}, {"at_s": 600.0, "robots": 1}, {"at_s": 900.0, "robots": 1}]
+    assert every(60.0, 2, first_s=10.0) == [{"at_s": 10.0, "robots": 1}, {"at_s": 70.0, "robots": 1}]
+
+
+@pytest.fixture(scope="module")
+def joined() -> object:
+    p = load_scenario("paper").with_overrides(
+        {
+            **SHORT,
+            "arrivals": [{"at_s": 200.0, "robots": 2}, {"at_s": 400.0}],
+            "trajectory_dt_s": 25.0,
+            "map_snapshots_s": [200.0, 400.0],
+        }
+    )
+    return run_replicate(p, 3)
+
+
+def test_the_robots_table_says_when_each_joined_and_rates_count_the_time_present(joined: object) -> None:
+    res = joined
+    assert res.robots.joined_s.tolist() == [0.0, 0.0, 0.0, 200.0, 200.0, 400.0]  # type: ignore[attr-defined]
+    present = (600.0 - res.robots.joined_s).sum()  # type: ignore[attr-defined]
+    assert res.summary["blocked_fraction"] == pytest.approx(res.robots.blocked_s.sum() / present)  # type: ignore[attr-defined]
+    assert (res.robots.active_s <= 600.0 - res.robots.joined_s + 1e-9).all()  # type: ignore[attr-defined]
+    # absent before joining: no timeline row, no trajectory sample, no map snapshot
+    for table in ("timeline", "trajectory", "maps"):
+        df = getattr(res, table)
+        first = df.groupby("robot").time_s.min()
+        assert first.loc[3:].tolist() == [200.0, 200.0, 400.0], table
+    # a robot that joins starts at home with P_e(1) and an empty map
+    tl = res.timeline  # type: ignore[attr-defined]
+    assert tl[tl.robot == 5].iloc[0][["x_cm", "state"]].tolist() == [0.0, "at_home"]
+    maps = res.maps  # type: ignore[attr-defined]
+    at_join = maps[(maps.robot == 5) & (maps.time_s == 400.0)]
+    assert len(at_join) > 0 and (at_join.c_r == 0).all() and (at_join.c_w == 0).all()
+    assert (maps[maps.time_s == 400.0].c_r > 0).any()  # the others have learned something by then
+
+
+def test_the_player_gets_no_robot_before_it_joins(joined: object) -> None:
+    data = player_data(joined)
+    assert [data["robots"][str(i)]["t"][0] for i in range(6)] == [0.0, 0.0, 0.0, 200.0, 200.0, 400.0]
+    assert "3 robots + 3 joining" in data["title"]
+    tables = Tables(joined)
+    before = {r.robot for r in scene(tables, 399.0).robots}
+    after = {r.robot for r in scene(tables, 400.0).robots}
+    assert 5 not in before and 5 in after
