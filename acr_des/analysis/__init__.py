@@ -15,10 +15,12 @@ sensitivity  one-at-a-time sensitivity (the tornado table)
 recovery     recovery time after a failure, Kaplan-Meier and log-rank
 pushing      time loaded robots spend pushing before they deposit, by what they push
 discrimination  the AUC of a score between two kinds of contact, bootstrap over replicates
+clustering   robot density along the tunnel, robot-time near the faulty body, first passes of it
 """
 
 from __future__ import annotations
 
+from acr_des.analysis.clustering import density, first_passes, share_near_body
 from acr_des.analysis.discrimination import auc, discrimination
 from acr_des.analysis.intervals import (
     bootstrap_ratio_draws,
@@ -35,7 +37,10 @@ from acr_des.analysis.sensitivity import tornado_table
 
 __all__ = [
     "auc",
+    "density",
     "discrimination",
+    "first_passes",
+    "share_near_body",
     "bootstrap_ratio_draws",
     "percentile_interval",
     "ratio_interval",

@@ -12,6 +12,7 @@ trials   single trials and the paper's experiment (cumulative pellets, final con
 faults   the fault-tolerance studies (heatmaps, Kaplan-Meier, tornado, Sobol, crowding, ...)
 scaling  the scaling study (crowding in one tunnel, swarm size, failures at a rate)
 discrimination  the discrimination study (a value with its interval against two parameters)
+clustering  the space-time map of robot density along the tunnel
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 from acr_des.plots.palette import POLICY_COLORS, POLICY_LABELS, STATE_COLORS, policy_color, policy_label
 
 if TYPE_CHECKING:
+    from acr_des.plots.clustering import density_map
     from acr_des.plots.discrimination import sensitivity_curves
     from acr_des.plots.faults import crowding, heatmaps, km_curves, oat_curves, rate_traces, sobol_bars, tornado
     from acr_des.plots.scaling import crowding_vs_n, failures_over_time, failures_vs_rate, size_vs_n
@@ -30,6 +32,7 @@ if TYPE_CHECKING:
 # the figure modules load matplotlib and seaborn: imported on first use, so that the palette
 # (read by the trial player and the command line) costs no plotting import
 _LAZY = {
+    "clustering": ("density_map",),
     "discrimination": ("sensitivity_curves",),
     "faults": ("crowding", "heatmaps", "km_curves", "oat_curves", "rate_traces", "sobol_bars", "tornado"),
     "scaling": ("crowding_vs_n", "failures_over_time", "failures_vs_rate", "size_vs_n"),
@@ -45,6 +48,7 @@ __all__ = [
     "crowding",
     "crowding_vs_n",
     "cumulative_pellets",
+    "density_map",
     "failures_over_time",
     "failures_vs_rate",
     "fault_final",
