@@ -153,3 +153,19 @@ def test_the_player_gets_no_robot_before_it_joins(joined: object) -> None:
     before = {r.robot for r in scene(tables, 399.0).robots}
     after = {r.robot for r in scene(tables, 400.0).robots}
     assert 5 not in before and 5 in after
+
+
+def test_a_sweep_runs_schedules_as_design_values(tmp_path: Path) -> None:
+    from acr_des import sweep
+
+    base = load_scenario("paper").with_overrides({"duration_s": 400.0})
+    design = {"arrivals": [[], [{"at_s": 100.0, "robots": 3}]], "policy": ["baseline", "acr"]}
+    df = sweep.run(base, design, 2, scheduler="sequential", progress=False, out=tmp_path / "s", tables=["robots"])
+    assert df.arrivals.tolist() == [""] * 4 + ["at_s=100.0,robots=3"] * 4
+    assert df.params_hash.nunique() == 4
+    robots = sweep.load(tmp_path / "s", "robots")
+    joined = robots.groupby("row").joined_s.apply(lambda s: sorted(s.unique()))
+    assert joined.tolist() == [[0.0], [0.0], [0.0, 100.0], [0.0, 100.0]]
+    # the rows without arrivals are the base's own replicates: the numbers of a sweep of the base alone
+    again = sweep.run(base, {"policy": ["baseline"]}, 2, scheduler="sequential", progress=False)
+    assert again.total_pellets.tolist() == df.total_pellets.iloc[:2].tolist()
