@@ -1,4 +1,4 @@
-"""Clustering measures on a small hand-built timeline whose answers are worked out exactly below."""
+"""Clustering measures and per-robot rates on small hand-built tables whose answers are worked out exactly below."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from acr_des.analysis import density, first_passes, share_near_body
+from acr_des.analysis import density, first_passes, per_robot_rates, share_near_body
 from acr_des.plots import density_map
 
 END = 100.0
@@ -102,3 +102,19 @@ def test_density_map_draws_the_frame() -> None:
     np.testing.assert_allclose(np.asarray(mesh.get_array()).reshape(3, 2), [[0.4, 0.4], [1.0, 0.2], [0.2, 1.0]])
     assert ax.get_xlim() == (0.0, END / 60.0) and ax.get_ylim() == (0.0, 300.0)
     assert ax.get_legend() is not None
+
+
+def test_per_robot_rates_count_only_the_time_present() -> None:
+    robots = pd.DataFrame(
+        {"robot": [0, 1], "pellets": [6, 3], "trips": [12, 3], "active_s": [900.0, 450.0], "joined_s": [0.0, 900.0]}
+    )
+    r = per_robot_rates(robots, 1800.0)
+    # robot 0: 1800 s present, 6 pellets -> 12 per hour; robot 1 joined at 900 s: 900 s, 3 pellets -> 12 per hour
+    assert r.present_s.tolist() == [1800.0, 900.0]
+    assert r.pellets_per_h.tolist() == [12.0, 12.0]
+    assert r.trips_per_h.tolist() == [24.0, 12.0]
+    assert r.active_share.tolist() == [0.5, 0.5]
+    old = per_robot_rates(robots.drop(columns="joined_s"), 1800.0)  # a table from before arrivals
+    assert old.present_s.tolist() == [1800.0, 1800.0]
+    with pytest.raises(ValueError, match="joined_s"):
+        per_robot_rates(robots, 900.0)

@@ -16,6 +16,7 @@ recovery     recovery time after a failure, Kaplan-Meier and log-rank
 pushing      time loaded robots spend pushing before they deposit, by what they push
 discrimination  the AUC of a score between two kinds of contact, bootstrap over replicates
 clustering   robot density along the tunnel, robot-time near the faulty body, first passes of it
+presence     per-robot rates over the time each robot was in the site (robots that join)
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from acr_des.analysis.intervals import (
 )
 from acr_des.analysis.means import group_means, mean_ci, peaks
 from acr_des.analysis.paired import fieller_interval, gains_over_baseline, paired_gain, paired_ratio
+from acr_des.analysis.presence import per_robot_rates
 from acr_des.analysis.recovery import kaplan_meier, logrank, moving_rate, recovery_times
 from acr_des.analysis.sensitivity import tornado_table
 
@@ -57,6 +59,7 @@ __all__ = [
     "paired_gain",
     "paired_ratio",
     "peaks",
+    "per_robot_rates",
     "recovery_times",
     "tornado_table",
 ]
