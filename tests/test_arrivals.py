@@ -169,3 +169,30 @@ def test_a_sweep_runs_schedules_as_design_values(tmp_path: Path) -> None:
     # the rows without arrivals are the base's own replicates: the numbers of a sweep of the base alone
     again = sweep.run(base, {"policy": ["baseline"]}, 2, scheduler="sequential", progress=False)
     assert again.total_pellets.tolist() == df.total_pellets.iloc[:2].tolist()
+
+
+@pytest.mark.slow
+def test_the_page_draws_a_robot_from_when_it_joins(joined: object, tmp_path: Path) -> None:
+    """Headless Chromium: the page's own scene (window.acrPlayer.state) has robot 5 from 400 s on, not before."""
+    import shutil
+
+    from acr_des.view import animate
+
+    binary = shutil.which("chromium") or shutil.which("chromium-browser")
+    if binary is None:
+        pytest.skip("no Chromium on this machine")
+    from playwright.sync_api import sync_playwright
+
+    page_file = animate(joined, tmp_path / "trial.html")
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=binary, args=["--no-sandbox", "--disable-gpu"])
+        pg = b.new_page()
+        pg.goto(page_file.as_uri())
+        pg.wait_for_function("window.acrPlayer !== undefined")
+        seen = {}
+        for t in (100.0, 199.9, 200.0, 399.9, 400.0):
+            pg.evaluate(f"window.acrPlayer.seek({t})")
+            seen[t] = sorted(pg.evaluate("window.acrPlayer.state().robots.map(r => r.id)"))
+        b.close()
+    assert seen == {100.0: [0, 1, 2], 199.9: [0, 1, 2], 200.0: [0, 1, 2, 3, 4], 399.9: [0, 1, 2, 3, 4],
+                    400.0: [0, 1, 2, 3, 4, 5]}  # fmt: skip
