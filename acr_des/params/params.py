@@ -178,8 +178,8 @@ class Params:
         "active robots that join during the run ([[arrivals]] at_s, robots): each starts at home with "
         "P_e = entrance_initial and an empty map; ids after the n_robots there from t = 0",
         source="judgement",
-        allowed="a list of {at_s in (0, duration_s), increasing by >= 0.001; robots: an integer >= 1}; "
-        "at most 100000 robots in all",
+        allowed="a list of {at_s < duration_s, each >= 0.001 after the one before (the first after t = 0); "
+        "robots: an integer >= 1}; at most 100000 robots in all",
         unit="s (at_s), robots (count)",
         default=(),
     )
