@@ -15,10 +15,13 @@ sensitivity  one-at-a-time sensitivity (the tornado table)
 recovery     recovery time after a failure, Kaplan-Meier and log-rank
 pushing      time loaded robots spend pushing before they deposit, by what they push
 discrimination  the AUC of a score between two kinds of contact, bootstrap over replicates
+clustering   robot density along the tunnel, robot-time near the faulty body, first passes of it
+presence     per-robot rates over the time each robot was in the site (robots that join)
 """
 
 from __future__ import annotations
 
+from acr_des.analysis.clustering import density, first_passes, share_near_body
 from acr_des.analysis.discrimination import auc, discrimination
 from acr_des.analysis.intervals import (
     bootstrap_ratio_draws,
@@ -30,12 +33,16 @@ from acr_des.analysis.intervals import (
 )
 from acr_des.analysis.means import group_means, mean_ci, peaks
 from acr_des.analysis.paired import fieller_interval, gains_over_baseline, paired_gain, paired_ratio
+from acr_des.analysis.presence import per_robot_rates
 from acr_des.analysis.recovery import kaplan_meier, logrank, moving_rate, recovery_times
 from acr_des.analysis.sensitivity import tornado_table
 
 __all__ = [
     "auc",
+    "density",
     "discrimination",
+    "first_passes",
+    "share_near_body",
     "bootstrap_ratio_draws",
     "percentile_interval",
     "ratio_interval",
@@ -52,6 +59,7 @@ __all__ = [
     "paired_gain",
     "paired_ratio",
     "peaks",
+    "per_robot_rates",
     "recovery_times",
     "tornado_table",
 ]
