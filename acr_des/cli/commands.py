@@ -10,7 +10,9 @@ import argparse
 import math
 import os
 import shutil
+import signal
 import sys
+import threading
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
@@ -357,6 +359,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     ap = make_parser()
     a = ap.parse_args(argv)
+    writes_sweep = a.command == "sweep"  # the subcommand, before a.command becomes the command line
     a.command = ["acr-des", *(sys.argv[1:] if argv is None else argv)]
     try:
         return int(a.func(a))
@@ -373,9 +376,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         where = f"{e.filename}: " if e.filename else ""
         print(f"acr-des: error: {where}{e.strerror or e}", file=sys.stderr)
         return 2
-    except Terminated as e:  # SIGTERM during a sweep: what finished is on disk
-        print(f"acr-des: {e}; the replicates that finished are on disk: --resume runs the rest", file=sys.stderr)
+    except Terminated as e:  # SIGTERM during a sweep: what finished is on disk (only a sweep writes any)
+        _ignore_more_interrupts(argv)
+        kept = "; the replicates that finished are on disk: --resume runs the rest" if writes_sweep else ""
+        print(f"acr-des: {e}{kept}", file=sys.stderr)
         return 143
     except KeyboardInterrupt:
+        _ignore_more_interrupts(argv)
         print("acr-des: interrupted", file=sys.stderr)
         return 130
+
+
+def _ignore_more_interrupts(argv: Sequence[str] | None) -> None:
+    """Ignore any further Ctrl-C (a second, impatient one) while a stopped command prints its line and exits.
+
+    Only for the command itself (``argv`` None): a caller of :func:`main` keeps its own handlers.
+    """
+    if argv is None and threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)

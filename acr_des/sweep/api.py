@@ -21,7 +21,7 @@ from acr_des.experiment import run_replicate
 from acr_des.params import Params
 from acr_des.sweep.executors import check_scheduler, check_workers, make_executor
 from acr_des.sweep.plan import TABLE_NAMES, _int_at_least, params_hash, row_params, seed_for, validate
-from acr_des.sweep.runner import stream
+from acr_des.sweep.runner import stop_signals, stream
 from acr_des.sweep.store import MANIFEST, _frame, _sort, committed, open_folder, read_manifest, read_summary, read_table
 
 # --- the entry points ----------------------------------------------------------------------------
@@ -136,35 +136,53 @@ def run(
     check_scheduler(scheduler)
     engine = _engine_arg(engine)
 
-    folder = open_folder(out, plan, resume, engine) if out is not None else None
-    try:
-        for note in folder.notes if folder is not None else []:
-            print(f"sweep: {note}", file=sys.stderr)
-        n_todo = plan.n_total - (len(folder.done) if folder is not None else 0)
+    with stop_signals():  # from here to the last worker stopped: a second Ctrl-C cannot cut the cleanup short
+        folder = open_folder(out, plan, resume, engine) if out is not None else None
         try:
-            executor = make_executor(scheduler, workers) if n_todo else None
-        except BaseException as e:  # e.g. a Dask scheduler that does not answer: leave no half-made folder
-            if folder is not None:
-                folder.discard_if_new()
-                folder = None
-            if isinstance(e, OSError):
-                raise SweepError(f"scheduler {scheduler}: cannot start or reach it ({e})") from None
-            raise
-        try:
-            kw = {"batch_size": batch_size, "part_rows": part_rows, "part_seconds": part_seconds, "engine": engine}
-            kept = stream(plan, executor, folder, progress=progress, collect=collect, **kw)  # type: ignore[arg-type]
+            kept = _stream_into(
+                plan,
+                folder,
+                scheduler,
+                workers,
+                progress=progress,
+                collect=collect,
+                kw={"batch_size": batch_size, "part_rows": part_rows, "part_seconds": part_seconds, "engine": engine},
+            )
         finally:
-            if executor is not None:
-                executor.close()
-    finally:
-        if folder is not None:
-            folder.close()
+            if folder is not None:
+                folder.close()
 
     if not collect:
         return _frame([])
     if out is not None:
         return load(folder.out if folder is not None else out)
     return _sort(_frame(kept))
+
+
+def _stream_into(
+    plan: Any, folder: Any, scheduler: str, workers: int | None, *, progress: bool, collect: bool, kw: dict
+) -> list[dict[str, Any]]:
+    """Start the executor, stream the plan through it into ``folder``, stop the executor; return the records."""
+    for note in folder.notes if folder is not None else []:
+        print(f"sweep: {note}", file=sys.stderr)
+    n_todo = plan.n_total - (len(folder.done) if folder is not None else 0)
+    try:
+        executor = make_executor(scheduler, workers) if n_todo else None
+    except BaseException as e:  # e.g. a Dask scheduler that does not answer: leave no half-made folder
+        if folder is not None:
+            folder.discard_if_new()
+        if isinstance(e, OSError):
+            raise SweepError(f"scheduler {scheduler}: cannot start or reach it ({e})") from None
+        raise
+    try:
+        kept = stream(plan, executor, folder, progress=progress, collect=collect, **kw)
+    except BaseException:  # Ctrl-C, SIGTERM, a broken pool: stop the workers now, do not wait for their tasks
+        if executor is not None:
+            executor.abort()
+        raise
+    if executor is not None:
+        executor.close()
+    return kept
 
 
 def _engine_arg(engine: Any) -> str:

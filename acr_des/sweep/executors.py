@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import os
+import signal
 import sys
 import threading
 import time
@@ -37,15 +38,20 @@ NO_WORKERS_S = 60.0  # a Dask sweep with no worker (or no scheduler) for this lo
 
 
 def _exit_with_parent(parent: int) -> None:
-    """Pool-worker initializer: end this worker when the process that started it dies.
+    """Pool-worker initializer: leave Ctrl-C to the parent, and end this worker when the parent dies.
 
-    On Linux the kernel sends SIGKILL when the parent dies (PR_SET_PDEATHSIG); elsewhere, and
-    as a backstop, a daemon thread checks every half second that the parent is still ours.
+    A worker ignores SIGINT (the terminal sends it to the whole process group): a worker that
+    died of it could hold the pool's queue lock, and every other worker, and the parent joining
+    them at exit, would wait for ever. The parent stops the workers itself (:meth:`ProcessExecutor.abort`).
+    SIGTERM gets its default back (the fork copied the sweep's handler). On Linux the kernel
+    sends SIGKILL when the parent dies (PR_SET_PDEATHSIG); elsewhere, and as a backstop, a daemon
+    thread checks every half second that the parent is still ours.
     """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if sys.platform.startswith("linux"):
         try:
             import ctypes
-            import signal
 
             ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
         except (OSError, AttributeError):
@@ -72,6 +78,12 @@ class Executor(Protocol):
     def close(self) -> None:
         """Release the workers; the executor is not used again."""
 
+    def abort(self) -> None:
+        """Stop the workers now, dropping their tasks (after Ctrl-C or SIGTERM); bounded in time."""
+
+
+ABORT_WAIT_S = 5.0  # how long abort() waits for killed workers (or a Dask cluster) to go
+
 
 class SequentialExecutor:
     """Runs every task in this process, in order."""
@@ -85,6 +97,10 @@ class SequentialExecutor:
 
     def close(self) -> None:
         """Do nothing: there are no workers to release."""
+        pass
+
+    def abort(self) -> None:
+        """Do nothing: the interrupted task ran in this process."""
         pass
 
 
@@ -143,6 +159,23 @@ class ProcessExecutor:
             self._pool.shutdown(wait=True, cancel_futures=True)
         except BrokenProcessPool:
             pass
+
+    def abort(self) -> None:
+        """Kill the workers (SIGKILL: their replicates are dropped, not committed) and reap them.
+
+        ``shutdown(wait=True)`` would wait for the running tasks, and a worker left running is
+        joined at interpreter exit: either way a second Ctrl-C could not end the sweep.
+        """
+        procs = list((getattr(self._pool, "_processes", None) or {}).values())
+        for proc in procs:
+            try:
+                proc.kill()
+            except (OSError, ValueError, AttributeError):  # already gone or never started
+                pass
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        end = time.monotonic() + ABORT_WAIT_S
+        for proc in procs:
+            proc.join(max(0.0, end - time.monotonic()))
 
 
 class DaskExecutor:
@@ -248,6 +281,18 @@ class DaskExecutor:
             pass
         if self._cluster is not None:
             self._cluster.close()
+
+    def abort(self) -> None:
+        """Close the client and the LocalCluster this executor started without waiting for tasks (bounded)."""
+        try:
+            self._client.close(timeout=ABORT_WAIT_S)
+        except Exception:  # noqa: BLE001 - stopping after Ctrl-C must not raise something else
+            pass
+        if self._cluster is not None:
+            try:
+                self._cluster.close(timeout=ABORT_WAIT_S)
+            except Exception:  # noqa: BLE001 - as above
+                pass
 
 
 def check_scheduler(scheduler: str) -> None:

@@ -84,28 +84,46 @@ def _batches(todo: Iterator[tuple[int, int]], size: int, plan: Plan, engine: str
         yield _Task(plan.root_seed, items, plan.tables, plan.time_limit_s, engine)
 
 
-def _raise_terminated(signum: int, frame: object) -> None:
-    raise Terminated(f"stopped by signal {signal.Signals(signum).name}")
+_stopping: list[bool] = []  # one entry per active stop_signals() context: has a signal arrived?
 
 
 @contextmanager
-def _sigterm_unwinds() -> Iterator[None]:
-    """Turn SIGTERM (a scheduler's or `kill`'s stop) into :class:`Terminated` while a sweep runs.
+def stop_signals() -> Iterator[None]:
+    """While a sweep runs, the first SIGINT (Ctrl-C) or SIGTERM unwinds it; any later one waits for the unwinding.
 
-    The sweep then unwinds like Ctrl-C and commits what finished; SIGTERM's default would drop the
-    buffer. Signal handlers live in the main thread only: elsewhere nothing changes.
+    SIGINT raises KeyboardInterrupt and SIGTERM :class:`Terminated` (SIGTERM's default would drop
+    the buffer), so the sweep commits what finished and stops its workers. A second or third
+    signal while that cleanup runs is ignored: interrupting the cleanup (an impatient Ctrl-C
+    Ctrl-C) would leave the pool's workers to be joined at exit for ever. A SIGINT that was
+    ignored when the sweep began (a background job) stays ignored. Signal handlers live in the
+    main thread only: elsewhere, and inside another such context, nothing changes.
     """
-    if threading.current_thread() is not threading.main_thread():
+    if threading.current_thread() is not threading.main_thread() or _stopping:
         yield
         return
-    old = signal.signal(signal.SIGTERM, _raise_terminated)
+    _stopping.append(False)
+
+    def on_signal(signum: int, frame: object) -> None:
+        if _stopping[0]:
+            return  # the sweep is already stopping: let it finish doing so
+        _stopping[0] = True
+        if signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        raise Terminated(f"stopped by signal {signal.Signals(signum).name}")
+
+    old_int = signal.getsignal(signal.SIGINT)
+    old_term = signal.signal(signal.SIGTERM, on_signal)
+    if old_int is not signal.SIG_IGN:
+        signal.signal(signal.SIGINT, on_signal)
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, old)
+        signal.signal(signal.SIGTERM, old_term)
+        signal.signal(signal.SIGINT, old_int)
+        _stopping.clear()
 
 
-@_sigterm_unwinds()
+@stop_signals()
 def stream(
     plan: Plan,
     executor: Executor | None,

@@ -1,0 +1,70 @@
+"""An impatient Ctrl-C Ctrl-C (issue 28): two or three SIGINTs end a piped 2-worker sweep within seconds.
+
+Before, the second SIGINT cut the cleanup short and the pool's workers (which had the SIGINT too)
+were joined at exit for ever (``multiprocessing.util._exit_function`` -> ``Process.join``).
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from acr_des import sweep
+
+REPS = 24
+DESIGN = f'replicates = {REPS}\nroot_seed = 3\n[base]\nduration_s = 600.0\n[grid]\npolicy = ["baseline", "acr"]\n'
+
+
+def _committed(out: Path) -> int:
+    try:
+        return len(json.loads((out / "parts.json").read_text())["parts"])
+    except (OSError, ValueError, KeyError):
+        return 0
+
+
+def interrupt_once(tmp_path: Path, n_signals: int, i: int = 0) -> None:
+    """Start a piped 2-worker sweep, wait for its first commit, send ``n_signals`` SIGINTs 50 ms apart, resume it."""
+    design = tmp_path / "d.toml"
+    design.write_text(DESIGN)
+    out = tmp_path / f"o{i}"
+    cmd = [sys.executable, "-m", "acr_des.cli", "sweep", str(design), "--out", str(out), "--quiet"]
+    opts = ["--workers", "2", "--part-rows", "1", "--batch-size", "1"]
+    proc = subprocess.Popen([*cmd, *opts], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60
+        while _committed(out) == 0 and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert proc.poll() is None, "the sweep ended before it could be interrupted"
+        for _ in range(n_signals):
+            proc.send_signal(signal.SIGINT)
+            time.sleep(0.05)
+        _, err = proc.communicate(timeout=15)  # a hang fails here
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines() == ["acr-des: interrupted"], err
+    kept = len(sweep.load(out))
+    assert 0 < kept < 2 * REPS
+    done = subprocess.run([*cmd, *opts, "--resume"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    df = sweep.load(out)
+    assert len(df) == 2 * REPS and not df.duplicated(["row", "replicate"]).any()
+
+
+def test_two_sigints_50_ms_apart_end_a_piped_pool_sweep(tmp_path):
+    interrupt_once(tmp_path, 2)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n_signals", [2, 3])
+def test_repeated_sigints_always_end_a_piped_pool_sweep(tmp_path, n_signals):
+    for i in range(4):
+        interrupt_once(tmp_path, n_signals, i)
