@@ -35,9 +35,9 @@ import pandas as pd
 import pyarrow as pa
 
 from acr_des import __version__, jsonio, provenance
-from acr_des.errors import SweepError
+from acr_des.errors import SweepError, brief
 from acr_des.sweep.lock import LOCK_NAME, FolderBusy, FolderLock
-from acr_des.sweep.plan import ID_COLUMNS, Plan, params_hash
+from acr_des.sweep.plan import ID_COLUMNS, TABLE_NAMES, Plan, params_hash
 
 MANIFEST = "sweep.json"
 PARTS = "parts.json"
@@ -163,6 +163,11 @@ def _rows_problem(df: pd.DataFrame, m: dict[str, Any], entry: dict[str, Any] | N
         for r, h in zip(rows.tolist(), df["params_hash"].tolist(), strict=True):
             if h != hashes[r]:
                 return f"row {r}: parameter hash {h}, not the manifest's {hashes[r]}"
+    if "seed_group" in df.columns:  # a part from a sweep seeded otherwise (seed_by) holds other numbers
+        groups = m.get("seed_groups", list(range(len(hashes))))
+        for r, g in zip(rows.tolist(), df["seed_group"].tolist(), strict=True):
+            if g != groups[r]:
+                return f"row {r}: seed group {g}, not the manifest's {groups[r]} (seeded by other columns)"
     pairs = rows * m["replicates"] + reps
     if len(np.unique(pairs)) != len(pairs):
         return "holds a (row, replicate) pair twice"
@@ -257,7 +262,30 @@ def read_ledger(out: Path) -> dict[str, dict[str, Any]]:
         for v in parts.values()
     ):
         raise SweepError(f"{path}: not a sweep part list (expected {{'parts': {{name: entry}}}})")
+    for name, entry in parts.items():
+        tables = [t for t in entry.get("tables", {}) if t not in TABLE_NAMES]
+        bad = name if not _is_part_name(name) else (tables[0] if tables else None)
+        if bad is not None:  # a path would make resume move, and load read, a file outside the folder
+            what = "a part name (part-<id>.parquet)" if bad == name else f"a table ({', '.join(TABLE_NAMES)})"
+            raise CorruptLedger(
+                f"{path}: a corrupt part list: {brief(bad)} is not {what}; nothing was moved (remove that entry, "
+                "or the file, and resume)"
+            )
     return parts
+
+
+class CorruptLedger(SweepError):
+    """``parts.json`` names something other than a part of this folder: refused, never quarantined."""
+
+
+def _is_part_name(name: str) -> bool:
+    """Return True for a bare part file name (``part-<id>.parquet``): no folder, no ``..``, no control character."""
+    return (
+        name.startswith("part-")
+        and name.endswith(".parquet")
+        and Path(name).name == name
+        and not any(c in name for c in "/\\\0")
+    )
 
 
 def _write_ledger(out: Path, parts: dict[str, dict[str, Any]]) -> None:
@@ -283,13 +311,27 @@ def check_layout(out: Path) -> None:
         return
     for name, is_dir in ((MANIFEST, False), (PARTS, False), ("summary", True), ("tables", True), (QUARANTINE, True)):
         path = out / name
+        _inside(out, path)
         if path.exists() and path.is_dir() != is_dir:
             kind = "a folder" if is_dir else "a file"
             raise SweepError(f"{path} is not {kind} as in a sweep's folder: {out} is not laid out by acr_des")
     if (out / "tables").is_dir():
         for child in (out / "tables").iterdir():
+            _inside(out, child)
             if not child.name.startswith(".") and not child.is_dir():
                 raise SweepError(f"{child} is not a folder as in a sweep's folder: {out} is not laid out by acr_des")
+
+
+def _inside(out: Path, path: Path) -> None:
+    """Raise a one-line SweepError when ``path`` (a symlink, say) resolves outside the sweep's folder ``out``."""
+    if not path.is_symlink():
+        return
+    target = Path(os.path.realpath(path))
+    if not target.is_relative_to(Path(os.path.realpath(out))):
+        raise SweepError(
+            f"{path} is a symlink to {target}, outside the sweep's folder: a sweep reads and writes only inside "
+            "its own folder (replace the link by the folder itself)"
+        )
 
 
 def _note(text: str) -> None:
@@ -496,6 +538,8 @@ def _scan(out: Path, m: dict[str, Any], notes: list[str]) -> tuple[set[tuple[int
     adopt = not _verified(m)
     try:
         ledger = {} if adopt else read_ledger(out)
+    except CorruptLedger:
+        raise
     except SweepError as e:
         dest = out / QUARANTINE / PARTS
         dest.parent.mkdir(exist_ok=True)
