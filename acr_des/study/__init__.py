@@ -15,6 +15,7 @@ checks both).
 Modules
 -------
 options     the common options, their checks and the one-line exit-2 error
+folder      whose --out a folder is: a study creates or resumes only its own
 runs        designs (configurations x policies) and their sweeps, the runs table
 outputs     the output folder, reproducible PNGs, Markdown tables
 provenance  provenance.json of a study

@@ -21,6 +21,7 @@ from acr_des.engine.model import ENGINES, check_engine
 from acr_des.errors import AcrError
 from acr_des.help_format import RawDefaultsHelpFormatter, add_engine_option
 from acr_des.seeds import check_seed
+from acr_des.study import folder
 from acr_des.sweep.design import parse_sets
 
 RESULTS = Path(__file__).resolve().parents[2] / "data" / "results"
@@ -36,6 +37,13 @@ def fail(message: str) -> NoReturn:
     """
     print(f"{Path(sys.argv[0]).stem or 'study'}: error: {message}", file=sys.stderr)
     raise SystemExit(2)
+
+
+def _folder(text: str) -> Path:
+    """``--out``'s type: a folder path; '' (which Path reads as the current folder) is refused."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"{text!r} is not a folder: give a folder name (. for the current folder)")
+    return Path(text)
 
 
 class _OneLineParser(argparse.ArgumentParser):
@@ -78,7 +86,7 @@ def add_common(
     ap.set_defaults(study=study)
     ap.add_argument("--replicates", type=int, default=replicates, help="replicates per configuration and policy")
     ap.add_argument("--seed", type=int, default=seed, help="root seed (>= 0)")
-    ap.add_argument("--out", type=Path, default=None, help=f"output folder (default: data/results/{study})")
+    ap.add_argument("--out", type=_folder, default=None, help=f"output folder (default: data/results/{study})")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="worker processes (1: in this process)")
     ap.add_argument(
         "--scheduler", default="processes", help="processes | sequential | local (Dask LocalCluster) | tcp://host:port"
@@ -126,6 +134,14 @@ def check_common(args: argparse.Namespace, *, min_replicates: int = 1, why: str 
         fail(str(e))
     if args.out.exists() and not args.out.is_dir():
         fail(f"--out {str(args.out)!r} is a file: give a folder")
+    refused = folder.problem(args.out, args.study)  # only its own folder, another study's or a stranger's never
+    if refused is not None:
+        fail(refused)
+    try:
+        if folder.owner(args.out) is None:  # a folder its provenance already names needs no marker
+            folder.mark(args.out, args.study)
+    except OSError as e:
+        fail(f"--out {str(args.out)!r}: {e.strerror or e}")
 
 
 def parse(

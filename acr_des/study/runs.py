@@ -13,7 +13,7 @@ starts them afresh; with it, it continues what is on disk and runs only what is 
 from __future__ import annotations
 
 import argparse
-import shutil
+import os
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -91,7 +91,8 @@ def sweep_into(
     Parameters
     ----------
     folder
-        The sweep's folder; without ``resume`` an earlier sweep there is discarded first.
+        The sweep's folder; without ``resume`` an earlier sweep there is discarded first (what it
+        wrote, nothing else: a folder holding other files is refused).
     base
         The parameters every row overrides.
     rows
@@ -115,9 +116,12 @@ def sweep_into(
     tuple
         (one summary row per replicate, sorted by row then replicate; the ``tables``).
     """
+    if folder.is_symlink():  # a sweep would follow it out of --out (and its errors name no cause)
+        target = os.readlink(folder)
+        fail(f"{folder} is a symlink (to {target}): a study's sweep folder is a folder of its own: remove the link")
     try:
-        if not resume and folder.exists():
-            shutil.rmtree(folder)
+        if not resume:  # only what an earlier sweep wrote there: a file it did not write is refused, never deleted
+            sweep.clear(folder)
         scheduler = "sequential" if workers == 1 and scheduler == "processes" else scheduler
         df = sweep.run(
             base,

@@ -63,7 +63,7 @@ from acr_des.sweep.plan import (
     validate,
 )
 from acr_des.sweep.runner import stream
-from acr_des.sweep.store import MANIFEST, QUARANTINE, Folder, open_folder, read_manifest
+from acr_des.sweep.store import MANIFEST, QUARANTINE, Folder, clear, open_folder, read_manifest
 
 __all__ = [
     "ID_COLUMNS",
@@ -76,6 +76,7 @@ __all__ = [
     "SweepError",
     "Terminated",
     "check_scheduler",
+    "clear",
     "count_design",
     "expand_design",
     "head_design",

@@ -23,6 +23,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import shutil
 import sys
 import time
 import uuid
@@ -617,6 +618,52 @@ def _scan(out: Path, m: dict[str, Any], notes: list[str]) -> tuple[set[tuple[int
     if kept != ledger or not (out / PARTS).exists():
         _write_ledger(out, kept)
     return done, kept
+
+
+def clear(out: str | Path) -> None:
+    """Delete the sweep in ``out`` (only what a sweep writes there) so a new one can start; a missing folder is fine.
+
+    Refuse in one line, deleting nothing, when ``out`` holds anything a sweep did not write (a
+    file beside the parts, a folder that is not a sweep's) or another sweep is writing to it.
+    """
+    out = Path(out)
+    if not out.exists() and not out.is_symlink():
+        return
+    if out.is_symlink() or not out.is_dir():
+        raise SweepError(f"{out} is not a sweep's folder (a file or a link): nothing was deleted")
+    check_layout(out)
+    for path in _foreign(out):
+        raise SweepError(
+            f"{path} was not written by a sweep: nothing was deleted (move it away, or choose another folder)"
+        )
+    with FolderLock(out):  # not under a live sweep
+        for name in sorted(_OURS - {LOCK_NAME}):
+            path = out / name
+            if path.is_symlink() or path.is_file():
+                path.unlink()
+            elif path.is_dir():
+                shutil.rmtree(path)
+    (out / LOCK_NAME).unlink(missing_ok=True)
+    out.rmdir()
+
+
+def _foreign(out: Path) -> list[Path]:
+    """Return what in ``out`` a sweep would not have written (its layout already checked)."""
+
+    def part(p: Path) -> bool:
+        return p.is_file() and (p.name.startswith("part-") or p.name.startswith(".part-")) and not p.is_symlink()
+
+    found = [e for e in out.iterdir() if e.name not in _OURS and not e.name.startswith(f".{PARTS}")]
+    found += [p for p in _children(out / "summary") if not part(p)]
+    for tdir in _children(out / "tables"):
+        found += [tdir] if tdir.name not in TABLE_NAMES else [p for p in _children(tdir) if not part(p)]
+    quarantined = ("summary-part-", "parts.json", *(f"{t}-part-" for t in TABLE_NAMES))
+    found += [p for p in _children(out / QUARANTINE) if not p.name.startswith(quarantined)]
+    return found
+
+
+def _children(folder: Path) -> list[Path]:
+    return sorted(folder.iterdir()) if folder.is_dir() and not folder.is_symlink() else []
 
 
 def _precheck_layout(out: Path) -> None:
