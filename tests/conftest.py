@@ -79,3 +79,20 @@ class HandModel:
 
     def run(self, until: float) -> None:
         self.env.run(until=until)
+
+
+# ``python -c`` code running ``acr-des ARGS`` in this process's executor (sequential), which sends
+# itself SIGTERM as replicate 2 of seed group 0 starts, as a batch scheduler's stop would mid-sweep
+SIGTERM_AT_REPLICATE_2 = (
+    "import os, signal, sys\n"
+    "from acr_des import cli, sweep\n"
+    "from acr_des.sweep.executors import SequentialExecutor\n"
+    "sweep.api.make_executor = lambda scheduler, workers: SequentialExecutor()\n"
+    "real = sweep.runner.run_replicate\n"
+    "def stop(p, seed, **kw):\n"
+    "    if tuple(seed.spawn_key) == (0, 2):\n"
+    "        os.kill(os.getpid(), signal.SIGTERM)\n"
+    "    return real(p, seed, **kw)\n"
+    "sweep.runner.run_replicate = stop\n"
+    "sys.exit(cli.main(sys.argv[1:]))\n"
+)

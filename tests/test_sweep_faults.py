@@ -17,6 +17,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from conftest import SIGTERM_AT_REPLICATE_2
 
 from acr_des import cli, load_scenario, sweep
 from acr_des.sweep import runner
@@ -526,17 +527,7 @@ def test_the_command_exits_143_with_one_line_on_sigterm(tmp_path):
         'scenario = "paper"\nreplicates = 4\nroot_seed = 5\n[base]\nduration_s = 60.0\n[grid]\npolicy = ["acr"]\n'
     )
     out = tmp_path / "o"
-    code = (
-        "import os, signal, sys\n"
-        "from acr_des import cli, sweep\n"
-        "real = sweep.runner.run_replicate\n"
-        "def stop(p, seed, **kw):\n"
-        "    if tuple(seed.spawn_key) == (0, 2):\n"
-        "        os.kill(os.getpid(), signal.SIGTERM)\n"
-        "    return real(p, seed, **kw)\n"
-        "sweep.runner.run_replicate = stop\n"
-        "sys.exit(cli.main(sys.argv[1:]))\n"
-    )
+    code = SIGTERM_AT_REPLICATE_2
     cmd = [sys.executable, "-c", code, "sweep", str(design), "--out", str(out), "--quiet", "--scheduler", "sequential"]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 143, proc.stderr

@@ -62,6 +62,7 @@ def handle(a: argparse.Namespace) -> int:
     """
     from acr_des import sweep
     from acr_des.cli.commands import engine_option
+    from acr_des.sweep.plan import MAX_TIME_LIMIT_S
 
     engine_option(a)  # before the design is read: a bad --engine is not the design file's error
     for name in ("workers", "batch_size", "part_rows", "replicates"):
@@ -72,6 +73,11 @@ def handle(a: argparse.Namespace) -> int:
         raise CliError(f"--workers = {a.workers} is more than {max_workers()} (4 per core here): give at most that")
     if a.seed is not None:
         check_seed(a.seed, "--seed", CliError)
+    if a.time_limit is not None and not 0 < a.time_limit <= MAX_TIME_LIMIT_S:  # nan and inf included
+        raise CliError(
+            f"--time-limit = {a.time_limit:g} must be a number of seconds > 0 and at most {MAX_TIME_LIMIT_S:g} "
+            "(about 31 years; leave it out for no limit)"
+        )
     if a.out is None and not a.dry_run:
         raise CliError("--out is required: the folder the sweep writes to")
     if a.out is not None and not a.out.strip():

@@ -225,6 +225,12 @@ def load(folder: str | Path, table: str | None = None) -> pd.DataFrame:
     if table is not None and (not isinstance(table, str) or table not in TABLE_NAMES):
         raise SweepError(f"table {brief(table)} is unknown: allowed {', '.join(TABLE_NAMES)}")
     m = read_manifest(out)
+    kept = m.get("tables")
+    if table is not None and isinstance(kept, list) and table not in kept:  # else an empty frame, without a word
+        raise SweepError(
+            f"{out} kept no {table} table (its tables: {', '.join(kept) or 'none'}): run the sweep with "
+            f"tables=[{table!r}] (a design file's tables = [...]) to keep it"
+        )
     parts = committed(out, m)
     frames: list[pd.DataFrame] = []
     if table is None:

@@ -111,14 +111,21 @@ def resolve_scenario(text: str, relative_to: Path | None = None) -> Params:
     return load_scenario(text)
 
 
-def _flatten(d: Mapping[str, Any]) -> dict[str, Any]:
-    """``{"contact_map": {"decay": 0.1}}`` -> ``{"contact_map.decay": 0.1}``; other values as they are."""
+def _flatten(d: Mapping[str, Any], where: str = "", what: str = "") -> dict[str, Any]:
+    """``{"contact_map": {"decay": 0.1}}`` -> ``{"contact_map.decay": 0.1}``; other values as they are.
+
+    A name given both dotted and in its group's table (``"contact_map.decay" = ...`` beside
+    ``[...contact_map] decay = ...``) is a one-line DesignError naming ``what`` (``[grid]``,
+    ``[base]``, a row) in ``where``: one of the two would be dropped without a word.
+    """
     out: dict[str, Any] = {}
     for k, v in d.items():
-        if isinstance(v, dict) and k in GROUPS:
-            out.update({f"{k}.{kk}": vv for kk, vv in v.items()})
-        else:
-            out[k] = v
+        items = [(f"{k}.{kk}", vv) for kk, vv in v.items()] if isinstance(v, dict) and k in GROUPS else [(k, v)]
+        for name, value in items:
+            if name in out:
+                group = name.split(".", 1)[0]
+                raise DesignError(f"{where}: {what}: {name} is given twice, dotted and in the {group} table: keep one")
+            out[name] = value
     return out
 
 
@@ -171,7 +178,7 @@ def _names(key: str, v: Any, where: str) -> list[str]:
 def _grid(data: Any, where: str) -> dict[str, list[Any]]:
     if not isinstance(data, dict):
         raise DesignError(f"{where}: [grid] must be a table of lists")
-    grid = _flatten(data)
+    grid = _flatten(data, where, "[grid]")
     if not grid:
         raise DesignError(f"{where}: [grid] is empty: give at least one parameter = [values], or use [[rows]]")
     for k, v in grid.items():
@@ -193,7 +200,7 @@ def _rows_frame(
         label = labels[i] if labels is not None else i
         if not isinstance(r, Mapping):
             raise DesignError(f"{where}: {what} {label} must be a table of parameter values")
-        r = _flatten(r)
+        r = _flatten(r, where, f"{what} {label}")
         for k, v in r.items():
             if _has_nan(v):
                 raise DesignError(
@@ -287,7 +294,7 @@ def read_design(
     overrides = data.get("base", {})
     if not isinstance(overrides, dict):
         raise DesignError(f"{where}: [base] must be a table of parameter overrides")
-    overrides = {**_flatten(overrides), **dict(sets or {})}
+    overrides = {**_flatten(overrides, where, "[base]"), **dict(sets or {})}
     if overrides:
         base = base.with_overrides(overrides)
     desc = data.get("description", "")

@@ -294,6 +294,11 @@ def _names(name: str, v: Any) -> tuple[str, ...]:
     return tuple(v)
 
 
+# the longest wall-clock limit the timers take (setitimer and threading stop near 9.2e9 s, whose
+# error would turn every replicate into an error row): about 31 years, so no real limit is refused
+MAX_TIME_LIMIT_S = 1e9
+
+
 def validate(
     base: Params,
     design: Mapping[str, Sequence[Any]] | pd.DataFrame,
@@ -316,9 +321,12 @@ def validate(
     if time_limit_s is not None and (
         isinstance(time_limit_s, bool)
         or not isinstance(time_limit_s, (int, float, np.integer, np.floating))
-        or not 0 < time_limit_s < math.inf
+        or not 0 < time_limit_s <= MAX_TIME_LIMIT_S
     ):
-        raise SweepError(f"time_limit_s = {brief(time_limit_s)} must be a number of seconds > 0 (or None: no limit)")
+        raise SweepError(
+            f"time_limit_s = {brief(time_limit_s)} must be a number of seconds > 0 and at most "
+            f"{MAX_TIME_LIMIT_S:g} (about 31 years; or None: no limit)"
+        )
     if seed_by is not None:
         seed_by = _names("seed_by", seed_by)
     frame = expand_design(design)
