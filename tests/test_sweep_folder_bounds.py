@@ -133,3 +133,32 @@ def test_a_part_copied_from_a_sweep_seeded_otherwise_is_not_kept(base, tmp_path,
     got = sweep.load(crn)
     cols = [c for c in ref.columns if c != "wall_s"]
     assert got[cols].equals(ref[cols])
+
+
+def _drop_key_from_every_part(out: Path, key: str) -> None:
+    """Rewrite ``out``'s summary parts as a version before summary key ``key`` existed would have."""
+    doc = ledger(out)
+    for name, entry in doc["parts"].items():
+        path = out / "summary" / name
+        df = sweep.store._read_part(path).drop(columns=[key])
+        entry["summary"] = sweep.store._write_file(path, df)
+    (out / "parts.json").write_text(json.dumps(doc))
+
+
+def test_resuming_a_folder_written_before_a_summary_key_reruns_it_with_one_note(base, tmp_path, capsys):
+    out, ref = tmp_path / "o", tmp_path / "ref"
+    make(base, ref)
+    make(base, out)
+    _drop_key_from_every_part(out, "mean_p_e_final")
+    capsys.readouterr()
+    old = sweep.load(out)
+    note = capsys.readouterr().err.strip().splitlines()
+    assert len(note) == 1 and "before the summary key(s) mean_p_e_final existed" in note[0]
+    assert "mean_p_e_final" not in old.columns
+    make(base, out, resume=True)
+    lines = [line for line in capsys.readouterr().err.splitlines() if "mean_p_e_final" in line]
+    assert len(lines) == 1 and "moved to quarantine/; their replicates run again" in lines[0]
+    got, want = sweep.load(out), sweep.load(ref)
+    assert capsys.readouterr().err == ""
+    cols = [c for c in want.columns if c != "wall_s"]
+    assert got[cols].equals(want[cols]) and got.mean_p_e_final.notna().all()

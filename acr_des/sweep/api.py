@@ -17,7 +17,7 @@ import pandas as pd
 
 from acr_des.engine.model import ENGINES, check_engine
 from acr_des.errors import ParamError, SweepError, brief
-from acr_des.experiment import run_replicate
+from acr_des.experiment import SUMMARY_DOC, run_replicate
 from acr_des.params import Params
 from acr_des.sweep.executors import check_scheduler, check_workers, make_executor
 from acr_des.sweep.plan import TABLE_NAMES, _int_at_least, params_hash, row_params, seed_for, validate
@@ -236,6 +236,14 @@ def load(folder: str | Path, table: str | None = None) -> pd.DataFrame:
     if table is None:
         frames = [read_summary(out, m, name, entry) for name, entry in parts]
         _check_unique(frames, [out / "summary" / name for name, _ in parts])
+        stale = [f for f in frames if not set(SUMMARY_DOC) <= set(f.columns)]
+        if stale:  # loaded as they are, but said: their rows hold NaN under the newer keys
+            keys = dict.fromkeys(k for f in stale for k in SUMMARY_DOC if k not in f.columns)
+            print(
+                f"sweep: {len(stale)} part(s) of {out} were written before the summary key(s) {', '.join(keys)} "
+                "existed: their rows hold NaN there (resume=True, --resume, runs them again)",
+                file=sys.stderr,
+            )
     else:
         for name, entry in parts:
             df = read_table(out, table, name, entry)

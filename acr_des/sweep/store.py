@@ -37,6 +37,7 @@ import pyarrow as pa
 
 from acr_des import __version__, jsonio, provenance
 from acr_des.errors import SweepError, brief
+from acr_des.experiment import SUMMARY_DOC
 from acr_des.sweep.lock import LOCK_NAME, FolderBusy, FolderLock
 from acr_des.sweep.plan import ID_COLUMNS, TABLE_NAMES, Plan, params_hash
 
@@ -532,7 +533,9 @@ def _scan(out: Path, m: dict[str, Any], notes: list[str]) -> tuple[set[tuple[int
     part without a listed summary go to ``quarantine/``, so their replicates run again. In a
     folder made before verified parts, each part is checked against the design and adopted
     (its hashes recorded) or quarantined; a part that only repeats pairs already held is a copy.
-    A part that overlaps another only partly is an error: which copy is right?
+    A part that overlaps another only partly is an error: which copy is right? A part written
+    before a summary key of today's existed is set aside too (one note for all of them), so a
+    resumed sweep never mixes rows that lack a key (NaN there) with rows that have it.
     """
     for tmp in [*out.rglob(".part-*.tmp"), out / f".{PARTS}.tmp"]:
         tmp.unlink(missing_ok=True)
@@ -550,6 +553,8 @@ def _scan(out: Path, m: dict[str, Any], notes: list[str]) -> tuple[set[tuple[int
     kept: dict[str, dict[str, Any]] = {}
     done: set[tuple[int, int]] = set()
     owner: dict[tuple[int, int], str] = {}
+    stale: list[str] = []  # parts that lack a summary key of today's
+    stale_keys: dict[str, None] = {}
     on_disk = [p.name for p in _parts(out / "summary")]
     names = sorted(ledger) if not adopt else on_disk
     for name in names:
@@ -587,6 +592,12 @@ def _scan(out: Path, m: dict[str, Any], notes: list[str]) -> tuple[set[tuple[int
             _quarantine_part(out, name, f"{why}; its replicates run again", notes)
             continue
         assert df is not None
+        missing = [k for k in SUMMARY_DOC if k not in df.columns]
+        if missing:  # written before these summary keys existed: loaded, its rows would hold NaN there
+            stale.append(name)
+            stale_keys.update(dict.fromkeys(missing))
+            _quarantine_part(out, name, "", [])
+            continue
         pairs = list(zip(df["row"].tolist(), df["replicate"].tolist(), strict=True))
         clash = [pr for pr in pairs if pr in done]
         if clash and len(clash) == len(pairs):
@@ -613,6 +624,12 @@ def _scan(out: Path, m: dict[str, Any], notes: list[str]) -> tuple[set[tuple[int
         for part in _parts(tdir):
             if part.name not in kept or tdir.name not in kept[part.name]["tables"]:
                 _quarantine(out, part, "its summary part is not committed", notes)
+    if stale:
+        keys = ", ".join(stale_keys)
+        notes.append(
+            f"{len(stale)} part(s) were written before the summary key(s) {keys} existed: moved to {QUARANTINE}/; "
+            "their replicates run again (so no row lacks a key)"
+        )
     if adopt and kept:
         notes.append(f"{len(kept)} parts made before verified parts checked against the design and adopted")
     if kept != ledger or not (out / PARTS).exists():
