@@ -28,17 +28,22 @@ def _committed(out: Path) -> int:
         return 0
 
 
-def interrupt_once(tmp_path: Path, n_signals: int, i: int = 0) -> None:
-    """Start a piped 2-worker sweep, wait for its first commit, send ``n_signals`` SIGINTs 50 ms apart, resume it."""
+def interrupt_once(tmp_path: Path, n_signals: int, i: int = 0, *extra: str, at_start: bool = False) -> None:
+    """Start a piped 2-worker sweep, wait for its first commit, send ``n_signals`` SIGINTs 50 ms apart, resume it.
+
+    ``extra`` options go to the sweep (``--scheduler local``); ``at_start`` interrupts as soon as
+    the folder is made (while the executor starts) instead of after the first commit.
+    """
     design = tmp_path / "d.toml"
     design.write_text(DESIGN)
     out = tmp_path / f"o{i}"
     cmd = [sys.executable, "-m", "acr_des.cli", "sweep", str(design), "--out", str(out), "--quiet"]
-    opts = ["--workers", "2", "--part-rows", "1", "--batch-size", "1"]
+    opts = ["--workers", "2", "--part-rows", "1", "--batch-size", "1", *extra]
     proc = subprocess.Popen([*cmd, *opts], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 60
-        while _committed(out) == 0 and proc.poll() is None and time.monotonic() < deadline:
+        started = (lambda: (out / "sweep.json").exists()) if at_start else (lambda: _committed(out) > 0)
+        while not started() and proc.poll() is None and time.monotonic() < deadline:
             time.sleep(0.02)
         assert proc.poll() is None, "the sweep ended before it could be interrupted"
         for _ in range(n_signals):
@@ -50,9 +55,12 @@ def interrupt_once(tmp_path: Path, n_signals: int, i: int = 0) -> None:
             proc.kill()
             proc.communicate()
     assert proc.returncode == 130, err
-    assert err.strip().splitlines() == ["acr-des: interrupted"], err
-    kept = len(sweep.load(out))
-    assert 0 < kept < 2 * REPS
+    lines = err.strip().splitlines()
+    assert lines[-1:] == ["acr-des: interrupted"], err
+    if not extra:  # Dask's own log lines (a port in use, a worker outliving its scheduler) are not ours
+        assert len(lines) == 1, err
+    if not at_start:
+        assert 0 < len(sweep.load(out)) < 2 * REPS
     done = subprocess.run([*cmd, *opts, "--resume"], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     df = sweep.load(out)
@@ -68,3 +76,10 @@ def test_two_sigints_50_ms_apart_end_a_piped_pool_sweep(tmp_path):
 def test_repeated_sigints_always_end_a_piped_pool_sweep(tmp_path, n_signals):
     for i in range(4):
         interrupt_once(tmp_path, n_signals, i)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("at_start", [False, True])
+def test_two_sigints_end_a_dask_local_sweep_even_while_its_cluster_starts(tmp_path, at_start):
+    pytest.importorskip("distributed")
+    interrupt_once(tmp_path, 2, 0, "--scheduler", "local", at_start=at_start)

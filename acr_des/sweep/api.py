@@ -21,7 +21,7 @@ from acr_des.experiment import SUMMARY_DOC, run_replicate
 from acr_des.params import Params
 from acr_des.sweep.executors import check_scheduler, check_workers, make_executor
 from acr_des.sweep.plan import TABLE_NAMES, _int_at_least, params_hash, row_params, seed_for, validate
-from acr_des.sweep.runner import stop_signals, stream
+from acr_des.sweep.runner import deferred_signals, stop_signals, stream
 from acr_des.sweep.store import MANIFEST, _frame, _sort, committed, open_folder, read_manifest, read_summary, read_table
 
 # --- the entry points ----------------------------------------------------------------------------
@@ -166,9 +166,13 @@ def _stream_into(
     for note in folder.notes if folder is not None else []:
         print(f"sweep: {note}", file=sys.stderr)
     n_todo = plan.n_total - (len(folder.done) if folder is not None else 0)
+    executor = None
     try:
-        executor = make_executor(scheduler, workers) if n_todo else None
-    except BaseException as e:  # e.g. a Dask scheduler that does not answer: leave no half-made folder
+        with deferred_signals():  # a Ctrl-C now stops the executor once it has started
+            executor = make_executor(scheduler, workers) if n_todo else None
+    except BaseException as e:  # a Dask scheduler that does not answer, Ctrl-C: leave no half-made folder
+        if executor is not None:  # started, then the held Ctrl-C or SIGTERM
+            executor.abort()
         if folder is not None:
             folder.discard_if_new()
         if isinstance(e, OSError):

@@ -84,7 +84,37 @@ def _batches(todo: Iterator[tuple[int, int]], size: int, plan: Plan, engine: str
         yield _Task(plan.root_seed, items, plan.tables, plan.time_limit_s, engine)
 
 
-_stopping: list[bool] = []  # one entry per active stop_signals() context: has a signal arrived?
+@dataclass
+class _StopState:
+    """The signal state of the active :func:`stop_signals` context (one per process: the main thread's)."""
+
+    active: bool = False
+    stopped: bool = False  # a signal has unwound the sweep: later ones are ignored
+    deferring: bool = False  # inside deferred_signals(): a signal waits for the block's end
+    pending: int | None = None  # the signal that arrived while deferring
+
+    def reset(self, active: bool = False) -> None:
+        """Start afresh: no signal seen, nothing deferred."""
+        self.active, self.stopped, self.deferring, self.pending = active, False, False, None
+
+
+_stop = _StopState()
+
+
+def _raise_for(signum: int) -> None:
+    _stop.stopped = True
+    if signum == signal.SIGINT:
+        raise KeyboardInterrupt
+    raise Terminated(f"stopped by signal {signal.Signals(signum).name}")
+
+
+def _on_signal(signum: int, frame: object) -> None:
+    if _stop.stopped or _stop.pending is not None:
+        return  # the sweep is already stopping: let it finish doing so
+    if _stop.deferring:
+        _stop.pending = signum
+        return
+    _raise_for(signum)
 
 
 @contextmanager
@@ -98,29 +128,39 @@ def stop_signals() -> Iterator[None]:
     ignored when the sweep began (a background job) stays ignored. Signal handlers live in the
     main thread only: elsewhere, and inside another such context, nothing changes.
     """
-    if threading.current_thread() is not threading.main_thread() or _stopping:
+    if threading.current_thread() is not threading.main_thread() or _stop.active:
         yield
         return
-    _stopping.append(False)
-
-    def on_signal(signum: int, frame: object) -> None:
-        if _stopping[0]:
-            return  # the sweep is already stopping: let it finish doing so
-        _stopping[0] = True
-        if signum == signal.SIGINT:
-            raise KeyboardInterrupt
-        raise Terminated(f"stopped by signal {signal.Signals(signum).name}")
-
     old_int = signal.getsignal(signal.SIGINT)
-    old_term = signal.signal(signal.SIGTERM, on_signal)
+    old_term = signal.signal(signal.SIGTERM, _on_signal)
     if old_int is not signal.SIG_IGN:
-        signal.signal(signal.SIGINT, on_signal)
+        signal.signal(signal.SIGINT, _on_signal)
+    _stop.reset(active=True)
     try:
         yield
     finally:
         signal.signal(signal.SIGTERM, old_term)
         signal.signal(signal.SIGINT, old_int)
-        _stopping.clear()
+        _stop.reset()
+
+
+@contextmanager
+def deferred_signals() -> Iterator[None]:
+    """Inside :func:`stop_signals`, hold a signal until the block ends, then unwind as it would have.
+
+    For starting an executor: a Dask LocalCluster cut short while it starts is left half made,
+    and closing it at exit fails with a logged traceback; started, it is stopped cleanly.
+    """
+    if not _stop.active or _stop.deferring:
+        yield
+        return
+    _stop.deferring = True
+    try:
+        yield
+    finally:
+        _stop.deferring = False
+    if _stop.pending is not None:
+        _raise_for(_stop.pending)
 
 
 @stop_signals()
