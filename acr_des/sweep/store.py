@@ -12,6 +12,11 @@ is never half committed. :func:`load` and :func:`report` read only listed parts 
 match their hashes and whose rows lie in the design; resume moves anything else to
 ``quarantine/`` (one line each on stderr) and runs its replicates again.
 
+Only inside the folder. A ledger names bare part files (``part-<id>.parquet``) and known
+tables; anything else (an absolute path, ``../x``, ``..``) is a corrupt ledger, refused before
+anything moves. ``summary/``, ``tables/`` and the table folders may be symlinks only within the
+folder. :func:`clear` deletes what a sweep wrote and refuses a folder holding anything else.
+
 Folders made before verified parts (a manifest without ``parts_file``) still load, with one
 note that their parts are not verified; ``resume=True`` checks their rows against the design,
 seed and parameter hashes, records their hashes (trust on first resume) and verifies them
