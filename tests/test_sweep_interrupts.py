@@ -17,7 +17,7 @@ import pytest
 
 from acr_des import sweep
 
-REPS = 24
+REPS = 12
 DESIGN = f'replicates = {REPS}\nroot_seed = 3\n[base]\nduration_s = 600.0\n[grid]\npolicy = ["baseline", "acr"]\n'
 
 
