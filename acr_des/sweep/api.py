@@ -17,11 +17,11 @@ import pandas as pd
 
 from acr_des.engine.model import ENGINES, check_engine
 from acr_des.errors import ParamError, SweepError, brief
-from acr_des.experiment import run_replicate
+from acr_des.experiment import SUMMARY_DOC, run_replicate
 from acr_des.params import Params
 from acr_des.sweep.executors import check_scheduler, check_workers, make_executor
 from acr_des.sweep.plan import TABLE_NAMES, _int_at_least, params_hash, row_params, seed_for, validate
-from acr_des.sweep.runner import stream
+from acr_des.sweep.runner import deferred_signals, stop_signals, stream
 from acr_des.sweep.store import MANIFEST, _frame, _sort, committed, open_folder, read_manifest, read_summary, read_table
 
 # --- the entry points ----------------------------------------------------------------------------
@@ -136,35 +136,57 @@ def run(
     check_scheduler(scheduler)
     engine = _engine_arg(engine)
 
-    folder = open_folder(out, plan, resume, engine) if out is not None else None
-    try:
-        for note in folder.notes if folder is not None else []:
-            print(f"sweep: {note}", file=sys.stderr)
-        n_todo = plan.n_total - (len(folder.done) if folder is not None else 0)
+    with stop_signals():  # from here to the last worker stopped: a second Ctrl-C cannot cut the cleanup short
+        folder = open_folder(out, plan, resume, engine) if out is not None else None
         try:
-            executor = make_executor(scheduler, workers) if n_todo else None
-        except BaseException as e:  # e.g. a Dask scheduler that does not answer: leave no half-made folder
-            if folder is not None:
-                folder.discard_if_new()
-                folder = None
-            if isinstance(e, OSError):
-                raise SweepError(f"scheduler {scheduler}: cannot start or reach it ({e})") from None
-            raise
-        try:
-            kw = {"batch_size": batch_size, "part_rows": part_rows, "part_seconds": part_seconds, "engine": engine}
-            kept = stream(plan, executor, folder, progress=progress, collect=collect, **kw)  # type: ignore[arg-type]
+            kept = _stream_into(
+                plan,
+                folder,
+                scheduler,
+                workers,
+                progress=progress,
+                collect=collect,
+                kw={"batch_size": batch_size, "part_rows": part_rows, "part_seconds": part_seconds, "engine": engine},
+            )
         finally:
-            if executor is not None:
-                executor.close()
-    finally:
-        if folder is not None:
-            folder.close()
+            if folder is not None:
+                folder.close()
 
     if not collect:
         return _frame([])
     if out is not None:
         return load(folder.out if folder is not None else out)
     return _sort(_frame(kept))
+
+
+def _stream_into(
+    plan: Any, folder: Any, scheduler: str, workers: int | None, *, progress: bool, collect: bool, kw: dict
+) -> list[dict[str, Any]]:
+    """Start the executor, stream the plan through it into ``folder``, stop the executor; return the records."""
+    for note in folder.notes if folder is not None else []:
+        print(f"sweep: {note}", file=sys.stderr)
+    n_todo = plan.n_total - (len(folder.done) if folder is not None else 0)
+    executor = None
+    try:
+        with deferred_signals():  # a Ctrl-C now stops the executor once it has started
+            executor = make_executor(scheduler, workers) if n_todo else None
+    except BaseException as e:  # a Dask scheduler that does not answer, Ctrl-C: leave no half-made folder
+        if executor is not None:  # started, then the held Ctrl-C or SIGTERM
+            executor.abort()
+        if folder is not None:
+            folder.discard_if_new()
+        if isinstance(e, OSError):
+            raise SweepError(f"scheduler {scheduler}: cannot start or reach it ({e})") from None
+        raise
+    try:
+        kept = stream(plan, executor, folder, progress=progress, collect=collect, **kw)
+    except BaseException:  # Ctrl-C, SIGTERM, a broken pool: stop the workers now, do not wait for their tasks
+        if executor is not None:
+            executor.abort()
+        raise
+    if executor is not None:
+        executor.close()
+    return kept
 
 
 def _engine_arg(engine: Any) -> str:
@@ -207,11 +229,25 @@ def load(folder: str | Path, table: str | None = None) -> pd.DataFrame:
     if table is not None and (not isinstance(table, str) or table not in TABLE_NAMES):
         raise SweepError(f"table {brief(table)} is unknown: allowed {', '.join(TABLE_NAMES)}")
     m = read_manifest(out)
+    kept = m.get("tables")
+    if table is not None and isinstance(kept, list) and table not in kept:  # else an empty frame, without a word
+        raise SweepError(
+            f"{out} kept no {table} table (its tables: {', '.join(kept) or 'none'}): run the sweep with "
+            f"tables=[{table!r}] (a design file's tables = [...]) to keep it"
+        )
     parts = committed(out, m)
     frames: list[pd.DataFrame] = []
     if table is None:
         frames = [read_summary(out, m, name, entry) for name, entry in parts]
         _check_unique(frames, [out / "summary" / name for name, _ in parts])
+        stale = [f for f in frames if not set(SUMMARY_DOC) <= set(f.columns)]
+        if stale:  # loaded as they are, but said: their rows hold NaN under the newer keys
+            keys = dict.fromkeys(k for f in stale for k in SUMMARY_DOC if k not in f.columns)
+            print(
+                f"sweep: {len(stale)} part(s) of {out} were written before the summary key(s) {', '.join(keys)} "
+                "existed: their rows hold NaN there (resume=True, --resume, runs them again)",
+                file=sys.stderr,
+            )
     else:
         for name, entry in parts:
             df = read_table(out, table, name, entry)

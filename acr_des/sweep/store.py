@@ -12,6 +12,11 @@ is never half committed. :func:`load` and :func:`report` read only listed parts 
 match their hashes and whose rows lie in the design; resume moves anything else to
 ``quarantine/`` (one line each on stderr) and runs its replicates again.
 
+Only inside the folder. A ledger names bare part files (``part-<id>.parquet``) and known
+tables; anything else (an absolute path, ``../x``, ``..``) is a corrupt ledger, refused before
+anything moves. ``summary/``, ``tables/`` and the table folders may be symlinks only within the
+folder. :func:`clear` deletes what a sweep wrote and refuses a folder holding anything else.
+
 Folders made before verified parts (a manifest without ``parts_file``) still load, with one
 note that their parts are not verified; ``resume=True`` checks their rows against the design,
 seed and parameter hashes, records their hashes (trust on first resume) and verifies them
@@ -23,6 +28,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import shutil
 import sys
 import time
 import uuid
@@ -36,8 +42,9 @@ import pyarrow as pa
 
 from acr_des import __version__, jsonio, provenance
 from acr_des.errors import SweepError, brief
+from acr_des.experiment import SUMMARY_DOC
 from acr_des.sweep.lock import LOCK_NAME, FolderBusy, FolderLock
-from acr_des.sweep.plan import ID_COLUMNS, Plan, params_hash
+from acr_des.sweep.plan import ID_COLUMNS, TABLE_NAMES, Plan, params_hash
 
 MANIFEST = "sweep.json"
 PARTS = "parts.json"
@@ -163,6 +170,11 @@ def _rows_problem(df: pd.DataFrame, m: dict[str, Any], entry: dict[str, Any] | N
         for r, h in zip(rows.tolist(), df["params_hash"].tolist(), strict=True):
             if h != hashes[r]:
                 return f"row {r}: parameter hash {h}, not the manifest's {hashes[r]}"
+    if "seed_group" in df.columns:  # a part from a sweep seeded otherwise (seed_by) holds other numbers
+        groups = m.get("seed_groups", list(range(len(hashes))))
+        for r, g in zip(rows.tolist(), df["seed_group"].tolist(), strict=True):
+            if g != groups[r]:
+                return f"row {r}: seed group {g}, not the manifest's {groups[r]} (seeded by other columns)"
     pairs = rows * m["replicates"] + reps
     if len(np.unique(pairs)) != len(pairs):
         return "holds a (row, replicate) pair twice"
@@ -257,7 +269,30 @@ def read_ledger(out: Path) -> dict[str, dict[str, Any]]:
         for v in parts.values()
     ):
         raise SweepError(f"{path}: not a sweep part list (expected {{'parts': {{name: entry}}}})")
+    for name, entry in parts.items():
+        tables = [t for t in entry.get("tables", {}) if t not in TABLE_NAMES]
+        bad = name if not _is_part_name(name) else (tables[0] if tables else None)
+        if bad is not None:  # a path would make resume move, and load read, a file outside the folder
+            what = "a part name (part-<id>.parquet)" if bad == name else f"a table ({', '.join(TABLE_NAMES)})"
+            raise CorruptLedger(
+                f"{path}: a corrupt part list: {brief(bad)} is not {what}; nothing was moved (remove that entry, "
+                "or the file, and resume)"
+            )
     return parts
+
+
+class CorruptLedger(SweepError):
+    """``parts.json`` names something other than a part of this folder: refused, never quarantined."""
+
+
+def _is_part_name(name: str) -> bool:
+    """Return True for a bare part file name (``part-<id>.parquet``): no folder, no ``..``, no control character."""
+    return (
+        name.startswith("part-")
+        and name.endswith(".parquet")
+        and Path(name).name == name
+        and not any(c in name for c in "/\\\0")
+    )
 
 
 def _write_ledger(out: Path, parts: dict[str, dict[str, Any]]) -> None:
@@ -283,13 +318,27 @@ def check_layout(out: Path) -> None:
         return
     for name, is_dir in ((MANIFEST, False), (PARTS, False), ("summary", True), ("tables", True), (QUARANTINE, True)):
         path = out / name
+        _inside(out, path)
         if path.exists() and path.is_dir() != is_dir:
             kind = "a folder" if is_dir else "a file"
             raise SweepError(f"{path} is not {kind} as in a sweep's folder: {out} is not laid out by acr_des")
     if (out / "tables").is_dir():
         for child in (out / "tables").iterdir():
+            _inside(out, child)
             if not child.name.startswith(".") and not child.is_dir():
                 raise SweepError(f"{child} is not a folder as in a sweep's folder: {out} is not laid out by acr_des")
+
+
+def _inside(out: Path, path: Path) -> None:
+    """Raise a one-line SweepError when ``path`` (a symlink, say) resolves outside the sweep's folder ``out``."""
+    if not path.is_symlink():
+        return
+    target = Path(os.path.realpath(path))
+    if not target.is_relative_to(Path(os.path.realpath(out))):
+        raise SweepError(
+            f"{path} is a symlink to {target}, outside the sweep's folder: a sweep reads and writes only inside "
+            "its own folder (replace the link by the folder itself)"
+        )
 
 
 def _note(text: str) -> None:
@@ -484,13 +533,17 @@ def _scan(out: Path, m: dict[str, Any], notes: list[str]) -> tuple[set[tuple[int
     part without a listed summary go to ``quarantine/``, so their replicates run again. In a
     folder made before verified parts, each part is checked against the design and adopted
     (its hashes recorded) or quarantined; a part that only repeats pairs already held is a copy.
-    A part that overlaps another only partly is an error: which copy is right?
+    A part that overlaps another only partly is an error: which copy is right? A part written
+    before a summary key of today's existed is set aside too (one note for all of them), so a
+    resumed sweep never mixes rows that lack a key (NaN there) with rows that have it.
     """
     for tmp in [*out.rglob(".part-*.tmp"), out / f".{PARTS}.tmp"]:
         tmp.unlink(missing_ok=True)
     adopt = not _verified(m)
     try:
         ledger = {} if adopt else read_ledger(out)
+    except CorruptLedger:
+        raise
     except SweepError as e:
         dest = out / QUARANTINE / PARTS
         dest.parent.mkdir(exist_ok=True)
@@ -500,6 +553,8 @@ def _scan(out: Path, m: dict[str, Any], notes: list[str]) -> tuple[set[tuple[int
     kept: dict[str, dict[str, Any]] = {}
     done: set[tuple[int, int]] = set()
     owner: dict[tuple[int, int], str] = {}
+    stale: list[str] = []  # parts that lack a summary key of today's
+    stale_keys: dict[str, None] = {}
     on_disk = [p.name for p in _parts(out / "summary")]
     names = sorted(ledger) if not adopt else on_disk
     for name in names:
@@ -537,6 +592,12 @@ def _scan(out: Path, m: dict[str, Any], notes: list[str]) -> tuple[set[tuple[int
             _quarantine_part(out, name, f"{why}; its replicates run again", notes)
             continue
         assert df is not None
+        missing = [k for k in SUMMARY_DOC if k not in df.columns]
+        if missing:  # written before these summary keys existed: loaded, its rows would hold NaN there
+            stale.append(name)
+            stale_keys.update(dict.fromkeys(missing))
+            _quarantine_part(out, name, "", [])
+            continue
         pairs = list(zip(df["row"].tolist(), df["replicate"].tolist(), strict=True))
         clash = [pr for pr in pairs if pr in done]
         if clash and len(clash) == len(pairs):
@@ -563,11 +624,63 @@ def _scan(out: Path, m: dict[str, Any], notes: list[str]) -> tuple[set[tuple[int
         for part in _parts(tdir):
             if part.name not in kept or tdir.name not in kept[part.name]["tables"]:
                 _quarantine(out, part, "its summary part is not committed", notes)
+    if stale:
+        keys = ", ".join(stale_keys)
+        notes.append(
+            f"{len(stale)} part(s) were written before the summary key(s) {keys} existed: moved to {QUARANTINE}/; "
+            "their replicates run again (so no row lacks a key)"
+        )
     if adopt and kept:
         notes.append(f"{len(kept)} parts made before verified parts checked against the design and adopted")
     if kept != ledger or not (out / PARTS).exists():
         _write_ledger(out, kept)
     return done, kept
+
+
+def clear(out: str | Path) -> None:
+    """Delete the sweep in ``out`` (only what a sweep writes there) so a new one can start; a missing folder is fine.
+
+    Refuse in one line, deleting nothing, when ``out`` holds anything a sweep did not write (a
+    file beside the parts, a folder that is not a sweep's) or another sweep is writing to it.
+    """
+    out = Path(out)
+    if not out.exists() and not out.is_symlink():
+        return
+    if out.is_symlink() or not out.is_dir():
+        raise SweepError(f"{out} is not a sweep's folder (a file or a link): nothing was deleted")
+    check_layout(out)
+    for path in _foreign(out):
+        raise SweepError(
+            f"{path} was not written by a sweep: nothing was deleted (move it away, or choose another folder)"
+        )
+    with FolderLock(out):  # not under a live sweep
+        for name in sorted(_OURS - {LOCK_NAME}):
+            path = out / name
+            if path.is_symlink() or path.is_file():
+                path.unlink()
+            elif path.is_dir():
+                shutil.rmtree(path)
+    (out / LOCK_NAME).unlink(missing_ok=True)
+    out.rmdir()
+
+
+def _foreign(out: Path) -> list[Path]:
+    """Return what in ``out`` a sweep would not have written (its layout already checked)."""
+
+    def part(p: Path) -> bool:
+        return p.is_file() and (p.name.startswith("part-") or p.name.startswith(".part-")) and not p.is_symlink()
+
+    found = [e for e in out.iterdir() if e.name not in _OURS and not e.name.startswith(f".{PARTS}")]
+    found += [p for p in _children(out / "summary") if not part(p)]
+    for tdir in _children(out / "tables"):
+        found += [tdir] if tdir.name not in TABLE_NAMES else [p for p in _children(tdir) if not part(p)]
+    quarantined = ("summary-part-", "parts.json", *(f"{t}-part-" for t in TABLE_NAMES))
+    found += [p for p in _children(out / QUARANTINE) if not p.name.startswith(quarantined)]
+    return found
+
+
+def _children(folder: Path) -> list[Path]:
+    return sorted(folder.iterdir()) if folder.is_dir() and not folder.is_symlink() else []
 
 
 def _precheck_layout(out: Path) -> None:
