@@ -123,7 +123,8 @@ def test_json_matches_the_api(capsys: pytest.CaptureFixture[str]) -> None:
 def test_human_summary(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["run", "--seed", "1", *FAST]) == 0
     out = capsys.readouterr().out
-    for word in ("at 10 min", "at 30 min", "faulty robot", "start x = 150", "contacts", "ACR activations", "wall time"):
+    words = ("at 10 min", "at 30 min", "faulty robot F0", "start x = 150", "contacts", "ACR pushes", "wall time")
+    for word in words:
         assert word in out, word
 
 

@@ -39,3 +39,30 @@ def test_short_run_says_so_instead_of_zeros(capsys: pytest.CaptureFixture[str]) 
 def test_no_fault(capsys: pytest.CaptureFixture[str]) -> None:
     out = _run(capsys, "--scenario", "no_fault", "--set", "duration_s=60")
     assert "faulty robot      none" in out
+
+
+def test_faulty_robots_are_named_f0_f1_never_like_an_active_robot(capsys: pytest.CaptureFixture[str]) -> None:
+    faults = "[{x_cm = 100.0, theta_deg = 60.0}, {robot = 1, at_s = 30.0}]"
+    out = _run(capsys, "--set", "duration_s=300", "--set", f"faults={faults}")
+    names = [ln.split()[2] for ln in out.splitlines() if ln.startswith("faulty robot ")]
+    assert names == ["F0", "F1"], out
+    assert not re.search(r"faulty robot \d", out), out  # the words of before: "faulty robot 0"
+
+
+def test_every_summary_line_says_what_it_counts(capsys: pytest.CaptureFixture[str]) -> None:
+    out = _run(capsys, "--set", "duration_s=120")
+    lines = {ln[:18].strip(): ln[18:] for ln in out.splitlines() if not ln.startswith(("acr-des", " "))}
+    assert "blocked" not in out and "handling contacts" in lines, out
+    assert re.match(r"[\d.]+% of robot-time \(maneuvers, pushes", lines["handling contacts"]), out
+    assert "chance of leaving home for a trip" in lines["final P_e"], out
+    assert "with active robots" in lines["contacts"] and "with faulty robots" in lines["contacts"], out
+    assert "theta 0 = parallel to the tunnel, 90 = across it" in out, out
+
+
+def test_the_fault_help_gives_the_angle_and_lane_conventions(capsys: pytest.CaptureFixture[str]) -> None:
+    for cmd in ("run", "animate", "compare"):
+        with pytest.raises(SystemExit):
+            main([cmd, "--help"])
+        text = " ".join(capsys.readouterr().out.split())
+        assert "theta_deg 0 = parallel to the tunnel (the default), 90 = across it" in text, cmd
+        assert "lane 0 (the default) or 1" in text, cmd

@@ -18,6 +18,7 @@ from typing import Any, NoReturn
 from acr_des import __version__, jsonio, provenance
 from acr_des.cli import compare as compare_cli
 from acr_des.cli import sweep as sweep_cli
+from acr_des.cli.faults import CONVENTIONS as FAULT_CONVENTIONS
 from acr_des.cli.faults import EXAMPLE as FAULT_EXAMPLE
 from acr_des.cli.faults import fault_overrides
 from acr_des.engine.model import ENGINES, check_engine
@@ -57,6 +58,14 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
+def fault_name(k: int) -> str:
+    """Return the name a user reads for faulty body ``k`` (the ``fault`` column): F0, F1, ...
+
+    A letter of its own, so that it is never read as active robot ``k`` (the ``robot`` columns).
+    """
+    return f"F{int(k)}"
+
+
 def _pellet_line(s: dict[str, Any], duration_s: float) -> str:
     """Pellets at 10 and 30 min, saying so when the run ended before (not a misleading 0)."""
     parts = []
@@ -65,11 +74,12 @@ def _pellet_line(s: dict[str, Any], duration_s: float) -> str:
             parts.append(f"at {minutes} min {s[key]}")
         else:
             parts.append(f"at {minutes} min -- (run shorter)")
-    return f"pellets           {'   '.join(parts)}   total {s['total_pellets']} in {duration_s:g} s"
+    total = f"total {s['total_pellets']} in {duration_s:g} s (clumps brought home)"
+    return f"pellets           {'   '.join(parts)}   {total}"
 
 
 def _fault_lines(res: Any) -> list[str]:
-    """One line per faulty body: where it appeared, how it lay, where it ended or that it left."""
+    """One line per faulty body (F0, F1, ...): where it appeared, how it lay, where it ended or that it left."""
     ft = res.fault_track
     if len(ft) == 0:
         return ["faulty robot      none"]
@@ -81,17 +91,23 @@ def _fault_lines(res: Any) -> list[str]:
         pose = f"x = {_fmt(float(last.x_cm))} cm, theta = {_fmt(float(last.theta_deg))} deg"
         end = "left the tunnel" if gone else pose
         lines.append(
-            f"faulty robot {int(k):<4d} start x = {_fmt(float(first.x_cm))} cm, "
+            f"faulty robot {fault_name(k):<4s} start x = {_fmt(float(first.x_cm))} cm, "
             f"theta = {_fmt(float(first.theta_deg))} deg{when};  end {end}"
         )
+    lines.append("                  (x from the home end; theta 0 = parallel to the tunnel, 90 = across it)")
     return lines
 
 
 def human_summary(res: Any) -> str:
-    """Return the lines ``acr-des run`` prints for a replicate: pellets, faulty robots, failures, contacts, trips."""
+    """Return the lines ``acr-des run`` prints for a replicate: pellets, faulty robots, failures, contacts, trips.
+
+    Each line says in a few words what its numbers count, for a reader who has not read
+    ``SUMMARY_DOC`` (``--json`` prints the summary's keys unchanged).
+    """
     s, p = res.summary, res.params
     lines = [
-        f"acr-des {__version__}  policy={p.policy}  robots={p.n_robots}  seed={res.seed}  duration={p.duration_s:g} s",
+        f"acr-des {__version__}  policy={p.policy}  robots={p.n_robots} active  seed={res.seed}  "
+        f"duration={p.duration_s:g} s",
         _pellet_line(s, p.duration_s),
     ]
     lines += _fault_lines(res)
@@ -102,11 +118,14 @@ def human_summary(res: Any) -> str:
             f"{s['faults_pending']} scheduled failure(s) never struck"
         )
     lines += [
-        f"contacts          robot {s['contacts_robot']}   faulty robot {s['contacts_fault']}   "
-        f"wall {s['contacts_wall']}",
-        f"ACR activations   {s['acr_activations']}",
-        f"trips             {s['trips']}   blocked {100 * s['blocked_fraction']:.1f}% of robot-time   "
-        f"mean final P_e {s['mean_p_e_final']:.2f}",
+        f"contacts          with active robots {s['contacts_robot']}   with faulty robots {s['contacts_fault']}   "
+        f"with walls {s['contacts_wall']}   (as sensed: a robot-robot contact counts twice)",
+        f"ACR pushes        {s['acr_activations']} begun",
+        f"trips             {s['trips']} from home toward the face",
+        f"handling contacts {100 * s['blocked_fraction']:.1f}% of robot-time (maneuvers, pushes, lane changes, waits; "
+        "of all time, resting too)",
+        f"final P_e         {s['mean_p_e_final']:.2f} (mean chance of leaving home for a trip: up after one with "
+        "pellets, down after one without)",
         f"wall time         {s['wall_s']:.3f} s   ({s['n_events']} events)",
     ]
     return "\n".join(lines)
@@ -232,8 +251,8 @@ def add_fault_option(sp: argparse.ArgumentParser) -> None:
         action="append",
         default=[],
         metavar="FIELD=VALUE,...",
-        help=f"a faulty robot, fields as acr_des.Fault (e.g. {FAULT_EXAMPLE}); repeatable; replaces the "
-        "scenario's faults; 'none' for no fault",
+        help=f"a faulty robot, fields as acr_des.Fault (e.g. {FAULT_EXAMPLE}; {FAULT_CONVENTIONS}); "
+        "repeatable; replaces the scenario's faults; 'none' for no fault",
     )
 
 
