@@ -1,17 +1,26 @@
 """The live app (acr-des app, Panel) served on 127.0.0.1 and driven in the system Chromium.
 
-Checked: the page answers; a trial run starts and ends, its player appears, and its pellets
-(and Baseline's for the same seed) are those of run_replicate; the comparison tab runs N pairs
-and its means and paired difference with its 95% interval are those of the same replicates
-run by hand. Skipped only without a Chromium binary or without the [app] extra.
+Checked: the page answers, and only to its own Host names (a DNS-rebinding page and its
+websocket are refused); a trial run starts and ends, its player appears, and its pellets (and
+Baseline's for the same seed) are those of run_replicate; the comparison tab runs N pairs and
+its means, paired difference and ratio with their 95% intervals are those of the same
+replicates run by hand, with a line repeating what ran; the replicate cap holds on the server;
+a browser closed mid-compare leaves no traceback and no work behind (the app as a process, its
+stderr read); both tabs at 1280 px have no overlapping text. Skipped only without a Chromium
+binary or without the [app] extra.
 """
 
 from __future__ import annotations
 
+import os
 import re
+import signal
 import socket
+import subprocess
+import sys
 import time
 from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -19,7 +28,8 @@ import pytest
 from scipy import stats
 
 from acr_des import load_scenario, run_replicate
-from acr_des.app.live import pair_seed, running_difference, trial_params
+from acr_des.app.comparing import pair_seed, running_result
+from acr_des.app.live import trial_params
 
 pytestmark = pytest.mark.slow
 
@@ -38,11 +48,11 @@ def test_trial_params_are_the_scenarios_with_the_choices() -> None:
     assert trial_params("paper", "acr", 3, {}, None).faults == ()
 
 
-def test_running_difference_is_the_paired_t_interval() -> None:
+def test_running_result_is_the_paired_t_interval() -> None:
     ref, pol = [3.0, 5.0, 4.0, 6.0], [6.0, 9.0, 4.0, 10.0]
     d = np.subtract(pol, ref)
     half = stats.t.ppf(0.975, 3) * d.std(ddof=1) / 2.0
-    r = running_difference(ref, pol)
+    r = running_result(ref, pol, "baseline", "acr")
     assert (r["n"], r["mean_ref"], r["mean_policy"], r["diff"]) == (4, 4.5, 7.25, 2.75)
     assert (r["lo"], r["hi"]) == pytest.approx((2.75 - half, 2.75 + half))
 
@@ -63,7 +73,7 @@ def app_url() -> Iterator[str]:
     from acr_des.app.live import serve
 
     port = _free_port()
-    server = serve(port=port, address="127.0.0.1", show=False, threaded=True)
+    server = serve(port=port, address="127.0.0.1", allow_hosts=["acr.test"], show=False, threaded=True)
     deadline = time.monotonic() + 30
     while time.monotonic() < deadline:
         with socket.socket() as s:
@@ -72,6 +82,48 @@ def app_url() -> Iterator[str]:
         time.sleep(0.1)
     yield f"http://127.0.0.1:{port}/"
     server.stop()
+
+
+def _port_of(url: str) -> int:
+    return int(url.rstrip("/").rsplit(":", 1)[1])
+
+
+def _answer(port: int, host: str, path: str = "/", websocket: bool = False) -> tuple[int, str]:
+    """Send one GET to 127.0.0.1:``port`` with Host ``host`` (and Origin, as a browser does); return status and body.
+
+    Raw bytes on a socket with a timeout: the request is what a DNS-rebinding page's browser
+    sends (Host and Origin both its name), and a 101 answer is not read further.
+    """
+    lines = [f"GET {path} HTTP/1.1", f"Host: {host}", f"Origin: http://{host}", "Connection: close"]
+    if websocket:
+        lines[3:] = ["Connection: Upgrade", "Upgrade: websocket", "Sec-WebSocket-Version: 13",
+                     "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ=="]  # fmt: skip
+    with socket.create_connection(("127.0.0.1", port), timeout=10) as s:
+        s.sendall(("\r\n".join(lines) + "\r\n\r\n").encode())
+        data = b""
+        while b"\r\n\r\n" not in data:
+            chunk = s.recv(4096)
+            if not chunk:
+                break
+            data += chunk
+        head, _, body = data.partition(b"\r\n\r\n")
+        status = int(head.split(b" ", 2)[1])
+        length = re.search(rb"(?im)^content-length: *(\d+)", head)
+        while status != 101 and length and len(body) < int(length[1]) and (chunk := s.recv(65536)):
+            body += chunk
+    return status, body.decode(errors="replace")
+
+
+def test_a_foreign_host_is_refused_for_the_page_and_the_websocket(app_url: str) -> None:
+    port = _port_of(app_url)
+    for host in (f"evil.example:{port}", "evil.example", f"127.0.0.1.evil.example:{port}"):
+        status, body = _answer(port, host)
+        assert status == 403 and "refused: this app answers only to 127.0.0.1, localhost, acr.test" in body, body
+        status, body = _answer(port, host, "/ws", websocket=True)
+        assert status == 403 and "refused" in body, (status, body)
+    for host in (f"127.0.0.1:{port}", f"localhost:{port}", f"acr.test:{port}"):  # --allow-host acr.test
+        assert _answer(port, host)[0] == 200, host
+        assert _answer(port, host, "/ws", websocket=True)[0] == 101, host  # the same handshake is good
 
 
 @pytest.fixture(scope="module")
@@ -131,10 +183,79 @@ def test_the_comparison_tab_runs_n_pairs_and_matches_the_replicates(page: Any) -
     ref = [float(run_replicate(p.with_overrides({"policy": "baseline"}), pair_seed(0, r)).summary["total_pellets"])
            for r in range(5)]  # fmt: skip
     pol = [float(run_replicate(p, pair_seed(0, r)).summary["total_pellets"]) for r in range(5)]
-    want = running_difference(ref, pol)
+    want = running_result(ref, pol, "baseline", "acr")
     m = re.search(r"done: 5 of 5 pairs; Baseline mean ([\d.]+), ACR mean ([\d.]+); difference ([-\d.]+) "
-                  r"\(95% CI ([-\d.]+) to ([-\d.]+)\)", text)  # fmt: skip
+                  r"\(95% CI ([-\d.]+) to ([-\d.]+), paired t\); ratio ([\d.]+) \(95% CI ([\d.]+) to ([\d.]+), "
+                  r"Fieller, paired\)", text)  # fmt: skip
     assert m, text
     got = [float(v) for v in m.groups()]
-    assert got == pytest.approx([want["mean_ref"], want["mean_policy"], want["diff"], want["lo"], want["hi"]], rel=1e-3)
+    keys = ("mean_ref", "mean_policy", "diff", "lo", "hi", "ratio", "ratio_lo", "ratio_hi")
+    assert got == pytest.approx([want[k] for k in keys], rel=1e-3)
+    ran = page.get_by_text("ran: scenario paper").inner_text()
+    for words in ("3 robots", "faulty robot F0 at x = 150 cm, theta = 90 deg", "ACR against Baseline",
+                  "metric total_pellets", "5 pairs", "root seed 0", "spawn_key=(0, r)"):  # fmt: skip
+        assert words in ran, (words, ran)
     assert page.errors == []
+
+
+def test_the_replicate_cap_holds_on_the_server(page: Any) -> None:
+    """The page's box stops at 10,000, so a crafted client sets the model's value itself (Bokeh's JS API)."""
+    page.get_by_text("Compare two policies", exact=True).click()
+    page.get_by_label("replicates").wait_for()
+    sent = page.evaluate(
+        """() => { for (const m of Bokeh.documents[0].all_models)
+                     if (m.title === "replicates") { m.value = 1000000; return m.value; } return null; }"""
+    )
+    assert sent == 1000000
+    page.wait_for_timeout(500)  # the value reaches the server
+    page.get_by_role("button", name="Compare").click()
+    text = _status(page, "error: replicates")
+    assert "replicates 1000000: allowed 2 to 10000" in text, text
+
+
+def _cpu_s(pid: int) -> float:
+    """User plus system CPU time of process ``pid`` so far (Linux /proc)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def test_a_browser_closed_mid_compare_leaves_no_traceback_and_no_work(page: Any, tmp_path: Path) -> None:
+    """The app as its user runs it (``acr-des app``), its stderr kept: close the page while pairs run."""
+    if not Path("/proc/self/stat").exists():
+        pytest.skip("needs Linux /proc")
+    port, err = _free_port(), tmp_path / "stderr.txt"
+    with err.open("w") as fh:
+        srv = subprocess.Popen([sys.executable, "-m", "acr_des.cli", "app", "--no-browser", "--port", str(port)],
+                               stdout=subprocess.DEVNULL, stderr=fh)  # fmt: skip
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and srv.poll() is None:
+            with socket.socket() as s:
+                if s.connect_ex(("127.0.0.1", port)) == 0:
+                    break
+            time.sleep(0.2)
+        context = page.context.browser.new_context(viewport={"width": 1280, "height": 900})
+        pg = context.new_page()
+        pg.goto(f"http://127.0.0.1:{port}/")
+        pg.get_by_text("Compare two policies", exact=True).click()
+        box = pg.get_by_label("replicates")
+        box.fill("2000")
+        box.press("Enter")
+        pg.get_by_role("button", name="Compare").click()
+        _status(pg, r"running: [1-9]\d* of 2000")
+        pg.wait_for_timeout(1000)  # pairs are being sent to the page
+        context.close()  # the browser goes away mid-compare
+        time.sleep(3)  # the next step sees the closed session and stops
+        c0, t0 = _cpu_s(srv.pid), time.monotonic()
+        time.sleep(3)
+        busy = (_cpu_s(srv.pid) - c0) / (time.monotonic() - t0)
+        assert srv.poll() is None, "the server died"
+        assert busy < 0.1, f"the server still works for a closed page: {busy:.0%} of a core"
+    finally:
+        srv.send_signal(signal.SIGINT)
+        try:
+            srv.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            srv.kill()
+    text = err.read_text()
+    assert "Traceback" not in text and "Task exception was never retrieved" not in text, text

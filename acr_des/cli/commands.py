@@ -305,14 +305,17 @@ def cmd_app(a: argparse.Namespace) -> int:
     """Run ``acr-des app``: serve the live app until Ctrl-C; return 0."""
     if not 0 < a.port < 65536:
         raise CliError(f"--port {a.port}: allowed 1 to 65535")
+    from acr_des.app.hosts import allowed_hosts
+
+    hosts = allowed_hosts(a.address, a.allow_host)  # one line naming the option before Panel is imported
     try:
         import panel  # noqa: F401
     except ImportError:
         raise CliError("acr-des app needs Panel, the [app] extra: pip install -e '.[app]'") from None
     from acr_des.app.live import serve
 
-    print(f"acr-des app on http://{a.address}:{a.port}/ (Ctrl-C to stop)", flush=True)
-    serve(port=a.port, address=a.address, show=not a.no_browser)
+    print(f"acr-des app on http://{a.address}:{a.port}/ (Ctrl-C to stop; answers to {', '.join(hosts)})", flush=True)
+    serve(port=a.port, address=a.address, allow_hosts=a.allow_host, show=not a.no_browser)
     return 0
 
 
@@ -359,6 +362,14 @@ def make_parser() -> argparse.ArgumentParser:
     ap_app.add_argument("--port", type=int, default=5006, help="port (default: %(default)s)")
     ap_app.add_argument(
         "--address", default="127.0.0.1", help="address to listen on (default: %(default)s, local only)"
+    )
+    ap_app.add_argument(
+        "--allow-host",
+        action="append",
+        default=[],
+        metavar="NAME",
+        help="answer to this Host name too (repeatable); by default only 127.0.0.1, localhost and --address: "
+        "a page reached through another name (DNS rebinding) is refused",
     )
     ap_app.add_argument("--no-browser", action="store_true", help="do not open a browser window")
     ap_app.set_defaults(func=cmd_app)

@@ -14,16 +14,11 @@ from typing import Any
 
 from acr_des.errors import CliError
 from acr_des.params import Fault
-from acr_des.params.faults import FAULT_KEYS
+from acr_des.params.faults import CONVENTIONS, FAULT_KEYS
 from acr_des.sweep.design import parse_value
 
 EXAMPLE = "--fault x_cm=30,theta_deg=90"
-# the conventions a user needs to place a body (acr_des/core/fault.py has the geometry): one text
-# for the --fault help and the app, so that the two never say different things
-CONVENTIONS = (
-    "x_cm from the home end (0) toward the face; theta_deg 0 = parallel to the tunnel (the default), "
-    "90 = across it; lane 0 (the default) or 1 = the wall a body lies against (the lower one in the player)"
-)
+__all__ = ["CONVENTIONS", "EXAMPLE", "fault_fields", "fault_overrides", "parse_fault"]
 
 
 def fault_fields() -> list[str]:

@@ -21,6 +21,12 @@ def body_across_cm(length_cm: float, width_cm: float, theta_deg: float) -> float
     return length_cm * abs(math.sin(t)) + width_cm * abs(math.cos(t))
 
 
+# the conventions a user needs to place a body (acr_des/core/fault.py has the geometry): one text
+# for the --fault help and the app, so that the two never say different things
+CONVENTIONS = (
+    "x_cm from the home end (0) toward the face; theta_deg 0 = parallel to the tunnel (the default), "
+    "90 = across it; lane 0 (the default) or 1 = the wall a body lies against (the lower one in the player)"
+)
 # the keywords of Fault(...), in the order of its positional arguments (the one type of before)
 FAULT_KEYS = ("x_cm", "theta_deg", "robot", "at_s", "lane", "x_range_cm", "tunnel")
 _NEED_ONE = (
