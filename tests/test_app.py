@@ -259,3 +259,72 @@ def test_a_browser_closed_mid_compare_leaves_no_traceback_and_no_work(page: Any,
             srv.kill()
     text = err.read_text()
     assert "Traceback" not in text and "Task exception was never retrieved" not in text, text
+
+
+# every visible text box of the page, through the shadow roots Panel's widgets draw in (not inside
+# the player's iframe: tests/test_player_browser.py checks the player)
+TEXT_BOXES = """() => {
+  const out = [];
+  const hidden = (el) => {  // the inactive tab is a hidden, transparent host whose shadow content says visible
+    for (; el; el = el.parentElement || (el.getRootNode() && el.getRootNode().host)) {
+      const cs = getComputedStyle(el);
+      if (cs.visibility === "hidden" || cs.display === "none" || Number(cs.opacity) === 0) return true;
+    }
+    return false;
+  };
+  const walk = (root) => {
+    const tw = document.createTreeWalker(root, NodeFilter.SHOW_ELEMENT | NodeFilter.SHOW_TEXT);
+    for (let n = tw.currentNode; n; n = tw.nextNode()) {
+      if (n.nodeType === 1 && n.shadowRoot) walk(n.shadowRoot);
+      if (n.nodeType !== 3 || !n.textContent.trim() || n.parentElement.closest("option")) continue;
+      if (hidden(n.parentElement)) continue;
+      const cs = getComputedStyle(n.parentElement);
+      const r = document.createRange();
+      r.selectNodeContents(n);
+      const node = out.length ? out[out.length - 1].node + 1 : 0;
+      for (const b of r.getClientRects())
+        if (b.width > 0 && b.height > 0)
+          out.push({node: node, text: n.textContent.trim().slice(0, 50), x0: b.left, y0: b.top, x1: b.right,
+                    y1: b.bottom, px: parseFloat(cs.fontSize)});
+    }
+  };
+  walk(document.body);
+  return out;
+}"""
+
+
+def _check_text(boxes: list[dict[str, Any]], tab: str) -> None:
+    """Every text at least 11 px high and no two texts overlapping (1 px of slack)."""
+    assert len(boxes) > 10, (tab, boxes)
+    small = [b for b in boxes if b["px"] < 11 or b["y1"] - b["y0"] < 11]
+    assert not small, (tab, small)
+    for i, a in enumerate(boxes):
+        for b in boxes[i + 1 :]:
+            if a["node"] == b["node"]:
+                continue  # the lines of one wrapped text
+            dx = min(a["x1"], b["x1"]) - max(a["x0"], b["x0"])
+            dy = min(a["y1"], b["y1"]) - max(a["y0"], b["y0"])
+            assert dx <= 1 or dy <= 1, (tab, a, b)
+
+
+def test_both_tabs_at_1280_px_have_readable_text_that_does_not_overlap(page: Any, tmp_path: Path) -> None:
+    out = Path(os.environ.get("ACR_DES_SCREENSHOTS", tmp_path))  # set it to keep the pictures
+    out.mkdir(parents=True, exist_ok=True)
+    context = page.context.browser.new_context(viewport={"width": 1280, "height": 1000})
+    pg = context.new_page()
+    pg.goto(page.url)
+    pg.get_by_role("button", name="Run").click()
+    _status(pg, "done:")
+    pg.frame_locator("iframe").first.locator("#clock").wait_for(timeout=30_000)
+    _check_text(pg.evaluate(TEXT_BOXES), "trial")
+    pg.screenshot(path=str(out / "app_trial_1280.png"), full_page=True)
+    pg.get_by_text("Compare two policies", exact=True).click()
+    box = pg.get_by_label("replicates")
+    box.fill("8")
+    box.press("Enter")
+    pg.get_by_role("button", name="Compare").click()
+    _status(pg, "done: 8 of 8", timeout_s=120)
+    pg.wait_for_timeout(500)  # the last figure drawn
+    _check_text(pg.evaluate(TEXT_BOXES), "compare")
+    pg.screenshot(path=str(out / "app_compare_1280.png"), full_page=True)
+    context.close()

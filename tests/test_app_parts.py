@@ -110,7 +110,9 @@ def test_the_y_axis_is_fitted_to_the_latest_interval() -> None:
     assert (lo, hi) == pytest.approx(fitted_limits(history[-1]))
     width = history[-1]["hi"] - history[-1]["lo"]
     assert lo < history[-1]["lo"] and hi > history[-1]["hi"] and hi - lo == pytest.approx(2 * width)
-    assert ax.get_ylabel() == "total_pellets, paired difference"
+    assert ax.get_ylabel() == "total_pellets,\npaired difference"
+    legend = ax.get_legend()
+    assert legend is not None and legend.get_bbox_to_anchor().y0 >= ax.bbox.y1 - 1  # above the data, not on it
 
 
 def test_the_run_is_repeated_in_one_line() -> None:

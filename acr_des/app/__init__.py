@@ -5,6 +5,7 @@ A top layer like the command line: it may import the parameters and the policies
 but ``acr_des.cli``. It needs the optional ``[app]`` extra (Panel), imported only when the
 app is built. ``live`` holds the page: tab 1 runs one trial and shows the browser player of ``acr-des animate``
 (with Baseline's cumulative pellets for the same seed and the R_c strip), tab 2 runs N
-replicates of two policies under common random numbers and shows the paired difference with
-its 95% interval after every pair.
+replicates of two policies under common random numbers and shows the paired difference and
+the ratio with their 95% intervals after every pair (its numbers and words: ``comparing``).
+``hosts`` decides which Host names the server answers to.
 """

@@ -156,11 +156,12 @@ def figure(history: list[dict[str, float]], reference: str, policy: str, metric:
         ax.fill_between(n, [r["lo"] for r in h], [r["hi"] for r in h], color=color, alpha=0.2,
                         label="95% interval (paired t)")  # fmt: skip
         ax.set_ylim(*fitted_limits(h[-1]))
-        ax.legend(fontsize=9, loc="upper left")
+        # above the axes, not over the band: the band of the first pairs fills the plot's corners
+        ax.legend(fontsize=9, loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=2, frameon=False)
     ax.axhline(0.0, color="k", lw=0.8)
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("pairs of replicates finished")
-    ax.set_ylabel(f"{metric}, paired difference", fontsize=9)
+    ax.set_ylabel(f"{metric},\npaired difference", fontsize=10)
     ax.grid(alpha=0.3)
     fig.tight_layout()
     return fig

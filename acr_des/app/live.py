@@ -185,7 +185,7 @@ def build_app() -> Any:
     c_run = pn.widgets.Button(name="Compare", button_type="primary")
     c_status = pn.pane.Markdown("Pick two policies and press **Compare** (the trial tab's scenario and settings).")
     c_ran = pn.pane.Markdown("", styles={"font-size": "12px"})
-    c_plot = pn.pane.Matplotlib(None, dpi=80, tight=True, sizing_mode="stretch_width", min_height=300)
+    c_plot = pn.pane.Matplotlib(None, dpi=96, tight=True, sizing_mode="stretch_width", min_height=300)
     state: dict[str, Any] = {}
 
     def stop() -> None:
