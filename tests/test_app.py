@@ -328,3 +328,16 @@ def test_both_tabs_at_1280_px_have_readable_text_that_does_not_overlap(page: Any
     _check_text(pg.evaluate(TEXT_BOXES), "compare")
     pg.screenshot(path=str(out / "app_compare_1280.png"), full_page=True)
     context.close()
+
+
+def test_a_scenario_over_the_robot_cap_is_capped_and_says_so() -> None:
+    """The swarm scenario has 10,000 robots: choosing it sets the app's cap and says so (it raised before)."""
+    pn = pytest.importorskip("panel", reason="the [app] extra (Panel) is not installed")
+    from acr_des.app.live import MAX_ROBOTS, build_app
+
+    app = build_app()
+    widgets = {w.name: w for w in app.select(pn.widgets.Widget)}
+    widgets["scenario"].value = "swarm"
+    assert widgets["robots"].value == MAX_ROBOTS
+    said = [str(p.object) for p in app.select(pn.pane.Markdown) if "swarm has" in str(p.object)]
+    assert said == [f"swarm has 10000 robots; the app runs at most {MAX_ROBOTS}: robots = {MAX_ROBOTS}"]

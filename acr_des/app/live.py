@@ -161,7 +161,11 @@ def build_app() -> Any:
 
     def on_scenario(event: Any) -> None:
         p = load_scenario(event.new)
-        w_robots.value = int(p.n_robots)
+        w_robots.value = min(int(p.n_robots), MAX_ROBOTS)
+        if p.n_robots > MAX_ROBOTS:  # swarm: 10,000 robots is a study's job (studies/scaling.py)
+            status.object = (
+                f"{event.new} has {p.n_robots} robots; the app runs at most {MAX_ROBOTS}: robots = {MAX_ROBOTS}"
+            )
         for key, w in w_fsm.items():
             w.value = min(max(float(getattr(p, key)), w.start), w.end)
         w_fx.end = float(p.tunnel_length_cm) - 20.0
