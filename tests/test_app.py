@@ -12,6 +12,7 @@ binary or without the [app] extra.
 
 from __future__ import annotations
 
+import io
 import os
 import re
 import signal
@@ -25,11 +26,13 @@ from typing import Any
 
 import numpy as np
 import pytest
+from PIL import Image
 from scipy import stats
 
 from acr_des import load_scenario, run_replicate
 from acr_des.app.comparing import pair_seed, running_result
 from acr_des.app.live import trial_params
+from acr_des.view.colors import FAULT_COLOR
 
 pytestmark = pytest.mark.slow
 
@@ -293,6 +296,21 @@ TEXT_BOXES = """() => {
 }"""
 
 
+def _check_drawn(pg: Any, width: int, timeout_s: float = 15.0) -> None:
+    """The player's tunnel shows its floor and the faulty body (not a blank box), within ``timeout_s``."""
+    from test_player_browser import _rgb
+
+    deadline, shares = time.monotonic() + timeout_s, {}
+    while time.monotonic() < deadline:
+        tunnel = pg.frame_locator("iframe").first.locator("#tunnel").screenshot()
+        pixels = np.asarray(Image.open(io.BytesIO(tunnel)).convert("RGB")).astype(int)
+        shares = {c: np.all(np.abs(pixels - _rgb(c)) <= 3, axis=-1).mean() for c in ("#f4f1ea", FAULT_COLOR)}
+        if shares["#f4f1ea"] > 0.1 and shares[FAULT_COLOR] > 0.002:  # the floor and the body
+            return
+        pg.wait_for_timeout(500)
+    raise AssertionError(f"the player's tunnel at {width} px is not drawn: shares of floor and body {shares}")
+
+
 def _check_text(boxes: list[dict[str, Any]], tab: str) -> None:
     """Every text at least 11 px high and no two texts overlapping (1 px of slack)."""
     assert len(boxes) > 10, (tab, boxes)
@@ -307,17 +325,19 @@ def _check_text(boxes: list[dict[str, Any]], tab: str) -> None:
             assert dx <= 1 or dy <= 1, (tab, a, b)
 
 
-def test_both_tabs_at_1280_px_have_readable_text_that_does_not_overlap(page: Any, tmp_path: Path) -> None:
+@pytest.mark.parametrize("width", [800, 1280, 1920])
+def test_both_tabs_have_readable_text_that_does_not_overlap(page: Any, tmp_path: Path, width: int) -> None:
     out = Path(os.environ.get("ACR_DES_SCREENSHOTS", tmp_path))  # set it to keep the pictures
     out.mkdir(parents=True, exist_ok=True)
-    context = page.context.browser.new_context(viewport={"width": 1280, "height": 1000})
+    context = page.context.browser.new_context(viewport={"width": width, "height": 1000})
     pg = context.new_page()
     pg.goto(page.url)
     pg.get_by_role("button", name="Run").click()
     _status(pg, "done:")
     pg.frame_locator("iframe").first.locator("#clock").wait_for(timeout=30_000)
-    _check_text(pg.evaluate(TEXT_BOXES), "trial")
-    pg.screenshot(path=str(out / "app_trial_1280.png"), full_page=True)
+    _check_text(pg.evaluate(TEXT_BOXES), f"trial at {width} px")
+    _check_drawn(pg, width)
+    pg.screenshot(path=str(out / f"app_trial_{width}.png"), full_page=True)
     pg.get_by_text("Compare two policies", exact=True).click()
     box = pg.get_by_label("replicates")
     box.fill("8")
@@ -325,8 +345,8 @@ def test_both_tabs_at_1280_px_have_readable_text_that_does_not_overlap(page: Any
     pg.get_by_role("button", name="Compare").click()
     _status(pg, "done: 8 of 8", timeout_s=120)
     pg.wait_for_timeout(500)  # the last figure drawn
-    _check_text(pg.evaluate(TEXT_BOXES), "compare")
-    pg.screenshot(path=str(out / "app_compare_1280.png"), full_page=True)
+    _check_text(pg.evaluate(TEXT_BOXES), f"compare at {width} px")
+    pg.screenshot(path=str(out / f"app_compare_{width}.png"), full_page=True)
     context.close()
 
 
