@@ -93,6 +93,11 @@ def _session_alive(doc: Any) -> bool:
     return session is None or (not session.destroyed and session.connection_count > 0)
 
 
+def _or0(seed: Any) -> Any:
+    """Return 0 for an emptied seed box (None), as before, and anything else as given, to be checked."""
+    return 0 if seed is None else seed
+
+
 def check_trial(n_robots: Any, seed: Any) -> tuple[int, int]:
     """Return (robots, seed) checked on the server; a one-line ParamError naming the input otherwise.
 
@@ -139,7 +144,7 @@ def build_app() -> Any:
     player = pn.pane.HTML("", sizing_mode="stretch_width", min_height=820)
 
     def chosen(policy: str) -> Params:
-        robots, _ = check_trial(w_robots.value, w_seed.value)
+        robots, _ = check_trial(w_robots.value, _or0(w_seed.value))
         fault = (w_fx.value, w_fth.value) if w_has_fault.value else None
         return trial_params(w_scenario.value, policy, robots, {k: w.value for k, w in w_fsm.items()}, fault)
 
@@ -147,7 +152,7 @@ def build_app() -> Any:
         status.object = "running ..."
         try:
             p = chosen(w_policy.value)
-            _, seed = check_trial(w_robots.value, w_seed.value)
+            _, seed = check_trial(w_robots.value, _or0(w_seed.value))
             frame, n = run_trial(p, seed)
         except (AcrError, ValueError) as e:
             status.object = f"error: {e}"
@@ -218,7 +223,7 @@ def build_app() -> Any:
     def on_compare(_: Any) -> None:
         stop()
         try:
-            n, root = check_request(c_ref.value, c_pol.value, c_metric.value, c_n.value, c_seed.value)
+            n, root = check_request(c_ref.value, c_pol.value, c_metric.value, c_n.value, _or0(c_seed.value))
             p_ref, p_pol = chosen(c_ref.value), chosen(c_pol.value)
         except (AcrError, ValueError) as e:
             c_status.object = f"error: {e}"
