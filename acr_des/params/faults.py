@@ -14,6 +14,12 @@ from typing import TYPE_CHECKING, Any, ClassVar
 from acr_des.errors import ParamError, brief
 from acr_des.params.fields import _is_number, _reject_unknown
 
+# the conventions a user needs to place a body (acr_des/core/fault.py has the geometry): one text
+# for the --fault help and the app, so that the two never say different things
+CONVENTIONS = (
+    "x_cm from the home end (0) toward the face; theta_deg 0 = parallel to the tunnel (the default), "
+    "90 = across it; lane 0 (the default) or 1 = the wall a body lies against (the lower one in the player)"
+)
 # the keywords of Fault(...), in the order of its positional arguments (the one type of before)
 FAULT_KEYS = ("x_cm", "theta_deg", "robot", "at_s", "lane", "x_range_cm", "tunnel")
 _NEED_ONE = (
