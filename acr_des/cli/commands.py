@@ -101,9 +101,9 @@ def _fault_lines(res: Any) -> list[str]:
 
 
 def _robots_text(p: Params) -> str:
-    """``3``, or ``3+3 joining`` when robots join during the run (Params.arrivals)."""
+    """``3 active``, or ``3+3 joining`` when robots join during the run (Params.arrivals)."""
     joining = p.total_robots - p.n_robots
-    return f"{p.n_robots}+{joining} joining" if joining else str(p.n_robots)
+    return f"{p.n_robots}+{joining} joining" if joining else f"{p.n_robots} active"
 
 
 def human_summary(res: Any) -> str:
@@ -114,7 +114,7 @@ def human_summary(res: Any) -> str:
     """
     s, p = res.summary, res.params
     lines = [
-        f"acr-des {__version__}  policy={p.policy}  robots={_robots_text(p)} active  seed={res.seed}  "
+        f"acr-des {__version__}  policy={p.policy}  robots={_robots_text(p)}  seed={res.seed}  "
         f"duration={p.duration_s:g} s",
         _pellet_line(s, p.duration_s),
     ]
