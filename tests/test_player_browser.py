@@ -1,10 +1,16 @@
 """The trial player in a real browser: the system Chromium driven by Playwright (no browser download).
 
-One paper trial's page is opened at 1400 x 1000 px. Checked: it loads with no console error;
-Play advances the clock and moves a robot; Step lands on the next event; a click on the
+One paper trial's page (with the Baseline of the same seed in its pellet chart, as
+``acr-des animate`` writes it) is opened at 1400 x 1000 px. Checked: it loads with no console
+error; Play advances the clock and moves a robot; Step lands on the next event; a click on the
 slider seeks; the screenshot's pixels show the floor, each robot in its state colour and the
 faulty body; text is at least 12 px; no label lies over a robot; the event text and the state
 colours agree; every contact stays on screen at least the hold time of playback at any speed.
+At 800, 1280 and 1920 px wide and at 0, 15 and 29 minutes: no two of robot boxes, labels and
+marks overlap, the slider's tick labels and the plots' texts keep apart, no event line is
+cut, the marks of the moment are drawn, the chosen robot's marker is inside its plot and the
+pellet chart draws nothing after the time shown. A contact's mark is gone once its hold is
+over; a click on a robot picks it and the inspector shows its state, P_e and trips.
 Skipped only when no Chromium binary is installed (.ci/run installs one).
 """
 
@@ -23,8 +29,10 @@ import pytest
 from PIL import Image
 
 from acr_des import load_scenario, run_replicate
+from acr_des.plots.palette import policy_color
 from acr_des.view import animate, view_params
-from acr_des.view.colors import FAULT_COLOR, STATE_COLORS
+from acr_des.view.colors import FAULT_COLOR, SENSED_COLORS, STATE_COLORS
+from acr_des.view.player import baseline_series
 
 pytestmark = pytest.mark.slow
 
@@ -45,9 +53,10 @@ def _rgb(hex_color: str) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def trial(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Any]:
-    p = view_params(load_scenario("paper"), map_every_s=5.0)
-    res = run_replicate(p, seed=0)
-    out = animate(res, tmp_path_factory.mktemp("player") / "trial.html", speed=60.0)
+    p = load_scenario("paper")
+    res = run_replicate(view_params(p, map_every_s=5.0), seed=0)
+    ref = run_replicate(p.with_overrides({"policy": "baseline"}), seed=0)
+    out = animate(res, tmp_path_factory.mktemp("player") / "trial.html", speed=60.0, compare=[baseline_series(ref)])
     return out, res
 
 
@@ -64,9 +73,9 @@ def browser() -> Iterator[Any]:
         b.close()
 
 
-@pytest.fixture()
-def page(browser: Any, trial: tuple[Path, Any]) -> Iterator[Any]:
-    pg = browser.new_page(viewport={"width": WIDTH, "height": 1000})
+def open_page(browser: Any, path: Path, width: int = WIDTH) -> Any:
+    """The page at ``path`` in a new tab ``width`` px wide; ``.problems`` collects console errors and requests."""
+    pg = browser.new_page(viewport={"width": width, "height": 1000})
     problems: list[str] = []
     pg.on(
         "console", lambda m: problems.append(f"console {m.type}: {m.text}") if m.type in ("error", "warning") else None
@@ -75,9 +84,15 @@ def page(browser: Any, trial: tuple[Path, Any]) -> Iterator[Any]:
     pg.on(
         "request", lambda r: problems.append(f"request {r.url}") if not r.url.startswith(("file:", "data:")) else None
     )
-    pg.goto(trial[0].as_uri())
+    pg.goto(path.as_uri())
     pg.wait_for_function("window.acrPlayer !== undefined")
     pg.problems = problems
+    return pg
+
+
+@pytest.fixture()
+def page(browser: Any, trial: tuple[Path, Any]) -> Iterator[Any]:
+    pg = open_page(browser, trial[0])
     yield pg
     pg.close()
 
@@ -206,6 +221,8 @@ def test_text_is_at_least_12px_and_no_label_covers_a_robot(page: Any, trial: tup
         s = state(page)
         for lab in s["labels"]:
             for r in s["robots"]:
+                if lab.get("robot") == r["id"]:
+                    continue  # its own number
                 b = r["box"]
                 overlap = lab["x0"] < b["x1"] and b["x0"] < lab["x1"] and lab["y0"] < b["y1"] and b["y0"] < lab["y1"]
                 assert not overlap, (t, lab, r)
@@ -244,3 +261,163 @@ def test_every_contact_stays_on_screen_at_any_speed(page: Any, trial: tuple[Path
         for t in (c["t"][i], end + 0.9 * hold):
             page.evaluate(f"acrPlayer.seek({t})")
             assert i in [e["i"] for e in state(page)["events"]], (speed, i, t)
+
+
+# --- at three widths and three times: overlaps, text, marks, the future ---------------------------
+
+WIDTHS = (800, 1280, 1920)
+TIMES = (0.0, 900.0, 1740.0)
+
+
+def overlap(a: dict[str, float], b: dict[str, float], gap: float = 0.0) -> bool:
+    """Whether boxes a and b (x0, x1, y0, y1 in px) come closer than ``gap`` px on both axes."""
+    return a["x0"] < b["x1"] + gap and b["x0"] < a["x1"] + gap and a["y0"] < b["y1"] + gap and b["y0"] < a["y1"] + gap
+
+
+def overlaps(s: dict[str, Any]) -> list[tuple[Any, Any]]:
+    """Every pair of robot boxes, labels and marks on the tunnel canvas that overlap (a number on its own box aside)."""
+    boxes = [
+        (("robot", r["id"]), {k: v - (0.5 if k.endswith("1") else -0.5) for k, v in r["box"].items()})
+        for r in s["robots"]
+    ]
+    labels = [(("label", lab["text"], lab.get("robot")), lab) for lab in s["labels"]]
+    marks = [(("mark", m["i"]), m) for m in s["marks"]]
+    out = []
+    items = boxes + labels + marks
+    for j, (ka, a) in enumerate(items):
+        for kb, b in items[j + 1 :]:
+            own = ka[0] == "robot" and kb[0] == "label" and kb[2] == ka[1]
+            mark_on_box = {ka[0], kb[0]} == {"robot", "mark"}  # a contact is drawn at the robot's front
+            if not own and not mark_on_box and overlap(a, b):
+                out.append((ka, kb))
+    return out
+
+
+@pytest.fixture(scope="module", params=WIDTHS)
+def sized(request: pytest.FixtureRequest, browser: Any, trial: tuple[Path, Any]) -> Iterator[Any]:
+    pg = open_page(browser, trial[0], request.param)
+    pg.width = request.param
+    yield pg
+    pg.close()
+
+
+def _shot(pg: Any, selector: str) -> np.ndarray:
+    return np.asarray(Image.open(io.BytesIO(pg.locator(selector).screenshot())).convert("RGB")).astype(int)
+
+
+@pytest.mark.parametrize("t", TIMES)
+def test_no_overlap_and_nothing_cut_at_three_widths(sized: Any, t: float, tmp_path: Path) -> None:
+    pg = sized
+    pg.evaluate(f"acrPlayer.seek({t})")
+    s = state(pg)
+    pg.screenshot(path=str(tmp_path / f"player_{pg.width}_{int(t)}.png"), full_page=True)
+    assert overlaps(s) == [], (pg.width, t)
+    assert all(lab["px"] >= 12 for lab in s["labels"]), s["labels"]
+    # the slider's tick labels and the plots' texts keep at least 4 px apart (no "00:0005:00")
+    ticks = pg.evaluate(
+        "Array.from(document.querySelectorAll('#ticks span')).map(e => { const r = e.getBoundingClientRect();"
+        " return {x0: r.left, x1: r.right, y0: r.top, y1: r.bottom}; })"
+    )
+    assert len(ticks) >= 4 and all(not overlap(a, b, 4) for a, b in zip(ticks, ticks[1:], strict=False)), ticks
+    for canvas in ("rc", "pchart"):
+        texts = [o for o in s["axisText"] if o["canvas"] == canvas]
+        touching = [(a["text"], b["text"]) for j, a in enumerate(texts) for b in texts[j + 1 :] if overlap(a, b, 2)]
+        assert touching == [], (canvas, touching)
+        width = pg.locator(f"#{canvas}").bounding_box()["width"]
+        assert all(0 <= o["x0"] and o["x1"] <= width for o in texts), (canvas, texts)
+    # no event line is cut: each shows all its text (it wraps instead)
+    cut = pg.evaluate(
+        "Array.from(document.querySelectorAll('#events .ev')).filter(e => e.scrollWidth > e.clientWidth + 1"
+        " || getComputedStyle(e).textOverflow === 'ellipsis').map(e => e.textContent)"
+    )
+    assert cut == [] and pg.locator("#events .ev").count() >= 1
+    # the marks of the moment are drawn, in their sensed colour at their centre
+    img = _shot(pg, "#tunnel")
+    live = [m for m in s["marks"] if m["alpha"] == 1]
+    assert live, s["events"]
+    for m in live:
+        kind = pg.evaluate(f"acrPlayer.data.kinds[acrPlayer.data.contacts.sensed[{m['i']}]]")
+        assert np.abs(img[int(m["cy"]), int(m["cx"])] - _rgb(SENSED_COLORS[kind])).max() <= 40, m
+    # the chosen robot's marker is inside the R_c plot, or there is none
+    mk = s["rcMarker"]
+    assert mk is None or mk["x0"] <= mk["x"] <= mk["x1"], mk
+    # the pellet chart: both series drawn up to the time shown, nothing after it
+    pc, chart = s["pchart"], _shot(pg, "#pchart")
+    for name in ("acr", "baseline"):
+        color = np.all(np.abs(chart - _rgb(policy_color(name))) <= 30, axis=-1)
+        cols = np.flatnonzero(color.any(axis=0))
+        assert len(cols) or t < 60, name
+        assert not len(cols) or cols.max() <= pc["now"] + 2, (name, cols.max(), pc["now"])
+    assert pc["ymax"] / pc["step"] >= 3, pc  # enough ticks
+    assert pg.problems == []
+
+
+def test_the_boxes_never_overlap_over_the_whole_trial(browser: Any, trial: tuple[Path, Any], tmp_path: Path) -> None:
+    # the paper ACR trial of seed 1 had robot boxes overlapping at 03:35 (a robot entering over one at home)
+    p = load_scenario("paper")
+    res = run_replicate(view_params(p, map_every_s=5.0), seed=1)
+    pg = open_page(browser, animate(res, tmp_path / "seed1.html"), 800)
+    bad = pg.evaluate(
+        """() => { const out = []; const D = acrPlayer.data;
+             for (let t = 0; t <= D.duration; t += 2.5) { acrPlayer.seek(t); const s = acrPlayer.state();
+               for (let a = 0; a < s.robots.length; a++) for (let b = a + 1; b < s.robots.length; b++) {
+                 const p = s.robots[a].box, q = s.robots[b].box;
+                 if (p.x0 < q.x1 - 0.5 && q.x0 < p.x1 - 0.5 && p.y0 < q.y1 - 0.5 && q.y0 < p.y1 - 0.5)
+                   out.push([t, s.robots[a].id, s.robots[b].id]); } }
+             return out; }"""
+    )
+    assert bad == []
+    pg.evaluate("acrPlayer.seek(215)")
+    assert overlaps(state(pg)) == []
+    pg.close()
+
+
+def test_a_mark_fades_and_is_gone_after_its_hold(page: Any) -> None:
+    page.evaluate("acrPlayer.setSpeed(60)")
+    hold = page.evaluate("acrPlayer.data.hold_wall_s") * 60
+    c = page.evaluate("acrPlayer.data.contacts")
+    passive = [i for i, r in enumerate(c["resp"]) if page.evaluate(f"acrPlayer.data.responses[{r}]") == "passive"]
+    checked = 0
+    for i in passive[:15]:
+        t0 = c["t"][i]
+        page.evaluate(f"acrPlayer.seek({t0})")
+        drawn = {m["i"]: m for m in state(page)["marks"]}
+        if i not in drawn:  # another newer mark at its place stands for it
+            continue
+        assert drawn[i]["alpha"] == 1
+        page.evaluate(f"acrPlayer.seek({t0 + 0.5 * hold})")
+        later = {m["i"]: m for m in state(page)["marks"]}
+        assert i not in later or 0 < later[i]["alpha"] < 0.6, later.get(i)
+        page.evaluate(f"acrPlayer.seek({t0 + 1.01 * hold})")
+        assert i not in {m["i"] for m in state(page)["marks"]}
+        checked += 1
+    assert checked >= 5, checked
+
+
+def test_a_click_on_a_robot_picks_it_and_the_inspector_shows_it(page: Any, trial: tuple[Path, Any]) -> None:
+    res = trial[1]
+    t = _busy_time(res)
+    page.evaluate(f"acrPlayer.seek({t})")
+    s = state(page)
+    target = next(r for r in s["robots"] if not r["home"] and r["id"] != s["chosen"])
+    box = page.locator("#tunnel").bounding_box()
+    page.mouse.click(box["x"] + target["px"][0] + 3, box["y"] + target["px"][1] + 3)
+    page.wait_for_function(f"acrPlayer.state().chosen === {target['id']}")
+    after = state(page)
+    text = after["inspect"]
+    rid = target["id"]
+    tl = res.timeline[(res.timeline.robot == rid) & (res.timeline.time_s <= t)]
+    begun = int(
+        (
+            ~tl.state.isin(["at_home", "resting"]) & tl.state.shift(fill_value="at_home").isin(["at_home", "resting"])
+        ).sum()
+    )
+    ends = tl[(tl.state == "at_home") & ~tl.state.shift(fill_value="at_home").isin(["at_home", "resting"])]
+    ok = int(res.deposits[(res.deposits.robot == rid) & (res.deposits.time_s <= t)].shape[0])
+    pe = min(1.0, max(0.0, 1.0 + 0.1 * (2 * ok - len(ends))))  # P_e(1) = 1, +-0.1 a trip, clamped (paper values)
+    assert text.startswith(f"robot {rid}: "), text
+    assert tl.state.iloc[-1].replace("_", " ") in text
+    assert f"P_e = {pe:.2f}" in text and f"trips begun {begun}, {ok} brought pellets" in text, text
+    assert f"R_c along the tunnel of robot {rid}" in page.locator("#rc-title").inner_text()
+    assert page.locator("#robot").input_value() == str(rid)
+    assert page.problems == []

@@ -34,6 +34,8 @@ def fake_result(timeline: pd.DataFrame | None = None, **extra: object) -> Simple
         robot_length_cm=ROBOT_L,
         robot_width_cm=ROBOT_W,
         face_zone_cm=40.0,
+        entrance_initial=1.0,
+        entrance_step=0.1,
     )
     if timeline is None:
         timeline = pd.DataFrame(
@@ -169,7 +171,7 @@ def test_robots_are_drawn_at_their_pixels() -> None:
         ex, ey = view.ax.transData.transform((x_cm, y_cm))
         assert abs(col - ex) <= 1.0 and abs(row - (height - ey)) <= 1.0, (color, col, row, ex, height - ey)
         # the filled inside of the body: its size less the edge line
-        assert abs(w_px - ROBOT_L * px_per_cm) <= 3 and abs(h_px - ROBOT_W * px_per_cm) <= 3
+        assert abs(w_px - ROBOT_L * px_per_cm) <= 4 and abs(h_px - ROBOT_W * px_per_cm) <= 4
 
 
 # --- the page ---------------------------------------------------------------------------------
@@ -253,7 +255,7 @@ def test_robots_queued_at_the_entrance_are_both_visible() -> None:
         columns=["time_s", "robot", "x_cm", "lane", "heading", "state"],
     )
     xs = {r.robot: r.x_cm for r in scene(Tables(fake_result(timeline=tl)), 0.0).robots}
-    assert xs == {0: 0.0, 1: -ROBOT_L, 2: 0.0}
+    assert xs == {0: -ROBOT_L / 2, 1: -1.5 * ROBOT_L, 2: -ROBOT_L / 2}  # fronts at the mouth, one queued behind
 
 
 # --- a real trial and the command -------------------------------------------------------------

@@ -246,7 +246,12 @@ def _configure_animate(sp: argparse.ArgumentParser) -> None:
     )
     sp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter (repeatable)")
     add_fault_option(sp)
-    sp.add_argument("--out", default="trial.html", help=".html (plays offline), .gif or .mp4 (default: %(default)s)")
+    sp.add_argument(
+        "--out",
+        default="trial.html",
+        help=".html (plays offline; its pellet chart also shows the Baseline of the same seed, one more run "
+        "that records nothing and takes about a second), .gif or .mp4 (default: %(default)s)",
+    )
     sp.add_argument("--fps", type=float, default=5.0, help="frames per second of playback (default: %(default)s)")
     sp.add_argument(
         "--speed", type=float, default=60.0, help="simulated seconds per second of playback (default: %(default)s)"
@@ -277,7 +282,13 @@ def cmd_animate(a: argparse.Namespace) -> int:
     html = out.suffix.lower() == ".html"
     vp = view_params(p, map_every_s=PLAYER_MAP_EVERY_S) if html else view_params(p, fps=a.fps, speed=a.speed)
     res = run_replicate(vp, seed=a.seed, engine=engine)
-    animate(res, out, fps=a.fps, speed=a.speed, robot=a.robot)
+    compare = None
+    if html and p.policy != "baseline":  # the pellet chart's Baseline: one more run of the same seed, nothing recorded
+        from acr_des.view.player import baseline_series
+
+        reference = run_replicate(p.with_overrides({"policy": "baseline"}), seed=a.seed, engine=engine)
+        compare = [baseline_series(reference)]
+    animate(res, out, fps=a.fps, speed=a.speed, robot=a.robot, compare=compare)
     print(f"wrote {out}")
     return 0
 

@@ -1,7 +1,8 @@
 """The trial view: one replicate drawn as a top view of the tunnel (a browser page, a GIF or an MP4).
 
 This layer reads a finished :class:`acr_des.Result` (its tables and Params) and draws it; it
-may import NumPy, pandas, matplotlib and the palette of ``acr_des.plots``, and asks the
+may import NumPy, pandas, matplotlib, the palette of ``acr_des.plots`` and the pure rules of
+``acr_des.core`` (P_e's step, for the inspector), and asks the
 engine for nothing but the records ``view_params`` switches on. Nothing in the simulator,
 the sweep or the analysis imports it; the command line, the app, studies and notebooks do.
 ``frames`` is the pure geometry of one instant, ``player`` the browser page (data and a

@@ -155,13 +155,13 @@ class TrialView:
         ax = self.ax
         out = [f.fault for f in sc.faults if f.exited]
         if out:
-            label = "pushed out:\n" + ", ".join(f"faulty {k}" for k in out)
+            label = "pushed out:\n" + ", ".join(f"F{k}" for k in out)
             self._add(ax.text(-self.geo.home_cm / 2, 2.0, label, ha="center", va="bottom", fontsize=7, zorder=6))
         for f in sc.faults:
             if f.exited:
                 continue
             ax.add_patch(self._add(Polygon(f.body, closed=True, fc=FAULT_COLOR, ec="k", hatch="xx", zorder=3)))
-            self._add(ax.text(f.x_cm, -1.0, f"faulty {f.fault}: {f.theta_deg:.0f}°", ha="center", va="top", fontsize=7))
+            self._add(ax.text(f.x_cm, -1.0, f"F{f.fault} {f.theta_deg:.0f}°", ha="center", va="top", fontsize=7))
         for r in sc.robots:
             chosen = r.robot == self.robot  # whose R_c is drawn below: a gold outline
             ec, lw = ("#f2c200", 2.4) if chosen else ("k", 1.2)

@@ -37,8 +37,13 @@ class Geometry:
 
     @property
     def home_cm(self) -> float:
-        """Depth of the home area drawn before x = 0: room for a robot and a margin."""
-        return 1.5 * self.robot_length_cm
+        """Depth of the home area drawn before x = 0: the entrance queue (two bodies) and the home column."""
+        return 3.25 * self.robot_length_cm
+
+    @property
+    def home_x_cm(self) -> float:
+        """Centre x of the column where robots at home are drawn: behind the entrance queue, so no box overlaps."""
+        return -2.625 * self.robot_length_cm
 
     def lane_y(self, lane: float) -> float:
         """Return the y (cm) of the middle of ``lane``; a fractional lane is a robot mid-change."""
@@ -226,7 +231,7 @@ def scene(tables: Tables, t: float, *, flash_s: float = 2.0) -> Scene:
     geo = tables.geometry
     sc = Scene(time_s=t, pellets=tables.pellets_at(t))
     at_home: list[tuple[int, str, int]] = []
-    entering: dict[int, int] = {}  # lane -> robots drawn at its entrance so far
+    inside: list[tuple[int, float, float, int, str]] = []
     for rid in tables.robot_ids:
         now = tables.robot_at(rid, t)
         if now is None:
@@ -236,11 +241,9 @@ def scene(tables: Tables, t: float, *, flash_s: float = 2.0) -> Scene:
             continue
         if state in HOME_STATES:
             at_home.append((rid, state, heading))
-            continue
-        if x <= 0.0:  # at the entrance (x is 0 until the body is in): queue a second one behind
-            queued = entering.setdefault(round(lane), 0)
-            entering[round(lane)] += 1
-            x = -geo.robot_length_cm * min(queued, 1)
+        else:
+            inside.append((rid, *now))
+    for rid, x, lane, heading, state in entrance_queue(geo, inside):
         y = geo.lane_y(lane)
         sc.robots.append(
             RobotShape(
@@ -289,6 +292,29 @@ def scene(tables: Tables, t: float, *, flash_s: float = 2.0) -> Scene:
     return sc
 
 
+def entrance_queue(
+    geo: Geometry, robots: list[tuple[int, float, float, int, str]]
+) -> list[tuple[int, float, float, int, str]]:
+    """(robot, x, lane, heading, state) with the x of robots waiting at the entrance (x <= 0) set where they are drawn.
+
+    The timeline writes x = 0 until a body is in; a waiting robot is drawn with its front at
+    the mouth, or a body length behind the rearmost robot of its lane near the mouth, so
+    that no two boxes overlap (the order of the robot ids, as the timeline gives no more).
+    """
+    rear: dict[int, float] = {}  # lane -> the x of the rearmost body drawn in it
+    for _, x, lane, _, _ in robots:
+        if x > 0.0:
+            rear[round(lane)] = min(rear.get(round(lane), math.inf), x)
+    out = []
+    for rid, x, lane, heading, state in robots:
+        if x <= 0.0:  # outside the tunnel a lane change is drawn as a jump at its middle: no box across two queues
+            k = round(lane)
+            x = min(-geo.robot_length_cm / 2.0, rear.get(k, math.inf) - geo.robot_length_cm)
+            rear[k], lane = x, float(k)
+        out.append((rid, x, lane, heading, state))
+    return out
+
+
 def _fault_y(geo: Geometry, lanes: int) -> float:
     # before fault_track had y_cm: a two-lane body lies across the middle, a one-lane one in lane 0
     return geo.width_cm / 2.0 if lanes == 2 else geo.lane_y(0)
@@ -303,7 +329,7 @@ def home_shapes(geo: Geometry, robots: list[tuple[int, str, int]]) -> list[Robot
     slot = geo.width_cm / n
     length = geo.robot_length_cm
     width = min(geo.robot_width_cm, 0.9 * slot)
-    cx = -geo.home_cm / 2.0
+    cx = geo.home_x_cm
     for k, (rid, state, heading) in enumerate(robots):
         cy = (k + 0.5) * slot
         body = rectangle(cx, cy, length, width)

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from acr_des.core.site import stepped
 from acr_des.view.colors import FAULT_COLOR, SENSED_COLORS, STATE_COLORS
 from acr_des.view.frames import HOME_STATES, Geometry, default_robot, timeline_of
 
@@ -91,6 +92,32 @@ def _response_spans(
     return [float(v) for v in starts], [float(v) for v in ends]
 
 
+def trips_of(timeline: pd.DataFrame, deposits: pd.DataFrame, initial: float, step: float) -> dict[str, Any]:
+    """Each robot's trips read from its timeline, for the player's inspector: when they began and ended, and P_e.
+
+    A trip begins where a robot leaves home and ends where it is back at home (success if it
+    deposited pellets then); P_e moves by ``step`` after each ended trip (the engine's rule,
+    :func:`acr_des.core.site.stepped`), so the page can show P_e at any time.
+    ``{robot: {"begin": [t...], "end": [t...], "ok": [0|1...], "pe": [P_e after each end...]}}``.
+    """
+    dep = {int(r): set(np.round(g.time_s.to_numpy(float), 9)) for r, g in deposits.groupby("robot")}
+    out: dict[str, Any] = {}
+    for rid, g in timeline.groupby("robot", sort=True):
+        home = g.state.isin(list(HOME_STATES)).to_numpy()
+        was_home = np.concatenate([[True], home[:-1]])
+        t = g.time_s.to_numpy(float)
+        tunnel = ~home & (g.state != "faulty").to_numpy()
+        begin = t[tunnel & was_home]
+        ends = t[(g.state == "at_home").to_numpy() & ~was_home]
+        ok = [int(round(e, 9) in dep.get(int(rid), ())) for e in ends]
+        pe, v = [], initial
+        for k in ok:
+            v = stepped(v, step if k else -step)
+            pe.append(round(v, 6))
+        out[str(int(rid))] = {"begin": _r(begin, 3), "end": _r(ends, 3), "ok": ok, "pe": pe}
+    return out
+
+
 def _lane_at(timeline: pd.DataFrame, robot: np.ndarray, t: np.ndarray) -> list[float]:
     """Each contact's lane: its robot's lane at the contact time (0 when unknown)."""
     out = np.zeros(len(t))
@@ -139,6 +166,13 @@ def pellet_series(result: Any, label: str, color: str) -> dict[str, Any]:
     }
 
 
+def baseline_series(reference: Any) -> dict[str, Any]:
+    """Return the pellet series of the Baseline run of the same seed (``reference``), drawn dashed beside this run's."""
+    from acr_des.plots.palette import policy_color
+
+    return pellet_series(reference, "Baseline (same seed)", policy_color("baseline"))
+
+
 def player_data(
     result: Any,
     *,
@@ -161,6 +195,7 @@ def player_data(
     tl, fallback = timeline_of(result)
     contacts = result.contacts.sort_values("time_s", kind="stable").reset_index(drop=True)
     faults = result.fault_track.sort_values("time_s", kind="stable").reset_index(drop=True)
+    trips = trips_of(tl, result.deposits, float(p.entrance_initial), float(p.entrance_step))
     note = ""
     if tunnel is not None and "tunnel" in tl.columns and tl.tunnel.nunique() > 1:
         site = getattr(result, "tunnels", None)
@@ -226,6 +261,7 @@ def player_data(
             "rw": geo.robot_width_cm,
             "face": geo.face_zone_cm,
             "home": geo.home_cm,
+            "hx": geo.home_x_cm,
             "cell": float(getattr(p, "cell_cm", 4.0)),
             "hop_s": float(getattr(p, "cell_cm", 4.0)) / float(getattr(p, "speed_cm_s", 10.0)),
         },
@@ -239,6 +275,8 @@ def player_data(
         "faults": fdata,
         "series": series + list(compare or []),
         "maps": _maps(result, tunnel),
+        "trips": trips,
+        "pe0": float(p.entrance_initial),
         "robot": int(robot),
     }
 
