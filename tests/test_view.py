@@ -17,7 +17,7 @@ from acr_des import load_scenario, run_replicate
 from acr_des.cli import main
 from acr_des.view import STATE_COLORS, TrialView, animate, view_params
 from acr_des.view.frames import Tables, frame_times, scene, timeline_from_trajectory
-from acr_des.view.player import data_json, player_data
+from acr_des.view.player import data_json, player_data, trips_of
 
 W = 50.0  # tunnel width (cm) of the hand-made trial
 ROBOT_L, ROBOT_W = 32.0, 20.0
@@ -258,6 +258,32 @@ def test_robots_queued_at_the_entrance_are_both_visible() -> None:
     assert xs == {0: -ROBOT_L / 2, 1: -1.5 * ROBOT_L, 2: -ROBOT_L / 2}  # fronts at the mouth, one queued behind
 
 
+def test_no_box_overlaps_another_at_the_entrance_or_at_home() -> None:
+    # robot 0 has just entered lane 0 (its rear still outside), 1 waits behind it, 2 is at home
+    tl = pd.DataFrame(
+        [(0.0, 0, 4.0, 0, 1, "going_to_dig"), (0.0, 1, 0.0, 0, 1, "going_to_dig"), (0.0, 2, 0.0, 0, 1, "at_home")],
+        columns=["time_s", "robot", "x_cm", "lane", "heading", "state"],
+    )
+    robots = scene(Tables(fake_result(timeline=tl)), 0.0).robots
+    assert {r.robot: r.x_cm for r in robots}[1] == 4.0 - ROBOT_L  # behind robot 0, not on it
+    for j, a in enumerate(robots):
+        for b in robots[j + 1 :]:
+            (ax0, ay0), (ax1, ay1) = a.body.min(axis=0), a.body.max(axis=0)
+            (bx0, by0), (bx1, by1) = b.body.min(axis=0), b.body.max(axis=0)
+            assert not (ax0 < bx1 - 1e-9 and bx0 < ax1 - 1e-9 and ay0 < by1 - 1e-9 and by0 < ay1 - 1e-9), (a, b)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_trips_and_p_e_read_from_the_timeline_match_the_robots_table(seed: int) -> None:
+    p = view_params(load_scenario("paper"), map_every_s=5.0)
+    res = run_replicate(p, seed)
+    trips = trips_of(res.timeline, res.deposits, p.entrance_initial, p.entrance_step)
+    for row in res.robots.itertuples():
+        mine = trips[str(row.robot)]
+        assert len(mine["begin"]) == row.trips and sum(mine["ok"]) == row.successes
+        assert (mine["pe"][-1] if mine["pe"] else p.entrance_initial) == pytest.approx(row.p_e_final, abs=1e-6)
+
+
 # --- a real trial and the command -------------------------------------------------------------
 
 
@@ -283,11 +309,15 @@ def test_a_real_trial_is_drawn_from_its_timeline() -> None:
 
 def test_animate_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "trial.html"
-    args = ["animate", "--seed", "2", "--set", "duration_s=40", "--fps", "1", "--speed", "20", "--out", str(out)]
+    args = ["animate", "--seed", "2", "--set", "duration_s=300", "--fps", "1", "--speed", "20", "--out", str(out)]
     assert main(args) == 0
     assert capsys.readouterr().out.strip() == f"wrote {out}"
     data = _page_data(out.read_text())
-    assert data["duration"] == 40.0 and data["speed"] == 20.0 and data["title"] == "acr, 3 robots, seed 2"
+    assert data["duration"] == 300.0 and data["speed"] == 20.0 and data["title"] == "acr, 3 robots, seed 2"
+    # the pellet chart has the Baseline of the same seed beside the run's
+    base = run_replicate(load_scenario("paper").with_overrides({"policy": "baseline", "duration_s": 300.0}), 2)
+    assert [s["label"] for s in data["series"]] == ["this run (ACR)", "Baseline (same seed)"]
+    assert data["series"][1]["cum"] == np.cumsum(base.deposits.sort_values("time_s").pellets).tolist() != []
 
 
 @pytest.mark.parametrize(

@@ -191,6 +191,7 @@
     L.tctx = fit(tv, Math.round(h));
     L.rctx = fit($("rc"), RC_H);
     L.pctx = fit($("pchart"), P_H);
+    L.pw = $("pchart").clientWidth; // read here, not per frame: reading it after a DOM change forces a layout
     sliderTicks();
     dirty = true;
   }
@@ -421,7 +422,7 @@
   }
 
   function drawPellets() {
-    const cv = $("pchart"), ctx = L.pctx, W = cv.clientWidth, H = P_H, l = 46, r = 14, top = 12, bot = 44;
+    const ctx = L.pctx, W = L.pw, H = P_H, l = 46, r = 14, top = 12, bot = 44;
     ctx.clearRect(0, 0, W, H);
     axisText = axisText.filter((o) => o.canvas !== "pchart");
     let most = 1;
@@ -516,7 +517,7 @@
     }
     let n = 0;
     for (let i = 0; i <= bisect(C.t, t); i++) if (C.r[i] === id) n += 1;
-    parts.push(n + " contacts so far");
+    parts.push(n + (n === 1 ? " contact" : " contacts") + " so far");
     parts.push("its map: the R_c plot below");
     return ["robot " + id, parts.join(" \u00b7 ")];
   }
