@@ -313,6 +313,11 @@ def test_no_overlap_and_nothing_cut_at_three_widths(sized: Any, t: float, tmp_pa
     pg.screenshot(path=str(tmp_path / f"player_{pg.width}_{int(t)}.png"), full_page=True)
     assert overlaps(s) == [], (pg.width, t)
     assert all(lab["px"] >= 12 for lab in s["labels"]), s["labels"]
+    heights = pg.evaluate(  # the font size of every element that holds text
+        """() => Array.from(document.querySelectorAll('#player *')).filter(e => Array.from(e.childNodes)
+             .some(n => n.nodeType === 3 && n.textContent.trim())).map(e => parseFloat(getComputedStyle(e).fontSize))"""
+    )
+    assert heights and min(heights) >= 12, sorted(heights)[:3]
     # the slider's tick labels and the plots' texts keep at least 4 px apart (no "00:0005:00")
     ticks = pg.evaluate(
         "Array.from(document.querySelectorAll('#ticks span')).map(e => { const r = e.getBoundingClientRect();"

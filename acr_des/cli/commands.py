@@ -249,8 +249,8 @@ def _configure_animate(sp: argparse.ArgumentParser) -> None:
     sp.add_argument(
         "--out",
         default="trial.html",
-        help=".html (plays offline; its pellet chart also shows the Baseline of the same seed, one more run "
-        "that records nothing and takes about a second), .gif or .mp4 (default: %(default)s)",
+        help=".html (plays offline; its pellet chart also shows the Baseline of the same seed: one more run "
+        "that records nothing, some 0.05 s for the paper trial), .gif or .mp4 (default: %(default)s)",
     )
     sp.add_argument("--fps", type=float, default=5.0, help="frames per second of playback (default: %(default)s)")
     sp.add_argument(

@@ -105,7 +105,7 @@ class TrialView:
             ax.plot([0, g.length_cm], [y, y], color="#5d4b37", lw=2.5, zorder=1)
         ax.plot([g.length_cm, g.length_cm], [0, g.width_cm], color="#5d4b37", lw=4, zorder=1)
         ax.plot([0, g.length_cm], [g.width_cm / 2] * 2, color="#b9ad98", lw=0.8, ls="--", zorder=1)
-        ax.text(-g.home_cm / 2, g.width_cm + 1.5, "home", ha="center", va="bottom", fontsize=8)
+        ax.text(g.home_x_cm, g.width_cm + 1.5, "home", ha="center", va="bottom", fontsize=8)
         ax.text(g.length_cm - g.face_zone_cm / 2, g.width_cm + 1.5, "face zone", ha="center", va="bottom", fontsize=8)
         for lane in (0, 1):
             ax.text(2, g.lane_y(lane), f"lane {lane}", fontsize=7, color="#8a7f6c", va="center")
