@@ -273,6 +273,19 @@ def test_no_box_overlaps_another_at_the_entrance_or_at_home() -> None:
             assert not (ax0 < bx1 - 1e-9 and bx0 < ax1 - 1e-9 and ay0 < by1 - 1e-9 and by0 < ay1 - 1e-9), (a, b)
 
 
+def test_a_robot_that_broke_down_is_drawn_only_as_the_faulty_body_it_became() -> None:
+    # the engine writes no timeline row at a breakdown: robot 0 (at 600 s) stayed drawn on its body
+    p = view_params(load_scenario("midrun_failure"), map_every_s=5.0)
+    res = run_replicate(p, 0)
+    tables = Tables(res)
+    born = float(res.fault_track.time_s.min())
+    assert 0 in {r.robot for r in scene(tables, born - 1.0).robots} and not scene(tables, born - 1.0).faults
+    later = scene(tables, born + 60.0)
+    assert 0 not in {r.robot for r in later.robots} and [f.fault for f in later.faults] == [0]
+    data = player_data(res)
+    assert data["states"][data["robots"]["0"]["s"][-1]] == "faulty"
+
+
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_trips_and_p_e_read_from_the_timeline_match_the_robots_table(seed: int) -> None:
     p = view_params(load_scenario("paper"), map_every_s=5.0)

@@ -161,6 +161,41 @@ def timeline_from_trajectory(trajectory: pd.DataFrame) -> pd.DataFrame:
     return out.reset_index(drop=True)
 
 
+def with_breakdowns(timeline: pd.DataFrame, result: Any) -> pd.DataFrame:
+    """``timeline`` with a ``faulty`` row where each robot that broke down became a faulty body.
+
+    The engine writes no timeline row at a breakdown: the robot's last row (mid-trip) would
+    keep it drawn beside the body it became. A failed robot (``robots.failed``) is matched to
+    the first faulty body that appears (its fault_track begins after t = 0) at or after its
+    last row, in its tunnel and within a body length of it.
+    """
+    robots, ft = getattr(result, "robots", None), getattr(result, "fault_track", None)
+    if not (isinstance(robots, pd.DataFrame) and "failed" in robots.columns and isinstance(ft, pd.DataFrame)):
+        return timeline
+    failed = robots.robot[robots.failed.astype(bool)].astype(int).tolist()
+    born = ft.sort_values("time_s", kind="stable").groupby("fault").head(1)
+    born = born[born.time_s > 0]
+    if not failed or not len(born) or not len(timeline):
+        return timeline
+    last = timeline.groupby("robot").tail(1).set_index("robot")
+    length = float(result.params.robot_length_cm)
+    used: set[int] = set()
+    rows = []
+    for rid in sorted((r for r in failed if r in last.index), key=lambda r: float(last.time_s[r])):
+        row = last.loc[rid]
+        near = born[(born.time_s >= row.time_s - 1e-9) & ((born.x_cm - row.x_cm).abs() <= length)]
+        near = near[~near.fault.isin(used)]
+        if "tunnel" in near.columns and "tunnel" in row.index:
+            near = near[near.tunnel == row.tunnel]
+        if len(near):
+            body = near.iloc[0]
+            used.add(int(body.fault))
+            rows.append({**row.to_dict(), "robot": rid, "time_s": float(body.time_s), "state": "faulty"})
+    if not rows:
+        return timeline
+    return pd.concat([timeline, pd.DataFrame(rows)[list(timeline.columns)]], ignore_index=True)
+
+
 def timeline_of(result: Any) -> tuple[pd.DataFrame, bool]:
     """(timeline, is_fallback): the recorded timeline, else the trajectory converted."""
     tl = getattr(result, "timeline", None)
@@ -168,7 +203,7 @@ def timeline_of(result: Any) -> tuple[pd.DataFrame, bool]:
         missing = [c for c in TIMELINE_COLUMNS if c not in tl.columns]
         if missing:
             raise ValueError(f"timeline: missing column(s) {', '.join(missing)}")
-        return tl.sort_values(["time_s", "robot"], kind="stable").reset_index(drop=True), False
+        return with_breakdowns(tl, result).sort_values(["time_s", "robot"], kind="stable").reset_index(drop=True), False
     traj = getattr(result, "trajectory", None)
     if isinstance(traj, pd.DataFrame):
         return timeline_from_trajectory(traj), True
