@@ -182,7 +182,7 @@
   function layout() {
     const tv = $("tunnel");
     const w = tv.clientWidth;
-    const left = 8, right = 84, top = 26, bottom = 56;
+    const left = 8, right = 84, top = 26, bottom = 42;
     const x0 = -G.home - 4, x1 = G.L;
     const s = (w - left - right) / (x1 - x0);
     const h = top + G.W * s + bottom;
@@ -324,7 +324,7 @@
     text(ctx, "x = 0", X(0), above, "center", "#777");
     text(ctx, "x = " + G.L + " cm", X(G.L) + 4, above, "left", "#777");
     for (const lane of [0, 1]) text(ctx, "lane " + lane, X(G.L) + 8, Y(laneY(lane)), "left", "#8a7f6c");
-    const rows = [Y(0) + 14, Y(0) + 30, Y(0) + 46];
+    const rows = [Y(0) + 14, Y(0) + 30];
     for (const f of sc.faults) {
       if (f.out) continue;
       const body = rect(f.x, f.y, G.rl, G.rw, f.th);
@@ -356,7 +356,7 @@
     }
   }
 
-  const RC_H = 176, P_H = 176;
+  const RC_H = 164, P_H = 164;
 
   function drawRc(sc) {
     const ctx = L.rctx, X = L.X, H = RC_H, top = 20, bot = 44, Y = (v) => top + (1.05 - v) / 1.05 * (H - top - bot);
