@@ -425,4 +425,8 @@ def test_a_click_on_a_robot_picks_it_and_the_inspector_shows_it(page: Any, trial
     assert f"P_e = {pe:.2f}" in text and f"trips begun {begun}, {ok} brought pellets" in text, text
     assert f"R_c along the tunnel of robot {rid}" in page.locator("#rc-title").inner_text()
     assert page.locator("#robot").input_value() == str(rid)
+    (f,) = [f for f in after["faults"] if not f["out"]]  # a click on the faulty body: its name, place and angle
+    page.mouse.click(box["x"] + f["px"][0], box["y"] + f["px"][1])
+    page.wait_for_function("acrPlayer.state().inspect.startsWith('F0 (faulty robot): ')")
+    assert f"x = {round(f['x'])} cm, angle {round(f['th'])}\u00b0" in state(page)["inspect"]
     assert page.problems == []
