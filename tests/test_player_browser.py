@@ -372,8 +372,11 @@ def test_the_boxes_never_overlap_over_the_whole_trial(browser: Any, trial: tuple
              return out; }"""
     )
     assert bad == []
-    pg.evaluate("acrPlayer.seek(215)")
-    assert overlaps(state(pg)) == []
+    crossed = []  # and no label or mark over another, every 5 s
+    for t in range(0, 1800, 5):
+        pg.evaluate(f"acrPlayer.seek({t})")
+        crossed += [(t, pair) for pair in overlaps(state(pg))]
+    assert crossed == []
     pg.close()
 
 
