@@ -114,8 +114,9 @@ def animate(
         caption = (
             f"Drawn by the browser from the run's change points ({len(data['contacts']['t'])} contacts). "
             f"Every contact and push stays on screen for its own duration and at least "
-            f"{data['hold_wall_s']:g} s of playback, faded once over. R_c of the chosen robot from its map "
-            "snapshots (the latest at or before the time shown)."
+            f"{data['hold_wall_s']:g} s of playback, fading out over that time once over; a newer mark at the same "
+            "place stands for an older one. Click a robot (or a faulty body) to inspect it. R_c of the chosen "
+            "robot from its map snapshots (the latest at or before the time shown)."
         )
         page = player_page(data, caption=caption)
         return write_atomic(path, lambda tmp: tmp.write_text(page, encoding="utf-8"))

@@ -266,6 +266,8 @@
 
   function faultName(id) { return "F" + id; }
 
+  function numbered(r) { return !r.home || r.w * L.s >= 18; } // a number only where it fits in its box
+
   function idBox(r) { // the box of a robot's number, drawn at its centre in FONT_ID
     const w = 9 * String(r.id).length + 2;
     return box(L.X(r.x) - w / 2, L.X(r.x) + w / 2, L.Y(r.y) - 9, L.Y(r.y) + 9);
@@ -319,7 +321,8 @@
     ctx.lineWidth = 5;
     ctx.beginPath(); ctx.moveTo(X(G.L), Y(0)); ctx.lineTo(X(G.L), Y(G.W)); ctx.stroke();
     const above = L.top / 2;
-    text(ctx, "home", X(G.hx), above);
+    const unnamed = sc.robots.filter((r) => !numbered(r)).length; // too many at home to number: a count
+    text(ctx, unnamed ? "home: " + unnamed + " robots" : "home", X(G.hx), above);
     text(ctx, "face zone", X(G.L - G.face / 2), above);
     text(ctx, "x = 0", X(0), above, "center", "#777");
     text(ctx, "x = " + G.L + " cm", X(G.L) + 4, above, "left", "#777");
@@ -349,6 +352,7 @@
     }
     drawMarks(ctx, sc, vis);
     for (const r of sc.robots) { // last: nothing covers a robot's number
+      if (!numbered(r)) continue;
       ctx.font = FONT_ID; ctx.textAlign = "center"; ctx.textBaseline = "middle";
       ctx.lineWidth = 3; ctx.strokeStyle = "#000"; ctx.strokeText(String(r.id), L.X(r.x), L.Y(r.y));
       ctx.fillStyle = "#fff"; ctx.fillText(String(r.id), L.X(r.x), L.Y(r.y));
@@ -413,7 +417,9 @@
       rcMarker = { x: px, x0: X(0), x1: X(G.L) };
     } else {
       ctx.fillStyle = "#555";
-      put(ctx, "rc", "robot " + chosen + (me ? (me.home ? " is at home" : " is at the entrance") : " is out of order"), X(0) + 4, 9);
+      const now = robotAt(chosen, t), away = now && now.s === "elsewhere";
+      const where = me ? (me.home ? " is at home" : " is at the entrance") : away ? " is in another tunnel" : " is out of order";
+      put(ctx, "rc", "robot " + chosen + where, X(0) + 4, 9);
     }
   }
 
@@ -422,7 +428,7 @@
   }
 
   function drawPellets() {
-    const ctx = L.pctx, W = L.pw, H = P_H, l = 46, r = 14, top = 12, bot = 44;
+    const ctx = L.pctx, W = L.pw, H = P_H, l = 52, r = 14, top = 12, bot = 44;
     ctx.clearRect(0, 0, W, H);
     axisText = axisText.filter((o) => o.canvas !== "pchart");
     let most = 1;
@@ -434,10 +440,10 @@
     ctx.stroke();
     ctx.font = FONT; ctx.fillStyle = "#333"; ctx.textBaseline = "middle"; ctx.textAlign = "right";
     for (let v = 0; v <= ymax; v += ys) put(ctx, "pchart", String(v), X(0) - 5, Y(v));
-    ctx.save(); ctx.translate(12, Y(ymax / 2)); ctx.rotate(-Math.PI / 2); ctx.textAlign = "center";
+    ctx.save(); ctx.translate(10, Y(ymax / 2)); ctx.rotate(-Math.PI / 2); ctx.textAlign = "center";
     ctx.fillText("pellets", 0, 0); ctx.restore();
     const pw = ctx.measureText("pellets").width; // turned a quarter: its box is tall and narrow
-    axisText.push(Object.assign(box(4, 20, Y(ymax / 2) - pw / 2, Y(ymax / 2) + pw / 2), { canvas: "pchart", text: "pellets" }));
+    axisText.push(Object.assign(box(2, 18, Y(ymax / 2) - pw / 2, Y(ymax / 2) + pw / 2), { canvas: "pchart", text: "pellets" }));
     ctx.textAlign = "center";
     const xs = timeStep(W - l - r);
     for (let x = 0; x <= DUR + 1e-9; x += xs) { // kept inside the canvas (the last one would be cut)
@@ -507,7 +513,7 @@
     const id = chosen, r = sc.robots.find((o) => o.id === id), tr = D.trips[String(id)];
     const parts = [];
     const a = robotAt(id, t), st = a ? a.s : "at_home";
-    parts.push(label(st) + (r && !r.home && r.x > 0 ? " at x = " + Math.round(r.x) + " cm, lane " + Math.round(r.lane) : ""));
+    parts.push((st === "elsewhere" ? "in another tunnel" : label(st)) + (r && !r.home && r.x > 0 ? " at x = " + Math.round(r.x) + " cm, lane " + Math.round(r.lane) : ""));
     if (tr) {
       const k = bisect(tr.end, t), pe = k >= 0 ? tr.pe[k] : D.pe0;
       let ok = 0;
