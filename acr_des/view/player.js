@@ -278,7 +278,8 @@
     if (ph === "now" || ph === "pending" || t <= C.t[i]) return 1;
     const end = Math.max(C.t[i], C.re[i]);
     if (t <= end) return 1;
-    return 0.85 * Math.max(0, 1 - (t - end) / Math.max(h, 1e-9));
+    const left = Math.max(0, 1 - (t - end) / Math.max(h, 1e-9));
+    return 0.85 * left * left; // quick to pale, so that at high speed a paused picture is about the moment
   }
 
   function drawMarks(ctx, sc, vis) {
