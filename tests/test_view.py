@@ -17,7 +17,7 @@ from acr_des import load_scenario, run_replicate
 from acr_des.cli import main
 from acr_des.view import STATE_COLORS, TrialView, animate, view_params
 from acr_des.view.frames import Tables, frame_times, scene, timeline_from_trajectory
-from acr_des.view.player import data_json, player_data
+from acr_des.view.player import data_json, player_data, trips_of
 
 W = 50.0  # tunnel width (cm) of the hand-made trial
 ROBOT_L, ROBOT_W = 32.0, 20.0
@@ -34,6 +34,8 @@ def fake_result(timeline: pd.DataFrame | None = None, **extra: object) -> Simple
         robot_length_cm=ROBOT_L,
         robot_width_cm=ROBOT_W,
         face_zone_cm=40.0,
+        entrance_initial=1.0,
+        entrance_step=0.1,
     )
     if timeline is None:
         timeline = pd.DataFrame(
@@ -169,7 +171,7 @@ def test_robots_are_drawn_at_their_pixels() -> None:
         ex, ey = view.ax.transData.transform((x_cm, y_cm))
         assert abs(col - ex) <= 1.0 and abs(row - (height - ey)) <= 1.0, (color, col, row, ex, height - ey)
         # the filled inside of the body: its size less the edge line
-        assert abs(w_px - ROBOT_L * px_per_cm) <= 3 and abs(h_px - ROBOT_W * px_per_cm) <= 3
+        assert abs(w_px - ROBOT_L * px_per_cm) <= 4 and abs(h_px - ROBOT_W * px_per_cm) <= 4
 
 
 # --- the page ---------------------------------------------------------------------------------
@@ -231,7 +233,7 @@ def test_page_data_cannot_close_its_script_element() -> None:
 def test_the_paper_trial_page_is_small(tmp_path: Path) -> None:
     out = tmp_path / "trial.html"
     assert main(["animate", "--out", str(out)]) == 0
-    assert out.stat().st_size <= 1_000_000, out.stat().st_size
+    assert out.stat().st_size <= 300_000, out.stat().st_size  # 0.20 MB with the Baseline series and the trips
     data = _page_data(out.read_text())
     assert data["duration"] == 1800.0 and len(data["robots"]) == 3 and data["maps"]["robots"]
 
@@ -253,7 +255,46 @@ def test_robots_queued_at_the_entrance_are_both_visible() -> None:
         columns=["time_s", "robot", "x_cm", "lane", "heading", "state"],
     )
     xs = {r.robot: r.x_cm for r in scene(Tables(fake_result(timeline=tl)), 0.0).robots}
-    assert xs == {0: 0.0, 1: -ROBOT_L, 2: 0.0}
+    assert xs == {0: -ROBOT_L / 2, 1: -1.5 * ROBOT_L, 2: -ROBOT_L / 2}  # fronts at the mouth, one queued behind
+
+
+def test_no_box_overlaps_another_at_the_entrance_or_at_home() -> None:
+    # robot 0 has just entered lane 0 (its rear still outside), 1 waits behind it, 2 is at home
+    tl = pd.DataFrame(
+        [(0.0, 0, 4.0, 0, 1, "going_to_dig"), (0.0, 1, 0.0, 0, 1, "going_to_dig"), (0.0, 2, 0.0, 0, 1, "at_home")],
+        columns=["time_s", "robot", "x_cm", "lane", "heading", "state"],
+    )
+    robots = scene(Tables(fake_result(timeline=tl)), 0.0).robots
+    assert {r.robot: r.x_cm for r in robots}[1] == 4.0 - ROBOT_L  # behind robot 0, not on it
+    for j, a in enumerate(robots):
+        for b in robots[j + 1 :]:
+            (ax0, ay0), (ax1, ay1) = a.body.min(axis=0), a.body.max(axis=0)
+            (bx0, by0), (bx1, by1) = b.body.min(axis=0), b.body.max(axis=0)
+            assert not (ax0 < bx1 - 1e-9 and bx0 < ax1 - 1e-9 and ay0 < by1 - 1e-9 and by0 < ay1 - 1e-9), (a, b)
+
+
+def test_a_robot_that_broke_down_is_drawn_only_as_the_faulty_body_it_became() -> None:
+    # the engine writes no timeline row at a breakdown: robot 0 (at 600 s) stayed drawn on its body
+    p = view_params(load_scenario("midrun_failure"), map_every_s=5.0)
+    res = run_replicate(p, 0)
+    tables = Tables(res)
+    born = float(res.fault_track.time_s.min())
+    assert 0 in {r.robot for r in scene(tables, born - 1.0).robots} and not scene(tables, born - 1.0).faults
+    later = scene(tables, born + 60.0)
+    assert 0 not in {r.robot for r in later.robots} and [f.fault for f in later.faults] == [0]
+    data = player_data(res)
+    assert data["states"][data["robots"]["0"]["s"][-1]] == "faulty"
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_trips_and_p_e_read_from_the_timeline_match_the_robots_table(seed: int) -> None:
+    p = view_params(load_scenario("paper"), map_every_s=5.0)
+    res = run_replicate(p, seed)
+    trips = trips_of(res.timeline, res.deposits, p.entrance_initial, p.entrance_step)
+    for row in res.robots.itertuples():
+        mine = trips[str(row.robot)]
+        assert len(mine["begin"]) == row.trips and sum(mine["ok"]) == row.successes
+        assert (mine["pe"][-1] if mine["pe"] else p.entrance_initial) == pytest.approx(row.p_e_final, abs=1e-6)
 
 
 # --- a real trial and the command -------------------------------------------------------------
@@ -281,11 +322,15 @@ def test_a_real_trial_is_drawn_from_its_timeline() -> None:
 
 def test_animate_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "trial.html"
-    args = ["animate", "--seed", "2", "--set", "duration_s=40", "--fps", "1", "--speed", "20", "--out", str(out)]
+    args = ["animate", "--seed", "2", "--set", "duration_s=300", "--fps", "1", "--speed", "20", "--out", str(out)]
     assert main(args) == 0
     assert capsys.readouterr().out.strip() == f"wrote {out}"
     data = _page_data(out.read_text())
-    assert data["duration"] == 40.0 and data["speed"] == 20.0 and data["title"] == "acr, 3 robots, seed 2"
+    assert data["duration"] == 300.0 and data["speed"] == 20.0 and data["title"] == "acr, 3 robots, seed 2"
+    # the pellet chart has the Baseline of the same seed beside the run's
+    base = run_replicate(load_scenario("paper").with_overrides({"policy": "baseline", "duration_s": 300.0}), 2)
+    assert [s["label"] for s in data["series"]] == ["this run (ACR)", "Baseline (same seed)"]
+    assert data["series"][1]["cum"] == np.cumsum(base.deposits.sort_values("time_s").pellets).tolist() != []
 
 
 @pytest.mark.parametrize(

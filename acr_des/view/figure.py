@@ -105,7 +105,7 @@ class TrialView:
             ax.plot([0, g.length_cm], [y, y], color="#5d4b37", lw=2.5, zorder=1)
         ax.plot([g.length_cm, g.length_cm], [0, g.width_cm], color="#5d4b37", lw=4, zorder=1)
         ax.plot([0, g.length_cm], [g.width_cm / 2] * 2, color="#b9ad98", lw=0.8, ls="--", zorder=1)
-        ax.text(-g.home_cm / 2, g.width_cm + 1.5, "home", ha="center", va="bottom", fontsize=8)
+        ax.text(g.home_x_cm, g.width_cm + 1.5, "home", ha="center", va="bottom", fontsize=8)
         ax.text(g.length_cm - g.face_zone_cm / 2, g.width_cm + 1.5, "face zone", ha="center", va="bottom", fontsize=8)
         for lane in (0, 1):
             ax.text(2, g.lane_y(lane), f"lane {lane}", fontsize=7, color="#8a7f6c", va="center")
@@ -155,13 +155,13 @@ class TrialView:
         ax = self.ax
         out = [f.fault for f in sc.faults if f.exited]
         if out:
-            label = "pushed out:\n" + ", ".join(f"faulty {k}" for k in out)
+            label = "pushed out:\n" + ", ".join(f"F{k}" for k in out)
             self._add(ax.text(-self.geo.home_cm / 2, 2.0, label, ha="center", va="bottom", fontsize=7, zorder=6))
         for f in sc.faults:
             if f.exited:
                 continue
             ax.add_patch(self._add(Polygon(f.body, closed=True, fc=FAULT_COLOR, ec="k", hatch="xx", zorder=3)))
-            self._add(ax.text(f.x_cm, -1.0, f"faulty {f.fault}: {f.theta_deg:.0f}°", ha="center", va="top", fontsize=7))
+            self._add(ax.text(f.x_cm, -1.0, f"F{f.fault} {f.theta_deg:.0f}°", ha="center", va="top", fontsize=7))
         for r in sc.robots:
             chosen = r.robot == self.robot  # whose R_c is drawn below: a gold outline
             ec, lw = ("#f2c200", 2.4) if chosen else ("k", 1.2)

@@ -37,8 +37,13 @@ class Geometry:
 
     @property
     def home_cm(self) -> float:
-        """Depth of the home area drawn before x = 0: room for a robot and a margin."""
-        return 1.5 * self.robot_length_cm
+        """Depth of the home area drawn before x = 0: the entrance queue (two bodies) and the home column."""
+        return 3.25 * self.robot_length_cm
+
+    @property
+    def home_x_cm(self) -> float:
+        """Centre x of the column where robots at home are drawn: behind the entrance queue, so no box overlaps."""
+        return -2.625 * self.robot_length_cm
 
     def lane_y(self, lane: float) -> float:
         """Return the y (cm) of the middle of ``lane``; a fractional lane is a robot mid-change."""
@@ -156,6 +161,41 @@ def timeline_from_trajectory(trajectory: pd.DataFrame) -> pd.DataFrame:
     return out.reset_index(drop=True)
 
 
+def with_breakdowns(timeline: pd.DataFrame, result: Any) -> pd.DataFrame:
+    """``timeline`` with a ``faulty`` row where each robot that broke down became a faulty body.
+
+    The engine writes no timeline row at a breakdown: the robot's last row (mid-trip) would
+    keep it drawn beside the body it became. A failed robot (``robots.failed``) is matched to
+    the first faulty body that appears (its fault_track begins after t = 0) at or after its
+    last row, in its tunnel and within a body length of it.
+    """
+    robots, ft = getattr(result, "robots", None), getattr(result, "fault_track", None)
+    if not (isinstance(robots, pd.DataFrame) and "failed" in robots.columns and isinstance(ft, pd.DataFrame)):
+        return timeline
+    failed = robots.robot[robots.failed.astype(bool)].astype(int).tolist()
+    born = ft.sort_values("time_s", kind="stable").groupby("fault").head(1)
+    born = born[born.time_s > 0]
+    if not failed or not len(born) or not len(timeline):
+        return timeline
+    last = timeline.groupby("robot").tail(1).set_index("robot")
+    length = float(result.params.robot_length_cm)
+    used: set[int] = set()
+    rows = []
+    for rid in sorted((r for r in failed if r in last.index), key=lambda r: float(last.time_s[r])):
+        row = last.loc[rid]
+        near = born[(born.time_s >= row.time_s - 1e-9) & ((born.x_cm - row.x_cm).abs() <= length)]
+        near = near[~near.fault.isin(used)]
+        if "tunnel" in near.columns and "tunnel" in row.index:
+            near = near[near.tunnel == row.tunnel]
+        if len(near):
+            body = near.iloc[0]
+            used.add(int(body.fault))
+            rows.append({**row.to_dict(), "robot": rid, "time_s": float(body.time_s), "state": "faulty"})
+    if not rows:
+        return timeline
+    return pd.concat([timeline, pd.DataFrame(rows)[list(timeline.columns)]], ignore_index=True)
+
+
 def timeline_of(result: Any) -> tuple[pd.DataFrame, bool]:
     """(timeline, is_fallback): the recorded timeline, else the trajectory converted."""
     tl = getattr(result, "timeline", None)
@@ -163,7 +203,7 @@ def timeline_of(result: Any) -> tuple[pd.DataFrame, bool]:
         missing = [c for c in TIMELINE_COLUMNS if c not in tl.columns]
         if missing:
             raise ValueError(f"timeline: missing column(s) {', '.join(missing)}")
-        return tl.sort_values(["time_s", "robot"], kind="stable").reset_index(drop=True), False
+        return with_breakdowns(tl, result).sort_values(["time_s", "robot"], kind="stable").reset_index(drop=True), False
     traj = getattr(result, "trajectory", None)
     if isinstance(traj, pd.DataFrame):
         return timeline_from_trajectory(traj), True
@@ -226,7 +266,7 @@ def scene(tables: Tables, t: float, *, flash_s: float = 2.0) -> Scene:
     geo = tables.geometry
     sc = Scene(time_s=t, pellets=tables.pellets_at(t))
     at_home: list[tuple[int, str, int]] = []
-    entering: dict[int, int] = {}  # lane -> robots drawn at its entrance so far
+    inside: list[tuple[int, float, float, int, str]] = []
     for rid in tables.robot_ids:
         now = tables.robot_at(rid, t)
         if now is None:
@@ -236,11 +276,9 @@ def scene(tables: Tables, t: float, *, flash_s: float = 2.0) -> Scene:
             continue
         if state in HOME_STATES:
             at_home.append((rid, state, heading))
-            continue
-        if x <= 0.0:  # at the entrance (x is 0 until the body is in): queue a second one behind
-            queued = entering.setdefault(round(lane), 0)
-            entering[round(lane)] += 1
-            x = -geo.robot_length_cm * min(queued, 1)
+        else:
+            inside.append((rid, *now))
+    for rid, x, lane, heading, state in entrance_queue(geo, inside):
         y = geo.lane_y(lane)
         sc.robots.append(
             RobotShape(
@@ -289,6 +327,29 @@ def scene(tables: Tables, t: float, *, flash_s: float = 2.0) -> Scene:
     return sc
 
 
+def entrance_queue(
+    geo: Geometry, robots: list[tuple[int, float, float, int, str]]
+) -> list[tuple[int, float, float, int, str]]:
+    """(robot, x, lane, heading, state) with the x of robots waiting at the entrance (x <= 0) set where they are drawn.
+
+    The timeline writes x = 0 until a body is in; a waiting robot is drawn with its front at
+    the mouth, or a body length behind the rearmost robot of its lane near the mouth, so
+    that no two boxes overlap (the order of the robot ids, as the timeline gives no more).
+    """
+    rear: dict[int, float] = {}  # lane -> the x of the rearmost body drawn in it
+    for _, x, lane, _, _ in robots:
+        if x > 0.0:
+            rear[round(lane)] = min(rear.get(round(lane), math.inf), x)
+    out = []
+    for rid, x, lane, heading, state in robots:
+        if x <= 0.0:  # outside the tunnel a lane change is drawn as a jump at its middle: no box across two queues
+            k = round(lane)
+            x = min(-geo.robot_length_cm / 2.0, rear.get(k, math.inf) - geo.robot_length_cm)
+            rear[k], lane = x, float(k)
+        out.append((rid, x, lane, heading, state))
+    return out
+
+
 def _fault_y(geo: Geometry, lanes: int) -> float:
     # before fault_track had y_cm: a two-lane body lies across the middle, a one-lane one in lane 0
     return geo.width_cm / 2.0 if lanes == 2 else geo.lane_y(0)
@@ -303,7 +364,7 @@ def home_shapes(geo: Geometry, robots: list[tuple[int, str, int]]) -> list[Robot
     slot = geo.width_cm / n
     length = geo.robot_length_cm
     width = min(geo.robot_width_cm, 0.9 * slot)
-    cx = -geo.home_cm / 2.0
+    cx = geo.home_x_cm
     for k, (rid, state, heading) in enumerate(robots):
         cy = (k + 0.5) * slot
         body = rectangle(cx, cy, length, width)
