@@ -83,7 +83,7 @@ def run_trial(p: Params, seed: int) -> tuple[str, dict[str, Any]]:
         compare.append(pellet_series(ref, "Baseline (same seed)", policy_color("baseline")))
     numbers["contacts"] = int(len(res.contacts))
     numbers["wall_s"] = round(time.perf_counter() - t0, 2)
-    return player_div(player_data(res, compare=compare), height=800), numbers
+    return player_div(player_data(res, compare=compare), height=900), numbers
 
 
 def _session_alive(doc: Any) -> bool:
