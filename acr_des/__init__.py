@@ -5,19 +5,16 @@ Quick start::
     from acr_des import load_scenario, run_replicate
     res = run_replicate(load_scenario("paper"), seed=7)
     res.summary["pellets_at_30min"]
+
+May import: ``acr_des.errors``, ``acr_des.params``, ``acr_des.experiment``, ``acr_des.version`` (and
+the standard library).
 """
 
-from importlib.metadata import PackageNotFoundError, version
+from typing import TYPE_CHECKING, Any
 
-try:
-    __version__ = version("acr_des")
-except PackageNotFoundError:  # running from a source tree without installing
-    __version__ = "0+unknown"
-
-from typing import TYPE_CHECKING, Any  # noqa: E402
-
-from acr_des.errors import ParamError  # noqa: E402
-from acr_des.params import Fault, Params, load_scenario, scenario_names  # noqa: E402
+from acr_des.errors import ParamError
+from acr_des.params import Fault, Params, load_scenario, scenario_names
+from acr_des.version import __version__
 
 if TYPE_CHECKING:
     from acr_des.experiment import Result, run_replicate

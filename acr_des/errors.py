@@ -2,6 +2,8 @@
 
 Each is a :class:`ValueError` whose message is one line naming the field, file or option and
 what is allowed; the command line and the studies print it and exit with status 2.
+
+May import: the standard library only.
 """
 
 from __future__ import annotations

@@ -1,4 +1,8 @@
-"""One replicate: ``run_replicate(params, seed) -> Result``. Picklable, so sweeps only map it."""
+"""One replicate: ``run_replicate(params, seed) -> Result``. Picklable, so sweeps only map it.
+
+May import: ``numpy``, ``pandas``, ``acr_des.core``, ``acr_des.engine``, ``acr_des.engines``,
+``acr_des.errors``, ``acr_des.params``, ``acr_des.provenance`` (and the standard library).
+"""
 
 from __future__ import annotations
 
@@ -14,8 +18,9 @@ import pandas as pd
 
 from acr_des import provenance as _provenance
 from acr_des.core.rng import as_seed_sequence
-from acr_des.engine.model import Model, check_engine
+from acr_des.engine.model import Model
 from acr_des.engine.records import Records, RobotRow, TunnelRow, frame
+from acr_des.engines import check_engine
 from acr_des.errors import ParamError, ParamTypeError
 from acr_des.params import Params
 from acr_des.params.fields import _short

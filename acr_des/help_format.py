@@ -2,6 +2,8 @@
 
 Every option's default is shown, except a None default (the option's own help says what it
 means), a flag's False and an empty list (a repeatable option given no times).
+
+May import: the standard library only.
 """
 
 from __future__ import annotations

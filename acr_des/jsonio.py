@@ -2,6 +2,8 @@
 
 ``json.dumps`` writes ``NaN`` and ``Infinity`` by default, which strict parsers (and JavaScript's
 ``JSON.parse``) reject. Every JSON file and line the package writes goes through :func:`dumps`.
+
+May import: ``numpy`` (and the standard library).
 """
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ command wrote it:
     the root seed and how each replicate's seed derives from it.
 ``engine``
     the engine that ran the replicates (``"runs"`` or ``"hops"``, see
-    :data:`acr_des.engine.model.ENGINES`): an execution option, not a parameter (both engines give
+    :data:`acr_des.engines.ENGINES`): an execution option, not a parameter (both engines give
     the same tables), so it is in no parameter hash; ``None`` when the writer did not say.
 ``params``
     the (base) parameters, ``Params.to_dict()``.
@@ -27,6 +27,8 @@ command wrote it:
 
 The JSON is strict: NaN and infinities become ``null`` (:func:`to_json`), so any JSON parser
 reads it.
+
+May import: ``acr_des.jsonio``, ``acr_des.version`` (and the standard library).
 """
 
 from __future__ import annotations
@@ -43,6 +45,7 @@ from pathlib import Path
 from typing import Any
 
 from acr_des import jsonio
+from acr_des.version import __version__
 
 KEYS = (
     "kind",
@@ -100,8 +103,6 @@ def library_versions() -> dict[str, str | None]:
 
 def package_version() -> str:
     """Return the acr_des version number."""
-    from acr_des import __version__
-
     return __version__
 
 

@@ -3,6 +3,8 @@
 A root seed is an integer in ``[0, 2**64)``: NumPy's ``SeedSequence`` would take any size, but
 a sweep records the seed in an int64/uint64 parquet column and in JSON read by other tools, so
 a larger one is refused before any work starts, with one line naming the option.
+
+May import: ``numpy``, ``acr_des.errors`` (and the standard library).
 """
 
 from __future__ import annotations

@@ -1,13 +1,18 @@
-"""The package's layers as folders: the core imports no SimPy, and no module imports cycle back.
+"""The package's layers as folders: each imports only what its ``__init__`` says, and no module imports cycle back.
 
-The import graph is built from the AST of every module of acr_des: module-level imports only
-(an import inside a function runs when it is called, not when the module loads), with the
-imports under ``if TYPE_CHECKING:`` kept apart (they never run).
+The import graph is built from the AST of every module of acr_des: every import statement,
+at module level or inside a function (an import inside a function runs when it is called,
+and a cycle through it is a cycle all the same), with the imports under ``if TYPE_CHECKING:``
+kept apart (they never run). Each layer (a folder of acr_des, or a module at its top) says in
+its docstring, in a paragraph beginning ``May import:``, the packages and modules it may
+import, each in double backticks; the standard library and the layer's own modules are
+always allowed.
 """
 
 from __future__ import annotations
 
 import ast
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -34,7 +39,7 @@ def _is_type_checking(test: ast.expr) -> bool:
 
 
 def _targets(node: ast.Import | ast.ImportFrom, here: str, is_package: bool) -> list[str]:
-    """The acr_des modules an import statement loads (``from a import b``: a.b if that is a module, else a)."""
+    """The modules an import statement loads (``from a import b``: a.b if that is an acr_des module, else a)."""
     if isinstance(node, ast.Import):
         return [a.name for a in node.names]
     base = node.module or ""
@@ -49,27 +54,36 @@ def _targets(node: ast.Import | ast.ImportFrom, here: str, is_package: bool) -> 
     return out
 
 
-def imports(name: str) -> tuple[set[str], set[str]]:
-    """(module-level imports, imports under TYPE_CHECKING) of acr_des module ``name``, as acr_des modules."""
+def import_statements(tree: ast.Module, name: str, is_package: bool) -> list[tuple[str, int, bool]]:
+    """(module imported, line, under TYPE_CHECKING) for every import statement of ``tree``, functions included."""
+    out: list[tuple[str, int, bool]] = []
+
+    def visit(node: ast.AST, typing_only: bool) -> None:
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            out.extend((t, node.lineno, typing_only) for t in _targets(node, name, is_package))
+            return
+        if isinstance(node, ast.If) and _is_type_checking(node.test):
+            for child in node.body:
+                visit(child, True)
+            for child in node.orelse:
+                visit(child, typing_only)
+            return
+        for child in ast.iter_child_nodes(node):
+            visit(child, typing_only)
+
+    visit(tree, False)
+    return out
+
+
+def _statements(name: str) -> list[tuple[str, int, bool]]:
     path = MODULES[name]
-    tree = ast.parse(path.read_text(), filename=str(path))
-    runtime: set[str] = set()
-    typing_only: set[str] = set()
+    return import_statements(ast.parse(path.read_text(), filename=str(path)), name, path.name == "__init__.py")
 
-    def visit(body: list[ast.stmt], into: set[str]) -> None:
-        for node in body:
-            if isinstance(node, (ast.Import, ast.ImportFrom)):
-                into.update(t for t in _targets(node, name, path.name == "__init__.py") if t in MODULES)
-            elif isinstance(node, ast.If):
-                visit(node.body, typing_only if _is_type_checking(node.test) else into)
-                visit(node.orelse, into)
-            elif isinstance(node, ast.Try):
-                for part in (node.body, node.orelse, node.finalbody, *[h.body for h in node.handlers]):
-                    visit(part, into)
-            # def and class bodies: not run at import
 
-    visit(tree.body, runtime)
-    return runtime - {name}, typing_only - {name}
+def imports(name: str) -> tuple[set[str], set[str]]:
+    """(imports that run, at module level or in a function; under TYPE_CHECKING) of ``name``: acr_des modules."""
+    found = [(t, tc) for t, _, tc in _statements(name) if t in MODULES and t != name]
+    return {t for t, tc in found if not tc}, {t for t, tc in found if tc}
 
 
 def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
@@ -101,6 +115,7 @@ def test_find_cycle_finds_one_and_only_one() -> None:
 
 
 def test_no_import_cycle_in_the_package() -> None:
+    """Function-level imports count: ``a`` importing ``b`` that imports ``a`` in a function is still a knot."""
     graph = {m: imports(m)[0] for m in MODULES}
     cycle = find_cycle(graph)
     assert cycle is None, "import cycle: " + " -> ".join(cycle or [])
@@ -149,10 +164,84 @@ def test_the_layer_folders_are_the_ones_the_readme_names() -> None:
     assert all(f"acr_des/{layer}/" in layout for layer in LAYERS), LAYERS
 
 
-@pytest.mark.parametrize("layer", LAYERS)
-def test_every_layer_folder_says_what_it_may_import(layer: str) -> None:
-    doc = ast.get_docstring(ast.parse((PACKAGE / layer / "__init__.py").read_text()))
-    assert doc and "import" in doc, layer
+# A layer: a folder of acr_des (its __init__ holds the rule), a module at the top, or the package itself.
+UNITS = {
+    "acr_des": PACKAGE / "__init__.py",
+    **{f"acr_des.{p.parent.name}": p for p in sorted(PACKAGE.glob("*/__init__.py"))},
+    **{f"acr_des.{p.stem}": p for p in sorted(PACKAGE.glob("*.py")) if p.stem != "__init__"},
+}
+
+
+def unit_of(module: str) -> str:
+    """The layer ``module`` belongs to: acr_des.core.fault -> acr_des.core, acr_des.seeds -> itself."""
+    return ".".join(module.split(".")[:2])
+
+
+def may_import(doc: str) -> set[str] | None:
+    """The names in double backticks of the docstring's ``May import:`` paragraph (None: no such paragraph)."""
+    for para in re.split(r"\n\s*\n", doc):
+        if para.lstrip().startswith("May import:"):
+            return set(re.findall(r"``([\w.]+)``", para))
+    return None
+
+
+def allowed(target: str, own: str, rule: set[str]) -> bool:
+    """May a module of layer ``own`` with ``rule`` import ``target`` (a dotted module name)?"""
+    top = target.split(".")[0]
+    if top == "acr_des":
+        return unit_of(target) == own or any(target == r or target.startswith(r + ".") for r in rule)
+    return top in sys.stdlib_module_names or top in rule
+
+
+def violations(tree: ast.Module, name: str, is_package: bool, rule: set[str], where: str) -> list[str]:
+    """One line per import of module ``name`` (its ``tree``) that ``rule`` does not allow, TYPE_CHECKING aside."""
+    own = unit_of(name)
+    found = dict.fromkeys((t, line) for t, line, tc in import_statements(tree, name, is_package) if not tc)
+    return [
+        f"{where}:{line}: imports {t}, outside {own}'s 'May import:' list"
+        for t, line in found
+        if not allowed(t, own, rule)
+    ]
+
+
+def rule_of(unit: str) -> set[str]:
+    doc = ast.get_docstring(ast.parse(UNITS[unit].read_text())) or ""
+    rule = may_import(doc)
+    assert rule is not None, f"{UNITS[unit].relative_to(ROOT)}: its docstring has no 'May import:' paragraph"
+    return rule
+
+
+@pytest.mark.parametrize("unit", sorted(UNITS))
+def test_every_layer_imports_only_what_its_docstring_allows(unit: str) -> None:
+    rule = rule_of(unit)
+    bad = []
+    for m, path in MODULES.items():
+        if unit_of(m) == unit:
+            tree = ast.parse(path.read_text(), filename=str(path))
+            bad += violations(tree, m, path.name == "__init__.py", rule, str(path.relative_to(ROOT)))
+    assert not bad, "\n".join(bad)
+
+
+def test_the_layer_check_catches_imports_in_functions_and_skips_type_checking() -> None:
+    doc = "Layer.\n\nMay import: ``numpy``, ``acr_des.errors`` (and the standard library).\n"
+    assert may_import(doc) == {"numpy", "acr_des.errors"}
+    assert may_import("Layer rule in words only.") is None
+    src = (
+        "from typing import TYPE_CHECKING\nimport numpy\nfrom acr_des.errors import ParamError\n"
+        "from acr_des.core import states\n"
+        "if TYPE_CHECKING:\n    from acr_des.params import Params\n"
+        "def f():\n    import pandas\n    from acr_des.engine.model import Model\n"
+        "class C:\n    def g(self):\n        from acr_des import sweep\n"
+    )
+    got = violations(ast.parse(src), "acr_des.core.x", False, {"numpy", "acr_des.errors"}, "x.py")
+    assert [g.split(":")[1] for g in got] == ["8", "9", "12"], got
+    assert "acr_des.engine.model" in got[1] and "acr_des.sweep" in got[2]
+
+
+def test_the_allowed_lists_name_real_modules() -> None:
+    """A list naming a module that does not exist (a typo, a module moved) allows nothing and hides a rule."""
+    bad = [f"{u}: {r}" for u in UNITS for r in rule_of(u) if r.startswith("acr_des") and r not in MODULES]
+    assert not bad, bad
 
 
 def test_the_policies_table_lists_every_registered_policy() -> None:
@@ -162,3 +251,38 @@ def test_the_policies_table_lists_every_registered_policy() -> None:
     doc = ast.get_docstring(ast.parse((PACKAGE / "policies" / "__init__.py").read_text())) or ""
     rows = {line.split("|")[1].strip() for line in doc.splitlines() if line.startswith("| ")}
     assert set(REGISTRY) <= rows, sorted(set(REGISTRY) - rows)
+
+
+LIGHT_COMMANDS = [
+    "--help",
+    "params",
+    "scenarios",
+    *(f"{c} --help" for c in ("run", "sweep", "compare", "animate", "app")),
+]
+HEAVY = ("simpy", "pandas", "matplotlib", "scipy")
+_COUNT = """
+import contextlib, io, sys
+from acr_des.cli import main
+for command in sys.argv[1:]:
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.suppress(SystemExit):
+        main(command.split())
+    print(command, len(sys.modules), *sorted({{m.split(".")[0] for m in sys.modules}} & {heavy}), sep="|")
+"""
+
+
+def test_params_scenarios_and_every_help_load_no_simpy_and_no_pandas() -> None:
+    """``acr-des params``, ``scenarios`` and each ``--help`` answer without the simulator or the tables.
+
+    One fresh interpreter runs them one after another and lists the modules loaded after each
+    (they only add up, so a heavy module any of them loads shows from there on). About 320
+    modules in all, against 721 when ``ENGINES`` lived beside the SimPy model.
+    """
+    code = _COUNT.format(heavy=set(HEAVY))
+    out = subprocess.run(
+        [sys.executable, "-c", code, *LIGHT_COMMANDS], capture_output=True, text=True, cwd=ROOT, check=True
+    ).stdout
+    rows = [line.split("|") for line in out.splitlines()]
+    assert [r[0] for r in rows] == LIGHT_COMMANDS, out
+    heavy = {r[0]: r[2:] for r in rows if r[2:]}
+    assert not heavy, heavy
+    print("modules loaded:", {r[0]: int(r[1]) for r in rows})

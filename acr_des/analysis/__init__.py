@@ -15,6 +15,9 @@ sensitivity  one-at-a-time sensitivity (the tornado table)
 recovery     recovery time after a failure, Kaplan-Meier and log-rank
 pushing      time loaded robots spend pushing before they deposit, by what they push
 discrimination  the AUC of a score between two kinds of contact, bootstrap over replicates
+
+May import: ``numpy``, ``pandas``, ``scipy``, ``statsmodels``, ``lifelines`` (and the standard
+library).
 """
 
 from __future__ import annotations

@@ -7,4 +7,8 @@ app is built. ``live`` holds the page: tab 1 runs one trial and shows the browse
 (with Baseline's cumulative pellets for the same seed and the R_c strip), tab 2 runs N
 replicates of two policies under common random numbers and shows the paired difference with
 its 95% interval after every pair.
+
+May import: ``numpy``, ``matplotlib``, ``panel``, ``acr_des.analysis``, ``acr_des.errors``,
+``acr_des.experiment``, ``acr_des.params``, ``acr_des.plots``, ``acr_des.policies``,
+``acr_des.view`` (and the standard library).
 """

@@ -4,7 +4,13 @@ The top layer: it may import every other layer of the package (params, engine, s
 analysis, view), and none of them imports it. Its help formatter is shared with the studies
 (``acr_des.help_format``, which imports only argparse). ``commands`` holds ``run``,
 ``scenarios``, ``params``, ``animate`` and the parser, ``sweep`` the ``sweep`` subcommand,
-``compare`` the ``compare`` subcommand, ``faults`` the ``--fault`` option.
+``compare`` the ``compare`` subcommand, ``faults`` the ``--fault`` option, ``options`` what the
+subcommands share (so none imports another).
+
+May import: ``numpy``, ``panel``, ``acr_des.params``, ``acr_des.policies``, ``acr_des.engines``,
+``acr_des.experiment``, ``acr_des.sweep``, ``acr_des.analysis``, ``acr_des.view``, ``acr_des.app``,
+``acr_des.errors``, ``acr_des.seeds``, ``acr_des.jsonio``, ``acr_des.provenance``,
+``acr_des.help_format``, ``acr_des.version`` (and the standard library).
 """
 
 from __future__ import annotations

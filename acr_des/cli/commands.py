@@ -15,40 +15,17 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from acr_des import __version__, jsonio, provenance
+from acr_des import jsonio, provenance
 from acr_des.cli import compare as compare_cli
 from acr_des.cli import sweep as sweep_cli
-from acr_des.cli.faults import EXAMPLE as FAULT_EXAMPLE
-from acr_des.cli.faults import fault_overrides
-from acr_des.engine.model import ENGINES, check_engine
+from acr_des.cli.options import add_fault_option, build_params, engine_option
+from acr_des.engines import ENGINES
 from acr_des.errors import AcrError, CliError, Terminated
 from acr_des.help_format import DefaultsHelpFormatter, add_engine_option
-from acr_des.params import Params, describe_fields, scenario_description, scenario_names
+from acr_des.params import describe_fields, scenario_description, scenario_names
 from acr_des.policies import REGISTRY
 from acr_des.seeds import check_seed
-from acr_des.sweep.design import parse_sets, resolve_scenario
-
-
-def build_params(scenario: str, policy: str | None, sets: Sequence[str], faults: Sequence[str] = ()) -> Params:
-    """Return the scenario's Params with ``policy`` (when given), ``--set KEY=VALUE`` and ``--fault`` applied.
-
-    ``--fault`` (see :mod:`acr_des.cli.faults`) replaces the scenario's faults; a ``--set faults=...``
-    given too is refused, as the two would say different things.
-    """
-    p = resolve_scenario(scenario)
-    overrides = parse_sets(sets)
-    placed = fault_overrides(faults)
-    if placed and "faults" in overrides:
-        raise CliError("--fault and --set faults=...: give the faults one way")
-    overrides.update(placed)
-    if policy is not None:
-        overrides["policy"] = policy
-    return p.with_overrides(overrides) if overrides else p
-
-
-def engine_option(a: argparse.Namespace) -> str:
-    """Return ``--engine`` checked (a one-line ParamError naming ``--engine`` otherwise)."""
-    return check_engine(a.engine, "--engine")
+from acr_des.version import __version__
 
 
 def _fmt(v: Any) -> str:
@@ -223,18 +200,6 @@ def cmd_params(a: argparse.Namespace) -> int:
 
 
 # --- acr-des animate (the trial view, acr_des.view) ---------------------------------------
-
-
-def add_fault_option(sp: argparse.ArgumentParser) -> None:
-    """Add the repeatable ``--fault FIELD=VALUE,...`` option (a faulty robot, as :class:`acr_des.Fault`)."""
-    sp.add_argument(
-        "--fault",
-        action="append",
-        default=[],
-        metavar="FIELD=VALUE,...",
-        help=f"a faulty robot, fields as acr_des.Fault (e.g. {FAULT_EXAMPLE}); repeatable; replaces the "
-        "scenario's faults; 'none' for no fault",
-    )
 
 
 def _configure_animate(sp: argparse.ArgumentParser) -> None:

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from acr_des import jsonio
+from acr_des.cli.options import add_fault_option, build_params, engine_option
 from acr_des.errors import CliError
 from acr_des.seeds import check_seed
 
@@ -26,8 +27,7 @@ DEFAULT_METRIC = "total_pellets"
 
 def configure(sp: argparse.ArgumentParser) -> None:
     """Add the compare subcommand's options to ``sp``."""
-    from acr_des.cli.commands import add_fault_option
-    from acr_des.engine.model import ENGINES
+    from acr_des.engines import ENGINES
     from acr_des.help_format import DefaultsHelpFormatter, add_engine_option
     from acr_des.policies import REGISTRY
 
@@ -169,8 +169,6 @@ def format_result(res: dict[str, Any], scenario: str) -> str:
 
 def handle(a: argparse.Namespace) -> int:
     """Run ``acr-des compare``: check the options, run both policies, print the comparison (or JSON); return 0."""
-    from acr_des.cli.commands import build_params, engine_option
-
     reference, policy = parse_policies(a.policies)
     engine = engine_option(a)
     if a.replicates < 2:

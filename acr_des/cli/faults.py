@@ -15,7 +15,7 @@ from typing import Any
 from acr_des.errors import CliError
 from acr_des.params import Fault
 from acr_des.params.faults import FAULT_KEYS
-from acr_des.sweep.design import parse_value
+from acr_des.params.overrides import parse_value
 
 EXAMPLE = "--fault x_cm=30,theta_deg=90"
 

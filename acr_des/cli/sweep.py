@@ -10,13 +10,18 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import TYPE_CHECKING
 
-from acr_des.engine.model import ENGINES
+from acr_des.cli.options import engine_option
+from acr_des.engines import ENGINES
 from acr_des.errors import CliError, ParamError
 from acr_des.help_format import DefaultsHelpFormatter, add_engine_option
+from acr_des.params.overrides import parse_sets
 from acr_des.seeds import check_seed
-from acr_des.sweep.design import Design, parse_sets, read_design
 from acr_des.sweep.executors import max_workers
+
+if TYPE_CHECKING:
+    from acr_des.sweep.design import Design
 
 HELP = "run a parameter sweep from a design file (TOML grid or [[rows]], or CSV), streamed to parquet"
 DESCRIPTION = (
@@ -61,7 +66,7 @@ def handle(a: argparse.Namespace) -> int:
     (replicates, error rows, design rows) read back from disk; return 0.
     """
     from acr_des import sweep
-    from acr_des.cli.commands import engine_option
+    from acr_des.sweep.design import read_design  # pandas: not for --help
 
     engine_option(a)  # before the design is read: a bad --engine is not the design file's error
     for name in ("workers", "batch_size", "part_rows", "replicates"):

@@ -8,4 +8,6 @@ R_c), ``fault`` (a faulty body's footprint and the one contact rule that moves i
 (one Bore per tunnel, the tunnel choice, the probability step), ``rng`` (named, buffered
 streams from one SeedSequence) and ``states`` (the robot's FSM states). This file imports
 nothing, so that ``acr_des.params`` and the policies can import a core module without a cycle.
+
+May import: ``numpy``, ``acr_des.errors``, ``acr_des.params`` (and the standard library).
 """

@@ -8,4 +8,7 @@ is the state every robot reads, ``robot`` is the FSM process, ``physics`` moves 
 pushes, squeezes, lane changes), ``failures`` turns active robots into faulty bodies,
 ``recorders`` samples trajectories and maps, ``records`` holds the record types and their
 documented columns, ``gc_tuning`` the garbage collector's threshold during a run.
+
+May import: ``simpy``, ``numpy``, ``pandas``, ``acr_des.core``, ``acr_des.policies``,
+``acr_des.params``, ``acr_des.engines`` (and the standard library).
 """

@@ -19,7 +19,6 @@ from typing import TYPE_CHECKING
 from acr_des.core.fault import placement_error
 from acr_des.core.states import State
 from acr_des.engine import physics
-from acr_des.errors import ParamError
 from acr_des.params import PlacedFault, RobotFailure, StretchFailure
 
 if TYPE_CHECKING:
@@ -51,8 +50,8 @@ class Failures:
                 bore = w.bores[spec.tunnel]
                 f = w.new_fault(float(spec.x_cm), float(spec.theta_deg or 0.0), spec.lane, bore)
                 why = placement_error(f, float(spec.x_cm))
-                if why:  # Params checks the same (acr_des.params.placement), so this is a guard
-                    raise ParamError(why)
+                if why:  # Params refused this already (acr_des.params.placement): a bug, not bad input
+                    raise RuntimeError(f"a placement Params accepted does not fit: {why}")
                 f.place()
                 w.add_fault(f)
         if self.scheduled:

@@ -30,22 +30,12 @@ from acr_des.engine.gc_tuning import gc_threshold_for
 from acr_des.engine.records import Records
 from acr_des.engine.robot import Robot
 from acr_des.engine.world import World
-from acr_des.errors import ParamError
+from acr_des.engines import ENGINES as ENGINES  # re-exported: tests and benches name it here
+from acr_des.engines import check_engine
 from acr_des.params import Params, RobotFailure, StretchFailure
 from acr_des.policies import Policy, make_policy
 
 MIN_FREE_RUN_JITTER = 1e-6  # below it robots hop one cell per event whatever the engine
-ENGINES = ("runs", "hops")  # the default first; both give the same sample paths (engine/freerun.py)
-
-
-def check_engine(engine: object, where: str = "engine") -> str:
-    """Return ``engine`` if it names an engine, else raise a one-line ParamError."""
-    if not isinstance(engine, str) or engine not in ENGINES:
-        raise ParamError(
-            f"{where} = {engine!r} is not an engine: choose one of {', '.join(map(repr, ENGINES))} "
-            "('runs': one event per free run, the default; 'hops': one event per cell, the reference)"
-        )
-    return engine
 
 
 class Model:

@@ -12,6 +12,8 @@ trials   single trials and the paper's experiment (cumulative pellets, final con
 faults   the fault-tolerance studies (heatmaps, Kaplan-Meier, tornado, Sobol, crowding, ...)
 scaling  the scaling study (crowding in one tunnel, swarm size, failures at a rate)
 discrimination  the discrimination study (a value with its interval against two parameters)
+
+May import: ``numpy``, ``pandas``, ``matplotlib``, ``seaborn`` (and the standard library).
 """
 
 from __future__ import annotations

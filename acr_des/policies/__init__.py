@@ -30,6 +30,8 @@ Which contacts trigger reversal and pushing is ``Params.contact_trigger``: ``"ro
 ContactDetected). A robot going to dig (including one waiting for room at the face) reverses
 on a triggering contact with probability P_r; in every other state (digging, turning,
 pushing) the response is the default maneuver.
+
+May import: ``acr_des.core.states`` (and the standard library).
 """
 
 from __future__ import annotations

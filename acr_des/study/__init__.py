@@ -18,6 +18,10 @@ options     the common options, their checks and the one-line exit-2 error
 runs        designs (configurations x policies) and their sweeps, the runs table
 outputs     the output folder, reproducible PNGs, Markdown tables
 provenance  provenance.json of a study
+
+May import: ``numpy``, ``pandas``, ``matplotlib``, ``acr_des.analysis``, ``acr_des.plots``,
+``acr_des.sweep``, ``acr_des.params``, ``acr_des.engines``, ``acr_des.provenance``,
+``acr_des.seeds``, ``acr_des.help_format``, ``acr_des.errors`` (and the standard library).
 """
 
 from __future__ import annotations

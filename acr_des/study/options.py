@@ -16,12 +16,13 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from acr_des import Params, load_scenario, sweep
-from acr_des.engine.model import ENGINES, check_engine
+from acr_des import sweep
+from acr_des.engines import ENGINES, check_engine
 from acr_des.errors import AcrError
 from acr_des.help_format import RawDefaultsHelpFormatter, add_engine_option
+from acr_des.params import Params, load_scenario
+from acr_des.params.overrides import parse_sets
 from acr_des.seeds import check_seed
-from acr_des.sweep.design import parse_sets
 
 RESULTS = Path(__file__).resolve().parents[2] / "data" / "results"
 

@@ -8,7 +8,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from acr_des import Params, provenance
+from acr_des import provenance
+from acr_des.params import Params
 from acr_des.study.options import RESULTS
 from acr_des.study.runs import CRN_RULE
 

@@ -20,8 +20,9 @@ from typing import Any
 
 import pandas as pd
 
-from acr_des import Params, sweep
+from acr_des import sweep
 from acr_des.errors import AcrError
+from acr_des.params import Params
 from acr_des.study.options import fail
 
 SUMMARY_KEYS = (

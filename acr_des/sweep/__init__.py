@@ -41,29 +41,73 @@ The package, in the order imports flow (nothing here imports the command line or
     timeout.py    a wall-clock limit on one replicate
     runner.py     tasks run in workers, the streaming loop, SIGTERM
     api.py        run, load, report, rerun, manifest
+
+May import: ``numpy``, ``pandas``, ``pyarrow``, ``tqdm``, ``distributed``, ``acr_des.errors``,
+``acr_des.params``, ``acr_des.engines``, ``acr_des.experiment``, ``acr_des.seeds``,
+``acr_des.jsonio``, ``acr_des.provenance``, ``acr_des.version`` (and the standard library).
 """
 
 from __future__ import annotations
 
+import importlib
+from typing import TYPE_CHECKING, Any
+
 from acr_des.errors import SweepError, Terminated
-from acr_des.sweep.api import load, manifest, report, rerun, run
-from acr_des.sweep.executors import check_scheduler, make_executor
-from acr_des.sweep.plan import (
-    ID_COLUMNS,
-    MAX_DESIGN_ROWS,
-    TABLE_NAMES,
-    Plan,
-    count_design,
-    expand_design,
-    head_design,
-    params_hash,
-    row_params,
-    seed_for,
-    seed_groups,
-    validate,
-)
-from acr_des.sweep.runner import stream
-from acr_des.sweep.store import MANIFEST, QUARANTINE, Folder, open_folder, read_manifest
+
+if TYPE_CHECKING:
+    from acr_des.sweep.api import load, manifest, report, rerun, run
+    from acr_des.sweep.executors import check_scheduler, make_executor
+    from acr_des.sweep.plan import (
+        ID_COLUMNS,
+        MAX_DESIGN_ROWS,
+        TABLE_NAMES,
+        Plan,
+        count_design,
+        expand_design,
+        head_design,
+        params_hash,
+        row_params,
+        seed_for,
+        seed_groups,
+        validate,
+    )
+    from acr_des.sweep.runner import stream
+    from acr_des.sweep.store import MANIFEST, QUARANTINE, Folder, open_folder, read_manifest
+
+# Each name's module, imported on first use: the command line's --help and ``sweep.design``
+# (which the command line and the studies read) load no simulator and no pandas through here.
+_HOME = {
+    **dict.fromkeys(("load", "manifest", "report", "rerun", "run"), "api"),
+    **dict.fromkeys(("check_scheduler", "make_executor"), "executors"),
+    **dict.fromkeys(
+        (
+            "ID_COLUMNS",
+            "MAX_DESIGN_ROWS",
+            "TABLE_NAMES",
+            "Plan",
+            "count_design",
+            "expand_design",
+            "head_design",
+            "params_hash",
+            "row_params",
+            "seed_for",
+            "seed_groups",
+            "validate",
+        ),
+        "plan",
+    ),
+    "stream": "runner",
+    **dict.fromkeys(("MANIFEST", "QUARANTINE", "Folder", "open_folder", "read_manifest"), "store"),
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _HOME:
+        raise AttributeError(f"module 'acr_des.sweep' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"acr_des.sweep.{_HOME[name]}"), name)
+    globals()[name] = value  # later uses skip this function
+    return value
+
 
 __all__ = [
     "ID_COLUMNS",

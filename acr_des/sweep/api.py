@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from acr_des.engine.model import ENGINES, check_engine
+from acr_des.engines import ENGINES, check_engine
 from acr_des.errors import ParamError, SweepError, brief
 from acr_des.experiment import run_replicate
 from acr_des.params import Params

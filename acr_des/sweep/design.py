@@ -38,8 +38,9 @@ from typing import Any
 
 import pandas as pd
 
-from acr_des.errors import CliError, ParamError
+from acr_des.errors import ParamError
 from acr_des.params import GROUPS, Params, load_scenario, scenario_names
+from acr_des.params.overrides import parse_value
 
 TOML_KEYS = {"scenario", "replicates", "root_seed", "seed_by", "base", "grid", "rows", "tables", "description"}
 
@@ -71,25 +72,6 @@ class Design:
         if self.lines is not None and i < len(self.lines):
             return ParamError(f"{self.where}: line {self.lines[i]} (design row {i}): {rest}")
         return ParamError(f"{self.where}: design row {i}: {rest}")
-
-
-def parse_value(text: str) -> Any:
-    """Return a --set value as TOML would read it (numbers, booleans, lists, tables), else as a string."""
-    try:
-        return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        return text
-
-
-def parse_sets(items: Sequence[str]) -> dict[str, Any]:
-    """``["key=value", ...]`` (``--set``) as a dict of parameter overrides."""
-    out: dict[str, Any] = {}
-    for item in items:
-        key, sep, value = item.partition("=")
-        if not sep or not key.strip():
-            raise CliError(f"--set {item!r}: expected key=value, e.g. --set reversal_probability=0.5")
-        out[key.strip()] = parse_value(value.strip())
-    return out
 
 
 def resolve_scenario(text: str, relative_to: Path | None = None) -> Params:
@@ -135,12 +117,7 @@ def _has_nan(v: Any) -> bool:
 def parse_cell(text: str) -> Any:
     """Return a CSV cell or ``--set`` value as TOML would read it; a bare word as a string; empty as None."""
     text = text.strip()
-    if not text:
-        return None
-    try:
-        return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        return text
+    return parse_value(text) if text else None
 
 
 def _read_text(path: Path) -> str:

@@ -34,10 +34,11 @@ import numpy as np
 import pandas as pd
 import pyarrow as pa
 
-from acr_des import __version__, jsonio, provenance
+from acr_des import jsonio, provenance
 from acr_des.errors import SweepError
 from acr_des.sweep.lock import LOCK_NAME, FolderBusy, FolderLock
 from acr_des.sweep.plan import ID_COLUMNS, Plan, params_hash
+from acr_des.version import __version__
 
 MANIFEST = "sweep.json"
 PARTS = "parts.json"

@@ -7,6 +7,9 @@ the sweep or the analysis imports it; the command line, the app, studies and not
 ``frames`` is the pure geometry of one instant, ``player`` the browser page (data and a
 canvas renderer), ``figure`` the matplotlib drawing for GIF and MP4, ``output`` the checks
 and the atomic write. matplotlib is loaded only when a figure is drawn.
+
+May import: ``numpy``, ``pandas``, ``matplotlib``, ``PIL``, ``acr_des.plots.palette`` (and the
+standard library).
 """
 
 from __future__ import annotations
