@@ -14,6 +14,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
+from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.colors import to_hex  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.text import Text  # noqa: E402
@@ -193,6 +194,26 @@ FIGURES: dict[str, Callable[[], Figure]] = {
 }
 
 
+@pytest.fixture(scope="module")
+def drawn() -> Callable[[str], Figure]:
+    """Each figure of FIGURES built and drawn once for the tests that only read it (up to 1 CPU-s each).
+
+    Each is taken out of pyplot onto an Agg canvas of its own, so the ``plt.close("all")`` after
+    every test leaves it measurable.
+    """
+    cache: dict[str, Figure] = {}
+
+    def get(name: str) -> Figure:
+        if name not in cache:
+            fig = FIGURES[name]()
+            plt.close(fig)
+            FigureCanvasAgg(fig).draw()
+            cache[name] = fig
+        return cache[name]
+
+    return get
+
+
 def _drawn_texts(fig: Figure) -> list[Text]:
     """Every non-empty visible text the figure draws (tick labels only for ticks in view)."""
     texts = [t for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip()]
@@ -212,9 +233,8 @@ def _inside(box: Bbox, frame: Bbox, tol: float = 1.0) -> bool:
 
 
 @pytest.mark.parametrize("name", list(FIGURES))
-def test_no_text_is_clipped(name: str) -> None:
-    fig = FIGURES[name]()
-    fig.canvas.draw()
+def test_no_text_is_clipped(name: str, drawn: Callable[[str], Figure]) -> None:
+    fig = drawn(name)
     renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
     canvas = fig.bbox
     texts = _drawn_texts(fig)
@@ -228,9 +248,8 @@ def _overlap(a: Bbox, b: Bbox) -> bool:
     return min(a.x1, b.x1) - max(a.x0, b.x0) > 0.5 and min(a.y1, b.y1) - max(a.y0, b.y0) > 0.5
 
 
-def test_trial_labels_do_not_overlap_and_name_every_trial() -> None:
-    fig = plots.fault_final(_final(), tunnel_length_cm=300.0)
-    fig.canvas.draw()
+def test_trial_labels_do_not_overlap_and_name_every_trial(drawn: Callable[[str], Figure]) -> None:
+    fig = drawn("fault_final")
     renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
     for ax, n_trials in zip(fig.axes, (4, 7), strict=True):
         labels = [t for t in ax.texts if t.get_text().startswith("trial")]
@@ -246,9 +265,8 @@ def test_trial_labels_do_not_overlap_and_name_every_trial() -> None:
     assert "trials 0, 1, 2, 3, 4" in acr, "coincident ends share one label"
 
 
-def test_km_legend_sits_outside_every_panel() -> None:
-    fig = plots.km_curves(_km(), row="k", col="zone")
-    fig.canvas.draw()
+def test_km_legend_sits_outside_every_panel(drawn: Callable[[str], Figure]) -> None:
+    fig = drawn("km_curves")
     renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
     assert all(ax.get_legend() is None for ax in fig.axes)
     (legend,) = fig.legends
@@ -336,9 +354,8 @@ NO_LEGEND = {"heatmaps", "contact_map", "p_value_hist", "space_time", "fault_fin
 
 
 @pytest.mark.parametrize("name", list(FIGURES))
-def test_every_figure_labels_its_axes_and_legends(name: str) -> None:
-    fig = FIGURES[name]()
-    fig.canvas.draw()
+def test_every_figure_labels_its_axes_and_legends(name: str, drawn: Callable[[str], Figure]) -> None:
+    fig = drawn(name)
     axes = [ax for ax in fig.axes if ax.get_visible() and ax.get_label() != "<colorbar>"]
     assert any(ax.get_xlabel().strip() for ax in axes), f"{name}: no x label"
 
@@ -409,7 +426,7 @@ def test_failures_axis_says_it_is_log_and_no_point_sits_left_of_0() -> None:
         assert min(zero) == 0.0 or ax.get_title().startswith("loss"), "the rate-0 points sit at 0"
 
 
-def test_km_curves_start_at_1_and_say_why_they_drop_at_0() -> None:
+def test_km_curves_start_at_1_and_say_why_they_drop_at_0(drawn: Callable[[str], Figure]) -> None:
     km = _km()
     km.loc[km.time_s == 0.0, ["survival", "ci_lower"]] = [0.7, 0.5]  # 30% recovered at once
     fig = plots.km_curves(km, row="k", col="zone")
@@ -417,4 +434,4 @@ def test_km_curves_start_at_1_and_say_why_they_drop_at_0() -> None:
     assert (line.get_xdata()[0], line.get_ydata()[0]) == (0.0, 1.0) and line.get_ydata()[1] == pytest.approx(0.7)
     (legend,) = fig.legends
     assert "drops at t = 0" in legend.get_title().get_text()
-    assert "drops at t = 0" not in FIGURES["km_curves"]().legends[0].get_title().get_text(), "no drop, no note"
+    assert "drops at t = 0" not in drawn("km_curves").legends[0].get_title().get_text(), "no drop, no note"

@@ -101,7 +101,12 @@ _HOME = {
 }
 
 
+_MODULES = ("api", "design", "executors", "lock", "plan", "runner", "store", "timeout")
+
+
 def __getattr__(name: str) -> Any:
+    if name in _MODULES:  # ``sweep.runner`` works as it did when this file imported every module
+        return importlib.import_module(f"acr_des.sweep.{name}")
     if name not in _HOME:
         raise AttributeError(f"module 'acr_des.sweep' has no attribute {name!r}")
     value = getattr(importlib.import_module(f"acr_des.sweep.{_HOME[name]}"), name)
