@@ -7,6 +7,7 @@ asserts relations (equal, ordered, bounded) rather than values.
 
 from __future__ import annotations
 
+import gc
 import os
 from collections.abc import Generator
 from typing import Any
@@ -35,6 +36,17 @@ QUIET: dict[str, Any] = {
     "fault_physics.nudge_going_home": 0.0,
     "faults": [],
 }
+
+
+def pytest_collection_finish(session: pytest.Session) -> None:
+    """Freeze what collection loaded (the package, pandas, matplotlib, SciPy: it lives to the end).
+
+    The cyclic collector then stops rescanning those objects at every full collection, a few
+    CPU-seconds of the default run; nothing a test sees changes (``gc.freeze`` only moves them
+    to a generation that is never collected).
+    """
+    gc.collect()
+    gc.freeze()
 
 
 def quiet_params(**overrides: Any) -> Params:
