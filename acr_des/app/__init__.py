@@ -8,4 +8,9 @@ app is built. ``live`` holds the page: tab 1 runs one trial and shows the browse
 replicates of two policies under common random numbers and shows the paired difference and
 the ratio with their 95% intervals after every pair (its numbers and words: ``comparing``).
 ``hosts`` decides which Host names the server answers to.
+
+May import: ``numpy``, ``pandas``, ``matplotlib``, ``panel``, ``tornado`` (Panel's server: the
+Host check sits in front of its routes), ``acr_des.analysis``, ``acr_des.errors``,
+``acr_des.experiment``, ``acr_des.params``, ``acr_des.plots``, ``acr_des.policies``,
+``acr_des.view`` (and the standard library).
 """

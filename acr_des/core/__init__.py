@@ -11,4 +11,6 @@ streams from one SeedSequence) and ``states`` (the robot's FSM states). This fil
 nothing, so that ``acr_des.params`` and the policies can import a core module without a cycle
 (``tunnel`` and ``geometry`` import nothing above them, so the parameters can check where the
 bodies stand with the core's own arithmetic).
+
+May import: ``numpy``, ``acr_des.errors``, ``acr_des.params`` (and the standard library).
 """

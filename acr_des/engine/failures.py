@@ -19,7 +19,6 @@ from typing import TYPE_CHECKING
 from acr_des.core.geometry import Runs, placement_error, take
 from acr_des.core.states import State
 from acr_des.engine import physics
-from acr_des.errors import ParamError
 from acr_des.params import PlacedFault, RobotFailure, StretchFailure
 
 if TYPE_CHECKING:
@@ -53,8 +52,8 @@ class Failures:
                 f = w.new_fault(float(spec.x_cm), float(spec.theta_deg or 0.0), spec.lane, bore)
                 runs = taken.setdefault(spec.tunnel, {})
                 why = placement_error(f.spans, bore.tunnel.n_cells, runs, float(spec.x_cm))
-                if why:  # Params made the same check (acr_des.params.placement), so this is a guard
-                    raise ParamError(why)
+                if why:  # Params refused this already (the same check): a bug, not bad input
+                    raise RuntimeError(f"a placement Params accepted does not fit: {why}")
                 take(f.spans, runs)
                 placed = f.place()  # the robots are at home, so only the bodies above hold cells
                 assert placed, f"body {f.index} could not be placed on a free footprint"

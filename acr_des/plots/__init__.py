@@ -13,6 +13,8 @@ faults   the fault-tolerance studies (heatmaps, Kaplan-Meier, tornado, Sobol, cr
 scaling  the scaling study (crowding in one tunnel, swarm size, failures at a rate)
 discrimination  the discrimination study (a value with its interval against two parameters)
 clustering  the space-time map of robot density along the tunnel
+
+May import: ``numpy``, ``pandas``, ``matplotlib``, ``seaborn`` (and the standard library).
 """
 
 from __future__ import annotations
