@@ -15,7 +15,7 @@ import acr_des.params
 
 ROOT = Path(__file__).resolve().parent.parent
 PARAMS = Path(acr_des.params.__file__).resolve().parent
-ALLOWED = ("acr_des.errors", "acr_des.policies", "acr_des.params")  # its own modules, the registry, the errors
+ALLOWED = ("acr_des.errors", "acr_des.inputs", "acr_des.policies", "acr_des.params")  # + reading files
 
 
 def _imports(path: Path) -> list[tuple[int, str, list[str]]]:

@@ -7,7 +7,8 @@ docs/model.md (:mod:`~acr_des.params.docgen`) read the same metadata. The groups
 the fault specs (:mod:`~acr_des.params.faults`), the rules between fields and the bounds on
 their products (:mod:`~acr_des.params.checks`, :mod:`~acr_des.params.limits`), ``Params``
 itself (:mod:`~acr_des.params.params`) and scenario loading (:mod:`~acr_des.params.scenarios`)
-are modules of their own. Layer rule: this package imports only :mod:`acr_des.errors` and
+are modules of their own. Layer rule: this package imports only :mod:`acr_des.errors`,
+:mod:`acr_des.inputs` (reading a scenario file; the standard library only) and
 :mod:`acr_des.policies` (for their registry, which loads :mod:`acr_des.core.states` and
 nothing else of the core); never SimPy, the rest of the core or the engine, which read it.
 Its modules import each other directly, never through this ``__init__``.

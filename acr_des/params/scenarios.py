@@ -7,6 +7,7 @@ import tomllib
 from pathlib import Path
 
 from acr_des.errors import ParamError, ParamTypeError
+from acr_des.inputs import NotRegularFile, loads_toml, read_text
 from acr_des.params.fields import _short
 from acr_des.params.params import Params
 
@@ -44,10 +45,13 @@ def load_scenario(name_or_path: str | os.PathLike[str]) -> Params:
                     f"scenario {_short(str(name_or_path))} is unknown: built-in {', '.join(scenario_names())}, "
                     "or a .toml path"
                 )
-        text = path.read_text(encoding="utf-8-sig")  # -sig: a leading BOM is not part of the TOML
-        data = tomllib.loads(text)
+        text = read_text(path)  # a regular file only: a named pipe would block, a device never end
+        data = loads_toml(text)
     except FileNotFoundError:
         raise ParamError(f"scenario file {_short(str(path), 240)} does not exist") from None
+    except NotRegularFile as e:
+        where = _short(str(name_or_path), 240)
+        raise ParamError(f"scenario {where} cannot be read as a TOML file: it {e.strerror}") from None
     except (OSError, UnicodeDecodeError, ValueError) as e:  # a folder, no permission, not UTF-8, a NUL byte
         if isinstance(e, tomllib.TOMLDecodeError):
             raise ParamError(f"scenario {path.name}: malformed TOML: {e}") from None

@@ -39,6 +39,7 @@ from typing import Any
 import pandas as pd
 
 from acr_des.errors import CliError, ParamError
+from acr_des.inputs import NotRegularFile, loads_toml, read_text
 from acr_des.params import GROUPS, Params, load_scenario, scenario_names
 
 TOML_KEYS = {"scenario", "replicates", "root_seed", "seed_by", "base", "grid", "rows", "tables", "description"}
@@ -76,8 +77,8 @@ class Design:
 def parse_value(text: str) -> Any:
     """Return a --set value as TOML would read it (numbers, booleans, lists, tables), else as a string."""
     try:
-        return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
+        return loads_toml(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:  # nested too deeply too: kept as text, refused by the field's check
         return text
 
 
@@ -138,18 +139,18 @@ def parse_cell(text: str) -> Any:
     if not text:
         return None
     try:
-        return tomllib.loads(f"v = {text}")["v"]
+        return loads_toml(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         return text
 
 
 def _read_text(path: Path) -> str:
     try:
-        return path.read_text(encoding="utf-8-sig")  # a byte-order mark (from some editors) is not text
+        return read_text(path)  # a regular file only: a named pipe would block, /dev/zero never end
     except FileNotFoundError:
         raise DesignError(f"design file {str(path)!r} does not exist") from None
-    except IsADirectoryError:
-        raise DesignError(f"design {str(path)!r} is a folder, not a design file (.toml or .csv)") from None
+    except NotRegularFile as e:
+        raise DesignError(f"design {str(path)!r} is {e.kind}, not a design file (.toml or .csv)") from None
     except UnicodeDecodeError as e:
         raise DesignError(f"design {str(path)!r} is not UTF-8 text (byte {e.start})") from None
     except OSError as e:
@@ -201,6 +202,8 @@ def _rows_frame(
                 )
         flat.append(r)
     cols = list(dict.fromkeys(k for r in flat for k in r))
+    if not cols:  # only empty tables: each is a row of the base parameters (a frame of no columns has no rows)
+        return pd.DataFrame(index=pd.RangeIndex(len(flat)))
     return pd.DataFrame({c: pd.Series([r.get(c) for r in flat], dtype=object) for c in cols})
 
 
@@ -259,7 +262,7 @@ def read_design(
         frame, lines = _csv_frame(text, where)
     else:
         try:
-            data = tomllib.loads(text)
+            data = loads_toml(text)
         except tomllib.TOMLDecodeError as e:
             raise DesignError(f"{where}: malformed TOML: {e} (a CSV design needs the .csv suffix)") from None
         unknown = sorted(set(data) - TOML_KEYS)
