@@ -12,11 +12,11 @@ import argparse
 import sys
 
 from acr_des.engine.model import ENGINES
-from acr_des.errors import CliError, ParamError
+from acr_des.errors import CliError, ParamError, SweepError
 from acr_des.help_format import DefaultsHelpFormatter, add_engine_option
 from acr_des.seeds import check_seed
 from acr_des.sweep.design import Design, parse_sets, read_design
-from acr_des.sweep.executors import max_workers
+from acr_des.sweep.executors import check_scheduler, max_workers, quiet_dask_logs
 
 HELP = "run a parameter sweep from a design file (TOML grid or [[rows]], or CSV), streamed to parquet"
 DESCRIPTION = (
@@ -51,6 +51,7 @@ def configure(sp: argparse.ArgumentParser) -> None:
         "--time-limit", type=float, default=None, help="wall seconds one replicate may take before it is an error row"
     )
     sp.add_argument("--quiet", action="store_true", help="no progress bar")
+    sp.add_argument("--verbose", action="store_true", help="let Dask's own log lines through to stderr")
     add_engine_option(sp, ENGINES)
 
 
@@ -76,6 +77,12 @@ def handle(a: argparse.Namespace) -> int:
         raise CliError("--out is required: the folder the sweep writes to")
     if a.out is not None and not a.out.strip():
         raise CliError("--out '' is not a folder: give a folder name (. for the current folder)")
+    try:
+        check_scheduler(a.scheduler)
+    except SweepError as e:
+        raise CliError(f"--scheduler: {e}") from None
+    if a.scheduler not in ("sequential", "processes") and not a.verbose:
+        quiet_dask_logs()
     sets = parse_sets(a.set)
     d = read_design(a.design, scenario=a.scenario, replicates=a.replicates, root_seed=a.seed, sets=sets)
     if a.dry_run:

@@ -20,6 +20,7 @@ from acr_des import Params, load_scenario, sweep
 from acr_des.engine.model import ENGINES, check_engine
 from acr_des.errors import AcrError
 from acr_des.help_format import RawDefaultsHelpFormatter, add_engine_option
+from acr_des.inputs import loads_toml, read_text
 from acr_des.seeds import check_seed
 from acr_des.sweep.design import parse_sets
 
@@ -86,6 +87,7 @@ def add_common(
     add_engine_option(ap, ENGINES)
     ap.add_argument("--resume", action="store_true", help="continue the sweeps in OUT/runs instead of starting afresh")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    ap.add_argument("--verbose", action="store_true", help="let Dask's own log lines through to stderr")
     if duration:
         help_duration = "simulated seconds per run (default: the scenario's)"
         ap.add_argument("--duration", type=float, default=None, help=help_duration)
@@ -120,6 +122,10 @@ def check_common(args: argparse.Namespace, *, min_replicates: int = 1, why: str 
         sweep.check_scheduler(args.scheduler)
     except ValueError as e:
         fail(f"--scheduler: {e}")
+    if args.scheduler not in ("sequential", "processes") and not getattr(args, "verbose", False):
+        from acr_des.sweep.executors import quiet_dask_logs
+
+        quiet_dask_logs()
     try:
         check_engine(args.engine, "--engine")
     except AcrError as e:
@@ -210,9 +216,22 @@ def parse_policies(text: str, *, with_baseline: bool = True) -> list[str]:
         The option's value.
     with_baseline
         Put ``baseline`` first (every gain is read against it).
+
+    An unknown name, or no policy to run (besides Baseline, when it is put first), exits 2 with
+    one line naming ``--policies`` and the allowed names.
     """
+    from acr_des.policies import REGISTRY
+
     names = [p.strip() for p in text.split(",") if p.strip()]
-    return list(dict.fromkeys(["baseline", *names])) if with_baseline else names
+    allowed = ", ".join(REGISTRY)
+    for name in names:
+        if name not in REGISTRY:
+            fail(f"--policies {text!r}: unknown policy {name!r}; allowed: {allowed}")
+    chosen = list(dict.fromkeys(["baseline", *names])) if with_baseline else list(dict.fromkeys(names))
+    if len(chosen) < (2 if with_baseline else 1):
+        besides = " besides baseline (always run)" if with_baseline else ""
+        fail(f"--policies {text!r}: give at least one policy{besides}, comma-separated, of: {allowed}")
+    return chosen
 
 
 def read_overrides(path: Path) -> dict[str, Any]:
@@ -226,11 +245,13 @@ def read_overrides(path: Path) -> dict[str, Any]:
     Raises
     ------
     tomllib.TOMLDecodeError
-        If the file is not TOML.
+        If the file is not TOML (brackets nested too deeply included).
+    OSError
+        If it cannot be read (:class:`acr_des.inputs.NotRegularFile`: a folder, a named pipe, a device).
     """
     if not path.exists():
         return {}
-    data = tomllib.loads(path.read_text())
+    data = loads_toml(read_text(path))
     data.pop("meta", None)
     flat: dict[str, Any] = {}
     for k, v in data.items():
@@ -253,12 +274,14 @@ def overrides_from(params_file: Path | None, sets: Sequence[str], *, option: str
     option
         The option that named the file, for the error.
     """
-    if params_file is not None and not params_file.is_file():
+    if params_file is not None and not params_file.exists():
         fail(f"{option} {params_file}: no such file")
     try:
         from_file = read_overrides(params_file) if params_file is not None else {}
     except tomllib.TOMLDecodeError as e:
         fail(f"{option} {params_file}: {e}")
+    except (OSError, UnicodeDecodeError) as e:  # a folder, a named pipe, a device, no permission, not UTF-8
+        fail(f"{option} {params_file}: cannot be read ({e.strerror if isinstance(e, OSError) else 'not UTF-8'})")
     try:
         return {**from_file, **parse_sets(list(sets))}
     except AcrError as e:

@@ -34,6 +34,30 @@ class WorkerDied(RuntimeError):
 
 
 NO_WORKERS_S = 60.0  # a Dask sweep with no worker (or no scheduler) for this long stops with one line
+_DASK_LOGGERS = ("distributed", "tornado", "bokeh", "asyncio")  # what a lost scheduler logs on stderr
+_quiet_logs = False  # set by quiet_dask_logs(): a LocalCluster started later is silenced too
+
+
+def quiet_dask_logs() -> None:
+    """Keep distributed's (and Tornado's, asyncio's) log lines off stderr in this process.
+
+    A scheduler lost mid-sweep makes distributed log a traceback of some 30 lines before the
+    sweep's own one-line error; the command line and the studies call this unless ``--verbose``.
+    Importing distributed sets up its stderr handlers, so this imports it first (if installed).
+    """
+    global _quiet_logs
+    import logging
+
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        return
+    _quiet_logs = True
+    for name in _DASK_LOGGERS:
+        logger = logging.getLogger(name)
+        logger.setLevel(logging.CRITICAL + 1)
+        for handler in logger.handlers:  # shared by the child loggers distributed configures
+            handler.setLevel(logging.CRITICAL + 1)
 
 
 def _exit_with_parent(parent: int) -> None:
@@ -169,7 +193,11 @@ class DaskExecutor:
         if address == "local":
             n = workers or os.cpu_count() or 1
             self._cluster = LocalCluster(
-                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=40
+                n_workers=n,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=51 if _quiet_logs else 40,  # 51: above CRITICAL, nothing
             )
             self._client = Client(self._cluster)
         else:
@@ -250,12 +278,52 @@ class DaskExecutor:
             self._cluster.close()
 
 
+SCHEDULERS = "allowed sequential, processes, local or a Dask address tcp://host:port (tls://host:port with Dask's TLS"
+SCHEDULERS += " settings)"
+
+
 def check_scheduler(scheduler: str) -> None:
     """Raise SweepError (a ValueError) unless ``scheduler`` names an executor (cheap: starts nothing)."""
     if not isinstance(scheduler, str) or not (scheduler in ("sequential", "processes", "local") or "://" in scheduler):
+        raise SweepError(f"scheduler = {brief(scheduler)} is unknown: {SCHEDULERS}")
+    if "://" in scheduler:
+        check_address(scheduler)
+
+
+def check_address(address: str) -> None:
+    """Raise SweepError unless ``address`` is ``tcp://host:port`` or a usable ``tls://host:port``.
+
+    Checked before any connection: distributed's own errors for ``inproc://x``, ``tcp://h:1/extra``
+    or ``tcp://`` ("not enough values to unpack", "invalid literal for int()") name neither the
+    option nor what is allowed, and ``ucx://`` or ``tls://`` without certificates end in a traceback.
+    """
+    from urllib.parse import urlsplit
+
+    where = f"scheduler = {brief(address, 80)}"
+    parts = urlsplit(address)
+    if parts.scheme not in ("tcp", "tls"):
+        raise SweepError(f"{where}: the {parts.scheme or 'empty'}:// protocol is not supported; {SCHEDULERS}")
+    try:
+        port = parts.port
+    except ValueError:  # not a number, or past 65535
+        port = -1
+    extra = parts.path or parts.query or parts.fragment or "@" in parts.netloc
+    if not parts.hostname or port is None or not 0 < port < 65536 or extra:
+        raise SweepError(f"{where}: expected {parts.scheme}://host:port with a port 1 to 65535 and nothing after it")
+    if parts.scheme == "tls":
+        _check_tls(where)
+
+
+def _check_tls(where: str) -> None:
+    """Refuse TLS without Dask's certificate settings (distributed would raise a TypeError)."""
+    try:
+        from distributed.security import Security
+    except ImportError:  # the executor says which extra is missing
+        return
+    if not getattr(Security(), "tls_ca_file", None):
         raise SweepError(
-            f"scheduler = {brief(scheduler)} is unknown: allowed sequential, processes, local or a Dask address "
-            "tcp://host:port"
+            f"{where}: TLS needs Dask's certificates, and none is set: give distributed.comm.tls.ca-file and "
+            "distributed.comm.tls.client.cert/key in the Dask config (or DASK_DISTRIBUTED__COMM__TLS__CA_FILE ...)"
         )
 
 
