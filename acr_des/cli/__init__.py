@@ -9,16 +9,32 @@ analysis, view), and none of them imports it. Its help formatter is shared with 
 
 from __future__ import annotations
 
+import sys
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from acr_des.cli.commands import build_params, main, make_parser
+    from acr_des.cli.commands import build_params, make_parser
 
 __all__ = ["build_params", "main", "make_parser"]
 
 
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the ``acr-des`` command: :func:`acr_des.cli.commands.main`, loaded here.
+
+    Loading the commands takes a few seconds (pandas, the engine); a Ctrl-C meanwhile is the
+    one line and exit 130 of a Ctrl-C later, not a traceback.
+    """
+    try:
+        from acr_des.cli import commands
+    except KeyboardInterrupt:
+        print("acr-des: interrupted", file=sys.stderr)
+        return 130
+    return commands.main(argv)
+
+
 def __getattr__(name: str) -> Any:
-    # `acr_des.cli:main` (the entry point) and the names above, loaded on first use
+    # the other names above, loaded on first use
     if name in __all__:
         from acr_des.cli import commands
 

@@ -2,6 +2,6 @@
 
 import sys
 
-from acr_des.cli.commands import main
+from acr_des.cli import main
 
 sys.exit(main())

@@ -7,6 +7,7 @@ exit code 2; no traceback.
 from __future__ import annotations
 
 import argparse
+import errno
 import math
 import os
 import shutil
@@ -23,6 +24,7 @@ from acr_des.cli.faults import fault_overrides
 from acr_des.engine.model import ENGINES, check_engine
 from acr_des.errors import AcrError, CliError, Terminated
 from acr_des.help_format import DefaultsHelpFormatter, add_engine_option
+from acr_des.inputs import broken_link
 from acr_des.params import Params, describe_fields, scenario_description, scenario_names
 from acr_des.policies import REGISTRY
 from acr_des.seeds import check_seed
@@ -114,6 +116,9 @@ def human_summary(res: Any) -> str:
 
 def check_run_out(out: Path) -> None:
     """Refuse an output that would mix two runs or cannot be a folder, before the run starts."""
+    broken = broken_link(out)  # the OS would say "Not a directory" or "File exists"
+    if broken:
+        raise CliError(f"--out {out}: {broken}: give a new folder name, or a symlink to a folder")
     if out.exists() and not out.is_dir():
         raise CliError(f"--out {out}: is a file, not a folder")
     if out.is_dir() and any(out.iterdir()):
@@ -286,6 +291,7 @@ def cmd_app(a: argparse.Namespace) -> int:
     """Run ``acr-des app``: serve the live app until Ctrl-C; return 0."""
     if not 0 < a.port < 65536:
         raise CliError(f"--port {a.port}: allowed 1 to 65535")
+    check_listen(a.address, a.port)
     try:
         import panel  # noqa: F401
     except ImportError:
@@ -293,8 +299,40 @@ def cmd_app(a: argparse.Namespace) -> int:
     from acr_des.app.live import serve
 
     print(f"acr-des app on http://{a.address}:{a.port}/ (Ctrl-C to stop)", flush=True)
-    serve(port=a.port, address=a.address, show=not a.no_browser)
+    try:
+        serve(port=a.port, address=a.address, show=not a.no_browser)
+    except OSError as e:  # taken between the check and the start
+        if e.errno != errno.EADDRINUSE:
+            raise
+        raise CliError(_port_in_use(a.address, a.port)) from None
     return 0
+
+
+def _port_in_use(address: str, port: int) -> str:
+    other = port + 1 if port < 65535 else 5006
+    return f"--port {port}: already in use on {address}: give another port, e.g. --port {other}"
+
+
+def check_listen(address: str, port: int) -> None:
+    """Refuse, before the app starts, an ``--address`` this machine cannot listen on or a ``--port`` in use there."""
+    import socket
+
+    example = "e.g. 127.0.0.1 (this machine only), localhost or 0.0.0.0 (every interface)"
+    try:
+        infos = socket.getaddrinfo(address, port, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
+    except (OSError, UnicodeError) as e:  # socket.gaierror: "Name or service not known"
+        why = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
+        raise CliError(f"--address {address!r}: not a host name or address here ({why}); {example}") from None
+    for family, kind, proto, _, where in infos:  # the server listens on each, as Tornado does
+        with socket.socket(family, kind, proto) as s:
+            if os.name != "nt":  # as the server does: a port left in TIME_WAIT is free
+                s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            try:
+                s.bind(where)
+            except OSError as e:
+                if e.errno == errno.EADDRINUSE:
+                    raise CliError(_port_in_use(address, port)) from None
+                raise CliError(f"--address {address!r}: cannot listen there ({e.strerror or e}); {example}") from None
 
 
 class _OneLineParser(argparse.ArgumentParser):

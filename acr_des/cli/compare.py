@@ -37,7 +37,11 @@ def configure(sp: argparse.ArgumentParser) -> None:
     sp.add_argument("--policies", default="baseline,acr", help=f"two of {', '.join(tuple(REGISTRY))}: reference,policy")
     sp.add_argument("--replicates", type=int, default=100, help="replicates per policy (>= 2)")
     sp.add_argument("--seed", type=int, default=0, help="root seed, an integer in [0, 2**64)")
-    sp.add_argument("--metric", default=DEFAULT_METRIC, help="the summary key compared (see acr-des run --json)")
+    sp.add_argument(
+        "--metric",
+        default=DEFAULT_METRIC,
+        help="the summary key compared (see acr-des run --json); a yes/no key as a proportion",
+    )
     sp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a parameter (repeatable)")
     add_fault_option(sp)
     sp.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
@@ -58,6 +62,18 @@ def parse_policies(text: str) -> tuple[str, str]:
         if n not in allowed:
             raise CliError(f"--policies {text!r}: unknown policy {n!r}; allowed: {', '.join(allowed)}")
     return names[0], names[1]
+
+
+def _numbers(values: Any, metric: str) -> Any:
+    """Return a metric's column as floats: a yes/no metric (``fault_exited``) as 0/1, compared as proportions."""
+    import pandas as pd
+
+    if pd.api.types.is_bool_dtype(values) or values.map(lambda v: isinstance(v, bool | np.bool_)).all():
+        return values.astype(float)
+    try:
+        return pd.to_numeric(values).astype(float)
+    except (TypeError, ValueError):
+        raise CliError(f"--metric {metric}: not a number; compare needs a numeric or yes/no summary key") from None
 
 
 def _mean_ci(values: np.ndarray) -> dict[str, float]:
@@ -110,6 +126,12 @@ def compare(
     ok = df[~bad].assign(group=0)
     if metric not in ok.columns:
         raise CliError(f"--metric {metric!r}: not a summary key")
+    ok = ok.assign(**{metric: _numbers(ok[metric], metric)})
+    if len(ok) and ok[metric].isna().all():
+        raise CliError(
+            f"--metric {metric}: undefined (NaN) in every replicate of this scenario, so there is nothing to "
+            f"compare; choose another metric (acr-des run --json lists them)"
+        )
     gain = paired_gain(ok, ["group"], policy=policy, reference=reference, value=metric, pair="replicate")
     ratio = paired_ratio(ok, ["group"], policy=policy, reference=reference, value=metric, pair="replicate")
     if gain.empty:

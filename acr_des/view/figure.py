@@ -283,7 +283,8 @@ def _write_mp4(view: TrialView, times: Sequence[float], out: Path, *, fps: float
     from matplotlib.animation import FFMpegWriter
 
     if not FFMpegWriter.isAvailable():
-        raise ValueError(f"out = {str(out)!r}: writing MP4 needs ffmpeg, which is not installed (use .html or .gif)")
+        # checked before the run (output.check_options); here only if ffmpeg went away since
+        raise ValueError("writing MP4 needs ffmpeg, which is not installed (use .html or .gif)")
     writer = FFMpegWriter(fps=max(1, round(fps)))
     with writer.saving(view.figure, str(out), dpi=view.dpi):
         for t in times:

@@ -15,6 +15,10 @@ import os
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from acr_des.errors import ParamError, ParamTypeError, brief
+from acr_des.inputs import broken_link
 from acr_des.view.frames import frame_times
 
 SUFFIXES = (".html", ".gif", ".mp4")
@@ -26,9 +30,12 @@ def check_out(out: str | Path) -> Path:
     """``out`` as a Path if the view can write there, else a one-line ValueError.
 
     The suffix must be .html, .gif or .mp4; ``out`` must not be a folder, and no part of the
-    folder it goes into may be a file.
+    folder it goes into may be a file, a dangling symlink or a symlink loop.
     """
     out = Path(out)
+    broken = broken_link(out)
+    if broken:
+        raise ValueError(f"out = {str(out)!r}: {broken}")
     if out.is_dir():
         raise ValueError(f"out = {str(out)!r}: is a folder; give a file name such as trial.html")
     if out.suffix.lower() not in SUFFIXES:
@@ -53,6 +60,12 @@ def check_options(out: str | Path, *, fps: float, speed: float, duration_s: floa
     for name, value in (("fps", fps), ("speed", speed)):
         if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
             raise ValueError(f"{name} = {value!r}: must be a number > 0")
+    if path.suffix.lower() == ".mp4":  # known now, not after the run
+        from matplotlib.animation import FFMpegWriter
+
+        if not FFMpegWriter.isAvailable():
+            why = "writing MP4 needs ffmpeg, which is not installed (use .html or .gif)"
+            raise ValueError(f"out = {str(path)!r}: {why}")
     if path.suffix.lower() != ".html":  # the player draws at the browser's rate: no frames to count
         frame_times(duration_s, fps, speed, max_frames=MAX_FRAMES)  # raises with the count and the limit
     return path
@@ -64,6 +77,13 @@ def view_params(params: Any, *, fps: float = 5.0, speed: float = 60.0, map_every
     The snapshots are at the frame times of a movie at ``fps`` and ``speed``, or every
     ``map_every_s`` seconds when given (the browser player draws the latest one at any time).
     """
+    if not (hasattr(params, "duration_s") and hasattr(params, "with_overrides")):
+        raise ParamTypeError(f"view_params: params = {brief(params)} must be a Params (e.g. load_scenario('paper'))")
+    if map_every_s is not None and not (
+        isinstance(map_every_s, int | float) and not isinstance(map_every_s, bool) and math.isfinite(map_every_s)
+        and map_every_s > 0
+    ):  # fmt: skip
+        raise ParamError(f"view_params: map_every_s = {brief(map_every_s)} must be a number of seconds > 0")
     if map_every_s is not None:
         times = frame_times(params.duration_s, 1.0, float(map_every_s), max_frames=100_000)
     else:
@@ -78,15 +98,29 @@ def _temporary(out: Path) -> Path:
 
 def write_atomic(out: Path, write: Any) -> Path:
     """Call ``write(tmp)`` on a temporary path beside ``out``, then rename it to ``out``; remove it on failure."""
-    out.parent.mkdir(parents=True, exist_ok=True)
     tmp = _temporary(out)
     try:
+        out.parent.mkdir(parents=True, exist_ok=True)
         write(tmp)
         os.replace(tmp, out)
+    except OSError as e:  # a full disk, say: name the file asked for, not the temporary one
+        tmp.unlink(missing_ok=True)
+        raise OSError(e.errno, f"cannot write it ({e.strerror or e}); nothing was kept", str(out)) from None
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
     return out
+
+
+def check_robot(result: Any, robot: Any) -> None:
+    """Refuse a ``robot`` that is not None or the number of one of ``result``'s robots, in one line."""
+    if robot is None:
+        return
+    if isinstance(robot, bool) or not isinstance(robot, int | np.integer):
+        raise ParamTypeError(f"animate: robot = {brief(robot)} must be a robot number (an integer) or None")
+    n = int(result.params.n_robots)
+    if not 0 <= robot < n:
+        raise ParamError(f"animate: robot = {robot}: allowed 0 to {n - 1} (the run has {n} robots)")
 
 
 def animate(
@@ -106,7 +140,10 @@ def animate(
     :func:`acr_des.view.player.pellet_series`). ``.gif``/``.mp4``: ``fps`` frames per second
     of playback, each ``speed / fps`` simulated seconds apart. ``robot``: whose R_c is shown.
     """
+    if not hasattr(getattr(result, "params", None), "duration_s"):  # duck-typed: tests pass stand-ins
+        raise ParamTypeError(f"animate: result = {brief(result)} must be a Result of run_replicate")
     path = check_options(out, fps=fps, speed=speed, duration_s=float(result.params.duration_s))
+    check_robot(result, robot)
     if path.suffix.lower() == ".html":
         from acr_des.view.player import player_data, player_page
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import html
 import json
+import re
 from importlib import resources
 from typing import Any
 
@@ -247,23 +248,28 @@ def _asset(name: str) -> str:
     return resources.files("acr_des.view").joinpath(name).read_text(encoding="utf-8")
 
 
+# Inside <script>, "</script" ends the element and "<!--" can make the parser skip the real end
+# tag; JSON's \u escapes keep every <, > and & of a label out of the markup and read back the same.
+_SCRIPT_SAFE = str.maketrans({"<": "\\u003c", ">": "\\u003e", "&": "\\u0026"})
+
+
 def data_json(data: dict[str, Any]) -> str:
-    """Return ``data`` as compact JSON, safe inside a ``<script>`` element (no ``</`` sequence)."""
-    text = json.dumps(data, separators=(",", ":"), allow_nan=False)
-    return text.replace("</", "<\\/")
+    """Return ``data`` as compact JSON, safe inside a ``<script>`` element (no ``<``, ``>`` or ``&``)."""
+    return json.dumps(data, separators=(",", ":"), allow_nan=False).translate(_SCRIPT_SAFE)
 
 
 def player_page(data: dict[str, Any], *, title: str | None = None, caption: str = "") -> str:
     """Return the self-contained HTML page that plays ``data`` (from :func:`player_data`)."""
     title = title or f"acr-des trial: {data['title']}"
-    page = _asset("player.html")
-    return (
-        page.replace("{{title}}", html.escape(title))
-        .replace("{{caption}}", html.escape(caption))
-        .replace("{{style}}", _asset("player.css"))
-        .replace("{{data}}", data_json(data))
-        .replace("{{script}}", _asset("player.js"))
-    )
+    parts = {
+        "title": html.escape(title),
+        "caption": html.escape(caption),
+        "style": _asset("player.css"),
+        "data": data_json(data),
+        "script": _asset("player.js"),
+    }
+    # one pass: a label holding "{{script}}" is data, not a place for the script
+    return re.sub(r"\{\{(title|caption|style|data|script)\}\}", lambda m: parts[m.group(1)], _asset("player.html"))
 
 
 def player_div(data: dict[str, Any], *, height: int = 720) -> str:
