@@ -380,3 +380,72 @@ def test_ctrl_c_while_the_command_loads(monkeypatch: pytest.MonkeyPatch, capsys:
         pytest.fail("the KeyboardInterrupt escaped as a traceback")
     assert code == 130
     assert capsys.readouterr().err == "acr-des: interrupted\n"
+
+
+# --- a Dask scheduler killed mid-sweep: our one line, not distributed's logged traceback ----------
+
+CLUSTER = (
+    "from distributed import LocalCluster\n"
+    "import time\n"
+    "c = LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host='127.0.0.1',\n"
+    "                 dashboard_address=None, silence_logs=50)\n"
+    "print(c.scheduler_address, flush=True)\n"
+    "while True:\n"
+    "    time.sleep(1)\n"
+)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("verbose", [False, True])
+def test_a_killed_scheduler_is_one_line_unless_verbose(tmp_path: Path, verbose: bool) -> None:
+    """Before: distributed could log a ~30-line traceback on stderr before the sweep's one line.
+
+    Whether it does depends on the timing of the kill (it did not in the runs made for this
+    test); test_dask_log_lines_stay_off_stderr_unless_verbose is the check that fails on main.
+    """
+    import signal
+    import subprocess
+    import time
+
+    pytest.importorskip("distributed")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    cluster = subprocess.Popen(
+        [sys.executable, "-c", CLUSTER], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, env=env,
+        start_new_session=True,
+    )  # fmt: skip
+    try:
+        assert cluster.stdout is not None
+        address = cluster.stdout.readline().strip()
+        assert address.startswith("tcp://"), address
+        (tmp_path / "d.toml").write_text("replicates = 8\n[grid]\nn_robots = [2, 3]\n[base]\nduration_s = 900.0\n")
+        out = tmp_path / "o"
+        argv = [sys.executable, "-m", "acr_des.cli", "sweep", str(tmp_path / "d.toml"), "--out", str(out)]
+        argv += ["--scheduler", address, "--quiet", "--part-rows", "1", "--batch-size", "1"]
+        sweep_proc = subprocess.Popen(
+            argv + (["--verbose"] if verbose else []), stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True,
+            env=env,
+        )  # fmt: skip
+        deadline = time.monotonic() + 180
+        while time.monotonic() < deadline and not _parts(out):
+            time.sleep(0.05)
+        os.killpg(cluster.pid, signal.SIGKILL)
+        _, err = sweep_proc.communicate(timeout=240)
+    finally:
+        try:
+            os.killpg(cluster.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        cluster.wait(timeout=30)
+    assert sweep_proc.returncode != 0
+    lines = err.strip().splitlines()
+    assert lines and "resume" in lines[-1], err
+    if not verbose:  # with --verbose distributed may add its own lines (how many depends on the timing)
+        assert len(lines) == 1 and "Traceback" not in err, err
+
+
+def _parts(out: Path) -> bool:
+    """Whether the sweep in ``out`` has committed a part (then the scheduler is killed mid-sweep)."""
+    try:
+        return bool(json.loads((out / "parts.json").read_text())["parts"])
+    except (OSError, ValueError, KeyError):
+        return False
