@@ -449,3 +449,19 @@ def _parts(out: Path) -> bool:
         return bool(json.loads((out / "parts.json").read_text())["parts"])
     except (OSError, ValueError, KeyError):
         return False
+
+
+def test_compare_stopped_by_sigterm_says_nothing_was_kept(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Before: "the replicates that finished are on disk: --resume runs the rest" (compare writes nothing)."""
+    from acr_des.cli import compare as compare_cli
+    from acr_des.errors import Terminated
+
+    def stopped(*a: Any, **k: Any) -> None:
+        raise Terminated("stopped by signal SIGTERM")
+
+    monkeypatch.setattr(compare_cli, "compare", stopped)
+    assert main(["compare", "--replicates", "2", "--quiet"]) == 143
+    err = capsys.readouterr().err
+    assert err == "acr-des: stopped by signal SIGTERM; nothing was kept: run it again\n", err

@@ -370,7 +370,7 @@ def make_parser() -> argparse.ArgumentParser:
     sw.set_defaults(func=sweep_cli.handle)
     cp = sub.add_parser("compare", help=compare_cli.HELP)
     compare_cli.configure(cp)
-    cp.set_defaults(func=compare_cli.handle)
+    cp.set_defaults(func=compare_cli.handle, keeps_replicates=False)  # compare's sweep has no folder
     ap_app = sub.add_parser("app", help="serve the live app on this machine (needs the [app] extra: Panel)")
     ap_app.description = (
         "Serve the live app: run a trial and watch it in the player, or compare two policies as replicates finish."
@@ -395,6 +395,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     ap = make_parser()
     a = ap.parse_args(argv)
+    a.keeps_replicates = getattr(a, "keeps_replicates", True)
     a.command = ["acr-des", *(sys.argv[1:] if argv is None else argv)]
     try:
         return int(a.func(a))
@@ -411,8 +412,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         where = f"{e.filename}: " if e.filename else ""
         print(f"acr-des: error: {where}{e.strerror or e}", file=sys.stderr)
         return 2
-    except Terminated as e:  # SIGTERM during a sweep: what finished is on disk
-        print(f"acr-des: {e}; the replicates that finished are on disk: --resume runs the rest", file=sys.stderr)
+    except Terminated as e:  # SIGTERM during a sweep: what finished is on disk (compare writes nothing)
+        kept = "the replicates that finished are on disk: --resume runs the rest"
+        print(f"acr-des: {e}; {kept if a.keeps_replicates else 'nothing was kept: run it again'}", file=sys.stderr)
         return 143
     except KeyboardInterrupt:
         print("acr-des: interrupted", file=sys.stderr)
