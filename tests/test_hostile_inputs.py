@@ -297,27 +297,36 @@ def test_a_full_disk_names_the_file_asked_for(res: Any, tmp_path: Path, monkeypa
     assert not list(tmp_path.iterdir())  # nothing kept, no temporary file either
 
 
-def test_compare_labels_cannot_break_the_page(res: Any, tmp_path: Path) -> None:
+LABELS = ["{{script}}", "<!--<script>", "</script><b>&amp;", "{{data}}"]
+
+
+def _hostile_page(res: Any) -> str:
+    data = player_data(res, compare=[pellet_series(res, label, "#123456") for label in LABELS])
+    return player_page(data, title="{{caption}} <!--")
+
+
+def test_compare_labels_cannot_break_the_page(res: Any) -> None:
     """Before: "{{script}}" was replaced by the player's script; "<!--<script>" hid the data's end tag."""
-    labels = ["{{script}}", "<!--<script>", "</script><b>&amp;", "{{data}}"]
-    data = player_data(res, compare=[pellet_series(res, label, "#123456") for label in labels])
-    page = player_page(data, title="{{caption}} <!--")
+    labels = LABELS
+    page = _hostile_page(res)
     m = re.search(r'<script id="data" type="application/json">(.*?)</script>', page, flags=re.S)
     assert m is not None
     embedded = m.group(1)
     assert "<" not in embedded and ">" not in embedded and "&" not in embedded  # nothing the HTML parser reads
     assert [s["label"] for s in json.loads(embedded)["series"][1:]] == labels
     assert page.count("window.acrPlayer = {") == 1  # the script once, where it belongs
-    (tmp_path / "trial.html").write_text(page, encoding="utf-8")
-    _plays_in_chromium(tmp_path / "trial.html", labels)
 
 
-def _plays_in_chromium(page: Path, labels: list[str]) -> None:
+@pytest.mark.slow
+def test_a_page_with_hostile_labels_plays_in_chromium(res: Any, tmp_path: Path) -> None:
+    """The same page in the system Chromium: the player starts and reads every label back."""
     import shutil
 
     binary = next((p for n in ("chromium", "chromium-browser") if (p := shutil.which(n))), None)
     if binary is None:
-        return  # the JSON checks above still ran
+        pytest.skip("no Chromium on this machine")
+    page, labels = tmp_path / "trial.html", LABELS
+    page.write_text(_hostile_page(res), encoding="utf-8")
     sync_api = pytest.importorskip("playwright.sync_api")
     with sync_api.sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=binary, args=["--no-sandbox", "--disable-gpu"])
