@@ -140,6 +140,9 @@ def test_deep_brackets_in_a_scenario_a_set_and_a_design(tmp_path: Path, capsys: 
     one_line_error(capsys, ["run", "--set", f"faults={DEEP}"], "faults")
     (tmp_path / "d.toml").write_text(f"replicates = 1\n[grid]\nn_robots = {DEEP}\n")
     one_line_error(capsys, ["sweep", str(tmp_path / "d.toml"), "--dry-run"], "d.toml", "nested too deeply")
+    readable = "[" * 450 + "]" * 450  # tomllib reads it; the design's own checks must not recurse
+    (tmp_path / "r.toml").write_text(f"replicates = 1\n[grid]\nfaults = [{readable}]\n")
+    one_line_error(capsys, ["sweep", str(tmp_path / "r.toml"), "--dry-run"], "r.toml", "faults")
     (tmp_path / "d.csv").write_text(f"n_robots\n{DEEP}\n")
     one_line_error(capsys, ["sweep", str(tmp_path / "d.csv"), "--dry-run", "--replicates", "1"], "n_robots")
 

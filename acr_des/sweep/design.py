@@ -124,12 +124,15 @@ def _flatten(d: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def _has_nan(v: Any) -> bool:
-    if isinstance(v, float):
-        return math.isnan(v)
-    if isinstance(v, (list, tuple)):
-        return any(_has_nan(x) for x in v)
-    if isinstance(v, dict):
-        return any(_has_nan(x) for x in v.values())
+    stack = [v]  # a stack, not recursion: tomllib reads lists nested some 450 deep
+    while stack:
+        x = stack.pop()
+        if isinstance(x, float) and math.isnan(x):
+            return True
+        if isinstance(x, list | tuple):
+            stack.extend(x)
+        elif isinstance(x, dict):
+            stack.extend(x.values())
     return False
 
 
