@@ -477,3 +477,61 @@ def test_compare_stopped_by_sigterm_says_nothing_was_kept(
     assert main(["compare", "--replicates", "2", "--quiet"]) == 143
     err = capsys.readouterr().err
     assert err == "acr-des: stopped by signal SIGTERM; nothing was kept: run it again\n", err
+
+
+@pytest.mark.slow
+def test_a_tls_scheduler_works_with_dask_certificates(tmp_path: Path) -> None:
+    """``tls://`` with Dask's TLS settings (here from the environment) gives the sequential sweep's rows."""
+    import shutil
+    import signal
+    import subprocess
+    import time
+
+    import pandas as pd
+
+    from acr_des import sweep
+
+    pytest.importorskip("distributed")
+    dask_cli = Path(sys.executable).with_name("dask")
+    if not shutil.which("openssl") or not dask_cli.exists():
+        pytest.skip("needs openssl (for a certificate) and the dask command")
+    cert, key = tmp_path / "cert.pem", tmp_path / "key.pem"
+    subprocess.run(
+        ["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-keyout", str(key), "-out", str(cert),
+         "-days", "1", "-subj", "/CN=localhost", "-addext", "subjectAltName=IP:127.0.0.1"],
+        check=True, capture_output=True,
+    )  # fmt: skip
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    address = f"tls://127.0.0.1:{port}"
+    tls = ["--tls-ca-file", str(cert), "--tls-cert", str(cert), "--tls-key", str(key), "--no-dashboard"]
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join(sys.path),
+        "DASK_DISTRIBUTED__COMM__TLS__CA_FILE": str(cert),
+        "DASK_DISTRIBUTED__COMM__TLS__CLIENT__CERT": str(cert),
+        "DASK_DISTRIBUTED__COMM__TLS__CLIENT__KEY": str(key),
+    }
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL, "start_new_session": True, "env": env}
+    cmd = [str(dask_cli), "scheduler", "--protocol", "tls", "--host", "127.0.0.1", "--port", str(port), *tls]
+    procs = [subprocess.Popen(cmd, **quiet)]  # type: ignore[call-overload]
+    try:
+        time.sleep(3)
+        procs.append(subprocess.Popen([str(dask_cli), "worker", address, "--nthreads", "1", *tls], **quiet))  # type: ignore[call-overload]
+        (tmp_path / "d.toml").write_text("replicates = 2\n[grid]\nn_robots = [2, 3]\n[base]\nduration_s = 120.0\n")
+        argv = [sys.executable, "-m", "acr_des.cli", "sweep", str(tmp_path / "d.toml"), "--quiet", "--out"]
+        done = subprocess.run([*argv, str(tmp_path / "tls"), "--scheduler", address], env=env, capture_output=True,
+                              text=True, timeout=240)  # fmt: skip
+        assert done.returncode == 0, done.stderr
+    finally:
+        for p in procs:
+            try:
+                os.killpg(p.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            p.wait(timeout=30)
+    subprocess.run([*argv, str(tmp_path / "seq"), "--scheduler", "sequential"], env=env, check=True, timeout=240)
+    a, b = (sweep.load(tmp_path / n).sort_values(["row", "replicate"]).reset_index(drop=True) for n in ("tls", "seq"))
+    cols = [c for c in a.columns if c != "wall_s"]
+    pd.testing.assert_frame_equal(a[cols], b[cols])
