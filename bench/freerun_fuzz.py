@@ -18,12 +18,16 @@ from acr_des.engine.model import Model
 from acr_des.errors import ParamError
 from acr_des.experiment import _result
 from acr_des.params import Params
+from acr_des.policies import REGISTRY
 
-POLICIES = ("baseline", "acr", "acr_share", "push_always", "push_fixed", "adaptive_reversal", "oracle", "acr_trips")
+POLICIES = tuple(REGISTRY)  # every policy, a new one included
 
 
 def fingerprint(model: Model) -> dict[str, str]:
-    """Every record of a finished model as text: tables, robots, tunnels, summary (wall time left out)."""
+    """Every record of a finished model as text: tables, robots, tunnels, summary (wall time left out).
+
+    The one fingerprint of a model's records: tests/test_freerun_review.py compares the engines with it too.
+    """
     res = _result(model, 0, 0.0)
     rec = model.records
     out = {name: repr(getattr(rec, name)) for name in ("deposits", "contacts", "fault_track", "trajectory", "maps")}

@@ -1,7 +1,8 @@
 """The robot controller: the paper's two-layer FSM as one SimPy generator process.
 
 A robot's body is the run of cells lo..lo+len-1 in one lane; cells below 0 are home. It
-advances one cell per hop (one SimPy timeout). A hop into a held lane-cell is a contact with
+advances one cell per hop: one SimPy timeout per hop with engine "hops", one event for a whole
+free run of hops with engine "runs" (engine/freerun.py). A hop into a held lane-cell is a contact with
 whoever holds it; wall contacts arrive as a hazard accumulated per cell travelled.
 
 States and the paper's algorithms (Algorithm 1 = the trip loops, Algorithm 2 = the contact):
@@ -56,11 +57,11 @@ from typing import TYPE_CHECKING, Any
 from acr_des.core.contact_map import ContactMap, share_maps
 from acr_des.core.site import stepped
 from acr_des.core.states import LABELS, State
-from acr_des.core.tunnel import FREE, LANES, is_fault_code
+from acr_des.core.tunnel import FREE, LANES, body_centre_cm, is_fault_code
 from acr_des.engine import freerun, physics, recorders
 from acr_des.engine.freerun import FreeRun
 from acr_des.engine.records import Contact, TimelineRow
-from acr_des.policies import Response, Sensed
+from acr_des.policies import Response, Sensed, SensedContact
 
 if TYPE_CHECKING:
     from acr_des.engine.world import RobotConfig, World
@@ -209,7 +210,7 @@ class Robot:
 
     def x_cm(self) -> float:
         """Centre of the body; 0 while at home."""
-        return max((self.lo + self.len / 2) * self.cfg.cell_cm, 0.0)
+        return body_centre_cm(self.lo, self.len, self.cfg.cell_cm)
 
     def next_cell(self) -> int:
         """Return the cell the body's front moves into on its next hop along its heading."""
@@ -357,10 +358,11 @@ class Robot:
         """Hop toward the face (heading +1) or home (-1) until the leg ends. The hot path.
 
         The inner loop hops while nothing happens, with its state in locals and hop times
-        drawn in batches: per hop it does one occupancy read, two writes, one timeout and one
-        read of ``pending``. Anything that stops the free run (a contact, a queued response)
-        is handled outside it, and the run restarts from the robot's attributes, since a
-        push or a lane change may have moved the robot meanwhile.
+        drawn in batches: per hop it does one occupancy read, two writes and one read of
+        ``pending``, and waits one timeout, or (engine "runs", when ``freerun.plan`` finds a free
+        stretch ahead) one event for the whole run of hops. Anything that stops the free run (a
+        contact, a queued response) is handled outside it, and the run restarts from the
+        robot's attributes, since a push or a lane change may have moved the robot meanwhile.
         """
         m, env = self.world, self.env
         bore = self.bore
@@ -472,7 +474,12 @@ class Robot:
     # --- contacts: sense -> respond -> physics -> record ----------------------------------
 
     def sense(self, true_type: str, x_true: float) -> Response:
-        """Sense one contact, update the map, choose the response (Algorithm 2), record it."""
+        """Sense one contact, update the map, choose the response (Algorithm 2), record it.
+
+        The policy sees the contact as one :class:`SensedContact`; its true type only if the
+        policy's class says ``needs_truth``. The draws come in the same order as ever: the
+        sensing stream's two, then the decision (no hook draws anything).
+        """
         m, now = self.world, self.env.now
         sensing = m.rng.sensing
         sensed_robot = true_type != WALL
@@ -482,24 +489,25 @@ class Robot:
         est_x = x_true + cfg.position_noise_cm * sensing.normal()
         sensed = Sensed.ROBOT if sensed_robot else Sensed.WALL
         policy = m.policy
-        r_c = math.nan
-        if self.map is not None:
-            if policy.filters_map and not policy.admit(self.memory, self.trips, est_x, sensed):
-                r_c = self.map.r_c(now, est_x)  # left out of the map: R_c read at its place
-            else:
-                r_c = self.map.update(now, est_x, sensed_robot)
         u = m.rng.decisions.uniform()
-        if policy.needs_truth:  # oracle only: no implementable policy sees what a contact really was
-            response = policy.respond(self.memory, now, self.state, sensed, r_c, u, true_type)
-        else:
-            response = policy.respond(self.memory, now, self.state, sensed, r_c, u)
-        policy.observe(self.memory, now, sensed, response)
+        truth = true_type if policy.needs_truth else None  # oracle only: no robot knows what it touched
+        state, lane, trip = self.state, self.lane, self.trips
+        seen = SensedContact(now, state, sensed, math.nan, u, est_x, lane, trip, truth)
+        cmap = self.map
+        if cmap is not None:  # the map first: the policy answers with R_c after this contact
+            if policy.admit(self.memory, seen):
+                r_c = cmap.update(now, est_x, sensed_robot)
+            else:
+                r_c = cmap.r_c(now, est_x)  # left out of the map: R_c read at its place
+            seen = SensedContact(now, state, sensed, r_c, u, est_x, lane, trip, truth)  # faster than _replace
+        response = policy.respond(self.memory, seen)
+        policy.observe(self.memory, seen, response)
         self.n_contacts += 1
         bore = self.bore
         bore.contacts += 1
-        label = LABELS[self.state]
+        label = LABELS[state]
         m.records.contacts.append(
-            Contact(now, self.id, label, true_type, sensed.value, x_true, est_x, r_c, response.value, bore.index)
+            Contact(now, self.id, label, true_type, sensed.value, x_true, est_x, seen.r_c, response.value, bore.index)
         )
         return response
 
@@ -640,7 +648,6 @@ class Robot:
         """
         self.turn_request = math.inf
         self.blocked_s += self.env.now - start
-        self.world.reversed_out += 1
         self.heading = -self.heading
         self.note(force=True)
         yield from ()
