@@ -6,7 +6,9 @@ and asks the open descriptor what it is, so there is no gap between the check an
 Python's TOML reader recurses once per bracket, so deeply nested brackets raise RecursionError
 instead of a decode error: :func:`loads_toml` turns that into one. :func:`broken_link` names a
 dangling symlink or a symlink loop on the way to an output, which the OS would only call "Not a
-directory" or "File exists". A leaf module: the standard library only, so every layer may use it.
+directory" or "File exists". A leaf module, so every layer may use it.
+
+May import: nothing of acr_des (the standard library only).
 """
 
 from __future__ import annotations
