@@ -15,9 +15,10 @@ import acr_des.params
 
 ROOT = Path(__file__).resolve().parent.parent
 PARAMS = Path(acr_des.params.__file__).resolve().parent
-# its own modules, the registry, the errors, and the core's pure footprint arithmetic and lattice
-# size (the one placement check, shared with the model)
-ALLOWED = ("acr_des.errors", "acr_des.policies", "acr_des.params", "acr_des.core.geometry", "acr_des.core.tunnel")
+# its own modules, the registry, the errors, reading input files (acr_des.inputs), and the core's
+# pure footprint arithmetic and lattice size (the one placement check, shared with the model)
+ALLOWED = ("acr_des.errors", "acr_des.inputs", "acr_des.policies", "acr_des.params", "acr_des.core.geometry",
+           "acr_des.core.tunnel")  # fmt: skip
 
 
 def _imports(path: Path) -> list[tuple[int, str, list[str]]]:

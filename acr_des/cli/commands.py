@@ -7,6 +7,7 @@ exit code 2; no traceback.
 from __future__ import annotations
 
 import argparse
+import errno
 import math
 import os
 import shutil
@@ -24,6 +25,7 @@ from acr_des.cli.options import add_fault_option, build_params, engine_option
 from acr_des.engines import ENGINES
 from acr_des.errors import AcrError, CliError, Terminated
 from acr_des.help_format import DefaultsHelpFormatter, add_engine_option
+from acr_des.inputs import broken_link
 from acr_des.params import Params, describe_fields, scenario_description, scenario_names
 from acr_des.policies import REGISTRY
 from acr_des.seeds import check_seed
@@ -117,6 +119,9 @@ def human_summary(res: Any) -> str:
 
 def check_run_out(out: Path) -> None:
     """Refuse an output that would mix two runs or cannot be a folder, before the run starts."""
+    broken = broken_link(out)  # the OS would say "Not a directory" or "File exists"
+    if broken:
+        raise CliError(f"--out {out}: {broken}: give a new folder name, or a symlink to a folder")
     if out.exists() and not out.is_dir():
         raise CliError(f"--out {out}: is a file, not a folder")
     if out.is_dir() and any(out.iterdir()):
@@ -291,6 +296,7 @@ def cmd_app(a: argparse.Namespace) -> int:
     from acr_des.app.hosts import allowed_hosts
 
     hosts = allowed_hosts(a.address, a.allow_host)  # one line naming the option before Panel is imported
+    check_listen(a.address, a.port)
     try:
         import panel  # noqa: F401
     except ImportError:
@@ -298,8 +304,40 @@ def cmd_app(a: argparse.Namespace) -> int:
     from acr_des.app.live import serve
 
     print(f"acr-des app on http://{a.address}:{a.port}/ (Ctrl-C to stop; answers to {', '.join(hosts)})", flush=True)
-    serve(port=a.port, address=a.address, allow_hosts=a.allow_host, show=not a.no_browser)
+    try:
+        serve(port=a.port, address=a.address, allow_hosts=a.allow_host, show=not a.no_browser)
+    except OSError as e:  # taken between the check and the start
+        if e.errno != errno.EADDRINUSE:
+            raise
+        raise CliError(_port_in_use(a.address, a.port)) from None
     return 0
+
+
+def _port_in_use(address: str, port: int) -> str:
+    other = port + 1 if port < 65535 else 5006
+    return f"--port {port}: already in use on {address}: give another port, e.g. --port {other}"
+
+
+def check_listen(address: str, port: int) -> None:
+    """Refuse, before the app starts, an ``--address`` this machine cannot listen on or a ``--port`` in use there."""
+    import socket
+
+    example = "e.g. 127.0.0.1 (this machine only), localhost or 0.0.0.0 (every interface)"
+    try:
+        infos = socket.getaddrinfo(address, port, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
+    except (OSError, UnicodeError) as e:  # socket.gaierror: "Name or service not known"
+        why = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
+        raise CliError(f"--address {address!r}: not a host name or address here ({why}); {example}") from None
+    for family, kind, proto, _, where in infos:  # the server listens on each, as Tornado does
+        with socket.socket(family, kind, proto) as s:
+            if os.name != "nt":  # as the server does: a port left in TIME_WAIT is free
+                s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            try:
+                s.bind(where)
+            except OSError as e:
+                if e.errno == errno.EADDRINUSE:
+                    raise CliError(_port_in_use(address, port)) from None
+                raise CliError(f"--address {address!r}: cannot listen there ({e.strerror or e}); {example}") from None
 
 
 class _OneLineParser(argparse.ArgumentParser):
@@ -387,10 +425,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         where = f"{e.filename}: " if e.filename else ""
         print(f"acr-des: error: {where}{e.strerror or e}", file=sys.stderr)
         return 2
-    except Terminated as e:  # SIGTERM during a sweep: what finished is on disk (only a sweep writes any)
+    except Terminated as e:  # SIGTERM: what a sweep finished is on disk; compare writes nothing
         _ignore_more_interrupts(argv)
-        kept = "; the replicates that finished are on disk: --resume runs the rest" if writes_sweep else ""
-        print(f"acr-des: {e}{kept}", file=sys.stderr)
+        kept = "nothing was kept: run it again"
+        if writes_sweep:
+            kept = "the replicates that finished are on disk: --resume runs the rest"
+        print(f"acr-des: {e}; {kept}", file=sys.stderr)
         return 143
     except KeyboardInterrupt:
         _ignore_more_interrupts(argv)

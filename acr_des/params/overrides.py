@@ -11,13 +11,14 @@ from collections.abc import Sequence
 from typing import Any
 
 from acr_des.errors import ParamError
+from acr_des.inputs import loads_toml
 
 
 def parse_value(text: str) -> Any:
     """Return a --set value as TOML would read it (numbers, booleans, lists, tables), else as a string."""
     try:
-        return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
+        return loads_toml(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:  # nested too deeply too: kept as text, refused by the field's check
         return text
 
 

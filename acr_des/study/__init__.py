@@ -22,7 +22,8 @@ provenance  provenance.json of a study
 
 May import: ``numpy``, ``pandas``, ``matplotlib``, ``acr_des.analysis``, ``acr_des.plots``,
 ``acr_des.sweep``, ``acr_des.params``, ``acr_des.engines``, ``acr_des.provenance``,
-``acr_des.seeds``, ``acr_des.help_format``, ``acr_des.errors`` (and the standard library).
+``acr_des.seeds``, ``acr_des.help_format``, ``acr_des.errors``, ``acr_des.inputs``,
+``acr_des.policies`` (and the standard library).
 """
 
 from __future__ import annotations

@@ -44,7 +44,7 @@ The package, in the order imports flow (nothing here imports the command line or
 
 May import: ``numpy``, ``pandas``, ``pyarrow``, ``tqdm``, ``distributed``, ``acr_des.errors``,
 ``acr_des.params``, ``acr_des.engines``, ``acr_des.experiment``, ``acr_des.seeds``,
-``acr_des.jsonio``, ``acr_des.provenance``, ``acr_des.version`` (and the standard library).
+``acr_des.jsonio``, ``acr_des.provenance``, ``acr_des.version``, ``acr_des.inputs`` (and the standard library).
 """
 
 from __future__ import annotations

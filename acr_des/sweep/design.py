@@ -39,6 +39,7 @@ from typing import Any
 import pandas as pd
 
 from acr_des.errors import ParamError
+from acr_des.inputs import NotRegularFile, loads_toml, read_text
 from acr_des.params import GROUPS, Params, load_scenario, scenario_names
 from acr_des.params.overrides import parse_value
 
@@ -112,12 +113,15 @@ def _flatten(d: Mapping[str, Any], where: str = "", what: str = "") -> dict[str,
 
 
 def _has_nan(v: Any) -> bool:
-    if isinstance(v, float):
-        return math.isnan(v)
-    if isinstance(v, (list, tuple)):
-        return any(_has_nan(x) for x in v)
-    if isinstance(v, dict):
-        return any(_has_nan(x) for x in v.values())
+    stack = [v]  # a stack, not recursion: tomllib reads lists nested some 450 deep
+    while stack:
+        x = stack.pop()
+        if isinstance(x, float) and math.isnan(x):
+            return True
+        if isinstance(x, list | tuple):
+            stack.extend(x)
+        elif isinstance(x, dict):
+            stack.extend(x.values())
     return False
 
 
@@ -129,11 +133,11 @@ def parse_cell(text: str) -> Any:
 
 def _read_text(path: Path) -> str:
     try:
-        return path.read_text(encoding="utf-8-sig")  # a byte-order mark (from some editors) is not text
+        return read_text(path)  # a regular file only: a named pipe would block, /dev/zero never end
     except FileNotFoundError:
         raise DesignError(f"design file {str(path)!r} does not exist") from None
-    except IsADirectoryError:
-        raise DesignError(f"design {str(path)!r} is a folder, not a design file (.toml or .csv)") from None
+    except NotRegularFile as e:
+        raise DesignError(f"design {str(path)!r} is {e.kind}, not a design file (.toml or .csv)") from None
     except UnicodeDecodeError as e:
         raise DesignError(f"design {str(path)!r} is not UTF-8 text (byte {e.start})") from None
     except OSError as e:
@@ -185,6 +189,8 @@ def _rows_frame(
                 )
         flat.append(r)
     cols = list(dict.fromkeys(k for r in flat for k in r))
+    if not cols:  # only empty tables: each is a row of the base parameters (a frame of no columns has no rows)
+        return pd.DataFrame(index=pd.RangeIndex(len(flat)))
     return pd.DataFrame({c: pd.Series([r.get(c) for r in flat], dtype=object) for c in cols})
 
 
@@ -243,7 +249,7 @@ def read_design(
         frame, lines = _csv_frame(text, where)
     else:
         try:
-            data = tomllib.loads(text)
+            data = loads_toml(text)
         except tomllib.TOMLDecodeError as e:
             raise DesignError(f"{where}: malformed TOML: {e} (a CSV design needs the .csv suffix)") from None
         unknown = sorted(set(data) - TOML_KEYS)
