@@ -1,6 +1,6 @@
 """Statistics of replicate tables: DataFrames in, DataFrames out (in the manner of pingouin).
 
-Layer rule: an analysis module imports NumPy, pandas, SciPy, statsmodels, lifelines and other
+Layer rule: an analysis module imports NumPy, pandas, SciPy, statsmodels and other
 analysis modules, nothing else of acr_des, so nothing here imports the simulator
 (tests/test_analysis_layering.py parses every module and enforces it): the tables come from
 ``Result`` / ``sweep.run`` with the labels added by the caller.

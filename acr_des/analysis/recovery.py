@@ -32,6 +32,8 @@ from collections.abc import Sequence
 
 import numpy as np
 import pandas as pd
+from scipy import stats
+from statsmodels.duration.survfunc import SurvfuncRight, survdiff
 
 _EPS = 1e-9
 
@@ -145,42 +147,58 @@ def moving_rate(deposits: pd.DataFrame, *, window_s: float, t_end: float, step_s
     return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=["run", "time_s", "rate_min"])
 
 
+def _km_curve(durations: np.ndarray, events: np.ndarray) -> pd.DataFrame:
+    """One group's Kaplan-Meier curve on every observed time and t = 0 (statsmodels' estimate).
+
+    statsmodels gives the survival and its Greenwood standard error at the event times only; the
+    table keeps every observed time (events and censorings) and t = 0, where the curve holds its
+    last step, so that the at-risk counts of censored times stay visible.
+    """
+    times = np.unique(np.concatenate(([0.0], durations)))
+    surv, se = np.ones(len(times)), np.zeros(len(times))
+    if events.any():
+        sf = SurvfuncRight(durations, events.astype(float))
+        step = np.searchsorted(sf.surv_times, times, side="right") - 1  # the last event time <= t
+        hit = step >= 0
+        surv[hit], se[hit] = sf.surv_prob[step[hit]], sf.surv_prob_se[step[hit]]
+    # the pointwise 95% band on log(-log S) (the "exponential Greenwood" band): it stays inside
+    # [0, 1]; where S is 1 (nothing recovered yet) or 0 the band is that point
+    z = float(stats.norm.ppf(0.975))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        half = z * (se / surv) / np.abs(np.log(surv))
+    inner = (surv > 0.0) & (surv < 1.0)
+    lower = np.where(inner, surv ** np.exp(half), surv)
+    upper = np.where(inner, surv ** np.exp(-half), surv)
+    at_risk = len(durations) - np.searchsorted(np.sort(durations), times, side="left")
+    return pd.DataFrame({"time_s": times, "survival": surv, "ci_lower": lower, "ci_upper": upper, "at_risk": at_risk})
+
+
 def kaplan_meier(
     df: pd.DataFrame, group: str | Sequence[str], *, duration: str = "recovery_s", event: str = "recovered"
 ) -> pd.DataFrame:
-    """Kaplan-Meier estimate of P(not yet recovered at t) per group (lifelines), with 95% CI.
+    """Kaplan-Meier estimate of P(not yet recovered at t) per group (statsmodels), with 95% CI.
 
     Rows with ``defined == False`` (when that column exists) are dropped.
 
     Returns
     -------
-    DataFrame with the group columns plus ``time_s``, ``survival`` (share not yet recovered),
-    ``ci_lower``, ``ci_upper`` (95% exponential Greenwood band), ``at_risk``, ``n`` (runs in the
-    group) and ``median_s`` (median recovery time; inf if the curve stays above 0.5).
+    DataFrame with the group columns plus ``time_s`` (0 and every observed time), ``survival``
+    (share not yet recovered), ``ci_lower``, ``ci_upper`` (pointwise 95% exponential Greenwood
+    band), ``at_risk``, ``n`` (runs in the group) and ``median_s`` (median recovery time: the
+    first time the curve is at or below 0.5; inf if it stays above).
     """
-    from lifelines import KaplanMeierFitter
-
     keys = [group] if isinstance(group, str) else list(group)
     d = df[df["defined"]] if "defined" in df.columns else df
     parts = []
     for gkey, g in d.groupby(keys, sort=True):
-        kmf = KaplanMeierFitter().fit(g[duration].astype(float), g[event].astype(bool))
-        sf = kmf.survival_function_.iloc[:, 0]
-        ci = kmf.confidence_interval_survival_function_
-        table = kmf.event_table
-        part = pd.DataFrame(
-            {
-                "time_s": sf.index.to_numpy(float),
-                "survival": sf.to_numpy(float),
-                "ci_lower": ci.iloc[:, 0].to_numpy(float),
-                "ci_upper": ci.iloc[:, 1].to_numpy(float),
-                "at_risk": table["at_risk"].reindex(sf.index).to_numpy(int),
-            }
-        )
+        part = _km_curve(g[duration].to_numpy(float), g[event].to_numpy(bool))
         for k, v in zip(keys, gkey if isinstance(gkey, tuple) else (gkey,), strict=True):
             part.insert(0, k, v)
         part["n"] = len(g)
-        part["median_s"] = float(kmf.median_survival_time_)
+        # S is a ratio of counts: a step at exactly one half must count as reached, whatever the
+        # rounding of the product that gave it
+        below = part.time_s[part.survival <= 0.5 + 1e-12]
+        part["median_s"] = float(below.iloc[0]) if len(below) else np.inf
         parts.append(part)
     return pd.concat(parts, ignore_index=True)
 
@@ -193,10 +211,10 @@ def logrank(
     duration: str = "recovery_s",
     event: str = "recovered",
 ) -> pd.DataFrame:
-    """Log-rank test of equal recovery-time distributions across ``group`` (lifelines), per stratum.
+    """Log-rank test of equal recovery-time distributions across ``group`` (statsmodels), per stratum.
 
     Rows with ``defined == False`` are dropped. With two groups this is the two-sample test,
-    with more the multivariate one (k - 1 degrees of freedom).
+    with more the k-sample one (k - 1 degrees of freedom).
 
     Returns
     -------
@@ -204,8 +222,6 @@ def logrank(
     joined by " vs "), ``n`` (runs), ``events`` (recoveries observed), ``statistic`` (chi-square),
     ``df`` (degrees of freedom) and ``p_value``.
     """
-    from lifelines.statistics import multivariate_logrank_test
-
     d = df[df["defined"]] if "defined" in df.columns else df
     strata = list(strata)
     rows = []
@@ -216,7 +232,7 @@ def logrank(
         if len(levels) < 2:
             row.update(statistic=np.nan, df=0, p_value=np.nan)
         else:
-            res = multivariate_logrank_test(g[duration].astype(float), g[group], g[event].astype(bool))
-            row.update(statistic=float(res.test_statistic), df=len(levels) - 1, p_value=float(res.p_value))
+            chisq, p = survdiff(g[duration].to_numpy(float), g[event].to_numpy(float), g[group].to_numpy())
+            row.update(statistic=float(chisq), df=len(levels) - 1, p_value=float(p))
         rows.append(row)
     return pd.DataFrame(rows)
