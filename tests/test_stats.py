@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pandas as pd
@@ -182,6 +183,18 @@ def test_power_matches_textbook() -> None:
     assert st.power_table(-0.5).n_needed.tolist() == st.power_table(0.5).n_needed.tolist()
     with pytest.raises(ValueError):
         st.power_table(0.0)
+
+
+def test_power_of_a_huge_effect_needs_the_minimum_and_warns_nothing() -> None:
+    # the paper's three trials give d = 7: 2 per group already reach power 0.8 (statsmodels' solver,
+    # asked anyway, printed a ConvergenceWarning and returned NaN)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        out = st.power_table(7.0, powers=(0.8, 0.95))
+    assert not caught, [str(w.message) for w in caught]
+    assert out.n_needed.tolist() == [2, 3]
+    assert math.isnan(out.n_per_group.iloc[0]) and out.n_per_group.iloc[1] == pytest.approx(2.089, abs=1e-3)
+    assert st.achieved_power(7.0, 2) >= 0.8
 
 
 def test_p_draws_uniform_under_a_true_null() -> None:

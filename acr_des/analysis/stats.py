@@ -409,14 +409,17 @@ def power_table(
     rows = []
     for alpha in alphas:
         for power in powers:
-            n = float(solver.solve_power(effect_size=d, alpha=alpha, power=power, ratio=1.0, alternative="two-sided"))
-            if math.isfinite(n):
-                needed = max(2, math.ceil(n))
-            else:  # the solver's bracket starts at 2: an effect this large is detected with the minimum
-                at_two = solver.power(effect_size=d, nobs1=2, alpha=alpha, ratio=1.0, alternative="two-sided")
-                if at_two < power:
+            at_two = solver.power(effect_size=d, nobs1=2, alpha=alpha, ratio=1.0, alternative="two-sided")
+            if at_two >= power:
+                # 2 per group, the fewest a two-sample t-test takes, already suffice: there is no exact
+                # solution to report (the solver's bracket starts at 2; asked, it warns and returns NaN)
+                n, needed = math.nan, 2
+            else:
+                n = float(solver.solve_power(effect_size=d, alpha=alpha, power=power, ratio=1.0,
+                                             alternative="two-sided"))  # fmt: skip
+                if not math.isfinite(n):
                     raise ValueError(f"power_table: no sample size found for effect_size = {d:g}")
-                needed = 2
+                needed = max(2, math.ceil(n))
             rows.append({"effect_size": d, "alpha": alpha, "power": power, "n_per_group": n, "n_needed": needed})
     return pd.DataFrame(rows)
 
