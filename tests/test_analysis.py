@@ -184,3 +184,35 @@ def test_peaks_by_hand() -> None:
         {"policy": "acr", "fault": "faulty robot", "best_n": 3, "best_mean": 14.0, "first_clear_drop_at": 5},
         {"policy": "baseline", "fault": "faulty robot", "best_n": 4, "best_mean": 6.5, "first_clear_drop_at": "none"},
     ]
+
+
+def _sobol_runs(noise_sd: float, reps: int = 4, n: int = 256, seed: int = 2) -> pd.DataFrame:
+    """Y = a + b / 2 + noise on [0, 1]^3 in SALib's Saltelli order: S_a = 0.8, S_b = 0.2, S_c = 0 (both orders)."""
+    from SALib.sample import sobol as sobol_sample
+
+    problem = {"num_vars": 3, "names": ["a", "b", "c"], "bounds": [[0.0, 1.0]] * 3}
+    x = sobol_sample.sample(problem, n, calc_second_order=False, seed=1)
+    rng = np.random.default_rng(seed)
+    m = np.repeat(x[:, 0] + 0.5 * x[:, 1], reps)
+    return pd.DataFrame({"point": np.repeat(np.arange(len(x)), reps), "value": m + rng.normal(0, noise_sd, len(m))})
+
+
+def test_sobol_of_a_known_model_and_of_its_noisy_version() -> None:
+    from acr_des.analysis import sobol_stochastic
+
+    exact, share = sobol_stochastic(_sobol_runs(1e-6), ["a", "b", "c"], n_boot=200)
+    got = exact.set_index("parameter")
+    assert share < 1e-6
+    np.testing.assert_allclose(got.loc[["a", "b", "c"], "S1"], [0.8, 0.2, 0.0], atol=0.03)
+    np.testing.assert_allclose(got.loc[["a", "b", "c"], "ST"], [0.8, 0.2, 0.0], atol=0.03)
+    # noise as large as the signal: without its correction every total index would be inflated by
+    # the noise's share; with it, the true values stay inside the intervals, which stay inside [0, 1]
+    noisy, share = sobol_stochastic(_sobol_runs(0.3), ["a", "b", "c"], n_boot=300)
+    assert 0.1 < share < 0.5
+    for r in noisy.itertuples():
+        true = {"a": 0.8, "b": 0.2, "c": 0.0}[r.parameter]
+        assert 0.0 <= r.S1_lo <= r.S1 <= r.S1_hi <= 1.0 and 0.0 <= r.ST_lo <= r.ST <= r.ST_hi <= 1.0
+        assert r.ST_lo - 0.02 <= true <= r.ST_hi + 0.02, r
+    assert noisy.set_index("parameter").ST_raw["c"] < 0.1, "the noise taken out of the total order"
+    with pytest.raises(ValueError, match="2 replicates"):
+        sobol_stochastic(_sobol_runs(0.3, reps=1), ["a", "b", "c"])

@@ -31,7 +31,7 @@ from acr_des.analysis.intervals import (
 from acr_des.analysis.means import group_means, mean_ci, peaks
 from acr_des.analysis.paired import fieller_interval, gains_over_baseline, paired_gain, paired_ratio
 from acr_des.analysis.recovery import kaplan_meier, logrank, moving_rate, recovery_times
-from acr_des.analysis.sensitivity import tornado_table
+from acr_des.analysis.sensitivity import sobol_stochastic, tornado_table
 
 __all__ = [
     "auc",
@@ -53,5 +53,6 @@ __all__ = [
     "paired_ratio",
     "peaks",
     "recovery_times",
+    "sobol_stochastic",
     "tornado_table",
 ]

@@ -1,9 +1,10 @@
-"""One-at-a-time sensitivity: what each parameter's range of levels does to the output."""
+"""Sensitivity: what each parameter's range of levels does to the output (one at a time), and Sobol indices."""
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
 import pandas as pd
 
 from acr_des.analysis._columns import check_columns
@@ -50,3 +51,91 @@ def tornado_table(oat: pd.DataFrame, *, by: str = "parameter") -> pd.DataFrame:
             }
         )
     return pd.DataFrame(rows).sort_values("span", ascending=False, kind="stable").reset_index(drop=True)
+
+
+def sobol_stochastic(
+    runs: pd.DataFrame,
+    names: list[str],
+    *,
+    point: str = "point",
+    value: str = "value",
+    n_boot: int = 1000,
+    seed: int = 0,
+) -> tuple[pd.DataFrame, float]:
+    """First-order and total Sobol indices of a stochastic model's mean output, from replicates per point.
+
+    A stochastic model's output is ``Y = m(x) + e``: the mean response to the parameters plus
+    replicate noise that no parameter explains. The indices here are those of ``m`` (the share of
+    Var m(x) each parameter explains), estimated from the average of ``R`` replicates per point of
+    a Saltelli design without second order, with the noise taken out (in the manner of Hart,
+    Alexanderian and Gremaud 2017). The replicates of different points must run on independent
+    seeds, so that the noise of two points is independent:
+
+    * ``V_e`` = mean over the points of (within-point variance / R), the noise left in an average;
+    * ``V_m`` = Var(average over A and B) - ``V_e``;
+    * ``S1_i`` = mean(f_B (f_ABi - f_A)) / ``V_m`` (Saltelli 2010, f centred; independent noise adds nothing);
+    * ``ST_i`` = (mean((f_A - f_ABi)^2) / 2 - ``V_e``) / ``V_m`` (Jansen; the noise would add ``V_e``).
+
+    Intervals: percentile bootstrap (95%) over the base samples (each with its k + 2 points).
+    Every index lies in [0, 1], so estimates and interval ends outside are cut to it (the raw
+    estimates are kept in ``S1_raw``, ``ST_raw``); a cut interval end means the data cannot tell
+    the index from that bound.
+
+    Parameters
+    ----------
+    runs
+        One row per replicate: ``point`` (the row of the design, in SALib's order: per base sample
+        A, AB_1 ... AB_k, B) and ``value``.
+    names
+        The k parameters, in the design's column order.
+    n_boot, seed
+        Bootstrap resamples and their seed.
+
+    Returns
+    -------
+    (indices, noise_share): one row per parameter (``parameter``, ``S1``, ``S1_lo``, ``S1_hi``,
+    ``ST``, ``ST_lo``, ``ST_hi``, ``S1_raw``, ``ST_raw``), largest ``ST`` first; and the share of
+    the averaged output's variance that is replicate noise (``V_e`` / Var).
+    """
+    check_columns(runs, [point, value], "sobol_stochastic")
+    k = len(names)
+    g = runs.groupby(point)[value]
+    mean, var, reps = g.mean().sort_index(), g.var(ddof=1).sort_index(), g.size().sort_index()
+    if (reps < 2).any():
+        raise ValueError("sobol_stochastic: every point needs at least 2 replicates (the noise is estimated from them)")
+    if len(mean) % (k + 2) or not (mean.index.to_numpy() == np.arange(len(mean))).all():
+        raise ValueError(f"sobol_stochastic: points must be 0 .. N (k + 2) - 1 of a design with k = {k}")
+    n = len(mean) // (k + 2)
+    f = mean.to_numpy(float).reshape(n, k + 2)  # per base sample: A, AB_1 .. AB_k, B
+    noise = (var / reps).to_numpy(float).reshape(n, k + 2)
+
+    def estimate(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]:
+        # centred on the mean of A and B: the first-order estimator's products then carry less noise
+        c = f[rows] - f[rows][:, [0, k + 1]].mean()
+        a, ab, b, e = c[:, 0], c[:, 1 : k + 1], c[:, k + 1], noise[rows].mean()
+        total = np.var(np.concatenate([a, b]), ddof=1)
+        v_m = total - e
+        s1 = (b[:, None] * (ab - a[:, None])).mean(axis=0) / v_m
+        st = (0.5 * ((a[:, None] - ab) ** 2).mean(axis=0) - e) / v_m
+        return s1, st, e, total
+
+    s1, st, e, total = estimate(np.arange(n))
+    rng = np.random.default_rng(seed)
+    boot = [estimate(rng.integers(0, n, n)) for _ in range(n_boot)]
+    s1_b, st_b = np.array([x[0] for x in boot]), np.array([x[1] for x in boot])
+    lo1, hi1 = np.nanpercentile(s1_b, [2.5, 97.5], axis=0)
+    lot, hit = np.nanpercentile(st_b, [2.5, 97.5], axis=0)
+    out = pd.DataFrame(
+        {
+            "parameter": names,
+            "S1": np.clip(s1, 0, 1),
+            "S1_lo": np.clip(lo1, 0, 1),
+            "S1_hi": np.clip(hi1, 0, 1),
+            "ST": np.clip(st, 0, 1),
+            "ST_lo": np.clip(lot, 0, 1),
+            "ST_hi": np.clip(hit, 0, 1),
+            "S1_raw": s1,
+            "ST_raw": st,
+        }
+    )
+    return out.sort_values("ST", ascending=False, kind="stable").reset_index(drop=True), float(e / total)
