@@ -28,6 +28,9 @@ def test_notebook_executes(tmp_path: Path) -> None:
     client.execute()  # raises CellExecutionError on the first failing cell
     code = [c for c in nb.cells if c.cell_type == "code"]
     assert all(not any(o.output_type == "error" for o in c.outputs) for c in code)
+    # nothing on stderr: no warning above the player (IPython's HTML() warned about its iframe)
+    stderr = [o.get("text", "") for c in code for o in c.outputs if o.output_type == "stream" and o.name == "stderr"]
+    assert not stderr, stderr
     images = sum("image/png" in o.get("data", {}) for c in code for o in c.outputs)
     assert images >= 5, "the four figures and the parameter plot"
     printed = "".join(o.get("text", "") for o in code[0].outputs if o.output_type == "stream")
@@ -44,3 +47,5 @@ def test_notebook_executes(tmp_path: Path) -> None:
     assert "helps" in table, table  # the paired interval of ACR - Baseline excludes 0, as in the headline
     (sweep_cell,) = [c for c in code if "sweep.run(" in c.source]
     assert "for seed in" not in sweep_cell.source
+    # the P_r plot's error bars stay at or above 0 pellets (mean +- sd reached below 0)
+    assert 'errorbar="sd"' not in sweep_cell.source and 'errorbar=("ci", 95)' in sweep_cell.source
