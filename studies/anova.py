@@ -250,7 +250,9 @@ def analyse(
                 f"trials per policy for power {r.power:g} at alpha 0.05 (d = {r.effect_size:.3g} from {r.effect_from})",
                 "both",
                 r.n_needed,
-                detail=f"exact {r.n_per_group:.2f}",
+                detail=f"exact {r.n_per_group:.2f}"
+                if math.isfinite(r.n_per_group)
+                else f"2 suffice, the fewest a t-test takes: power {stats.achieved_power(r.effect_size, 2):.3f} at 2",
             )
         )
     if math.isfinite(d_obs) and d_obs != 0:
@@ -347,8 +349,10 @@ def figures(detail: dict[str, pd.DataFrame], out: dict[str, pd.DataFrame], base:
         "fig_fault_final.png",
     )
     save(
-        plots.fault_final(
-            final, tunnel_length_cm=base.tunnel_length_cm, title="Final configuration of the faulty robot, all trials"
+        plots.fault_final_summary(
+            final,
+            tunnel_length_cm=base.tunnel_length_cm,
+            title=f"Final configuration of the faulty robot, all {final.trial.nunique()} trials per policy",
         ),
         "fig_fault_final_all.png",
     )

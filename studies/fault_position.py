@@ -6,7 +6,8 @@
 Writes under data/results/fault_position/: runs.parquet (one row per replicate), cells.csv
 (means per policy x position x angle), gain.csv (paired ACR - Baseline and acr_share - Baseline
 per cell), summary.md (which configurations ACR helps, where it cannot, the no-fault cost),
-heatmaps (pellets, ratio to Baseline, final displacement, final angle) and provenance.json.
+heatmaps (pellets, ratio to Baseline, final displacement, final angle) and provenance.json;
+``--replot`` redraws the heatmaps from cells.csv and gain.csv.
 
 Seeds: configuration 0 is the no-fault reference, configuration 1 + i the i-th placement (x
 outer, angle inner); every policy of a configuration shares its seeds (see acr_des/study).
@@ -15,6 +16,7 @@ outer, angle inner); every policy of a configuration shares its seeds (see acr_d
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 from typing import Any
 
 import pandas as pd
@@ -39,6 +41,7 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--theta", default="0,15,30,45,60,75,90", help="initial angles (deg in [0, 90], 0 = parallel)")
     ap.add_argument("--policies", default=",".join(POLICIES), help="policies to compare (baseline is always run)")
     ap.add_argument("--scenario", default="paper", help="base scenario (its faults are replaced)")
+    study.add_replot(ap)
     return study.parse(ap, argv, study=STUDY, replicates=20)
 
 
@@ -48,6 +51,9 @@ def main(argv: list[str] | None = None) -> int:
     thetas = study.parse_floats(args.theta, "--theta", lo=0.0, hi=90.0)
     policies = study.parse_policies(args.policies)
     base = study.load_base(args)
+    if args.replot:
+        _draw(study.out_dir(args), base.duration_s)
+        return 0
     configs: list[tuple[dict[str, Any], dict[str, Any]]] = [
         ({"x_cm": -1.0, "theta_deg": -1.0, "fault": "none"}, {"faults": []})
     ]
@@ -84,8 +90,7 @@ def main(argv: list[str] | None = None) -> int:
     ablation = acr_vs_ablations(runs, policies)
     ablation.to_csv(out / "ablation.csv", index=False)
 
-    for name, fig in _figures(cells, gain, base.duration_s).items():
-        study.save_figure(fig, out / f"{name}.png")
+    _draw(out, base.duration_s)
     (out / "summary.md").write_text(
         _summary(cells, gain, nf_gain, nofault, args, base.tunnel_length_cm, 2 * base.robot_length_cm)
         + _ablation_summary(ablation)
@@ -158,6 +163,13 @@ def _check_placements(base: Params, configs: list[tuple[dict[str, Any], dict[str
             study.fail(str(e))
 
 
+def _draw(out: Path, duration_s: float) -> None:
+    """Draw the heatmaps from the tables under ``out``: a run and ``--replot`` share this code and these bytes."""
+    cells, gain = study.read_tables(out, "cells", "gain")
+    for name, fig in _figures(cells, gain, duration_s).items():
+        study.save_figure(fig, out / f"{name}.png")
+
+
 def _figures(cells: pd.DataFrame, gain: pd.DataFrame, duration_s: float) -> dict[str, Figure]:
     minutes = f"{duration_s / 60:g} min"
     kw: dict[str, Any] = {"x": "x_cm", "y": "theta_deg", "facet": "policy",
@@ -178,9 +190,21 @@ def _figures(cells: pd.DataFrame, gain: pd.DataFrame, duration_s: float) -> dict
             gain, value="ratio", ratio=True, fmt="{:.2f}", cbar_label=f"mean pellets ratio to Baseline at {minutes}",
             titles={"acr": "ACR / Baseline", "acr_share": "ACR + map sharing / Baseline"},
             suptitle="Gain over Baseline (blue > 1: better than Baseline)", interval=("diff_lo", "diff_hi"),
-            interval_of="the paired difference in pellets (policy - Baseline)", **kw,
+            interval_of="the paired difference in pellets (policy - Baseline)",
+            blank=_blank_note(gain), **kw,
         )  # fmt: skip
     return figs
+
+
+def _blank_note(gain: pd.DataFrame) -> str | None:
+    """Why a ratio cell is blank: neither policy deposited a pellet there (0 / 0), and where that happens."""
+    empty = gain[gain.ratio.isna()]
+    if empty.empty:
+        return None
+    where = ", ".join(f"{x:g} cm" for x in sorted(empty.x_cm.unique()))
+    angles = sorted(empty.theta_deg.unique())
+    return (f"no pellets under either policy (0 / 0: at {where}, angles {angles[0]:g}-{angles[-1]:g} deg, the "
+            "body leaves no digging room)")  # fmt: skip
 
 
 def _headline(gain: pd.DataFrame, nf_gain: pd.DataFrame) -> str:

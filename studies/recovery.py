@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from matplotlib.figure import Figure
 
 from acr_des import Fault, Params, study
 from acr_des.analysis.recovery import kaplan_meier, logrank, moving_rate, recovery_times
@@ -148,13 +149,7 @@ def main(argv: list[str] | None = None) -> int:
     medians = _medians(rec)
     medians.to_csv(out / "medians.csv", index=False)
 
-    fig = km_curves(km, group="policy", row="k", col="zone", order={"zone": names, "policy": policies})
-    fig.suptitle(
-        f"Recovery: rate over {args.window:g} s back to {args.fraction:.0%} of the {args.pre_window:g} s "
-        "before the first failure (Kaplan-Meier, 95% CI)",
-        fontsize=10,
-    )
-    study.save_figure(fig, out / "km_curves.png")
+    study.save_figure(_km_figure(km, names, policies, args, args.replicates * len(times)), out / "km_curves.png")
     t_mid = times[len(times) // 2]
     sel = rec[(rec.k == ks[0]) & (rec.at_s == t_mid)]
     rates = moving_rate(deposits[deposits.run.isin(sel.run)], window_s=args.window, t_end=base.duration_s)
@@ -185,6 +180,21 @@ def main(argv: list[str] | None = None) -> int:
     print(study.markdown_table(medians))
     print(study.markdown_table(lr_all[lr_all.pair != "all"][["pair", "k", "zone", "n", "statistic", "p_value"]]))
     return 0
+
+
+def _km_figure(km: pd.DataFrame, zones: list[str], policies: list[str], args: argparse.Namespace, runs: int) -> Figure:
+    fig = km_curves(
+        km, group="policy", row="k", col="zone", order={"zone": zones, "policy": policies},
+        facet_names={"k": "k = {} failing", "zone": "zone " + "{}"},
+        n_note="k = robots that fail in the zone; n = runs behind each curve, in the legend's order: of the "
+        f"{runs} per policy (all failure times), those with nothing deposited just before the failure are left out",
+    )  # fmt: skip
+    fig.suptitle(
+        f"Recovery: rate over {args.window:g} s back to {args.fraction:.0%} of the {args.pre_window:g} s\n"
+        "before the first failure (Kaplan-Meier, 95% CI)",
+        fontsize=10,
+    )
+    return fig
 
 
 def _medians(rec: pd.DataFrame) -> pd.DataFrame:

@@ -50,7 +50,8 @@ size_means.csv, size.png; failures_runs.csv, failures_means.csv, failures_loss.c
 failures_gain.csv (each policy against Baseline per rate), failures_over_time.csv (means) and
 failures_curves.csv (per replicate), failures.png,
 failures_over_time.png; provenance.json. Raw sweeps go to runs/ and wall times to timing/
-(neither committed).
+(neither committed). Every figure is drawn from the tables its part wrote, so ``--replot`` (with
+``--part`` as usual) redraws it from those tables alone, with the same code, and runs nothing.
 """
 
 from __future__ import annotations
@@ -60,12 +61,13 @@ import json
 import math
 import re
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
+from matplotlib.figure import Figure
 
 from acr_des import Params, study
 from acr_des.analysis import gains_over_baseline, group_means, mean_ci, peaks
@@ -118,6 +120,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--rates", default=RATES, help="failures: failure_rate_per_h values (0 is the reference)")
     ap.add_argument("--failure-robots", type=int, default=1000, help="failures: robots (tunnels = round(N/3))")
     ap.add_argument("--failure-replicates", type=int, default=5, help="failures: replicates per rate and policy")
+    study.add_replot(ap)
     study.add_common(ap, study=STUDY, replicates=20)
     a = ap.parse_args(argv)
     study.check_common(a, min_replicates=2)  # intervals need a spread
@@ -227,8 +230,7 @@ def crowding_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]
     runs.to_csv(out / "crowding_runs.csv", index=False)
     means.to_csv(out / "crowding_means.csv", index=False)
     onset.to_csv(out / "crowding_onset.csv", index=False)
-    fig = plots.crowding_vs_n(means)
-    study.save_figure(fig, out / "crowding.png")
+    draw_figures(out, "crowding")
     _timing(out, "crowding_wall", df[["row", "replicate", "policy", "n_robots", "wall_s"]])
     text = _crowding_md(means, onset, a, base)
     return text, {"robots": a.robots_list, "policies": list(POLICIES), "n_runs": len(runs),
@@ -294,7 +296,7 @@ def size_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]]:
     means = means.merge(fails, on=["policy", "n_robots"], how="left")
     runs.to_csv(out / "size_runs.csv", index=False)
     means.to_csv(out / "size_means.csv", index=False)
-    study.save_figure(plots.size_vs_n(means), out / "size.png")
+    draw_figures(out, "size")
     wall = pd.concat(walls, ignore_index=True)
     per_n = wall.groupby(["n_robots", "policy"]).agg(
         wall_s=("wall_s", "mean"), n=("wall_s", "size"), n_events=("n_events", "mean")
@@ -368,8 +370,7 @@ def failures_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]
     gain.to_csv(out / "failures_gain.csv", index=False)
     curves.to_csv(out / "failures_curves.csv", index=False)
     over.to_csv(out / "failures_over_time.csv", index=False)
-    study.save_figure(plots.failures_vs_rate(means, loss), out / "failures.png")
-    study.save_figure(plots.failures_over_time(over), out / "failures_over_time.png")
+    draw_figures(out, "failures")
     _timing(out, "failures_wall", df[["policy", "failure_rate_per_h", "replicate", "wall_s"]])
     text = _failures_md(means, loss, gain, a, base)
     return text, {"robots": n, "tunnels": tunnels_for(n), "rates": a.rates_list, "policies": list(POLICIES),
@@ -523,9 +524,30 @@ def _minutes(p: Params) -> str:
     return f"{p.duration_s / 60:g}"
 
 
+# every figure of a part, from the tables the part wrote: a run and --replot draw it with this one code
+FIGURES: dict[str, tuple[tuple[str, tuple[str, ...], Callable[..., Figure]], ...]] = {
+    "crowding": (("crowding.png", ("crowding_means",), plots.crowding_vs_n),),
+    "size": (("size.png", ("size_means",), plots.size_vs_n),),
+    "failures": (
+        ("failures.png", ("failures_means", "failures_loss"), plots.failures_vs_rate),
+        ("failures_over_time.png", ("failures_over_time",), plots.failures_over_time),
+    ),
+}
+
+
+def draw_figures(out: Path, part: str) -> None:
+    for png, tables, draw in FIGURES[part]:
+        study.save_figure(draw(*study.read_tables(out, *tables)), out / png)
+
+
 def main(argv: list[str] | None = None) -> int:
     a = parse_args(argv)
     out = study.out_dir(a)
+    if a.replot:
+        for part in a.parts:
+            draw_figures(out, part)
+        print(f"{STUDY}: redrew the figures of {', '.join(a.parts)} from the tables under {out}")
+        return 0
     cost = expected_cost_s(a)
     total = sum(cost.values())
     print(

@@ -1,12 +1,13 @@
 """What sensing noise costs ACR, and which contact-map parameters matter: one-at-a-time and Sobol.
 
     python studies/sensing.py                         # default, about 1-2 min on 2 cores
-    python studies/sensing.py --replicates 3 --sobol-n 16 --sobol-replicates 1 --duration 600
+    python studies/sensing.py --replicates 3 --sobol-n 16 --sobol-replicates 2 --duration 600
 
 One-at-a-time (OAT): each parameter in turn over a range of levels, the others at the base
 scenario's values; ACR, and Baseline for the two sensing parameters (Baseline has no map, but
-a misread contact type changes its reversals too). Global: a Saltelli/Sobol design and
-first/total-order indices from SALib over all seven parameters at once.
+a misread contact type changes its reversals too). Global: a Saltelli/Sobol design (SALib) over
+all seven parameters at once, replicates per point on independent seeds, and the first/total-order
+indices of the mean output with the replicate noise taken out (acr_des.analysis.sobol_stochastic).
 
 Writes under data/results/sensing/: oat_runs.parquet, oat.csv (mean and 95% CI per level),
 tornado.csv, sobol_design.csv (every design point and its output), sobol_indices.csv,
@@ -14,19 +15,18 @@ summary.md, oat_curves.png, tornado.png, sobol_indices.png and provenance.json.
 
 Seeds (common random numbers): replicate ``rep`` of every one-at-a-time level, of every
 parameter and both policies, runs under ``SeedSequence(root_seed, spawn_key=(0, rep))``; so
-does replicate ``rep`` of every Sobol design point. (Before the studies ran through
-``acr_des.sweep``, parameter i used ``(i, rep)`` and the Sobol points ``(10000, rep)``.)
+replicate ``rep`` of Sobol design point ``i`` runs under ``SeedSequence(root_seed, spawn_key=(i, rep))``
+(independent noise per point; before issue 27 every point shared the seeds of (0, rep)).
 """
 
 from __future__ import annotations
 
 import argparse
 
-import numpy as np
 import pandas as pd
 
 from acr_des import Params, study
-from acr_des.analysis import mean_ci, tornado_table
+from acr_des.analysis import mean_ci, sobol_stochastic, tornado_table
 from acr_des.plots import oat_curves, sobol_bars, tornado
 
 STUDY = "sensing"
@@ -54,8 +54,8 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     n = args.sobol_n
     if n < 2 or n & (n - 1):
         study.fail(f"--sobol-n = {n} must be a power of 2 >= 2 (Sobol sequences need it)")
-    if args.sobol_replicates < 1:
-        study.fail(f"--sobol-replicates = {args.sobol_replicates} must be >= 1")
+    if args.sobol_replicates < 2:
+        study.fail(f"--sobol-replicates = {args.sobol_replicates} must be >= 2 (the noise is estimated from them)")
     return args
 
 
@@ -105,9 +105,8 @@ def main(argv: list[str] | None = None) -> int:
         indices.to_csv(out / "sobol_indices.csv", index=False)
         fig = sobol_bars(
             indices.assign(parameter=indices.parameter.map(labels)),
-            title=f"Sobol indices of ACR's {value_label}\n(N = {args.sobol_n}, "
-            f"{args.sobol_replicates} replicates per point; "
-            f"replicate noise ~{share:.0%} of the output variance)",
+            title=f"Sobol indices of ACR's {value_label} (N = {args.sobol_n})",
+            note=SOBOL_NOTE.format(reps=args.sobol_replicates, share=share, n=args.sobol_n),
         )
         study.save_figure(fig, out / "sobol_indices.png")
     else:
@@ -122,11 +121,18 @@ def main(argv: list[str] | None = None) -> int:
         {
             "oat_levels": {k: v[1] for k, v in PARAMS.items()},
             "sobol_bounds": {k: v[2] for k, v in PARAMS.items()},
-            "sobol": {"N": args.sobol_n, "replicates_per_point": args.sobol_replicates, "calc_second_order": False},
+            "sobol": {
+                "N": args.sobol_n,
+                "replicates_per_point": args.sobol_replicates,
+                "calc_second_order": False,
+                "estimator": "mean-output indices, replicate noise taken out (acr_des.analysis.sobol_stochastic)",
+                "seeds": "independent per design point",
+            },
             "output": VALUE,
         },
         argv=argv,
-        seed_rule="SeedSequence(root_seed, spawn_key=(0, rep)) for every OAT level, policy and Sobol point",
+        seed_rule="SeedSequence(root_seed, spawn_key=(0, rep)) for every OAT level and policy; "
+        "(i, rep) for Sobol point i",
     )
     print(
         f"{STUDY}: {len(oat_runs)} OAT runs"
@@ -139,35 +145,29 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _sobol(base: Params, args: argparse.Namespace) -> tuple[pd.DataFrame, pd.DataFrame, float]:
-    from SALib.analyze import sobol as sobol_analyze
     from SALib.sample import sobol as sobol_sample
 
     names = list(PARAMS)
     problem = {"num_vars": len(names), "names": names, "bounds": [list(PARAMS[n][2]) for n in names]}
     x = sobol_sample.sample(problem, args.sobol_n, calc_second_order=False, seed=args.seed)
-    # Common random numbers: every design point runs under the same sobol_replicates seeds, so the
-    # estimators' differences f(A) - f(AB_i) are not swamped by independent replicate noise.
+    # Independent seeds per design point (seed_by=None: each row its own seed group), so that the
+    # replicate noise of two points is independent and the estimator can take it out exactly
+    # (acr_des.analysis.sobol_stochastic); the indices are those of the mean output.
     points = pd.DataFrame(x.astype(float), columns=names)
-    df, _ = study.run("sobol", base, points, args, seed_by=(), replicates=args.sobol_replicates)
+    df, _ = study.run("sobol", base, points, args, seed_by=None, replicates=args.sobol_replicates)
     runs = pd.DataFrame({"point": df.row.to_numpy(), "rep": df.replicate.to_numpy(), VALUE: df[VALUE].to_numpy()})
+    indices, noise_share = sobol_stochastic(runs, names, value=VALUE, seed=args.seed)
     y = runs.groupby("point")[VALUE].mean().sort_index().to_numpy(float)
-    # Share of the averaged output's variance that is replicate noise, from the covariance of the
-    # replicates across points: cov(f_r, f_r') estimates var(signal) when the noise is independent
-    per_rep = runs.pivot_table(index="point", columns="rep", values=VALUE).to_numpy(float)
-    noise_share = float("nan")
-    if args.sobol_replicates > 1:
-        cov = np.cov(per_rep, rowvar=False)
-        off = cov[~np.eye(len(cov), dtype=bool)]
-        var_g = max(float(off.mean()), 0.0)
-        var_e = max(float(np.diag(cov).mean()) - var_g, 0.0)
-        noise_share = (var_e / args.sobol_replicates) / (var_g + var_e / args.sobol_replicates)
-    # SALib seeds its bootstrap only for a truthy seed: shift by one so --seed 0 is reproducible too
-    si = sobol_analyze.analyze(problem, y, calc_second_order=False, seed=args.seed + 1)
-    indices = pd.DataFrame(
-        {"parameter": names, "S1": si["S1"], "S1_conf": si["S1_conf"], "ST": si["ST"], "ST_conf": si["ST_conf"]}
-    )
-    design = pd.DataFrame(x, columns=names).assign(**{VALUE: y})
-    return indices.sort_values("ST", ascending=False).reset_index(drop=True), design, noise_share
+    sd = runs.groupby("point")[VALUE].std(ddof=1).sort_index().to_numpy(float)
+    design = pd.DataFrame(x, columns=names).assign(**{VALUE: y, f"{VALUE}_sd": sd})
+    return indices, design, noise_share
+
+
+SOBOL_NOTE = (
+    "Indices of the mean output over {reps} replicates per point (independent seeds per point), with the "
+    "replicate noise ({share:.0%} of the averaged output's variance) taken out of the estimators; 95% "
+    "bootstrap intervals over the {n} base samples, cut to [0, 1] where every index lies."
+)
 
 
 def _summary(
@@ -197,14 +197,15 @@ def _summary(
         lines += [f"### {labels[name]}", "", study.markdown_table(part.reset_index()), ""]
     if indices is not None:
         lines += [
-            "## Global (Sobol, SALib)",
+            "## Global (Sobol)",
             "",
-            f"Saltelli design with N = {args.sobol_n} ({args.sobol_n * (len(PARAMS) + 2)} points), "
-            f"{args.sobol_replicates} replicate(s) averaged per point, the same seeds at every point",
-            "(common random numbers); bounds in provenance.json. From the covariance of the replicates across",
-            f"points, about {noise_share:.0%} of",
-            "the averaged output's variance is replicate noise that no parameter explains; it inflates the",
-            "total-order indices (mostly) and widens the intervals. Read S_T well below that share as 'no effect'.",
+            f"Saltelli design (SALib) with N = {args.sobol_n} ({args.sobol_n * (len(PARAMS) + 2)} points), "
+            f"{args.sobol_replicates} replicates per point on independent seeds; bounds in provenance.json.",
+            f"About {noise_share:.0%} of the averaged output's variance is replicate noise that no parameter explains.",
+            "The indices are those of the mean output: the estimators take that noise out (the noise of",
+            "independent replicates adds exactly its variance to the total-order estimator and nothing to the",
+            "first-order one; acr_des.analysis.sobol_stochastic). S1/ST are cut to [0, 1], where every index lies",
+            "(S1_raw/ST_raw: before the cut); lo/hi are 95% bootstrap intervals over the base samples, cut likewise.",
             "",
             study.markdown_table(indices.assign(parameter=indices.parameter.map(labels))),
             "",

@@ -77,6 +77,12 @@ def test_fault_position_end_to_end(tmp_path):
     )
     alone = run_replicate(p, np.random.SeedSequence(3, spawn_key=(4, 1))).summary
     assert one.pellets_at_30min == alone["pellets_at_30min"] and one.fault_x_cm == alone["fault_x_cm"]
+    # --replot redraws the heatmaps from the tables alone, byte for byte what the run drew
+    drawn = {png.name: png.read_bytes() for png in out.glob("*_heatmap.png")}
+    for png in out.glob("*_heatmap.png"):
+        png.unlink()
+    assert fault_position.main([*argv, "--replot"]) == 0
+    assert {png.name: png.read_bytes() for png in out.glob("*_heatmap.png")} == drawn and len(drawn) == 4
     # gain.csv: the paired differences and their verdicts, recomputed from runs.parquet
     gain = pd.read_csv(out / "gain.csv")
     pols = ("acr", "acr_share", "push_always", "push_fixed", "oracle", "acr_trips")
@@ -239,6 +245,9 @@ def test_sensing_end_to_end(tmp_path):
     assert torn.span.is_monotonic_decreasing
     idx = pd.read_csv(out / "sobol_indices.csv")
     assert set(idx.parameter) == set(sensing.PARAMS) and idx[["S1", "ST"]].notna().all().all()
+    cols = ["S1", "S1_lo", "S1_hi", "ST", "ST_lo", "ST_hi"]
+    assert ((idx[cols] >= 0) & (idx[cols] <= 1)).all().all(), "indices and intervals on [0, 1]"
+    assert (idx.S1_lo <= idx.S1).all() and (idx.ST <= idx.ST_hi).all()
     design = pd.read_csv(out / "sobol_design.csv")
     assert len(design) == 4 * (len(sensing.PARAMS) + 2)
     for name, (_, _, (lo, hi)) in sensing.PARAMS.items():
@@ -329,6 +338,8 @@ def _study_main(script: str, argv: list[str], monkeypatch, capsys) -> tuple[int,
         ("recovery.py", ["--fraction", "1.5"], "--fraction"),
         ("recovery.py", ["--zones", "500,600"], "--zones"),
         ("sensing.py", ["--sobol-n", "10"], "power of 2"),
+        ("fault_position.py", ["--replot"], "cells.csv, gain.csv not under --out"),
+        ("scaling.py", ["--replot", "--part", "size"], "size_means.csv not under --out"),
         ("sensing.py", ["--duration", "inf"], "--duration"),
         ("crowding.py", ["--robots", "two"], "--robots"),
         ("crowding.py", ["--scenario", "nope"], "nope"),

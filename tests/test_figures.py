@@ -7,6 +7,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 
+import colorsys  # noqa: E402
 from collections.abc import Callable  # noqa: E402
 from pathlib import Path  # noqa: E402
 
@@ -128,8 +129,9 @@ def _oat() -> pd.DataFrame:
 
 def _sobol() -> pd.DataFrame:
     names = ["contact-type misread probability", "W, contact weight", "w_r, robot-contact likelihood"]
-    return pd.DataFrame({"parameter": names, "S1": [0.1, -0.02, 0.07], "S1_conf": [0.2, 0.15, 0.17],
-                         "ST": [0.97, 0.63, 0.62], "ST_conf": [0.25, 0.2, 0.2]})  # fmt: skip
+    return pd.DataFrame({"parameter": names, "S1": [0.1, 0.0, 0.07], "S1_lo": [0.0, 0.0, 0.0],
+                         "S1_hi": [0.3, 0.15, 0.24], "ST": [0.97, 0.63, 0.62], "ST_lo": [0.7, 0.4, 0.4],
+                         "ST_hi": [1.0, 0.85, 0.84]})  # fmt: skip
 
 
 def _crowding() -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -150,6 +152,18 @@ def _rates() -> pd.DataFrame:
         [pd.DataFrame({"zone": z, "policy": p, "time_s": t, "rate_min": 0.5 + 0.1 * i})
          for z in ("home", "face") for i, p in enumerate(("baseline", "acr", "push_always"))]
     )  # fmt: skip
+
+
+def _sensitivity() -> pd.DataFrame:
+    # two AUC panels far apart (one above 0.5, one below): they must share a y-scale
+    rows = []
+    for panel, level in (("A: AUC", 0.72), ("B: AUC", 0.43), ("A - B", -1.0)):
+        for rate in (0.0025, 0.005, 0.01, 0.02):
+            for misread in (0.0, 0.1, 0.2):
+                v = level + 0.01 * misread + (0.3 if panel == "A - B" else 0.0) * np.log2(rate / 0.0025)
+                rows.append({"panel": panel, "rate": rate, "misread": misread, "value": v, "lo": v - 0.03,
+                             "hi": v + 0.03})  # fmt: skip
+    return pd.DataFrame(rows)
 
 
 def _scaling(name: str) -> pd.DataFrame:
@@ -183,13 +197,23 @@ FIGURES: dict[str, Callable[[], Figure]] = {
     "km_curves": lambda: plots.km_curves(_km(), row="k", col="zone"),
     "tornado": lambda: plots.tornado(_tornado(), value_label="pellets at 30 min", title=LONG),
     "oat_curves": lambda: plots.oat_curves(_oat(), value="mean", value_label="pellets", labels={}),
-    "sobol_bars": lambda: plots.sobol_bars(_sobol(), title=LONG + "\n(N = 128, 4 replicates per point)"),
+    "sobol_bars": lambda: plots.sobol_bars(_sobol(), title="Sobol indices (N = 128)", note=LONG),
     "crowding": lambda: plots.crowding(*_crowding()),
     "rate_traces": lambda: plots.rate_traces(_rates(), facet="zone", failure_s=600.0),
     "crowding_vs_n": lambda: plots.crowding_vs_n(_scaling("crowding_means")),
     "size_vs_n": lambda: plots.size_vs_n(_scaling("size_means")),
     "failures_vs_rate": lambda: plots.failures_vs_rate(_scaling("failures_means"), _scaling("failures_loss")),
     "failures_over_time": lambda: plots.failures_over_time(_scaling("failures_over_time")),
+    "fault_final_summary": lambda: plots.fault_final_summary(_final(), tunnel_length_cm=300.0),
+    "sensitivity_curves": lambda: plots.sensitivity_curves(
+        _sensitivity(),
+        x="rate",
+        hue="misread",
+        panels=[("A: AUC", "AUC", 0.5), ("B: AUC", "AUC", 0.5), ("A - B", "pellets, paired difference", 0.0)],
+        xlabel="rate",
+        hue_label="misread probability",
+        logx=True,
+    ),  # fmt: skip
 }
 
 
@@ -255,7 +279,10 @@ def test_km_legend_sits_outside_every_panel() -> None:
     box = legend.get_window_extent(renderer)
     assert not any(_overlap(box, ax.get_window_extent(renderer)) for ax in fig.axes)
     assert [t.get_text() for t in legend.get_texts()] == ["Baseline", "ACR", "ACR + map sharing"]
-    assert fig.axes[0].get_title() == "k = 1 | zone = home | n = 20 each"
+    assert fig.axes[0].get_title() == "k = 1, zone = home, n = 20 each"
+    assert "n = runs behind each curve" in legend.get_title().get_text(), "the n's explained"
+    named = plots.km_curves(_km(), row="k", col="zone", facet_names={"k": "{} failing"})
+    assert named.axes[0].get_title() == "1 failing, zone = home, n = 20 each"
 
 
 def _policy_of(label: str) -> str | None:
@@ -292,9 +319,13 @@ def test_palette_is_one_and_tells_the_policies_apart() -> None:
     for i, a in enumerate(POLICIES):
         for b in POLICIES[:i]:
             assert np.linalg.norm(rgb[a] - rgb[b]) > 0.25, (a, b)
-    # the push ablations are ACR's kin: nearer to ACR than to Baseline
-    for p in ("push_always", "push_fixed"):
-        assert np.linalg.norm(rgb[p] - rgb["acr"]) < np.linalg.norm(rgb[p] - rgb["baseline"])
+    # ACR and its push ablations meet in one panel (failures.png): hues at least 30 degrees apart (three
+    # shades of one teal passed the RGB distance above and still could not be told apart)
+    hue = {p: 360.0 * colorsys.rgb_to_hsv(*rgb[p])[0] for p in ("acr", "push_always", "push_fixed")}
+    for i, a in enumerate(hue):
+        for b in list(hue)[:i]:
+            d = abs(hue[a] - hue[b]) % 360.0
+            assert min(d, 360.0 - d) >= 30.0, (a, b, hue)
     assert policy_color("someone_new") == policy_color("someone_new") not in POLICY_COLORS.values()
     for spare in _SPARE_COLORS:  # a policy without a named colour is still told apart from those with one
         for named in POLICY_COLORS.values():
@@ -317,8 +348,29 @@ def test_heatmap_annotates_n_and_marks_intervals_that_exclude_the_null() -> None
     # ratios 0.8 + 0.1 (i + j): the interval (r - 1.05, r - 0.95) excludes 0 unless r = 1.0
     assert starred == ["0.80*", "0.90*", "0.90*", "1.10*", "1.10*", "1.20*"]
     assert len(ax.patches) == 6, "one frame per marked cell"
-    notes = [t.get_text() for t in fig.texts]
+    notes = [" ".join(t.get_text().split()) for t in fig.texts]  # the note is wrapped to the figure's width
     assert any("interval of the paired difference excludes 0 (so the ratio differs from 1)" in t for t in notes), notes
+
+
+def test_heatmap_says_n_once_and_why_cells_are_blank() -> None:
+    cells = _cells().assign(n=20)
+    cells.loc[cells.x_cm == 280.0, "ratio"] = np.nan  # 0 / 0: no pellets under either policy
+    fig = plots.heatmaps(cells, x="x_cm", y="theta_deg", value="ratio", facet="policy", xlabel="x", ylabel="y",
+                         cbar_label="r", ratio=True, blank="no pellets under either policy (0 / 0)")  # fmt: skip
+    texts = [t.get_text() for t in fig.axes[0].texts]
+    assert len(texts) == 6 and not any("n=" in t for t in texts), texts
+    notes = " ".join(" ".join(t.get_text().split()) for t in fig.texts)
+    assert "n = 20 replicates per cell" in notes and "blank: no pellets under either policy (0 / 0)" in notes
+
+
+def test_six_heatmaps_make_a_grid() -> None:
+    cells = pd.concat([_cells().assign(policy=f"p{k}") for k in range(6)], ignore_index=True)
+    fig = plots.heatmaps(cells, x="x_cm", y="theta_deg", value="ratio", facet="policy", xlabel="x", ylabel="y",
+                         cbar_label="r", ratio=True)  # fmt: skip
+    panels = [ax for ax in fig.axes if ax.get_label() != "<colorbar>" and ax.get_visible()]
+    rows = {round(ax.get_position().y0, 3) for ax in panels}
+    assert len(panels) == 6 and len(rows) == 2, "three across, two down: not six in a row"
+    assert fig.get_figwidth() <= 11.0
     with pytest.raises(ValueError, match="interval_of"):  # a ratio scale cannot be marked by "excludes 0" alone
         plots.heatmaps(_cells(), x="x_cm", y="theta_deg", value="ratio", facet="policy", xlabel="x", ylabel="y",
                        cbar_label="r", ratio=True, interval=("diff_lo", "diff_hi"))  # fmt: skip
@@ -418,3 +470,66 @@ def test_km_curves_start_at_1_and_say_why_they_drop_at_0() -> None:
     (legend,) = fig.legends
     assert "drops at t = 0" in legend.get_title().get_text()
     assert "drops at t = 0" not in FIGURES["km_curves"]().legends[0].get_title().get_text(), "no drop, no note"
+
+
+# --- at a README's width (issue 27): text a reader can read, legends off the data -------------
+
+README_PX = 800.0  # a figure in the README is shown about this wide
+MIN_TEXT_PX = 8.0  # the smallest font size, in pixels at that width
+
+
+@pytest.mark.parametrize("name", list(FIGURES))
+def test_text_reads_at_readme_width(name: str) -> None:
+    fig = FIGURES[name]()
+    fig.canvas.draw()
+    scale = README_PX / (fig.get_figwidth() * fig.dpi)  # the figure shrunk (or grown) to the README's width
+    small = sorted({(round(t.get_fontsize() * fig.dpi / 72.0 * scale, 1), t.get_text()[:30]) for t in _drawn_texts(fig)
+                    if t.get_fontsize() * fig.dpi / 72.0 * scale < MIN_TEXT_PX})  # fmt: skip
+    assert not small, (
+        f"{name} ({fig.get_figwidth():.1f} in wide): text below {MIN_TEXT_PX} px at {README_PX} px: {small}"
+    )
+
+
+def _data_points(ax: object) -> np.ndarray:
+    """Display coordinates of every plotted point of ``ax``: line vertices, markers, scatter offsets."""
+    pts = [line.get_transform().transform(line.get_xydata()) for line in ax.get_lines()  # type: ignore[attr-defined]
+           if line.get_visible() and len(line.get_xydata())]  # fmt: skip
+    for coll in ax.collections:  # type: ignore[attr-defined]
+        offsets = coll.get_offsets()
+        if len(offsets) and coll.get_visible():
+            pts.append(coll.get_offset_transform().transform(offsets))
+    return np.vstack(pts) if pts else np.empty((0, 2))
+
+
+@pytest.mark.parametrize("name", list(FIGURES))
+def test_legends_are_not_inside_the_data(name: str) -> None:
+    fig = FIGURES[name]()
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    axes = [ax for ax in fig.axes if ax.get_visible() and ax.get_label() != "<colorbar>"]
+    for legend in fig.legends:  # a figure legend: off every panel
+        box = legend.get_window_extent(renderer)
+        assert not any(_overlap(box, ax.get_window_extent(renderer)) for ax in axes), (name, "figure legend on a panel")
+    for ax in axes:  # a legend in a panel: no plotted point under it
+        if ax.get_legend() is None:
+            continue
+        box = ax.get_legend().get_window_extent(renderer)
+        pts = _data_points(ax)
+        inside = (pts[:, 0] > box.x0) & (pts[:, 0] < box.x1) & (pts[:, 1] > box.y0) & (pts[:, 1] < box.y1)
+        assert not inside.any(), (name, ax.get_title(), int(inside.sum()), "points under the legend")
+
+
+def test_panels_of_one_quantity_share_their_scale() -> None:
+    fig = FIGURES["sensitivity_curves"]()
+    by_label: dict[str, set[tuple[float, float]]] = {}
+    for ax in fig.axes:
+        if ax.get_visible():
+            by_label.setdefault(ax.get_ylabel(), set()).add(tuple(round(v, 9) for v in ax.get_ylim()))
+    assert len(by_label["AUC"]) == 1, by_label  # the 0.5 line at one height in both AUC panels
+
+
+def test_sobol_indices_stay_on_their_scale() -> None:
+    fig = FIGURES["sobol_bars"]()
+    ax = fig.axes[0]
+    assert ax.get_xlim() == (0.0, 1.0)
+    assert "\n" not in ax.get_title() and not fig._suptitle, "one title line, not a wrapped suptitle"

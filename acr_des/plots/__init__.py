@@ -8,7 +8,7 @@ simulator. The caller saves or shows a figure; use the Agg backend for files
 Modules
 -------
 palette  the colour and label of every policy, the same in every figure
-trials   single trials and the paper's experiment (cumulative pellets, final configuration, ...)
+trials   single trials and the paper's experiment (cumulative pellets, final configuration, its summary, ...)
 faults   the fault-tolerance studies (heatmaps, Kaplan-Meier, tornado, Sobol, crowding, ...)
 scaling  the scaling study (crowding in one tunnel, swarm size, failures at a rate)
 discrimination  the discrimination study (a value with its interval against two parameters)
@@ -25,7 +25,14 @@ if TYPE_CHECKING:
     from acr_des.plots.discrimination import sensitivity_curves
     from acr_des.plots.faults import crowding, heatmaps, km_curves, oat_curves, rate_traces, sobol_bars, tornado
     from acr_des.plots.scaling import crowding_vs_n, failures_over_time, failures_vs_rate, size_vs_n
-    from acr_des.plots.trials import contact_map, cumulative_pellets, fault_final, p_value_hist, space_time
+    from acr_des.plots.trials import (
+        contact_map,
+        cumulative_pellets,
+        fault_final,
+        fault_final_summary,
+        p_value_hist,
+        space_time,
+    )
 
 # the figure modules load matplotlib and seaborn: imported on first use, so that the palette
 # (read by the trial player and the command line) costs no plotting import
@@ -33,7 +40,7 @@ _LAZY = {
     "discrimination": ("sensitivity_curves",),
     "faults": ("crowding", "heatmaps", "km_curves", "oat_curves", "rate_traces", "sobol_bars", "tornado"),
     "scaling": ("crowding_vs_n", "failures_over_time", "failures_vs_rate", "size_vs_n"),
-    "trials": ("contact_map", "cumulative_pellets", "fault_final", "p_value_hist", "space_time"),
+    "trials": ("contact_map", "cumulative_pellets", "fault_final", "fault_final_summary", "p_value_hist", "space_time"),
 }
 _WHERE = {name: module for module, names in _LAZY.items() for name in names}
 
@@ -48,6 +55,7 @@ __all__ = [
     "failures_over_time",
     "failures_vs_rate",
     "fault_final",
+    "fault_final_summary",
     "heatmaps",
     "km_curves",
     "oat_curves",

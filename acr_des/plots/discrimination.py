@@ -29,6 +29,10 @@ def sensitivity_curves(
 ) -> Figure:
     """One panel per entry of ``panels``: ``value`` with its interval [``lo``, ``hi``] against ``x``, a line per hue.
 
+    The panels fill a grid of two columns; panels with the same y-axis label share one y-scale
+    (so two AUC panels put their 0.5 line at the same height), and the one legend sits below
+    the panels, off the data.
+
     Parameters
     ----------
     df
@@ -48,10 +52,16 @@ def sensitivity_curves(
     levels = sorted(df[hue].unique())
     cmap = colormaps[SEQUENCE_CMAP]
     colours = {lv: cmap(0.85 * k / max(len(levels) - 1, 1)) for k, lv in enumerate(levels)}
-    fig, axes = plt.subplots(1, len(panels), figsize=(3.9 * len(panels), 3.4), squeeze=False, layout="constrained")
+    ncols = min(2, len(panels))
+    nrows = -(-len(panels) // ncols)
+    fig, grid = plt.subplots(nrows, ncols, figsize=(4.3 * ncols + 0.4, 3.1 * nrows + 1.0), squeeze=False,
+                             layout="constrained")  # fmt: skip
+    for ax in grid.flat[len(panels) :]:
+        ax.set_visible(False)
+    axes = grid.flat[: len(panels)]
     xs = np.sort(df[x].unique())
     span = (np.log(xs[-1]) - np.log(xs[0])) if logx and len(xs) > 1 and xs[0] > 0 else 0.0
-    for ax, (name, ylabel, ref) in zip(axes[0], panels, strict=True):
+    for ax, (name, ylabel, ref) in zip(axes, panels, strict=True):
         part = df[df.panel == name]
         for k, lv in enumerate(levels):
             g = part[part[hue] == lv].sort_values(x)
@@ -71,7 +81,16 @@ def sensitivity_curves(
         ax.set_xlabel(xlabel)
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
-    axes[0, -1].legend(title=hue_label, fontsize=7, title_fontsize=8)
+    # one y-scale per y label: the limits of all its panels, the reference line included
+    for ylabel in dict.fromkeys(p[1] for p in panels):
+        same = [ax for ax, p in zip(axes, panels, strict=True) if p[1] == ylabel]
+        lo = min(ax.get_ylim()[0] for ax in same)
+        hi = max(ax.get_ylim()[1] for ax in same)
+        for ax in same:
+            ax.set_ylim(lo, hi)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, title=hue_label, loc="outside lower center", ncol=len(labels), fontsize=8,
+               title_fontsize=8, frameon=False)  # fmt: skip
     if suptitle:
         fig.suptitle(suptitle, fontsize=10)
     return fig

@@ -12,13 +12,21 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 from matplotlib.artist import Artist
+from matplotlib.axes import Axes
 from matplotlib.colors import Normalize, TwoSlopeNorm
 from matplotlib.figure import Figure
 from matplotlib.layout_engine import ConstrainedLayoutEngine
 from matplotlib.patches import Rectangle
 
 from acr_des.plots._layout import wrap_to_width
-from acr_des.plots.palette import DIVERGING_CMAP, SEQUENCE_CMAP, ordered_policies, policy_color, policy_label
+from acr_des.plots.palette import (
+    DIVERGING_CMAP,
+    SEQUENCE_CMAP,
+    need_columns,
+    ordered_policies,
+    policy_color,
+    policy_label,
+)
 
 
 def heatmaps(
@@ -40,28 +48,37 @@ def heatmaps(
     interval: tuple[str, str] | None = None,
     null: float = 0.0,
     interval_of: str | None = None,
+    blank: str | None = None,
+    ncols: int = 3,
 ) -> Figure:
-    """One annotated heatmap of ``value`` over (``x``, ``y``) per level of ``facet``.
+    """One annotated heatmap of ``value`` over (``x``, ``y``) per level of ``facet``, on a grid.
 
     ``df`` holds one row per (facet, x, y) cell. With ``ratio=True`` the colour scale is
     diverging and centred on 1 (a ratio of two policies); with ``center`` it is diverging and
     symmetric about that value (a signed change); otherwise sequential. All panels share it.
 
-    Each cell shows its value and, when the column ``n`` exists, its number of replicates.
-    With ``interval = (lo, hi)`` (columns of a 95% interval), the cells whose interval excludes
-    ``null`` are framed in black and their value starred: e.g. the interval of a paired
-    difference against 0 for a ratio heatmap. ``interval_of`` names what the interval is of, for
-    the footnote; it is required when the interval is not of the value drawn on that value's
-    scale (a ratio heatmap whose interval is of a difference, ``null`` = 0).
+    The panels fill a grid of ``ncols`` columns (so that a family of six reads at a README's
+    width, about 800 px), with shared axis labels on the outer panels. When the column ``n``
+    exists, the footnote gives the replicates per cell once if every cell has the same number,
+    and each cell shows its own otherwise. ``blank`` says, in the footnote, why a cell without a
+    value is left blank (e.g. a ratio 0/0). With ``interval = (lo, hi)`` (columns of a 95%
+    interval), the cells whose interval excludes ``null`` are framed in black and their value
+    starred: e.g. the interval of a paired difference against 0 for a ratio heatmap.
+    ``interval_of`` names what the interval is of, for the footnote; it is required when the
+    interval is not of the value drawn on that value's scale (a ratio heatmap whose interval is
+    of a difference, ``null`` = 0).
     """
     if interval and interval_of is None and ratio and null != 1.0:
         raise ValueError(
             "heatmaps: a ratio heatmap marked by an interval against 0 must say what it is of (interval_of)"
         )
     levels = list(dict.fromkeys(df[facet]))
+    ncols = max(1, min(ncols, len(levels)))
+    nrows = -(-len(levels) // ncols)
     fig, axes = plt.subplots(
-        1, len(levels), figsize=(4.6 * len(levels) + 0.8, 4.4), squeeze=False, layout="constrained"
-    )
+        nrows, ncols, figsize=(3.1 * ncols + 1.0, 2.75 * nrows + 1.0), squeeze=False, sharex=True, sharey=True,
+        layout="constrained",
+    )  # fmt: skip
     vals = df[value].to_numpy(float)
     finite = vals[np.isfinite(vals)]
     norm: Normalize
@@ -77,23 +94,29 @@ def heatmaps(
         norm = Normalize(vmin=min(0.0, finite.min()) if len(finite) else 0, vmax=finite.max() if len(finite) else 1)
         cmap = SEQUENCE_CMAP
     has_n = n is not None and n in df.columns
+    counts_all = df[n].dropna().unique() if has_n else []
+    n_once = has_n and len(counts_all) == 1  # one number for every cell: said once, in the footnote
     cell = df.assign(
         _n=df[n] if has_n else np.nan,
         _sig=((df[interval[0]] > null) | (df[interval[1]] < null)).astype(float) if interval else 0.0,
     )
     im = None
-    for ax, level in zip(axes[0], levels, strict=True):
+    any_blank = False
+    for k, ax in enumerate(axes.flat):
+        if k >= len(levels):
+            ax.set_visible(False)
+            continue
+        level = levels[k]
         part = cell[cell[facet] == level]
-        grid = part.pivot_table(index=y, columns=x, values=value, aggfunc="mean")
+        grid = part.pivot_table(index=y, columns=x, values=value, aggfunc="mean", dropna=False)
         counts = part.pivot_table(index=y, columns=x, values="_n", aggfunc="sum").reindex_like(grid)
         sig = part.pivot_table(index=y, columns=x, values="_sig", aggfunc="max").reindex_like(grid)
         im = ax.imshow(grid.to_numpy(float), origin="lower", aspect="auto", cmap=cmap, norm=norm)
         ax.set_xticks(range(grid.shape[1]), [f"{v:g}" for v in grid.columns])
         ax.set_yticks(range(grid.shape[0]), [f"{v:g}" for v in grid.index])
-        ax.set_xlabel(xlabel)
-        ax.set_ylabel(ylabel)
-        ax.set_title((titles or {}).get(level, policy_label(str(level))))
+        ax.set_title((titles or {}).get(level, policy_label(str(level))), fontsize=10)
         arr, cnt, mark = grid.to_numpy(float), counts.to_numpy(float), sig.to_numpy(float) > 0
+        any_blank |= bool((~np.isfinite(arr)).any())
         for i in range(arr.shape[0]):
             for j in range(arr.shape[1]):
                 if not np.isfinite(arr[i, j]):
@@ -101,16 +124,28 @@ def heatmaps(
                 rgba = im.cmap(im.norm(arr[i, j]))
                 dark = 0.299 * rgba[0] + 0.587 * rgba[1] + 0.114 * rgba[2] < 0.5
                 text = fmt.format(arr[i, j]) + ("*" if mark[i, j] else "")
-                if has_n and np.isfinite(cnt[i, j]):
+                if has_n and not n_once and np.isfinite(cnt[i, j]):
                     text += f"\nn={cnt[i, j]:.0f}"
-                ax.text(j, i, text, ha="center", va="center", fontsize=7, color="w" if dark else "k", linespacing=1.1)
+                ax.text(j, i, text, ha="center", va="center", fontsize=8, color="w" if dark else "k", linespacing=1.1)
                 if mark[i, j]:
                     ax.add_patch(Rectangle((j - 0.46, i - 0.46), 0.92, 0.92, fill=False, ec="k", lw=1.6))
     assert im is not None
-    fig.colorbar(im, ax=axes[0].tolist(), label=cbar_label, shrink=0.9)
+    # one x label per column of the bottom row, one y label per row of the first column
+    for ax in axes.flat:
+        spec = ax.get_subplotspec()
+        if ax.get_visible() and spec is not None and (spec.is_last_row() or not _below_visible(axes, ax)):
+            ax.set_xlabel(xlabel)
+            ax.tick_params(labelbottom=True)
+    for ax in axes[:, 0]:
+        ax.set_ylabel(ylabel)
+    fig.colorbar(im, ax=axes.ravel().tolist(), label=cbar_label, shrink=0.8)
     notes = []
-    if has_n:
+    if n_once:
+        notes.append(f"n = {counts_all[0]:g} replicates per cell")
+    elif has_n:
         notes.append("n = replicates per cell")
+    if blank and any_blank:
+        notes.append(f"blank: {blank}")
     if interval:
         of = interval_of or ("the ratio" if ratio else "the value")
         note = f"* and framed: the 95% interval of {of} excludes {null:g}"
@@ -118,13 +153,23 @@ def heatmaps(
             note += " (so the ratio differs from 1)"
         notes.append(note)
     if notes:
-        fig.text(0.5, 0.005, "; ".join(notes), ha="center", va="bottom", fontsize=8)
+        text = wrap_to_width("; ".join(notes), 0.95 * fig.get_figwidth(), 8)
+        fig.text(0.5, 0.005, text, ha="center", va="bottom", fontsize=8)
         engine = fig.get_layout_engine()
         if isinstance(engine, ConstrainedLayoutEngine):
-            engine.set(rect=(0, 0.04, 1, 0.96))  # room for the note below the panels
+            low = 0.02 + 0.025 * (text.count("\n") + 1) * 4.0 / fig.get_figheight()
+            engine.set(rect=(0, low, 1, 1 - low))  # (left, bottom, width, height): room for the note below
     if suptitle:
-        fig.suptitle(suptitle)
+        fig.suptitle(suptitle, fontsize=11)
     return fig
+
+
+def _below_visible(axes: np.ndarray, ax: Axes) -> bool:
+    """Whether the panel under ``ax`` in the grid ``axes`` is drawn (a short last row leaves gaps)."""
+    spec = ax.get_subplotspec()
+    assert spec is not None  # a panel of plt.subplots
+    row, col = spec.rowspan.start, spec.colspan.start
+    return row + 1 < axes.shape[0] and axes[row + 1, col].get_visible()
 
 
 KM_START_NOTE = (
@@ -140,13 +185,19 @@ def km_curves(
     row: str | None = None,
     col: str | None = None,
     order: dict[str, Sequence] | None = None,
+    facet_names: dict[str, str] | None = None,
+    n_note: str = "n = runs behind each curve, in the legend's order",
 ) -> Figure:
     """Kaplan-Meier step curves (share of runs not yet recovered against time since the failure).
 
     ``km`` has the columns of :func:`acr_des.analysis.recovery.kaplan_meier`: ``group`` plus optional
     ``row`` / ``col`` facets, ``time_s``, ``survival``, ``ci_lower``, ``ci_upper``, ``n``, ``median_s``.
-    ``order`` maps a column name (group, row or col) to the order of its levels.
+    ``order`` maps a column name (group, row or col) to the order of its levels; ``facet_names``
+    maps the row or col column to a format of a panel's title part (``"{} robots fail"``: the
+    level in words; default ``"<column> = {}"``). ``n_note`` says what the panel titles' n are,
+    below the legend.
     """
+    names = {**{c: f"{c} = {{}}" for c in (row, col) if c}, **(facet_names or {})}
     order = order or {}
 
     def levels(name: str) -> list:
@@ -157,7 +208,7 @@ def km_curves(
     cols = levels(col) if col else [None]
     groups = levels(group) if group in order else ordered_policies(km[group])
     fig, axes = plt.subplots(
-        len(rows), len(cols), figsize=(3.6 * len(cols) + 0.6, 2.9 * len(rows) + 1.0), squeeze=False, sharex=True,
+        len(rows), len(cols), figsize=(3.0 * len(cols) + 0.6, 2.5 * len(rows) + 1.3), squeeze=False, sharex=True,
         sharey=True, layout="constrained",
     )  # fmt: skip
     for i, rv in enumerate(rows):
@@ -182,10 +233,10 @@ def km_curves(
                 ax.step(t, surv, where="post", color=c, label=policy_label(str(g)))
                 ax.fill_between(t, lo, hi, step="post", color=c, alpha=0.15, lw=0)
                 ns.append(int(part.n.iloc[0]))
-            facets = [s for s in (f"{row} = {rv}" if row else "", f"{col} = {cv}" if col else "") if s]
+            facets = [s for s in (names[row].format(rv) if row else "", names[col].format(cv) if col else "") if s]
             if ns:  # the runs behind each curve, in the legend's order
                 facets.append("n = " + ("/".join(map(str, ns)) if len(set(ns)) > 1 else f"{ns[0]} each"))
-            ax.set_title(" | ".join(facets), fontsize=8)
+            ax.set_title(", ".join(facets), fontsize=9)
             ax.set_ylim(-0.02, 1.02)
             ax.grid(alpha=0.3)
             if i == len(rows) - 1:
@@ -199,9 +250,10 @@ def km_curves(
             handles.setdefault(lab, h)
     starts = km[km.time_s == 0.0].survival
     # a curve that starts below 1 says why, in the legend's title (laid out with the legend, off the panels)
-    note = wrap_to_width(KM_START_NOTE, 0.95 * fig.get_figwidth(), 7.5) if (starts < 1.0).any() else None
+    notes = [n_note] + ([KM_START_NOTE] if (starts < 1.0).any() else [])
+    note = wrap_to_width(". ".join(s.rstrip(".") for s in notes) + ".", 0.95 * fig.get_figwidth(), 8)
     fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncol=len(handles), fontsize=8,
-               frameon=False, title=note, title_fontsize=7.5)  # fmt: skip
+               frameon=False, title=note, title_fontsize=8)  # fmt: skip
     return fig
 
 
@@ -217,7 +269,7 @@ def tornado(oat: pd.DataFrame, *, value_label: str, title: str = "One-at-a-time 
     from matplotlib.lines import Line2D
 
     d = oat.assign(span=oat["max"] - oat["min"]).sort_values("span")
-    fig, ax = plt.subplots(figsize=(8, 0.55 * len(d) + 1.8), layout="constrained")
+    fig, ax = plt.subplots(figsize=(8, 0.62 * len(d) + 1.8), layout="constrained")
     y = np.arange(len(d))
     ax.barh(y, d["max"] - d["min"], left=d["min"], height=0.5, color="0.8")
     has_ci = all(c in d.columns for c in ("low_ci", "high_ci", "at_default_ci"))
@@ -228,22 +280,19 @@ def tornado(oat: pd.DataFrame, *, value_label: str, title: str = "One-at-a-time 
     ax.plot(d.low, y, "o", color="tab:red", ms=7)
     ax.plot(d.high, y, "o", color="tab:green", ms=7)
     ax.plot(d.at_default, y, "|", color="k", ms=16, mew=2)
-    for yi, r in zip(y, d.itertuples(index=False), strict=True):
-        ax.annotate(f"{r.low_level:g}", (r.low, yi), xytext=(0, 7), textcoords="offset points", ha="center",
-                    fontsize=7, color="tab:red")  # fmt: skip
-        ax.annotate(f"{r.high_level:g}", (r.high, yi), xytext=(0, -12), textcoords="offset points", ha="center",
-                    fontsize=7, color="tab:green")  # fmt: skip
-    ax.set_yticks(y, d.parameter)
+    # the levels tried go with the parameter's name: written beside the points they sat on the whiskers
+    names = [f"{r.parameter}\nlowest {r.low_level:g}, highest {r.high_level:g}" for r in d.itertuples(index=False)]
+    ax.set_yticks(y, names)
     ax.set_xlabel(value_label)
     handles = [
         Line2D([], [], color="0.8", lw=8, label="range over the levels tried"),
-        Line2D([], [], color="tab:red", marker="o", ls="", label="at the lowest level (value shown)"),
-        Line2D([], [], color="tab:green", marker="o", ls="", label="at the highest level (value shown)"),
+        Line2D([], [], color="tab:red", marker="o", ls="", label="at the lowest level"),
+        Line2D([], [], color="tab:green", marker="o", ls="", label="at the highest level"),
         Line2D([], [], color="k", marker="|", ms=12, mew=2, ls="", label="at the default"),
     ]
     if has_ci:
         handles.append(Line2D([], [], color="0.3", marker="|", ms=8, lw=1.4, label="95% interval of each mean"))
-    fig.legend(handles=handles, fontsize=7, loc="outside lower center", ncol=2 if not has_ci else 3)
+    fig.legend(handles=handles, fontsize=8, loc="outside lower center", ncol=2 if not has_ci else 3)
     # bars are sticky at their left end, so margins would not widen the view: set it, with room
     # on both sides for the end points and their level labels
     ends = d[["min", "max", "low", "high", "at_default"]].to_numpy(float)
@@ -268,9 +317,9 @@ def oat_curves(oat_runs: pd.DataFrame, *, value: str, value_label: str, labels: 
     interval) and, if present, ``default`` (the default level, drawn as a dotted line).
     """
     params = list(dict.fromkeys(oat_runs.parameter))
-    ncol = min(4, len(params))
+    ncol = min(3, len(params))  # at most three across: the text stays readable at a README's width
     nrow = int(np.ceil(len(params) / ncol))
-    fig, axes = plt.subplots(nrow, ncol, figsize=(3.4 * ncol, 2.8 * nrow + 0.4), squeeze=False, sharey=True,
+    fig, axes = plt.subplots(nrow, ncol, figsize=(3.2 * ncol, 2.6 * nrow + 0.9), squeeze=False, sharey=True,
                              layout="constrained")  # fmt: skip
     for ax, name in zip(axes.flat, params, strict=False):
         part = oat_runs[oat_runs.parameter == name]
@@ -286,28 +335,35 @@ def oat_curves(oat_runs: pd.DataFrame, *, value: str, value_label: str, labels: 
         ax.set_ylabel(value_label)
     for ax in list(axes.flat)[len(params) :]:
         ax.set_visible(False)
-    axes.flat[0].legend(fontsize=7)
+    handles, names = axes.flat[0].get_legend_handles_labels()  # one legend, below the panels: off the data
+    fig.legend(handles, names, loc="outside lower center", ncol=len(names), fontsize=9, frameon=False)
     return fig
 
 
-def sobol_bars(indices: pd.DataFrame, *, title: str) -> Figure:
-    """First-order and total Sobol indices with 95% confidence bars.
+def sobol_bars(indices: pd.DataFrame, *, title: str, note: str | None = None) -> Figure:
+    """First-order and total Sobol indices with their 95% intervals, on the [0, 1] scale every index lies on.
 
-    ``indices`` has ``parameter``, ``S1``, ``S1_conf``, ``ST``, ``ST_conf`` (SALib's names).
+    ``indices`` has ``parameter``, ``S1``, ``S1_lo``, ``S1_hi``, ``ST``, ``ST_lo``, ``ST_hi``
+    (:func:`acr_des.analysis.sobol_stochastic`). ``title`` is one line; ``note`` (how the indices
+    were estimated) goes below the axes, wrapped to the figure's width.
     """
+    need_columns(indices, ["parameter", "S1", "S1_lo", "S1_hi", "ST", "ST_lo", "ST_hi"], "sobol_bars")
     d = indices.sort_values("ST", ascending=True)
-    fig, ax = plt.subplots(figsize=(7, 0.5 * len(d) + 1.6), layout="constrained")
+    fig, ax = plt.subplots(figsize=(8, 0.5 * len(d) + 2.2), layout="constrained")
     y = np.arange(len(d))
-    ax.barh(y + 0.2, d.ST, height=0.38, xerr=d.ST_conf, color="tab:purple", alpha=0.8, label="total order S_T")
-    ax.barh(y - 0.2, d.S1, height=0.38, xerr=d.S1_conf, color="tab:cyan", alpha=0.9, label="first order S_1")
+    for off, col, color, label in ((0.2, "ST", "tab:purple", "total order S_T"), (-0.2, "S1", "tab:cyan",
+                                                                                   "first order S_1")):  # fmt: skip
+        err = np.vstack([d[col] - d[f"{col}_lo"], d[f"{col}_hi"] - d[col]]).clip(min=0)
+        ax.barh(y + off, d[col], height=0.38, xerr=err, color=color, alpha=0.85, label=label,
+                error_kw={"capsize": 2, "lw": 1})  # fmt: skip
     ax.set_yticks(y, d.parameter)
-    ax.axvline(0, color="k", lw=0.8)
-    ax.set_xlabel("Sobol index (share of output variance)")
-    # the title is the study's, often long: centre it on the figure (not on the axes, which the
-    # parameter names push to the right) and wrap it to the figure's width rather than clip it
-    fig.suptitle(wrap_to_width(title, 0.95 * fig.get_figwidth(), 10), fontsize=10)
-    ax.legend(fontsize=8, loc="lower right")
+    ax.set_xlim(0, 1.0)
+    ax.set_xlabel("Sobol index (share of the variance of the mean output)")
+    ax.set_title(title, fontsize=10)
     ax.grid(axis="x", alpha=0.3)
+    # the note goes with the legend, below the axes (laid out together, so neither covers the other)
+    fig.legend(loc="outside lower center", ncol=2, fontsize=8, frameon=False, title_fontsize=8,
+               title=wrap_to_width(note, 0.95 * fig.get_figwidth(), 8) if note else None)  # fmt: skip
     return fig
 
 
@@ -370,5 +426,6 @@ def rate_traces(rates: pd.DataFrame, *, facet: str, group: str = "policy", failu
         ax.set_xlabel("time (min)")
         ax.grid(alpha=0.3)
     axes[0, 0].set_ylabel("excavation rate (pellets/min)")
-    axes[0, 0].legend(fontsize=7)
+    handles, names = axes[0, 0].get_legend_handles_labels()  # one legend, below the panels: off the curves
+    fig.legend(handles, names, loc="outside lower center", ncol=len(names), fontsize=9, frameon=False)
     return fig

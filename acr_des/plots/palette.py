@@ -1,11 +1,12 @@
 """The one palette: every policy keeps its colour and label in every figure.
 
 Baseline is orange and ACR teal; ACR with map sharing is purple. The two push ablations of
-ACR get colours next to ACR's: a dark teal (push at every contact) and a light teal (push
-with a fixed probability), so a reader sees them as ACR's kin and can still tell them apart.
-ACR with a map of trips is an olive green, and the oracle (an upper bound, not a robot) black.
-A policy not listed gets a colour from a fixed list chosen by a hash of its name, so it too
-keeps its colour from figure to figure.
+ACR have hues of their own, a blue (push at every contact) and a magenta (push with a fixed
+probability): in a panel where ACR and both ablations lie close together (the failure-rate
+figure), three shades of one teal could not be told apart. They are ACR's kin in marker and line
+style instead (dashed and dotted). ACR with a map of trips is an olive green, and the oracle (an
+upper bound, not a robot) black. A policy not listed gets a colour from a fixed list chosen by a
+hash of its name, so it too keeps its colour from figure to figure.
 """
 
 from __future__ import annotations
@@ -29,18 +30,18 @@ POLICY_COLORS = {
     "baseline": "#d95f02",
     "acr": "#1b9e77",
     "acr_share": "#7570b3",
-    "push_always": "#08513c",
-    "push_fixed": "#66c2a5",
+    "push_always": "#1f78b4",
+    "push_fixed": "#e7298a",
     "oracle": "#000000",
     "acr_trips": "#6a9f3a",
 }
-# ACR's kin share its hue, so where they meet in one panel they differ in marker and line style too
+# ACR's kin: their own hue, and a marker and line style that say they are ACR variants
 POLICY_MARKERS = {"baseline": "o", "acr": "s", "acr_share": "D", "push_always": "^", "push_fixed": "v"}
 POLICY_LINESTYLES = {"baseline": "-", "acr": "-", "acr_share": "-.", "push_always": "--", "push_fixed": ":"}
 POLICY_ORDER = tuple(POLICY_LABELS)
 # spares for a policy without a colour of its own, each at least 0.25 (RGB distance) from every
 # named colour (tests/test_figures.py checks it): no browns that pass for Baseline's orange
-_SPARE_COLORS = ("#e7298a", "#e6ab02", "#666666", "#1f78b4")
+_SPARE_COLORS = ("#e6ab02", "#666666", "#a6cee3", "#b2df8a")
 
 STATE_COLORS = {"going_to_dig": "#1f78b4", "digging": "#6a3d9a", "going_home": "#33a02c", "resting": "#b2b2b2"}
 SEQUENCE_CMAP = "viridis"

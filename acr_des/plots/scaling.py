@@ -152,7 +152,7 @@ def failures_vs_rate(means: pd.DataFrame, loss: pd.DataFrame) -> Figure:
     rates = sorted(means.failure_rate_per_h.unique())
     positive = [r for r in rates if r > 0]
     linthresh = min(positive) if positive else 1.0
-    fig, axes = plt.subplots(1, 3, figsize=(14.0, 4.6))
+    fig, axes = plt.subplots(1, 3, figsize=(12.0, 4.6))  # at most 12 in: 10-pt text stays >= 9 px at 800 px
     for k, pol in enumerate(policies):
         c, m = policy_color(pol), policy_marker(pol)
         kw = {"color": c, "marker": m, "ms": 4, "capsize": 2, "label": policy_label(pol)}
@@ -180,7 +180,7 @@ def failures_vs_rate(means: pd.DataFrame, loss: pd.DataFrame) -> Figure:
         # the rates double from one level to the next: a symmetric-log axis spaces them evenly and keeps 0
         ax.set_xscale("symlog", linthresh=linthresh, linscale=1.0)
         ax.set_xlim(-0.1 * linthresh, max(rates) * 1.6 if positive else 1.0)
-        ax.set_xlabel(f"failure rate (per hour of trip time; log axis, linear below {linthresh:g})")
+        ax.set_xlabel(f"failure rate (per hour of trip time;\nlog axis, linear below {linthresh:g})")
         ax.set_xticks(rates)
         ax.set_xticklabels([f"{r:g}" for r in rates])
         ax.minorticks_off()
@@ -204,20 +204,27 @@ def failures_over_time(over: pd.DataFrame) -> Figure:
     rates = sorted(over.failure_rate_per_h.unique())
     cmap = plt.get_cmap(SEQUENCE_CMAP)
     colors = {r: cmap(0.85 * i / max(len(rates) - 1, 1)) for i, r in enumerate(rates)}
-    fig, axes = plt.subplots(1, len(policies), figsize=(3.6 * len(policies) + 0.6, 4.0), squeeze=False, sharey=True)
-    for ax, pol in zip(axes[0], policies, strict=True):
+    ncols = min(2, len(policies))  # a grid that reads at a README's width, not one long row
+    nrows = -(-len(policies) // ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.2 * ncols + 0.8, 2.9 * nrows + 1.4), squeeze=False,
+                             sharex=True, sharey=True)  # fmt: skip
+    for ax in axes.flat[len(policies) :]:
+        ax.set_visible(False)
+    for ax, pol in zip(axes.flat, policies, strict=False):
         for r in rates:
             d = over[(over.policy == pol) & (over.failure_rate_per_h == r)].sort_values("minute")
             ax.plot(d.minute, d["mean"], color=colors[r], lw=1.4)
             ax.fill_between(d.minute, d["mean"] - d.ci.fillna(0), d["mean"] + d.ci.fillna(0), color=colors[r],
                             alpha=0.18, lw=0)  # fmt: skip
         ax.set_title(policy_label(pol), fontsize=10, color=policy_color(pol))
-        ax.set_xlabel("time (min)")
         ax.grid(True, alpha=0.3)
-    axes[0][0].set_ylabel("cumulative pellets")
+    for ax in axes[-1]:
+        ax.set_xlabel("time (min)")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("cumulative pellets")
     handles = [Line2D([], [], color=colors[r], lw=2, label=f"{r:g} per h") for r in rates]
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False, title="failure rate",
-               title_fontsize=9)  # fmt: skip
+               title_fontsize=10)  # fmt: skip
     fig.suptitle("Cumulative pellets over time per failure rate", fontsize=12)
-    fig.tight_layout(rect=(0, 0.13, 1, 0.94))
+    fig.tight_layout(rect=(0, 1.1 / fig.get_figheight(), 1, 1 - 0.45 / fig.get_figheight()))
     return fig

@@ -72,9 +72,13 @@ def fault_final(final: pd.DataFrame, *, tunnel_length_cm: float | None = None, t
     need_columns(final, ["policy", "trial", "x0_cm", "theta0_deg", "x_cm", "theta_deg"], "fault_final")
     policies = _policies(final)
     length = tunnel_length_cm or float(max(final.x0_cm.max(), final.x_cm.max()) * 1.1)
-    size = (4.2 * len(policies) + 0.6, 4.3)
-    fig, axes = plt.subplots(1, len(policies), figsize=size, sharey=True, layout="constrained")
-    axes = np.atleast_1d(axes)
+    ncols = min(3, len(policies))  # a grid that reads at a README's width, not one long row
+    nrows = -(-len(policies) // ncols)
+    fig, grid = plt.subplots(nrows, ncols, figsize=(3.3 * ncols + 0.6, 3.1 * nrows + 0.8), sharey=True, squeeze=False,
+                             layout="constrained")  # fmt: skip
+    for ax in grid.flat[len(policies) :]:
+        ax.set_visible(False)
+    axes = grid.flat[: len(policies)]
     colors = _palette(policies)
     for ax, m in zip(axes, policies, strict=True):
         d = final[final.policy == m].sort_values("trial")
@@ -112,10 +116,11 @@ def fault_final(final: pd.DataFrame, *, tunnel_length_cm: float | None = None, t
         ax.set_xlim(-0.04 * length, length * 1.02)
         ax.set_ylim(-5, 95)
         ax.set_yticks([0, 15, 30, 45, 60, 75, 90])
-        ax.set_xlabel(f"faulty robot position x (cm; 0 = home, {length:g} = face)")
-        ax.set_title(f"{policy_label(m)} ({len(d)} trials)")
+        ax.set_xlabel(f"position x (cm; 0 = home, {length:g} = face)")
+        ax.set_title(f"{policy_label(m)} ({len(d)} trials)", fontsize=10)
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel("faulty robot angle (deg; 0 = parallel)")
+    for ax in grid[:, 0]:
+        ax.set_ylabel("angle (deg; 0 = parallel)")
     handles: dict[str, Any] = {}
     for ax in axes:
         for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
@@ -123,6 +128,65 @@ def fault_final(final: pd.DataFrame, *, tunnel_length_cm: float | None = None, t
     fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncol=4, fontsize=8, frameon=False)
     fig.suptitle(title or "Final configuration of the faulty robot")
     _label_trials(fig, axes, final, policies)
+    return fig
+
+
+def fault_final_summary(
+    final: pd.DataFrame, *, tunnel_length_cm: float | None = None, title: str | None = None
+) -> Figure:
+    """Where the faulty robot ended and how it lay, over many trials: a strip per policy.
+
+    ``final`` has the columns of :func:`fault_final`. With a hundred trials per policy the arrows
+    of :func:`fault_final` cover each other; here each trial is one point (jittered across its
+    row), the final position on the left and the final angle on the right; a grey bar spans the
+    middle half (quartiles), a black tick marks the median. Trials whose faulty robot was pushed
+    out of the tunnel have no position in it: they are counted in the row's label instead of
+    being piled at x = 0.
+    """
+    need_columns(final, ["policy", "trial", "x0_cm", "theta0_deg", "x_cm", "theta_deg"], "fault_final_summary")
+    policies = _policies(final)
+    length = tunnel_length_cm or float(max(final.x0_cm.max(), final.x_cm.max()) * 1.1)
+    fig, axes = plt.subplots(1, 2, figsize=(9.5, 0.62 * len(policies) + 1.9), sharey=True, layout="constrained")
+    exited = final["exited"].astype(bool) if "exited" in final else pd.Series(False, index=final.index)
+    rng = np.random.default_rng(0)  # the jitter only spreads the points; fixed, so the figure is reproducible
+    rows = np.arange(len(policies))[::-1]  # the palette's first policy on top
+    labels = []
+    for row, m in zip(rows, policies, strict=True):
+        sel = final.policy == m
+        inside = final[sel & ~exited]
+        n_out, n = int((sel & exited).sum()), int(sel.sum())
+        labels.append(f"{policy_label(m)}\n{n_out} of {n} pushed out" if n_out else f"{policy_label(m)}\n({n} trials)")
+        for ax, col in zip(axes, ("x_cm", "theta_deg"), strict=True):
+            v = inside[col].to_numpy(float)
+            if not len(v):
+                continue
+            q1, med, q3 = np.percentile(v, [25, 50, 75])
+            ax.plot([q1, q3], [row, row], color="0.55", lw=9, solid_capstyle="butt", alpha=0.5, zorder=2)
+            ax.plot([med], [row], marker="|", ms=16, mew=2.5, color="k", zorder=4)
+            ax.scatter(v, row + rng.uniform(-0.22, 0.22, len(v)), s=12, color=policy_color(m), alpha=0.6, lw=0,
+                       zorder=3)  # fmt: skip
+    starts = final[["x0_cm", "theta0_deg"]].drop_duplicates()
+    if len(starts) == 1:  # one start for every trial: a line, named in the legend
+        for ax, v in zip(axes, starts.iloc[0], strict=True):
+            ax.axvline(float(v), color="k", ls="--", lw=1, label="where it started")
+    axes[1].axvspan(60, 90, color="0.88", zorder=0, label="near perpendicular (60-90 deg)")
+    axes[0].set_xlim(0, length)
+    axes[0].set_xlabel(f"final position x (cm; 0 = home, {length:g} = face)")
+    axes[1].set_xlim(-3, 93)
+    axes[1].set_xticks([0, 15, 30, 45, 60, 75, 90])
+    axes[1].set_xlabel("final angle (deg; 0 = parallel)")
+    axes[0].set_yticks(rows, labels)
+    for ax in axes:
+        ax.grid(axis="x", alpha=0.3)
+    handles: dict[str, Any] = {}
+    for ax in axes:
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+            handles.setdefault(lab, h)
+    handles["one trial"] = plt.Line2D([], [], marker="o", ls="", color="0.4", ms=4)
+    handles["middle half of the trials, median"] = plt.Line2D([], [], color="0.55", lw=6, alpha=0.5, marker="|", ms=12,
+                                                              mew=2.5, mec="k")  # fmt: skip
+    fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncol=3, fontsize=8, frameon=False)
+    fig.suptitle(title or "Final configuration of the faulty robot, trials still in the tunnel", fontsize=11)
     return fig
 
 

@@ -16,7 +16,7 @@ Modules
 -------
 options     the common options, their checks and the one-line exit-2 error
 runs        designs (configurations x policies) and their sweeps, the runs table
-outputs     the output folder, reproducible PNGs, Markdown tables
+outputs     the output folder, reproducible PNGs, Markdown tables, the tables a replot reads
 provenance  provenance.json of a study
 """
 
@@ -37,7 +37,7 @@ from acr_des.study.options import (
     parser,
     read_overrides,
 )
-from acr_des.study.outputs import PNG_METADATA, markdown_table, out_dir, save_figure
+from acr_des.study.outputs import PNG_METADATA, add_replot, markdown_table, out_dir, read_tables, save_figure
 from acr_des.study.provenance import command, write_provenance
 from acr_des.study.runs import CRN_RULE, SUMMARY_KEYS, design, run, summaries, sweep_into
 
@@ -47,6 +47,7 @@ __all__ = [
     "RESULTS",
     "SUMMARY_KEYS",
     "add_common",
+    "add_replot",
     "check_common",
     "command",
     "design",
@@ -62,6 +63,7 @@ __all__ = [
     "parse_policies",
     "parser",
     "read_overrides",
+    "read_tables",
     "run",
     "save_figure",
     "summaries",

@@ -74,3 +74,33 @@ def markdown_table(df: pd.DataFrame, floatfmt: str = ".3g") -> str:
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     lines += ["| " + " | ".join(fmt(v) for v in row) + " |" for row in df.itertuples(index=False)]
     return "\n".join(lines)
+
+
+REPLOT_HELP = "redraw the figures from the tables already under --out (written by an earlier run); run nothing"
+
+
+def add_replot(ap: argparse.ArgumentParser) -> None:
+    """Add ``--replot``: the study redraws its figures from its committed tables, through the code a run uses.
+
+    Parameters
+    ----------
+    ap
+        The study's parser.
+    """
+    ap.add_argument("--replot", action="store_true", help=REPLOT_HELP)
+
+
+def read_tables(out: Path, *names: str) -> list[pd.DataFrame]:
+    """Return the CSV tables ``names`` (without ``.csv``) under ``out``, for a replot (exit 2 if one is missing).
+
+    Parameters
+    ----------
+    out
+        The study's output folder.
+    names
+        The tables' names.
+    """
+    missing = [n for n in names if not (out / f"{n}.csv").is_file()]
+    if missing:
+        fail(f"--replot: {', '.join(f'{n}.csv' for n in missing)} not under --out {str(out)!r}; run the study first")
+    return [pd.read_csv(out / f"{n}.csv") for n in names]
