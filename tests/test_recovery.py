@@ -228,3 +228,12 @@ def test_share_blends_decayed_values():
     share_maps(a, b, 25.0, 0.5)
     cr, cw = a.dense(25.0)
     assert (cr[3], cw[3]) == pytest.approx(((3.0 + 1.0) / 2, (1.0 + 0.0) / 2))
+
+
+def test_logrank_without_any_recovery_is_no_test():
+    # nothing recovered in either group: the log-rank variance is 0 (statsmodels' solve is singular)
+    df = pd.DataFrame(
+        {"policy": ["acr", "acr", "baseline", "baseline"], "recovery_s": [5.0, 6.0, 5.0, 7.0], "recovered": False}
+    )
+    res = logrank(df, "policy").iloc[0]
+    assert res.events == 0 and res.df == 1 and math.isnan(res.statistic) and math.isnan(res.p_value)

@@ -231,8 +231,12 @@ def logrank(
         row.update(groups=" vs ".join(map(str, levels)), n=len(g), events=int(g[event].sum()))
         if len(levels) < 2:
             row.update(statistic=np.nan, df=0, p_value=np.nan)
-        else:
+            rows.append(row)
+            continue
+        try:
             chisq, p = survdiff(g[duration].to_numpy(float), g[event].to_numpy(float), g[group].to_numpy())
-            row.update(statistic=float(chisq), df=len(levels) - 1, p_value=float(p))
+        except np.linalg.LinAlgError:  # no variance to test against (e.g. no recovery observed): no test
+            chisq, p = np.nan, np.nan
+        row.update(statistic=float(chisq), df=len(levels) - 1, p_value=float(p))
         rows.append(row)
     return pd.DataFrame(rows)
