@@ -533,3 +533,15 @@ def test_sobol_indices_stay_on_their_scale() -> None:
     ax = fig.axes[0]
     assert ax.get_xlim() == (0.0, 1.0)
     assert "\n" not in ax.get_title() and not fig._suptitle, "one title line, not a wrapped suptitle"
+
+
+def test_committed_figures_are_no_wider_than_their_text_allows() -> None:
+    # the studies save at 120 dpi: at most 12.5 in (1500 px), the figure functions' 8-pt text (checked
+    # above) stays >= 8 px once a README shows the PNG 800 px wide; six panels in a row were 3408-3960 px
+    results = Path(__file__).resolve().parent.parent / "data" / "results"
+    # a PNG's width: the first field of its IHDR chunk, bytes 16-19
+    widths = {str(p.relative_to(results)): int.from_bytes(p.read_bytes()[16:20], "big")
+              for p in results.glob("*/*.png")}  # fmt: skip
+    assert len(widths) >= 20 and all(w > 0 for w in widths.values())
+    wide = {k: w for k, w in widths.items() if w > 1500}
+    assert not wide, wide
