@@ -1,6 +1,6 @@
 """Statistics of replicate tables: DataFrames in, DataFrames out (in the manner of pingouin).
 
-Layer rule: an analysis module imports NumPy, pandas, SciPy, statsmodels, lifelines and other
+Layer rule: an analysis module imports NumPy, pandas, SciPy, statsmodels and other
 analysis modules, nothing else of acr_des, so nothing here imports the simulator
 (tests/test_analysis_layering.py parses every module and enforces it): the tables come from
 ``Result`` / ``sweep.run`` with the labels added by the caller.
@@ -18,7 +18,7 @@ discrimination  the AUC of a score between two kinds of contact, bootstrap over 
 clustering   robot density along the tunnel, robot-time near the faulty body, first passes of it
 presence     per-robot rates over the time each robot was in the site (robots that join)
 
-May import: ``numpy``, ``pandas``, ``scipy``, ``statsmodels``, ``lifelines`` (and the standard
+May import: ``numpy``, ``pandas``, ``scipy``, ``statsmodels`` (and the standard
 library).
 """
 
@@ -38,7 +38,7 @@ from acr_des.analysis.means import group_means, mean_ci, peaks
 from acr_des.analysis.paired import fieller_interval, gains_over_baseline, paired_gain, paired_ratio
 from acr_des.analysis.presence import per_robot_rates
 from acr_des.analysis.recovery import kaplan_meier, logrank, moving_rate, recovery_times
-from acr_des.analysis.sensitivity import tornado_table
+from acr_des.analysis.sensitivity import sobol_stochastic, tornado_table
 
 __all__ = [
     "auc",
@@ -64,5 +64,6 @@ __all__ = [
     "peaks",
     "per_robot_rates",
     "recovery_times",
+    "sobol_stochastic",
     "tornado_table",
 ]
