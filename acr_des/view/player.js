@@ -635,6 +635,9 @@
     });
     sl.addEventListener("input", () => { setPlaying(false); seek(sl.value); });
     window.addEventListener("resize", layout);
+    // the page may be laid out before its frame has a size (an iframe in the app): lay out again
+    // whenever the tunnel's width changes, not only on a window resize
+    if (window.ResizeObserver) new ResizeObserver(() => { if ($("tunnel").clientWidth !== L.w) layout(); }).observe($("tunnel"));
     document.addEventListener("keydown", function (e) {
       if (e.target && e.target.tagName === "SELECT") return;
       if (e.key === " ") { e.preventDefault(); $("play").click(); }
@@ -645,6 +648,7 @@
   }
 
   function frame(ts) {
+    window.requestAnimationFrame(frame); // first: an error in one frame must not stop every later one
     if (playing) {
       if (lastTs !== null) {
         t = Math.min(DUR, t + Math.min(0.25, (ts - lastTs) / 1000) * speed);
@@ -654,7 +658,6 @@
       lastTs = ts;
     }
     if (dirty) { dirty = false; render(); }
-    window.requestAnimationFrame(frame);
   }
 
   setup();
