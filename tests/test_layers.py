@@ -12,6 +12,7 @@ always allowed.
 from __future__ import annotations
 
 import ast
+import importlib
 import re
 import subprocess
 import sys
@@ -277,3 +278,16 @@ def test_params_scenarios_and_every_help_load_no_simpy_and_no_pandas() -> None:
     heavy = {r[0]: r[2:] for r in rows if r[2:]}
     assert not heavy, heavy
     print("modules loaded:", {r[0]: int(r[1]) for r in rows})
+
+
+def test_the_lazy_sweep_package_lists_each_name_in_all_and_loads_it() -> None:
+    """``acr_des.sweep`` names its exports three times (typing imports, ``_HOME``, ``__all__``): they may not drift."""
+    import acr_des.sweep as sweep
+
+    assert set(sweep.__all__) == {"SweepError", "Terminated", *sweep._HOME}
+    tree = ast.parse((PACKAGE / "sweep" / "__init__.py").read_text())
+    typed = {a.asname or a.name for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
+             and node.module and node.module.startswith("acr_des.sweep.") for a in node.names}  # fmt: skip
+    assert typed == set(sweep._HOME)
+    for name in sweep._HOME:
+        assert getattr(importlib.import_module(f"acr_des.sweep.{sweep._HOME[name]}"), name) is getattr(sweep, name)

@@ -650,9 +650,10 @@ def clear(out: str | Path) -> None:
     if out.is_symlink() or not out.is_dir():
         raise SweepError(f"{out} is not a sweep's folder (a file or a link): nothing was deleted")
     check_layout(out)
-    for path in _foreign(out):
+    foreign = _foreign(out)
+    if foreign:
         raise SweepError(
-            f"{path} was not written by a sweep: nothing was deleted (move it away, or choose another folder)"
+            f"{foreign[0]} was not written by a sweep: nothing was deleted (move it away, or choose another folder)"
         )
     with FolderLock(out):  # not under a live sweep
         for name in sorted(_OURS - {LOCK_NAME}):

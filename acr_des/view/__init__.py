@@ -10,7 +10,8 @@ canvas renderer), ``figure`` the matplotlib drawing for GIF and MP4, ``output`` 
 and the atomic write. matplotlib is loaded only when a figure is drawn.
 
 May import: ``numpy``, ``pandas``, ``matplotlib``, ``PIL``, ``acr_des.plots.palette``,
-``acr_des.core.site``, ``acr_des.errors``, ``acr_des.inputs`` (and the standard library).
+``acr_des.core.site`` (the P_e step the inspector replays), ``acr_des.errors``, ``acr_des.inputs``
+(and the standard library).
 """
 
 from __future__ import annotations
