@@ -12,5 +12,5 @@ the ratio with their 95% intervals after every pair (its numbers and words: ``co
 May import: ``numpy``, ``pandas``, ``matplotlib``, ``panel``, ``tornado`` (Panel's server: the
 Host check sits in front of its routes), ``acr_des.analysis``, ``acr_des.errors``,
 ``acr_des.experiment``, ``acr_des.params``, ``acr_des.plots``, ``acr_des.policies``,
-``acr_des.view`` (and the standard library).
+``acr_des.seeds``, ``acr_des.view`` (and the standard library).
 """

@@ -21,6 +21,7 @@ from acr_des.errors import ParamError
 from acr_des.experiment import SUMMARY_DOC
 from acr_des.params import Params, PlacedFault
 from acr_des.plots.palette import policy_color, policy_label
+from acr_des.seeds import check_seed
 
 MAX_REPLICATES = 10_000  # a compare of more pairs is a sweep's job (acr-des sweep), not a page's
 # every summary key with a number a comparison can average: not the boolean fault_exited, and not
@@ -48,9 +49,7 @@ def check_request(reference: str, policy: str, metric: str, replicates: Any, roo
         raise ParamError(f"replicates {replicates!r}: allowed: an integer from 2 to {MAX_REPLICATES}")
     if not 2 <= replicates <= MAX_REPLICATES:
         raise ParamError(f"replicates {replicates}: allowed 2 to {MAX_REPLICATES} (more is a job for acr-des sweep)")
-    if isinstance(root_seed, bool) or not isinstance(root_seed, (int, np.integer)) or not 0 <= root_seed < 2**64:
-        raise ParamError(f"root seed {root_seed!r}: allowed: an integer in [0, 2**64)")
-    return int(replicates), int(root_seed)
+    return int(replicates), check_seed(root_seed, "root seed", ParamError)
 
 
 def running_result(ref: list[float], pol: list[float], reference: str, policy: str) -> dict[str, float]:

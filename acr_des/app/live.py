@@ -34,6 +34,7 @@ from acr_des.params import Params, PlacedFault, load_scenario, scenario_names
 from acr_des.params.faults import CONVENTIONS
 from acr_des.plots.palette import policy_color, policy_label
 from acr_des.policies import REGISTRY
+from acr_des.seeds import check_seed
 from acr_des.view import pellet_series, player_data, player_div, view_params
 
 # the FSM parameters the first tab offers: name -> (label, step)
@@ -106,9 +107,7 @@ def check_trial(n_robots: Any, seed: Any) -> tuple[int, int]:
     """
     if isinstance(n_robots, bool) or not isinstance(n_robots, (int, np.integer)) or not 1 <= n_robots <= MAX_ROBOTS:
         raise ParamError(f"robots {n_robots!r}: allowed: an integer from 1 to {MAX_ROBOTS}")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
-        raise ParamError(f"seed {seed!r}: allowed: an integer in [0, 2**64)")
-    return int(n_robots), int(seed)
+    return int(n_robots), check_seed(seed, "seed", ParamError)
 
 
 def build_app() -> Any:
