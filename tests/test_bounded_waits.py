@@ -79,7 +79,9 @@ def test_no_wait_beyond_the_bound_over_500_fault_runs(policy: str, physics: str)
     assert worst[0] <= p.give_up_s + MARGIN_S, worst
 
 
-def deadlock(limit: float | None, blocked_ahead: bool) -> list[tuple[float, str, int, float]]:
+def deadlock(
+    limit: float | None, blocked_ahead: bool, escape_forward: bool = True
+) -> list[tuple[float, str, int, float]]:
     """Robot 0 (lane 0, cells 40-47, facing the face) must turn; a perpendicular body holds cells 35-39.
 
     Its turning room (cells 39-48, both lanes) overlaps the body; the cell behind it is the body's.
@@ -95,6 +97,7 @@ def deadlock(limit: float | None, blocked_ahead: bool) -> list[tuple[float, str,
         policy="baseline",
         record_timeline=True,
         wait_limit_s=limit,
+        escape_forward=escape_forward,
         faults=[Fault(x_cm=150.0, theta_deg=90.0)],
     )
     h = HandModel(p)
@@ -112,9 +115,15 @@ def deadlock(limit: float | None, blocked_ahead: bool) -> list[tuple[float, str,
     return [(r.time_s, r.state, r.heading, r.x_cm) for r in m.records.timeline if r.robot == 0][1:]
 
 
-def test_exact_deadlock_without_the_bound() -> None:
-    rows = deadlock(None, blocked_ahead=False)
+def test_exact_deadlock_without_the_escapes() -> None:
+    rows = deadlock(None, blocked_ahead=False, escape_forward=False)
     assert rows == [(0.0, "turning", 1, 176.0)]  # still waiting at 60 s, never turned
+
+
+def test_forward_escape_is_its_own_switch() -> None:
+    """Issue 24: no bound and a bound of 1e5 s are the same model (the forward escape no longer rides on the bound)."""
+    assert deadlock(None, blocked_ahead=False) == deadlock(1e5, blocked_ahead=False)
+    assert deadlock(None, blocked_ahead=False) != deadlock(None, blocked_ahead=False, escape_forward=False)
 
 
 def test_exact_forward_way_out_with_the_bound() -> None:

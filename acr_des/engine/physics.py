@@ -8,11 +8,16 @@ engine/failures.py):
 - a faulty body is moved by ``FaultyRobot.contact`` (one geometric rule, acr_des/core/fault.py)
   after a draw on the faults stream: :func:`passive_nudge` (a default-maneuver contact; its
   probability depends on what the robot is doing) and :func:`push_fault` (one push attempt);
-- an active robot pushed senses the contact and moves one cell along the pusher's heading if
-  that cell is free: :func:`push_robot`, :func:`shift`;
+- an active robot pushed moves one cell along the pusher's heading if that cell is free, when
+  the push law says it yields: :func:`push_robot`, :func:`shift`;
 - a robot's own ways around a body after a default maneuver: :func:`get_around`, which changes
-  lane (:func:`change_lane`) or squeezes past a body that holds both lanes (:func:`squeeze_past`);
-- an Active Contact Response, one attempt per ``push_s``: :func:`push`;
+  lane (:func:`change_lane`), or with ``passing = "squeeze"`` (the rule before issue 24)
+  squeezes past a body that holds both lanes (:func:`squeeze_past`); and the going-home
+  escape :func:`back_off`;
+- an Active Contact Response, :func:`push`: by force balance (``push_law = "force"``: the body
+  moves at the speed the pusher's drive leaves it, cell by cell at exponential times; an
+  active robot driving against the push, or holding its place, stalls it), or one attempt per
+  ``push_s`` (``"attempts"``, the rule before issue 24);
 - a failure: the robot's body becomes a faulty one where it stands, :func:`strike_body`.
 
 The generators here run inside the robot's process (``yield from``); they use the robot's own
@@ -35,6 +40,8 @@ if TYPE_CHECKING:
     from acr_des.engine.world import World
 
 ProcessGen = Generator[Any, Any, Any]
+# the states in which a robot drives its wheels along its heading (unless in a default maneuver)
+_DRIVING = frozenset((State.GOING_TO_DIG, State.GOING_HOME, State.PUSHING))
 
 
 # --- contacts that act on another body ---------------------------------------------------
@@ -76,7 +83,7 @@ def _wake_near_body(world: World, robot: Robot, f: FaultyRobot) -> None:
 
 
 def push_robot(world: World, robot: Robot, other: Robot) -> None:
-    """Make one push attempt by ``robot`` on the active robot ``other``.
+    """Make one push attempt by ``robot`` on the active robot ``other`` (``push_law = "attempts"``).
 
     ``other`` senses a robot-robot contact at every attempt (``push_contacts = "per_attempt"``)
     or not at all (``"episode"``: it sensed the contact that began the push, once), and after a
@@ -86,6 +93,21 @@ def push_robot(world: World, robot: Robot, other: Robot) -> None:
         other.hit(robot, robot.front_x_cm())
     if world.rng.faults.uniform() < world.params.fault_physics.push_success:
         shift(other, robot.heading)
+
+
+def yields_to_push(other: Robot, direction: int) -> float:
+    """Return the share of a robot's drive that is left to move ``other`` pushed along ``direction``.
+
+    Force balance between two equal robots (docs/model.md, "Pushes by force balance"): one
+    driving against the push (on its way, or pushing back) resists with its whole drive, so
+    the two stall (0); one driving the same way moves on by itself and is not pushed (0); one
+    that drives nothing (digging, turning or waiting for room, in a default maneuver) holds
+    its place with ``robot_hold`` of its drive, and is moved at 1 - robot_hold of the speed.
+    """
+    driving = not other.maneuvering and other.state in _DRIVING
+    if driving:
+        return 0.0
+    return 1.0 - other.cfg.robot_hold
 
 
 def strike_body(world: World, robot: Robot, x_cm: float, theta: float) -> FaultyRobot | None:
@@ -109,10 +131,14 @@ def strike_body(world: World, robot: Robot, x_cm: float, theta: float) -> Faulty
 
 
 def get_around(robot: Robot) -> ProcessGen:
-    """After a default maneuver: change lane, or squeeze past a two-lane faulty body.
+    """After a default maneuver: change lane if the other lane is free beside the robot.
 
-    Squeezing past moves the body over the other's cells at once (all or nothing, so no
-    one can slip in), then takes the time those cells would take at cruising speed.
+    A body that holds both lanes leaves no gap a robot fits through (each lane is one robot
+    wide): with ``passing = "gaps"`` the robot does not pass it; it has nudged it (the contact),
+    and waits, pushes or backs off as its controller says. With ``passing = "squeeze"`` (the
+    rule before issue 24) it may squeeze past: the robot's body moves over the other's cells at
+    once (all or nothing, so no one can slip in), then takes the time those cells would take
+    at cruising speed.
     """
     w, cfg = robot.world, robot.cfg
     code = freerun.look(w, robot.bore, robot.lane, robot.next_cell())
@@ -121,8 +147,10 @@ def get_around(robot: Robot) -> ProcessGen:
     if is_fault_code(code):
         fault = w.fault_by_code[code]
         if fault.blocks_both_lanes:
+            if not cfg.squeeze:
+                return
             chance = fault.squeeze_probability(robot.lane)
-            if robot.state == State.GOING_HOME and robot.env.now - robot.since >= cfg.wait_limit_s:
+            if robot.state == State.GOING_HOME and robot.env.now - robot.still_since() >= cfg.wait_limit_s:
                 chance = 1.0  # bounded waits: after the bound it forces its way past (docs/model.md)
             if w.rng.faults.uniform() < chance:
                 cells = squeeze_past(robot, *fault.span(robot.lane))
@@ -155,6 +183,7 @@ def change_lane(robot: Robot) -> Generator[Any, Any, bool]:
         return False
     t.clear(robot.lane, lo, hi, robot.id)
     robot.lane = other
+    robot.moved_s = robot.env.now
     robot.note()
     return True
 
@@ -171,6 +200,7 @@ def squeeze_past(robot: Robot, f_lo: int, f_hi: int) -> int:
     t.fill(robot.lane, new_lo, new_lo + robot.len, robot.id)
     moved = abs(new_lo - robot.lo)
     robot.lo = new_lo
+    robot.moved_s = robot.env.now
     robot.note()
     return moved
 
@@ -197,8 +227,23 @@ def shift(robot: Robot, direction: int) -> bool:
             row[robot.lo] = FREE
     robot.lo += direction
     robot.hops += 1
+    robot.moved_s = robot.env.now
     robot.note()
     return True
+
+
+def back_off(robot: Robot) -> ProcessGen:
+    """Back off (the going-home escape): drive back toward the face a cell at a time, up to a body length.
+
+    A robot that has stood still for ``wait_limit_s`` on its way home (``escape_backoff``) makes
+    room for what holds it to move, then tries again; it stops early where the way back is held.
+    """
+    step_s = robot.cfg.cell_cm / robot.cfg.speed_cm_s
+    for _ in range(robot.len):
+        if not shift(robot, -robot.heading):
+            return
+        robot.waits += 1
+        yield robot.env.timeout(step_s)
 
 
 def push(robot: Robot) -> ProcessGen:
@@ -218,7 +263,10 @@ def push(robot: Robot) -> ProcessGen:
     target = freerun.look(w, bore, robot.lane, robot.next_cell())
     try:
         if target == FREE and cfg.push_episodes:  # a push into nothing: the wall contact's own maneuver
-            yield from robot.wait(robot.maneuver_s())
+            yield from robot.maneuver()
+            return
+        if cfg.push_force:
+            yield from _push_by_force(robot, target, start, resume)
             return
         while True:
             yield from robot.wait(push_s)
@@ -233,8 +281,58 @@ def push(robot: Robot) -> ProcessGen:
                 return
             if env.now - start >= cfg.give_up_s:  # no progress: fall back to the default maneuver
                 robot.set_state(resume)
-                yield from robot.wait(robot.maneuver_s())
+                yield from robot.maneuver()
                 yield from get_around(robot)
                 return
     finally:
         robot.set_state(resume)
+
+
+def _push_by_force(robot: Robot, target: int, start: float, resume: State) -> ProcessGen:
+    """Push by force balance: the body in front advances cell by cell while the pusher drives.
+
+    Unloaded, the pusher would advance a cell every dx / v; against a load of a share rho of
+    its drive it advances at rate (v / dx)(1 - rho) (a motor's linear force-speed law), at
+    exponential times (the floor's random stalls). The faulty body's load is constant
+    (``body_resistance``): the time of the next advance is drawn at once, one event. An active
+    robot's load changes with what it does (:func:`yields_to_push`), so its advances are
+    thinned: candidates at the unloaded rate, each accepted with the share left at that
+    moment; no step, and exact for a load that changes between candidates. Each advance moves
+    the body by the one contact rule (acr_des/core/fault.py) or the robot by a cell
+    (:func:`shift`); it may fail where the body has no room, and the pusher keeps pushing.
+    The push ends when something else (or nothing) is in front, or after T_g without that
+    (then the default maneuver, as under the attempts rule).
+    """
+    w, cfg, env = robot.world, robot.cfg, robot.env
+    bore, faults = robot.bore, w.rng.faults
+    unloaded = cfg.speed_cm_s / cfg.cell_cm  # advances per second with nothing to push
+    body = is_fault_code(target)
+    other = None if body else w.robots[target]
+    if body:
+        share = 1.0 - cfg.body_resistance
+        rate = unloaded * share
+    else:
+        rate = unloaded
+    deadline = start + cfg.give_up_s
+    while True:
+        dt = faults.exponential(1.0 / rate) if rate > 0.0 else math.inf
+        if env.now + dt >= deadline:  # no advance before T_g: give up, the default maneuver
+            yield from robot.wait(deadline - env.now)
+            if freerun.look(w, bore, robot.lane, robot.next_cell()) != target:
+                return
+            robot.set_state(resume)
+            yield from robot.maneuver()
+            yield from get_around(robot)
+            return
+        yield from robot.wait(dt)
+        if freerun.look(w, bore, robot.lane, robot.next_cell()) != target:
+            return  # it moved away by itself, or something else is in front
+        if other is None:
+            f = w.fault_by_code[target]
+            _wake_near_body(w, robot, f)
+            if f.contact(robot.lane, robot.heading, push=True):
+                w.records.fault_moved(env.now, f)
+        elif faults.uniform() < yields_to_push(other, robot.heading):
+            shift(other, robot.heading)
+        if freerun.look(w, bore, robot.lane, robot.next_cell()) != target:
+            return

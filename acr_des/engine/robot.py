@@ -117,9 +117,11 @@ class Robot:
         "lane",
         "len",
         "lo",
+        "maneuvering",
         "map",
         "maps",
         "memory",
+        "moved_s",
         "n_contacts",
         "p_e",
         "pellets",
@@ -149,7 +151,9 @@ class Robot:
         self.lo = -self.len  # wholly at home
         self.heading = 1
         self.state = State.AT_HOME
-        self.since = 0.0  # when the robot entered its state (bounded waits read it)
+        self.since = 0.0  # when the robot entered its state (the state wait clock reads it)
+        self.moved_s = 0.0  # when it last changed cell or lane (the position wait clock reads it)
+        self.maneuvering = False  # in a default maneuver: yielding, not driving (a push's force law reads it)
         self.p_e = cfg.entrance_initial
         self.bore = world.bores[0]
         # one tunnel: the map exists from when the robot joins, empty; several: one is made on the
@@ -262,6 +266,7 @@ class Robot:
         if self.map is not None:
             self.map.resume(t0)  # Algorithm 1 decays the map inside the trip loops only
         self.heading, self.lo = 1, -self.len
+        self.moved_s = t0
         self.lane = 0 if m.rng.decisions.uniform() < 0.5 else 1
         self.set_state(State.GOING_TO_DIG)
         leg = yield from self.travel(t0)
@@ -276,7 +281,7 @@ class Robot:
                 leg = GAVE_UP
                 break
             start = env.now
-            yield from self.wait(self.maneuver_s())
+            yield from self.wait_for_room()
             self.blocked_s += env.now - start
             if (yield from self.settle()):
                 leg = GAVE_UP
@@ -327,6 +332,26 @@ class Robot:
         p = self.cfg
         return p.maneuver_min_s + (p.maneuver_max_s - p.maneuver_min_s) * self.world.rng.contacts.uniform()
 
+    def maneuver(self) -> ProcessGen:
+        """Make one default maneuver: a wait of :meth:`maneuver_s` during which the robot yields (drives nothing)."""
+        self.maneuvering = True
+        try:
+            yield from self.wait(self.maneuver_s())
+        finally:
+            self.maneuvering = False
+
+    def wait_for_room(self) -> ProcessGen:
+        """Wait before looking again for turning or digging room: ``room_poll_s``, or a default maneuver."""
+        poll = self.cfg.room_poll_s
+        if poll != poll:  # nan: room_poll_s = None, the rule before issue 24
+            yield from self.maneuver()
+        else:
+            yield from self.wait(poll)
+
+    def still_since(self) -> float:
+        """When the going-home wait bound started: the last move (wait_clock = position) or state change."""
+        return self.moved_s if self.cfg.still_clock else self.since
+
     def settle(self) -> Generator[Any, Any, bool]:
         """Carry out a response queued while busy, at a decision point outside a leg. True: reversal."""
         resp = self.pending
@@ -336,7 +361,7 @@ class Robot:
         if resp is REVERSAL:
             return True
         start = self.env.now  # a default maneuver (a push needs a leg home: travel carries it out)
-        yield from self.wait(self.maneuver_s())
+        yield from self.maneuver()
         self.blocked_s += self.env.now - start
         return False
 
@@ -391,6 +416,7 @@ class Robot:
         free = m.free_runs
         plan = freerun.plan
         hazard, hops, ih = self.hazard, self._hop_times, self._ih
+        backoff, wait_limit = self.cfg.escape_backoff, self.cfg.wait_limit_s
         try:
             while True:
                 while self.pending is not None:  # one queued response at a time; more may come meanwhile
@@ -399,7 +425,13 @@ class Robot:
                     self.blocked_s += env.now - start
                     if resp is REVERSAL:
                         return GAVE_UP
+                if h < 0 and backoff and env.now - self.still_since() >= wait_limit and self.lo + length > 0:
+                    start = env.now  # stood still too long going home: back off and try again
+                    yield from physics.back_off(self)
+                    self.blocked_s += env.now - start
+                    continue
                 lo, row = self.lo, occ[self.lane]
+                lo_start = lo
                 code = FREE
                 while True:  # free run; the two headings are written out to keep branches off it
                     if h > 0:
@@ -464,6 +496,8 @@ class Robot:
                         # a new contact): go on from where the body is, not from the loop's lo
                         code = PENDING
                         break
+                if self.lo != lo_start:  # it moved on this run: its wait clock starts again
+                    self.moved_s = env.now
                 if code == PENDING:
                     continue
                 if code == WALL_CONTACT:
@@ -554,7 +588,7 @@ class Robot:
     def carry_out(self, response: Response, body: bool) -> ProcessGen:
         """Carry out ``response``: a maneuver (and a way around a ``body``), a push, or nothing for a reversal."""
         if response is PASSIVE:
-            yield from self.wait(self.maneuver_s())
+            yield from self.maneuver()
             if body:
                 yield from physics.get_around(self)
         elif response is ACTIVE:
@@ -623,17 +657,17 @@ class Robot:
                         freerun.wake_span(self.world, self.bore, ln, lo_c, hi_c)
             if not blockers:
                 break
-            if env.now - start >= limit:  # no room within the bound: drive home in reverse, unturned
+            if env.now - start >= limit and cfg.escape_reverse_out:  # no room within the bound: reverse out
                 yield from self._reverse_out(start)
                 return
             stuck = env.now - start >= cfg.maneuver_max_s  # what it waits for is stuck as well
             if stuck or any(self._should_back_up(o) for o in blockers):
                 # back up; with bounded waits, drive forward when the way back is held (either free way)
-                if physics.shift(self, -self.heading) or (limit < math.inf and physics.shift(self, self.heading)):
+                if physics.shift(self, -self.heading) or (cfg.escape_forward and physics.shift(self, self.heading)):
                     self.waits += 1  # self.wait inlined: backing up is most of a turn's events
                     yield env.timeout(back_s)
                     continue
-            yield from self.wait(self.maneuver_s())
+            yield from self.wait_for_room()
         self.turn_request = math.inf
         lanes = range(LANES) if both else (self.lane,)
         if hi_c > lo_c:
@@ -649,6 +683,7 @@ class Robot:
             tunnel.fill(self.lane, self.lo, self.lo + self.len, me)
             self.turn_span = None
         self.heading = -self.heading
+        self.moved_s = env.now  # a turn in place is a motion (it swept its room)
         self.note()
 
     def _reverse_out(self, start: float) -> ProcessGen:

@@ -53,6 +53,15 @@ class RobotConfig:
     face_capacity: int
     push_s: float
     push_episodes: bool  # fault_physics.push_contacts == "episode"
+    push_force: bool  # fault_physics.push_law == "force"
+    body_resistance: float
+    robot_hold: float
+    squeeze: bool  # passing == "squeeze"
+    still_clock: bool  # wait_clock == "position": the going-home bound reads the time since the last move
+    escape_reverse_out: bool
+    escape_forward: bool
+    escape_backoff: bool
+    room_poll_s: float  # nan: a default maneuver (room_poll_s = None, the rule before issue 24)
     misread_probability: float
     position_noise_cm: float
     record_timeline: bool
@@ -96,6 +105,15 @@ class RobotConfig:
             face_capacity=p.face_capacity,
             push_s=p.fault_physics.push_s,
             push_episodes=p.fault_physics.push_contacts == "episode",
+            push_force=p.fault_physics.push_law == "force",
+            body_resistance=p.fault_physics.body_resistance,
+            robot_hold=p.fault_physics.robot_hold,
+            squeeze=p.passing == "squeeze",
+            still_clock=p.wait_clock == "position",
+            escape_reverse_out=p.escape_reverse_out,
+            escape_forward=p.escape_forward,
+            escape_backoff=p.escape_backoff,
+            room_poll_s=math.nan if p.room_poll_s is None else p.room_poll_s,
             misread_probability=p.sensing.misread_probability,
             position_noise_cm=p.sensing.position_noise_cm,
             record_timeline=p.record_timeline,

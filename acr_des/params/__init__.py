@@ -33,11 +33,21 @@ from acr_des.params.groups import (
     map_weights,
     one_contact_r_c,
 )
-from acr_des.params.params import LEGACY_PHYSICS, Params, describe_fields
+from acr_des.params.params import (
+    ISSUE17_FIT,
+    ISSUE17_PHYSICS,
+    ISSUE24_PHYSICS,
+    LEGACY_PHYSICS,
+    Params,
+    describe_fields,
+)
 from acr_des.params.scenarios import load_scenario, scenario_description, scenario_names
 
 __all__ = [
     "GROUPS",
+    "ISSUE17_FIT",
+    "ISSUE17_PHYSICS",
+    "ISSUE24_PHYSICS",
     "LEGACY_PHYSICS",
     "SOURCES",
     "ContactMapParams",

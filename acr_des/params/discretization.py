@@ -36,6 +36,9 @@ def _halve_decay(p: Params) -> dict[str, Any]:
 
 
 def _halve_room_poll(p: Params) -> dict[str, Any]:
+    # room_poll_s = None (the rule before issue 24) waits a default maneuver: no step to halve
+    if p.room_poll_s is None:
+        raise ValueError("room_poll_s is none (a default maneuver): set it to halve the room poll")
     return {"room_poll_s": p.room_poll_s / 2.0}
 
 

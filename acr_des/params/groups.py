@@ -15,6 +15,7 @@ from acr_des.params.fields import _choice, _p
 
 DECAY_DURING = ("trips", "always")
 PUSH_CONTACTS = ("per_attempt", "episode")  # how a push acts on the pushed robot (docs/model.md)
+PUSH_LAWS = ("attempts", "force")  # what decides whether a push moves a body (docs/model.md)
 
 
 @dataclass(frozen=True)
@@ -109,13 +110,14 @@ class FaultPhysicsParams:
     per attempt of an active push.
     """
 
-    # the four calibrated values: studies/calibrate.py --search (data/results/calibration/chosen.toml)
+    # the calibrated values: studies/calibrate.py --search (data/results/calibration/chosen.toml)
     squeeze_no_gap: float = _p(
         0.157,
         "",
         0.0,
         1.0,
-        "probability per maneuver of squeezing past a body that leaves no gap; rises linearly to 1 at a robot width",
+        "passing = squeeze only: probability per maneuver of squeezing past a body that leaves no gap; "
+        "rises linearly to 1 at a robot width",
         source="calibrated",
     )
     nudge_going_to_dig: float = _p(
@@ -134,9 +136,45 @@ class FaultPhysicsParams:
         "probability that a passive contact by a robot going home (backing off) moves the body",
         source="calibrated",
     )
-    push_s: float = _p(2.0, "s", 0.0, None, "duration of one active push attempt", source="judgement", open_lo=True)
+    push_law: str = _choice(
+        "attempts",
+        PUSH_LAWS,
+        "what moves a pushed body: force (the pusher's drive against the body's resistance: it moves at "
+        "speed_cm_s * (1 - resistance), cell by cell at exponential times; an active robot driving against "
+        "the push stalls it) | attempts (the rule before issue 24: one attempt per push_s, success push_success)",
+        source="judgement",
+    )
+    body_resistance: float = _p(
+        0.9,
+        "",
+        0.0,
+        1.0,
+        "push_law = force: rho_f, the faulty (unpowered) body's resistance to a push as a share of one robot's "
+        "drive force; pushed, it moves at speed_cm_s * (1 - rho_f) (1: it cannot be pushed)",
+        source="judgement",
+        unitless=True,
+    )
+    robot_hold: float = _p(
+        1.0,
+        "",
+        0.0,
+        1.0,
+        "push_law = force: rho_r, the share of its drive force with which an active robot that is not driving "
+        "(digging, turning, waiting, in a maneuver) holds its place against a push: the cost of pushing an "
+        "active robot (1: its motors hold it, the push stalls; 0: it rolls like a free body)",
+        source="judgement",
+        unitless=True,
+    )
+    push_s: float = _p(
+        2.0, "s", 0.0, None, "push_law = attempts only: duration of one push attempt", source="judgement", open_lo=True
+    )
     push_success: float = _p(
-        0.523, "", 0.0, 1.0, "probability that one push attempt moves the body", source="calibrated"
+        0.523,
+        "",
+        0.0,
+        1.0,
+        "push_law = attempts only: probability that one push attempt moves the body",
+        source="calibrated",
     )
     push_contacts: str = _choice(
         "episode",

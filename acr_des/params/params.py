@@ -31,6 +31,8 @@ from acr_des.params.policy_table import (
 from acr_des.policies import REGISTRY, PolicyConfig
 
 CONTACT_TRIGGERS = ("robot_sensed", "any")
+WAIT_CLOCKS = ("position", "state")  # what the going-home wait bound measures (docs/model.md)
+PASSINGS = ("gaps", "squeeze")  # how a robot gets past a body (docs/model.md)
 TUNNEL_CHOICES = ("uniform", "learned")  # acr_des/core/site.py documents them
 
 
@@ -146,9 +148,61 @@ class Params:
         "s",
         0.0,
         None,
-        "bound on waiting for turning room (then a robot drives home in reverse) and on being held by a body "
-        "going home (then it squeezes past); none: no bound (the rule before issue 17)",
+        "bound on waiting: for turning room (then escape_reverse_out), and on standing still going home "
+        "(then escape_backoff, or under passing = squeeze a certain squeeze); none: no bound (before issue 17)",
         source="judgement",
+        optional=True,
+    )
+    wait_clock: str = _choice(
+        "state",
+        WAIT_CLOCKS,
+        "what the going-home bound measures: position (time since the robot last changed cell or lane, "
+        "whatever its state did) | state (time since its last change of state, so pushing resets it: "
+        "the rule before issue 24)",
+        source="judgement",
+    )
+    passing: str = _choice(
+        "squeeze",
+        PASSINGS,
+        "how a robot gets past a body: gaps (only through a free lane, cell by cell; else it waits, nudges or "
+        "pushes) | squeeze (a jump past a body that holds both lanes, squeeze_no_gap: the rule before issue 24)",
+        source="judgement",
+    )
+    escape_reverse_out: bool = _p(
+        True,
+        "",
+        None,
+        None,
+        "escape: a robot that waits wait_limit_s for turning room drives home in reverse, unturned",
+        source="judgement",
+    )
+    escape_forward: bool = _p(
+        True,
+        "",
+        None,
+        None,
+        "escape: a robot that must back up for turning room and finds the way back held moves forward "
+        "instead (before issue 24: on exactly when wait_limit_s was set)",
+        source="judgement",
+    )
+    escape_backoff: bool = _p(
+        False,
+        "",
+        None,
+        None,
+        "escape: a robot going home that has stood still for wait_limit_s backs off toward the face, "
+        "cell by cell at cruising speed, up to a body length, then tries again",
+        source="judgement",
+    )
+    room_poll_s: float | None = _p(
+        None,
+        "s",
+        0.0,
+        None,
+        "a robot waiting for turning or digging room looks again this often (a sensing step, a "
+        "discretization); none: after a default maneuver (the rule before issue 24)",
+        source="judgement",
+        open_lo=True,
         optional=True,
     )
     entrance_initial: float = _p(1.0, "", 0.0, 1.0, "P_e(1), entrance probability of the first trip", source="paper")
@@ -426,4 +480,43 @@ LEGACY_PHYSICS: dict[str, object] = {
     "wait_limit_s": None,
     "fault_physics.push_contacts": "per_attempt",
     "fault_physics.friction": 0.0,
+    "escape_forward": False,
+    **{  # the rules issue 24 replaced, as they were (the same in ISSUE17_PHYSICS)
+        "fault_physics.push_law": "attempts",
+        "passing": "squeeze",
+        "wait_clock": "state",
+        "escape_backoff": False,
+        "room_poll_s": None,
+    },
+}
+# The settled physics of issue 17 (still the defaults): bounded waits, pushes felt once, friction
+# at the body, and the push attempts, squeeze and state clock it still has.
+ISSUE17_PHYSICS: dict[str, object] = {
+    "wait_limit_s": 120.0,
+    "fault_physics.push_contacts": "episode",
+    "fault_physics.friction": 0.5,
+    "escape_forward": True,
+    "fault_physics.push_law": "attempts",
+    "passing": "squeeze",
+    "wait_clock": "state",
+    "escape_backoff": False,
+    "room_poll_s": None,
+}
+# the calibrated values of issue 17's refit (its defaults): with ISSUE17_PHYSICS, its model as it was
+ISSUE17_FIT: dict[str, object] = {
+    "fault_physics.squeeze_no_gap": 0.157,
+    "fault_physics.nudge_going_to_dig": 0.117,
+    "fault_physics.nudge_going_home": 0.265,
+    "fault_physics.push_success": 0.523,
+}
+# Issue 24's rules, each one a switch (none of them the default yet: docs/model.md, "Issue 24's
+# physics"): pushes by force balance, passing only through free lanes, the wait bound on standing
+# still with the back-off escape, and room looked for every room_poll_s.
+ISSUE24_PHYSICS: dict[str, object] = {
+    **ISSUE17_PHYSICS,
+    "fault_physics.push_law": "force",
+    "passing": "gaps",
+    "wait_clock": "position",
+    "escape_backoff": True,
+    "room_poll_s": 0.5,
 }
