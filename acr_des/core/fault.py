@@ -169,7 +169,7 @@ class FaultyRobot:
             if len(self._footprints) >= 4096:  # a bound on memory for very long runs
                 self._footprints.clear()
             spans = self._footprints[key] = lane_spans(
-                self.corners(x_cm, y_cm, phi_deg), self.tunnel_width_cm, self.cell_cm
+                self.corners(x_cm, y_cm, phi_deg), self.tunnel_width_cm, self.cell_cm, self.width_cm
             )
         return spans
 
@@ -280,12 +280,21 @@ class FaultyRobot:
         That is the middle of the overlap of its lane's band with the body's span (the lane centre
         when the body fills the lane), or the body's nearest edge when they do not overlap.
         """
-        half = self.tunnel_width_cm / 2.0
+        band_lo, band_hi = self.lane_band(lane)
         h = self.half_across_cm
-        lo, hi = max(lane * half, self.y_cm - h), min((lane + 1) * half, self.y_cm + h)
+        lo, hi = max(band_lo, self.y_cm - h), min(band_hi, self.y_cm + h)
         if hi < lo:  # no overlap: the nearest point of the body
-            return self.y_cm + h if lane * half >= self.y_cm else self.y_cm - h
+            return self.y_cm + h if band_lo >= self.y_cm else self.y_cm - h
         return 0.5 * (lo + hi)
+
+    def lane_band(self, lane: int) -> tuple[float, float]:
+        """(y_lo, y_hi) of the strip a robot in ``lane`` drives in: a robot's width against that lane's wall.
+
+        Half the tunnel each when the tunnel is two robots wide (the default); a wider tunnel
+        leaves clearance between the two strips (acr_des/core/geometry.lane_spans).
+        """
+        band = min(self.width_cm, self.tunnel_width_cm)
+        return (0.0, band) if lane == 0 else (self.tunnel_width_cm - band, self.tunnel_width_cm)
 
     def contact_motion(self, lane: int, direction: int) -> tuple[float, float]:
         """(centre displacement along x in cm, turn in degrees) of one moving contact."""

@@ -65,12 +65,21 @@ def body_corners(
     ]
 
 
-def lane_spans(corners: list[tuple[float, float]], tunnel_width_cm: float, cell_cm: float) -> Spans:
-    """(lo, hi) per lane: the cells whose centres the body's run in that lane covers ((0, 0): no cell)."""
-    half = tunnel_width_cm / 2.0
+def lane_spans(
+    corners: list[tuple[float, float]], tunnel_width_cm: float, cell_cm: float, lane_width_cm: float | None = None
+) -> Spans:
+    """(lo, hi) per lane: the cells whose centres the body's run in that lane covers ((0, 0): no cell).
+
+    Lane k's band is the strip a robot driving in it needs: ``lane_width_cm`` (a robot's width;
+    default half the tunnel) against wall k, so a body holds a cell of lane k where it leaves
+    less than a robot's width between itself and that wall. In a tunnel wider than two robots the
+    strip between the bands is clearance that blocks no one.
+    """
+    band = tunnel_width_cm / 2.0 if lane_width_cm is None else min(lane_width_cm, tunnel_width_cm)
+    bands = ((0.0, band), (tunnel_width_cm - band, tunnel_width_cm))
     spans = []
     for k in range(LANES):
-        run = clip_x_range(corners, k * half + EPS_CM, (k + 1) * half - EPS_CM)
+        run = clip_x_range(corners, bands[k][0] + EPS_CM, bands[k][1] - EPS_CM)
         if run is None:
             spans.append((0, 0))
             continue
@@ -90,7 +99,7 @@ def footprint(
     phi = fold_phi(theta_deg)
     h = half_across(length_cm, width_cm, phi)
     y_cm = h if lane == 0 else tunnel_width_cm - h
-    return lane_spans(body_corners(x_cm, y_cm, phi, length_cm, width_cm), tunnel_width_cm, cell_cm)
+    return lane_spans(body_corners(x_cm, y_cm, phi, length_cm, width_cm), tunnel_width_cm, cell_cm, width_cm)
 
 
 def placement_error(spans: Spans, n_cells: int, taken: Runs, x_cm: float) -> str | None:

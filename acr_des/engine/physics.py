@@ -147,7 +147,12 @@ def get_around(robot: Robot) -> ProcessGen:
     if is_fault_code(code):
         fault = w.fault_by_code[code]
         if fault.blocks_both_lanes:
-            if not cfg.squeeze:
+            if not cfg.squeeze:  # no gap to pass through: it may shoulder the body aside
+                chance = fault.squeeze_probability(robot.lane)
+                if robot.state == State.GOING_HOME and robot.env.now - robot.still_since() >= cfg.wait_limit_s:
+                    chance = 1.0
+                if w.rng.faults.uniform() < chance:
+                    yield from push_aside(robot, fault)
                 return
             chance = fault.squeeze_probability(robot.lane)
             if robot.state == State.GOING_HOME and robot.env.now - robot.still_since() >= cfg.wait_limit_s:
@@ -159,6 +164,37 @@ def get_around(robot: Robot) -> ProcessGen:
                     yield from robot.wait(cells * cfg.cell_cm / cfg.speed_cm_s)
             return
     yield from change_lane(robot)
+
+
+def push_aside(robot: Robot, f: FaultyRobot) -> ProcessGen:
+    """Shoulder a body that holds both lanes out of the robot's lane (``passing = "gaps"``).
+
+    The compliant jostling the squeeze law stood for, as real motion of the body: the robot
+    drives into the body's part in its lane, and each advance of its nose moves the body by
+    the one contact rule (it translates, turns and, with friction, slides toward the far
+    wall, as far as the walls allow), at the force law's rate against ``body_resistance``,
+    until a cell of its lane ahead is free (it then drives on through it, hop by hop), the
+    body will move no further, or T_g has passed. Whether a robot tries is the squeeze law's
+    draw per maneuver (``squeeze_no_gap`` when the body leaves no gap).
+    """
+    w, cfg, env = robot.world, robot.cfg, robot.env
+    rate = cfg.speed_cm_s / cfg.cell_cm * (1.0 - cfg.body_resistance)
+    if rate <= 0.0:
+        return
+    deadline = env.now + cfg.give_up_s
+    faults, bore = w.rng.faults, robot.bore
+    while freerun.look(w, bore, robot.lane, robot.next_cell()) == f.code:
+        dt = faults.exponential(1.0 / rate)
+        if env.now + dt >= deadline:
+            yield from robot.wait(deadline - env.now)
+            return
+        yield from robot.wait(dt)
+        if freerun.look(w, bore, robot.lane, robot.next_cell()) != f.code:
+            return
+        _wake_near_body(w, robot, f)
+        if not f.contact(robot.lane, robot.heading):
+            return  # no room to move it: the robot gives up, as after a failed nudge
+        w.records.fault_moved(env.now, f)
 
 
 def change_lane(robot: Robot) -> Generator[Any, Any, bool]:
@@ -232,18 +268,22 @@ def shift(robot: Robot, direction: int) -> bool:
     return True
 
 
-def back_off(robot: Robot) -> ProcessGen:
+def back_off(robot: Robot) -> Generator[Any, Any, bool]:
     """Back off (the going-home escape): drive back toward the face a cell at a time, up to a body length.
 
     A robot that has stood still for ``wait_limit_s`` on its way home (``escape_backoff``) makes
     room for what holds it to move, then tries again; it stops early where the way back is held.
+    True if it moved at all (boxed in, it stays, and goes on as its controller says).
     """
     step_s = robot.cfg.cell_cm / robot.cfg.speed_cm_s
+    moved = False
     for _ in range(robot.len):
         if not shift(robot, -robot.heading):
-            return
+            break
+        moved = True
         robot.waits += 1
         yield robot.env.timeout(step_s)
+    return moved
 
 
 def push(robot: Robot) -> ProcessGen:

@@ -427,9 +427,10 @@ class Robot:
                         return GAVE_UP
                 if h < 0 and backoff and env.now - self.still_since() >= wait_limit and self.lo + length > 0:
                     start = env.now  # stood still too long going home: back off and try again
-                    yield from physics.back_off(self)
+                    moved = yield from physics.back_off(self)
                     self.blocked_s += env.now - start
-                    continue
+                    if moved:
+                        continue
                 lo, row = self.lo, occ[self.lane]
                 lo_start = lo
                 code = FREE

@@ -85,6 +85,7 @@ class RobotConfig:
         # than a lane, the turn takes both lanes over the diagonal (the paper's tunnel is two
         # robots wide, so it does); the cells are centred on the body.
         diagonal = math.hypot(p.robot_length_cm, p.robot_width_cm)
+        fp = p.fault_physics
         return cls(
             cell_cm=p.cell_cm,
             speed_cm_s=p.speed_cm_s,
@@ -107,7 +108,7 @@ class RobotConfig:
             push_episodes=p.fault_physics.push_contacts == "episode",
             push_force=p.fault_physics.push_law == "force",
             body_resistance=p.fault_physics.body_resistance,
-            robot_hold=p.fault_physics.robot_hold,
+            robot_hold=fp.body_resistance if fp.robot_hold is None else fp.robot_hold,
             squeeze=p.passing == "squeeze",
             still_clock=p.wait_clock == "position",
             escape_reverse_out=p.escape_reverse_out,

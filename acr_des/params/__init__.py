@@ -36,7 +36,6 @@ from acr_des.params.groups import (
 from acr_des.params.params import (
     ISSUE17_FIT,
     ISSUE17_PHYSICS,
-    ISSUE24_PHYSICS,
     LEGACY_PHYSICS,
     Params,
     describe_fields,
@@ -47,7 +46,6 @@ __all__ = [
     "GROUPS",
     "ISSUE17_FIT",
     "ISSUE17_PHYSICS",
-    "ISSUE24_PHYSICS",
     "LEGACY_PHYSICS",
     "SOURCES",
     "ContactMapParams",

@@ -137,7 +137,7 @@ class FaultPhysicsParams:
         source="calibrated",
     )
     push_law: str = _choice(
-        "attempts",
+        "force",
         PUSH_LAWS,
         "what moves a pushed body: force (the pusher's drive against the body's resistance: it moves at "
         "speed_cm_s * (1 - resistance), cell by cell at exponential times; an active robot driving against "
@@ -151,19 +151,20 @@ class FaultPhysicsParams:
         1.0,
         "push_law = force: rho_f, the faulty (unpowered) body's resistance to a push as a share of one robot's "
         "drive force; pushed, it moves at speed_cm_s * (1 - rho_f) (1: it cannot be pushed)",
-        source="judgement",
+        source="calibrated",
         unitless=True,
     )
-    robot_hold: float = _p(
-        1.0,
+    robot_hold: float | None = _p(
+        None,
         "",
         0.0,
         1.0,
-        "push_law = force: rho_r, the share of its drive force with which an active robot that is not driving "
-        "(digging, turning, waiting, in a maneuver) holds its place against a push: the cost of pushing an "
-        "active robot (1: its motors hold it, the push stalls; 0: it rolls like a free body)",
+        "push_law = force: rho_r, an active robot's resistance to a push while it drives nothing (digging, "
+        "turning, waiting, in a maneuver), as a share of a robot's drive: the cost of pushing an active robot "
+        "(none: body_resistance, the law that moves the faulty body; 1: it holds, the push stalls)",
         source="judgement",
         unitless=True,
+        optional=True,
     )
     push_s: float = _p(
         2.0, "s", 0.0, None, "push_law = attempts only: duration of one push attempt", source="judgement", open_lo=True
@@ -174,7 +175,7 @@ class FaultPhysicsParams:
         0.0,
         1.0,
         "push_law = attempts only: probability that one push attempt moves the body",
-        source="calibrated",
+        source="judgement",
     )
     push_contacts: str = _choice(
         "episode",

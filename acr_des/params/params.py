@@ -154,7 +154,7 @@ class Params:
         optional=True,
     )
     wait_clock: str = _choice(
-        "state",
+        "position",
         WAIT_CLOCKS,
         "what the going-home bound measures: position (time since the robot last changed cell or lane, "
         "whatever its state did) | state (time since its last change of state, so pushing resets it: "
@@ -186,7 +186,7 @@ class Params:
         source="judgement",
     )
     escape_backoff: bool = _p(
-        False,
+        True,
         "",
         None,
         None,
@@ -195,7 +195,7 @@ class Params:
         source="judgement",
     )
     room_poll_s: float | None = _p(
-        None,
+        0.5,
         "s",
         0.0,
         None,
@@ -489,8 +489,8 @@ LEGACY_PHYSICS: dict[str, object] = {
         "room_poll_s": None,
     },
 }
-# The settled physics of issue 17 (still the defaults): bounded waits, pushes felt once, friction
-# at the body, and the push attempts, squeeze and state clock it still has.
+# The settled physics of issue 17 (the defaults until issue 24): bounded waits, pushes felt once,
+# friction at the body, and the push attempts, squeeze and state clock it still had.
 ISSUE17_PHYSICS: dict[str, object] = {
     "wait_limit_s": 120.0,
     "fault_physics.push_contacts": "episode",
@@ -508,15 +508,4 @@ ISSUE17_FIT: dict[str, object] = {
     "fault_physics.nudge_going_to_dig": 0.117,
     "fault_physics.nudge_going_home": 0.265,
     "fault_physics.push_success": 0.523,
-}
-# Issue 24's rules, each one a switch (none of them the default yet: docs/model.md, "Issue 24's
-# physics"): pushes by force balance, passing only through free lanes, the wait bound on standing
-# still with the back-off escape, and room looked for every room_poll_s.
-ISSUE24_PHYSICS: dict[str, object] = {
-    **ISSUE17_PHYSICS,
-    "fault_physics.push_law": "force",
-    "passing": "gaps",
-    "wait_clock": "position",
-    "escape_backoff": True,
-    "room_poll_s": 0.5,
 }

@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from acr_des import Fault, Result, load_scenario, run_replicate
-from acr_des.params import LEGACY_PHYSICS
+from acr_des.params import ISSUE17_PHYSICS, LEGACY_PHYSICS
 from acr_des.policies import REGISTRY
 
 HERE = Path(__file__).parent
@@ -45,10 +45,27 @@ FIXED: dict[str, Any] = {
 # "settled:<scenario>"
 SETTLED: dict[str, Any] = {
     **{k: v for k, v in FIXED.items() if k not in LEGACY_PHYSICS},
+    **ISSUE17_PHYSICS,  # its rules as they were (issue 24's switches set to the rules they replaced)
+}
+# issue 24's physics written out (the defaults since then, before its refit), for the cases named
+# "forces:<scenario>"; "gaps:<scenario>" adds passing only through free lanes
+FORCES: dict[str, Any] = {
+    **{k: v for k, v in FIXED.items() if k not in LEGACY_PHYSICS},
     "wait_limit_s": 120.0,
     "fault_physics.push_contacts": "episode",
     "fault_physics.friction": 0.5,
+    "escape_forward": True,
+    "escape_reverse_out": True,
+    "fault_physics.push_law": "force",
+    "fault_physics.body_resistance": 0.9,
+    "fault_physics.robot_hold": None,
+    "passing": "squeeze",
+    "wait_clock": "position",
+    "escape_backoff": True,
+    "room_poll_s": 0.5,
 }
+GAPS: dict[str, Any] = {**FORCES, "passing": "gaps", "tunnel_width_cm": 44.0}
+PHYSICS: dict[str, dict[str, Any]] = {"settled": SETTLED, "forces": FORCES, "gaps": GAPS}
 # a site with every kind of fault: placed bodies in two tunnels, a named robot failing, a failure
 # in a stretch, and failures at a rate
 NETWORK: dict[str, Any] = {
@@ -73,6 +90,11 @@ def cases() -> list[tuple[str, str, int]]:
     out += [("network", pol, 5) for pol in ("baseline", "acr")]
     out += [(f"settled:{s}", pol, 0) for s in ("paper", "midrun_failure", "network_all_faults") for pol in PINNED]
     out += [("settled:paper", pol, 0) for pol in REGISTRY if pol not in PINNED]  # every other policy, one case
+    out += [
+        (f"forces:{s}", pol, 0) for s in ("paper", "no_fault", "midrun_failure", "network_all_faults") for pol in PINNED
+    ]
+    out += [("forces:paper", pol, 0) for pol in REGISTRY if pol not in PINNED]
+    out += [("gaps:paper", pol, 0) for pol in PINNED]
     return out
 
 
@@ -87,8 +109,9 @@ def fingerprint(scenario: str, policy: str, seed: int, engine: str = "hops") -> 
     written with the reference, ``"hops"``, and both engines must reproduce them.
     """
     fixed = FIXED
-    if scenario.startswith("settled:"):
-        scenario, fixed = scenario.removeprefix("settled:"), SETTLED
+    physics, _, rest = scenario.partition(":")
+    if rest:
+        scenario, fixed = rest, PHYSICS[physics]
     if scenario == "network_all_faults":
         p = load_scenario("network").with_overrides({**fixed, **NETWORK, "policy": policy})
     else:
