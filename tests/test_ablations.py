@@ -113,6 +113,7 @@ def test_a_push_costs_time_whatever_is_in_front(push_contacts: str) -> None:
         duration_s=600.0,
         **{
             "sensing.misread_probability": 1.0,
+            "fault_physics.push_law": "attempts",  # the attempt rule (push_s) of before issue 24
             "fault_physics.push_s": 6.0,
             "fault_physics.push_contacts": push_contacts,
         },

@@ -80,7 +80,7 @@ def test_no_wait_beyond_the_bound_over_500_fault_runs(policy: str, physics: str)
 
 
 def deadlock(
-    limit: float | None, blocked_ahead: bool, escape_forward: bool = True
+    limit: float | None, blocked_ahead: bool, escape_forward: bool = True, poll: float | None = None
 ) -> list[tuple[float, str, int, float]]:
     """Robot 0 (lane 0, cells 40-47, facing the face) must turn; a perpendicular body holds cells 35-39.
 
@@ -98,6 +98,7 @@ def deadlock(
         record_timeline=True,
         wait_limit_s=limit,
         escape_forward=escape_forward,
+        room_poll_s=poll,  # none: a default maneuver between looks (the rule before issue 24)
         faults=[Fault(x_cm=150.0, theta_deg=90.0)],
     )
     h = HandModel(p)
@@ -141,6 +142,13 @@ def test_exact_reverse_out_after_the_bound() -> None:
     """Both ways held: it waits maneuvers of 2 s (t = 0, 2, 4) and at 6 s >= the 5 s bound drives off in reverse."""
     rows = deadlock(5.0, blocked_ahead=True)
     assert rows == [(0.0, "turning", 1, 176.0), (pytest.approx(6.0), "turning", -1, 176.0)]
+
+
+def test_exact_reverse_out_at_the_bound_with_room_polls() -> None:
+    """Issue 24: it looks for room every room_poll_s (0.5 s); the bound (5 s) falls on a look: reverse at 5 s."""
+    rows = deadlock(5.0, blocked_ahead=True, poll=0.5)
+    assert rows == [(0.0, "turning", 1, 176.0), (pytest.approx(5.0), "turning", -1, 176.0)]
+    assert deadlock(5.0, blocked_ahead=True, poll=0.5) != deadlock(5.0, blocked_ahead=True, poll=1.5)
 
 
 def blocked_going_home(limit: float | None):

@@ -74,7 +74,11 @@ def test_push_moves_an_active_robot_back_a_cell_per_attempt() -> None:
         policy="push_always",
         reversal_probability=0.0,
         record_timeline=True,
-        **{"fault_physics.push_success": 1.0, "fault_physics.push_contacts": "per_attempt"},
+        **{
+            "fault_physics.push_law": "attempts",
+            "fault_physics.push_success": 1.0,
+            "fault_physics.push_contacts": "per_attempt",
+        },
     )
     hop, push = p.cell_cm / p.speed_cm_s, p.fault_physics.push_s
     h = HandModel(p)
@@ -128,17 +132,18 @@ def turn_at_face(blocker_state: State, leaves_at: float) -> tuple[HandModel, lis
 
 def test_a_turn_waits_for_a_robot_passing_by() -> None:
     """The turning room (both lanes over the swept diagonal, 10 cells) holds robot 1, which is
-    on the move: robot 0 waits a default maneuver (2 s); robot 1 has gone by then; it claims
-    the room at 2 s and heads home at 2 s + turn_s, where it stood."""
-    h, rows = turn_at_face(State.GOING_HOME, leaves_at=1.0)
+    on the move: robot 0 looks again every room_poll_s (0.5 s); robot 1 has gone at 0.8 s; it
+    claims the room at the next look, 1 s, and heads home at 1 s + turn_s, where it stood."""
+    h, rows = turn_at_face(State.GOING_HOME, leaves_at=0.8)
     p, r0 = h.model.params, h.model.robots[0]
+    assert p.room_poll_s == 0.5
     x = (67 + 4) * p.cell_cm
     assert rows == [
         (0.0, "turning", 1, x),
-        (pytest.approx(2.0, **EXACT), "turning", 1, x),  # claims its room
-        (pytest.approx(2.0 + p.turn_s, **EXACT), "turning", -1, x),  # turned
+        (pytest.approx(1.0, **EXACT), "turning", 1, x),  # claims its room
+        (pytest.approx(1.0 + p.turn_s, **EXACT), "turning", -1, x),  # turned
     ]
-    assert r0.lo == 67 and r0.turn_span is None and r0.blocked_s == pytest.approx(2.0, **EXACT)
+    assert r0.lo == 67 and r0.turn_span is None and r0.blocked_s == pytest.approx(1.0, **EXACT)
 
 
 def test_a_turn_backs_away_from_a_robot_digging() -> None:

@@ -12,9 +12,9 @@ from acr_des.params import SOURCES, ContactMapParams, FaultPhysicsParams, Sensin
 from acr_des.policies import REGISTRY
 
 # the calibration (studies/calibrate.py) fits exactly these; docs/model.md lists them
-CALIBRATED = {
+CALIBRATED = {  # issue 24: body_resistance (the force law) in place of push_success
     "fault_physics.squeeze_no_gap",
-    "fault_physics.push_success",
+    "fault_physics.body_resistance",
     "fault_physics.nudge_going_to_dig",
     "fault_physics.nudge_going_home",
 }

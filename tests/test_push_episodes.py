@@ -35,7 +35,11 @@ def test_push_on_an_active_robot_is_sensed_once_per_episode() -> None:
         n_robots=2,
         policy="push_always",
         reversal_probability=0.0,
-        **{"fault_physics.push_success": 1.0, "fault_physics.push_contacts": "episode"},
+        **{
+            "fault_physics.push_law": "attempts",
+            "fault_physics.push_success": 1.0,
+            "fault_physics.push_contacts": "episode",
+        },
     )
     hop, push = p.cell_cm / p.speed_cm_s, p.fault_physics.push_s
     h = HandModel(p)
@@ -64,7 +68,11 @@ def test_push_into_nothing_costs(rule: str, cost: str) -> None:
         maneuver_min_s=3.0,
         maneuver_max_s=3.0,
         wall_contact_rate=1e-6,  # with the hazard set below: one wall contact on the first hop, no other
-        **{"sensing.misread_probability": 1.0, "fault_physics.push_contacts": rule},
+        **{
+            "sensing.misread_probability": 1.0,
+            "fault_physics.push_contacts": rule,
+            "fault_physics.push_law": "attempts",
+        },
     )
     h = HandModel(p)
     r = h.model.robots[0]
@@ -87,7 +95,7 @@ def test_outcomes_do_not_depend_on_the_attempt_interval() -> None:
     the contacts. Per attempt the halved interval adds robot contacts (the pushed robot senses
     twice as often): its interval lies above 0 (measured +48.5, 99% [+29.3, +67.7]).
     """
-    base = load_scenario("no_fault").with_overrides({"policy": "acr"})
+    base = load_scenario("no_fault").with_overrides({"policy": "acr", "fault_physics.push_law": "attempts"})
     ep = base.with_overrides({"fault_physics.push_contacts": "episode"})
     a, b = outcomes(ep, 200), outcomes(halved(ep), 200)
     bounds = {
