@@ -13,6 +13,7 @@ import pandas as pd
 import pytest
 
 from acr_des.analysis import density, first_passes, per_robot_rates, share_near_body
+from acr_des.analysis.runs_by import clustering_by_run, exit_times, track_at
 from acr_des.plots import density_map
 
 END = 100.0
@@ -118,3 +119,44 @@ def test_per_robot_rates_count_only_the_time_present() -> None:
     assert old.present_s.tolist() == [1800.0, 1800.0]
     with pytest.raises(ValueError, match="joined_s"):
         per_robot_rates(robots, 900.0)
+
+
+# --- the per-run measures of the curriculum study and claims C29-C30 (acr_des/analysis/runs_by.py) -------
+
+
+def _two_runs() -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Run "a" is the frames above; in run "b" the body never moves and robot 2 never comes."""
+    tl_b = _timeline()[lambda t: t.robot != 2]
+    ft_b = _fault_track().iloc[:1]
+    tl = pd.concat([_timeline().assign(run="a"), tl_b.assign(run="b")], ignore_index=True)
+    ft = pd.concat([_fault_track().assign(run="a"), ft_b.assign(run="b")], ignore_index=True)
+    return tl, ft
+
+
+def test_clustering_by_run_is_share_near_body_and_first_passes_run_by_run() -> None:
+    tl, ft = _two_runs()
+    got = clustering_by_run(tl, ft, ["run"], end_s=END, body_cm=32.0, early=(0.0, 50.0), late=(50.0, 100.0))
+    a, b = (got.set_index("run").loc[k] for k in ("a", "b"))
+    assert (a.share_early, a.share_late, a.first_pass_s) == (50.0 / 80.0, 5.0 / 80.0, 40.0)  # as worked out above
+    # run b: [0, 50) in the tunnel r0 20 + 20, r1 30 = 70, near the body at 150: r0 20, r1 30;
+    # [50, 100): r0 10 at 150 (near) + 20 at 50; nobody ever gets 32 cm past 150
+    assert (b.share_early, b.share_late) == (50.0 / 70.0, 10.0 / 30.0) and math.isnan(b.first_pass_s)
+    assert got.share_diff.tolist() == pytest.approx([45.0 / 80.0, 50.0 / 70.0 - 10.0 / 30.0])
+
+
+def test_exit_times_are_the_first_row_out_of_the_tunnel_censored_at_the_end() -> None:
+    _, ft = _two_runs()
+    ft = pd.concat([ft, ft[ft.run == "a"].assign(time_s=lambda t: t.time_s + 5.0)])  # a later row out: not first
+    e = exit_times(ft, ["run"], end_s=END).set_index("run")
+    assert e.exit_s["a"] == 90.0 and math.isnan(e.exit_s["b"])
+    assert e.exited.tolist() == [True, False] and e.time_s.tolist() == [90.0, END]
+
+
+def test_track_at_is_the_median_body_over_runs() -> None:
+    _, ft = _two_runs()
+    third = _fault_track().assign(run="c", x_cm=[200.0, 200.0, 200.0], lanes=2)
+    t = track_at(pd.concat([ft, third]), "run", np.array([0.0, 54.0, 55.0, 95.0]))
+    # at 55 s: a at 100, b at 150, c at 200; at 95 s: a out (-20), b 150, c 200
+    assert t.x_cm.tolist() == [150.0, 150.0, 150.0, 150.0]
+    two = track_at(ft, "run", np.array([0.0, 60.0, 95.0]))
+    assert two.x_cm.tolist() == [150.0, 125.0, 65.0]

@@ -362,7 +362,7 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, script, args, needle, monkey
 
 @pytest.mark.parametrize("script", ["anova.py", "scaling.py", "fault_position.py", "recovery.py", "sensing.py",
                                     "crowding.py", "claims.py", "calibrate.py", "early_phase.py",
-                                    "discrimination.py"])  # fmt: skip
+                                    "discrimination.py", "curriculum.py"])  # fmt: skip
 def test_out_as_a_file_is_one_line_and_exit_2(tmp_path, script, monkeypatch, capsys):
     f = tmp_path / "file"
     f.write_text("x")
@@ -376,7 +376,7 @@ SEED_DEFAULT = {"claims.py": 303, "calibrate.py": 101, "early_phase.py": 404}
 
 @pytest.mark.parametrize("script", ["anova.py", "scaling.py", "fault_position.py", "recovery.py", "sensing.py",
                                     "crowding.py", "claims.py", "calibrate.py", "early_phase.py",
-                                    "discrimination.py"])  # fmt: skip
+                                    "discrimination.py", "curriculum.py"])  # fmt: skip
 def test_one_vocabulary_with_defaults_in_help(script, monkeypatch, capsys):
     code, text, _ = _study_main(script, ["--help"], monkeypatch, capsys)
     assert code == 0

@@ -13,6 +13,7 @@ faults   the fault-tolerance studies (heatmaps, Kaplan-Meier, tornado, Sobol, cr
 scaling  the scaling study (crowding in one tunnel, swarm size, failures at a rate)
 discrimination  the discrimination study (a value with its interval against two parameters)
 clustering  the space-time map of robot density along the tunnel
+curriculum  the curriculum study (robots added gradually against all at once)
 
 May import: ``numpy``, ``pandas``, ``matplotlib``, ``seaborn`` (and the standard library).
 """
@@ -26,6 +27,7 @@ from acr_des.plots.palette import POLICY_COLORS, POLICY_LABELS, STATE_COLORS, po
 
 if TYPE_CHECKING:
     from acr_des.plots.clustering import density_map
+    from acr_des.plots.curriculum import schedule_panels
     from acr_des.plots.discrimination import sensitivity_curves
     from acr_des.plots.faults import crowding, heatmaps, km_curves, oat_curves, rate_traces, sobol_bars, tornado
     from acr_des.plots.scaling import crowding_vs_n, failures_over_time, failures_vs_rate, size_vs_n
@@ -42,6 +44,7 @@ if TYPE_CHECKING:
 # (read by the trial player and the command line) costs no plotting import
 _LAZY = {
     "clustering": ("density_map",),
+    "curriculum": ("schedule_panels",),
     "discrimination": ("sensitivity_curves",),
     "faults": ("crowding", "heatmaps", "km_curves", "oat_curves", "rate_traces", "sobol_bars", "tornado"),
     "scaling": ("crowding_vs_n", "failures_over_time", "failures_vs_rate", "size_vs_n"),
@@ -69,6 +72,7 @@ __all__ = [
     "policy_color",
     "policy_label",
     "rate_traces",
+    "schedule_panels",
     "sensitivity_curves",
     "size_vs_n",
     "sobol_bars",
