@@ -29,7 +29,10 @@ test checks on 202), so replicate k of a configuration shares its seed across po
 configurations are independent of each other. Baseline and ACR run every configuration but the
 extra angles (Baseline only, the last rows); the other policies (push_always, push_fixed and,
 when the registry has them, oracle and the map variant) run the paper configuration (row 0).
-The sweeps live under ``<out>/runs/<policy>/`` (``--resume`` continues them). Writes
+Two small ACR sweeps serve C29 and C30: ``c29_timeline`` reruns the paper configuration on its
+seeds with the timeline kept, and ``c30_curriculum`` runs 6 robots all at once and added gradually
+under one seed group (``--replicates`` each). The sweeps live under ``<out>/runs/<name>/``
+(``--resume`` continues them). Writes
 ``claims.csv``, ``claims.md`` and ``provenance.json`` to ``--out`` (default data/results/claims).
 """
 
@@ -54,13 +57,16 @@ from acr_des.analysis.intervals import (
     bootstrap_ratio_draws,
     percentile_interval,
     ratio_interval,
+    resample_indices,
     t_interval,
     welch_interval,
     wilson_interval,
 )
 from acr_des.analysis.recovery import recovery_times
+from acr_des.analysis.runs_by import clustering_by_run
 from acr_des.core.fault import FaultyRobot
 from acr_des.core.tunnel import Tunnel, body_cells, lattice_cells
+from acr_des.params.arrivals import every
 from acr_des.policies import REGISTRY as POLICY_NAMES  # the one list of policies
 
 STUDY = "claims"
@@ -77,7 +83,7 @@ PELLETS_MIN = 1.0  # one pellet clump per run at 30 min: the smallest amount the
 PER_ROBOT_MIN = 1.0 / 3.0  # one clump per group of the paper's three robots, per robot
 DEEPER_MIN_CM = 20.0  # one body width (robot_width_cm of the paper scenario): "deeper", "toward home"
 P_E_MIN = 0.05  # five points of entrance probability (one robot's entrance step of 0.1 moves a mean of 3 by 0.033)
-SHARE_MIN = 0.10  # ten percentage points of runs
+SHARE_MIN = 0.10  # ten percentage points of runs (or of robot-time, C29a)
 RATIO_MIN = 0.10  # a tenth of the paper's "nearly twice" ratio difference
 ACTIVATIONS_MIN = 9.0  # one push per robot per 10 minutes (3 robots, 30 min)
 PUSH_RATE_MIN = 0.02  # two pushes per hundred contacts with a robot body
@@ -90,6 +96,15 @@ PREMISE_MIN_CONTACTS = 5  # a window needs this many robot-sensed contacts to ha
 FAILURE = {"robot": 0, "at_s": 600.0}  # the midrun_failure scenario's failure (4 robots, no body at t = 0)
 FAILURE_ROBOTS = 4
 RECOVERY = {"window_s": 300.0, "pre_window_s": 300.0, "fraction": 0.8}  # studies/recovery.py's defaults
+# C29: clustering near the body in minutes 0-5 against 20-30 (the paper's "initial" and a late window
+# wholly after its first 10 minutes), and robots getting past the body within the first 10 minutes
+# (Fig. 4.2B's "subsequently", read as within the early phase the paper's Fig. 3.1 describes)
+CLUSTER_EARLY, CLUSTER_LATE = (0.0, 300.0), (1200.0, 1800.0)
+FIRST_PASS_MAX_MIN = 10.0
+# C30: 6 robots (C18, C19's crowded case) all at once against 2 at t = 0 and one more every 2 min,
+# so all 6 are in by 8 min and 22 of the 30 minutes run with all of them: a curriculum, not a
+# smaller swarm (one every 5 min would leave only 10 minutes with six)
+CURRICULUM_ROBOTS, CURRICULUM_START, CURRICULUM_EVERY_S = 6, 2, 120.0
 
 
 # --- configurations (design rows; the paper configuration is row 0) ----------------------------
@@ -305,6 +320,7 @@ class Runs:
     tunnel_length_cm: float
     robot_length_cm: float
     map_bin_cm: float
+    clustering: pd.DataFrame | None = None  # ACR, paper: per run share_early, share_late, share_diff, first_pass_s
 
     def col(self, policy: str, config: str, column: str) -> np.ndarray:
         s = self.summary[policy]
@@ -642,6 +658,49 @@ def m_contact_peak(r: Runs) -> Measure:
         f"share of {len(p)} ACR run-windows ({PREMISE_WINDOW_S / 60:g} min, >= {PREMISE_MIN_CONTACTS} robot-sensed "
         f"contacts, body in the tunnel) whose robot-contact peak lies within one body length of the body; "
         f"{chance:.0%} if contacts were uniform; by window: {trend}; bootstrap over runs",
+    )
+
+
+NO_TIMELINE = (*NAN3, "no timeline of ACR's paper runs")
+
+
+def m_cluster_shares(r: Runs) -> Measure:
+    if (c := r.clustering) is None or c.empty:
+        return NO_TIMELINE
+    e, late = c.share_early.mean(), c.share_late.mean()  # NaN (no robot in the tunnel) skipped
+    (a0, a1), (b0, b1) = CLUSTER_EARLY, CLUSTER_LATE
+    where = f"minutes {a0 / 60:g}-{a1 / 60:g} {e:.2f} against {b0 / 60:g}-{b1 / 60:g} {late:.2f}"
+    return (
+        *t_interval(c.share_diff.to_numpy(float)),
+        f"ACR, paper: share of robot-time in the tunnel within one body length of the body, {where} "
+        f"(paired by run, {len(c)} runs; a body out of the tunnel has no robot near it)",
+    )
+
+
+def m_first_pass(r: Runs) -> Measure:
+    if (c := r.clustering) is None or c.empty:
+        return NO_TIMELINE
+    t = c.first_pass_s.fillna(r.duration_s).to_numpy(float) / 60.0  # never: censored at the end
+    meds = np.median(t[resample_indices(r.rng, len(t), N_BOOT)], axis=1)
+    lo, hi = percentile_interval(meds)
+    never = int(c.first_pass_s.isna().sum())
+    return (
+        float(np.median(t)),
+        lo,
+        hi,
+        f"ACR, paper: median over {len(t)} runs of the first time a robot's centre was one body length past "
+        f"the body's (min; {never} runs never, counted at the end); bootstrap over runs",
+    )
+
+
+def m_curriculum(r: Runs) -> Measure:
+    a = r.col("acr", "curriculum_gradual", "pellets_at_30min")
+    b = r.col("acr", "curriculum_all", "pellets_at_30min")
+    v = t_interval(a - b)
+    return (
+        *v,
+        f"ACR pellets at 30 min, {CURRICULUM_ROBOTS} robots: {CURRICULUM_START} at t = 0 and one more every "
+        f"{CURRICULUM_EVERY_S / 60:g} min {a.mean():.3g}, all at once {b.mean():.3g} (paired by seed)",
     )
 
 
@@ -984,22 +1043,32 @@ CLAIMS: tuple[Claim, ...] = (
         m_paired("acr", "push_fixed", "paper", "pellets_at_30min", "pellets at 30 min"),
     ),
     Claim(
-        "C29",
-        "early clustering in the middle of the tunnel, then robots get around the body",
-        "Fig. 4.2A-B",
+        "C29a",
+        "ACR: robots cluster near the body early (share of robot-time within one body length, 0-5 min over "
+        "20-30 min, by >= 0.1)",
+        "Fig. 4.2A",
         Q_CLUSTER,
-        "qualitative snapshots",
-        Rule("none"),
-        not_testable("needs robot positions over time; this report keeps per-run summaries only"),
+        "clustering at the middle (snapshot)",
+        Rule("ci_above", SHARE_MIN),
+        m_cluster_shares,
+    ),
+    Claim(
+        "C29b",
+        f"ACR: robots then get past the body (median first pass below {FIRST_PASS_MAX_MIN:g} min)",
+        "Fig. 4.2B",
+        Q_CLUSTER,
+        "maneuver around (snapshot)",
+        Rule("ci_below", hi=FIRST_PASS_MAX_MIN),
+        m_first_pass,
     ),
     Claim(
         "C30",
-        "curriculum learning (adding robots gradually) would ease convergence",
+        "curriculum: adding robots gradually raises ACR's pellets at 30 min with 6 robots (by >= 1)",
         f"{S6} para. 5",
         Q_CURRICULUM,
         "proposed, not measured",
-        Rule("none"),
-        not_testable("the model has no schedule of robot numbers"),
+        Rule("ci_above", PELLETS_MIN),
+        m_curriculum,
     ),
     Claim(
         "C31",
@@ -1092,6 +1161,11 @@ def run_all(base: Params, args: argparse.Namespace) -> Runs:
             t["config"] = [labels[i] for i in t.row]
             kept[name] = t
         tables[pol] = kept
+    clustering = None
+    if "acr" in summaries:
+        clustering = _c29_runs(base, design.iloc[:1], args)
+        s = _c30_runs(base, design.iloc[:1], args)
+        summaries["acr"] = pd.concat([summaries["acr"], s], ignore_index=True)
     return Runs(
         summaries,
         tables,
@@ -1102,7 +1176,38 @@ def run_all(base: Params, args: argparse.Namespace) -> Runs:
         base.tunnel_length_cm,
         base.robot_length_cm,
         base.contact_map.bin_cm,
+        clustering,
     )
+
+
+def _c29_runs(base: Params, paper: pd.DataFrame, args: argparse.Namespace) -> pd.DataFrame:
+    """ACR's paper runs again with the timeline kept (row 0: the paper row's seeds), measured per run."""
+    p = base.with_overrides({"policy": "acr", "record_timeline": True})
+    _, tabs = study.run("c29_timeline", p, paper, args, seed_by=None, tables=("timeline", "fault_track"))
+    return clustering_by_run(
+        tabs["timeline"],
+        tabs["fault_track"],
+        ["replicate"],
+        end_s=base.duration_s,
+        body_cm=base.robot_length_cm,
+        early=CLUSTER_EARLY,
+        late=CLUSTER_LATE,
+    )
+
+
+def _c30_runs(base: Params, paper: pd.DataFrame, args: argparse.Namespace) -> pd.DataFrame:
+    """ACR with 6 robots all at once and added gradually, one seed group (paired replicate by replicate)."""
+    over = dict(paper.iloc[0])
+    n, start = CURRICULUM_ROBOTS, CURRICULUM_START
+    rows = pd.DataFrame(
+        [
+            {**over, "n_robots": n, "arrivals": []},
+            {**over, "n_robots": start, "arrivals": every(CURRICULUM_EVERY_S, n - start)},
+        ]
+    ).astype(object)
+    s, _ = study.run("c30_curriculum", base.with_overrides({"policy": "acr"}), rows, args, seed_by=())
+    s["config"] = [("curriculum_all", "curriculum_gradual")[i] for i in s.row]
+    return s
 
 
 def table(runs: Runs) -> pd.DataFrame:
@@ -1181,6 +1286,13 @@ def rules_text(base: Params) -> str:
         f"{FAILURE['at_s']:g} s (the midrun_failure scenario); recovery time as acr_des/analysis/recovery.py "
         f"defines it (window {RECOVERY['window_s']:g} s, pre-window {RECOVERY['pre_window_s']:g} s, fraction "
         f"{RECOVERY['fraction']:g}).",
+        f"- Clustering (C29a, C29b): ACR's paper runs rerun on the same seeds with the timeline kept; the share "
+        f"of robot-time in the tunnel within one body length of the body in minutes {CLUSTER_EARLY[0] / 60:g}-"
+        f"{CLUSTER_EARLY[1] / 60:g} minus that in {CLUSTER_LATE[0] / 60:g}-{CLUSTER_LATE[1] / 60:g}, per run "
+        f"(acr_des/analysis/runs_by.py); the median first pass of the body must be below {FIRST_PASS_MAX_MIN:g} "
+        "min (a run where no robot passes counts at the end). C29 holds when both do.",
+        f"- Curriculum (C30): ACR with {CURRICULUM_ROBOTS} robots all at once against {CURRICULUM_START} at "
+        f"t = 0 and one more every {CURRICULUM_EVERY_S / 60:g} min, one seed group (paired by replicate).",
         "",
     ]
     return "\n".join(lines) + "\n"
@@ -1232,6 +1344,8 @@ def main(argv: list[str] | None = None) -> int:
         "anova_bin_s": stats.PAPER_BIN_S,
         "face_x_cm": face_x(base),
         "min_effects": {name: v for name, v, _ in MIN_EFFECTS},
+        "c29": {"early_s": list(CLUSTER_EARLY), "late_s": list(CLUSTER_LATE), "first_pass_max_min": FIRST_PASS_MAX_MIN},
+        "c30": {"robots": CURRICULUM_ROBOTS, "start": CURRICULUM_START, "every_s": CURRICULUM_EVERY_S},
         "wall_s": round(wall, 1),
     }
     seed_rule = "SeedSequence(root_seed, spawn_key=(configuration row, replicate)); every policy shares it"

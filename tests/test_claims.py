@@ -103,7 +103,7 @@ def test_difference_claims_never_use_zero_as_threshold():
     for c in claims.CLAIMS:
         if c.rule.kind == "ci_above" and not c.id.startswith(("C09", "C10", "C32")):  # shares against 1/2
             assert c.rule.lo > 0, c.id
-        if c.rule.kind == "ci_below" and c.id != "C11":  # C11: a share below 0.1
+        if c.rule.kind == "ci_below" and c.id not in ("C11", "C29b"):  # a share below 0.1; a time below 10 min
             assert c.rule.hi < 0, c.id
 
 
@@ -224,6 +224,82 @@ def test_contact_peaks_locate_the_busiest_body_length():
         contacts, out, window_s=300.0, duration_s=900.0, tunnel_length_cm=300.0, bin_cm=4.0,
         body_length_cm=32.0, min_contacts=5,
     ).empty  # fmt: skip
+
+
+# --- C29 (clustering, then robots get past) and C30 (curriculum): data on each side of the rules -----------
+
+
+def _claim(cid: str) -> claims.Claim:
+    return next(c for c in claims.CLAIMS if c.id == cid)
+
+
+def _judge(cid: str, r: claims.Runs) -> str:
+    c = _claim(cid)
+    value, lo, hi, _ = c.measure(r)
+    return claims.verdict(c.rule.kind, c.rule.lo, c.rule.hi, value, lo, hi)
+
+
+def _clustered(early: np.ndarray, late: np.ndarray, first_pass_s: np.ndarray) -> claims.Runs:
+    r = _runs(pd.DataFrame({"replicate": range(len(early))}), pd.DataFrame(columns=["replicate", "time_s", "pellets"]))
+    r.clustering = pd.DataFrame(
+        {"share_early": early, "share_late": late, "share_diff": early - late, "first_pass_s": first_pass_s}
+    )
+    return r
+
+
+def test_c29a_needs_the_early_share_clearly_above_the_late_one():
+    rng = np.random.default_rng(29)
+    late = rng.uniform(0.1, 0.2, 100)
+    passes = np.full(100, 60.0)
+    assert _judge("C29a", _clustered(late + 0.2 + rng.normal(0, 0.02, 100), late, passes)) == "reproduced"
+    # clustering early, but by 5 points only: below the stated minimum of 10, however precise
+    assert _judge("C29a", _clustered(late + 0.05 + rng.normal(0, 0.01, 100), late, passes)) == "not reproduced"
+    assert _claim("C29a").rule.lo == claims.SHARE_MIN == 0.1
+    # no robot in the tunnel late (NaN shares) in some runs: they are left out, not counted as 0
+    early = late + 0.2
+    late_nan = late.copy()
+    late_nan[:50] = np.nan
+    v = _claim("C29a").measure(_clustered(early, late_nan, passes))
+    assert v[0] == pytest.approx(0.2) and "0-5" in v[3]
+
+
+def test_c29b_needs_robots_past_the_body_in_most_runs_within_ten_minutes():
+    rng = np.random.default_rng(30)
+    shares = np.full(100, 0.3), np.full(100, 0.1)
+    assert _judge("C29b", _clustered(*shares, rng.uniform(60.0, 240.0, 100))) == "reproduced"
+    assert _judge("C29b", _clustered(*shares, rng.uniform(660.0, 900.0, 100))) == "not reproduced"  # 11-15 min
+    # robots pass quickly in 40 runs but never in 60: a run that never passes counts at the end (30 min)
+    never = np.r_[rng.uniform(60.0, 120.0, 40), np.full(60, np.nan)]
+    value, lo, hi, note = _claim("C29b").measure(_clustered(*shares, never))
+    assert value == 30.0 and "60 runs never" in note
+    assert claims.verdict("ci_below", math.nan, 10.0, value, lo, hi) == "not reproduced"
+
+
+def _curriculum(gain: np.ndarray) -> claims.Runs:
+    rng = np.random.default_rng(31)
+    every = rng.poisson(11.0, len(gain)).astype(float)
+    s = pd.concat(
+        [
+            pd.DataFrame({"replicate": range(len(gain)), "config": "curriculum_all", "pellets_at_30min": every}),
+            pd.DataFrame(
+                {"replicate": range(len(gain)), "config": "curriculum_gradual", "pellets_at_30min": every + gain}
+            ),
+        ]
+    )
+    r = _runs(pd.DataFrame({"replicate": []}), pd.DataFrame(columns=["replicate", "time_s", "pellets"]))
+    r.summary["acr"] = s
+    return r
+
+
+def test_c30_needs_the_gradual_schedule_at_least_one_pellet_ahead_paired_by_seed():
+    rng = np.random.default_rng(32)
+    assert _judge("C30", _curriculum(2.0 + rng.normal(0, 0.5, 100))) == "reproduced"
+    assert _judge("C30", _curriculum(0.6 + rng.normal(0, 0.1, 100))) == "not reproduced"  # ahead, but < 1 pellet
+    assert _judge("C30", _curriculum(-2.0 + rng.normal(0, 0.5, 100))) == "not reproduced"
+    # paired: the spread the two schedules share cancels (a gain of exactly 1.5 in every replicate)
+    value, lo, hi, note = _claim("C30").measure(_curriculum(np.full(50, 1.5)))
+    assert (value, lo, hi) == (1.5, 1.5, 1.5) and "every 2 min" in note
+    assert (claims.CURRICULUM_ROBOTS, claims.CURRICULUM_START, claims.CURRICULUM_EVERY_S) == (6, 2, 120.0)
 
 
 # --- the early-phase measurement: pushing while loaded --------------------------------------------
