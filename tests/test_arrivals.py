@@ -196,3 +196,26 @@ def test_the_page_draws_a_robot_from_when_it_joins(joined: object, tmp_path: Pat
         b.close()
     assert seen == {100.0: [0, 1, 2], 199.9: [0, 1, 2], 200.0: [0, 1, 2, 3, 4], 399.9: [0, 1, 2, 3, 4],
                     400.0: [0, 1, 2, 3, 4, 5]}  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("table", "named"),
+    [
+        ("[[arrivals]]\nat_s = -60\n", "arrivals.at_s = -60 must be a time in (0, duration_s) s"),
+        ("[[arrivals]]\nat_s = 600\n", "arrivals.at_s = 600 is at or after the end: allowed (0, duration_s = 600) s"),
+        ("[[arrivals]]\nat_s = 60\nrobots = 99998\n", "joining robots = 100001 exceeds 100000 robots in all"),
+    ],
+)
+def test_the_issue_s_three_bad_schedules_from_a_file_and_from_set_are_one_line_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], table: str, named: str
+) -> None:
+    """Issue 26's "done when": negative time, arrivals after the end, more robots than room; a file and --set."""
+    path = tmp_path / "bad.toml"
+    path.write_text('policy = "acr"\nn_robots = 3\nduration_s = 600.0\n' + table)
+    at_s, _, rest = table.partition("at_s = ")[2].partition("\n")
+    robots = rest.partition("robots = ")[2].strip()
+    inline = f"arrivals=[{{at_s={at_s}{', robots=' + robots if robots else ''}}}]"
+    for argv in (["run", "--scenario", str(path)], ["run", "--set", "duration_s=600", "--set", inline]):
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and named in err and "Traceback" not in err, (argv, err)

@@ -17,6 +17,7 @@ pushing      time loaded robots spend pushing before they deposit, by what they 
 discrimination  the AUC of a score between two kinds of contact, bootstrap over replicates
 clustering   robot density along the tunnel, robot-time near the faulty body, first passes of it
 presence     per-robot rates over the time each robot was in the site (robots that join)
+runs_by      per-run measures of the faulty body over many replicates: its exit, clustering near it
 
 May import: ``numpy``, ``pandas``, ``scipy``, ``statsmodels`` (and the standard
 library).
