@@ -1,6 +1,6 @@
 """Curriculum and clustering: robots added gradually against all at once, and where robots cluster early.
 
-    python studies/curriculum.py                       # both parts, 200 replicates: about 3.5 min on 2 cores
+    python studies/curriculum.py                       # both parts, 100 replicates: about 2 min on 2 cores
     python studies/curriculum.py --part curriculum     # one part (repeatable or a comma list)
     python studies/curriculum.py --quick               # a smoke run (seconds): 3 replicates, 3 and 6 robots
 
@@ -68,7 +68,7 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--start", type=int, default=2, help="curriculum: robots from t = 0 in a gradual schedule")
     ap.add_argument("--policies", default=",".join(POLICIES), help="curriculum: policies (baseline is always run)")
     ap.add_argument("--quick", action="store_true", help="a smoke run: 3 replicates, robots 3,6, every 5 min")
-    a = study.parse(ap, argv, study=STUDY, replicates=200, min_replicates=2, why=" (intervals need 2)")
+    a = study.parse(ap, argv, study=STUDY, replicates=100, min_replicates=2, why=" (intervals need 2)")
     if a.quick:
         a.replicates, a.robots, a.every = 3, "3,6", "5"
     parts = [p.strip() for v in (a.part or [",".join(PARTS)]) for p in v.split(",") if p.strip()]

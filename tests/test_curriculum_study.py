@@ -121,3 +121,12 @@ def test_the_figure_has_a_panel_per_policy_and_reading_and_a_point_per_schedule(
     assert got == pytest.approx(want)
     with pytest.raises(ValueError, match="missing column"):
         schedule_panels(means.drop(columns="ci"))
+
+
+def test_a_second_run_writes_the_same_bytes(out: Path, tmp_path: Path) -> None:
+    """Every file but provenance.json (it keeps the wall time) is byte-identical when the study runs again."""
+    again = tmp_path / "again"
+    assert curriculum.main([*ARGV, "--out", str(again)]) == 0
+    for f in sorted(out.iterdir()):
+        if f.is_file() and f.name != "provenance.json":
+            assert (again / f.name).read_bytes() == f.read_bytes(), f.name
