@@ -321,6 +321,7 @@ class Runs:
     robot_length_cm: float
     map_bin_cm: float
     clustering: pd.DataFrame | None = None  # ACR, paper: per run share_early, share_late, share_diff, first_pass_s
+    seed: int = 0  # the root seed: claims added later draw from generators of their own, spawned from it
 
     def col(self, policy: str, config: str, column: str) -> np.ndarray:
         s = self.summary[policy]
@@ -681,7 +682,9 @@ def m_first_pass(r: Runs) -> Measure:
     if (c := r.clustering) is None or c.empty:
         return NO_TIMELINE
     t = c.first_pass_s.fillna(r.duration_s).to_numpy(float) / 60.0  # never: censored at the end
-    meds = np.median(t[resample_indices(r.rng, len(t), N_BOOT)], axis=1)
+    # a generator of its own: drawing from r.rng would move the bootstrap of every claim after this one
+    rng = np.random.default_rng(np.random.SeedSequence(r.seed, spawn_key=(29,)))
+    meds = np.median(t[resample_indices(rng, len(t), N_BOOT)], axis=1)
     lo, hi = percentile_interval(meds)
     never = int(c.first_pass_s.isna().sum())
     return (
@@ -1177,6 +1180,7 @@ def run_all(base: Params, args: argparse.Namespace) -> Runs:
         base.robot_length_cm,
         base.contact_map.bin_cm,
         clustering,
+        args.seed,
     )
 
 

@@ -9,7 +9,7 @@ of robots is increased gradually"). For each number of robots N of ``--robots`` 
 with its faulty body: all N from t = 0 ("all at once") against ``--start`` robots from t = 0 and one
 more every k minutes until there are N (one schedule per k of ``--every``; the robots that join
 start at home with the first trip's P_e and an empty map), for every policy. Each run lasts
-``--duration`` (default 60 min) and is read at 30 min and at its end: pellets, pellets per robot (of
+``--duration`` (default 60 min; this part only) and is read at 30 min and at its end: pellets, per robot (of
 the N), robot-hours present, the time the body first left the tunnel (Kaplan-Meier median, share
 out), the policy / Baseline ratio (Fieller's paired interval) and each schedule against all at once
 (paired difference, t interval).
