@@ -440,3 +440,12 @@ def test_bad_input_exits_2(capsys, tmp_path, argv, needle):
     assert e.value.code == 2
     err = capsys.readouterr().err
     assert needle in err and err.count("\n") == 1, err
+
+
+def test_c29b_draws_from_a_generator_of_its_own():
+    """The shared generator feeds the bootstrap of the claims after C29b: measuring C29b must not move it."""
+    r = _clustered(np.full(30, 0.3), np.full(30, 0.1), np.linspace(60.0, 240.0, 30))
+    before = r.rng.bit_generator.state
+    first = _claim("C29b").measure(r)
+    assert r.rng.bit_generator.state == before
+    assert _claim("C29b").measure(r) == first  # and it is the same every time
