@@ -77,14 +77,17 @@ POLICIES = ("baseline", "acr")
 
 # Search box per calibrated parameter (probabilities; wide enough to hold the paper's regimes,
 # MODEL.md section 9: squeeze 0.2-0.5 gave "crowd in the middle, then get around it").
-# Issue 24 widened the two boxes the refit of issue 17 reached or nearly reached (push_success at
-# 0.8 did better than its fit; nudge_going_home at 0.265 of 0.3) and replaced push_success by the
-# force law's body_resistance (the body moves at (1 - rho_f) of the speed: 0.5 - 0.99 is 5 - 0.1 cm/s).
+# Issue 24 widened the boxes to every value the parameter can take, or (body_resistance) to every
+# push speed a robot could plausibly reach: the fit of issue 17 reached its box's edge
+# (push_success 0.8 did better than its fit; nudge_going_home at 0.265 of 0.3), and a first fit
+# under the force law reached its own (nudge_going_home 0.767 of 0.8, body_resistance 0.527 of
+# 0.5). body_resistance replaced push_success: the body moves at (1 - rho_f) of the speed, so
+# 0.2 - 0.99 is 8 - 0.1 cm/s.
 SEARCH_RANGES: dict[str, tuple[float, float]] = {
-    "fault_physics.squeeze_no_gap": (0.02, 0.8),
-    "fault_physics.body_resistance": (0.5, 0.99),
-    "fault_physics.nudge_going_to_dig": (0.02, 0.8),
-    "fault_physics.nudge_going_home": (0.0, 0.8),
+    "fault_physics.squeeze_no_gap": (0.0, 1.0),
+    "fault_physics.body_resistance": (0.2, 0.99),
+    "fault_physics.nudge_going_to_dig": (0.0, 1.0),
+    "fault_physics.nudge_going_home": (0.0, 1.0),
 }
 SEED_RULE = "SeedSequence(root_seed, spawn_key=(candidate row, replicate)); Baseline and ACR share it"
 DECIMALS = 3  # candidates are rounded before they run, so the chosen values are the ones evaluated

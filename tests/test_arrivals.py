@@ -58,13 +58,15 @@ def test_a_bad_schedule_on_the_command_line_exits_2(capsys: pytest.CaptureFixtur
 
 
 def test_no_arrivals_keeps_every_scenario_hash() -> None:
-    # the hashes of the built-in scenarios before the arrivals field existed
+    # the hashes of the built-in scenarios: the arrivals field left them as they were (ee91a904...,
+    # bafe3f5c..., 819b7320..., b3aad6a4..., 03c62c88...); these are issue 24's, whose new physics
+    # parameters and refit change every scenario's parameters (old sweep folders ran another model)
     before = {
-        "midrun_failure": "ee91a9041924bb25",
-        "network": "bafe3f5c7dc2c14a",
-        "no_fault": "819b73203c51d9f1",
-        "paper": "b3aad6a490e61352",
-        "swarm": "03c62c88dbe96c17",
+        "midrun_failure": "a125ce1575af0aad",
+        "network": "78f6224982f37c43",
+        "no_fault": "ab6eb08cd8d7ad70",
+        "paper": "8404873661d462be",
+        "swarm": "62e36fe9a0be6f4d",
     }
     assert {name: params_hash(load_scenario(name)) for name in before} == before
     p = load_scenario("paper")
