@@ -143,7 +143,9 @@ def test_the_robots_table_says_when_each_joined_and_rates_count_the_time_present
     assert tl[tl.robot == 5].iloc[0][["x_cm", "state"]].tolist() == [0.0, "at_home"]
     maps = res.maps  # type: ignore[attr-defined]
     at_join = maps[(maps.robot == 5) & (maps.time_s == 400.0)]
-    assert len(at_join) > 0 and (at_join.c_r == 0).all() and (at_join.c_w == 0).all()
+    # empty but for what it sensed at the instant it joined (each contact adds weight 1 to c_r + c_w)
+    own = res.contacts[(res.contacts.robot == 5) & (res.contacts.time_s <= 400.0)]  # type: ignore[attr-defined]
+    assert len(at_join) > 0 and (at_join.c_r + at_join.c_w).sum() == pytest.approx(len(own))
     assert (maps[maps.time_s == 400.0].c_r > 0).any()  # the others have learned something by then
 
 

@@ -233,7 +233,8 @@ def test_page_data_cannot_close_its_script_element() -> None:
 def test_the_paper_trial_page_is_small(tmp_path: Path) -> None:
     out = tmp_path / "trial.html"
     assert main(["animate", "--out", str(out)]) == 0
-    assert out.stat().st_size <= 300_000, out.stat().st_size  # 0.20 MB with the Baseline series and the trips
+    # 0.20 MB with the Baseline series and the trips; 0.30 MB under issue 24 (twice the trips: 16 pellets for ACR)
+    assert out.stat().st_size <= 360_000, out.stat().st_size
     data = _page_data(out.read_text())
     assert data["duration"] == 1800.0 and len(data["robots"]) == 3 and data["maps"]["robots"]
 
