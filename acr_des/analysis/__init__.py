@@ -17,6 +17,7 @@ pushing      time loaded robots spend pushing before they deposit, by what they 
 discrimination  the AUC of a score between two kinds of contact, bootstrap over replicates
 clustering   robot density along the tunnel, robot-time near the faulty body, first passes of it
 presence     per-robot rates over the time each robot was in the site (robots that join)
+artifacts    jumps of more than a cell and standstills in a replicate's timeline (the physics audit)
 
 May import: ``numpy``, ``pandas``, ``scipy``, ``statsmodels`` (and the standard
 library).
@@ -24,6 +25,7 @@ library).
 
 from __future__ import annotations
 
+from acr_des.analysis.artifacts import jumps, standstills
 from acr_des.analysis.clustering import density, first_passes, share_near_body
 from acr_des.analysis.discrimination import auc, discrimination
 from acr_des.analysis.intervals import (
@@ -54,6 +56,7 @@ __all__ = [
     "wilson_interval",
     "fieller_interval",
     "gains_over_baseline",
+    "jumps",
     "group_means",
     "kaplan_meier",
     "logrank",
@@ -65,5 +68,6 @@ __all__ = [
     "per_robot_rates",
     "recovery_times",
     "sobol_stochastic",
+    "standstills",
     "tornado_table",
 ]
