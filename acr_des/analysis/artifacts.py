@@ -13,6 +13,7 @@ not a jump: entering or leaving covers cells the table does not resolve.
 
 from __future__ import annotations
 
+import numpy as np
 import pandas as pd
 
 from acr_des.analysis._columns import check_columns
@@ -89,20 +90,34 @@ def standstills(timeline: pd.DataFrame, end_s: float, *, min_s: float = 0.0) -> 
     """
     check_columns(timeline, ["time_s", "robot", "x_cm", "lane", "state"], "standstills")
     df = _by_robot(timeline)
-    t_next = df.time_s.shift(-1).where(df.robot.eq(df.robot.shift(-1)), float(end_s))
-    counts = (df.x_cm > 0) & ~df.state.isin(STILL_STATES)
-    place = pd.DataFrame({"robot": df.robot, "x": df.x_cm, "lane": df.lane, "counts": counts})
-    # a new stay begins where the robot, its place or whether the row counts changes
-    new = place.ne(place.shift()).any(axis=1) | ~counts
-    stay = new.cumsum()[counts]
-    rows = df[counts].assign(stay=stay, t1=t_next[counts])
-    g = rows.groupby("stay", sort=False)
-    out = g.agg(robot=("robot", "first"), t0=("time_s", "first"), t1=("t1", "last"), x_cm=("x_cm", "first"))
-    out["lane"] = g.lane.first()
-    out["duration_s"] = out.t1 - out.t0
-    out = out[out.duration_s >= min_s]
-    # the states of the stays kept only: a join per group is the slow part on a whole run
-    seen = rows[rows.stay.isin(out.index)].drop_duplicates(["stay", "state"])
-    out["states"] = seen.sort_values("state").groupby("stay").state.agg(",".join)
+    robot, x, lane = df.robot.to_numpy(), df.x_cm.to_numpy(float), df.lane.to_numpy()
+    t = df.time_s.to_numpy(float)
+    last = np.r_[robot[1:] != robot[:-1], True]  # a robot's last row: its stay ends with the run
+    t_next = np.where(last, float(end_s), np.r_[t[1:], 0.0])
+    counts = (x > 0) & ~df.state.isin(STILL_STATES).to_numpy()
+    # a new stay begins where the robot, its place or whether the row counts changes (NumPy:
+    # a run has thousands of rows and a groupby per run is most of an audit's time)
+    same = np.r_[False, (robot[1:] == robot[:-1]) & (x[1:] == x[:-1]) & (lane[1:] == lane[:-1]) & counts[:-1]]
+    idx = np.flatnonzero(counts)
+    first = idx[~same[idx]]  # counted rows that begin a stay
+    stay_of = np.searchsorted(first, idx, side="right") - 1
+    end_row = idx[np.r_[stay_of[1:] != stay_of[:-1], True]] if len(idx) else idx  # each stay's last row
+    dur = t_next[end_row] - t[first]
+    keep = dur >= min_s
+    out = pd.DataFrame(
+        {
+            "robot": robot[first][keep],
+            "t0": t[first][keep],
+            "t1": t_next[end_row][keep],
+            "duration_s": dur[keep],
+            "x_cm": x[first][keep],
+            "lane": lane[first][keep],
+        }
+    )
+    # the states of the stays kept only: joining them for every stay would cost more than the rest
+    rows = pd.DataFrame({"stay": stay_of, "state": df.state.to_numpy()[idx]})
+    rows = rows[np.isin(rows.stay, np.flatnonzero(keep))].drop_duplicates()
+    states = rows.sort_values("state").groupby("stay").state.agg(",".join)
+    out["states"] = states.reindex(np.flatnonzero(keep)).to_numpy()
     out = out.sort_values(["duration_s", "robot", "t0"], ascending=[False, True, True], kind="stable")
     return out.reset_index(drop=True).reindex(columns=STANDSTILL_COLUMNS)
