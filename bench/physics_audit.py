@@ -50,14 +50,24 @@ STANDSTILL_FLOOR_S = 60.0  # stays shorter than this are not kept (joining their
 VALUE = "pellets_at_30min"
 
 
+def squeeze_physics(p: Params) -> bool:
+    """True for the physics before issue 24 (no ``passing`` parameter, or ``passing = "squeeze"``)."""
+    return getattr(p, "passing", "squeeze") == "squeeze"
+
+
 def bound_s(p: Params) -> float:
     """T_g + wait_limit_s, the longest a robot may stand still (inf when waits are unbounded)."""
     return math.inf if p.wait_limit_s is None else p.give_up_s + p.wait_limit_s
 
 
 def trajectory_cells(p: Params, dt_s: float) -> float:
-    """The most cells a robot's own drive covers between two trajectory samples dt_s apart, at least 1."""
-    return max(1.0, math.ceil(dt_s * p.speed_cm_s * (1.0 + p.hop_jitter) / p.cell_cm - 1e-9))
+    """The most cells a robot's own drive covers between two trajectory samples dt_s apart.
+
+    A hop takes at least cell / speed * (1 - hop_jitter), so a window of dt_s holds at most
+    floor(dt_s / that) + 1 hop ends (the first may come just after the window opens).
+    """
+    fastest = p.cell_cm / p.speed_cm_s * (1.0 - p.hop_jitter)
+    return math.floor(dt_s / fastest + 1e-9) + 1.0
 
 
 def seed(root: int, rep: int) -> np.random.SeedSequence:

@@ -1,0 +1,68 @@
+"""No jump and no standstill over the bound in many paper fault runs of every policy (issue 24; slow).
+
+(i) No robot's position changes by more than one cell between two consecutive timeline rows
+of its own (a row is written at every cell change), nor between two trajectory samples by
+more than its own drive covers (bench/physics_audit.py, trajectory_cells), in 300 runs per
+policy. (ii) No active robot out of home and not digging keeps one cell and lane for more
+than T_g + wait_limit_s, whatever its states meanwhile, in 500 runs per policy.
+
+Before the physics of issue 24 both fail: ``squeeze_past`` moves a robot 13-18 cells past a
+body in zero time, and a push resets the waiting clock, so a robot that keeps pushing stands
+still for minutes. They are expected failures (strict) while the default physics is that one
+(``Params().passing`` missing or "squeeze") and real tests once it is not.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+from acr_des import Params, load_scenario
+from acr_des.policies import REGISTRY
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+from physics_audit import audit_run, bound_s, pool_map, recording, squeeze_physics  # noqa: E402
+
+pytestmark = pytest.mark.slow
+
+JUMP_SEEDS = range(24_000, 24_300)  # (i): 300 runs per policy
+STILL_SEEDS = range(24_300, 24_800)  # (ii): 500 runs per policy
+WORKERS = 2
+
+old_physics = pytest.mark.xfail(
+    squeeze_physics(Params()),
+    strict=True,
+    reason="the physics before issue 24: squeeze_past teleports, and a push resets the waiting clock",
+)
+
+
+def audit(seeds: range, *, trajectory: bool) -> dict[str, list[dict]]:
+    """:func:`physics_audit.audit_run` of the paper scenario for every policy and seed, by policy."""
+    paper = load_scenario("paper")
+    pols = list(REGISTRY)
+    tasks = [(recording(paper.with_overrides({"policy": p}), trajectory=trajectory), s) for p in pols for s in seeds]
+    res = pool_map(audit_run, tasks, WORKERS, desc="", progress=False)
+    n = len(seeds)
+    return {p: res[i * n : (i + 1) * n] for i, p in enumerate(pols)}
+
+
+@old_physics
+def test_no_robot_moves_more_than_a_cell_between_two_positions_of_its_own():
+    by_policy = audit(JUMP_SEEDS, trajectory=True)
+    found = {
+        p: (sum(r["jumps"] for r in runs), sum(r["trajectory_jumps"] for r in runs)) for p, runs in by_policy.items()
+    }
+    bad = {p: f"{j} timeline, {t} trajectory" for p, (j, t) in found.items() if j or t}
+    assert not bad, f"jumps over one cell in {len(JUMP_SEEDS)} runs per policy: {bad}"
+
+
+@old_physics
+def test_no_robot_stands_still_longer_than_give_up_plus_wait_limit():
+    bound = bound_s(load_scenario("paper"))
+    assert bound < float("inf"), "the paper's defaults bound waits (wait_limit_s is set)"
+    by_policy = audit(STILL_SEEDS, trajectory=False)
+    over = {p: [d for r in runs for d in r["standstills"] if d > bound] for p, runs in by_policy.items()}
+    bad = {p: f"{len(v)} (longest {max(v):.0f} s)" for p, v in over.items() if v}
+    assert not bad, f"standstills over {bound:g} s in {len(STILL_SEEDS)} runs per policy: {bad}"
