@@ -1,0 +1,52 @@
+"""Halving a discretization step, rates held, does not move the headline (issue 24; slow).
+
+For every entry of ``DISCRETIZATIONS``: 200 paired seeds, SeedSequence(ROOT_SEED, (0, r)) for
+r = 0..199, of Baseline and ACR in the paper scenario, at the defaults and with the entry's
+``halve`` overrides (the same seeds). Neither ACR / Baseline pellets at 30 min nor ACR -
+Baseline may move by more than the half-width of the *default step's* 95% interval (Fieller
+for the ratio, paired t for the difference). An entry whose fields the parameters lack fails
+(AttributeError), it is not skipped: ``room poll`` needs ``room_poll_s``, which comes with
+the physics of issue 24.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+from acr_des import Params, load_scenario
+from acr_des.params.discretization import DISCRETIZATIONS
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+from bench_discretization import invariance  # noqa: E402
+from physics_audit import squeeze_physics  # noqa: E402
+
+pytestmark = pytest.mark.slow
+
+ROOT_SEED = 24_900
+PAIRS = 200
+
+# Before issue 24 a push advances a body one cell per attempt of push_s, so half the cell is
+# half the push speed (not a rate held): ACR moved the body out in about a third of the runs
+# instead of nine in ten, and ACR / Baseline fell to about 1. A real test once the push has
+# its force-law speed.
+KNOWN = {
+    "lattice cell": pytest.mark.xfail(
+        squeeze_physics(Params()), strict=True, reason="the old push advances one cell per attempt"
+    )
+}
+ENTRIES = [pytest.param(d, id=d.name, marks=KNOWN.get(d.name, ())) for d in DISCRETIZATIONS]
+
+
+@pytest.mark.parametrize("entry", ENTRIES)
+def test_halving_the_step_moves_neither_the_ratio_nor_the_difference(entry):
+    r = invariance(entry, load_scenario("paper"), PAIRS, ROOT_SEED)
+    assert r["default"]["n"] == r["halved"]["n"] == PAIRS
+    for what, m in r["moves"].items():
+        assert abs(m["moved"]) <= m["half_width"], (
+            f"{entry.name}: halving it ({r['overrides']}) moved ACR {'/' if what == 'ratio' else '-'} Baseline by "
+            f"{m['moved']:+.3f}, more than the half-width {m['half_width']:.3f} of the default's 95% interval "
+            f"(default {r['default']}, halved {r['halved']})"
+        )
