@@ -30,6 +30,7 @@ from acr_des.params.discretization import DISCRETIZATIONS, Discretization
 from acr_des.seeds import check_seed
 from acr_des.study.options import fail, make_params, overrides_from
 from acr_des.study.outputs import markdown_table
+from acr_des.sweep.executors import max_workers
 
 VALUE = "pellets_at_30min"
 POLICIES = ("baseline", "acr")
@@ -131,8 +132,10 @@ def main(argv: Sequence[str] | None = None) -> None:
             fail(f"--only {name!r} is not a discretization: allowed {', '.join(map(repr, names))}")
     if args.replicates < 2:
         fail(f"--replicates = {args.replicates} must be >= 2 (an interval needs two pairs)")
-    if args.cpu_seeds < 1 or not 1 <= args.workers <= 64:
-        fail(f"--cpu-seeds = {args.cpu_seeds} must be >= 1 and --workers = {args.workers} in 1..64")
+    if args.cpu_seeds < 1:
+        fail(f"--cpu-seeds = {args.cpu_seeds} must be >= 1")
+    if not 1 <= args.workers <= max_workers():
+        fail(f"--workers = {args.workers} must be in 1..{max_workers()} (4 per core)")
     try:
         check_seed(args.root_seed, "--root-seed")
     except ValueError as e:

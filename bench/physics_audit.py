@@ -9,8 +9,8 @@
 (b) the map's worth: ACR - push_always and oracle - push_always pellets at 30 min (no_fault
     and paper), paired differences with t 95% intervals;
 (c) jumps: steps of more than one cell between two consecutive timeline rows of a robot, and
-    steps of a trajectory sampled every second longer than the robot's top speed allows, per
-    policy of the registry over paper fault runs;
+    steps between two samples of a trajectory (every second) longer than its own hops cover
+    (trajectory_cells), per policy of the registry over paper fault runs;
 (d) standstills (analysis.artifacts.standstills): per policy, how many over T_g +
     wait_limit_s, the longest, and the share of runs with one over 300 s, 600 s, T_g + wait_limit_s;
 (e) the push_s sweep: ACR / Baseline at 30 and 10 min for push_s = 1, 2, 4 s, as set and
@@ -28,7 +28,7 @@ import argparse
 import math
 import sys
 import time
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -44,6 +44,7 @@ from acr_des.policies import REGISTRY
 from acr_des.seeds import check_seed
 from acr_des.study.options import fail, make_params, overrides_from
 from acr_des.study.outputs import markdown_table
+from acr_des.sweep.executors import max_workers
 
 TRAJECTORY_DT_S = 1.0  # cheap to record; a jump through a body (13-18 cells) is far above its allowance
 STANDSTILL_FLOOR_S = 60.0  # stays shorter than this are not kept (joining their states is the slow part)
@@ -85,7 +86,7 @@ def audit_run(task: tuple[Params, Any]) -> dict[str, Any]:
 
     Returns a dict: ``jumps`` (timeline steps over one cell), ``trajectory_jumps`` (sampled
     steps over :func:`trajectory_cells`; 0 without a trajectory), ``standstills`` (durations,
-    s, of the stays over STANDSTILL_FLOOR_S) and ``pellets_at_30min``.
+    s, of the stays over STANDSTILL_FLOOR_S).
     """
     p, s = task
     res = run_replicate(p, s)
@@ -98,7 +99,6 @@ def audit_run(task: tuple[Params, Any]) -> dict[str, Any]:
         "jumps": len(jumps(tl, p.cell_cm)),
         "trajectory_jumps": tr_jumps,
         "standstills": still.duration_s.tolist(),
-        VALUE: res.summary[VALUE],
     }
 
 
@@ -110,7 +110,7 @@ def pool_map(fn: Callable[[Any], Any], tasks: Sequence[Any], workers: int, *, de
 
 
 def summaries(
-    base: Params, design: dict[str, list[Any]], pairs: int, root: int, args: argparse.Namespace
+    base: Params, design: Mapping[str, Sequence[Any]] | pd.DataFrame, pairs: int, root: int, args: argparse.Namespace
 ) -> pd.DataFrame:
     """One summary row per replicate of every design row, paired on seeds (a sweep with seed_by=())."""
     df = sweep.run(base, design, pairs, root_seed=root, seed_by=(), workers=args.workers, progress=not args.quiet)
@@ -269,15 +269,15 @@ def parse(argv: Sequence[str] | None) -> argparse.Namespace:
     for name in ("replicates", "runs"):
         if getattr(args, name) < 2:
             fail(f"--{name} = {getattr(args, name)} must be >= 2 (an interval needs two pairs)")
-    if not 1 <= args.workers <= 64:
-        fail(f"--workers = {args.workers} must be in 1..64")
+    if not 1 <= args.workers <= max_workers():
+        fail(f"--workers = {args.workers} must be in 1..{max_workers()} (4 per core)")
     try:
         check_seed(args.root_seed, "--root-seed")
         check_seed(args.root_seed + 3, "--root-seed + 3 (the last part's root)")
     except ValueError as e:
         fail(str(e))
-    if args.json is not None and args.json.is_dir():
-        fail(f"--json {str(args.json)!r} is a folder: give a file")
+    if args.json is not None and (args.json.is_dir() or not args.json.parent.is_dir()):
+        fail(f"--json {str(args.json)!r}: give a file in an existing folder")
     return args
 
 
@@ -300,7 +300,10 @@ def main(argv: Sequence[str] | None = None) -> None:
     print(report(fig, paper))
     print(f"\n{args.replicates} pairs, {args.runs} fault runs per policy, root seed {root}, {wall:.0f} s wall")
     if args.json is not None:
-        jsonio.write(args.json, fig)
+        try:
+            jsonio.write(args.json, fig)
+        except OSError as e:  # the tables are printed already: nothing is lost
+            fail(f"--json {str(args.json)!r}: {e.strerror or e}")
 
 
 if __name__ == "__main__":
