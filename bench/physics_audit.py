@@ -51,9 +51,21 @@ STANDSTILL_FLOOR_S = 60.0  # stays shorter than this are not kept (joining their
 VALUE = "pellets_at_30min"
 
 
+# The rules before issue 24, each told by its own switch (a tree without the switch has that
+# rule): the tests that they fail expect it while the defaults keep it, and turn real after.
 def squeeze_physics(p: Params) -> bool:
-    """True for the physics before issue 24 (no ``passing`` parameter, or ``passing = "squeeze"``)."""
+    """True if a robot passes a body by a jump (no ``passing`` parameter, or ``passing = "squeeze"``)."""
     return getattr(p, "passing", "squeeze") == "squeeze"
+
+
+def state_clock(p: Params) -> bool:
+    """True if a change of state restarts the waiting clock (no ``wait_clock``, or ``wait_clock = "state"``)."""
+    return getattr(p, "wait_clock", "state") == "state"
+
+
+def attempt_pushes(p: Params) -> bool:
+    """True if a push advances a body one cell per attempt of push_s (no ``push_law``, or "attempts")."""
+    return getattr(p.fault_physics, "push_law", "attempts") == "attempts"
 
 
 def bound_s(p: Params) -> float:
@@ -161,12 +173,6 @@ def artifacts(paper: Params, runs: int, root: int, args: argparse.Namespace) -> 
             }
         )
     return out
-
-
-def push_law_has_step(p: Params) -> bool:
-    """True while a push is a number of attempts of push_s each (before the force law, or with it off)."""
-    fp = p.fault_physics
-    return hasattr(fp, "push_s") and getattr(fp, "push_law", "attempts") != "force"
 
 
 def push_sweep(paper: Params, pairs: int, root: int, args: argparse.Namespace) -> list[dict[str, Any]]:
@@ -293,7 +299,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     pp = summaries(paper, {"policy": ["push_always", "acr", "oracle"]}, args.replicates, root + 1, args)
     fig: dict[str, Any] = {"parity": par, "map_worth": map_worth([nf, pp.assign(scenario="paper")])}
     fig["artifacts"] = artifacts(paper, args.runs, root + 2, args)
-    fig["push_s"] = push_sweep(paper, args.replicates, root + 3, args) if push_law_has_step(paper) else None
+    fig["push_s"] = push_sweep(paper, args.replicates, root + 3, args) if attempt_pushes(paper) else None
     wall = time.perf_counter() - t0
     fig["run"] = {"replicates": args.replicates, "runs": args.runs, "root_seed": root, "overrides": overrides}
     fig["run"] |= {"workers": args.workers, "wall_s": round(wall, 1)}

@@ -21,20 +21,20 @@ from acr_des.params.discretization import DISCRETIZATIONS
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 from bench_discretization import invariance  # noqa: E402
-from physics_audit import squeeze_physics  # noqa: E402
+from physics_audit import attempt_pushes  # noqa: E402
 
 pytestmark = pytest.mark.slow
 
 ROOT_SEED = 24_900
 PAIRS = 200
 
-# Before issue 24 a push advances a body one cell per attempt of push_s, so half the cell is
-# half the push speed (not a rate held): ACR moved the body out in about a third of the runs
-# instead of nine in ten, and ACR / Baseline fell to about 1. A real test once the push has
-# its force-law speed.
+# Under push_law = attempts (before issue 24) a push advances a body one cell per attempt of
+# push_s, so half the cell is half the push speed (not a rate held): ACR moved the body out in
+# about a third of the runs instead of nine in ten, and ACR / Baseline fell to about 1. A real
+# test once the push has its force-law speed.
 KNOWN = {
     "lattice cell": pytest.mark.xfail(
-        squeeze_physics(Params()), strict=True, reason="the old push advances one cell per attempt"
+        attempt_pushes(Params()), strict=True, reason="push_law = attempts: a push advances one cell per attempt"
     )
 }
 ENTRIES = [pytest.param(d, id=d.name, marks=KNOWN.get(d.name, ())) for d in DISCRETIZATIONS]

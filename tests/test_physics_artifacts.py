@@ -6,10 +6,11 @@ more than its own drive covers (bench/physics_audit.py, trajectory_cells), in 30
 policy. (ii) No active robot out of home and not digging keeps one cell and lane for more
 than T_g + wait_limit_s, whatever its states meanwhile, in 500 runs per policy.
 
-Before the physics of issue 24 both fail: ``squeeze_past`` moves a robot 13-18 cells past a
-body in zero time, and a push resets the waiting clock, so a robot that keeps pushing stands
-still for minutes. They are expected failures (strict) while the default physics is that one
-(``Params().passing`` missing or "squeeze") and real tests once it is not.
+Under the rules before issue 24 both fail: ``squeeze_past`` moves a robot 13-18 cells past a
+body in zero time, and a push restarts the waiting clock, so a robot that keeps pushing stands
+still for minutes. Each is an expected failure (strict) while the defaults keep its rule
+(``passing = "squeeze"``, ``wait_clock = "state"``, or no such parameter) and a real test once
+they do not.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from acr_des import Params, load_scenario
 from acr_des.policies import REGISTRY
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
-from physics_audit import audit_run, bound_s, pool_map, recording, squeeze_physics  # noqa: E402
+from physics_audit import audit_run, bound_s, pool_map, recording, squeeze_physics, state_clock  # noqa: E402
 
 pytestmark = pytest.mark.slow
 
@@ -31,10 +32,11 @@ JUMP_SEEDS = range(24_000, 24_300)  # (i): 300 runs per policy
 STILL_SEEDS = range(24_300, 24_800)  # (ii): 500 runs per policy
 WORKERS = 2
 
-old_physics = pytest.mark.xfail(
-    squeeze_physics(Params()),
-    strict=True,
-    reason="the physics before issue 24: squeeze_past teleports, and a push resets the waiting clock",
+squeeze = pytest.mark.xfail(
+    squeeze_physics(Params()), strict=True, reason="passing = squeeze: squeeze_past jumps a robot past a body"
+)
+state_clock_rule = pytest.mark.xfail(
+    state_clock(Params()), strict=True, reason="wait_clock = state: every push restarts the waiting clock"
 )
 
 
@@ -48,7 +50,7 @@ def audit(seeds: range, *, trajectory: bool) -> dict[str, list[dict]]:
     return {p: res[i * n : (i + 1) * n] for i, p in enumerate(pols)}
 
 
-@old_physics
+@squeeze
 def test_no_robot_moves_more_than_a_cell_between_two_positions_of_its_own():
     by_policy = audit(JUMP_SEEDS, trajectory=True)
     found = {
@@ -58,7 +60,7 @@ def test_no_robot_moves_more_than_a_cell_between_two_positions_of_its_own():
     assert not bad, f"jumps over one cell in {len(JUMP_SEEDS)} runs per policy: {bad}"
 
 
-@old_physics
+@state_clock_rule
 def test_no_robot_stands_still_longer_than_give_up_plus_wait_limit():
     bound = bound_s(load_scenario("paper"))
     assert bound < float("inf"), "the paper's defaults bound waits (wait_limit_s is set)"
