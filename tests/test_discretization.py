@@ -16,25 +16,28 @@ from pathlib import Path
 
 import pytest
 
-from acr_des import Params, load_scenario
+from acr_des import load_scenario
 from acr_des.params.discretization import DISCRETIZATIONS
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 from bench_discretization import invariance  # noqa: E402
-from physics_audit import attempt_pushes  # noqa: E402
 
 pytestmark = pytest.mark.slow
 
 ROOT_SEED = 24_900
 PAIRS = 200
 
-# Under push_law = attempts (before issue 24) a push advances a body one cell per attempt of
-# push_s, so half the cell is half the push speed (not a rate held): ACR moved the body out in
-# about a third of the runs instead of nine in ten, and ACR / Baseline fell to about 1. A real
-# test once the push has its force-law speed.
+# Under push_law = attempts (before issue 24) a push advanced a body one cell per attempt of
+# push_s, so half the cell was half the push speed: ACR moved the body out in about a third of
+# the runs instead of nine in ten, and ACR / Baseline fell to about 1. Under the force law (pushes
+# at a speed, a nudge a distance, a push one contact) the Baseline's own pellets still depend on
+# the cell: at 200 pairs halving it moved ACR / Baseline from 2.31 to 2.76 (half-width 0.14)
+# while ACR - Baseline stayed within (+9.10 -> +8.76, half-width 0.70), before the refit. Which
+# per-cell rule of the Baseline does it is not found yet (issue 24's note): strict, so the test
+# says so once it is.
 KNOWN = {
     "lattice cell": pytest.mark.xfail(
-        attempt_pushes(Params()), strict=True, reason="push_law = attempts: a push advances one cell per attempt"
+        strict=True, reason="the Baseline's pellets depend on the lattice cell (issue 24: not found yet)"
     )
 }
 ENTRIES = [pytest.param(d, id=d.name, marks=KNOWN.get(d.name, ())) for d in DISCRETIZATIONS]

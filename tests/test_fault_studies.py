@@ -277,7 +277,9 @@ def test_crowding_end_to_end(tmp_path):
     np.testing.assert_allclose(got["mean"].loc[want.index], want)
     np.testing.assert_allclose(got.per_robot.loc[want.index], want / want.index.get_level_values("n_robots"))
     gain = pd.read_csv(out / "gain.csv")
-    np.testing.assert_allclose(gain.ratio, gain.mean_policy / gain.mean_ref)
+    np.testing.assert_allclose(
+        gain.ratio, (gain.mean_policy / gain.mean_ref).where(gain.mean_ref > 0)
+    )  # NaN: no reference
     np.testing.assert_allclose(gain.ratio_lo, (gain.mean_ref + gain.diff_lo) / gain.mean_ref)
     share = pd.read_csv(out / "share_vs_acr.csv")
     assert len(share) == 4

@@ -60,18 +60,18 @@ def test_a_robot_that_holds_with_its_whole_drive_is_not_moved() -> None:
 def test_a_robot_that_drives_nothing_is_moved_at_the_share_its_hold_leaves() -> None:
     """robot_hold 0: robot 1 (digging, driving nothing) rolls back at the pusher's unloaded rate.
 
-    Each advance is a cell at an exponential time of mean dx / v (0.4 s) while the push lasts;
-    the pusher then hops after it and meets it again. Over 200 s robot 1 is pushed back to home.
+    Each advance is a cell at an exponential time of mean dx / v (0.4 s) while the push lasts,
+    the pusher following in the same motion (one contact for the whole push). Over 200 s robot 1 is pushed back to home.
     robot_hold 0.5 moves it, slower; 1 not at all.
     """
     moved = {
         hold: sum(20 - pusher_meets(State.DIGGING, hold, 12.0, seed).model.robots[1].lo for seed in range(10))
         for hold in (0.0, 0.5, 1.0)
     }
-    # 12 hops to the meeting (4.8 s), then 7.2 s of pushing: about 7.2 / (0.4 + 0.4) = 9 cells a
-    # run at hold 0, 7.2 / (0.8 + 0.4) = 6 at hold 0.5 (each advance, then the pusher's hop after it)
+    # 12 hops to the meeting (4.8 s), then 7.2 s of pushing, the pusher following each advance:
+    # about 7.2 / 0.4 = 18 cells a run at hold 0, 7.2 / 0.8 = 9 at hold 0.5
     assert moved[0.0] > moved[0.5] > moved[1.0] == 0, moved
-    assert 60 <= moved[0.0] <= 120 and 35 <= moved[0.5] <= 85, moved
+    assert 130 <= moved[0.0] <= 230 and 60 <= moved[0.5] <= 130, moved
     h = pusher_meets(State.DIGGING, 0.0, until=60.0)
     assert h.model.robots[1].lo == -8  # pushed out of the tunnel into home (its body wholly off the lattice)
 
@@ -123,7 +123,6 @@ def test_the_body_moves_at_the_force_law_speed_and_not_at_all_at_full_resistance
         h.run(t_meet + 6.0)
         speeds.append((x0 - f.x_cm) / 6.0)
     mean, se = float(np.mean(speeds)), float(np.std(speeds, ddof=1) / math.sqrt(len(speeds)))
-    # the pusher also hops after the body between advances (dx / v each): the speed is below
-    # the pure push rate, v / (1/(1-rho) + 1) = 3.33 cm/s per cell cycle of advance + hop
-    expected = q.speed_cm_s / (1.0 / 0.5 + 1.0)
+    # the pusher follows the body in the same motion: the pair's speed is v (1 - rho) = 5 cm/s
+    expected = q.speed_cm_s * (1.0 - 0.5)
     assert abs(mean - expected) < 4 * se + 0.2, (mean, se, expected)

@@ -57,8 +57,11 @@ def passive_nudge(world: World, robot: Robot, code: int) -> None:
     prob = fp.nudge_going_to_dig if robot.state == State.GOING_TO_DIG else fp.nudge_going_home
     if world.rng.faults.uniform() < prob:
         f = world.fault_by_code[code]
-        _wake_near_body(world, robot, f)
-        if f.contact(robot.lane, robot.heading, push=False):
+        # a nudge is a distance (fault_physics.nudge_cm), made of one contact step per cell
+        for _ in range(robot.cfg.nudge_steps):
+            _wake_near_body(world, robot, f)
+            if not f.contact(robot.lane, robot.heading, push=False):
+                break
             world.records.fault_moved(world.env.now, f)
 
 
@@ -339,9 +342,10 @@ def _push_by_force(robot: Robot, target: int, start: float, resume: State) -> Pr
     thinned: candidates at the unloaded rate, each accepted with the share left at that
     moment; no step, and exact for a load that changes between candidates. Each advance moves
     the body by the one contact rule (acr_des/core/fault.py) or the robot by a cell
-    (:func:`shift`); it may fail where the body has no room, and the pusher keeps pushing.
-    The push ends when something else (or nothing) is in front, or after T_g without that
-    (then the default maneuver, as under the attempts rule).
+    (:func:`shift`); it may fail where the body has no room, and the pusher keeps pushing. The
+    pusher follows at once into a cell the advance freed, so a push is one contact however
+    far it goes. The push ends when something else (or nothing) is in front, or after T_g
+    without that (then the default maneuver, as under the attempts rule).
     """
     w, cfg, env = robot.world, robot.cfg, robot.env
     bore, faults = robot.bore, w.rng.faults
@@ -374,5 +378,11 @@ def _push_by_force(robot: Robot, target: int, start: float, resume: State) -> Pr
                 w.records.fault_moved(env.now, f)
         elif faults.uniform() < yields_to_push(other, robot.heading):
             shift(other, robot.heading)
+        if freerun.look(w, bore, robot.lane, robot.next_cell()) == FREE:
+            # the two advance together: the pusher takes the cell the push freed, in the same
+            # motion (the advance's time was the pair's), and pushes on: one contact per push,
+            # not one per cell (so no count of contacts, map entries or decisions follows dx)
+            if not shift(robot, robot.heading):
+                return
         if freerun.look(w, bore, robot.lane, robot.next_cell()) != target:
             return

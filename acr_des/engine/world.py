@@ -54,6 +54,7 @@ class RobotConfig:
     push_s: float
     push_episodes: bool  # fault_physics.push_contacts == "episode"
     push_force: bool  # fault_physics.push_law == "force"
+    nudge_steps: int  # contact steps of one nudge: fault_physics.nudge_cm in cells, at least one
     body_resistance: float
     robot_hold: float
     squeeze: bool  # passing == "squeeze"
@@ -107,6 +108,7 @@ class RobotConfig:
             push_s=p.fault_physics.push_s,
             push_episodes=p.fault_physics.push_contacts == "episode",
             push_force=p.fault_physics.push_law == "force",
+            nudge_steps=max(1, round(fp.nudge_cm / p.cell_cm)),
             body_resistance=p.fault_physics.body_resistance,
             robot_hold=fp.body_resistance if fp.robot_hold is None else fp.robot_hold,
             squeeze=p.passing == "squeeze",

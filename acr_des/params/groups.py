@@ -136,6 +136,16 @@ class FaultPhysicsParams:
         "probability that a passive contact by a robot going home (backing off) moves the body",
         source="calibrated",
     )
+    nudge_cm: float = _p(
+        4.0,
+        "cm",
+        0.0,
+        None,
+        "how far a nudge (a passive contact that moves the body) advances its contact point: about a cell "
+        "at the default lattice (MODEL.md); a distance, so a finer lattice takes more, smaller steps",
+        source="judgement",
+        open_lo=True,
+    )
     push_law: str = _choice(
         "force",
         PUSH_LAWS,
