@@ -11,7 +11,8 @@ palette  the colour and label of every policy, the same in every figure
 trials   single trials and the paper's experiment (cumulative pellets, final configuration, its summary, ...)
 faults   the fault-tolerance studies (heatmaps, Kaplan-Meier, tornado, Sobol, crowding, ...)
 scaling  the scaling study (crowding in one tunnel, swarm size, failures at a rate)
-discrimination  the discrimination study (a value with its interval against two parameters)
+discrimination  the discrimination study (a value with its interval against two parameters; a paired
+                difference's band against one, a panel per scenario)
 clustering  the space-time map of robot density along the tunnel
 
 May import: ``numpy``, ``pandas``, ``matplotlib``, ``seaborn`` (and the standard library).
@@ -26,7 +27,7 @@ from acr_des.plots.palette import POLICY_COLORS, POLICY_LABELS, STATE_COLORS, po
 
 if TYPE_CHECKING:
     from acr_des.plots.clustering import density_map
-    from acr_des.plots.discrimination import sensitivity_curves
+    from acr_des.plots.discrimination import cost_region, sensitivity_curves
     from acr_des.plots.faults import crowding, heatmaps, km_curves, oat_curves, rate_traces, sobol_bars, tornado
     from acr_des.plots.scaling import crowding_vs_n, failures_over_time, failures_vs_rate, size_vs_n
     from acr_des.plots.trials import (
@@ -42,7 +43,7 @@ if TYPE_CHECKING:
 # (read by the trial player and the command line) costs no plotting import
 _LAZY = {
     "clustering": ("density_map",),
-    "discrimination": ("sensitivity_curves",),
+    "discrimination": ("cost_region", "sensitivity_curves"),
     "faults": ("crowding", "heatmaps", "km_curves", "oat_curves", "rate_traces", "sobol_bars", "tornado"),
     "scaling": ("crowding_vs_n", "failures_over_time", "failures_vs_rate", "size_vs_n"),
     "trials": ("contact_map", "cumulative_pellets", "fault_final", "fault_final_summary", "p_value_hist", "space_time"),
@@ -54,6 +55,7 @@ __all__ = [
     "POLICY_LABELS",
     "STATE_COLORS",
     "contact_map",
+    "cost_region",
     "crowding",
     "crowding_vs_n",
     "cumulative_pellets",

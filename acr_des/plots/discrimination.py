@@ -1,4 +1,7 @@
-"""Figures of the discrimination study: a value with its interval against one parameter, a line per level of another.
+"""Figures of the discrimination study: values with their intervals against one parameter.
+
+``sensitivity_curves``: a value with its interval, a line per level of another parameter;
+``cost_region``: paired differences with their 95% bands, a panel per scenario.
 
 Nothing here imports the simulator; DataFrames in, a matplotlib Figure out.
 """
@@ -91,6 +94,63 @@ def sensitivity_curves(
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, title=hue_label, loc="outside lower center", ncol=len(labels), fontsize=8,
                title_fontsize=8, frameon=False)  # fmt: skip
+    if suptitle:
+        fig.suptitle(suptitle, fontsize=10)
+    return fig
+
+
+def cost_region(
+    df: pd.DataFrame,
+    *,
+    x: str,
+    panel: str,
+    line: str,
+    xlabel: str,
+    ylabel: str,
+    default_x: float | None = None,
+    suptitle: str | None = None,
+) -> Figure:
+    """One panel per level of ``panel``: ``value`` with its band [``lo``, ``hi``] against ``x``, a line per ``line``.
+
+    A paired difference read against zero: the zero line is drawn in every panel, and the panels
+    share one y-scale, so a band clear of zero in one panel reads the same in the next.
+
+    Parameters
+    ----------
+    df
+        Long table with columns ``panel``, ``x``, ``line``, ``value``, ``lo`` and ``hi``.
+    x, panel, line
+        The horizontal axis, the column whose levels are the panels (in order of appearance) and
+        the column whose levels are the lines (in order of appearance; one colour each).
+    xlabel, ylabel
+        Axis labels.
+    default_x
+        A level of ``x`` to mark with a dotted vertical line (the model's default), or None.
+    suptitle
+        The figure's title.
+    """
+    need_columns(df, [panel, x, line, "value", "lo", "hi"], "cost_region")
+    panels = list(dict.fromkeys(df[panel]))
+    lines = list(dict.fromkeys(df[line]))
+    # a qualitative palette: the lines are different comparisons, not levels of one quantity
+    colours = {lv: colormaps["tab10"](k % 10) for k, lv in enumerate(lines)}
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.6 * len(panels) + 0.4, 4.0), squeeze=False, sharey=True,
+                             layout="constrained")  # fmt: skip
+    for ax, name in zip(axes.flat, panels, strict=True):
+        part = df[df[panel] == name]
+        for lv in lines:
+            g = part[part[line] == lv].sort_values(x)
+            ax.fill_between(g[x], g.lo, g.hi, color=colours[lv], alpha=0.18, lw=0)
+            ax.plot(g[x], g.value, marker="o", ms=3.5, lw=1.4, color=colours[lv], label=str(lv))
+        ax.axhline(0.0, color="k", lw=1)
+        if default_x is not None:
+            ax.axvline(default_x, color="0.4", ls=":", lw=1, label=f"default ({default_x:g})")
+        ax.set_title(str(name), fontsize=10)
+        ax.set_xlabel(xlabel)
+        ax.grid(alpha=0.3)
+    axes.flat[0].set_ylabel(ylabel)
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=min(len(labels), 5), fontsize=8, frameon=False)
     if suptitle:
         fig.suptitle(suptitle, fontsize=10)
     return fig
