@@ -1,6 +1,6 @@
 """Does the map tell the faulty body from active robots, and is that worth pushes? ``python studies/discrimination.py``.
 
-    python studies/discrimination.py                  # both parts (grid: 80 replicates, cost: 300)
+    python studies/discrimination.py                  # both parts (grid: 80 replicates, cost: 300): ~6 min, 2 cores
     python studies/discrimination.py --part grid --replicates 4 --wall-rates 0.005,0.02 --misread 0,0.2 --duration 600
     python studies/discrimination.py --part cost --cost-replicates 4 --robot-hold none,0,1 --duration 600
 
@@ -81,7 +81,9 @@ COST_PAIRS = (
     ("push_always", "baseline"),
 )
 HOLD = "robot_hold"
-COST_REPLICATES = 300  # paired replicates per scenario, level and policy: about +-0.4 pellets (see README)
+# paired replicates per scenario, level and policy: 95% half-widths about 0.4 pellets without the fault and
+# 0.6-0.8 with it (sd of a paired difference about 3 and 6.5 pellets); about 340 CPU-s for the whole part
+COST_REPLICATES = 300
 
 
 def parse(argv: list[str] | None) -> argparse.Namespace:
