@@ -82,7 +82,7 @@ COST_PAIRS = (
 )
 HOLD = "robot_hold"
 # paired replicates per scenario, level and policy: 95% half-widths about 0.4 pellets without the fault and
-# 0.6-0.8 with it (sd of a paired difference about 3 and 6.5 pellets); about 340 CPU-s for the whole part
+# 0.6-0.8 with it (sd of a paired difference about 3 and 6.5 pellets); 340-390 CPU-s for 6-7 levels
 COST_REPLICATES = 300
 
 
