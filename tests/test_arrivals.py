@@ -62,11 +62,11 @@ def test_no_arrivals_keeps_every_scenario_hash() -> None:
     # bafe3f5c..., 819b7320..., b3aad6a4..., 03c62c88...); these are issue 24's, whose new physics
     # parameters and refit change every scenario's parameters (old sweep folders ran another model)
     before = {
-        "midrun_failure": "a125ce1575af0aad",
-        "network": "78f6224982f37c43",
-        "no_fault": "ab6eb08cd8d7ad70",
-        "paper": "8404873661d462be",
-        "swarm": "62e36fe9a0be6f4d",
+        "midrun_failure": "ebb2936178fd7f31",
+        "network": "1a3648da1048958d",
+        "no_fault": "5a31eefca15d8d70",
+        "paper": "f5390c583e62396b",
+        "swarm": "b597307ce3636b18",
     }
     assert {name: params_hash(load_scenario(name)) for name in before} == before
     p = load_scenario("paper")
