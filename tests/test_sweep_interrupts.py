@@ -17,8 +17,8 @@ import pytest
 
 from acr_des import sweep
 
-REPS = 12
-DESIGN = f'replicates = {REPS}\nroot_seed = 3\n[base]\nduration_s = 600.0\n[grid]\npolicy = ["baseline", "acr"]\n'
+REPS = 40  # long enough that the sweep is still running when the signals come, on a loaded machine too
+DESIGN = f'replicates = {REPS}\nroot_seed = 3\n[base]\nduration_s = 1800.0\n[grid]\npolicy = ["baseline", "acr"]\n'
 
 
 def _committed(out: Path) -> int:
