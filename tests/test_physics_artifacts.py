@@ -35,8 +35,15 @@ WORKERS = 2
 squeeze = pytest.mark.xfail(
     squeeze_physics(Params()), strict=True, reason="passing = squeeze: squeeze_past jumps a robot past a body"
 )
+# Under wait_clock = state every push restarted the waiting clock (stays of 20 minutes). Under the
+# position clock the bound holds but for the default maneuver that ends a push given up at T_g:
+# stays of 241-243 s against the 240 s bound in 1-2 % of 100 runs per pushing policy (issue 24,
+# python bench/physics_audit.py); strict, so the test says so once a push gives up in time.
 state_clock_rule = pytest.mark.xfail(
-    state_clock(Params()), strict=True, reason="wait_clock = state: every push restarts the waiting clock"
+    strict=True,
+    reason="wait_clock = state restarts the clock at every push"
+    if state_clock(Params())
+    else "a push given up at T_g ends in a default maneuver before the back-off: up to 243 s",
 )
 
 
