@@ -35,10 +35,16 @@ PAIRS = 200
 # while ACR - Baseline stayed within (+9.10 -> +8.76, half-width 0.70), before the refit. Which
 # per-cell rule of the Baseline does it is not found yet (issue 24's note): strict, so the test
 # says so once it is.
+# The room poll at 0.5 s is not yet a pure step either: halving it moved ACR / Baseline from 2.04
+# to 1.90 (half-width 0.12) and ACR - Baseline from +8.21 to +7.24 (half-width 0.73) at the
+# refit defaults (python bench/bench_discretization.py --only "room poll" --root-seed 24900);
+# robots that wait for the same room race for it at their looks. A smaller poll, or room taken
+# as it frees, is the next step (issue 24's note).
 KNOWN = {
     "lattice cell": pytest.mark.xfail(
         strict=True, reason="the Baseline's pellets depend on the lattice cell (issue 24: not found yet)"
-    )
+    ),
+    "room poll": pytest.mark.xfail(strict=True, reason="waiting robots race for room at their looks (issue 24)"),
 }
 ENTRIES = [pytest.param(d, id=d.name, marks=KNOWN.get(d.name, ())) for d in DISCRETIZATIONS]
 
