@@ -81,7 +81,8 @@ POLICIES = ("baseline", "acr")
 # push speed a robot could plausibly reach: the fit of issue 17 reached its box's edge
 # (push_success 0.8 did better than its fit; nudge_going_home at 0.265 of 0.3), and a first fit
 # under the force law reached its own (nudge_going_home 0.767 of 0.8, body_resistance 0.527 of
-# 0.5). The probabilities' boxes are now their whole range: a fit at 0 or 1 is a finding. body_resistance replaced push_success: the body moves at (1 - rho_f) of the speed, so
+# 0.5). The probabilities' boxes are now their whole range: a fit at 0 or 1 is a finding.
+# body_resistance replaced push_success: the body moves at (1 - rho_f) of the speed, so
 # 0.2 - 0.99 is 8 - 0.1 cm/s.
 SEARCH_RANGES: dict[str, tuple[float, float]] = {
     "fault_physics.squeeze_no_gap": (0.0, 1.0),
