@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import io
 import json
+import math
 import re
 import shutil
 from collections.abc import Iterator
@@ -308,6 +309,9 @@ def _shot(pg: Any, selector: str) -> np.ndarray:
 @pytest.mark.parametrize("t", TIMES)
 def test_no_overlap_and_nothing_cut_at_three_widths(sized: Any, t: float, tmp_path: Path) -> None:
     pg = sized
+    # at the first contact at or after t: the checks of the moment's events and marks need one
+    # (the trial's quiet stretches move with the physics; issue 24's run has none at 900 s)
+    t = pg.evaluate(f"(() => {{ const c = acrPlayer.data.contacts.t.find(x => x >= {t}); return c ?? {t}; }})()")
     pg.evaluate(f"acrPlayer.seek({t})")
     s = state(pg)
     pg.screenshot(path=str(tmp_path / f"player_{pg.width}_{int(t)}.png"), full_page=True)
@@ -431,5 +435,6 @@ def test_a_click_on_a_robot_picks_it_and_the_inspector_shows_it(page: Any, trial
     (f,) = [f for f in after["faults"] if not f["out"]]  # a click on the faulty body: its name, place and angle
     page.mouse.click(box["x"] + f["px"][0], box["y"] + f["px"][1])
     page.wait_for_function("acrPlayer.state().inspect.startsWith('F0 (faulty robot): ')")
-    assert f"x = {round(f['x'])} cm, angle {round(f['th'])}\u00b0" in state(page)["inspect"]
+    js_round = lambda v: math.floor(v + 0.5)  # noqa: E731  the page rounds as Math.round (half up), not half to even
+    assert f"x = {js_round(f['x'])} cm, angle {js_round(f['th'])}\u00b0" in state(page)["inspect"]
     assert page.problems == []
