@@ -150,17 +150,14 @@ def get_around(robot: Robot) -> ProcessGen:
     if is_fault_code(code):
         fault = w.fault_by_code[code]
         if fault.blocks_both_lanes:
-            if not cfg.squeeze:  # no gap to pass through: it may shoulder the body aside
-                chance = fault.squeeze_probability(robot.lane)
-                if robot.state == State.GOING_HOME and robot.env.now - robot.still_since() >= cfg.wait_limit_s:
-                    chance = 1.0
-                if w.rng.faults.uniform() < chance:
-                    yield from push_aside(robot, fault)
-                return
             chance = fault.squeeze_probability(robot.lane)
             if robot.state == State.GOING_HOME and robot.env.now - robot.still_since() >= cfg.wait_limit_s:
                 chance = 1.0  # bounded waits: after the bound it forces its way past (docs/model.md)
-            if w.rng.faults.uniform() < chance:
+            if w.rng.faults.uniform() >= chance:
+                return
+            if not cfg.squeeze:  # no gap to pass through: it shoulders the body aside
+                yield from push_aside(robot, fault)
+            else:
                 cells = squeeze_past(robot, *fault.span(robot.lane))
                 if cells:
                     robot.hops += cells
@@ -352,11 +349,7 @@ def _push_by_force(robot: Robot, target: int, start: float, resume: State) -> Pr
     unloaded = cfg.speed_cm_s / cfg.cell_cm  # advances per second with nothing to push
     body = is_fault_code(target)
     other = None if body else w.robots[target]
-    if body:
-        share = 1.0 - cfg.body_resistance
-        rate = unloaded * share
-    else:
-        rate = unloaded
+    rate = unloaded * (1.0 - cfg.body_resistance) if body else unloaded
     deadline = start + cfg.give_up_s
     while True:
         dt = faults.exponential(1.0 / rate) if rate > 0.0 else math.inf
