@@ -5,7 +5,8 @@
     python bench/physics_audit.py --set fault_physics.push_s=1 --json audit.json
 
 (a) no-fault parity: ACR / Baseline and push_always / Baseline pellets at 30 min in the
-    no_fault scenario, paired by seed, Fieller 95% intervals;
+    no_fault scenario, paired by seed, Fieller 95% intervals, and push_always with
+    robot_hold = 1 (no push moves a robot: the priority ablation);
 (b) the map's worth: ACR - push_always and oracle - push_always pellets at 30 min (no_fault
     and paper), paired differences with t 95% intervals;
 (c) jumps: steps of more than one cell between two consecutive timeline rows of a robot, and
@@ -49,6 +50,7 @@ from acr_des.sweep.executors import max_workers
 TRAJECTORY_DT_S = 1.0  # cheap to record; a jump through a body (13-18 cells) is far above its allowance
 STANDSTILL_FLOOR_S = 60.0  # stays shorter than this are not kept (joining their states is the slow part)
 VALUE = "pellets_at_30min"
+HELD = "push_always (robot_hold 1)"  # (a)'s priority ablation: no push moves a robot
 
 
 # The rules before issue 24, each told by its own switch (a tree without the switch has that
@@ -132,10 +134,21 @@ def summaries(
 def parity(
     no_fault: Params, pairs: int, root: int, args: argparse.Namespace
 ) -> tuple[list[dict[str, Any]], pd.DataFrame]:
-    """(a): ACR and push_always over Baseline without a fault; also returns the runs for (b)."""
+    """(a): ACR and push_always over Baseline without a fault; also returns the runs for (b).
+
+    Beside them, the priority ablation: push_always with ``robot_hold = 1``, so that no push
+    moves a robot (the pusher holds its lane and waits until the way is free, or T_g) on the
+    same seeds. What it keeps of push_always's gain comes from one robot holding while the other
+    gets around (the Baseline's two robots both maneuver, and may both slide into the one free
+    lane), not from robots moved by a push (docs/model.md, "No-fault parity").
+    """
     df = summaries(no_fault, {"policy": ["baseline", "acr", "push_always", "oracle"]}, pairs, root, args)
-    df["scenario"] = "no_fault"
-    rows = [paired_ratio(df, ["scenario"], policy=pol, value=VALUE).iloc[0].to_dict() for pol in ("acr", "push_always")]
+    held = no_fault.with_overrides({"fault_physics.robot_hold": 1.0})
+    ablation = summaries(held, {"policy": ["push_always"]}, pairs, root, args).assign(policy=HELD)
+    df["scenario"] = ablation["scenario"] = "no_fault"
+    both = pd.concat([df, ablation], ignore_index=True)
+    pols = ("acr", "push_always", HELD)
+    rows = [paired_ratio(both, ["scenario"], policy=pol, value=VALUE).iloc[0].to_dict() for pol in pols]
     return rows, df
 
 

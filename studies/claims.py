@@ -34,6 +34,11 @@ seeds with the timeline kept, and ``c30_curriculum`` runs 6 robots all at once a
 under one seed group (``--replicates`` each). The sweeps live under ``<out>/runs/<name>/``
 (``--resume`` continues them). Writes
 ``claims.csv``, ``claims.md`` and ``provenance.json`` to ``--out`` (default data/results/claims).
+
+``--posterior posterior.parquet --draws N`` (studies/infer.py's posterior) also evaluates every
+rule under N parameter sets drawn from it by weight, each rerun with ``--draw-replicates``
+replicates on root seeds of its own, and adds ``posterior_share`` (the share of draws under
+which the rule holds) and ``posterior_draws`` to the table.
 """
 
 from __future__ import annotations
@@ -62,6 +67,7 @@ from acr_des.analysis.intervals import (
     welch_interval,
     wilson_interval,
 )
+from acr_des.analysis.paper_data import lanes_freed, obstructed
 from acr_des.analysis.recovery import recovery_times
 from acr_des.analysis.runs_by import clustering_by_run
 from acr_des.core.fault import FaultyRobot
@@ -224,26 +230,6 @@ def too_vague(kind: str, lo: float, hi: float, ci_low: float, ci_high: float) ->
 
 
 # --- pure measures on tables (tested on constructed data) ------------------------------------------
-
-
-def obstructed(
-    deposits: pd.DataFrame, replicates: np.ndarray, exited: np.ndarray, end_s: float, window_s: float
-) -> np.ndarray:
-    """Per replicate (in the order of ``replicates``): no pellet deposited in ``(end_s - window_s, end_s]``
-    while the body is still in the tunnel (``exited`` False). ``deposits`` has ``replicate``, ``time_s``,
-    ``pellets``."""
-    late = deposits[(deposits.time_s > end_s - window_s) & (deposits.time_s <= end_s)]
-    got = late.groupby("replicate").pellets.sum().reindex(replicates, fill_value=0).to_numpy(float)
-    return (got <= 0) & ~np.asarray(exited, bool)
-
-
-def lanes_freed(track: pd.DataFrame) -> pd.Series:
-    """Per replicate: the body ends holding fewer lanes than it started with (0 once out of the tunnel).
-
-    ``track`` is the fault_track table (``replicate``, ``time_s``, ``lanes``) of one body per run.
-    """
-    t = track.sort_values(["replicate", "time_s"], kind="stable").groupby("replicate").lanes
-    return (t.last() < t.first()).rename("freed")
 
 
 def contact_peaks(
@@ -1136,7 +1122,7 @@ KEEP = {  # table -> the configurations whose rows the measures read
 }
 
 
-def run_all(base: Params, args: argparse.Namespace) -> Runs:
+def run_all(base: Params, args: argparse.Namespace, prefix: str = "") -> Runs:
     """One sweep per policy over the configurations (the other policies: the paper configuration, row 0).
 
     Sweep ``<out>/runs/<policy>``: row r, replicate k runs under ``SeedSequence(--seed, spawn_key=(r, k))``
@@ -1153,7 +1139,9 @@ def run_all(base: Params, args: argparse.Namespace) -> Runs:
         d = design if pol == "baseline" else shared if pol == "acr" else design.iloc[:1]
         if not args.quiet:
             print(f"{pol}: {len(d)} configurations x {args.replicates} replicates", file=sys.stderr, flush=True)
-        s, tabs = study.run(pol, base.with_overrides({"policy": pol}), d, args, seed_by=None, tables=tuple(KEEP))
+        s, tabs = study.run(
+            prefix + pol, base.with_overrides({"policy": pol}), d, args, seed_by=None, tables=tuple(KEEP)
+        )
         s["config"] = [labels[i] for i in s.row]
         summaries[pol] = s
         kept = {}
@@ -1166,8 +1154,8 @@ def run_all(base: Params, args: argparse.Namespace) -> Runs:
         tables[pol] = kept
     clustering = None
     if "acr" in summaries:
-        clustering = _c29_runs(base, design.iloc[:1], args)
-        s = _c30_runs(base, design.iloc[:1], args)
+        clustering = _c29_runs(base, design.iloc[:1], args, prefix)
+        s = _c30_runs(base, design.iloc[:1], args, prefix)
         summaries["acr"] = pd.concat([summaries["acr"], s], ignore_index=True)
     return Runs(
         summaries,
@@ -1184,10 +1172,10 @@ def run_all(base: Params, args: argparse.Namespace) -> Runs:
     )
 
 
-def _c29_runs(base: Params, paper: pd.DataFrame, args: argparse.Namespace) -> pd.DataFrame:
+def _c29_runs(base: Params, paper: pd.DataFrame, args: argparse.Namespace, prefix: str = "") -> pd.DataFrame:
     """ACR's paper runs again with the timeline kept (row 0: the paper row's seeds), measured per run."""
     p = base.with_overrides({"policy": "acr", "record_timeline": True})
-    _, tabs = study.run("c29_timeline", p, paper, args, seed_by=None, tables=("timeline", "fault_track"))
+    _, tabs = study.run(prefix + "c29_timeline", p, paper, args, seed_by=None, tables=("timeline", "fault_track"))
     return clustering_by_run(
         tabs["timeline"],
         tabs["fault_track"],
@@ -1199,7 +1187,7 @@ def _c29_runs(base: Params, paper: pd.DataFrame, args: argparse.Namespace) -> pd
     )
 
 
-def _c30_runs(base: Params, paper: pd.DataFrame, args: argparse.Namespace) -> pd.DataFrame:
+def _c30_runs(base: Params, paper: pd.DataFrame, args: argparse.Namespace, prefix: str = "") -> pd.DataFrame:
     """ACR with 6 robots all at once and added gradually, one seed group (paired replicate by replicate)."""
     over = dict(paper.iloc[0])
     n, start = CURRICULUM_ROBOTS, CURRICULUM_START
@@ -1209,7 +1197,7 @@ def _c30_runs(base: Params, paper: pd.DataFrame, args: argparse.Namespace) -> pd
             {**over, "n_robots": start, "arrivals": every(CURRICULUM_EVERY_S, n - start)},
         ]
     ).astype(object)
-    s, _ = study.run("c30_curriculum", base.with_overrides({"policy": "acr"}), rows, args, seed_by=())
+    s, _ = study.run(prefix + "c30_curriculum", base.with_overrides({"policy": "acr"}), rows, args, seed_by=())
     s["config"] = [("curriculum_all", "curriculum_gradual")[i] for i in s.row]
     return s
 
@@ -1242,18 +1230,62 @@ def table(runs: Runs) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+POSTERIOR_KEY = 7  # spawn key of the posterior draws and of their root seeds (nothing else here spawns it)
+
+
+def posterior_draws(path: Path, n: int, seed: int) -> list[dict[str, float]]:
+    """``n`` parameter sets drawn by weight from studies/infer.py's posterior.parquet (exit 2 if unreadable)."""
+    try:
+        post = pd.read_parquet(path)
+    except (OSError, ValueError) as e:
+        study.fail(f"--posterior {path}: cannot be read as a posterior table ({e})")
+    if "weight" not in post or len(post) == 0:
+        study.fail(f"--posterior {path}: needs particles and a weight column (studies/infer.py's posterior.parquet)")
+    w = post.weight.to_numpy(float)
+    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(POSTERIOR_KEY,)))
+    idx = rng.choice(len(post), size=n, p=w / w.sum())
+    cols = [c for c in post.columns if c != "weight"]
+    return [{c: float(post[c].iloc[i]) for c in cols} for i in idx]
+
+
+def posterior_shares(base: Params, args: argparse.Namespace, draws: list[dict[str, float]]) -> pd.DataFrame:
+    """Per claim: the share of posterior draws under which its rule holds (``reproduced``), among testable draws.
+
+    Draw ``k`` reruns every configuration with ``--draw-replicates`` replicates under its own root
+    seed (``SeedSequence(--seed, spawn_key=(POSTERIOR_KEY, k))``), into ``<out>/runs/draw<k>/``, and
+    reads the same rules as the point estimate. Returns ``id``, ``posterior_share``, ``posterior_draws``.
+    """
+    verdicts = []
+    for k, d in enumerate(draws):
+        seed = int(np.random.SeedSequence(args.seed, spawn_key=(POSTERIOR_KEY, k)).generate_state(1, np.uint64)[0])
+        a = argparse.Namespace(**{**vars(args), "replicates": args.draw_replicates, "seed": seed})
+        if not args.quiet:
+            print(f"posterior draw {k + 1} of {len(draws)}", file=sys.stderr, flush=True)
+        verdicts.append(table(run_all(study.make_params(base, d), a, prefix=f"draw{k}/")).verdict.to_numpy())
+    v = np.array(verdicts)
+    testable = (v != "not testable").sum(axis=0)
+    held = (v == "reproduced").sum(axis=0)
+    share = np.where(testable > 0, held / np.maximum(testable, 1), np.nan)
+    return pd.DataFrame({"id": [c.id for c in CLAIMS], "posterior_share": share, "posterior_draws": testable})
+
+
 def _num(v: float) -> str:
     return "" if not math.isfinite(v) else f"{v:.3g}"
 
 
 def markdown(t: pd.DataFrame) -> str:
-    head = "| id | claim | where | paper | model [95% interval] | rule | verdict | fitted | note |"
-    lines = [head, "|---|---|---|---|---|---|---|---|---|"]
+    shares = "posterior_share" in t.columns  # --posterior: the share of posterior draws under which the rule holds
+    head = "| id | claim | where | paper | model [95% interval] | rule | verdict |"
+    head += " P(holds), posterior draws |" if shares else ""
+    lines = [head + " fitted | note |", "|---|---|---|---|---|---|---|---|---|" + ("---|" if shares else "")]
     for r in t.itertuples(index=False):
         model = (
             "" if not math.isfinite(r.model_value) else f"{_num(r.model_value)} [{_num(r.ci_low)}, {_num(r.ci_high)}]"
         )
-        cells = [r.id, r.claim, r.where, r.paper_value, model, r.rule, f"**{r.verdict}**", r.fitted, r.note]
+        cells = [r.id, r.claim, r.where, r.paper_value, model, r.rule, f"**{r.verdict}**"]
+        if shares:
+            cells.append(f"{_num(r.posterior_share)} of {r.posterior_draws}")
+        cells += [r.fitted, r.note]
         lines.append("| " + " | ".join(str(x).replace("|", "/") for x in cells) + " |")
     return "\n".join(lines) + "\n"
 
@@ -1315,8 +1347,24 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         "--params-file", type=Path, default=None, help="TOML of overrides, e.g. the calibration's chosen.toml"
     )
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a further override")
+    ap.add_argument(
+        "--posterior",
+        type=Path,
+        default=None,
+        help="studies/infer.py's posterior.parquet: also report the share of its draws under which each rule holds",
+    )
+    ap.add_argument("--draws", type=int, default=20, help="--posterior: parameter sets drawn by weight")
+    ap.add_argument("--draw-replicates", type=int, default=20, help="--posterior: replicates per draw and policy")
     why = " (the ANOVA draws 3 trials from them)"
-    return study.parse(ap, argv, study=STUDY, replicates=100, seed=ROOT_SEED, min_replicates=4, why=why)
+    a = study.parse(ap, argv, study=STUDY, replicates=100, seed=ROOT_SEED, min_replicates=4, why=why)
+    if a.posterior is not None:
+        if not a.posterior.is_file():
+            study.fail(f"--posterior {a.posterior}: no such file (studies/infer.py writes posterior.parquet)")
+        if a.draws < 1:
+            study.fail(f"--draws = {a.draws} must be >= 1")
+        if a.draw_replicates < 4:
+            study.fail(f"--draw-replicates = {a.draw_replicates} must be >= 4{why}")
+    return a
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -1329,6 +1377,8 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     runs = run_all(base, a)
     t = table(runs)
+    if a.posterior is not None:
+        t = t.merge(posterior_shares(base, a, posterior_draws(a.posterior, a.draws, a.seed)), on="id", how="left")
     wall = time.perf_counter() - t0
     t.to_csv(out / "claims.csv", index=False)
     counts = t.verdict.value_counts().to_dict()
@@ -1338,6 +1388,13 @@ def main(argv: list[str] | None = None) -> int:
         + ", ".join(f"{k} {v}" for k, v in counts.items())
         + ". `fitted` marks what the calibration fitted (docs/calibration.md); everything else is a prediction.\n\n"
     )
+    if a.posterior is not None:
+        half = 1.96 * math.sqrt(0.25 / a.draws)
+        header += (
+            f"P(holds): the share of {a.draws} draws of the posterior ({a.posterior.name}, studies/infer.py; "
+            f"{a.draw_replicates} replicates per draw) under which the rule holds, beside the verdict at the "
+            f"defaults; a share of {a.draws} draws is known to within +/- {half:.2f} at worst (binomial, 95 %).\n\n"
+        )
     (out / "claims.md").write_text(header + markdown(t) + "\n" + rules_text(base) + sentences_text(t))
     details = {
         "replicates": a.replicates,
@@ -1350,6 +1407,7 @@ def main(argv: list[str] | None = None) -> int:
         "min_effects": {name: v for name, v, _ in MIN_EFFECTS},
         "c29": {"early_s": list(CLUSTER_EARLY), "late_s": list(CLUSTER_LATE), "first_pass_max_min": FIRST_PASS_MAX_MIN},
         "c30": {"robots": CURRICULUM_ROBOTS, "start": CURRICULUM_START, "every_s": CURRICULUM_EVERY_S},
+        "posterior": None if a.posterior is None else {"draws": a.draws, "replicates": a.draw_replicates},
         "wall_s": round(wall, 1),
     }
     seed_rule = "SeedSequence(root_seed, spawn_key=(configuration row, replicate)); every policy shares it"

@@ -62,11 +62,11 @@ def test_no_arrivals_keeps_every_scenario_hash() -> None:
     # bafe3f5c..., 819b7320..., b3aad6a4..., 03c62c88...); these are issue 24's, whose new physics
     # parameters and refit change every scenario's parameters (old sweep folders ran another model)
     before = {
-        "midrun_failure": "ebb2936178fd7f31",
-        "network": "1a3648da1048958d",
-        "no_fault": "5a31eefca15d8d70",
-        "paper": "f5390c583e62396b",
-        "swarm": "b597307ce3636b18",
+        "midrun_failure": "d57cd52cb72123cb",
+        "network": "b1bc5cb9b451e1b6",
+        "no_fault": "34d55b0026c83f69",
+        "paper": "863526f3b50960ff",
+        "swarm": "5a48c377f74867fa",
     }
     assert {name: params_hash(load_scenario(name)) for name in before} == before
     p = load_scenario("paper")

@@ -200,7 +200,7 @@ def test_params_columns_line_up_at_any_width(width: int) -> None:
 
     lines = params_table(width)
     head = lines[0]
-    starts = [head.index(w) for w in ("unit", "range", "source", "meaning")]
+    starts = [head.index(w) for w in ("unit", "range", "source", "prior", "meaning")]
     end = head.index("default") + len("default")  # the default column is right-aligned
     names = [row[0] for row in describe_fields()]
     printed = []

@@ -132,18 +132,18 @@ def turn_at_face(blocker_state: State, leaves_at: float) -> tuple[HandModel, lis
 
 def test_a_turn_waits_for_a_robot_passing_by() -> None:
     """The turning room (both lanes over the swept diagonal, 10 cells) holds robot 1, which is
-    on the move: robot 0 looks again every room_poll_s (0.5 s); robot 1 has gone at 0.8 s; it
-    claims the room at the next look, 1 s, and heads home at 1 s + turn_s, where it stood."""
-    h, rows = turn_at_face(State.GOING_HOME, leaves_at=0.8)
+    on the move: robot 0 looks again every room_poll_s (0.1 s); robot 1 has gone at 0.85 s; it
+    claims the room at the next look, 0.9 s, and heads home at 0.9 s + turn_s, where it stood."""
+    h, rows = turn_at_face(State.GOING_HOME, leaves_at=0.85)
     p, r0 = h.model.params, h.model.robots[0]
-    assert p.room_poll_s == 0.5
+    assert p.room_poll_s == 0.1
     x = (67 + 4) * p.cell_cm
     assert rows == [
         (0.0, "turning", 1, x),
-        (pytest.approx(1.0, **EXACT), "turning", 1, x),  # claims its room
-        (pytest.approx(1.0 + p.turn_s, **EXACT), "turning", -1, x),  # turned
+        (pytest.approx(0.9, **EXACT), "turning", 1, x),  # claims its room
+        (pytest.approx(0.9 + p.turn_s, **EXACT), "turning", -1, x),  # turned
     ]
-    assert r0.lo == 67 and r0.turn_span is None and r0.blocked_s == pytest.approx(1.0, **EXACT)
+    assert r0.lo == 67 and r0.turn_span is None and r0.blocked_s == pytest.approx(0.9, **EXACT)
 
 
 def test_a_turn_backs_away_from_a_robot_digging() -> None:

@@ -14,9 +14,11 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import pandas as pd
 import pytest
+from scipy import stats
 
-from acr_des import load_scenario
+from acr_des import load_scenario, sweep
 from acr_des.params.discretization import DISCRETIZATIONS
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
@@ -29,23 +31,25 @@ PAIRS = 200
 
 # Under push_law = attempts (before issue 24) a push advanced a body one cell per attempt of
 # push_s, so half the cell was half the push speed: ACR moved the body out in about a third of
-# the runs instead of nine in ten, and ACR / Baseline fell to about 1. Under the force law (pushes
-# at a speed, a nudge a distance, a push one contact) the Baseline's own pellets still depend on
-# the cell: at 200 pairs halving it moved ACR / Baseline from 2.31 to 2.76 (half-width 0.14)
-# while ACR - Baseline stayed within (+9.10 -> +8.76, half-width 0.70), before the refit. Which
-# per-cell rule of the Baseline does it is not found yet (issue 24's note): strict, so the test
-# says so once it is.
-# The room poll at 0.5 s is not yet a pure step either: halving it moved ACR / Baseline from 2.04
-# to 1.90 (half-width 0.12) and ACR - Baseline from +8.21 to +7.24 (half-width 0.73) at the
-# refit defaults (python bench/bench_discretization.py --only "room poll" --root-seed 24900);
-# robots that wait for the same room race for it at their looks. A smaller poll, or room taken
-# as it frees, is the next step (issue 24's note).
-KNOWN = {
-    "lattice cell": pytest.mark.xfail(
-        strict=True, reason="the Baseline's pellets depend on the lattice cell (issue 24: not found yet)"
-    ),
-    "room poll": pytest.mark.xfail(strict=True, reason="waiting robots race for room at their looks (issue 24)"),
-}
+# the runs instead of nine in ten, and ACR / Baseline fell to about 1. Under the force law the
+# Baseline's own pellets depended on the cell through the one-cell look: after its default
+# maneuver a robot found a body it had nudged a few cm "gone" when its next cell was free, so a
+# body reached dx / 2 and at 2 cm cells robots met it again instead of getting around it (more
+# contacts, more reversals): 7.90 -> 6.40 pellets at 200 pairs. With a reach of 2 cm
+# (physics.REACH_CM) it holds (7.90 -> 7.72; test below). ACR still moves: at 2 cm cells its
+# pushes on the body end more often (15 a run instead of 10, moving it 15 cm each instead of 21),
+# mostly at the look before an advance, which finds the body out of reach (5.6 -> 9.7 a run; after
+# the advance and the pusher's follow 3.1 both), so more bodies stay in: ACR / Baseline 2.04 ->
+# 1.74 (half-width 0.12), ACR - Baseline +8.23 -> +5.73 (half-width 0.72), at b683d99's defaults.
+# What moves the body out of reach between two advances is not found yet (issue 24's note). At the
+# second refit's defaults (body_resistance 0.387) halving the cell moves neither: ACR / Baseline
+# 1.887 -> 1.859 (half-width 0.096), ACR - Baseline +8.45 -> +8.09 (half-width 0.63), so the
+# xfail is gone and the test is a real one.
+# The room poll: at 0.5 s robots that wait for the same room raced for it at their looks (halving
+# it moved ACR / Baseline from 2.04 to 1.90, half-width 0.12, root seed 24900); at 0.1 s halving
+# it moves neither (1.967 -> 1.967, half-width 0.114; +7.64 -> +7.53, half-width 0.74), so 0.1 s
+# is the default and the test is a real one (issue 24).
+KNOWN: dict[str, pytest.MarkDecorator] = {}  # every step passes at the defaults (issue 24, second refit)
 ENTRIES = [pytest.param(d, id=d.name, marks=KNOWN.get(d.name, ())) for d in DISCRETIZATIONS]
 
 
@@ -59,3 +63,23 @@ def test_halving_the_step_moves_neither_the_ratio_nor_the_difference(entry):
             f"{m['moved']:+.3f}, more than the half-width {m['half_width']:.3f} of the default's 95% interval "
             f"(default {r['default']}, halved {r['halved']})"
         )
+
+
+def test_halving_the_cell_leaves_the_baselines_pellets() -> None:
+    """The Baseline alone: halving the cell moves its pellets at 30 min by at most the default's 95 % half-width.
+
+    Its mean over the same 200 seeds moved 7.90 -> 6.40 (half-width 0.41) while a robot looked one
+    cell ahead for the body it had nudged.
+    """
+    base = load_scenario("paper").with_overrides({"policy": "baseline"})
+    entry = next(d for d in DISCRETIZATIONS if d.name == "lattice cell")
+    halved = entry.halve(base)
+    flat = base.flat()
+    rows = pd.DataFrame([{k: flat[k] for k in halved}, halved])
+    df = sweep.run(base, rows, PAIRS, root_seed=ROOT_SEED, seed_by=(), workers=2, progress=False)
+    at = df.pivot(index="replicate", columns="row", values="pellets_at_30min")
+    assert len(at) == PAIRS
+    default = at[0]
+    half_width = stats.t.ppf(0.975, PAIRS - 1) * default.std(ddof=1) / PAIRS**0.5
+    moved = at[1].mean() - default.mean()
+    assert abs(moved) <= half_width, f"halving the cell ({halved}) moved the Baseline {moved:+.3f} > {half_width:.3f}"

@@ -97,6 +97,18 @@ def test_gap_beside_the_body() -> None:
     assert p.gap_cm(1) == pytest.approx(T - W)  # a whole lane beside a parallel body
 
 
+def test_gap_ahead_is_to_the_true_edge_not_to_the_cells() -> None:
+    perp = body(theta=90.0, lane=0)  # x in [140, 160] in both lanes
+    assert perp.gap_ahead_cm(0, 138.5, +1) == pytest.approx(1.5)  # a robot toward the face, front at 138.5
+    assert perp.gap_ahead_cm(1, 163.0, -1) == pytest.approx(3.0)  # one going home, from the face side
+    turned = body(theta=60.0, lane=0)
+    lo, _ = turned.span(0)
+    gap = turned.gap_ahead_cm(0, lo * DX, +1)
+    assert -DX / 2 <= gap < DX / 2 and gap != 0.0  # the cells begin within half a cell of the edge
+    par = body(theta=0.0, lane=0)
+    assert par.gap_ahead_cm(1, 100.0, +1) == math.inf  # no run in the free lane
+
+
 # --- squeeze law -----------------------------------------------------------------------------
 
 

@@ -75,11 +75,12 @@ def test_parameter_hashes_of_scenarios_with_every_kind_are_unchanged() -> None:
     # 47b873aaefefa63c, 82cff008d8456bc7 at the branch point); the values below are those after
     # three physics parameters were added (wait_limit_s, fault_physics.push_contacts and .friction,
     # issue 17) and the four calibrated values refitted under them (b3aad6a4..., ee91a904...,
-    # 50527397...); then after issue 24's physics parameters and refit.
-    assert params_hash(load_scenario("paper")) == "f5390c583e62396b"
-    assert params_hash(load_scenario("midrun_failure")) == "ebb2936178fd7f31"
+    # 50527397...); then after issue 24's physics parameters and refit (f5390c58..., ebb29361...,
+    # c6d8891e...), and after its room poll of 0.1 s and second refit.
+    assert params_hash(load_scenario("paper")) == "863526f3b50960ff"
+    assert params_hash(load_scenario("midrun_failure")) == "d57cd52cb72123cb"
     p = Params(tunnels=4, faults=[Fault(x_cm=80.0, theta_deg=30.0, tunnel=3), Fault(at_s=3.0, x_range_cm=(1, 90))])
-    assert params_hash(p) == "c6d8891e46ee3a45"
+    assert params_hash(p) == "c8aed46519915532"
 
 
 def test_toml_fault_tables_load_to_the_three_kinds(tmp_path: Path) -> None:

@@ -364,7 +364,7 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, script, args, needle, monkey
 
 @pytest.mark.parametrize("script", ["anova.py", "scaling.py", "fault_position.py", "recovery.py", "sensing.py",
                                     "crowding.py", "claims.py", "calibrate.py", "early_phase.py",
-                                    "discrimination.py", "curriculum.py"])  # fmt: skip
+                                    "discrimination.py", "curriculum.py", "infer.py"])  # fmt: skip
 def test_out_as_a_file_is_one_line_and_exit_2(tmp_path, script, monkeypatch, capsys):
     f = tmp_path / "file"
     f.write_text("x")
@@ -373,12 +373,12 @@ def test_out_as_a_file_is_one_line_and_exit_2(tmp_path, script, monkeypatch, cap
 
 
 # claims and calibrate keep seed ranges of their own (fresh seeds; the fit's seeds), README "Studies"
-SEED_DEFAULT = {"claims.py": 303, "calibrate.py": 101, "early_phase.py": 404}
+SEED_DEFAULT = {"claims.py": 303, "calibrate.py": 101, "early_phase.py": 404, "infer.py": 2500}
 
 
 @pytest.mark.parametrize("script", ["anova.py", "scaling.py", "fault_position.py", "recovery.py", "sensing.py",
                                     "crowding.py", "claims.py", "calibrate.py", "early_phase.py",
-                                    "discrimination.py", "curriculum.py"])  # fmt: skip
+                                    "discrimination.py", "curriculum.py", "infer.py"])  # fmt: skip
 def test_one_vocabulary_with_defaults_in_help(script, monkeypatch, capsys):
     code, text, _ = _study_main(script, ["--help"], monkeypatch, capsys)
     assert code == 0

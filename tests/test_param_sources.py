@@ -62,7 +62,7 @@ def test_paper_values_carry_the_papers_numbers() -> None:
 def test_acr_des_params_shows_the_source(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["params"]) == 0
     out = capsys.readouterr().out.splitlines()
-    assert out[0].split() == ["name", "default", "unit", "range", "source", "meaning"]
+    assert out[0].split() == ["name", "default", "unit", "range", "source", "prior", "meaning"]
     lines = [line for line in out[1:] if not line.startswith(" ")]  # not the wrapped continuation lines
     rows = describe_fields()
     assert len(lines) == len(rows)

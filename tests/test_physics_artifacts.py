@@ -35,16 +35,14 @@ WORKERS = 2
 squeeze = pytest.mark.xfail(
     squeeze_physics(Params()), strict=True, reason="passing = squeeze: squeeze_past jumps a robot past a body"
 )
-# Under wait_clock = state every push restarted the waiting clock (stays of 20 minutes). Under the
-# position clock the bound holds but for the default maneuver that ends a push given up at T_g:
-# stays of 241-243 s against the 240 s bound in 1-2 % of 100 runs per pushing policy (issue 24,
-# python bench/physics_audit.py); strict, so the test says so once a push gives up in time.
+# Under wait_clock = state every push restarted the waiting clock (stays of 20 minutes); under the
+# position clock the bound holds (a push given up at T_g ends its default maneuver at the bound).
 state_clock_rule = pytest.mark.xfail(
-    strict=True,
-    reason="wait_clock = state restarts the clock at every push"
-    if state_clock(Params())
-    else "a push given up at T_g ends in a default maneuver before the back-off: up to 243 s",
+    state_clock(Params()), strict=True, reason="wait_clock = state restarts the clock at every push"
 )
+# stays are differences of simulated times that are sums of many draws: one at the bound exactly
+# reads a few ulps over it (240.00000000000006 s)
+TIME_ULPS_S = 1e-9
 
 
 def audit(seeds: range, *, trajectory: bool) -> dict[str, list[dict]]:
@@ -72,6 +70,6 @@ def test_no_robot_stands_still_longer_than_give_up_plus_wait_limit():
     bound = bound_s(load_scenario("paper"))
     assert bound < float("inf"), "the paper's defaults bound waits (wait_limit_s is set)"
     by_policy = audit(STILL_SEEDS, trajectory=False)
-    over = {p: [d for r in runs for d in r["standstills"] if d > bound] for p, runs in by_policy.items()}
+    over = {p: [d for r in runs for d in r["standstills"] if d > bound + TIME_ULPS_S] for p, runs in by_policy.items()}
     bad = {p: f"{len(v)} (longest {max(v):.0f} s)" for p, v in over.items() if v}
     assert not bad, f"standstills over {bound:g} s in {len(STILL_SEEDS)} runs per policy: {bad}"

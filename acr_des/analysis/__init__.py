@@ -19,6 +19,7 @@ clustering   robot density along the tunnel, robot-time near the faulty body, fi
 presence     per-robot rates over the time each robot was in the site (robots that join)
 runs_by      per-run measures of the faulty body over many replicates: its exit, clustering near it
 artifacts    jumps of more than a cell and standstills in a replicate's timeline (the physics audit)
+paper_data   the paper's experiment (3 + 3 trials) as an observed vector, its statistics and distance
 
 May import: ``numpy``, ``pandas``, ``scipy``, ``statsmodels`` (and the standard
 library).

@@ -27,6 +27,7 @@ from acr_des.errors import AcrError, CliError, Terminated
 from acr_des.help_format import DefaultsHelpFormatter, add_engine_option
 from acr_des.inputs import broken_link
 from acr_des.params import Params, describe_fields, scenario_description, scenario_names
+from acr_des.params.priors import prior_text
 from acr_des.policies import REGISTRY
 from acr_des.seeds import check_seed
 from acr_des.version import __version__
@@ -197,17 +198,19 @@ def cmd_scenarios(a: argparse.Namespace) -> int:
 def params_table(width: int | None = None) -> list[str]:
     """Return the lines of ``acr-des params``: one table whose columns line up at any width.
 
-    Name and source are as wide as their longest entry; default, unit and range at most 12, 10
-    and 24 characters, wrapping inside their column; the meaning fills the rest of the line
-    (at least 24 characters) and wraps under itself. ``width`` defaults to the terminal's.
+    Name and source are as wide as their longest entry; default, unit, range and prior
+    (acr_des.params.priors: the inference's prior, "fixed" for a judgement value kept fixed on
+    purpose, "-" for none) at most 12, 10, 24 and 24 characters, wrapping inside their column;
+    the meaning fills the rest of the line (at least 24 characters) and wraps under itself.
+    ``width`` defaults to the terminal's.
     """
     import textwrap
 
-    rows = [("name", "default", "unit", "range", "source", "meaning")]
+    rows = [("name", "default", "unit", "range", "source", "prior", "meaning")]
     for name, default, unit, rng, doc, source in describe_fields():
         shown = f"{default:.4g}" if isinstance(default, float) else str(default)
-        rows.append((name, shown, unit, rng, source, doc))
-    caps = (None, 12, 10, 24, None)
+        rows.append((name, shown, unit, rng, source, prior_text(name), doc))
+    caps = (None, 12, 10, 24, None, 24)
     cols = [min(max(len(r[k]) for r in rows), cap or 10**6) for k, cap in enumerate(caps)]
     width = width or shutil.get_terminal_size((120, 24)).columns
     cols.append(max(24, width - sum(cols) - 2 * len(cols)))
@@ -225,7 +228,7 @@ def params_table(width: int | None = None) -> list[str]:
 
 
 def cmd_params(a: argparse.Namespace) -> int:
-    """Run ``acr-des params``: print every parameter's name, default, unit, range, source and meaning; return 0."""
+    """Run ``acr-des params``: print each parameter's name, default, unit, range, source, prior, meaning; return 0."""
     print("\n".join(params_table()))
     return 0
 

@@ -51,7 +51,7 @@ from __future__ import annotations
 
 import math
 
-from acr_des.core.geometry import EPS_CM, body_corners, fold_phi, half_across, lane_spans
+from acr_des.core.geometry import EPS_CM, body_corners, clip_x_range, fold_phi, half_across, lane_spans
 from acr_des.core.tunnel import LANES, Tunnel, fault_code
 from acr_des.params import FaultPhysicsParams, Params
 
@@ -214,6 +214,19 @@ class FaultyRobot:
         h = self.half_across_cm
         gap = self.y_cm - h if lane == 0 else self.tunnel_width_cm - self.y_cm - h
         return max(gap, 0.0)
+
+    def gap_ahead_cm(self, lane: int, front_x_cm: float, heading: int) -> float:
+        """Free length (cm) between a front at ``front_x_cm`` moving along ``heading`` and the body in ``lane``.
+
+        Measured to the body's true edge (the x-run of its rectangle in the lane's band, as
+        :func:`~acr_des.core.geometry.lane_spans` clips it), not to the cells it holds; inf when
+        it has no run there.
+        """
+        band_lo, band_hi = self.lane_band(lane)
+        run = clip_x_range(self.corners(self.x_cm, self.y_cm, self.phi_deg), band_lo + EPS_CM, band_hi - EPS_CM)
+        if self.exited or run is None:
+            return math.inf
+        return run[0] - front_x_cm if heading > 0 else front_x_cm - run[1]
 
     def squeeze_probability(self, lane: int) -> float:
         """Chance per maneuver that a robot in ``lane`` blocked by the body squeezes past it.

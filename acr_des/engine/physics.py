@@ -42,6 +42,13 @@ if TYPE_CHECKING:
 ProcessGen = Generator[Any, Any, Any]
 # the states in which a robot drives its wheels along its heading (unless in a default maneuver)
 _DRIVING = frozenset((State.GOING_TO_DIG, State.GOING_HOME, State.PUSHING))
+# A body whose near edge is less than this ahead of a robot's front is still in front of it (after
+# a default maneuver it gets around it; a push goes on), not a free way that it drives on into a
+# new contact. A length, so the contacts per pass do not follow the cell (issue 24): a body holds a
+# cell where it covers its centre, so the one-cell look reached dx / 2, and a body nudged a few cm
+# counted as gone after the maneuver in 38 % of the looks at 4 cm cells but 50 % at 2 cm (one
+# Baseline robot, 300 runs). 2 cm is the reach of the default 4 cm lattice (judgement; docs/model.md).
+REACH_CM = 2.0
 
 
 # --- contacts that act on another body ---------------------------------------------------
@@ -136,6 +143,9 @@ def strike_body(world: World, robot: Robot, x_cm: float, theta: float) -> Faulty
 def get_around(robot: Robot) -> ProcessGen:
     """After a default maneuver: change lane if the other lane is free beside the robot.
 
+    What it gets around is what is in front (:func:`in_front`: a body within ``REACH_CM``, not
+    just the holder of the next cell); with nothing there it drives on.
+
     A body that holds both lanes leaves no gap a robot fits through (each lane is one robot
     wide): with ``passing = "gaps"`` the robot does not pass it; it has nudged it (the contact),
     and waits, pushes or backs off as its controller says. With ``passing = "squeeze"`` (the
@@ -144,7 +154,7 @@ def get_around(robot: Robot) -> ProcessGen:
     at cruising speed.
     """
     w, cfg = robot.world, robot.cfg
-    code = freerun.look(w, robot.bore, robot.lane, robot.next_cell())
+    code = in_front(robot)
     if code == FREE:
         return
     if is_fault_code(code):
@@ -166,6 +176,31 @@ def get_around(robot: Robot) -> ProcessGen:
     yield from change_lane(robot)
 
 
+def in_front(robot: Robot) -> int:
+    """Who is in front of ``robot``: the holder of its next cell, or else a body within ``REACH_CM`` (FREE: none).
+
+    A faulty body's distance is to its true edge in the robot's lane (``FaultyRobot.gap_ahead_cm``),
+    a robot's to the cells it holds. A lattice whose half cell is at least the reach looks at the
+    next cell only (the default, 4 cm: the rule as it was, bit for bit).
+    """
+    w, cfg, bore, lane, h = robot.world, robot.cfg, robot.bore, robot.lane, robot.heading
+    nxt = robot.next_cell()
+    code = freerun.look(w, bore, lane, nxt)
+    if code != FREE or REACH_CM <= cfg.cell_cm / 2:
+        return code
+    # a faulty body's edge lies within half a cell of where its cells begin
+    for i in range(1, int(REACH_CM / cfg.cell_cm + 0.5) + 1):
+        code = freerun.look(w, bore, lane, nxt + i * h)
+        if code == FREE:
+            continue
+        if is_fault_code(code):
+            gap = w.fault_by_code[code].gap_ahead_cm(lane, robot.front_x_cm(), h)
+        else:
+            gap = i * cfg.cell_cm
+        return code if gap < REACH_CM else FREE
+    return FREE
+
+
 def push_aside(robot: Robot, f: FaultyRobot) -> ProcessGen:
     """Shoulder a body that holds both lanes out of the robot's lane (``passing = "gaps"``).
 
@@ -182,14 +217,14 @@ def push_aside(robot: Robot, f: FaultyRobot) -> ProcessGen:
     if rate <= 0.0:
         return
     deadline = env.now + cfg.give_up_s
-    faults, bore = w.rng.faults, robot.bore
-    while freerun.look(w, bore, robot.lane, robot.next_cell()) == f.code:
+    faults = w.rng.faults
+    while in_front(robot) == f.code:
         dt = faults.exponential(1.0 / rate)
         if env.now + dt >= deadline:
             yield from robot.wait(deadline - env.now)
             return
         yield from robot.wait(dt)
-        if freerun.look(w, bore, robot.lane, robot.next_cell()) != f.code:
+        if in_front(robot) != f.code:
             return
         _wake_near_body(w, robot, f)
         if not f.contact(robot.lane, robot.heading):
@@ -299,8 +334,8 @@ def push(robot: Robot) -> ProcessGen:
     start = env.now
     resume = robot.state
     robot.set_state(State.PUSHING)
-    push_s, bore = cfg.push_s, robot.bore
-    target = freerun.look(w, bore, robot.lane, robot.next_cell())
+    push_s = cfg.push_s
+    target = in_front(robot)
     try:
         if target == FREE and cfg.push_episodes:  # a push into nothing: the wall contact's own maneuver
             yield from robot.maneuver()
@@ -310,14 +345,14 @@ def push(robot: Robot) -> ProcessGen:
             return
         while True:
             yield from robot.wait(push_s)
-            code = freerun.look(w, bore, robot.lane, robot.next_cell())
+            code = in_front(robot)
             if code == FREE or code != target:
                 return
             if is_fault_code(code):
                 push_fault(w, robot, code)
             else:
                 push_robot(w, robot, w.robots[code])
-            if freerun.look(w, bore, robot.lane, robot.next_cell()) != target:
+            if in_front(robot) != target:
                 return
             if env.now - start >= cfg.give_up_s:  # no progress: fall back to the default maneuver
                 robot.set_state(resume)
@@ -326,6 +361,19 @@ def push(robot: Robot) -> ProcessGen:
                 return
     finally:
         robot.set_state(resume)
+
+
+def _standstill_bound(robot: Robot, state: State) -> float:
+    """When a robot going home reaches the standstill bound, T_g + wait_limit_s after its last move (inf: no bound).
+
+    A push that began after the robot had already stood still a while would carry the stay
+    past the bound: it ends at the bound (the back-off follows), and a push given up at T_g
+    ends its default maneuver there (the forced pass or the back-off follows).
+    """
+    cfg = robot.cfg
+    if state != State.GOING_HOME or not (cfg.escape_backoff and cfg.still_clock):
+        return math.inf
+    return robot.still_since() + cfg.give_up_s + cfg.wait_limit_s
 
 
 def _push_by_force(robot: Robot, target: int, start: float, resume: State) -> ProcessGen:
@@ -350,19 +398,25 @@ def _push_by_force(robot: Robot, target: int, start: float, resume: State) -> Pr
     body = is_fault_code(target)
     other = None if body else w.robots[target]
     rate = unloaded * (1.0 - cfg.body_resistance) if body else unloaded
-    deadline = start + cfg.give_up_s
+    give_up = start + cfg.give_up_s
     while True:
+        # going home, the push may not outlast the standstill bound (one still ahead: a boxed-in
+        # robot whose back-off failed pushes for T_g, so it cannot loop in zero time)
+        bound = _standstill_bound(robot, resume)
+        deadline = bound if start < bound < give_up else give_up
         dt = faults.exponential(1.0 / rate) if rate > 0.0 else math.inf
         if env.now + dt >= deadline:  # no advance before T_g: give up, the default maneuver
             yield from robot.wait(deadline - env.now)
-            if freerun.look(w, bore, robot.lane, robot.next_cell()) != target:
+            if in_front(robot) != target:
                 return
+            if deadline < give_up:
+                return  # at the standstill bound: the back-off is next (Robot.travel), no maneuver first
             robot.set_state(resume)
-            yield from robot.maneuver()
+            yield from robot.maneuver(end_by=bound)
             yield from get_around(robot)
             return
         yield from robot.wait(dt)
-        if freerun.look(w, bore, robot.lane, robot.next_cell()) != target:
+        if in_front(robot) != target:
             return  # it moved away by itself, or something else is in front
         if other is None:
             f = w.fault_by_code[target]
@@ -377,5 +431,5 @@ def _push_by_force(robot: Robot, target: int, start: float, resume: State) -> Pr
             # not one per cell (so no count of contacts, map entries or decisions follows dx)
             if not shift(robot, robot.heading):
                 return
-        if freerun.look(w, bore, robot.lane, robot.next_cell()) != target:
+        if in_front(robot) != target:
             return

@@ -332,11 +332,20 @@ class Robot:
         p = self.cfg
         return p.maneuver_min_s + (p.maneuver_max_s - p.maneuver_min_s) * self.world.rng.contacts.uniform()
 
-    def maneuver(self) -> ProcessGen:
-        """Make one default maneuver: a wait of :meth:`maneuver_s` during which the robot yields (drives nothing)."""
+    def maneuver(self, end_by: float = math.inf) -> ProcessGen:
+        """Make one default maneuver: a wait of :meth:`maneuver_s` during which the robot yields (drives nothing).
+
+        ``end_by``: a time the maneuver may not outlast if it is still ahead (a bound on
+        standing still); one already past does not shorten it, so a boxed-in robot cannot loop
+        in zero time.
+        """
+        dt = self.maneuver_s()
+        left = end_by - self.env.now
+        if 0.0 < left < dt:
+            dt = left
         self.maneuvering = True
         try:
-            yield from self.wait(self.maneuver_s())
+            yield from self.wait(dt)
         finally:
             self.maneuvering = False
 

@@ -8,7 +8,8 @@ the fault specs (:mod:`~acr_des.params.faults`), the robots that join
 (:mod:`~acr_des.params.arrivals`), the rules between fields and the bounds on
 their products (:mod:`~acr_des.params.checks`, :mod:`~acr_des.params.limits`), ``Params``
 itself (:mod:`~acr_des.params.params`), scenario loading (:mod:`~acr_des.params.scenarios`) and
-``--set key=value`` as text (:mod:`~acr_des.params.overrides`) are modules of their own.
+``--set key=value`` as text (:mod:`~acr_des.params.overrides`) are modules of their own, and so
+is the prior of every unknown the inference fits (:mod:`~acr_des.params.priors`, data only).
 Layer rule: this package imports only :mod:`acr_des.errors`, :mod:`acr_des.inputs` (reading
 a scenario file; the standard library only), :mod:`acr_des.policies` (for their registry,
 which loads :mod:`acr_des.core.states`) and, for where the bodies present at t = 0 can stand,

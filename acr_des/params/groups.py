@@ -112,7 +112,7 @@ class FaultPhysicsParams:
 
     # the calibrated values: studies/calibrate.py --search (data/results/calibration/chosen.toml)
     squeeze_no_gap: float = _p(
-        0.999,
+        0.58,
         "",
         0.0,
         1.0,
@@ -121,7 +121,7 @@ class FaultPhysicsParams:
         source="calibrated",
     )
     nudge_going_to_dig: float = _p(
-        0.833,
+        0.294,
         "",
         0.0,
         1.0,
@@ -129,7 +129,7 @@ class FaultPhysicsParams:
         source="calibrated",
     )
     nudge_going_home: float = _p(
-        0.148,
+        0.675,
         "",
         0.0,
         1.0,
@@ -155,7 +155,7 @@ class FaultPhysicsParams:
         source="judgement",
     )
     body_resistance: float = _p(
-        0.557,
+        0.387,
         "",
         0.0,
         1.0,

@@ -195,7 +195,7 @@ class Params:
         source="judgement",
     )
     room_poll_s: float | None = _p(
-        0.5,
+        0.1,
         "s",
         0.0,
         None,
