@@ -53,8 +53,15 @@ from acr_des.params.priors import Prior, priors_for
 STUDY = "inference"
 ROOT_SEED = 2500  # used by no other study
 MODELS: dict[str, dict[str, object]] = {"default": {}, "issue17": dict(ISSUE17_PHYSICS)}
-# (population, generations, simulation cap per run): the full run fits in about 35 minutes on one core
-SIZES = {"full": (120, 8, 2000), "quick": (24, 3, 0)}
+# (population, generations, simulation cap of the posterior run): the full run fits in about an hour
+# on 2 cores; the model selection stops at MODEL_SHARE of the cap (it only needs the direction)
+SIZES = {"full": (200, 8, 5000), "quick": (24, 3, 0)}
+MODEL_SHARE = 0.5
+# pyabc's Gaussian kernel, widened threefold: most of the 11 priors are flat boxes the data barely
+# narrow, and a kernel fitted to a box has thin corners, so the few particles accepted there carry
+# all the weight (default scaling: effective sample size 120 -> 16 -> 3 in the committed run of
+# stop 31; on a toy with 8 flat and 3 informative parameters 8.6 at default against 62-74 at 3)
+TRANSITION_SCALING = 3.0
 MIN_ESS = 30.0  # effective particles below which a narrow posterior says nothing (about 1/4 of the population)
 PPC_DRAWS = 100  # posterior predictive experiments (about 0.35 s each)
 HELDOUT_DRAWS = 40  # posterior draws for the held-out predictions: a share's Wilson half-width <= 0.16
@@ -144,7 +151,7 @@ def sampler(args: argparse.Namespace) -> Any:
 
 
 def abc_run(
-    args: argparse.Namespace, base: Params, names: Sequence[str], db: Path, abc_id: int, label: str
+    args: argparse.Namespace, base: Params, names: Sequence[str], db: Path, abc_id: int, label: str, cap: int
 ) -> tuple[Any, list[dict[str, Prior]]]:
     """Run (or, with ``--resume``, continue) ABC-SMC over the models ``names`` up to ``--generations``.
 
@@ -161,11 +168,13 @@ def abc_run(
     sims = [Simulator(b, args.seed, i) for i, b in enumerate(bases)]
 
     def make() -> Any:
+        kernels = [pyabc.MultivariateNormalTransition(scaling=TRANSITION_SCALING) for _ in sims]
         return pyabc.ABCSMC(
             sims if len(sims) > 1 else sims[0],
             [pyabc_prior(p) for p in priors] if len(sims) > 1 else pyabc_prior(priors[0]),
             distance,
             population_size=args.population,
+            transitions=kernels if len(sims) > 1 else kernels[0],
             sampler=sampler(args),
         )
 
@@ -180,7 +189,7 @@ def abc_run(
     bar = _bar(args.generations, done, label, args.quiet)
     history = None if abc is not None else pyabc.History(url, _id=abc_id)
     for _ in range(done, args.generations):
-        if args.max_simulations and history is not None and history.total_nr_simulations >= args.max_simulations:
+        if cap and history is not None and history.total_nr_simulations >= cap:
             break  # the budget is spent: stop at a whole generation (a resume with a larger one continues)
         if abc is None:
             abc = make()
@@ -502,13 +511,14 @@ def pairs_figure(post: pd.DataFrame, rng: np.random.Generator, path: Path) -> No
 def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     ap = study.parser(__doc__)
     ap.add_argument("--quick", action="store_true", help="a try in minutes: population 24, 3 generations, few draws")
-    ap.add_argument("--population", type=int, default=None, help="particles per generation (default 120; quick 24)")
+    ap.add_argument("--population", type=int, default=None, help="particles per generation (default 200; quick 24)")
     ap.add_argument("--generations", type=int, default=None, help="ABC-SMC generations (default 8; quick 3)")
     ap.add_argument(
         "--max-simulations",
         type=int,
         default=None,
-        help="start no generation once a run has used this many simulations (0: no cap; default 2000, quick 0)",
+        help="start no generation once the posterior run has used this many simulations, the model selection half as "
+        "many (0: no cap; default 5000, quick 0)",
     )
     ap.add_argument("--models", default="default,issue17", help=f"models to compare, of: {', '.join(MODELS)}")
     study.add_common(ap, study=STUDY, replicates=5, seed=ROOT_SEED, duration=False)
@@ -546,7 +556,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     # pyabc proposes from NumPy's global generator (its API offers no other): seeded once, here
     np.random.seed(args.seed % 2**32)
     names = args.models.split(",")
-    hist, priors = abc_run(args, base, ["default"], db, 1, "posterior")
+    hist, priors = abc_run(args, base, ["default"], db, 1, "posterior", args.max_simulations)
     post = posterior(hist)
     rng = np.random.default_rng(np.random.SeedSequence(args.seed, spawn_key=(3,)))
     n_ppc, n_held = (12, 6) if args.quick else (PPC_DRAWS, HELDOUT_DRAWS)
@@ -559,7 +569,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     tables["generations"] = gens[gens.t >= 0][["t", "epsilon", "samples"]].rename(columns={"t": "generation"})
     tables["generations"]["ess"] = [ess(hist.get_distribution(t=int(t))[1]) for t in tables["generations"].generation]
     if len(names) > 1:
-        mhist, _ = abc_run(args, base, names, db, 2, "models")
+        mhist, _ = abc_run(args, base, names, db, 2, "models", round(MODEL_SHARE * args.max_simulations))
         tables["models"] = model_probabilities(mhist, names)
         n_model_sims, n_model_gens = int(mhist.total_nr_simulations), int(mhist.max_t) + 1
     else:
@@ -631,7 +641,8 @@ def summary(
         "# Inference: a posterior over the unknowns from the paper's experiment",
         "",
         f"ABC-SMC (pyabc), population {args.population}, {len(t['generations'])} generations (of at most "
-        f"{args.generations}, cap {args.max_simulations or 'none'} simulations per run), root seed {args.seed}, "
+        f"{args.generations}; no generation started past {args.max_simulations or 'no cap of'} simulations, the model "
+        f"selection past half that; kernel widened {TRANSITION_SCALING:g}x), root seed {args.seed}, "
         f"{args.workers} worker(s){' (--quick)' if args.quick else ''}: {sims} simulated experiments for the "
         f"posterior, {model_sims} for the model selection ({args.models}); one experiment = 3 Baseline + 3 ACR "
         f"trials of 30 min. The ABC runs took {abc_min:.1f} min (their history, a resume included), this "
