@@ -29,6 +29,7 @@ fitted statistic), ``heldout.csv`` (posterior predictions of the paper's other s
 from __future__ import annotations
 
 import argparse
+import functools
 import hashlib
 import importlib.util
 import logging
@@ -55,13 +56,24 @@ ROOT_SEED = 2500  # used by no other study
 MODELS: dict[str, dict[str, object]] = {"default": {}, "issue17": dict(ISSUE17_PHYSICS)}
 # (population, generations, simulation cap of the posterior run): the full run fits in about an hour
 # on 2 cores; the model selection stops at MODEL_SHARE of the cap (it only needs the direction)
-SIZES = {"full": (200, 8, 5000), "quick": (24, 3, 0)}
+SIZES = {"full": (400, 8, 8000), "quick": (24, 3, 0)}
 MODEL_SHARE = 0.5
-# pyabc's Gaussian kernel, widened threefold: most of the 11 priors are flat boxes the data barely
-# narrow, and a kernel fitted to a box has thin corners, so the few particles accepted there carry
-# all the weight (default scaling: effective sample size 120 -> 16 -> 3 in the committed run of
-# stop 31; on a toy with 8 flat and 3 informative parameters 8.6 at default against 62-74 at 3)
+# The proposal: pyabc's Gaussian kernel density, widened threefold, mixed with the prior (a
+# defensive mixture, Hesterberg 1995). Most of the 11 priors are flat boxes the data barely
+# narrow, and a kernel density of a box has thin corners, so the few particles accepted there
+# carried all the weight: with the plain kernel the effective sample size fell 120 -> 16 -> 3
+# in the run of stop 31, and 400 -> 88 at the first step with the widened one alone. With a
+# share of prior draws a weight (prior / proposal) is at most 1 / PRIOR_SHARE. On a toy of 8
+# flat and 3 informative parameters (120 particles, 6 generations) the effective sample size
+# stays 108-117 at share 0.2 and width 3, against 8.6 -> 2.2 with the plain kernel.
 TRANSITION_SCALING = 3.0
+PRIOR_SHARE = 0.2
+# UNIT_SPACE: pyabc samples each parameter as its prior quantile (uniform on [0, 1]; for W, the
+# quantile of its logarithm) and the simulator maps it back: the same prior, and the prior part
+# of the proposal is the unit box
+# Stop after a generation whose effective sample size falls below this share of the population;
+# the posterior is the last generation at or above it (the next narrows epsilon only by weight on a few)
+ESS_STOP = 0.15
 MIN_ESS = 30.0  # effective particles below which a narrow posterior says nothing (about 1/4 of the population)
 PPC_DRAWS = 100  # posterior predictive experiments (about 0.35 s each)
 HELDOUT_DRAWS = 40  # posterior draws for the held-out predictions: a share's Wilson half-width <= 0.16
@@ -100,10 +112,16 @@ class Simulator:
     base: Params
     seed: int
     model: int
+    priors: Mapping[str, Prior]
 
     def __call__(self, pars: Mapping[str, float]) -> dict[str, float]:
-        values = {unflat(k): float(v) for k, v in pars.items()}
+        values = from_unit(pars, self.priors)
         return experiment(self.base.with_overrides(values), self.seed, (0, self.model, particle_key(values)))
+
+
+def from_unit(pars: Mapping[str, float], priors: Mapping[str, Prior]) -> dict[str, float]:
+    """pyabc's particle (each parameter as its prior quantile, flat names) -> dotted name -> value."""
+    return {unflat(k): priors[unflat(k)].from_unit(float(v)) for k, v in pars.items()}
 
 
 def flat(name: str) -> str:
@@ -120,13 +138,10 @@ def model_base(base: Params, name: str) -> Params:
 
 
 def pyabc_prior(priors: Mapping[str, Prior]) -> Any:
+    """Every parameter as its prior quantile, uniform on [0, 1] (see UNIT_SPACE)."""
     import pyabc
 
-    rv = {
-        "uniform": lambda p: pyabc.RV("uniform", p.lo, p.hi - p.lo),
-        "loguniform": lambda p: pyabc.RV("loguniform", p.lo, p.hi),
-    }
-    return pyabc.Distribution(**{flat(n): rv[p.family](p) for n, p in priors.items()})
+    return pyabc.Distribution(**{flat(n): pyabc.RV("uniform", 0.0, 1.0) for n in priors})
 
 
 def distance(x: Mapping[str, float], x0: Mapping[str, float]) -> float:
@@ -165,10 +180,10 @@ def abc_run(
     quiet_pyabc()
     bases = [model_base(base, n) for n in names]
     priors = [priors_for(b.flat()) for b in bases]
-    sims = [Simulator(b, args.seed, i) for i, b in enumerate(bases)]
+    sims = [Simulator(b, args.seed, i, p) for i, (b, p) in enumerate(zip(bases, priors, strict=True))]
 
     def make() -> Any:
-        kernels = [pyabc.MultivariateNormalTransition(scaling=TRANSITION_SCALING) for _ in sims]
+        kernels = [defensive_kernel() for _ in sims]
         return pyabc.ABCSMC(
             sims if len(sims) > 1 else sims[0],
             [pyabc_prior(p) for p in priors] if len(sims) > 1 else pyabc_prior(priors[0]),
@@ -191,6 +206,8 @@ def abc_run(
     for _ in range(done, args.generations):
         if cap and history is not None and history.total_nr_simulations >= cap:
             break  # the budget is spent: stop at a whole generation (a resume with a larger one continues)
+        if len(sims) == 1 and history is not None and posterior_generation(history, args.population) < history.max_t:
+            break  # the weight is on a few particles: a further generation would only narrow epsilon on them
         if abc is None:
             abc = make()
             abc.load(url, abc_id)
@@ -200,6 +217,40 @@ def abc_run(
         bar.update(1)
     bar.close()
     return history if history is not None else pyabc.History(url, _id=abc_id), priors
+
+
+@functools.cache
+def _defensive_class() -> type:
+    """pyabc's Gaussian kernel density mixed with the unit-box prior (made on first use: pyabc is an extra)."""
+    from pyabc.parameters import Parameter
+    from pyabc.transition import MultivariateNormalTransition
+
+    class DefensiveTransition(MultivariateNormalTransition):  # type: ignore[misc]
+        """(1 - share) x the kernel density of the last generation + share x the prior (1 on the unit box)."""
+
+        def __init__(self, share: float, scaling: float) -> None:
+            super().__init__(scaling=scaling)
+            self.share = share
+
+        def rvs_single(self) -> Any:
+            if np.random.uniform() < self.share:  # pyabc's proposals all come from NumPy's global generator
+                return Parameter({k: float(np.random.uniform()) for k in self.X.columns})
+            return super().rvs_single()
+
+        def rvs(self, size: int | None = None) -> Any:
+            if size is None:
+                return self.rvs_single()
+            return pd.DataFrame([dict(self.rvs_single()) for _ in range(size)])
+
+        def pdf(self, x: Any) -> Any:
+            return (1.0 - self.share) * super().pdf(x) + self.share  # particles lie in the box: prior density 1
+
+    return DefensiveTransition
+
+
+def defensive_kernel() -> Any:
+    """The proposal of every generation after the first (PRIOR_SHARE, TRANSITION_SCALING)."""
+    return _defensive_class()(PRIOR_SHARE, TRANSITION_SCALING)
 
 
 def quiet_pyabc() -> None:
@@ -224,11 +275,19 @@ def _bar(total: int, initial: int, label: str, quiet: bool) -> Any:
 # --- what the posterior says ---------------------------------------------------------------
 
 
-def posterior(history: Any, m: int = 0) -> pd.DataFrame:
-    """The last generation's particles of model ``m``: one column per parameter (dotted names) and ``weight``."""
-    df, w = history.get_distribution(m=m, t=history.max_t)
-    out = df.rename(columns=unflat).reset_index(drop=True)
-    out = out[sorted(out.columns)]
+def posterior_generation(history: Any, population: int) -> int:
+    """The last generation whose effective sample size is at least ESS_STOP of the population (0 at worst)."""
+    for t in range(int(history.max_t), 0, -1):
+        if ess(history.get_distribution(m=0, t=t)[1]) >= ESS_STOP * population:
+            return t
+    return 0
+
+
+def posterior(history: Any, priors: Mapping[str, Prior], t: int, m: int = 0) -> pd.DataFrame:
+    """Generation ``t``'s particles of model ``m``: one column per parameter (dotted names, values) and ``weight``."""
+    df, w = history.get_distribution(m=m, t=t)
+    values = [from_unit(row, priors) for row in df.to_dict("records")]
+    out = pd.DataFrame(values, columns=sorted(values[0])).reset_index(drop=True)
     out["weight"] = np.asarray(w, float) / float(np.sum(w))
     return out
 
@@ -511,14 +570,14 @@ def pairs_figure(post: pd.DataFrame, rng: np.random.Generator, path: Path) -> No
 def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     ap = study.parser(__doc__)
     ap.add_argument("--quick", action="store_true", help="a try in minutes: population 24, 3 generations, few draws")
-    ap.add_argument("--population", type=int, default=None, help="particles per generation (default 200; quick 24)")
+    ap.add_argument("--population", type=int, default=None, help="particles per generation (default 400; quick 24)")
     ap.add_argument("--generations", type=int, default=None, help="ABC-SMC generations (default 8; quick 3)")
     ap.add_argument(
         "--max-simulations",
         type=int,
         default=None,
         help="start no generation once the posterior run has used this many simulations, the model selection half as "
-        "many (0: no cap; default 5000, quick 0)",
+        "many (0: no cap; default 8000, quick 0)",
     )
     ap.add_argument("--models", default="default,issue17", help=f"models to compare, of: {', '.join(MODELS)}")
     study.add_common(ap, study=STUDY, replicates=5, seed=ROOT_SEED, duration=False)
@@ -557,7 +616,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     np.random.seed(args.seed % 2**32)
     names = args.models.split(",")
     hist, priors = abc_run(args, base, ["default"], db, 1, "posterior", args.max_simulations)
-    post = posterior(hist)
+    t_post = posterior_generation(hist, args.population)
+    post = posterior(hist, priors[0], t_post)
     rng = np.random.default_rng(np.random.SeedSequence(args.seed, spawn_key=(3,)))
     n_ppc, n_held = (12, 6) if args.quick else (PPC_DRAWS, HELDOUT_DRAWS)
     tables = {
@@ -568,6 +628,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     gens = hist.get_all_populations()
     tables["generations"] = gens[gens.t >= 0][["t", "epsilon", "samples"]].rename(columns={"t": "generation"})
     tables["generations"]["ess"] = [ess(hist.get_distribution(t=int(t))[1]) for t in tables["generations"].generation]
+    tables["generations"]["posterior"] = tables["generations"].generation == t_post
     if len(names) > 1:
         mhist, _ = abc_run(args, base, names, db, 2, "models", round(MODEL_SHARE * args.max_simulations))
         tables["models"] = model_probabilities(mhist, names)

@@ -45,6 +45,12 @@ class Prior:
         """Return the prior as ``acr-des params`` shows it, e.g. ``uniform [0, 1]``."""
         return f"{self.family} [{self.lo:g}, {self.hi:g}]"
 
+    def from_unit(self, u: float) -> float:
+        """Return the value at quantile ``u`` in [0, 1]: the prior is uniform in ``u`` (in the log for loguniform)."""
+        if self.family == "loguniform":
+            return math.exp(math.log(self.lo) + u * (math.log(self.hi) - math.log(self.lo)))
+        return self.lo + u * (self.hi - self.lo)
+
     def applies(self, flat: Mapping[str, object]) -> bool:
         """Return True if every ``when`` setting holds in ``flat`` (dotted name -> value, ``Params.flat()``)."""
         return all(flat.get(k) == v for k, v in self.when)
