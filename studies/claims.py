@@ -1255,18 +1255,43 @@ def posterior_shares(base: Params, args: argparse.Namespace, draws: list[dict[st
     seed (``SeedSequence(--seed, spawn_key=(POSTERIOR_KEY, k))``), into ``<out>/runs/draw<k>/``, and
     reads the same rules as the point estimate. Returns ``id``, ``posterior_share``, ``posterior_draws``.
     """
-    verdicts = []
+    verdicts, values = [], []
     for k, d in enumerate(draws):
         seed = int(np.random.SeedSequence(args.seed, spawn_key=(POSTERIOR_KEY, k)).generate_state(1, np.uint64)[0])
         a = argparse.Namespace(**{**vars(args), "replicates": args.draw_replicates, "seed": seed})
         if not args.quiet:
             print(f"posterior draw {k + 1} of {len(draws)}", file=sys.stderr, flush=True)
-        verdicts.append(table(run_all(study.make_params(base, d), a, prefix=f"draw{k}/")).verdict.to_numpy())
+        t = table(run_all(study.make_params(base, d), a, prefix=f"draw{k}/"))
+        verdicts.append(t.verdict.to_numpy())
+        values.append(value_in_region(t))
     v = np.array(verdicts)
     testable = (v != "not testable").sum(axis=0)
     held = (v == "reproduced").sum(axis=0)
-    share = np.where(testable > 0, held / np.maximum(testable, 1), np.nan)
-    return pd.DataFrame({"id": [c.id for c in CLAIMS], "posterior_share": share, "posterior_draws": testable})
+    inside = np.where(v != "not testable", np.array(values), False).sum(axis=0)
+    n = np.maximum(testable, 1)
+    return pd.DataFrame(
+        {
+            "id": [c.id for c in CLAIMS],
+            "posterior_share": np.where(testable > 0, held / n, np.nan),
+            "posterior_value_share": np.where(testable > 0, inside / n, np.nan),
+            "posterior_draws": testable,
+        }
+    )
+
+
+def value_in_region(t: pd.DataFrame) -> np.ndarray:
+    """Per row: the model's estimate itself (not its interval) lies where the rule asks the interval to lie.
+
+    With few replicates per posterior draw an interval rule fails for want of width (0 of 20 runs
+    has a Wilson upper bound of 0.16, over C11's 0.1), so ``posterior_share`` mixes the
+    parameters' uncertainty with the draw's own noise; the share of draws whose estimate lies in
+    the region reads the parameters' part (blurred by that noise near a boundary).
+    """
+    v, lo, hi = (t[c].to_numpy(float) for c in ("model_value", "rule_lo", "rule_hi"))
+    kind = t.rule_kind.to_numpy()
+    with np.errstate(invalid="ignore"):
+        regions = [(v >= lo) & (v <= hi), v > lo, v < hi]
+        return np.select([kind == "ci_inside", kind == "ci_above", kind == "ci_below"], regions, False)
 
 
 def _num(v: float) -> str:
@@ -1276,8 +1301,8 @@ def _num(v: float) -> str:
 def markdown(t: pd.DataFrame) -> str:
     shares = "posterior_share" in t.columns  # --posterior: the share of posterior draws under which the rule holds
     head = "| id | claim | where | paper | model [95% interval] | rule | verdict |"
-    head += " P(holds), posterior draws |" if shares else ""
-    lines = [head + " fitted | note |", "|---|---|---|---|---|---|---|---|---|" + ("---|" if shares else "")]
+    head += " P(holds), posterior draws | P(estimate in region) |" if shares else ""
+    lines = [head + " fitted | note |", "|---|---|---|---|---|---|---|---|---|" + ("---|---|" if shares else "")]
     for r in t.itertuples(index=False):
         model = (
             "" if not math.isfinite(r.model_value) else f"{_num(r.model_value)} [{_num(r.ci_low)}, {_num(r.ci_high)}]"
@@ -1285,6 +1310,7 @@ def markdown(t: pd.DataFrame) -> str:
         cells = [r.id, r.claim, r.where, r.paper_value, model, r.rule, f"**{r.verdict}**"]
         if shares:
             cells.append(f"{_num(r.posterior_share)} of {r.posterior_draws}")
+            cells.append(_num(getattr(r, "posterior_value_share", math.nan)))
         cells += [r.fitted, r.note]
         lines.append("| " + " | ".join(str(x).replace("|", "/") for x in cells) + " |")
     return "\n".join(lines) + "\n"
@@ -1393,7 +1419,11 @@ def main(argv: list[str] | None = None) -> int:
         header += (
             f"P(holds): the share of {a.draws} draws of the posterior ({a.posterior.name}, studies/infer.py; "
             f"{a.draw_replicates} replicates per draw) under which the rule holds, beside the verdict at the "
-            f"defaults; a share of {a.draws} draws is known to within +/- {half:.2f} at worst (binomial, 95 %).\n\n"
+            f"defaults; a share of {a.draws} draws is known to within +/- {half:.2f} at worst (binomial, 95 %). "
+            f"With {a.draw_replicates} replicates a draw's interval is wide, so an interval rule can fail for want "
+            "of replicates (0 of 20 runs has a Wilson upper bound of 0.16): P(estimate in region) is the share "
+            "of draws whose estimate itself lies where the rule asks the interval to lie, the parameters' part "
+            "of the uncertainty.\n\n"
         )
     (out / "claims.md").write_text(header + markdown(t) + "\n" + rules_text(base) + sentences_text(t))
     details = {

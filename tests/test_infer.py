@@ -251,7 +251,8 @@ def test_claims_over_posterior_draws_add_a_share_per_claim(tmp_path) -> None:
     argv = ["--replicates", "4", "--duration", "1080", "--workers", "1", "--quiet", "--out", str(out)]
     assert claims.main([*argv, "--posterior", str(post), "--draws", "2", "--draw-replicates", "4"]) == 0
     t = pd.read_csv(out / "claims.csv")
-    assert list(t.columns[-2:]) == ["posterior_share", "posterior_draws"]
+    assert list(t.columns[-3:]) == ["posterior_share", "posterior_value_share", "posterior_draws"]
+    assert t.posterior_value_share[t.posterior_draws > 0].between(0, 1).all()
     testable = t.posterior_draws > 0
     assert testable.any() and t.posterior_share[testable].between(0, 1).all()
     assert set(t.posterior_share[testable] * 2) <= {0.0, 1.0, 2.0}  # two draws: shares of 0, 1/2, 1
@@ -270,3 +271,23 @@ def test_the_summary_names_what_is_identified_and_what_the_paper_lies_outside_of
     assert "identified: a; not identified x: b." in text
     assert "predictive interval: outside: s1; inside: s2." in text
     assert "2 generations" in text and "100 simulated experiments" in text
+
+
+def test_the_proposal_draws_its_prior_share_from_the_unit_box_and_its_density_keeps_that_floor() -> None:
+    """A particle far from the last generation is proposed about as often as the prior share says, and weighed by it."""
+    rng = np.random.default_rng(7)
+    cloud = pd.DataFrame(rng.normal(0.5, 0.01, (50, 3)), columns=list("abc"))  # a last generation bunched at the centre
+    kernel = infer.defensive_kernel()
+    kernel.fit(cloud, np.full(50, 1 / 50))
+    corner = pd.Series({"a": 0.02, "b": 0.98, "c": 0.02})
+    # the kernel part is nil at a corner: the density is the prior's share of the unit box's 1
+    assert kernel.pdf(corner) == pytest.approx(infer.PRIOR_SHARE, rel=1e-9)
+    assert kernel.pdf(cloud.iloc[0]) > 100 * infer.PRIOR_SHARE
+    np.random.seed(11)  # pyabc proposes from NumPy's global generator
+    n = 4000
+    draws = pd.DataFrame([dict(kernel.rvs_single()) for _ in range(n)])
+    far = float((draws.sub(0.5).abs() > 0.2).any(axis=1).mean())
+    # only prior draws land that far; a uniform draw stays within 0.3-0.7 in all three with chance 0.4^3
+    expected = infer.PRIOR_SHARE * (1 - 0.4**3)
+    sd = (expected * (1 - expected) / n) ** 0.5
+    assert abs(far - expected) < 4 * sd, (far, expected)
