@@ -703,7 +703,8 @@ def summary(
         "",
         f"ABC-SMC (pyabc), population {args.population}, {len(t['generations'])} generations (of at most "
         f"{args.generations}; no generation started past {args.max_simulations or 'no cap of'} simulations, the model "
-        f"selection past half that; kernel widened {TRANSITION_SCALING:g}x), root seed {args.seed}, "
+        f"selection past half that; proposal: kernel widened {TRANSITION_SCALING:g}x, {PRIOR_SHARE:g} from the prior), "
+        f"root seed {args.seed}, "
         f"{args.workers} worker(s){' (--quick)' if args.quick else ''}: {sims} simulated experiments for the "
         f"posterior, {model_sims} for the model selection ({args.models}); one experiment = 3 Baseline + 3 ACR "
         f"trials of 30 min. The ABC runs took {abc_min:.1f} min (their history, a resume included), this "

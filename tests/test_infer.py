@@ -291,3 +291,15 @@ def test_the_proposal_draws_its_prior_share_from_the_unit_box_and_its_density_ke
     expected = infer.PRIOR_SHARE * (1 - 0.4**3)
     sd = (expected * (1 - expected) / n) ** 0.5
     assert abs(far - expected) < 4 * sd, (far, expected)
+
+
+def test_an_estimate_is_in_its_rules_region_by_the_rules_own_bounds() -> None:
+    t = pd.DataFrame(
+        {
+            "model_value": [1.9, 2.5, 1.2, 0.8, -0.5, 0.2, np.nan],
+            "rule_kind": ["ci_inside", "ci_inside", "ci_above", "ci_above", "ci_below", "ci_below", "ci_above"],
+            "rule_lo": [1.6, 1.6, 1.0, 1.0, np.nan, np.nan, 1.0],
+            "rule_hi": [2.4, 2.4, np.nan, np.nan, -0.05, -0.05, np.nan],
+        }
+    )
+    assert claims.value_in_region(t).tolist() == [True, False, True, False, True, False, False]
