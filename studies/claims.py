@@ -38,7 +38,8 @@ under one seed group (``--replicates`` each). The sweeps live under ``<out>/runs
 ``--posterior posterior.parquet --draws N`` (studies/infer.py's posterior) also evaluates every
 rule under N parameter sets drawn from it by weight, each rerun with ``--draw-replicates``
 replicates on root seeds of its own, and adds ``posterior_share`` (the share of draws under
-which the rule holds) and ``posterior_draws`` to the table.
+which the rule holds), ``posterior_value_share`` (the share whose estimate lies in the rule's
+region) and ``posterior_draws`` to the table.
 """
 
 from __future__ import annotations
@@ -1253,7 +1254,8 @@ def posterior_shares(base: Params, args: argparse.Namespace, draws: list[dict[st
 
     Draw ``k`` reruns every configuration with ``--draw-replicates`` replicates under its own root
     seed (``SeedSequence(--seed, spawn_key=(POSTERIOR_KEY, k))``), into ``<out>/runs/draw<k>/``, and
-    reads the same rules as the point estimate. Returns ``id``, ``posterior_share``, ``posterior_draws``.
+    reads the same rules as the point estimate. Returns ``id``, ``posterior_share``,
+    ``posterior_value_share`` (:func:`value_in_region`) and ``posterior_draws``.
     """
     verdicts, values = [], []
     for k, d in enumerate(draws):

@@ -65,12 +65,9 @@ MODEL_SHARE = 0.5
 # in the run of stop 31, and 400 -> 88 at the first step with the widened one alone. With a
 # share of prior draws a weight (prior / proposal) is at most 1 / PRIOR_SHARE. On a toy of 8
 # flat and 3 informative parameters (120 particles, 6 generations) the effective sample size
-# stays 108-117 at share 0.2 and width 3, against 8.6 -> 2.2 with the plain kernel.
+# stays 108-117 at share 0.2 and width 3, against 9 -> 2 with the plain kernel (bench/abc_proposal.py).
 TRANSITION_SCALING = 3.0
 PRIOR_SHARE = 0.2
-# UNIT_SPACE: pyabc samples each parameter as its prior quantile (uniform on [0, 1]; for W, the
-# quantile of its logarithm) and the simulator maps it back: the same prior, and the prior part
-# of the proposal is the unit box
 # Stop after a generation whose effective sample size falls below this share of the population;
 # the posterior is the last generation at or above it (the next narrows epsilon only by weight on a few)
 ESS_STOP = 0.15
@@ -138,14 +135,14 @@ def model_base(base: Params, name: str) -> Params:
 
 
 def pyabc_prior(priors: Mapping[str, Prior]) -> Any:
-    """Every parameter as its prior quantile, uniform on [0, 1] (see UNIT_SPACE)."""
+    """Every parameter as its prior quantile, uniform on [0, 1] (for W, the quantile of its logarithm).
+
+    :class:`Simulator` maps a quantile back (:func:`from_unit`): the same prior, and the prior part
+    of the proposal (:func:`defensive_kernel`) is the unit box.
+    """
     import pyabc
 
     return pyabc.Distribution(**{flat(n): pyabc.RV("uniform", 0.0, 1.0) for n in priors})
-
-
-def distance(x: Mapping[str, float], x0: Mapping[str, float]) -> float:
-    return paper_data.distance(x, x0)
 
 
 # --- the ABC runs ---------------------------------------------------------------------------
@@ -181,16 +178,17 @@ def abc_run(
     bases = [model_base(base, n) for n in names]
     priors = [priors_for(b.flat()) for b in bases]
     sims = [Simulator(b, args.seed, i, p) for i, (b, p) in enumerate(zip(bases, priors, strict=True))]
+    pool = sampler(args)  # one per run: every generation's fresh ABCSMC reuses it (with Dask, one cluster)
 
     def make() -> Any:
         kernels = [defensive_kernel() for _ in sims]
         return pyabc.ABCSMC(
             sims if len(sims) > 1 else sims[0],
             [pyabc_prior(p) for p in priors] if len(sims) > 1 else pyabc_prior(priors[0]),
-            distance,
+            paper_data.distance,
             population_size=args.population,
             transitions=kernels if len(sims) > 1 else kernels[0],
-            sampler=sampler(args),
+            sampler=pool,
         )
 
     url = f"sqlite:///{db}"

@@ -222,9 +222,11 @@ class FaultyRobot:
         :func:`~acr_des.core.geometry.lane_spans` clips it), not to the cells it holds; inf when
         it has no run there.
         """
+        if self.exited:
+            return math.inf
         band_lo, band_hi = self.lane_band(lane)
         run = clip_x_range(self.corners(self.x_cm, self.y_cm, self.phi_deg), band_lo + EPS_CM, band_hi - EPS_CM)
-        if self.exited or run is None:
+        if run is None:
             return math.inf
         return run[0] - front_x_cm if heading > 0 else front_x_cm - run[1]
 
