@@ -50,6 +50,7 @@ from acr_des.analysis.intervals import wilson_interval
 from acr_des.experiment import run_replicate
 from acr_des.params import ISSUE17_PHYSICS
 from acr_des.params.priors import Prior, priors_for
+from acr_des.sweep.lock import FolderBusy, FolderLock
 
 STUDY = "inference"
 ROOT_SEED = 2500  # used by no other study
@@ -606,6 +607,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     t0 = time.perf_counter()
     out = study.out_dir(args)
     (out / "runs").mkdir(exist_ok=True)
+    # one inference per folder: a second would remove the first's history database under it
+    try:
+        lock = FolderLock(out / "runs").acquire()
+    except FolderBusy as e:
+        study.fail(f"--out {out}: {e}")
+    try:
+        return _infer(args, out, t0, argv)
+    finally:
+        lock.release()
+
+
+def _infer(args: argparse.Namespace, out: Path, t0: float, argv: Sequence[str] | None) -> int:
     db = out / "runs" / "inference.db"
     if not args.resume and db.exists():
         db.unlink()

@@ -303,3 +303,19 @@ def test_an_estimate_is_in_its_rules_region_by_the_rules_own_bounds() -> None:
         }
     )
     assert claims.value_in_region(t).tolist() == [True, False, True, False, True, False, False]
+
+
+def test_a_second_inference_into_a_busy_folder_stops_in_one_line_and_keeps_the_first_ones_history(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from acr_des.sweep.lock import FolderLock
+
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    (runs / ".study").write_text('{"study": "inference"}')  # the folder is the inference's (acr_des.study.folder)
+    db = runs / "inference.db"
+    db.write_bytes(b"the first run's history")
+    with FolderLock(runs):  # the first inference, still running
+        code, err = run_main([*TINY, "--out", str(tmp_path)], capsys)
+    assert code == 2 and "in use" in err and len(err.strip().splitlines()) == 1
+    assert db.read_bytes() == b"the first run's history"
