@@ -251,17 +251,9 @@ def load_chosen(path: Path = CHOSEN) -> dict[str, Any]:
 
 
 def write_chosen(path: Path, values: Mapping[str, float], meta: Mapping[str, Any]) -> None:
-    groups: dict[str, dict[str, float]] = {}
-    top: dict[str, float] = {}
-    for k, v in values.items():
-        head, _, tail = k.partition(".")
-        (groups.setdefault(head, {}).__setitem__(tail, v) if tail else top.__setitem__(k, v))
-    lines = ["# Values chosen by studies/calibrate.py --search (docs/calibration.md)."]
-    lines += [f"# {k}: {v}" for k, v in meta.items()]
-    lines += [f"{k} = {v!r}" for k, v in top.items()]
-    for g, kv in groups.items():
-        lines += ["", f"[{g}]", *(f"{k} = {v!r}" for k, v in kv.items())]
-    path.write_text("\n".join(lines) + "\n")
+    header = ["Values chosen by studies/calibrate.py --search (docs/calibration.md)."]
+    header += [f"{k}: {v}" for k, v in meta.items()]
+    study.write_overrides(path, values, header)
 
 
 # --- command line ------------------------------------------------------------------------------------

@@ -23,7 +23,8 @@ Writes to ``--out`` (default data/results/inference): ``posterior.parquet`` (the
 generation's particles and weights), ``marginals.png`` (each marginal against its prior),
 ``pairs.png``, ``identifiability.csv``, ``ppc.csv`` (posterior predictive check of every
 fitted statistic), ``heldout.csv`` (posterior predictions of the paper's other statements),
-``models.csv``, ``generations.csv``, ``summary.md`` and ``provenance.json``.
+``models.csv``, ``generations.csv``, ``point.toml`` (the posterior medians of the calibrated
+parameters: the defaults), ``summary.md`` and ``provenance.json``.
 """
 
 from __future__ import annotations
@@ -48,7 +49,7 @@ from acr_des import Params, study
 from acr_des.analysis import paper_data
 from acr_des.analysis.intervals import wilson_interval
 from acr_des.experiment import run_replicate
-from acr_des.params import ISSUE17_PHYSICS
+from acr_des.params import ISSUE17_PHYSICS, describe_fields
 from acr_des.params.priors import Prior, priors_for
 from acr_des.sweep.lock import FolderBusy, FolderLock
 
@@ -76,6 +77,10 @@ MIN_ESS = 30.0  # effective particles below which a narrow posterior says nothin
 PPC_DRAWS = 100  # posterior predictive experiments (about 0.35 s each)
 HELDOUT_DRAWS = 40  # posterior draws for the held-out predictions: a share's Wilson half-width <= 0.16
 KEY_PPC, KEY_HELDOUT = 1, 2  # spawn keys of the predictive seeds (the ABC runs use 0)
+# The defaults of the "calibrated" parameters are the posterior's weighted medians, rounded to
+# POINT_DECIMALS: with about 390 effective particles over a nearly flat posterior a median's Monte
+# Carlo standard error is about 1.25 * 0.28 / sqrt(390) = 0.018, so a third decimal would be noise
+POINT_DECIMALS = 2
 MID, HOME, FACE = 150.0, 50.0, 254.0  # body centres (cm), as studies/claims.py: FACE is its face_x at this geometry
 
 
@@ -336,6 +341,37 @@ def identifiability(post: pd.DataFrame, priors: Mapping[str, Prior]) -> pd.DataF
             }
         )
     return pd.DataFrame(rows)
+
+
+def calibrated_names() -> list[str]:
+    """The parameters whose defaults the inference sets (``source = "calibrated"``)."""
+    return [row[0] for row in describe_fields() if row[5] == "calibrated"]
+
+
+def point_estimate(post: pd.DataFrame, names: Sequence[str] | None = None) -> dict[str, float]:
+    """The posterior point estimate the defaults use: each weighted median, rounded to POINT_DECIMALS.
+
+    Medians, not a MAP: the posterior is nearly flat (identifiability.csv), so a kernel density's
+    mode would move with the bandwidth and the particles' noise; a median moves by its standard error.
+    """
+    w = post.weight.to_numpy(float)
+    out = {}
+    for n in names if names is not None else calibrated_names():
+        med = weighted_quantile(post[n].to_numpy(float), w, (0.5,))[0]
+        out[n] = round(float(med), POINT_DECIMALS)
+    return out
+
+
+def write_point(out: Path, post: pd.DataFrame, source: str) -> dict[str, float]:
+    """Write ``point.toml``: the point estimate, as overrides (the defaults in acr_des/params are these)."""
+    point = point_estimate(post)
+    header = [
+        "The posterior point estimate: weighted medians of studies/infer.py's posterior, rounded to "
+        f"{POINT_DECIMALS} decimals",
+        f"(docs/calibration.md). Source: {source}. The defaults of the calibrated parameters are these.",
+    ]
+    study.write_overrides(out / "point.toml", point, header)
+    return point
 
 
 def ess(w: Any) -> float:
@@ -647,6 +683,7 @@ def _infer(args: argparse.Namespace, out: Path, t0: float, argv: Sequence[str] |
     else:
         n_model_sims, n_model_gens = 0, 0
     post.to_parquet(out / "posterior.parquet", index=False)
+    write_point(out, post, "posterior.parquet beside this file")
     for name, df in tables.items():
         df.to_csv(out / f"{name}.csv", index=False)
     marginals_figure(post, priors[0], out / "marginals.png")

@@ -59,14 +59,15 @@ def test_a_bad_schedule_on_the_command_line_exits_2(capsys: pytest.CaptureFixtur
 
 def test_no_arrivals_keeps_every_scenario_hash() -> None:
     # the hashes of the built-in scenarios: the arrivals field left them as they were (ee91a904...,
-    # bafe3f5c..., 819b7320..., b3aad6a4..., 03c62c88...); these are issue 24's, whose new physics
-    # parameters and refit change every scenario's parameters (old sweep folders ran another model)
+    # bafe3f5c..., 819b7320..., b3aad6a4..., 03c62c88...); issue 24's new physics parameters and refit
+    # changed every scenario's parameters (863526f3... the paper), and so did issue 25's defaults from
+    # the posterior (these; old sweep folders ran another model)
     before = {
-        "midrun_failure": "d57cd52cb72123cb",
-        "network": "b1bc5cb9b451e1b6",
-        "no_fault": "34d55b0026c83f69",
-        "paper": "863526f3b50960ff",
-        "swarm": "5a48c377f74867fa",
+        "midrun_failure": "f597405d7d0585e3",
+        "network": "639ce51395ff33bb",
+        "no_fault": "1dac0f04d68b2a13",
+        "paper": "b3a41b058f26a80d",
+        "swarm": "02f0203acad6cab5",
     }
     assert {name: params_hash(load_scenario(name)) for name in before} == before
     p = load_scenario("paper")

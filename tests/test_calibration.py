@@ -17,7 +17,7 @@ import pytest
 
 from acr_des import load_scenario
 from acr_des.analysis import headline
-from acr_des.params import Params
+from acr_des.params import ISSUE24_FIT, Params
 
 # importable by name, so the process pool's workers can unpickle its functions
 sys.path.insert(0, str(Path(__file__).parents[1] / "studies"))
@@ -136,10 +136,12 @@ def test_candidates_start_at_the_defaults_and_stay_in_the_box():
         assert c[n].iloc[1:].between(lo, hi).all()
 
 
-def test_the_defaults_are_the_chosen_values(chosen):
-    """The calibrated defaults (acr_des/params/groups.py) are exactly what the search chose (no drift)."""
-    flat = load_scenario("paper").flat()
-    assert {k: flat[k] for k in chosen} == chosen
+def test_the_least_squares_fit_is_kept_as_issue24_fit(chosen):
+    """The search's chosen values stay reachable by name (ISSUE24_FIT), exactly as chosen.toml has them.
+
+    The defaults are the inference's posterior medians since issue 25 (tests/test_infer.py).
+    """
+    assert ISSUE24_FIT == chosen
 
 
 def test_quiet_evaluation_writes_what_it_computed(tmp_path, capsys):

@@ -84,6 +84,29 @@ def test_identifiability_says_identified_only_for_a_narrow_posterior() -> None:
     assert t.loc["c", "width_ratio"] > 0.95  # read in log: a loguniform posterior is as wide as its prior
 
 
+def test_the_point_estimate_is_the_weighted_median_rounded() -> None:
+    post = pd.DataFrame({"a": [0.1, 0.2, 0.9], "b": [1.0, 2.0, 3.0], "weight": [0.1, 0.1, 0.8]})
+    point = infer.point_estimate(post, ["a", "b"])
+    assert point == {"a": 0.74, "b": 2.78}  # midpoint rule: 0.2 + (0.5 - 0.15) / (0.6 - 0.15) * 0.7, rounded
+    post["weight"] = [1 / 3] * 3
+    assert infer.point_estimate(post, ["a", "b"]) == {"a": 0.2, "b": 2.0}
+
+
+def test_the_defaults_are_the_committed_posteriors_point_estimate() -> None:
+    """The calibrated defaults (acr_des/params/groups.py) are point.toml, and point.toml is the posterior's median.
+
+    Both checked on the committed files, so neither a hand-edited default nor a stale point.toml passes.
+    """
+    from acr_des import load_scenario, study
+
+    folder = STUDIES.parent / "data" / "results" / "inference"
+    point = study.read_overrides(folder / "point.toml")
+    assert point == infer.point_estimate(pd.read_parquet(folder / "posterior.parquet"))
+    assert set(point) == set(infer.calibrated_names())
+    flat = load_scenario("paper").flat()
+    assert {k: flat[k] for k in point} == point
+
+
 def test_identifiability_reads_the_weights() -> None:
     x = np.linspace(0.0, 1.0, 1001)
     w = np.where(np.abs(x - 0.3) < 0.05, 1.0, 1e-9)
@@ -144,6 +167,7 @@ def test_a_tiny_inference_end_to_end_is_deterministic(tmp_path, capsys) -> None:
         "ppc.csv",
         "heldout.csv",
         "generations.csv",
+        "point.toml",
         "summary.md",
         "marginals.png",
         "pairs.png",

@@ -53,6 +53,16 @@ def tornado_table(oat: pd.DataFrame, *, by: str = "parameter") -> pd.DataFrame:
     return pd.DataFrame(rows).sort_values("span", ascending=False, kind="stable").reset_index(drop=True)
 
 
+def _percentiles(boot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """2.5 and 97.5 % bootstrap percentiles per column, over the defined resamples; [0, 1] where none is."""
+    lo, hi = np.full(boot.shape[1], 0.0), np.full(boot.shape[1], 1.0)
+    for j in range(boot.shape[1]):
+        x = boot[:, j][np.isfinite(boot[:, j])]
+        if len(x):
+            lo[j], hi[j] = np.percentile(x, [2.5, 97.5])
+    return lo, hi
+
+
 def sobol_stochastic(
     runs: pd.DataFrame,
     names: list[str],
@@ -115,6 +125,8 @@ def sobol_stochastic(
         a, ab, b, e = c[:, 0], c[:, 1 : k + 1], c[:, k + 1], noise[rows].mean()
         total = np.var(np.concatenate([a, b]), ddof=1)
         v_m = total - e
+        if not v_m > 0:  # no variance of the mean response left beside the noise: the indices are undefined
+            return np.full(k, np.nan), np.full(k, np.nan), e, total
         s1 = (b[:, None] * (ab - a[:, None])).mean(axis=0) / v_m
         st = (0.5 * ((a[:, None] - ab) ** 2).mean(axis=0) - e) / v_m
         return s1, st, e, total
@@ -123,8 +135,9 @@ def sobol_stochastic(
     rng = np.random.default_rng(seed)
     boot = [estimate(rng.integers(0, n, n)) for _ in range(n_boot)]
     s1_b, st_b = np.array([x[0] for x in boot]), np.array([x[1] for x in boot])
-    lo1, hi1 = np.nanpercentile(s1_b, [2.5, 97.5], axis=0)
-    lot, hit = np.nanpercentile(st_b, [2.5, 97.5], axis=0)
+    # resamples without a defined index drop out; if none is left the data cannot tell it from 0 or 1
+    lo1, hi1 = _percentiles(s1_b)
+    lot, hit = _percentiles(st_b)
     out = pd.DataFrame(
         {
             "parameter": names,

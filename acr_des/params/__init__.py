@@ -37,6 +37,7 @@ from acr_des.params.groups import (
 from acr_des.params.params import (
     ISSUE17_FIT,
     ISSUE17_PHYSICS,
+    ISSUE24_FIT,
     LEGACY_PHYSICS,
     Params,
     describe_fields,
@@ -47,6 +48,7 @@ __all__ = [
     "GROUPS",
     "ISSUE17_FIT",
     "ISSUE17_PHYSICS",
+    "ISSUE24_FIT",
     "LEGACY_PHYSICS",
     "SOURCES",
     "ContactMapParams",

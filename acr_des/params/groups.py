@@ -110,9 +110,10 @@ class FaultPhysicsParams:
     per attempt of an active push.
     """
 
-    # the calibrated values: studies/calibrate.py --search (data/results/calibration/chosen.toml)
+    # the calibrated values: the posterior medians of studies/infer.py (data/results/inference/point.toml;
+    # issue 25); the least-squares fit of studies/calibrate.py --search is ISSUE24_FIT (its chosen.toml)
     squeeze_no_gap: float = _p(
-        0.58,
+        0.70,
         "",
         0.0,
         1.0,
@@ -121,7 +122,7 @@ class FaultPhysicsParams:
         source="calibrated",
     )
     nudge_going_to_dig: float = _p(
-        0.294,
+        0.50,
         "",
         0.0,
         1.0,
@@ -129,7 +130,7 @@ class FaultPhysicsParams:
         source="calibrated",
     )
     nudge_going_home: float = _p(
-        0.675,
+        0.36,
         "",
         0.0,
         1.0,
@@ -155,7 +156,7 @@ class FaultPhysicsParams:
         source="judgement",
     )
     body_resistance: float = _p(
-        0.387,
+        0.54,
         "",
         0.0,
         1.0,

@@ -509,3 +509,11 @@ ISSUE17_FIT: dict[str, object] = {
     "fault_physics.nudge_going_home": 0.265,
     "fault_physics.push_success": 0.523,
 }
+# the calibrated values of issue 24's refit (studies/calibrate.py --search, data/results/calibration/
+# chosen.toml; the defaults until issue 25 took the posterior medians): a least-squares fit to two targets
+ISSUE24_FIT: dict[str, object] = {
+    "fault_physics.squeeze_no_gap": 0.58,
+    "fault_physics.nudge_going_to_dig": 0.294,
+    "fault_physics.nudge_going_home": 0.675,
+    "fault_physics.body_resistance": 0.387,
+}

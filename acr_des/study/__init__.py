@@ -42,6 +42,7 @@ from acr_des.study.options import (
     parse_policies,
     parser,
     read_overrides,
+    write_overrides,
 )
 from acr_des.study.outputs import PNG_METADATA, add_replot, markdown_table, out_dir, read_tables, save_figure
 from acr_des.study.provenance import command, write_provenance
@@ -74,5 +75,6 @@ __all__ = [
     "save_figure",
     "summaries",
     "sweep_into",
+    "write_overrides",
     "write_provenance",
 ]

@@ -279,6 +279,23 @@ def read_overrides(path: Path) -> dict[str, Any]:
     return flat
 
 
+def write_overrides(path: Path, values: Mapping[str, Any], header: Sequence[str]) -> None:
+    """Write dotted name -> value as a TOML file of overrides that :func:`read_overrides` reads back.
+
+    ``header``: comment lines (without the ``#``) saying where the values come from.
+    """
+    groups: dict[str, dict[str, Any]] = {}
+    top: dict[str, Any] = {}
+    for k, v in values.items():
+        head, _, tail = k.partition(".")
+        (groups.setdefault(head, {}).__setitem__(tail, v) if tail else top.__setitem__(k, v))
+    lines = [f"# {h}" for h in header]
+    lines += [f"{k} = {v!r}" for k, v in top.items()]
+    for g, kv in groups.items():
+        lines += ["", f"[{g}]", *(f"{k} = {v!r}" for k, v in kv.items())]
+    path.write_text("\n".join(lines) + "\n")
+
+
 def overrides_from(params_file: Path | None, sets: Sequence[str], *, option: str = "--params-file") -> dict[str, Any]:
     """Return the overrides of a TOML file and ``--set KEY=VALUE`` items (``--set`` wins); exit 2 if bad.
 
