@@ -138,6 +138,9 @@ class Robot:
         "waits",
         "world",
     )
+    # a class switch, not a parameter: skipping the quiet room polls changes no result
+    # (Robot.next_room_poll); bench/bench_physics.py and a test turn it off to compare
+    skip_quiet_polls = True
 
     def __init__(self, index: int, world: World, joined_s: float = 0.0) -> None:
         cfg: RobotConfig = world.config
@@ -356,6 +359,42 @@ class Robot:
             yield from self.maneuver()
         else:
             yield from self.wait(poll)
+
+    def next_room_poll(self, poll: float, start: float, thresholds: tuple[float, ...]) -> tuple[float, int]:
+        """When the next room poll whose answer can differ from this one's falls due, and how many polls that is.
+
+        A poll of the turning room reads the lattice, the other robots' states and the clock
+        (``now - start`` against ``thresholds``), and writes nothing when it finds no room. With
+        no robot asleep in this tunnel (a sleeper's body moves without events) the lattice and
+        the states change only at an event, and the earliest anyone has is SimPy's ``peek``: the
+        polls of the grid now + poll + poll ... before it and before a threshold is crossed
+        would all answer as this one did, so they are skipped. The grid is kept to the bit
+        (the same float sums), so the runs are those of polling every ``poll``, with fewer
+        events; the polls skipped still count in ``waits`` (``n_events`` is the reference
+        engine's count, the same with either engine, as for the hops of a free run).
+        """
+        env = self.env
+        now = env.now
+        t = now + poll
+        horizon = env.peek()
+        if not self.skip_quiet_polls or self.world.sleeping[self.bore.index] or horizon == math.inf:
+            return t, 1
+        was = [now - start >= x for x in thresholds]
+        polls = 1
+        while t < horizon and [t - start >= x for x in thresholds] == was:
+            t = t + poll
+            polls += 1
+        return t, polls
+
+    def wait_until(self, t: float) -> ProcessGen:
+        """Hold until simulated time ``t`` exactly (one SimPy timeout; its delay nudged so now + delay == t)."""
+        now = self.env.now
+        d = t - now
+        while now + d < t:
+            d = math.nextafter(d, math.inf)
+        while now + d > t:
+            d = math.nextafter(d, -math.inf)
+        yield from self.wait(d)
 
     def still_since(self) -> float:
         """When the going-home wait bound started: the last move (wait_clock = position) or state change."""
@@ -643,6 +682,7 @@ class Robot:
         back_s = cfg.cell_cm / cfg.speed_cm_s
         both = cfg.turn_both_lanes
         limit = cfg.wait_limit_s  # inf unless bounded waits are on
+        poll = cfg.room_poll_s  # nan: a default maneuver instead (the rule before issue 24)
         while True:
             a, b = self.turn_room()
             lo_c, hi_c = max(a, 0), min(b, n)
@@ -677,7 +717,13 @@ class Robot:
                     self.waits += 1  # self.wait inlined: backing up is most of a turn's events
                     yield env.timeout(back_s)
                     continue
-            yield from self.wait_for_room()
+            if poll == poll:  # a room poll: skip the ones that would find the same (no-slower, issue 24)
+                reverse_at = limit if cfg.escape_reverse_out else math.inf
+                t, polls = self.next_room_poll(poll, start, (reverse_at, cfg.maneuver_max_s))
+                self.waits += polls - 1  # the skipped polls (wait_until counts its one)
+                yield from self.wait_until(t)
+            else:
+                yield from self.wait_for_room()
         self.turn_request = math.inf
         lanes = range(LANES) if both else (self.lane,)
         if hi_c > lo_c:
