@@ -45,6 +45,17 @@ state_clock_rule = pytest.mark.xfail(
 TIME_ULPS_S = 1e-9
 
 
+def last_hop_s(p: Params) -> float:
+    """The longest hop: a stay read from the timeline may include it, the bound does not.
+
+    A hop's timeline row is written when the robot takes its next cell, at the hop's start; it
+    stands still from the hop's end, and the bound counts from there (``Robot.moved_s``). So a
+    stay that a hop began reads up to one hop longer than the robot stood (push_repeated, seed
+    24428 at issue 25's defaults: 240.39 s, the hop into the cell 0.39 s of it).
+    """
+    return p.cell_cm / p.speed_cm_s * (1.0 + p.hop_jitter)
+
+
 def audit(seeds: range, *, trajectory: bool) -> dict[str, list[dict]]:
     """:func:`physics_audit.audit_run` of the paper scenario for every policy and seed, by policy."""
     paper = load_scenario("paper")
@@ -70,6 +81,7 @@ def test_no_robot_stands_still_longer_than_give_up_plus_wait_limit():
     bound = bound_s(load_scenario("paper"))
     assert bound < float("inf"), "the paper's defaults bound waits (wait_limit_s is set)"
     by_policy = audit(STILL_SEEDS, trajectory=False)
-    over = {p: [d for r in runs for d in r["standstills"] if d > bound + TIME_ULPS_S] for p, runs in by_policy.items()}
+    slack = last_hop_s(load_scenario("paper")) + TIME_ULPS_S
+    over = {p: [d for r in runs for d in r["standstills"] if d > bound + slack] for p, runs in by_policy.items()}
     bad = {p: f"{len(v)} (longest {max(v):.0f} s)" for p, v in over.items() if v}
     assert not bad, f"standstills over {bound:g} s in {len(STILL_SEEDS)} runs per policy: {bad}"
