@@ -309,9 +309,13 @@ def _shot(pg: Any, selector: str) -> np.ndarray:
 @pytest.mark.parametrize("t", TIMES)
 def test_no_overlap_and_nothing_cut_at_three_widths(sized: Any, t: float, tmp_path: Path) -> None:
     pg = sized
-    # at the first contact at or after t: the checks of the moment's events and marks need one
-    # (the trial's quiet stretches move with the physics; issue 24's run has none at 900 s)
-    t = pg.evaluate(f"(() => {{ const c = acrPlayer.data.contacts.t.find(x => x >= {t}); return c ?? {t}; }})()")
+    # at the first contact at or after t, else the last before it: the checks of the moment's
+    # events and marks need one (the trial's quiet stretches move with the physics: issue 24's
+    # run has none at 900 s, the run at issue 25's defaults none after 1707 s)
+    t = pg.evaluate(
+        f"(() => {{ const ts = acrPlayer.data.contacts.t; const c = ts.find(x => x >= {t});"
+        f" return c ?? (ts.length ? ts[ts.length - 1] : {t}); }})()"
+    )
     pg.evaluate(f"acrPlayer.seek({t})")
     s = state(pg)
     pg.screenshot(path=str(tmp_path / f"player_{pg.width}_{int(t)}.png"), full_page=True)
