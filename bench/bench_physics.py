@@ -32,7 +32,7 @@ PHYSICS = {
 
 
 def measure(overrides: dict[str, object], skip: bool, policy: str, seeds: range) -> tuple[float, float]:
-    """(CPU seconds per simulated second, SimPy events per replicate) over ``seeds`` replicates of the paper scenario."""
+    """(CPU s per simulated second, SimPy events per replicate) over ``seeds`` replicates of the paper scenario."""
     Robot.skip_quiet_polls = skip
     p = load_scenario("paper").with_overrides({**overrides, "policy": policy})
     events = 0
