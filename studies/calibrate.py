@@ -63,6 +63,7 @@ from acr_des.analysis.headline import (
     bootstrap_figures,
     figures_from,
 )
+from acr_des.params import calibrated_names
 from acr_des.provenance import source_revision
 
 STUDY = "calibration"
@@ -110,11 +111,6 @@ def parameter_sources(params: Params | None = None) -> dict[str, str]:
         elif "source" in f.metadata:
             out[f.name] = f.metadata["source"]
     return out
-
-
-def calibrated_names(params: Params | None = None) -> list[str]:
-    """The parameters the search may move: those marked ``source = "calibrated"``."""
-    return [k for k, v in parameter_sources(params).items() if v == "calibrated"]
 
 
 def search_box(names: Sequence[str]) -> dict[str, tuple[float, float]]:
@@ -295,7 +291,7 @@ def _print(fig: Mapping[str, float], ci: Mapping[str, tuple[float, float]] | Non
 
 
 def search(a: argparse.Namespace, base: Params, argv: list[str] | None = None) -> int:
-    names = calibrated_names(base)
+    names = calibrated_names()
     sources = parameter_sources(base)
     fit_seeds = [a.seed, a.seed + 1_000_000]  # stage 1, stage 2 (default: FIT_ROOT_SEED and FIT_ROOT_SEED + 1e6)
     design = candidates(base, names, a.candidates, seed=a.seed)

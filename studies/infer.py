@@ -49,7 +49,7 @@ from acr_des import Params, study
 from acr_des.analysis import paper_data
 from acr_des.analysis.intervals import wilson_interval
 from acr_des.experiment import run_replicate
-from acr_des.params import ISSUE17_PHYSICS, describe_fields
+from acr_des.params import ISSUE17_PHYSICS, calibrated_names
 from acr_des.params.priors import Prior, priors_for
 from acr_des.sweep.lock import FolderBusy, FolderLock
 
@@ -341,11 +341,6 @@ def identifiability(post: pd.DataFrame, priors: Mapping[str, Prior]) -> pd.DataF
             }
         )
     return pd.DataFrame(rows)
-
-
-def calibrated_names() -> list[str]:
-    """The parameters whose defaults the inference sets (``source = "calibrated"``)."""
-    return [row[0] for row in describe_fields() if row[5] == "calibrated"]
 
 
 def point_estimate(post: pd.DataFrame, names: Sequence[str] | None = None) -> dict[str, float]:

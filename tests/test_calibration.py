@@ -17,7 +17,7 @@ import pytest
 
 from acr_des import load_scenario
 from acr_des.analysis import headline
-from acr_des.params import ISSUE24_FIT, Params
+from acr_des.params import ISSUE24_FIT
 
 # importable by name, so the process pool's workers can unpickle its functions
 sys.path.insert(0, str(Path(__file__).parents[1] / "studies"))
@@ -119,7 +119,7 @@ def test_early_distance_is_scale_free():
 
 
 def test_calibrated_names_follow_the_source_metadata():
-    names = calibrate.calibrated_names(Params())
+    names = calibrate.calibrated_names()
     assert names and all(n in calibrate.SEARCH_RANGES for n in names)
     marked = [k for k, v in calibrate.parameter_sources().items() if v == "calibrated"]
     assert names == marked
@@ -127,7 +127,7 @@ def test_calibrated_names_follow_the_source_metadata():
 
 def test_candidates_start_at_the_defaults_and_stay_in_the_box():
     base = load_scenario("paper")
-    names = calibrate.calibrated_names(base)
+    names = calibrate.calibrated_names()
     c = calibrate.candidates(base, names, 8)
     assert len(c) == 9
     assert c.iloc[0].tolist() == [round(float(base.flat()[n]), calibrate.DECIMALS) for n in names]

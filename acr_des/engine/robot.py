@@ -379,9 +379,9 @@ class Robot:
         horizon = env.peek()
         if not self.skip_quiet_polls or self.world.sleeping[self.bore.index] or horizon == math.inf:
             return t, 1
-        was = [now - start >= x for x in thresholds]
+        ahead = [x for x in thresholds if not now - start >= x]  # a crossed one stays crossed
         polls = 1
-        while t < horizon and [t - start >= x for x in thresholds] == was:
+        while t < horizon and all(t - start < x for x in ahead):
             t = t + poll
             polls += 1
         return t, polls

@@ -40,6 +40,7 @@ from acr_des.params.params import (
     ISSUE24_FIT,
     LEGACY_PHYSICS,
     Params,
+    calibrated_names,
     describe_fields,
 )
 from acr_des.params.scenarios import load_scenario, scenario_description, scenario_names
@@ -59,6 +60,7 @@ __all__ = [
     "RobotFailure",
     "SensingParams",
     "StretchFailure",
+    "calibrated_names",
     "describe_fields",
     "load_scenario",
     "map_weights",

@@ -473,6 +473,11 @@ def describe_fields() -> list[tuple[str, Any, str, str, str, str]]:
     return [field_row(f, name.removesuffix(f.name)) for name, f in parameter_fields()]
 
 
+def calibrated_names() -> list[str]:
+    """Return the dotted names of the parameters marked ``source = "calibrated"``."""
+    return [row[0] for row in describe_fields() if row[5] == "calibrated"]
+
+
 # The physics before issue 17 (no bound on waits, a push felt at every attempt, no friction at the
 # body): the single-tunnel identity test and the golden corpus pin it, so they keep checking the
 # engine bit for bit against the tables computed before; bench scripts compare against it.
