@@ -413,11 +413,12 @@ def main(argv: list[str] | None = None) -> int:
     t_run = time.perf_counter() - t0
     out = analyse(summ, deposits, base, args)
     for name in ("results", "trials", "bins", "paper_anova", "p_draws", "power"):
-        out[name].to_csv(out_dir / f"{name}.csv", index=False)
-    (out_dir / "results.md").write_text(
+        study.write_table(out[name], out_dir / f"{name}.csv")
+    study.write_text(
+        out_dir / "results.md",
         f"# The paper's ANOVA study\n\n{args.replicates} trials per policy of scenario `{args.scenario}`, "
         f"seed {args.seed}, {args.bin_s:g} s bins; the paper's design is trials 0-{PAPER_TRIALS - 1}.\n\n"
-        + markdown(out["results"])
+        + markdown(out["results"]),
     )
     figs = figures(detail, out, base, out_dir)
     study.write_provenance(

@@ -309,7 +309,7 @@ def search(a: argparse.Namespace, base: Params, argv: list[str] | None = None) -
     wall = time.perf_counter() - t0
     table = pd.concat([s1, s2], ignore_index=True)
     out = study.out_dir(a)
-    table.to_csv(out / "search.csv", index=False)
+    study.write_table(table, out / "search.csv")
     win = s2.sort_values("objective").iloc[0]
     chosen = {k: float(win[k]) for k in names}
     write_chosen(
@@ -346,7 +346,7 @@ def search(a: argparse.Namespace, base: Params, argv: list[str] | None = None) -
         "base_params": base.to_dict(),
         "wall_s": round(wall, 1),
     }
-    (out / "fit.json").write_text(json.dumps(fit, indent=1, default=str) + "\n")
+    study.write_text(out / "fit.json", json.dumps(fit, indent=1, default=str) + "\n")
     details = {"mode": "search", "chosen": chosen, "fit_root_seeds": fit_seeds, "wall_s": round(wall, 1)}
     study.write_provenance(out, STUDY, a, base, details, argv=argv, seed_rule=SEED_RULE)
     print(f"chosen {chosen}  (J = {win.objective:.3f}, {wall:.0f} s); wrote {out}")
@@ -389,8 +389,8 @@ def main(argv: list[str] | None = None) -> int:
     d = evaluate(p, a.replicates, a.seed, a.workers, **_sweep_options(a, "evaluate"))
     fig, ci = figures_from(**d), bootstrap_figures(d)
     table = evaluation_table(fig, ci)
-    table.to_csv(out / "evaluation.csv", index=False)
-    (out / "evaluation.md").write_text(evaluation_markdown(table, a, over))
+    study.write_table(table, out / "evaluation.csv")
+    study.write_text(out / "evaluation.md", evaluation_markdown(table, a, over))
     details = {"mode": "evaluate", "overrides": over, "wall_s": round(time.perf_counter() - t0, 1)}
     study.write_provenance(out, STUDY, a, p, details, argv=argv, seed_rule=SEED_RULE)
     print(f"root seed {a.seed}, {a.replicates} replicates per policy, overrides {over}")

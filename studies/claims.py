@@ -1408,7 +1408,7 @@ def main(argv: list[str] | None = None) -> int:
     if a.posterior is not None:
         t = t.merge(posterior_shares(base, a, posterior_draws(a.posterior, a.draws, a.seed)), on="id", how="left")
     wall = time.perf_counter() - t0
-    t.to_csv(out / "claims.csv", index=False)
+    study.write_table(t, out / "claims.csv")
     counts = t.verdict.value_counts().to_dict()
     header = (
         f"# The paper's claims against the model\n\n{a.replicates} replicates per configuration and policy, "
@@ -1427,7 +1427,7 @@ def main(argv: list[str] | None = None) -> int:
             "of draws whose estimate itself lies where the rule asks the interval to lie, the parameters' part "
             "of the uncertainty.\n\n"
         )
-    (out / "claims.md").write_text(header + markdown(t) + "\n" + rules_text(base) + sentences_text(t))
+    study.write_text(out / "claims.md", header + markdown(t) + "\n" + rules_text(base) + sentences_text(t))
     details = {
         "replicates": a.replicates,
         "overrides": overrides,

@@ -56,23 +56,23 @@ def main(argv: list[str] | None = None) -> int:
     runs = runs.iloc[np.argsort(-runs.n_robots.to_numpy(), kind="stable")].reset_index(drop=True)
     runs["pellets_per_robot"] = runs[VALUE] / runs.n_robots
 
-    runs.to_parquet(out / "runs.parquet", index=False)
+    study.write_table(runs, out / "runs.parquet")
     means = mean_ci(runs, ["n_robots", "policy", "fault"], VALUE, sort=True)
     means["per_robot"] = means["mean"] / means.n_robots
-    means.to_csv(out / "means.csv", index=False)
+    study.write_table(means, out / "means.csv")
     gain = gains_over_baseline(runs, ["n_robots", "fault"], policies)
     if len(gain):  # interval of the ratio from the paired-difference interval (mean_ref held fixed)
         gain["ratio_lo"] = (gain.mean_ref + gain.diff_lo) / gain.mean_ref
         gain["ratio_hi"] = (gain.mean_ref + gain.diff_hi) / gain.mean_ref
-    gain.to_csv(out / "gain.csv", index=False)
+    study.write_table(gain, out / "gain.csv")
     fig = crowding(means, gain)
     fig.suptitle(f"Crowding in the {base.tunnel_length_cm:g} cm tunnel ({args.replicates} replicates per point)")
     study.save_figure(fig, out / "crowding.png")
     share = None
     if {"acr", "acr_share"} <= set(policies):
         share = paired_gain(runs, ["n_robots", "fault"], policy="acr_share", reference="acr")
-        share.to_csv(out / "share_vs_acr.csv", index=False)
-    (out / "summary.md").write_text(_summary(means, gain, share, args))
+        study.write_table(share, out / "share_vs_acr.csv")
+    study.write_text(out / "summary.md", _summary(means, gain, share, args))
     study.write_provenance(
         out, STUDY, args, base, {"n_robots": ns, "policies": policies, "n_runs": len(runs)}, argv=argv
     )

@@ -282,24 +282,24 @@ def main(argv: list[str] | None = None) -> int:
     details: dict[str, Any] = {"parts": a.parts}
     if "curriculum" in a.parts:
         runs, info = run_curriculum(base, a)
-        runs.to_parquet(out / "runs.parquet", index=False)
+        study.write_table(runs, out / "runs.parquet")
         t = curriculum_tables(runs, a.duration_s)
         for name, frame in t.items():
-            frame.to_csv(out / f"{name}.csv", index=False)
+            study.write_table(frame, out / f"{name}.csv")
         study.save_figure(schedule_panels(t["pellets"]), out / "curriculum.png")
         text += curriculum_text(t, a)
         details.update(info, robots=a.ns, every_min=a.every_min, start=a.start, duration_s=a.duration_s)
     if "clustering" in a.parts:
         paper = study.load_base(a, {"duration_s": READ_S}, scenario="paper")
         per_run, mean_map, body = run_clustering(paper, a)
-        per_run.to_parquet(out / "clustering_runs.parquet", index=False)
+        study.write_table(per_run, out / "clustering_runs.parquet")
         table = clustering_table(per_run)
-        table.to_csv(out / "clustering.csv", index=False)
+        study.write_table(table, out / "clustering.csv")
         title = f"ACR: mean robot density over {a.replicates} runs (line: the body's median centre)"
         study.save_figure(density_map(mean_map, body, title=title), out / "density.png")
         text += clustering_text(table, a)
         details.update(windows_s=[list(EARLY), list(LATE)], map_bins=[MAP_DT_S, MAP_DX_CM])
-    (out / "summary.md").write_text("\n".join(text))
+    study.write_text(out / "summary.md", "\n".join(text))
     details["wall_s"] = round(time.perf_counter() - t0, 1)
     seed_rule = "SeedSequence(root_seed, spawn_key=(0, rep)): every cell of a part shares replicate rep's seed"
     study.write_provenance(out, STUDY, a, base, details, argv=argv, seed_rule=seed_rule)

@@ -163,7 +163,7 @@ def main(argv: list[str] | None = None) -> int:
         headlines.append(headline)
         if "grid" not in parts:
             base = next(iter(bases.values()))
-    (out / "summary.md").write_text("\n".join(sections))
+    study.write_text(out / "summary.md", "\n".join(sections))
     study.write_provenance(out, STUDY, args, base, details, argv=argv)
     print(f"{STUDY}: {details.get('n_runs', 0) + details.get('cost_n_runs', 0)} runs -> {out}")
     print("\n".join(headlines))
@@ -190,18 +190,18 @@ def _grid(
     df_p, _ = study.run("pushers", base, rows_p, args, seed_by=seed_by)
     runs = pd.concat([study.summaries(df_m, labels_m), study.summaries(df_p, labels_p)], ignore_index=True)
     runs = runs.sort_values(["config", "policy", "rep"], kind="stable").reset_index(drop=True)
-    runs.to_parquet(out / "runs.parquet", index=False)
+    study.write_table(runs, out / "runs.parquet")
 
     contacts = going_home_contacts(tabs["contacts"], rows_m, labels_m)
     auc = auc_table(contacts, args.boot, args.seed)
-    auc.to_csv(out / "auc.csv", index=False)
+    study.write_table(auc, out / "auc.csv")
     pellets = mean_ci(runs, [*GRID, "policy"], VALUE, sort=True)
-    pellets.to_csv(out / "pellets.csv", index=False)
+    study.write_table(pellets, out / "pellets.csv")
     paired = pd.concat(
         [paired_gain(runs, list(GRID), policy=a, reference=b).assign(reference=b) for a, b in PAIRS],
         ignore_index=True,
     )
-    paired.to_csv(out / "paired.csv", index=False)
+    study.write_table(paired, out / "paired.csv")
 
     default = {"wall_contact_rate": base.wall_contact_rate, "misread_probability": base.sensing.misread_probability}
     fig = sensitivity_curves(
@@ -249,9 +249,9 @@ def _cost(
         part = study.summaries(df, labels.assign(config=0)).drop(columns="config")
         parts.append(part.sort_values([HOLD, "policy", "rep"], kind="stable"))
     runs = pd.concat(parts, ignore_index=True)  # the scenarios in --scenarios order
-    runs.to_parquet(out / "cost_runs.parquet", index=False)
+    study.write_table(runs, out / "cost_runs.parquet")
     table = cost_table(runs)
-    table.to_csv(out / "cost_region.csv", index=False)
+    study.write_table(table, out / "cost_region.csv")
     defaults = {name: default_hold(b) for name, b in bases.items()}
     one_default = len(set(defaults.values())) == 1 and with_none
     fig = cost_region(

@@ -124,8 +124,8 @@ def main(argv: list[str] | None = None) -> int:
     legs = loaded_pushing(tl, dep, ct, keys=keys)
     rat = ratios(df, dep, policies, np.random.default_rng(args.seed))
     push = pushing_summary(legs, df)
-    rat.to_csv(out / "ratios.csv", index=False)
-    push.to_csv(out / "pushing.csv", index=False)
+    study.write_table(rat, out / "ratios.csv")
+    study.write_table(push, out / "pushing.csv")
     oracle = (
         "" if "oracle" in policies else "\nThe `oracle` policy is not in this model yet: its measurement is pending.\n"
     )
@@ -138,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
         + study.markdown_table(push.round(2))
         + "\n"
     )
-    (out / "early_phase.md").write_text(text)
+    study.write_text(out / "early_phase.md", text)
     details = {"replicates": args.replicates, "policies": policies, "times_s": list(TIMES_S)}
     details["wall_s"] = round(time.perf_counter() - t0, 1)
     study.write_provenance(

@@ -67,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
     runs = study.summaries(df, labels)
     runs["displacement_cm"] = runs.fault_x_cm - runs.fault_x0_cm
 
-    runs.to_parquet(out / "runs.parquet", index=False)
+    study.write_table(runs, out / "runs.parquet")
     faulty = runs[runs.fault == "faulty"]
     cells = (
         faulty.groupby(["policy", "x_cm", "theta_deg"], sort=False)
@@ -81,19 +81,20 @@ def main(argv: list[str] | None = None) -> int:
         )
         .reset_index()
     )
-    cells.to_csv(out / "cells.csv", index=False)
+    study.write_table(cells, out / "cells.csv")
     gain = gains_over_baseline(faulty, ["x_cm", "theta_deg"], policies)
-    gain.to_csv(out / "gain.csv", index=False)
+    study.write_table(gain, out / "gain.csv")
     nofault = runs[runs.fault == "none"]
     nf_gain = gains_over_baseline(nofault, ["fault"], policies)
-    nf_gain.to_csv(out / "no_fault.csv", index=False)
+    study.write_table(nf_gain, out / "no_fault.csv")
     ablation = acr_vs_ablations(runs, policies)
-    ablation.to_csv(out / "ablation.csv", index=False)
+    study.write_table(ablation, out / "ablation.csv")
 
     _draw(out, base.duration_s)
-    (out / "summary.md").write_text(
+    study.write_text(
+        out / "summary.md",
         _summary(cells, gain, nf_gain, nofault, args, base.tunnel_length_cm, 2 * base.robot_length_cm)
-        + _ablation_summary(ablation)
+        + _ablation_summary(ablation),
     )
     study.write_provenance(
         out,

@@ -677,16 +677,16 @@ def _infer(args: argparse.Namespace, out: Path, t0: float, argv: Sequence[str] |
         n_model_sims, n_model_gens = int(mhist.total_nr_simulations), int(mhist.max_t) + 1
     else:
         n_model_sims, n_model_gens = 0, 0
-    post.to_parquet(out / "posterior.parquet", index=False)
+    study.write_table(post, out / "posterior.parquet")
     write_point(out, post, "posterior.parquet beside this file")
     for name, df in tables.items():
-        df.to_csv(out / f"{name}.csv", index=False)
+        study.write_table(df, out / f"{name}.csv")
     marginals_figure(post, priors[0], out / "marginals.png")
     pairs_figure(post, rng, out / "pairs.png")
     sims = int(hist.total_nr_simulations)
     wall = time.perf_counter() - t0
     abc_min = abc_minutes(db)
-    (out / "summary.md").write_text(summary(args, tables, sims, n_model_sims, n_ppc, n_held, wall, abc_min))
+    study.write_text(out / "summary.md", summary(args, tables, sims, n_model_sims, n_ppc, n_held, wall, abc_min))
     study.write_provenance(
         out,
         STUDY,

@@ -130,10 +130,10 @@ def main(argv: list[str] | None = None) -> int:
     rec = recovery_times(deposits, runs, window_s=args.window, pre_window_s=args.pre_window, fraction=args.fraction)
     rec["incomplete"] = rec.n_failed < rec.k
 
-    rec.to_parquet(out / "runs.parquet", index=False)
-    deposits.to_parquet(out / "deposits.parquet", index=False)
+    study.write_table(rec, out / "runs.parquet")
+    study.write_table(deposits, out / "deposits.parquet")
     km = kaplan_meier(rec, ["k", "zone", "policy"])
-    km.to_csv(out / "km.csv", index=False)
+    study.write_table(km, out / "km.csv")
     lr = logrank(rec, "policy", strata=["k", "zone"])
     lr_pairs = pd.concat(
         [
@@ -145,9 +145,9 @@ def main(argv: list[str] | None = None) -> int:
         ignore_index=True,
     )
     lr_all = pd.concat([lr.assign(pair="all"), lr_pairs], ignore_index=True)
-    lr_all.to_csv(out / "logrank.csv", index=False)
+    study.write_table(lr_all, out / "logrank.csv")
     medians = _medians(rec)
-    medians.to_csv(out / "medians.csv", index=False)
+    study.write_table(medians, out / "medians.csv")
 
     study.save_figure(_km_figure(km, names, policies, args, args.replicates * len(times)), out / "km_curves.png")
     t_mid = times[len(times) // 2]
@@ -159,7 +159,7 @@ def main(argv: list[str] | None = None) -> int:
     fig.suptitle(f"Mean {args.window:g}-s excavation rate, {ks[0]} robot(s) failing from t = {t_mid:g} s", fontsize=10)
     study.save_figure(fig, out / "rate_traces.png")
 
-    (out / "summary.md").write_text(_summary(rec, medians, lr_all, args))
+    study.write_text(out / "summary.md", _summary(rec, medians, lr_all, args))
     study.write_provenance(
         out,
         STUDY,

@@ -186,7 +186,7 @@ def _core_s(df: pd.DataFrame) -> float:
 
 def _timing(out: Path, name: str, frame: pd.DataFrame) -> None:
     (out / "timing").mkdir(exist_ok=True)
-    frame.to_csv(out / "timing" / f"{name}.csv", index=False)
+    study.write_table(frame, out / "timing" / f"{name}.csv")
 
 
 # --- crowding --------------------------------------------------------------------------------------
@@ -227,9 +227,9 @@ def crowding_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]
         ["fault", "policy"], key=lambda c: c.map(order) if c.name == "policy" else c, kind="stable"
     )
     onset = onset.reset_index(drop=True)
-    runs.to_csv(out / "crowding_runs.csv", index=False)
-    means.to_csv(out / "crowding_means.csv", index=False)
-    onset.to_csv(out / "crowding_onset.csv", index=False)
+    study.write_table(runs, out / "crowding_runs.csv")
+    study.write_table(means, out / "crowding_means.csv")
+    study.write_table(onset, out / "crowding_onset.csv")
     draw_figures(out, "crowding")
     _timing(out, "crowding_wall", df[["row", "replicate", "policy", "n_robots", "wall_s"]])
     text = _crowding_md(means, onset, a, base)
@@ -294,8 +294,8 @@ def size_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]]:
     means.insert(2, "tunnels", [tunnels_for(int(n)) for n in means.n_robots])
     fails = runs.groupby(["policy", "n_robots"], as_index=False).share_failed.mean()
     means = means.merge(fails, on=["policy", "n_robots"], how="left")
-    runs.to_csv(out / "size_runs.csv", index=False)
-    means.to_csv(out / "size_means.csv", index=False)
+    study.write_table(runs, out / "size_runs.csv")
+    study.write_table(means, out / "size_means.csv")
     draw_figures(out, "size")
     wall = pd.concat(walls, ignore_index=True)
     per_n = wall.groupby(["n_robots", "policy"]).agg(
@@ -364,12 +364,12 @@ def failures_part(a: argparse.Namespace, out: Path) -> tuple[str, dict[str, Any]
     gain = gains_over_baseline(runs, ["failure_rate_per_h"], POLICIES, value=VALUE)  # same seeds: paired on rep
     curves = cumulative_curves(tabs["deposits"], df, base.duration_s)
     over = mean_ci(curves, ["policy", "failure_rate_per_h", "minute"], "pellets", sort=True)
-    runs.to_csv(out / "failures_runs.csv", index=False)
-    means.to_csv(out / "failures_means.csv", index=False)
-    loss.to_csv(out / "failures_loss.csv", index=False)
-    gain.to_csv(out / "failures_gain.csv", index=False)
-    curves.to_csv(out / "failures_curves.csv", index=False)
-    over.to_csv(out / "failures_over_time.csv", index=False)
+    study.write_table(runs, out / "failures_runs.csv")
+    study.write_table(means, out / "failures_means.csv")
+    study.write_table(loss, out / "failures_loss.csv")
+    study.write_table(gain, out / "failures_gain.csv")
+    study.write_table(curves, out / "failures_curves.csv")
+    study.write_table(over, out / "failures_over_time.csv")
     draw_figures(out, "failures")
     _timing(out, "failures_wall", df[["policy", "failure_rate_per_h", "replicate", "wall_s"]])
     text = _failures_md(means, loss, gain, a, base)
@@ -497,7 +497,7 @@ def write_summary(out: Path, sections: dict[str, str]) -> None:
         "",
     ]
     body = [f"{_MARK.format(p)}\n{merged[p]}" for p in PARTS if merged[p]]
-    (out / "summary.md").write_text("\n".join(head) + "\n" + "\n".join(body))
+    study.write_text(out / "summary.md", "\n".join(head) + "\n" + "\n".join(body))
 
 
 def write_provenance(

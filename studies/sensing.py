@@ -79,13 +79,13 @@ def main(argv: list[str] | None = None) -> int:
     design = design.astype(object).where(design.notna(), None)
     df, _ = study.run("oat", base, design, args, seed_by=())
     oat_runs = study.summaries(df, pd.DataFrame(meta))
-    oat_runs.to_parquet(out / "oat_runs.parquet", index=False)
+    study.write_table(oat_runs, out / "oat_runs.parquet")
     oat = mean_ci(oat_runs, ["parameter", "level", "default", "policy"], VALUE)
-    oat.to_csv(out / "oat.csv", index=False)
+    study.write_table(oat, out / "oat.csv")
     acr = oat[oat.policy == "acr"]
     ref = float(acr[acr.level == acr.default][["mean"]].mean().iloc[0])
     torn = tornado_table(acr)
-    torn.to_csv(out / "tornado.csv", index=False)
+    study.write_table(torn, out / "tornado.csv")
     labels = {k: v[0] for k, v in PARAMS.items()}
     fig = oat_curves(oat, value="mean", value_label=value_label, labels=labels)
     fig.suptitle("ACR (and Baseline for sensing) against one parameter at a time; others at defaults", fontsize=10)
@@ -101,8 +101,8 @@ def main(argv: list[str] | None = None) -> int:
     indices = sobol_points = None
     if not args.skip_sobol:
         indices, sobol_points, share = _sobol(base, args)
-        sobol_points.to_csv(out / "sobol_design.csv", index=False)
-        indices.to_csv(out / "sobol_indices.csv", index=False)
+        study.write_table(sobol_points, out / "sobol_design.csv")
+        study.write_table(indices, out / "sobol_indices.csv")
         fig = sobol_bars(
             indices.assign(parameter=indices.parameter.map(labels)),
             title=f"Sobol indices of ACR's {value_label} (N = {args.sobol_n})",
@@ -112,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
     else:
         share = float("nan")
 
-    (out / "summary.md").write_text(_summary(oat, torn, indices, ref, share, args, labels))
+    study.write_text(out / "summary.md", _summary(oat, torn, indices, ref, share, args, labels))
     study.write_provenance(
         out,
         STUDY,

@@ -17,7 +17,7 @@ import pytest
 
 from acr_des import load_scenario
 from acr_des.analysis import headline
-from acr_des.params import ISSUE24_FIT
+from acr_des.params import ISSUE24_FIT, ISSUE24_PHYSICS
 
 # importable by name, so the process pool's workers can unpickle its functions
 sys.path.insert(0, str(Path(__file__).parents[1] / "studies"))
@@ -38,7 +38,8 @@ def chosen():
 
 @pytest.fixture(scope="module")
 def held_out(chosen):
-    base = load_scenario("paper")
+    # the search fitted under the physics of its time (ISSUE24_PHYSICS), so its values are checked there
+    base = load_scenario("paper").with_overrides(ISSUE24_PHYSICS)
     p = base.with_overrides(chosen) if chosen else base
     d = calibrate.evaluate(p, REPLICATES, calibrate.TEST_ROOT_SEED, workers=2)
     return d, calibrate.figures_from(**d), calibrate.bootstrap(d, n_boot=1000, seed=0)

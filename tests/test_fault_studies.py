@@ -225,7 +225,8 @@ def test_recovery_end_to_end(tmp_path):
 
 def test_sensing_end_to_end(tmp_path):
     out = tmp_path / "sens"
-    argv = ["--replicates", "2", "--sobol-n", "4", "--sobol-replicates", "2", "--duration", "300", "--out", str(out)]
+    # 30 minutes: in 5 the averages of 2 replicates are mostly noise, so the indices are undefined (NaN)
+    argv = ["--replicates", "2", "--sobol-n", "4", "--sobol-replicates", "2", "--duration", "1800", "--out", str(out)]
     assert sensing.main([*argv, *TINY]) == 0
     oat_runs = pd.read_parquet(out / "oat_runs.parquet")
     oat = pd.read_csv(out / "oat.csv")

@@ -416,7 +416,7 @@ def _push_by_force(robot: Robot, target: int, start: float, resume: State) -> Pr
             yield from get_around(robot)
             return
         yield from robot.wait(dt)
-        if in_front(robot) != target:
+        if not (yield from _follow(robot, target, deadline)):
             return  # it moved away by itself, or something else is in front
         if other is None:
             f = w.fault_by_code[target]
@@ -431,5 +431,28 @@ def _push_by_force(robot: Robot, target: int, start: float, resume: State) -> Pr
             # not one per cell (so no count of contacts, map entries or decisions follows dx)
             if not shift(robot, robot.heading):
                 return
-        if in_front(robot) != target:
+        if not (yield from _follow(robot, target, deadline)):
             return
+
+
+def _follow(robot: Robot, target: int, deadline: float) -> Generator[Any, Any, bool]:
+    """Drive on after a pushed body that has moved out of reach; True if it is in front again.
+
+    A push is a drive against what is in front: when an advance (or the body's own motion)
+    leaves a gap, the pusher's wheels still turn, so it closes the gap at its own speed, a
+    cell per dx / v like any move, for up to ``push_follow_cm`` and not past the push's
+    deadline. Without it a push would end at the first look that finds the body beyond
+    ``REACH_CM``, and how often that happens depends on the cell (a body moved a few cm is in
+    reach on a coarse lattice and out of it on a fine one). It stops where something else,
+    or a wall of the lattice, is in front.
+    """
+    step_s = robot.cfg.cell_cm / robot.cfg.speed_cm_s
+    env = robot.env
+    for _ in range(robot.cfg.follow_steps):
+        code = in_front(robot)
+        if code != FREE or env.now + step_s > deadline:
+            return code == target
+        if not shift(robot, robot.heading):
+            return False
+        yield from robot.wait(step_s)
+    return in_front(robot) == target

@@ -57,6 +57,7 @@ class RobotConfig:
     nudge_steps: int  # contact steps of one nudge: fault_physics.nudge_cm in cells, at least one
     body_resistance: float
     robot_hold: float
+    follow_steps: int  # cells a pusher drives on after its body, fault_physics.push_follow_cm in cells
     squeeze: bool  # passing == "squeeze"
     still_clock: bool  # wait_clock == "position": the going-home bound reads the time since the last move
     escape_reverse_out: bool
@@ -111,6 +112,7 @@ class RobotConfig:
             nudge_steps=max(1, round(fp.nudge_cm / p.cell_cm)),
             body_resistance=p.fault_physics.body_resistance,
             robot_hold=fp.body_resistance if fp.robot_hold is None else fp.robot_hold,
+            follow_steps=round(fp.push_follow_cm / p.cell_cm),
             squeeze=p.passing == "squeeze",
             still_clock=p.wait_clock == "position",
             escape_reverse_out=p.escape_reverse_out,

@@ -165,6 +165,17 @@ class FaultPhysicsParams:
         source="calibrated",
         unitless=True,
     )
+    push_follow_cm: float = _p(
+        16.0,
+        "cm",
+        0.0,
+        None,
+        "push_law = force: how far a pusher drives on, at its own speed, after the body it pushes has moved out "
+        "of reach, to meet it again and push on (the same push); it ends sooner where something else is in "
+        "front. Half a body length; a length, so a push's reach does not follow the cell (0: the push ends "
+        "at once, the rule before)",
+        source="judgement",
+    )
     robot_hold: float | None = _p(
         None,
         "",

@@ -514,6 +514,10 @@ ISSUE17_FIT: dict[str, object] = {
     "fault_physics.nudge_going_home": 0.265,
     "fault_physics.push_success": 0.523,
 }
+# The physics of issue 24's refit and issue 25's posterior (the defaults until stop 34): the
+# defaults but for the pusher's follow, then 0 (a push ended at the first look that found its
+# body out of reach). With ISSUE24_FIT, the least-squares fit as it was found.
+ISSUE24_PHYSICS: dict[str, object] = {"fault_physics.push_follow_cm": 0.0}
 # the calibrated values of issue 24's refit (studies/calibrate.py --search, data/results/calibration/
 # chosen.toml; the defaults until issue 25 took the posterior medians): a least-squares fit to two targets
 ISSUE24_FIT: dict[str, object] = {

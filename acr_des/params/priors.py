@@ -93,6 +93,15 @@ PRIORS: dict[str, Prior] = {
         "studies/discrimination.py spans the whole range",
         FORCE,
     ),
+    "fault_physics.push_follow_cm": Prior(
+        "uniform",
+        8.0,
+        32.0,
+        "judgement: how far a pusher that has lost its body drives on before it takes the way as clear, a "
+        "quarter to one body length (32 cm); below about 8 cm the push's reach follows the lattice cell "
+        "(bench/bench_discretization.py)",
+        FORCE,
+    ),
     "fault_physics.push_success": Prior(
         "uniform", 0.0, 1.0, "the attempt rule's success per push; the old fit sat on its box edge (issue 25)", ATTEMPTS
     ),

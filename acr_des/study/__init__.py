@@ -44,7 +44,17 @@ from acr_des.study.options import (
     read_overrides,
     write_overrides,
 )
-from acr_des.study.outputs import PNG_METADATA, add_replot, markdown_table, out_dir, read_tables, save_figure
+from acr_des.study.outputs import (
+    PNG_METADATA,
+    add_replot,
+    markdown_table,
+    out_dir,
+    read_tables,
+    replaced,
+    save_figure,
+    write_table,
+    write_text,
+)
 from acr_des.study.provenance import command, write_provenance
 from acr_des.study.runs import CRN_RULE, SUMMARY_KEYS, design, run, summaries, sweep_into
 
@@ -71,10 +81,13 @@ __all__ = [
     "parser",
     "read_overrides",
     "read_tables",
+    "replaced",
     "run",
     "save_figure",
     "summaries",
     "sweep_into",
     "write_overrides",
     "write_provenance",
+    "write_table",
+    "write_text",
 ]

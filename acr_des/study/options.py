@@ -293,7 +293,9 @@ def write_overrides(path: Path, values: Mapping[str, Any], header: Sequence[str]
     lines += [f"{k} = {v!r}" for k, v in top.items()]
     for g, kv in groups.items():
         lines += ["", f"[{g}]", *(f"{k} = {v!r}" for k, v in kv.items())]
-    path.write_text("\n".join(lines) + "\n")
+    from acr_des.study.outputs import write_text  # outputs imports this module
+
+    write_text(path, "\n".join(lines) + "\n")
 
 
 def overrides_from(params_file: Path | None, sets: Sequence[str], *, option: str = "--params-file") -> dict[str, Any]:
