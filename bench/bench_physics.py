@@ -4,8 +4,9 @@
     python bench/bench_physics.py --seeds 20 --rounds 3
 
 Three runs of the same seeds in this one process, in alternation (round r: issue 17's physics,
-the defaults polling every ``room_poll_s``, the defaults as they run, which skip the polls that
-would find the same: ``Robot.skip_quiet_polls``), so a drift of the shared machine hits all
+the defaults polling every ``room_poll_s``, the defaults without the pusher's follow
+(``ISSUE24_PHYSICS``), the defaults as they run, which skip the polls that would find the
+same: ``Robot.skip_quiet_polls``), so a drift of the shared machine hits all
 alike; each figure is the median over rounds of the CPU time (``time.process_time``) of the
 seeds' replicates divided by the simulated seconds they cover, and SimPy's events per replicate.
 The ratios are against issue 17 (issue 24 asked for no more than 1). Skipping changes no table
@@ -21,12 +22,13 @@ import time
 from acr_des import load_scenario
 from acr_des.engine.model import Model
 from acr_des.engine.robot import Robot
-from acr_des.params import ISSUE17_FIT, ISSUE17_PHYSICS
+from acr_des.params import ISSUE17_FIT, ISSUE17_PHYSICS, ISSUE24_PHYSICS
 
 # name -> (overrides, skip the quiet room polls)
 PHYSICS = {
     "issue17": ({**ISSUE17_PHYSICS, **ISSUE17_FIT}, True),
     "every_poll": ({}, False),
+    "no_follow": (ISSUE24_PHYSICS, True),
     "defaults": ({}, True),
 }
 
@@ -52,10 +54,10 @@ def main() -> None:
     args = ap.parse_args()
     seeds = range(args.seeds)
     print(
-        "| policy | issue 17 (us CPU / sim s) | defaults, every poll | defaults | ratios to issue 17 "
-        "| SimPy events per replicate (issue 17 / every poll / defaults) |"
+        "| policy | issue 17 (us CPU / sim s) | defaults, every poll | defaults, no follow | defaults "
+        "| ratios to issue 17 | SimPy events per replicate (issue 17 / every poll / no follow / defaults) |"
     )
-    print("|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|")
     for policy in ("baseline", "acr"):
         cpu: dict[str, list[float]] = {k: [] for k in PHYSICS}
         events: dict[str, float] = {}
@@ -63,9 +65,12 @@ def main() -> None:
             for name, (ov, skip) in PHYSICS.items():
                 c, events[name] = measure(ov, skip, policy, seeds)
                 cpu[name].append(c)
-        a, b, c = (statistics.median(cpu[k]) for k in PHYSICS)
+        a, b, f, c = (statistics.median(cpu[k]) for k in PHYSICS)
         e = " / ".join(f"{events[k]:.0f}" for k in PHYSICS)
-        print(f"| {policy} | {a * 1e6:.2f} | {b * 1e6:.2f} | {c * 1e6:.2f} | {b / a:.2f} / {c / a:.2f} | {e} |")
+        print(
+            f"| {policy} | {a * 1e6:.2f} | {b * 1e6:.2f} | {f * 1e6:.2f} | {c * 1e6:.2f} "
+            f"| {b / a:.2f} / {f / a:.2f} / {c / a:.2f} | {e} |"
+        )
 
 
 if __name__ == "__main__":

@@ -678,7 +678,7 @@ def _infer(args: argparse.Namespace, out: Path, t0: float, argv: Sequence[str] |
     else:
         n_model_sims, n_model_gens = 0, 0
     study.write_table(post, out / "posterior.parquet")
-    write_point(out, post, "posterior.parquet beside this file")
+    point = write_point(out, post, "posterior.parquet beside this file")
     for name, df in tables.items():
         study.write_table(df, out / f"{name}.csv")
     marginals_figure(post, priors[0], out / "marginals.png")
@@ -686,7 +686,9 @@ def _infer(args: argparse.Namespace, out: Path, t0: float, argv: Sequence[str] |
     sims = int(hist.total_nr_simulations)
     wall = time.perf_counter() - t0
     abc_min = abc_minutes(db)
-    study.write_text(out / "summary.md", summary(args, tables, sims, n_model_sims, n_ppc, n_held, wall, abc_min))
+    study.write_text(
+        out / "summary.md", summary(args, tables, sims, n_model_sims, n_ppc, n_held, wall, abc_min, point=point)
+    )
     study.write_provenance(
         out,
         STUDY,
@@ -731,6 +733,20 @@ def abc_minutes(db: Path) -> float:
     return sum((r.end_time - r.start_time).total_seconds() for r in runs if r.end_time is not None) / 60.0
 
 
+def _point_lines(point: Mapping[str, float] | None) -> list[str]:
+    """The section on point.toml: the calibrated parameters' posterior medians, which the defaults take."""
+    if not point:
+        return []
+    rows = ", ".join(f"`{k}` = {v:g}" for k, v in point.items())
+    return [
+        f"## Point estimate (point.toml: weighted medians, {POINT_DECIMALS} decimals)",
+        "",
+        f"{rows}. The defaults of the calibrated parameters (acr_des/params/groups.py) are these values; "
+        "tests/test_infer.py checks that they agree.",
+        "",
+    ]
+
+
 def summary(
     args: argparse.Namespace,
     t: Mapping[str, pd.DataFrame],
@@ -740,6 +756,7 @@ def summary(
     n_held: int,
     wall: float,
     abc_min: float = math.nan,
+    point: Mapping[str, float] | None = None,
 ) -> str:
     lines = [
         "# Inference: a posterior over the unknowns from the paper's experiment",
@@ -760,6 +777,7 @@ def summary(
         "",
         study.markdown_table(t["identifiability"]),
         "",
+        *_point_lines(point),
         f"## Posterior predictive check ({n_ppc} fresh experiments at posterior draws)",
         "",
         "The paper's value against the 90 % predictive interval: "

@@ -295,6 +295,9 @@ def test_the_summary_names_what_is_identified_and_what_the_paper_lies_outside_of
     assert "identified: a; not identified x: b." in text
     assert "predictive interval: outside: s1; inside: s2." in text
     assert "2 generations" in text and "100 simulated experiments" in text
+    assert "Point estimate" not in text
+    text = infer.summary(args, t, 100, 50, 12, 6, 60.0, point={"fault_physics.body_resistance": 0.54})
+    assert "## Point estimate (point.toml" in text and "`fault_physics.body_resistance` = 0.54" in text
 
 
 def test_the_proposal_draws_its_prior_share_from_the_unit_box_and_its_density_keeps_that_floor() -> None:
