@@ -18,6 +18,7 @@ options     the common options, their checks and the one-line exit-2 error
 folder      whose --out a folder is: a study creates or resumes only its own
 runs        designs (configurations x policies) and their sweeps, the runs table
 outputs     the output folder, reproducible PNGs, Markdown tables, the tables a replot reads
+files       final files written whole or not at all (a temporary name, then a rename)
 provenance  provenance.json of a study
 
 May import: ``numpy``, ``pandas``, ``matplotlib``, ``acr_des.analysis``, ``acr_des.plots``,
@@ -28,6 +29,7 @@ May import: ``numpy``, ``pandas``, ``matplotlib``, ``acr_des.analysis``, ``acr_d
 
 from __future__ import annotations
 
+from acr_des.study.files import replaced, write_table, write_text
 from acr_des.study.options import (
     RESULTS,
     add_common,
@@ -44,17 +46,7 @@ from acr_des.study.options import (
     read_overrides,
     write_overrides,
 )
-from acr_des.study.outputs import (
-    PNG_METADATA,
-    add_replot,
-    markdown_table,
-    out_dir,
-    read_tables,
-    replaced,
-    save_figure,
-    write_table,
-    write_text,
-)
+from acr_des.study.outputs import PNG_METADATA, add_replot, markdown_table, out_dir, read_tables, save_figure
 from acr_des.study.provenance import command, write_provenance
 from acr_des.study.runs import CRN_RULE, SUMMARY_KEYS, design, run, summaries, sweep_into
 

@@ -25,6 +25,7 @@ from acr_des.params import Params, load_scenario
 from acr_des.params.overrides import parse_sets
 from acr_des.seeds import check_seed
 from acr_des.study import folder
+from acr_des.study.files import write_text
 
 RESULTS = Path(__file__).resolve().parents[2] / "data" / "results"
 
@@ -293,8 +294,6 @@ def write_overrides(path: Path, values: Mapping[str, Any], header: Sequence[str]
     lines += [f"{k} = {v!r}" for k, v in top.items()]
     for g, kv in groups.items():
         lines += ["", f"[{g}]", *(f"{k} = {v!r}" for k, v in kv.items())]
-    from acr_des.study.outputs import write_text  # outputs imports this module
-
     write_text(path, "\n".join(lines) + "\n")
 
 

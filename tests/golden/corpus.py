@@ -63,9 +63,12 @@ FORCES: dict[str, Any] = {
     "wait_clock": "position",
     "escape_backoff": True,
     "room_poll_s": 0.5,
+    "fault_physics.push_follow_cm": 0.0,  # a push ended at the first look that found its body out of reach
 }
 GAPS: dict[str, Any] = {**FORCES, "passing": "gaps", "tunnel_width_cm": 44.0}
-PHYSICS: dict[str, dict[str, Any]] = {"settled": SETTLED, "forces": FORCES, "gaps": GAPS}
+# "follow:<scenario>": issue 24's physics with the pusher's follow (the defaults since stop 34)
+FOLLOW: dict[str, Any] = {**FORCES, "fault_physics.push_follow_cm": 16.0}
+PHYSICS: dict[str, dict[str, Any]] = {"settled": SETTLED, "forces": FORCES, "gaps": GAPS, "follow": FOLLOW}
 # a site with every kind of fault: placed bodies in two tunnels, a named robot failing, a failure
 # in a stretch, and failures at a rate
 NETWORK: dict[str, Any] = {
@@ -95,6 +98,7 @@ def cases() -> list[tuple[str, str, int]]:
     ]
     out += [("forces:paper", pol, 0) for pol in REGISTRY if pol not in PINNED]
     out += [("gaps:paper", pol, 0) for pol in PINNED]
+    out += [(f"follow:{s}", pol, 0) for s in ("paper", "no_fault") for pol in PINNED]
     return out
 
 
