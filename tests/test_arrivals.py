@@ -61,13 +61,14 @@ def test_no_arrivals_keeps_every_scenario_hash() -> None:
     # the hashes of the built-in scenarios: the arrivals field left them as they were (ee91a904...,
     # bafe3f5c..., 819b7320..., b3aad6a4..., 03c62c88...); issue 24's new physics parameters and refit
     # changed every scenario's parameters (863526f3... the paper), and so did issue 25's defaults from
-    # the posterior (these; old sweep folders ran another model)
+    # the posterior (b3a41b05...) and the pusher's follow with the posterior rerun under it (these; old
+    # sweep folders ran another model)
     before = {
-        "midrun_failure": "f597405d7d0585e3",
-        "network": "639ce51395ff33bb",
-        "no_fault": "1dac0f04d68b2a13",
-        "paper": "b3a41b058f26a80d",
-        "swarm": "02f0203acad6cab5",
+        "midrun_failure": "cb9834ca05954345",
+        "network": "856a02225c16ad1c",
+        "no_fault": "0a87523acacaab06",
+        "paper": "2dc512cd54b24f72",
+        "swarm": "79e2b3b070f017c5",
     }
     assert {name: params_hash(load_scenario(name)) for name in before} == before
     p = load_scenario("paper")

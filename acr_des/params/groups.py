@@ -113,7 +113,7 @@ class FaultPhysicsParams:
     # the calibrated values: the posterior medians of studies/infer.py (data/results/inference/point.toml;
     # issue 25); the least-squares fit of studies/calibrate.py --search is ISSUE24_FIT (its chosen.toml)
     squeeze_no_gap: float = _p(
-        0.70,
+        0.72,
         "",
         0.0,
         1.0,
@@ -130,7 +130,7 @@ class FaultPhysicsParams:
         source="calibrated",
     )
     nudge_going_home: float = _p(
-        0.36,
+        0.33,
         "",
         0.0,
         1.0,
@@ -156,7 +156,7 @@ class FaultPhysicsParams:
         source="judgement",
     )
     body_resistance: float = _p(
-        0.54,
+        0.49,
         "",
         0.0,
         1.0,
