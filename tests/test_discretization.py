@@ -54,14 +54,13 @@ PAIRS = 200
 # Baseline 1.812 -> 1.712 (half-width 0.093), ACR - Baseline +7.66 -> +6.64 (half-width 0.69);
 # the Baseline's pellets hold (8.92 -> 8.90 over 100 of these seeds) and ACR's fall (17.2 ->
 # 15.7, activations 31 -> 37 a run, bodies out 98 -> 95 %). The mechanism is the one above (a
-# push ends when the body is out of reach at the look, and the reach differs with the cell); its
-# fix changes the physics, so it needs the inference rerun and is left to issue 24. Strict: a
-# change that makes the cell invariant turns this into a failure to update.
-KNOWN: dict[str, pytest.MarkDecorator] = {
-    "lattice cell": pytest.mark.xfail(
-        reason="at the posterior medians halving the cell moves ACR's pushes (issue 24, open)", strict=True
-    )
-}
+# push ends when the body is out of reach at the look, and the reach differs with the cell). The
+# fix is the pusher's follow (fault_physics.push_follow_cm, 16 cm): a pusher that finds the body
+# out of reach drives on at its own speed and pushes on, so a push's reach is a length, not a
+# cell. At those medians it made halving the cell invariant (1.950 -> 1.958, half-width 0.096),
+# and at the medians of the posterior rerun under it (body_resistance 0.49) halving moves ACR /
+# Baseline 1.890 -> 1.862 (half-width 0.092) and ACR - Baseline +8.55 -> +8.34 (0.65): a real test again.
+KNOWN: dict[str, pytest.MarkDecorator] = {}
 ENTRIES = [pytest.param(d, id=d.name, marks=KNOWN.get(d.name, ())) for d in DISCRETIZATIONS]
 
 
