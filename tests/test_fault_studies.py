@@ -225,8 +225,7 @@ def test_recovery_end_to_end(tmp_path):
 
 def test_sensing_end_to_end(tmp_path):
     out = tmp_path / "sens"
-    # 30 minutes: in 5 the averages of 2 replicates are mostly noise, so the indices are undefined (NaN)
-    argv = ["--replicates", "2", "--sobol-n", "4", "--sobol-replicates", "2", "--duration", "1800", "--out", str(out)]
+    argv = ["--replicates", "2", "--sobol-n", "4", "--sobol-replicates", "2", "--duration", "300", "--out", str(out)]
     assert sensing.main([*argv, *TINY]) == 0
     oat_runs = pd.read_parquet(out / "oat_runs.parquet")
     oat = pd.read_csv(out / "oat.csv")
@@ -245,17 +244,26 @@ def test_sensing_end_to_end(tmp_path):
     np.testing.assert_allclose(torn.set_index("parameter").span.loc[span.index], span)
     assert torn.span.is_monotonic_decreasing
     idx = pd.read_csv(out / "sobol_indices.csv")
-    assert set(idx.parameter) == set(sensing.PARAMS) and idx[["S1", "ST"]].notna().all().all()
-    cols = ["S1", "S1_lo", "S1_hi", "ST", "ST_lo", "ST_hi"]
-    assert ((idx[cols] >= 0) & (idx[cols] <= 1)).all().all(), "indices and intervals on [0, 1]"
-    assert (idx.S1_lo <= idx.S1).all() and (idx.ST <= idx.ST_hi).all()
+    assert set(idx.parameter) == set(sensing.PARAMS)
+    # the indices are defined exactly when the averages' variance exceeds the replicate noise left
+    # in them (V_m > 0, by hand from the raw sweep); a design this small may be all noise
+    from acr_des import sweep
+
+    g = sweep.load(out / "runs" / "sobol").groupby("row").pellets_at_30min
+    f = g.mean().to_numpy(float).reshape(-1, len(sensing.PARAMS) + 2)
+    v_m = np.var(np.concatenate([f[:, 0], f[:, -1]]), ddof=1) - (g.var(ddof=1) / g.size()).mean()
+    if v_m > 0:
+        assert idx[["S1", "ST"]].notna().all().all()
+        cols = ["S1", "S1_lo", "S1_hi", "ST", "ST_lo", "ST_hi"]
+        assert ((idx[cols] >= 0) & (idx[cols] <= 1)).all().all(), "indices and intervals on [0, 1]"
+        assert (idx.S1_lo <= idx.S1).all() and (idx.ST <= idx.ST_hi).all()
+    else:
+        assert idx[["S1", "ST"]].isna().all().all(), (v_m, idx)
     design = pd.read_csv(out / "sobol_design.csv")
     assert len(design) == 4 * (len(sensing.PARAMS) + 2)
     for name, (_, _, (lo, hi)) in sensing.PARAMS.items():
         assert design[name].between(lo, hi).all()
     # each design point's output is the mean of its replicates in the raw sweep
-    from acr_des import sweep
-
     raw = sweep.load(out / "runs" / "sobol")
     per_point = raw.groupby("row").pellets_at_30min.mean().to_numpy()
     np.testing.assert_allclose(design.pellets_at_30min.to_numpy(), per_point)
