@@ -17,8 +17,11 @@ import pytest
 
 from acr_des import sweep
 
-REPS = 40  # long enough that the sweep is still running when the signals come, on a loaded machine too
-DESIGN = f'replicates = {REPS}\nroot_seed = 3\n[base]\nduration_s = 1800.0\n[grid]\npolicy = ["baseline", "acr"]\n'
+# long enough that the sweep is still running when the signals come, on a loaded machine too, and
+# on a fast one: 40 replicates of 30 minutes (about 2 s of work) once finished between the first
+# commit and the signals (CI, stop 34), so 100 of an hour
+REPS = 100
+DESIGN = f'replicates = {REPS}\nroot_seed = 3\n[base]\nduration_s = 3600.0\n[grid]\npolicy = ["baseline", "acr"]\n'
 
 
 def _committed(out: Path) -> int:
