@@ -416,7 +416,8 @@ def _push_by_force(robot: Robot, target: int, start: float, resume: State) -> Pr
             yield from get_around(robot)
             return
         yield from robot.wait(dt)
-        if not (yield from _follow(robot, target, deadline)):
+        # in contact (the usual case) the look suffices: no generator for the follow on this path
+        if in_front(robot) != target and not (yield from _follow(robot, target, deadline)):
             return  # it moved away by itself, or something else is in front
         if other is None:
             f = w.fault_by_code[target]
@@ -431,12 +432,14 @@ def _push_by_force(robot: Robot, target: int, start: float, resume: State) -> Pr
             # not one per cell (so no count of contacts, map entries or decisions follows dx)
             if not shift(robot, robot.heading):
                 return
-        if not (yield from _follow(robot, target, deadline)):
+        if in_front(robot) != target and not (yield from _follow(robot, target, deadline)):
             return
 
 
 def _follow(robot: Robot, target: int, deadline: float) -> Generator[Any, Any, bool]:
     """Drive on after a pushed body that has moved out of reach; True if it is in front again.
+
+    Called when the look found something other than the body in front (the caller's fast path).
 
     A push is a drive against what is in front: when an advance (or the body's own motion)
     leaves a gap, the pusher's wheels still turn, so it closes the gap at its own speed, a
