@@ -17,8 +17,11 @@ import pytest
 
 from acr_des import sweep
 
-REPS = 40  # long enough that the sweep is still running when the signals come, on a loaded machine too
-DESIGN = f'replicates = {REPS}\nroot_seed = 3\n[base]\nduration_s = 1800.0\n[grid]\npolicy = ["baseline", "acr"]\n'
+# About 10 s of work on 2 workers: the sweep must still be running when the signals come, on a
+# loaded machine too (40 replicates of 30 minutes, about 2 s, once finished first while the other
+# xdist worker ran a study, and the late signals then met an interpreter already exiting: exit 0)
+REPS = 100
+DESIGN = f'replicates = {REPS}\nroot_seed = 3\n[base]\nduration_s = 3600.0\n[grid]\npolicy = ["baseline", "acr"]\n'
 
 
 def _committed(out: Path) -> int:
@@ -66,7 +69,7 @@ def interrupt_once(tmp_path: Path, n_signals: int, i: int = 0, *extra: str, at_s
         if proc.poll() is None:
             proc.kill()
             proc.communicate()
-    assert proc.returncode == 130, err
+    assert proc.returncode == 130, f"exit {proc.returncode}, {_committed(out)} of {2 * REPS} committed: {err}"
     lines = err.strip().splitlines()
     assert lines[-1:] == ["acr-des: interrupted"], err
     if not extra:  # Dask's own log lines (a port in use, a worker outliving its scheduler) are not ours
