@@ -60,6 +60,12 @@ def squeeze_physics(p: Params) -> bool:
     return getattr(p, "passing", "squeeze") == "squeeze"
 
 
+def burst_pushes(p: Params) -> bool:
+    """True if a force-law push may advance faster than the pusher drives (no ``push_timing``, or "poisson")."""
+    fp = p.fault_physics
+    return getattr(fp, "push_law", "attempts") == "force" and getattr(fp, "push_timing", "poisson") == "poisson"
+
+
 def state_clock(p: Params) -> bool:
     """True if a change of state restarts the waiting clock (no ``wait_clock``, or ``wait_clock = "state"``)."""
     return getattr(p, "wait_clock", "state") == "state"

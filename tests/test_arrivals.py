@@ -64,11 +64,11 @@ def test_no_arrivals_keeps_every_scenario_hash() -> None:
     # the posterior (b3a41b05...) and the pusher's follow with the posterior rerun under it (these; old
     # sweep folders ran another model)
     before = {
-        "midrun_failure": "cb9834ca05954345",
-        "network": "856a02225c16ad1c",
-        "no_fault": "0a87523acacaab06",
-        "paper": "2dc512cd54b24f72",
-        "swarm": "79e2b3b070f017c5",
+        "midrun_failure": "a5604f2c5332ed74",
+        "network": "92ef90d85a4ddb3a",
+        "no_fault": "34dfc550268d4159",
+        "paper": "ba98fb01c164ad56",
+        "swarm": "cb8a7b8962106957",
     }
     assert {name: params_hash(load_scenario(name)) for name in before} == before
     p = load_scenario("paper")

@@ -31,6 +31,8 @@ from acr_des import Fault, ParamError, Params, load_scenario, run_replicate
 from acr_des.engine.model import ENGINES, Model
 from acr_des.experiment import Result, _result
 from acr_des.params import LEGACY_PHYSICS
+from acr_des.params.groups import PUSH_TIMINGS
+from acr_des.params.params import PASSINGS
 from acr_des.policies import REGISTRY
 
 sys.path.insert(0, str(Path(__file__).parent / "golden"))
@@ -45,6 +47,7 @@ PHYSICS: dict[str, dict[str, Any]] = {
     "legacy": corpus.FIXED,
     "settled": corpus.SETTLED,
     "per_attempt": {**corpus.SETTLED, "fault_physics.push_contacts": "per_attempt"},
+    "motion": corpus.MOTION,  # a squeeze as motion, a push never outrunning its pusher
 }
 
 
@@ -419,6 +422,8 @@ def random_runs(draw: st.DrawFn) -> tuple[Params, int, list[float]]:
         "fault_physics.friction": draw(st.one_of(st.just(0.0), st.floats(0.0, 2.0))),
         "fault_physics.push_success": draw(st.floats(0.0, 1.0)),
         "fault_physics.squeeze_no_gap": draw(st.floats(0.0, 1.0)),
+        "passing": draw(st.sampled_from(PASSINGS)),
+        "fault_physics.push_timing": draw(st.sampled_from(PUSH_TIMINGS)),
         "record_timeline": draw(st.booleans()),
         "trajectory_dt_s": draw(st.one_of(st.none(), st.floats(0.5, 60.0), st.sampled_from([1.0, 30.0]))),
         "map_snapshots_s": draw(st.lists(st.one_of(st.floats(0.0, duration), st.just(duration)), max_size=3)),

@@ -150,9 +150,10 @@ class Model:
             # now, which after a stop can land one ulp off the run's end
             self.env.run(until=freerun.stop_at(self.env, end))
         # robots asleep in a free run are put where they are now (no event at the stop time is
-        # processed, hence strict), and the timeline rows of their runs into time order
+        # processed, hence strict), and the timeline rows of their runs, and of squeezes past a
+        # body (physics.squeeze_through), into time order (a stable sort: O(n) where in order)
         freerun.wake_all(self.world, strict=True)
-        if self.world.free_runs and self.records.timeline:
+        if self.records.timeline:
             self.records.timeline.sort(key=attrgetter("time_s"))
         if until is None and self.policy.uses_map:
             for t in sorted(t for t in p.map_snapshots_s if t == p.duration_s):

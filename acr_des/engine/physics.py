@@ -31,9 +31,10 @@ from collections.abc import Generator
 from typing import TYPE_CHECKING, Any
 
 from acr_des.core.fault import FaultyRobot
-from acr_des.core.states import State
-from acr_des.core.tunnel import FREE, is_fault_code
+from acr_des.core.states import LABELS, State
+from acr_des.core.tunnel import FREE, body_centre_cm, is_fault_code
 from acr_des.engine import freerun
+from acr_des.engine.records import TimelineRow
 
 if TYPE_CHECKING:
     from acr_des.engine.robot import Robot
@@ -151,7 +152,8 @@ def get_around(robot: Robot) -> ProcessGen:
     and waits, pushes or backs off as its controller says. With ``passing = "squeeze"`` (the
     rule before issue 24) it may squeeze past: the robot's body moves over the other's cells at
     once (all or nothing, so no one can slip in), then takes the time those cells would take
-    at cruising speed.
+    at cruising speed. With ``passing = "compliant"`` it squeezes past by the same draw, as
+    motion the body feels (:func:`squeeze_through`).
     """
     w, cfg = robot.world, robot.cfg
     code = in_front(robot)
@@ -165,7 +167,9 @@ def get_around(robot: Robot) -> ProcessGen:
                 chance = 1.0  # bounded waits: after the bound it forces its way past (docs/model.md)
             if w.rng.faults.uniform() >= chance:
                 return
-            if not cfg.squeeze:  # no gap to pass through: it shoulders the body aside
+            if cfg.compliant:  # the squeeze as motion that the body feels
+                yield from squeeze_through(robot, fault)
+            elif not cfg.squeeze:  # no gap to pass through: it shoulders the body aside
                 yield from push_aside(robot, fault)
             else:
                 cells = squeeze_past(robot, *fault.span(robot.lane))
@@ -217,9 +221,8 @@ def push_aside(robot: Robot, f: FaultyRobot) -> ProcessGen:
     if rate <= 0.0:
         return
     deadline = env.now + cfg.give_up_s
-    faults = w.rng.faults
     while in_front(robot) == f.code:
-        dt = faults.exponential(1.0 / rate)
+        dt = advance_s(robot, rate, cfg.body_resistance)
         if env.now + dt >= deadline:
             yield from robot.wait(deadline - env.now)
             return
@@ -259,6 +262,53 @@ def change_lane(robot: Robot) -> Generator[Any, Any, bool]:
     return True
 
 
+def squeeze_through(robot: Robot, f: FaultyRobot) -> ProcessGen:
+    """Squeeze past a body that holds both lanes, as motion (``passing = "compliant"``): no jump.
+
+    The compliant squeeze of the squeeze law, with both bodies feeling it. The robot drives into
+    the body, which feels that as one more passive contact (:func:`passive_nudge`: the same draw
+    by what the robot is doing, the same nudge of ``nudge_cm`` by the contact rule, as far as the
+    walls allow). If the body is then out of the way the robot drives on; if it leaves
+    the other lane free beside the robot, the robot changes lane; if it still holds both lanes,
+    the robot passes it at its own speed, dx / v a cell, holding for the whole pass the span
+    where it began and the one where it ends (all or nothing, so no one can slip in, as in
+    ``squeeze_past``), while its position steps a cell at a time: its timeline has a row per
+    cell and the trajectory reads it where it is (:func:`acr_des.engine.freerun.body_lo`).
+    No room beyond the body: it does not pass (it has nudged the body).
+    """
+    w, cfg, env = robot.world, robot.cfg, robot.env
+    passive_nudge(w, robot, f.code)
+    if in_front(robot) != f.code:
+        return  # moved out of the way: it drives on
+    if not f.blocks_both_lanes:
+        yield from change_lane(robot)
+        return
+    t, lane, h, n = robot.bore.tunnel, robot.lane, robot.heading, robot.len
+    f_lo, f_hi = f.span(lane)
+    # past a body that reaches into the home area, a robot going home is simply home
+    new_lo = f_hi if h > 0 else max(f_lo - n, -n)
+    freerun.wake_span(w, robot.bore, lane, new_lo, new_lo + n)
+    if not t.span_free(lane, new_lo, new_lo + n):
+        return
+    t.fill(lane, new_lo, new_lo + n, robot.id)
+    lo0, cells, step_s, t0 = robot.lo, abs(new_lo - robot.lo), cfg.cell_cm / cfg.speed_cm_s, env.now
+    robot.passing = (lo0, t0, step_s)
+    robot.lo = new_lo
+    robot.hops += cells
+    yield from robot.wait(cells * step_s)
+    robot.passing = None
+    t.clear(lane, lo0, lo0 + n, robot.id)
+    robot.moved_s = env.now
+    timeline = robot._timeline
+    if timeline is not None:  # the rows of the cells it passed, at the times it reached them
+        cell, label, k = cfg.cell_cm, LABELS[robot.state], robot.bore.index
+        for j in range(1, cells + 1):
+            lo = lo0 + j * h
+            at = env.now if j == cells else t0 + j * step_s
+            timeline.append(TimelineRow(at, robot.id, body_centre_cm(lo, n, cell), lane, h, label, k))
+        robot._last_row = (new_lo + n - 1 if h > 0 else new_lo, lane, h, int(robot.state))
+
+
 def squeeze_past(robot: Robot, f_lo: int, f_hi: int) -> int:
     """Jump to the far side of cells f_lo..f_hi-1; the number of cells moved (0: no room)."""
     t = robot.bore.tunnel
@@ -278,7 +328,7 @@ def squeeze_past(robot: Robot, f_lo: int, f_hi: int) -> int:
 
 def shift(robot: Robot, direction: int) -> bool:
     """Move one cell along ``direction`` (pushed, or backing up) if the cell there is free."""
-    if robot.side >= 0 or robot.turn_span is not None or not robot.in_tunnel:
+    if robot.side >= 0 or robot.turn_span is not None or not robot.in_tunnel or robot.passing is not None:
         return False
     t = robot.bore.tunnel
     row = t.occ[robot.lane]
@@ -404,7 +454,7 @@ def _push_by_force(robot: Robot, target: int, start: float, resume: State) -> Pr
         # robot whose back-off failed pushes for T_g, so it cannot loop in zero time)
         bound = _standstill_bound(robot, resume)
         deadline = bound if start < bound < give_up else give_up
-        dt = faults.exponential(1.0 / rate) if rate > 0.0 else math.inf
+        dt = advance_s(robot, rate, cfg.body_resistance if body else 0.0)
         if env.now + dt >= deadline:  # no advance before T_g: give up, the default maneuver
             yield from robot.wait(deadline - env.now)
             if in_front(robot) != target:
@@ -434,6 +484,25 @@ def _push_by_force(robot: Robot, target: int, start: float, resume: State) -> Pr
                 return
         if in_front(robot) != target and not (yield from _follow(robot, target, deadline)):
             return
+
+
+def advance_s(robot: Robot, rate: float, load: float) -> float:
+    """Time until a pusher next advances a cell against ``load`` (a share of its drive); ``rate`` = (v / dx)(1 - load).
+
+    The mean is 1 / rate either way (the motor's linear force-speed law). ``push_timing =
+    "poisson"``: exponential times, so a run of short ones outruns the pusher's own speed (a
+    trajectory jump). ``"capped"``: the unloaded dx / v plus an exponential stall of mean
+    (dx / v) load / (1 - load), never faster than its drive (unloaded: dx / v, no draw).
+    """
+    cfg = robot.cfg
+    if rate <= 0.0:
+        return math.inf
+    if not cfg.push_capped:
+        return robot.world.rng.faults.exponential(1.0 / rate)
+    step_s = cfg.cell_cm / cfg.speed_cm_s
+    if load <= 0.0:
+        return step_s
+    return step_s + robot.world.rng.faults.exponential(step_s * load / (1.0 - load))
 
 
 def _follow(robot: Robot, target: int, deadline: float) -> Generator[Any, Any, bool]:

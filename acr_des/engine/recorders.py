@@ -34,8 +34,9 @@ def sample_trajectory(world: World, dt: float) -> Generator[Any, Any, None]:
         for r in world.robots:
             if r.joined_s > now:  # not in the site yet (Params.arrivals)
                 continue
-            # a robot in a free run is read where it is now, without waking it (freerun.x_cm)
-            x = r.x_cm() if r.free_run is None else x_asleep(r, now)
+            # a robot in a free run (or squeezing past a body) is read where it is now, without
+            # waking it (freerun.x_cm)
+            x = r.x_cm() if r.free_run is None and r.passing is None else x_asleep(r, now)
             rows.append(TrajectoryRow(now, r.id, x, r.state.label, r.bore.index))
         yield env.timeout(dt)
 

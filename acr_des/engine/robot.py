@@ -124,6 +124,7 @@ class Robot:
         "moved_s",
         "n_contacts",
         "p_e",
+        "passing",
         "pellets",
         "pending",
         "q",
@@ -174,6 +175,7 @@ class Robot:
         self.side = -1
         self.side_hit = False  # a body met the target lane of the lane change under way
         self.turn_span: tuple[int, int] | None = None
+        self.passing: tuple[int, float, float] | None = None  # squeezing past a body: (lo it began at, t0, s a cell)
         self.turn_request = math.inf  # when it began to wait for turning room (priority)
         self.pending: Response | None = None  # a response to a contact sensed while busy
         self.free_run: FreeRun | None = None  # the run it sleeps through (engine/freerun.py), if any
@@ -218,7 +220,11 @@ class Robot:
             a, b = self.turn_span
             return {(ln, c) for ln in range(LANES) for c in range(max(a, 0), min(b, n))}
         lanes = (self.lane, self.side) if self.side >= 0 else (self.lane,)
-        return {(ln, c) for ln in lanes for c in range(max(self.lo, 0), min(self.lo + self.len, n))}
+        held = {(ln, c) for ln in lanes for c in range(max(self.lo, 0), min(self.lo + self.len, n))}
+        if self.passing is not None:  # squeezing past a body: where it began too
+            lo0 = self.passing[0]
+            held |= {(self.lane, c) for c in range(max(lo0, 0), min(lo0 + self.len, n))}
+        return held
 
     def x_cm(self) -> float:
         """Centre of the body; 0 while at home."""

@@ -54,11 +54,13 @@ class RobotConfig:
     push_s: float
     push_episodes: bool  # fault_physics.push_contacts == "episode"
     push_force: bool  # fault_physics.push_law == "force"
+    push_capped: bool  # fault_physics.push_timing == "capped": no advance faster than the pusher's drive
     nudge_steps: int  # contact steps of one nudge: fault_physics.nudge_cm in cells, at least one
     body_resistance: float
     robot_hold: float
     follow_steps: int  # cells a pusher drives on after its body, fault_physics.push_follow_cm in cells
     squeeze: bool  # passing == "squeeze"
+    compliant: bool  # passing == "compliant"
     still_clock: bool  # wait_clock == "position": the going-home bound reads the time since the last move
     escape_reverse_out: bool
     escape_forward: bool
@@ -109,11 +111,13 @@ class RobotConfig:
             push_s=p.fault_physics.push_s,
             push_episodes=p.fault_physics.push_contacts == "episode",
             push_force=p.fault_physics.push_law == "force",
+            push_capped=fp.push_timing == "capped",
             nudge_steps=max(1, round(fp.nudge_cm / p.cell_cm)),
             body_resistance=p.fault_physics.body_resistance,
             robot_hold=fp.body_resistance if fp.robot_hold is None else fp.robot_hold,
             follow_steps=round(fp.push_follow_cm / p.cell_cm),
             squeeze=p.passing == "squeeze",
+            compliant=p.passing == "compliant",
             still_clock=p.wait_clock == "position",
             escape_reverse_out=p.escape_reverse_out,
             escape_forward=p.escape_forward,

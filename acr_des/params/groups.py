@@ -16,6 +16,7 @@ from acr_des.params.fields import _choice, _p
 DECAY_DURING = ("trips", "always")
 PUSH_CONTACTS = ("per_attempt", "episode")  # how a push acts on the pushed robot (docs/model.md)
 PUSH_LAWS = ("attempts", "force")  # what decides whether a push moves a body (docs/model.md)
+PUSH_TIMINGS = ("poisson", "capped")  # when a pushed body advances under the force law (docs/model.md)
 
 
 @dataclass(frozen=True)
@@ -153,6 +154,15 @@ class FaultPhysicsParams:
         "what moves a pushed body: force (the pusher's drive against the body's resistance: it moves at "
         "speed_cm_s * (1 - resistance), cell by cell at exponential times; an active robot driving against "
         "the push stalls it) | attempts (the rule before issue 24: one attempt per push_s, success push_success)",
+        source="judgement",
+    )
+    push_timing: str = _choice(
+        "poisson",
+        PUSH_TIMINGS,
+        "push_law = force: when the pushed body advances a cell: poisson (at exponential times of the mean rate, "
+        "so a burst may outrun the pusher's own speed: the rule of issue 24's first force law) | capped (a cell "
+        "takes the pusher's own dx / v plus an exponential stall whose mean keeps the rate: never faster than "
+        "its drive)",
         source="judgement",
     )
     body_resistance: float = _p(

@@ -32,7 +32,7 @@ from acr_des.policies import REGISTRY, PolicyConfig
 
 CONTACT_TRIGGERS = ("robot_sensed", "any")
 WAIT_CLOCKS = ("position", "state")  # what the going-home wait bound measures (docs/model.md)
-PASSINGS = ("gaps", "squeeze")  # how a robot gets past a body (docs/model.md)
+PASSINGS = ("gaps", "squeeze", "compliant")  # how a robot gets past a body (docs/model.md)
 TUNNEL_CHOICES = ("uniform", "learned")  # acr_des/core/site.py documents them
 
 
@@ -165,7 +165,9 @@ class Params:
         "squeeze",
         PASSINGS,
         "how a robot gets past a body: gaps (only through a free lane, cell by cell; else it waits, nudges or "
-        "pushes) | squeeze (a jump past a body that holds both lanes, squeeze_no_gap: the rule before issue 24)",
+        "pushes) | squeeze (a jump past a body that holds both lanes, squeeze_no_gap: the rule before issue 24) | "
+        "compliant (the squeeze law's draw, then a pass at the robot's own speed, cell by cell, that the body "
+        "feels as one contact: no jump)",
         source="judgement",
     )
     escape_reverse_out: bool = _p(
@@ -517,7 +519,17 @@ ISSUE17_FIT: dict[str, object] = {
 # The physics of issue 24's refit and issue 25's posterior (the defaults until stop 34): the
 # defaults but for the pusher's follow, then 0 (a push ended at the first look that found its
 # body out of reach). With ISSUE24_FIT, the least-squares fit as it was found.
-ISSUE24_PHYSICS: dict[str, object] = {"fault_physics.push_follow_cm": 0.0}
+# It keeps the squeeze's jump and the Poisson push times, the defaults still (NO_JUMP_PHYSICS).
+ISSUE24_PHYSICS: dict[str, object] = {
+    "fault_physics.push_follow_cm": 0.0,
+    "passing": "squeeze",
+    "fault_physics.push_timing": "poisson",
+}
+# Issue 24's physics without a jump, not yet the defaults (they need the inference rerun and a
+# regeneration): a squeeze past a body is motion at the robot's own speed that the body feels
+# (passing = compliant), and a pushed body never advances faster than its pusher drives
+# (push_timing = capped). Under it no position changes by more than a cell (tests/test_compliant_pass.py).
+NO_JUMP_PHYSICS: dict[str, object] = {"passing": "compliant", "fault_physics.push_timing": "capped"}
 # the calibrated values of issue 24's refit (studies/calibrate.py --search, data/results/calibration/
 # chosen.toml; the defaults until issue 25 took the posterior medians): a least-squares fit to two targets
 ISSUE24_FIT: dict[str, object] = {

@@ -25,8 +25,8 @@ FAMILIES = ("uniform", "loguniform")
 class Prior:
     """A prior over one parameter: ``family`` on [``lo``, ``hi``], and why.
 
-    ``when`` lists (dotted name, value) settings under which the parameter acts; elsewhere it is
-    ignored by the model and gets no prior.
+    ``when`` lists (dotted name, value) settings under which the parameter acts (a tuple value:
+    any of its values); elsewhere it is ignored by the model and gets no prior.
     """
 
     family: str
@@ -53,12 +53,12 @@ class Prior:
 
     def applies(self, flat: Mapping[str, object]) -> bool:
         """Return True if every ``when`` setting holds in ``flat`` (dotted name -> value, ``Params.flat()``)."""
-        return all(flat.get(k) == v for k, v in self.when)
+        return all(flat.get(k) in v if isinstance(v, tuple) else flat.get(k) == v for k, v in self.when)
 
 
 FORCE = (("fault_physics.push_law", "force"),)
 ATTEMPTS = (("fault_physics.push_law", "attempts"),)
-SQUEEZE = (("passing", "squeeze"),)
+SQUEEZE = (("passing", ("squeeze", "compliant")),)  # the squeeze law draws under both
 
 PRIORS: dict[str, Prior] = {
     # today's calibrated four: probabilities and a share of a robot's drive, nothing physical

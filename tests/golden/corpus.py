@@ -64,11 +64,20 @@ FORCES: dict[str, Any] = {
     "escape_backoff": True,
     "room_poll_s": 0.5,
     "fault_physics.push_follow_cm": 0.0,  # a push ended at the first look that found its body out of reach
+    "fault_physics.push_timing": "poisson",  # a pushed body's advances at exponential times
 }
 GAPS: dict[str, Any] = {**FORCES, "passing": "gaps", "tunnel_width_cm": 44.0}
 # "follow:<scenario>": issue 24's physics with the pusher's follow (the defaults since stop 34)
 FOLLOW: dict[str, Any] = {**FORCES, "fault_physics.push_follow_cm": 16.0}
-PHYSICS: dict[str, dict[str, Any]] = {"settled": SETTLED, "forces": FORCES, "gaps": GAPS, "follow": FOLLOW}
+# "motion:<scenario>": with no jump, NO_JUMP_PHYSICS (a squeeze is motion, a push never outruns its pusher)
+MOTION: dict[str, Any] = {**FOLLOW, "passing": "compliant", "fault_physics.push_timing": "capped"}
+PHYSICS: dict[str, dict[str, Any]] = {
+    "settled": SETTLED,
+    "forces": FORCES,
+    "gaps": GAPS,
+    "follow": FOLLOW,
+    "motion": MOTION,
+}
 # a site with every kind of fault: placed bodies in two tunnels, a named robot failing, a failure
 # in a stretch, and failures at a rate
 NETWORK: dict[str, Any] = {
@@ -99,6 +108,7 @@ def cases() -> list[tuple[str, str, int]]:
     out += [("forces:paper", pol, 0) for pol in REGISTRY if pol not in PINNED]
     out += [("gaps:paper", pol, 0) for pol in PINNED]
     out += [(f"follow:{s}", pol, 0) for s in ("paper", "no_fault") for pol in PINNED]
+    out += [(f"motion:{s}", pol, 0) for s in ("paper", "no_fault") for pol in PINNED]
     return out
 
 
