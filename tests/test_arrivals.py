@@ -64,11 +64,11 @@ def test_no_arrivals_keeps_every_scenario_hash() -> None:
     # the posterior (b3a41b05...) and the pusher's follow with the posterior rerun under it (these; old
     # sweep folders ran another model)
     before = {
-        "midrun_failure": "a5604f2c5332ed74",
-        "network": "92ef90d85a4ddb3a",
-        "no_fault": "34dfc550268d4159",
-        "paper": "ba98fb01c164ad56",
-        "swarm": "cb8a7b8962106957",
+        "midrun_failure": "6d2d939d221803e0",
+        "network": "08b48c3328152484",
+        "no_fault": "67c58a93f4f523a2",
+        "paper": "7a9b12e1c42eaf64",
+        "swarm": "4665e7abb510810e",
     }
     assert {name: params_hash(load_scenario(name)) for name in before} == before
     p = load_scenario("paper")

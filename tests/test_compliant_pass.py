@@ -8,8 +8,8 @@ its position jumps 13 cells at 2 s, under ``"compliant"`` it steps them one at a
 the same time, so it is home at 2 + 13 * 0.4 + 35 * 0.4 = 21.2 s either way.
 
 Then ``fault_physics.push_timing``: a force-law push advances at exponential times
-(``"poisson"``), so a burst outruns the pusher's own speed; ``"capped"`` adds an exponential
-stall to the pusher's own dx / v, with the same mean.
+(``"poisson"``), so a burst outruns the pusher's own speed; under ``"stalls"`` the pusher drives
+at its own speed and random stalls (a compound Poisson process) give the same mean rate.
 """
 
 from __future__ import annotations
@@ -81,9 +81,11 @@ def test_the_squeeze_jumps_thirteen_cells_at_once() -> None:
 def test_the_compliant_squeeze_steps_a_cell_per_hop_and_takes_the_same_time() -> None:
     h, _ = blocked("compliant")
     rows = rows_of(h, 0)
-    passing = [(t, x) for t, x in rows if t > PASS_AT and x >= 124.0]  # to cell 27, beyond the body
-    assert [x for _, x in passing] == [176.0 - 4.0 * j for j in range(1, 14)]
-    assert [t for t, _ in passing] == pytest.approx([PASS_AT + j * STEP_S for j in range(1, 14)])
+    # a row per cell as it begins to move into it (a hop's convention): 2.0, 2.4, ... 6.8 s, and
+    # the next hop's row at 7.2 s, the end of the pass, one step on
+    passing = [(t, x) for t, x in rows if t >= PASS_AT - 1e-9 and x < 176.0]
+    assert [x for _, x in passing][:14] == [176.0 - 4.0 * j for j in range(1, 15)]
+    assert [t for t, _ in passing][:14] == pytest.approx([PASS_AT + j * STEP_S for j in range(14)])
     assert jumps(frame("timeline", h.model.records.timeline), 4.0).empty
     squeezed, _ = blocked("squeeze")
     assert h.legs[(0, "t")] == pytest.approx(squeezed.legs[(0, "t")]) == pytest.approx(2.0 + 48 * STEP_S)
@@ -93,7 +95,7 @@ def test_mid_pass_it_holds_where_it_began_and_where_it_ends_and_reads_where_it_i
     _, seen = blocked("compliant")
     start, goal = {(0, c) for c in range(40, 48)}, {(0, c) for c in range(27, 35)}
     (_, lo1, cells1), (_, lo2, cells2), (_, lo3, cells3), (_, lo4, cells4) = seen
-    assert (lo1, lo2, lo3) == (40 - 1, 40 - 5, 40 - 12)  # 0.5, 2.1 and 5.1 s into the pass of 5.2 s
+    assert (lo1, lo2, lo3) == (40 - 2, 40 - 6, 40 - 13)  # 0.5, 2.1 and 5.1 s into the pass of 5.2 s
     assert cells1 == cells2 == cells3 == start | goal
     assert lo4 == 26 and not cells4 & start  # passed at 7.2 s, and a hop on: the span it left is free
 
@@ -132,29 +134,53 @@ def test_the_body_feels_the_pass_as_a_passive_contact() -> None:
 # --- a pushed body's advance times ----------------------------------------------------------
 
 
-def advance_times(timing: str, load: float, n: int = 20_000) -> np.ndarray:
-    h = HandModel(quiet_params(n_robots=1, **{"fault_physics.push_timing": timing}), seed=5)
+def advance_times(timing: str, load: float, n: int = 20_000, cell_cm: float = 4.0, per: int = 1) -> np.ndarray:
+    """``n`` times to advance ``per`` cells of ``cell_cm`` against ``load`` (fixed seed)."""
+    over = {"fault_physics.push_timing": timing, "cell_cm": cell_cm}
+    if cell_cm != 4.0:
+        over.update({"wall_contact_rate": 0.0, "wall_contact_rate_face": 0.0})
+    h = HandModel(quiet_params(n_robots=1, **over), seed=5)
     r = h.model.robots[0]
-    rate = 1.0 / STEP_S * (1.0 - load)
-    return np.array([physics.advance_s(r, rate, load) for _ in range(n)])
+    rate = 10.0 / cell_cm * (1.0 - load)
+    return np.array([sum(physics.advance_s(r, rate, load) for _ in range(per)) for _ in range(n)])
 
 
 @pytest.mark.parametrize("load", [0.2, 0.49, 0.8])
-def test_both_timings_keep_the_mean_rate_and_only_capped_never_outruns_the_drive(load: float) -> None:
+def test_both_timings_keep_the_mean_rate_and_only_stalls_never_outrun_the_drive(load: float) -> None:
     mean = STEP_S / (1.0 - load)
-    for timing in ("poisson", "capped"):
+    for timing in ("poisson", "stalls"):
         dt = advance_times(timing, load)
         se = dt.std(ddof=1) / np.sqrt(len(dt))
         assert abs(dt.mean() - mean) < 4.0 * se, (timing, dt.mean(), mean)
-    assert advance_times("capped", load).min() >= STEP_S
+    assert advance_times("stalls", load).min() >= STEP_S
     assert (advance_times("poisson", load) < STEP_S).mean() > 0.1  # faster than the drive, often
 
 
-def test_unloaded_capped_advances_take_the_drive_time_and_draw_nothing() -> None:
-    h = HandModel(quiet_params(n_robots=1, **{"fault_physics.push_timing": "capped"}), seed=5)
+def test_under_stalls_the_time_over_a_distance_does_not_follow_the_cell() -> None:
+    """32 cm against the body's load: 8 cells of 4 cm or 16 of 2 cm, 6,000 pushes each.
+
+    Stalls are a compound Poisson process, so both the mean and the spread stay; Poisson
+    advance times halve the variance with the cell (a push's luck set by the lattice).
+    """
+    n = 6_000
+
+    def moments(timing: str, cell: float) -> tuple[float, float, float]:
+        t = advance_times(timing, 0.49, n, cell, round(32.0 / cell))
+        return t.mean(), t.var(ddof=1), t.std(ddof=1) / np.sqrt(n)
+
+    m4, v4, se4 = moments("stalls", 4.0)
+    m2, v2, se2 = moments("stalls", 2.0)
+    assert abs(m4 - m2) < 4.0 * np.hypot(se4, se2)
+    assert 0.85 < v2 / v4 < 1.15, v2 / v4
+    p4, p2 = moments("poisson", 4.0)[1], moments("poisson", 2.0)[1]
+    assert p2 / p4 < 0.6, p2 / p4
+
+
+def test_unloaded_stalls_advances_take_the_drive_time_and_draw_nothing() -> None:
+    h = HandModel(quiet_params(n_robots=1, **{"fault_physics.push_timing": "stalls"}), seed=5)
     r = h.model.robots[0]
     assert physics.advance_s(r, 1.0 / STEP_S, 0.0) == STEP_S
-    fresh = HandModel(quiet_params(n_robots=1, **{"fault_physics.push_timing": "capped"}), seed=5)
+    fresh = HandModel(quiet_params(n_robots=1, **{"fault_physics.push_timing": "stalls"}), seed=5)
     assert h.model.world.rng.faults.uniform() == fresh.model.world.rng.faults.uniform()  # nothing drawn
     assert physics.advance_s(r, 0.0, 1.0) == float("inf")
 

@@ -79,10 +79,10 @@ def test_parameter_hashes_of_scenarios_with_every_kind_are_unchanged() -> None:
     # c6d8891e...), after its room poll of 0.1 s and second refit (863526f3..., d57cd52c...,
     # c8aed465...), after issue 25 set the calibrated defaults to the posterior medians (b3a41b05...,
     # f597405d...), and after the pusher's follow (push_follow_cm) and the posterior rerun under it.
-    assert params_hash(load_scenario("paper")) == "ba98fb01c164ad56"
-    assert params_hash(load_scenario("midrun_failure")) == "a5604f2c5332ed74"
+    assert params_hash(load_scenario("paper")) == "7a9b12e1c42eaf64"
+    assert params_hash(load_scenario("midrun_failure")) == "6d2d939d221803e0"
     p = Params(tunnels=4, faults=[Fault(x_cm=80.0, theta_deg=30.0, tunnel=3), Fault(at_s=3.0, x_range_cm=(1, 90))])
-    assert params_hash(p) == "5d6b4f79a22c5638"
+    assert params_hash(p) == "77c058e544be1b51"
 
 
 def test_toml_fault_tables_load_to_the_three_kinds(tmp_path: Path) -> None:

@@ -252,8 +252,8 @@ def body_lo(robot: Robot, now: float) -> int:
     run = robot.free_run
     if run is None:
         if robot.passing is not None:  # squeezing past a body (physics.squeeze_through)
-            lo0, t0, step_s = robot.passing
-            return lo0 + robot.heading * min(int((now - t0) / step_s), abs(robot.lo - lo0))
+            lo0, t0, step_s = robot.passing  # a cell is taken as it begins to move into it, as a hop's
+            return lo0 + robot.heading * min(int((now - t0) / step_s) + 1, abs(robot.lo - lo0))
         return robot.lo
     return run.lo1 + run.heading * _begun(run, now)
 

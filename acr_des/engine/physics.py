@@ -272,8 +272,9 @@ def squeeze_through(robot: Robot, f: FaultyRobot) -> ProcessGen:
     the other lane free beside the robot, the robot changes lane; if it still holds both lanes,
     the robot passes it at its own speed, dx / v a cell, holding for the whole pass the span
     where it began and the one where it ends (all or nothing, so no one can slip in, as in
-    ``squeeze_past``), while its position steps a cell at a time: its timeline has a row per
-    cell and the trajectory reads it where it is (:func:`acr_des.engine.freerun.body_lo`).
+    ``squeeze_past``), while its position steps a cell at a time, each cell taken as it begins
+    to move into it, as a hop's: its timeline has a row per cell, dx / v apart, and the
+    trajectory reads it where it is (:func:`acr_des.engine.freerun.body_lo`).
     No room beyond the body: it does not pass (it has nudged the body).
     """
     w, cfg, env = robot.world, robot.cfg, robot.env
@@ -300,12 +301,13 @@ def squeeze_through(robot: Robot, f: FaultyRobot) -> ProcessGen:
     t.clear(lane, lo0, lo0 + n, robot.id)
     robot.moved_s = env.now
     timeline = robot._timeline
-    if timeline is not None:  # the rows of the cells it passed, at the times it reached them
+    if timeline is not None:  # a row per cell, when it began to move into it (as a hop's row)
         cell, label, k = cfg.cell_cm, LABELS[robot.state], robot.bore.index
         for j in range(1, cells + 1):
             lo = lo0 + j * h
-            at = env.now if j == cells else t0 + j * step_s
-            timeline.append(TimelineRow(at, robot.id, body_centre_cm(lo, n, cell), lane, h, label, k))
+            timeline.append(
+                TimelineRow(t0 + (j - 1) * step_s, robot.id, body_centre_cm(lo, n, cell), lane, h, label, k)
+            )
         robot._last_row = (new_lo + n - 1 if h > 0 else new_lo, lane, h, int(robot.state))
 
 
@@ -435,7 +437,10 @@ def _push_by_force(robot: Robot, target: int, start: float, resume: State) -> Pr
     (``body_resistance``): the time of the next advance is drawn at once, one event. An active
     robot's load changes with what it does (:func:`yields_to_push`), so its advances are
     thinned: candidates at the unloaded rate, each accepted with the share left at that
-    moment; no step, and exact for a load that changes between candidates. Each advance moves
+    moment; no step, and exact for a load that changes between candidates (under ``push_timing
+    = "stalls"``, :func:`advance_s`: the load as the advance begins sets its stalls, and one
+    driving against the push at its end is not moved; stalled, it is looked at again after
+    dx / v). Each advance moves
     the body by the one contact rule (acr_des/core/fault.py) or the robot by a cell
     (:func:`shift`); it may fail where the body has no room, and the pusher keeps pushing. The
     pusher follows at once into a cell the advance freed, so a push is one contact however
@@ -454,7 +459,11 @@ def _push_by_force(robot: Robot, target: int, start: float, resume: State) -> Pr
         # robot whose back-off failed pushes for T_g, so it cannot loop in zero time)
         bound = _standstill_bound(robot, resume)
         deadline = bound if start < bound < give_up else give_up
-        dt = advance_s(robot, rate, cfg.body_resistance if body else 0.0)
+        if body or not cfg.push_stalls:
+            dt = advance_s(robot, rate, cfg.body_resistance if body else 0.0)
+        else:  # stalls: the robot's load as the advance begins; stalled (none left), look again after dx / v
+            share = yields_to_push(other, robot.heading)  # type: ignore[arg-type]
+            dt = advance_s(robot, unloaded * share, 1.0 - share) if share > 0.0 else 1.0 / unloaded
         if env.now + dt >= deadline:  # no advance before T_g: give up, the default maneuver
             yield from robot.wait(deadline - env.now)
             if in_front(robot) != target:
@@ -474,6 +483,9 @@ def _push_by_force(robot: Robot, target: int, start: float, resume: State) -> Pr
             _wake_near_body(w, robot, f)
             if f.contact(robot.lane, robot.heading, push=True):
                 w.records.fault_moved(env.now, f)
+        elif cfg.push_stalls:
+            if yields_to_push(other, robot.heading) > 0.0:  # not driving against it at the end either
+                shift(other, robot.heading)
         elif faults.uniform() < yields_to_push(other, robot.heading):
             shift(other, robot.heading)
         if freerun.look(w, bore, robot.lane, robot.next_cell()) == FREE:
@@ -491,18 +503,28 @@ def advance_s(robot: Robot, rate: float, load: float) -> float:
 
     The mean is 1 / rate either way (the motor's linear force-speed law). ``push_timing =
     "poisson"``: exponential times, so a run of short ones outruns the pusher's own speed (a
-    trajectory jump). ``"capped"``: the unloaded dx / v plus an exponential stall of mean
-    (dx / v) load / (1 - load), never faster than its drive (unloaded: dx / v, no draw).
+    trajectory jump), and the spread of the time over a distance grows with the cell.
+    ``"stalls"``: the pusher drives the cell at its own speed, dx / v, and stalls strike while it
+    drives at rate lam = load / ((1 - load) tau), each lasting Exp(tau) (tau = ``push_stall_s``):
+    a compound Poisson process, so the time to cover a distance has the same law however it is
+    cut into cells, and no advance is faster than the drive. Unloaded: dx / v, no draw.
     """
     cfg = robot.cfg
     if rate <= 0.0:
         return math.inf
-    if not cfg.push_capped:
-        return robot.world.rng.faults.exponential(1.0 / rate)
+    faults = robot.world.rng.faults
+    if not cfg.push_stalls:
+        return faults.exponential(1.0 / rate)
     step_s = cfg.cell_cm / cfg.speed_cm_s
     if load <= 0.0:
         return step_s
-    return step_s + robot.world.rng.faults.exponential(step_s * load / (1.0 - load))
+    tau = cfg.push_stall_s
+    between = tau * (1.0 - load) / load  # mean driving time between two stalls, 1 / lam
+    out, at = step_s, faults.exponential(between)
+    while at < step_s:  # memoryless: each cell's stalls start afresh
+        out += faults.exponential(tau)
+        at += faults.exponential(between)
+    return out
 
 
 def _follow(robot: Robot, target: int, deadline: float) -> Generator[Any, Any, bool]:

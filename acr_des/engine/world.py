@@ -54,7 +54,8 @@ class RobotConfig:
     push_s: float
     push_episodes: bool  # fault_physics.push_contacts == "episode"
     push_force: bool  # fault_physics.push_law == "force"
-    push_capped: bool  # fault_physics.push_timing == "capped": no advance faster than the pusher's drive
+    push_stalls: bool  # fault_physics.push_timing == "stalls": no advance faster than the pusher's drive
+    push_stall_s: float  # the mean stall of push_timing = stalls
     nudge_steps: int  # contact steps of one nudge: fault_physics.nudge_cm in cells, at least one
     body_resistance: float
     robot_hold: float
@@ -111,7 +112,8 @@ class RobotConfig:
             push_s=p.fault_physics.push_s,
             push_episodes=p.fault_physics.push_contacts == "episode",
             push_force=p.fault_physics.push_law == "force",
-            push_capped=fp.push_timing == "capped",
+            push_stalls=fp.push_timing == "stalls",
+            push_stall_s=fp.push_stall_s,
             nudge_steps=max(1, round(fp.nudge_cm / p.cell_cm)),
             body_resistance=p.fault_physics.body_resistance,
             robot_hold=fp.body_resistance if fp.robot_hold is None else fp.robot_hold,

@@ -16,7 +16,7 @@ from acr_des.params.fields import _choice, _p
 DECAY_DURING = ("trips", "always")
 PUSH_CONTACTS = ("per_attempt", "episode")  # how a push acts on the pushed robot (docs/model.md)
 PUSH_LAWS = ("attempts", "force")  # what decides whether a push moves a body (docs/model.md)
-PUSH_TIMINGS = ("poisson", "capped")  # when a pushed body advances under the force law (docs/model.md)
+PUSH_TIMINGS = ("poisson", "stalls")  # when a pushed body advances under the force law (docs/model.md)
 
 
 @dataclass(frozen=True)
@@ -160,10 +160,21 @@ class FaultPhysicsParams:
         "poisson",
         PUSH_TIMINGS,
         "push_law = force: when the pushed body advances a cell: poisson (at exponential times of the mean rate, "
-        "so a burst may outrun the pusher's own speed: the rule of issue 24's first force law) | capped (a cell "
-        "takes the pusher's own dx / v plus an exponential stall whose mean keeps the rate: never faster than "
-        "its drive)",
+        "so a burst may outrun the pusher's own speed: the rule of issue 24's first force law) | stalls (the "
+        "pusher drives at its own speed and stalls strike at random, each of push_stall_s on average, as often "
+        "as the load needs for the mean rate: never faster than its drive, and the time over a distance does not "
+        "depend on the cell)",
         source="judgement",
+    )
+    push_stall_s: float = _p(
+        1.0,
+        "s",
+        0.0,
+        None,
+        "push_timing = stalls: mean length of one stall of a push (a wheel slipping, the body catching on the "
+        "floor); the stalls come as often as the load needs for the force law's mean speed",
+        source="judgement",
+        open_lo=True,
     )
     body_resistance: float = _p(
         0.49,

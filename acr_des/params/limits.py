@@ -32,7 +32,7 @@ def _steps(p: Any) -> list[tuple[str, float]]:
     """Return (description, seconds) of every step a robot can repeat without bound."""
     fp = p.fault_physics
     hop = p.cell_cm / p.speed_cm_s * (1.0 - p.hop_jitter)
-    return [
+    out = [
         ("the shortest hop cell_cm / speed_cm_s * (1 - hop_jitter)", hop),
         ("fault_physics.push_s", fp.push_s),
         ("rest_s", p.rest_s),
@@ -42,6 +42,21 @@ def _steps(p: Any) -> list[tuple[str, float]]:
         # only turn_s (with turn_s = 0, simulated time stood still)
         ("turn_s", p.turn_s),
     ]
+    if p.room_poll_s is not None:  # a robot waiting for room looks again this often (1e-300: never advancing)
+        out.append(("room_poll_s", p.room_poll_s))
+    if fp.push_law == "force" and fp.push_timing == "stalls":
+        # a push's stalls are drawn one by one, as often as the load needs: the mean driving time
+        # between two, tau (1 - rho) / rho, bounds the draws as a step bounds the events
+        hold = fp.body_resistance if fp.robot_hold is None else fp.robot_hold
+        for name, rho in (("fault_physics.body_resistance", fp.body_resistance), ("fault_physics.robot_hold", hold)):
+            if 0.0 < rho < 1.0:
+                out.append(
+                    (
+                        f"the mean time between stalls push_stall_s * (1 - rho) / rho ({name})",
+                        fp.push_stall_s * (1.0 - rho) / rho,
+                    )
+                )
+    return out
 
 
 def check_limits(p: Any) -> None:

@@ -528,8 +528,8 @@ ISSUE24_PHYSICS: dict[str, object] = {
 # Issue 24's physics without a jump, not yet the defaults (they need the inference rerun and a
 # regeneration): a squeeze past a body is motion at the robot's own speed that the body feels
 # (passing = compliant), and a pushed body never advances faster than its pusher drives
-# (push_timing = capped). Under it no position changes by more than a cell (tests/test_compliant_pass.py).
-NO_JUMP_PHYSICS: dict[str, object] = {"passing": "compliant", "fault_physics.push_timing": "capped"}
+# (push_timing = stalls). Under it no position changes by more than a cell (tests/test_compliant_pass.py).
+NO_JUMP_PHYSICS: dict[str, object] = {"passing": "compliant", "fault_physics.push_timing": "stalls"}
 # the calibrated values of issue 24's refit (studies/calibrate.py --search, data/results/calibration/
 # chosen.toml; the defaults until issue 25 took the posterior medians): a least-squares fit to two targets
 ISSUE24_FIT: dict[str, object] = {

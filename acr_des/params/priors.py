@@ -102,6 +102,14 @@ PRIORS: dict[str, Prior] = {
         "(bench/bench_discretization.py)",
         FORCE,
     ),
+    "fault_physics.push_stall_s": Prior(
+        "loguniform",
+        0.2,
+        5.0,
+        "judgement: one stall of a push, from a wheel's slip (a fifth of a second) to the body catching on the "
+        "floor (seconds); its scale, not its size, is unknown",
+        (("fault_physics.push_law", "force"), ("fault_physics.push_timing", "stalls")),
+    ),
     "fault_physics.push_success": Prior(
         "uniform", 0.0, 1.0, "the attempt rule's success per push; the old fit sat on its box edge (issue 25)", ATTEMPTS
     ),

@@ -70,7 +70,7 @@ GAPS: dict[str, Any] = {**FORCES, "passing": "gaps", "tunnel_width_cm": 44.0}
 # "follow:<scenario>": issue 24's physics with the pusher's follow (the defaults since stop 34)
 FOLLOW: dict[str, Any] = {**FORCES, "fault_physics.push_follow_cm": 16.0}
 # "motion:<scenario>": with no jump, NO_JUMP_PHYSICS (a squeeze is motion, a push never outruns its pusher)
-MOTION: dict[str, Any] = {**FOLLOW, "passing": "compliant", "fault_physics.push_timing": "capped"}
+MOTION: dict[str, Any] = {**FOLLOW, "passing": "compliant", "fault_physics.push_timing": "stalls"}
 PHYSICS: dict[str, dict[str, Any]] = {
     "settled": SETTLED,
     "forces": FORCES,
