@@ -35,7 +35,7 @@ STEP_S = 4.0 / 10.0  # dx / v at the defaults
 PASS_AT = 2.0  # the contact at 0 s, then a default maneuver of 2 s
 
 
-def blocked(passing: str, *, behind: bool = False) -> tuple[HandModel, list[tuple[float, int, set]]]:
+def blocked(passing: str, *, behind: bool = False, **over: object) -> tuple[HandModel, list[tuple[float, int, set]]]:
     """Robot 0 going home behind the body (and robot 1 behind it, ``behind``); samples taken mid-pass."""
     p = quiet_params(
         n_robots=2 if behind else 1,
@@ -43,7 +43,7 @@ def blocked(passing: str, *, behind: bool = False) -> tuple[HandModel, list[tupl
         passing=passing,
         record_timeline=True,
         faults=[Fault(x_cm=150.0, theta_deg=90.0)],
-        **{"fault_physics.squeeze_no_gap": 1.0},
+        **{"fault_physics.squeeze_no_gap": 1.0, **over},
     )
     h = HandModel(p)
     assert h.model.faults[0].span(0) == (35, 40) and h.model.faults[0].blocks_both_lanes
@@ -114,19 +114,8 @@ def test_no_one_slips_into_the_span_the_squeezer_is_leaving() -> None:
 def test_the_body_feels_the_pass_as_a_passive_contact() -> None:
     # with nudges certain, the pass nudges the body once more (toward home): more moves than the contact's
     def moves(passing: str) -> int:
-        p = quiet_params(
-            n_robots=1,
-            policy="baseline",
-            passing=passing,
-            faults=[Fault(x_cm=150.0, theta_deg=90.0)],
-            **{"fault_physics.squeeze_no_gap": 1.0, "fault_physics.nudge_going_home": 1.0},
-        )
-        h = HandModel(p)
-        h.place(0, lo=40, lane=0, heading=-1, state=State.GOING_HOME)
-        h.start_leg(0)
-        h.run(60.0)
-        track = h.model.records.fault_track
-        return len(track)
+        h, _ = blocked(passing, **{"fault_physics.nudge_going_home": 1.0})
+        return len(h.model.records.fault_track)
 
     assert moves("compliant") > moves("squeeze") > 0
 

@@ -33,13 +33,12 @@ import math
 from array import array
 from bisect import bisect_left, bisect_right
 from heapq import heappush
+from itertools import islice
 from typing import TYPE_CHECKING, Any
 
 from simpy.events import NORMAL, URGENT, Event
 
-from acr_des.core.states import LABELS
 from acr_des.core.tunnel import FREE, LANES, body_centre_cm
-from acr_des.engine.records import TimelineRow
 
 if TYPE_CHECKING:
     import simpy
@@ -214,14 +213,8 @@ def _settle(robot: Robot, run: FreeRun, r: int) -> None:
             row[a:b] = [FREE] * (b - a)
     robot.lo = lo_r
     robot.hops += r - 1
-    timeline = robot._timeline
-    if timeline is not None and r > 1:
-        cell, lane, label, k, me = robot.cfg.cell_cm, robot.lane, LABELS[robot.state], bore.index, robot.id
-        lo = run.lo1
-        for j in range(1, r):
-            lo += h
-            timeline.append(TimelineRow(run.times[j - 1], me, body_centre_cm(lo, length, cell), lane, h, label, k))
-        robot._last_row = (lo + length - 1 if h > 0 else lo, lane, h, int(robot.state))
+    if r > 1:  # the rows of hops 1 .. r - 1, at the times they began
+        robot.note_steps(run.lo1, islice(run.times, r - 1))
     run.r = r
     robot.free_run = None
     robot.world.sleeping[bore.index].discard(robot.id)

@@ -31,10 +31,9 @@ from collections.abc import Generator
 from typing import TYPE_CHECKING, Any
 
 from acr_des.core.fault import FaultyRobot
-from acr_des.core.states import LABELS, State
-from acr_des.core.tunnel import FREE, body_centre_cm, is_fault_code
+from acr_des.core.states import State
+from acr_des.core.tunnel import FREE, is_fault_code
 from acr_des.engine import freerun
-from acr_des.engine.records import TimelineRow
 
 if TYPE_CHECKING:
     from acr_des.engine.robot import Robot
@@ -284,13 +283,10 @@ def squeeze_through(robot: Robot, f: FaultyRobot) -> ProcessGen:
     if not f.blocks_both_lanes:
         yield from change_lane(robot)
         return
-    t, lane, h, n = robot.bore.tunnel, robot.lane, robot.heading, robot.len
-    f_lo, f_hi = f.span(lane)
-    # past a body that reaches into the home area, a robot going home is simply home
-    new_lo = f_hi if h > 0 else max(f_lo - n, -n)
-    freerun.wake_span(w, robot.bore, lane, new_lo, new_lo + n)
-    if not t.span_free(lane, new_lo, new_lo + n):
+    new_lo = _far_side(robot, *f.span(robot.lane))
+    if new_lo is None:
         return
+    t, lane, n = robot.bore.tunnel, robot.lane, robot.len
     t.fill(lane, new_lo, new_lo + n, robot.id)
     lo0, cells, step_s, t0 = robot.lo, abs(new_lo - robot.lo), cfg.cell_cm / cfg.speed_cm_s, env.now
     robot.passing = (lo0, t0, step_s)
@@ -300,24 +296,25 @@ def squeeze_through(robot: Robot, f: FaultyRobot) -> ProcessGen:
     robot.passing = None
     t.clear(lane, lo0, lo0 + n, robot.id)
     robot.moved_s = env.now
-    timeline = robot._timeline
-    if timeline is not None:  # a row per cell, when it began to move into it (as a hop's row)
-        cell, label, k = cfg.cell_cm, LABELS[robot.state], robot.bore.index
-        for j in range(1, cells + 1):
-            lo = lo0 + j * h
-            timeline.append(
-                TimelineRow(t0 + (j - 1) * step_s, robot.id, body_centre_cm(lo, n, cell), lane, h, label, k)
-            )
-        robot._last_row = (new_lo + n - 1 if h > 0 else new_lo, lane, h, int(robot.state))
+    robot.note_steps(lo0, (t0 + j * step_s for j in range(cells)))  # each cell as it began to move into it
+
+
+def _far_side(robot: Robot, f_lo: int, f_hi: int) -> int | None:
+    """Return the ``lo`` just beyond cells f_lo..f_hi-1 of the robot's lane if that span is free, else None.
+
+    Sleepers holding the span are woken first (engine/freerun.py).
+    """
+    # past a body that reaches into the home area, a robot going home is simply home
+    new_lo = f_hi if robot.heading > 0 else max(f_lo - robot.len, -robot.len)
+    freerun.wake_span(robot.world, robot.bore, robot.lane, new_lo, new_lo + robot.len)
+    return new_lo if robot.bore.tunnel.span_free(robot.lane, new_lo, new_lo + robot.len) else None
 
 
 def squeeze_past(robot: Robot, f_lo: int, f_hi: int) -> int:
     """Jump to the far side of cells f_lo..f_hi-1; the number of cells moved (0: no room)."""
     t = robot.bore.tunnel
-    # past a body that reaches into the home area, a robot going home is simply home
-    new_lo = f_hi if robot.heading > 0 else max(f_lo - robot.len, -robot.len)
-    freerun.wake_span(robot.world, robot.bore, robot.lane, new_lo, new_lo + robot.len)
-    if not t.span_free(robot.lane, new_lo, new_lo + robot.len):
+    new_lo = _far_side(robot, f_lo, f_hi)
+    if new_lo is None:
         return 0
     t.clear(robot.lane, robot.lo, robot.lo + robot.len, robot.id)
     t.fill(robot.lane, new_lo, new_lo + robot.len, robot.id)
@@ -448,7 +445,7 @@ def _push_by_force(robot: Robot, target: int, start: float, resume: State) -> Pr
     without that (then the default maneuver, as under the attempts rule).
     """
     w, cfg, env = robot.world, robot.cfg, robot.env
-    bore, faults = robot.bore, w.rng.faults
+    bore = robot.bore
     unloaded = cfg.speed_cm_s / cfg.cell_cm  # advances per second with nothing to push
     body = is_fault_code(target)
     other = None if body else w.robots[target]
@@ -459,11 +456,7 @@ def _push_by_force(robot: Robot, target: int, start: float, resume: State) -> Pr
         # robot whose back-off failed pushes for T_g, so it cannot loop in zero time)
         bound = _standstill_bound(robot, resume)
         deadline = bound if start < bound < give_up else give_up
-        if body or not cfg.push_stalls:
-            dt = advance_s(robot, rate, cfg.body_resistance if body else 0.0)
-        else:  # stalls: the robot's load as the advance begins; stalled (none left), look again after dx / v
-            share = yields_to_push(other, robot.heading)  # type: ignore[arg-type]
-            dt = advance_s(robot, unloaded * share, 1.0 - share) if share > 0.0 else 1.0 / unloaded
+        dt = _next_advance_s(robot, other, rate)
         if env.now + dt >= deadline:  # no advance before T_g: give up, the default maneuver
             yield from robot.wait(deadline - env.now)
             if in_front(robot) != target:
@@ -483,10 +476,7 @@ def _push_by_force(robot: Robot, target: int, start: float, resume: State) -> Pr
             _wake_near_body(w, robot, f)
             if f.contact(robot.lane, robot.heading, push=True):
                 w.records.fault_moved(env.now, f)
-        elif cfg.push_stalls:
-            if yields_to_push(other, robot.heading) > 0.0:  # not driving against it at the end either
-                shift(other, robot.heading)
-        elif faults.uniform() < yields_to_push(other, robot.heading):
+        elif _yields_now(robot, other):
             shift(other, robot.heading)
         if freerun.look(w, bore, robot.lane, robot.next_cell()) == FREE:
             # the two advance together: the pusher takes the cell the push freed, in the same
@@ -496,6 +486,30 @@ def _push_by_force(robot: Robot, target: int, start: float, resume: State) -> Pr
                 return
         if in_front(robot) != target and not (yield from _follow(robot, target, deadline)):
             return
+
+
+def _next_advance_s(robot: Robot, other: Robot | None, rate: float) -> float:
+    """Time to the next advance of a push on the faulty body (``other`` None) or on the robot ``other``.
+
+    A robot's candidates come at the unloaded rate ``rate``; under ``push_timing = "stalls"`` its
+    load as the advance begins sets the stalls, and one with no share left to move (driving
+    against the push) is looked at again after dx / v.
+    """
+    cfg = robot.cfg
+    if other is None:
+        return advance_s(robot, rate, cfg.body_resistance)
+    if not cfg.push_stalls:
+        return advance_s(robot, rate, 0.0)
+    share = yields_to_push(other, robot.heading)
+    return advance_s(robot, rate * share, 1.0 - share) if share > 0.0 else 1.0 / rate
+
+
+def _yields_now(robot: Robot, other: Robot) -> bool:
+    """Return whether the robot ``other`` gives way to this advance: a draw on its share, or (stalls) any share left."""
+    share = yields_to_push(other, robot.heading)
+    if robot.cfg.push_stalls:  # its stalls were drawn with its load as the advance began
+        return share > 0.0
+    return robot.world.rng.faults.uniform() < share
 
 
 def advance_s(robot: Robot, rate: float, load: float) -> float:

@@ -28,15 +28,14 @@ def record_deposit(world: World, robot: Robot, pellets: int) -> None:
 def sample_trajectory(world: World, dt: float) -> Generator[Any, Any, None]:
     """Process: a trajectory row per robot in the site every ``dt`` seconds from t = 0."""
     rows, env = world.records.trajectory, world.env
-    x_asleep = freerun.x_cm
+    x_now = freerun.x_cm
     while True:
         now = env.now
         for r in world.robots:
             if r.joined_s > now:  # not in the site yet (Params.arrivals)
                 continue
-            # a robot in a free run (or squeezing past a body) is read where it is now, without
-            # waking it (freerun.x_cm)
-            x = r.x_cm() if r.free_run is None and r.passing is None else x_asleep(r, now)
+            # read where it is now, in a free run or squeezing past a body too, without waking it
+            x = x_now(r, now)
             rows.append(TrajectoryRow(now, r.id, x, r.state.label, r.bore.index))
         yield env.timeout(dt)
 

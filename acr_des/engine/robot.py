@@ -50,7 +50,7 @@ from __future__ import annotations
 
 import math
 from array import array
-from collections.abc import Generator
+from collections.abc import Generator, Iterable
 from enum import IntEnum
 from typing import TYPE_CHECKING, Any
 
@@ -442,6 +442,23 @@ class Robot:
                 self.env.now, self.id, self.x_cm(), self.lane, self.heading, LABELS[self.state], self.bore.index
             )
         )
+
+    def note_steps(self, lo0: int, times: Iterable[float]) -> None:
+        """Append a timeline row per cell of a run of moves from ``lo0``, a cell along the heading at each of ``times``.
+
+        For moves made in one event and written afterwards (a free run, a squeeze past a body);
+        the final sort of ``Model.run`` puts the rows in time order.
+        """
+        timeline = self._timeline
+        if timeline is None:
+            return
+        h, n, lane, label, k, me = self.heading, self.len, self.lane, LABELS[self.state], self.bore.index, self.id
+        cell, lo = self.cfg.cell_cm, lo0
+        for at in times:
+            lo += h
+            timeline.append(TimelineRow(at, me, body_centre_cm(lo, n, cell), lane, h, label, k))
+        if lo != lo0:
+            self._last_row = (lo + n - 1 if h > 0 else lo, lane, h, int(self.state))
 
     # --- legs ----------------------------------------------------------------------------
 
